@@ -1,0 +1,1 @@
+# cuda: see the README in this folder

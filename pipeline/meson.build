@@ -1,0 +1,1 @@
+# pipeline: see the README in this folder

@@ -1,0 +1,3 @@
+subdir('vision')
+subdir('meta')
+subdir('elements')

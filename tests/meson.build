@@ -1,0 +1,1 @@
+# tests: see the README in this folder
