@@ -1,0 +1,52 @@
+// Stage 1: grayscale, Gaussian blur, threshold. The mask is 255 where the
+// pattern's ink is (dark pixels, or light ones with `invert`).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace vg {
+
+enum class PixelLayout { Gray8, I420, NV12, RGB, BGR, RGBA, BGRA, RGBx, BGRx };
+
+// A view of one frame as it arrives; planes[0]/strides[0] is luma for I420/NV12.
+struct FrameView {
+  PixelLayout layout = PixelLayout::Gray8;
+  int width = 0, height = 0;
+  const uint8_t* planes[3] = {nullptr, nullptr, nullptr};
+  int strides[3] = {0, 0, 0};
+};
+
+// Grayscale of a frame. For Gray8, I420 and NV12 this wraps the luma plane
+// without copying; for packed RGB it converts into `storage`.
+cv::Mat gray_view(const FrameView& frame, cv::Mat& storage);
+
+enum class ThresholdMethod { Otsu, Fixed, Adaptive };
+
+struct BinarizeParams {
+  int blur_size = 5;           // Gaussian kernel side (odd, 0 or 1 = no blur)
+  double blur_sigma = 0.0;     // 0 = derived from the size, as OpenCV does
+  ThresholdMethod method = ThresholdMethod::Otsu;
+  int fixed_threshold = 128;   // for Fixed
+  int adaptive_block = 31;     // for Adaptive: odd neighbourhood side
+  double adaptive_c = 10.0;    // for Adaptive: offset below the local mean
+  bool invert = false;         // light ink on a dark pad
+};
+
+struct BinarizeResult {
+  cv::Mat blurred;    // the blurred gray image (later stages reuse it)
+  cv::Mat mask;       // CV_8U, 255 = ink
+  double threshold = 0;  // the global threshold used (Otsu's or the fixed one)
+};
+
+class Binarizer {
+ public:
+  explicit Binarizer(BinarizeParams params = {}) : params_(params) {}
+  const BinarizeParams& params() const { return params_; }
+  // Reuses the result's buffers between frames (no allocation in steady state).
+  void run(const cv::Mat& gray, BinarizeResult& out) const;
+
+ private:
+  BinarizeParams params_;
+};
+
+}  // namespace vg

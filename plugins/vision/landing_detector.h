@@ -1,0 +1,44 @@
+// The five stages in order, with the frame fallback, for tools and benchmarks
+// that want the whole chain without GStreamer.
+#pragma once
+
+#include "binarize.h"
+#include "ellipse_finder.h"
+#include "line_joiner.h"
+#include "pattern_matcher.h"
+#include "segment_finder.h"
+
+namespace vg {
+
+struct LandingParams {
+  BinarizeParams binarize;
+  EllipseParams ellipses;
+  SegmentParams segments;
+  JoinParams join;
+  MatchParams match;
+};
+
+struct LandingResult {
+  BinarizeResult binary;
+  std::vector<Ellipse> ellipses;
+  std::vector<Segment> segments;
+  JoinResult joined;
+  std::vector<Detection> detections;
+};
+
+class LandingDetector {
+ public:
+  explicit LandingDetector(LandingParams params = {});
+  const LandingParams& params() const { return params_; }
+  void run(const cv::Mat& gray, LandingResult& out) const;
+
+ private:
+  LandingParams params_;
+  Binarizer binarizer_;
+  EllipseFinder ellipses_;
+  SegmentFinder segments_;
+  LineJoiner joiner_;
+  PatternMatcher matcher_;
+};
+
+}  // namespace vg

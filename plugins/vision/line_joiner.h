@@ -1,0 +1,34 @@
+// Stage 4: segments that lie on one line become one line; the lines of one
+// region are intersected pairwise.
+#pragma once
+
+#include "types.h"
+
+namespace vg {
+
+struct JoinParams {
+  float angle_tolerance_deg = 4.f;  // segments within this angle may join
+  float distance_tolerance = 0.03f;  // perpendicular distance, fraction of the region's radius
+  float min_intersection_angle_deg = 20.f;  // nearly parallel lines do not intersect
+  float extension = 0.35f;  // an intersection may lie this fraction of a line's length beyond its ends
+};
+
+struct JoinResult {
+  std::vector<JoinedLine> lines;
+  std::vector<Intersection> intersections;
+};
+
+class LineJoiner {
+ public:
+  explicit LineJoiner(JoinParams params = {}) : params_(params) {}
+  const JoinParams& params() const { return params_; }
+  // `region_scale(region)` is the region's radius in px (an ellipse's, or half
+  // the frame's smaller side): tolerances scale with it.
+  JoinResult run(const std::vector<Segment>& segments, const std::vector<Ellipse>& ellipses,
+                 cv::Size frame) const;
+
+ private:
+  JoinParams params_;
+};
+
+}  // namespace vg

@@ -1,0 +1,31 @@
+// Stage 5: the pattern rules. Within an ellipse the points are first mapped to
+// the ellipse's circle, so the rules hold at any tilt; without one (close
+// range) the figure must be large and complete.
+#pragma once
+
+#include "types.h"
+
+namespace vg {
+
+struct MatchParams {
+  bool cross = true;
+  bool triangles = true;
+  float center_tolerance = 0.22f;  // fraction of the radius between the figure's centre and the ring's
+  float min_score = 0.5f;
+  float frame_min_size = 0.3f;     // without a ring: the figure's size as a fraction of min(w, h)
+};
+
+class PatternMatcher {
+ public:
+  explicit PatternMatcher(MatchParams params = {}) : params_(params) {}
+  const MatchParams& params() const { return params_; }
+  // `mask` is the binarize stage's (ink = 255): candidates are checked against it.
+  std::vector<Detection> run(const std::vector<JoinedLine>& lines,
+                             const std::vector<Intersection>& intersections,
+                             const std::vector<Ellipse>& ellipses, const cv::Mat& mask) const;
+
+ private:
+  MatchParams params_;
+};
+
+}  // namespace vg

@@ -1,0 +1,37 @@
+// Stage 3: straight edge segments. Canny and probabilistic Hough inside each
+// ellipse (the ellipse is first mapped to a circle of a fixed size, so one set
+// of parameters fits every distance and tilt), or over the whole frame.
+#pragma once
+
+#include "types.h"
+
+namespace vg {
+
+enum class SegmentScope { Ellipses, Frame, EllipsesThenFrame };
+
+struct SegmentParams {
+  SegmentScope scope = SegmentScope::EllipsesThenFrame;
+  double canny_low = 0;          // 0 = from the region's contrast
+  double canny_high = 0;         // 0 = from the region's contrast
+  int hough_threshold = 12;      // votes, in the normalised region
+  float min_length = 0.18f;      // fraction of the normalised radius (ellipses) or of min(w, h) / 2 (frame)
+  float max_gap = 0.06f;         // same units as min_length
+  float region_radius = 0.86f;   // fraction of the outer radius searched (the ring itself is left out)
+  int normalized_radius = 64;    // px, the radius an ellipse is resampled to
+  int frame_max_side = 640;      // px, the frame fallback works on the frame scaled to this
+};
+
+class SegmentFinder {
+ public:
+  explicit SegmentFinder(SegmentParams params = {}) : params_(params) {}
+  const SegmentParams& params() const { return params_; }
+  // Segments inside each ellipse, tagged with the ellipse's index.
+  std::vector<Segment> in_ellipses(const cv::Mat& gray, const std::vector<Ellipse>& ellipses) const;
+  // Segments over the whole frame, tagged kFrameRegion.
+  std::vector<Segment> in_frame(const cv::Mat& gray) const;
+
+ private:
+  SegmentParams params_;
+};
+
+}  // namespace vg
