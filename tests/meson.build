@@ -12,7 +12,6 @@ test_env = environment()
 test_env.set('VGUIDE_SHARED_MEDIA', shared_media_dir)
 test_env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'plugins' / 'elements')
 test_env.set('GST_REGISTRY', meson.project_build_root() / 'tests' / 'registry.bin')
-test_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', '')
 
 subdir('unit')
 subdir('elements')
