@@ -10,6 +10,13 @@
 
 namespace vg {
 
+// Segments for the finder's scope. With EllipsesThenFrame the whole frame is
+// searched too when there is no ellipse, or when the ellipses' segments match
+// no pattern (that needs the joiner and the matcher, which are cheap).
+std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
+                                   const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
+                                   const std::vector<Ellipse>& ellipses);
+
 struct LandingParams {
   BinarizeParams binarize;
   EllipseParams ellipses;

@@ -1,0 +1,108 @@
+#include "ellipse_finder.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace vg {
+namespace {
+
+// The pattern's ring: inner radius / outer radius (PATTERNS.md: 0.42 / 0.50).
+constexpr float kRingRatio = 0.84f;
+
+struct Candidate {
+  Ellipse ellipse;
+  bool is_hole = false;
+  int parent = -1;  // for holes: the outer contour they belong to
+};
+
+std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseParams& p,
+                           float max_radius) {
+  // A contour shorter than the circumference of the smallest ring cannot be one.
+  const float min_points = 2.f * float(CV_PI) * p.min_radius * 0.6f;
+  if (contour.size() < 6 || float(contour.size()) < min_points) return std::nullopt;
+  const cv::RotatedRect r = cv::fitEllipse(contour);
+  const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
+  if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return std::nullopt;
+  const float mean_radius = 0.5f * (a + b);
+  if (mean_radius < p.min_radius || mean_radius > max_radius) return std::nullopt;
+  if (std::max(a, b) > p.max_axis_ratio * std::min(a, b)) return std::nullopt;
+  const double ellipse_area = CV_PI * a * b;
+  const double area = cv::contourArea(contour);
+  const float error = float(std::abs(area - ellipse_area) / ellipse_area);
+  if (error > p.area_tolerance) return std::nullopt;
+  Ellipse e;
+  e.center = r.center;
+  e.axes = r.size;
+  e.angle_deg = r.angle;
+  e.area_error = error;
+  return e;
+}
+
+}  // namespace
+
+std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask) const {
+  CV_Assert(mask.type() == CV_8UC1);
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+  // CCOMP: outer boundaries of ink and the boundaries of their holes, two levels.
+  cv::findContours(mask, contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+
+  const float max_radius = params_.max_radius > 0.f
+                               ? params_.max_radius
+                               : 0.5f * float(std::hypot(mask.cols, mask.rows));
+  std::vector<Candidate> candidates;
+  std::vector<int> candidate_of(contours.size(), -1);
+  for (size_t i = 0; i < contours.size(); ++i) {
+    auto e = fit(contours[i], params_, max_radius);
+    if (!e) continue;
+    const bool hole = hierarchy[i][3] >= 0;
+    candidate_of[i] = int(candidates.size());
+    candidates.push_back({*e, hole, hole ? hierarchy[i][3] : -1});
+  }
+
+  // Pair each hole with its outer boundary: together they are one ring.
+  std::vector<bool> used(candidates.size(), false);
+  std::vector<Ellipse> rings;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const Candidate& c = candidates[i];
+    if (!c.is_hole || c.parent < 0) continue;
+    const int outer = candidate_of[size_t(c.parent)];
+    if (outer < 0) continue;
+    Ellipse ring = candidates[size_t(outer)].ellipse;
+    const float ratio = c.ellipse.mean_radius() / ring.mean_radius();
+    const float offset = float(cv::norm(c.ellipse.center - ring.center));
+    if (ratio < 0.55f || ratio > 0.97f || offset > 0.15f * ring.mean_radius()) continue;
+    if (used[size_t(outer)]) {
+      // Several holes (a cross touching the ring splits it): keep the largest.
+      for (auto& r : rings)
+        if (r.center == ring.center && r.inner_radius < c.ellipse.mean_radius())
+          r.inner_radius = c.ellipse.mean_radius();
+      used[i] = true;
+      continue;
+    }
+    ring.inner_radius = c.ellipse.mean_radius();
+    rings.push_back(ring);
+    used[size_t(outer)] = used[i] = true;
+  }
+  const size_t paired = rings.size();
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (used[i]) continue;
+    Ellipse e = candidates[i].ellipse;
+    if (candidates[i].is_hole) {
+      // Only the ring's inner edge was seen (its outside merged with other ink):
+      // the outer edge follows from the ring's proportions.
+      e.inner_radius = e.mean_radius();
+      e.axes = {e.axes.width / kRingRatio, e.axes.height / kRingRatio};
+    }
+    rings.push_back(e);
+  }
+  // Rings seen with both edges first, then by how well the ellipse fits.
+  std::stable_sort(rings.begin() + long(paired), rings.end(),
+                   [](const Ellipse& a, const Ellipse& b) { return a.area_error < b.area_error; });
+  if (int(rings.size()) > params_.max_ellipses) rings.resize(size_t(params_.max_ellipses));
+  return rings;
+}
+
+}  // namespace vg

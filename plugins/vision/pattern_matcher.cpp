@@ -1,0 +1,355 @@
+#include "pattern_matcher.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace vg {
+namespace {
+
+constexpr float kDeg = float(CV_PI) / 180.f;
+
+float cross2(cv::Point2f a, cv::Point2f b) { return a.x * b.y - a.y * b.x; }
+cv::Point2f unit(cv::Point2f v) {
+  const float n = float(cv::norm(v));
+  return n > 0 ? v / n : v;
+}
+
+// Maps a region to a normalised plane: an ellipse to the unit circle (so the
+// rules hold at any tilt), the frame to units of half its smaller side.
+struct Normalizer {
+  cv::Point2f center;
+  float c = 1.f, s = 0.f, a = 1.f, b = 1.f;
+
+  static Normalizer for_ellipse(const Ellipse& e) {
+    const float th = e.angle_deg * kDeg;
+    return {e.center, std::cos(th), std::sin(th), 0.5f * e.axes.width, 0.5f * e.axes.height};
+  }
+  static Normalizer for_frame(cv::Size f) {
+    const float h = 0.5f * float(std::min(f.width, f.height));
+    return {{0.5f * float(f.width - 1), 0.5f * float(f.height - 1)}, 1.f, 0.f, h, h};
+  }
+  cv::Point2f to_norm(cv::Point2f p) const {
+    const cv::Point2f q = p - center;
+    return {(q.x * c + q.y * s) / a, (-q.x * s + q.y * c) / b};
+  }
+  cv::Point2f to_image(cv::Point2f q) const {
+    const float x = q.x * a, y = q.y * b;
+    return center + cv::Point2f(x * c - y * s, x * s + y * c);
+  }
+};
+
+struct NormLine {
+  int index;
+  cv::Point2f p, d;  // point and unit direction
+  float t0, t1;
+  float length() const { return t1 - t0; }
+  float param(cv::Point2f q) const { return (q - p).dot(d); }
+};
+
+// Mask sampling: ink = 255. Points outside the frame count as not ink.
+bool ink_at(const cv::Mat& mask, cv::Point2f p) {
+  const int x = int(std::lround(p.x)), y = int(std::lround(p.y));
+  if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows) return false;
+  return mask.at<uint8_t>(y, x) != 0;
+}
+
+class RegionMatcher {
+ public:
+  RegionMatcher(const MatchParams& params, int region, const Normalizer& norm, const cv::Mat& mask,
+                const std::vector<JoinedLine>& lines, const std::vector<Intersection>& intersections,
+                cv::Size frame)
+      : p_(params), region_(region), norm_(norm), mask_(mask), intersections_(intersections), frame_(frame) {
+    for (size_t i = 0; i < lines.size(); ++i) {
+      const JoinedLine& l = lines[i];
+      if (l.region != region) continue;
+      const cv::Point2f a = norm.to_norm(l.end0()), b = norm.to_norm(l.end1());
+      const float len = float(cv::norm(b - a));
+      if (len <= 1e-6f) continue;
+      lines_.push_back({int(i), a, (b - a) / len, 0.f, len});
+    }
+    for (size_t k = 0; k < intersections.size(); ++k) {
+      const Intersection& x = intersections[k];
+      if (x.region == region) pair_[key(x.line_a, x.line_b)] = int(k);
+    }
+  }
+
+  void match_cross(std::vector<Detection>& out) const;
+  void match_triangles(std::vector<Detection>& out) const;
+
+ private:
+  struct Bar {
+    int l1, l2;          // indices into lines_; l2 < 0 for a thin (one-line) bar
+    cv::Point2f d;       // direction
+    float width;         // normalised
+    float extent;        // normalised length
+  };
+  struct Triangle {
+    cv::Point2f apex, base1, base2;  // normalised
+    int ix_apex, ix_b1, ix_b2;        // intersection indices
+    float leg, base;
+    cv::Point2f axis() const { return unit(0.5f * (base1 + base2) - apex); }
+  };
+
+  static long long key(int a, int b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<long long>(a) << 32) | static_cast<unsigned>(b);
+  }
+  int intersection(int la, int lb) const {
+    auto it = pair_.find(key(lines_[size_t(la)].index, lines_[size_t(lb)].index));
+    return it == pair_.end() ? -1 : it->second;
+  }
+  cv::Point2f norm_point(int ix) const { return norm_.to_norm(intersections_[size_t(ix)].point); }
+  bool in_ellipse() const { return region_ >= 0; }
+  // Fraction of sample points whose ink matches what the pattern predicts.
+  float verify(const std::vector<std::pair<cv::Point2f, bool>>& samples) const {
+    int ok = 0;
+    for (const auto& [q, want_ink] : samples) ok += ink_at(mask_, norm_.to_image(q)) == want_ink;
+    return samples.empty() ? 0.f : float(ok) / float(samples.size());
+  }
+  std::vector<Bar> bars() const;
+  std::vector<Triangle> triangles() const;
+
+  const MatchParams& p_;
+  int region_;
+  Normalizer norm_;
+  const cv::Mat& mask_;
+  const std::vector<Intersection>& intersections_;
+  cv::Size frame_;
+  std::vector<NormLine> lines_;
+  std::unordered_map<long long, int> pair_;
+};
+
+std::vector<RegionMatcher::Bar> RegionMatcher::bars() const {
+  std::vector<Bar> out;
+  const float sin_parallel = std::sin(8.f * kDeg);
+  for (size_t i = 0; i < lines_.size(); ++i) {
+    const NormLine& a = lines_[i];
+    // A line that crosses the whole ring is a bar drawn as a thin stroke.
+    if (in_ellipse() && a.length() >= 0.8f) out.push_back({int(i), -1, a.d, 0.f, a.length()});
+    for (size_t j = i + 1; j < lines_.size(); ++j) {
+      const NormLine& b = lines_[j];
+      if (std::abs(cross2(a.d, b.d)) > sin_parallel) continue;
+      const float width = std::abs(cross2(a.d, b.p - a.p));
+      // The two edges of one bar overlap along their length.
+      const float b0 = a.param(b.p + b.t0 * b.d), b1 = a.param(b.p + b.t1 * b.d);
+      const float overlap = std::min(a.t1, std::max(b0, b1)) - std::max(a.t0, std::min(b0, b1));
+      const float extent = std::max(a.length(), b.length());
+      if (overlap < 0.5f * std::min(a.length(), b.length())) continue;
+      if (width < 0.08f * extent || width > 0.6f * extent) continue;
+      if (in_ellipse() && (width < 0.06f || width > 0.75f)) continue;
+      out.push_back({int(i), int(j), a.d, width, extent});
+    }
+  }
+  return out;
+}
+
+void RegionMatcher::match_cross(std::vector<Detection>& out) const {
+  const std::vector<Bar> all = bars();
+  const float min_extent_px = p_.frame_min_size * float(std::min(frame_.width, frame_.height));
+  Detection best;
+  best.score = -1.f;
+  for (size_t i = 0; i < all.size(); ++i) {
+    for (size_t j = i + 1; j < all.size(); ++j) {
+      const Bar& u = all[i];
+      const Bar& v = all[j];
+      const float sn = std::abs(cross2(u.d, v.d));
+      if (sn < std::sin(55.f * kDeg)) continue;
+      const bool thin_u = u.l2 < 0, thin_v = v.l2 < 0;
+      if (thin_u != thin_v) continue;
+      if (!thin_u && std::max(u.width, v.width) > 1.8f * std::min(u.width, v.width)) continue;
+      if (!in_ellipse() && (thin_u || std::min(u.extent, v.extent) * norm_.a < min_extent_px)) continue;
+
+      std::vector<int> corners;
+      for (int lu : {u.l1, u.l2})
+        for (int lv : {v.l1, v.l2})
+          if (lu >= 0 && lv >= 0) corners.push_back(intersection(lu, lv));
+      if (std::find(corners.begin(), corners.end(), -1) != corners.end()) continue;
+      cv::Point2f center_img(0, 0);
+      for (int c : corners) center_img += intersections_[size_t(c)].point;
+      center_img /= float(corners.size());
+      const cv::Point2f c = norm_.to_norm(center_img);
+      const float offset = float(cv::norm(c));
+      if (in_ellipse() && offset > p_.center_tolerance) continue;
+
+      // Every edge runs on both sides of the centre: a cross, not a corner or a T.
+      const float arm_min = in_ellipse() ? 0.25f : 1.0f * std::max(u.width, v.width);
+      bool arms = true;
+      for (int l : {u.l1, u.l2, v.l1, v.l2}) {
+        if (l < 0) continue;
+        const NormLine& nl = lines_[size_t(l)];
+        const float tc = nl.param(c);
+        arms = arms && tc - nl.t0 >= arm_min && nl.t1 - tc >= arm_min;
+      }
+      if (!arms) continue;
+
+      const float half_u = 0.5f * u.extent, half_v = 0.5f * v.extent;
+      const float w = 0.5f * (u.width + v.width);
+      std::vector<std::pair<cv::Point2f, bool>> samples{{c, true}};
+      for (float sgn : {-1.f, 1.f}) {
+        samples.push_back({c + sgn * 0.6f * half_u * u.d, true});
+        samples.push_back({c + sgn * 0.6f * half_v * v.d, true});
+      }
+      // Between the bars: the pad's white.
+      const float reach = (0.5f * w + 0.15f * std::min(half_u, half_v) * 1.3f) * 1.42f;
+      for (float su : {-1.f, 1.f})
+        for (float sv : {-1.f, 1.f}) samples.push_back({c + reach * unit(su * u.d + sv * v.d), false});
+      const float evidence = verify(samples);
+      if (evidence < 0.85f) continue;
+      float score = evidence * (0.6f + 0.4f * sn);
+      if (in_ellipse()) score *= 1.f - 0.5f * offset / p_.center_tolerance;
+      if (score <= best.score) continue;
+      best.pattern = Pattern::Cross;
+      best.center = center_img;
+      best.heading_deg.reset();
+      best.region = region_;
+      best.intersections = corners;
+      best.score = score;
+    }
+  }
+  if (best.score >= p_.min_score) out.push_back(best);
+}
+
+std::vector<RegionMatcher::Triangle> RegionMatcher::triangles() const {
+  std::vector<Triangle> out;
+  const size_t n = lines_.size();
+  const float sin_min = std::sin(12.f * kDeg);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) {
+      if (std::abs(cross2(lines_[i].d, lines_[j].d)) < sin_min) continue;
+      const int ij = intersection(int(i), int(j));
+      if (ij < 0) continue;
+      for (size_t k = j + 1; k < n; ++k) {
+        const int ik = intersection(int(i), int(k)), jk = intersection(int(j), int(k));
+        if (ik < 0 || jk < 0) continue;
+        // Vertex opposite each line, and the side on each line.
+        struct Corner { int ix; int opposite; };
+        const Corner corners[3] = {{jk, int(i)}, {ik, int(j)}, {ij, int(k)}};
+        cv::Point2f v[3];
+        for (int c = 0; c < 3; ++c) v[c] = norm_point(corners[c].ix);
+        float side[3];
+        bool supported = true;
+        for (int c = 0; c < 3; ++c) {
+          const cv::Point2f a = v[(c + 1) % 3], b = v[(c + 2) % 3];
+          side[c] = float(cv::norm(b - a));
+          // The side must be drawn: its line's segments cover most of it.
+          const NormLine& l = lines_[size_t(corners[c].opposite)];
+          const float ta = l.param(a), tb = l.param(b);
+          const float cover = std::min(l.t1, std::max(ta, tb)) - std::max(l.t0, std::min(ta, tb));
+          supported = supported && side[c] > 1e-4f && cover >= 0.6f * side[c];
+        }
+        if (!supported) continue;
+        const int apex = int(std::min_element(side, side + 3) - side);
+        const float leg1 = side[(apex + 1) % 3], leg2 = side[(apex + 2) % 3], base = side[apex];
+        if (std::max(leg1, leg2) > 1.35f * std::min(leg1, leg2)) continue;
+        const float leg = 0.5f * (leg1 + leg2);
+        const float ratio = base / leg;
+        if (ratio < 0.3f || ratio > 0.78f) continue;
+        out.push_back({v[apex], v[(apex + 1) % 3], v[(apex + 2) % 3], corners[apex].ix,
+                       corners[(apex + 1) % 3].ix, corners[(apex + 2) % 3].ix, leg, base});
+      }
+    }
+  return out;
+}
+
+void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
+  const std::vector<Triangle> all = triangles();
+  auto evidence = [&](const Triangle& t) {
+    const cv::Point2f mid = 0.5f * (t.base1 + t.base2);
+    const float margin = 0.25f * t.base;
+    std::vector<std::pair<cv::Point2f, bool>> samples{
+        {(t.apex + t.base1 + t.base2) / 3.f, true},
+        {t.apex + 0.45f * (mid - t.apex), true},
+        {t.apex + 0.8f * (mid - t.apex), true},
+        {mid + margin * t.axis(), false}};
+    for (const cv::Point2f& b : {t.base1, t.base2}) {
+      const cv::Point2f leg_mid = 0.5f * (t.apex + b);
+      samples.push_back({leg_mid + margin * unit(leg_mid - mid), false});
+    }
+    return verify(samples);
+  };
+  // A smaller triangle that points at the heading triangle's apex from the side.
+  auto companions = [&](const Triangle& h) {
+    int count = 0;
+    for (const Triangle& s : all) {
+      if (&s == &h) continue;
+      const float size = s.leg / h.leg;
+      const float dist = float(cv::norm(s.apex - h.apex)) / h.leg;
+      const float turn = std::acos(std::clamp(s.axis().dot(h.axis()), -1.f, 1.f)) / kDeg;
+      const bool outward = s.axis().dot(unit(s.apex - h.apex)) > 0.8f;
+      if (size > 0.45f && size < 0.85f && dist > 0.1f && dist < 0.45f && turn > 105.f && turn < 165.f &&
+          outward && evidence(s) >= 0.8f)
+        ++count;
+    }
+    return std::min(count, 2);
+  };
+
+  Detection best;
+  best.score = -1.f;
+  const float min_leg_px = 0.5f * p_.frame_min_size * float(std::min(frame_.width, frame_.height));
+  for (const Triangle& t : all) {
+    const float offset = float(cv::norm(t.apex));
+    if (in_ellipse()) {
+      if (offset > p_.center_tolerance || t.leg < 0.4f || t.leg > 1.0f) continue;
+    } else if (t.leg * norm_.a < min_leg_px) {
+      continue;
+    }
+    const float ev = evidence(t);
+    if (ev < 0.8f) continue;
+    const int partners = companions(t);
+    if (!in_ellipse() && partners == 0) continue;  // without a ring, the whole figure must be there
+    const float shape = 1.f - std::min(1.f, std::abs(t.base / t.leg - 0.5f) / 0.28f) * 0.5f;
+    float score = ev * (0.55f * shape + 0.15f + 0.15f * float(partners));
+    if (in_ellipse()) score *= 1.f - 0.4f * offset / p_.center_tolerance;
+    if (score <= best.score) continue;
+    const cv::Point2f apex = intersections_[size_t(t.ix_apex)].point;
+    const cv::Point2f mid =
+        0.5f * (intersections_[size_t(t.ix_b1)].point + intersections_[size_t(t.ix_b2)].point);
+    float heading = std::atan2(mid.x - apex.x, -(mid.y - apex.y)) / kDeg;
+    if (heading < 0.f) heading += 360.f;
+    if (heading >= 360.f) heading -= 360.f;
+    best.pattern = Pattern::Triangles;
+    best.center = apex;
+    best.heading_deg = heading;
+    best.region = region_;
+    best.intersections = {t.ix_apex, t.ix_b1, t.ix_b2};
+    best.score = std::min(1.f, score);
+  }
+  if (best.score >= p_.min_score) out.push_back(best);
+}
+
+}  // namespace
+
+std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
+                                           const std::vector<Intersection>& intersections,
+                                           const std::vector<Ellipse>& ellipses, const cv::Mat& mask) const {
+  std::vector<Detection> found;
+  const cv::Size frame = mask.size();
+  for (size_t e = 0; e < ellipses.size(); ++e) {
+    RegionMatcher m(params_, int(e), Normalizer::for_ellipse(ellipses[e]), mask, lines, intersections, frame);
+    std::vector<Detection> here;
+    if (params_.cross) m.match_cross(here);
+    if (params_.triangles) m.match_triangles(here);
+    for (Detection& d : here) d.radius_px = ellipses[e].mean_radius();
+    found.insert(found.end(), here.begin(), here.end());
+  }
+  if (found.empty()) {
+    // Close range: the ring is cut off or unseen; the figure alone must do.
+    RegionMatcher m(params_, kFrameRegion, Normalizer::for_frame(frame), mask, lines, intersections, frame);
+    if (params_.cross) m.match_cross(found);
+    if (params_.triangles) m.match_triangles(found);
+  }
+
+  // One pattern, one detection: rings seen twice (nested contours) agree.
+  std::sort(found.begin(), found.end(), [](const Detection& a, const Detection& b) { return a.score > b.score; });
+  std::vector<Detection> kept;
+  for (const Detection& d : found) {
+    const float near = 0.3f * d.radius_px.value_or(0.1f * float(std::min(frame.width, frame.height)));
+    bool duplicate = false;
+    for (const Detection& k : kept) duplicate = duplicate || cv::norm(k.center - d.center) < near;
+    if (!duplicate) kept.push_back(d);
+  }
+  return kept;
+}
+
+}  // namespace vg
