@@ -1,0 +1,402 @@
+/* vguide analysis metadata: see vguide/vgmeta.h. */
+#include "vguide/vgmeta.h"
+
+#include <gst/video/video.h>
+#include <math.h>
+
+struct _VgAnalysisMeta {
+  GstMeta meta;
+
+  gint next_id;
+  guint stages;           /* VgStage flags */
+  GArray *ellipses;       /* VgEllipse */
+  GArray *segments;       /* VgSegment */
+  GArray *lines;          /* VgLine */
+  GArray *intersections;  /* VgIntersection */
+  GArray *detections;     /* VgDetection */
+
+  GstBuffer *mask;
+  gint mask_width, mask_height, mask_stride;
+  gdouble mask_scale_x, mask_scale_y;
+};
+
+static const gchar *const pattern_names[] = { "cross", "triangles" };
+
+const gchar *
+vg_pattern_to_string (VgPattern pattern)
+{
+  if ((guint) pattern < G_N_ELEMENTS (pattern_names))
+    return pattern_names[pattern];
+  return NULL;
+}
+
+gboolean
+vg_pattern_from_string (const gchar * name, VgPattern * pattern)
+{
+  for (guint i = 0; name && i < G_N_ELEMENTS (pattern_names); i++) {
+    if (g_str_equal (name, pattern_names[i])) {
+      if (pattern)
+        *pattern = (VgPattern) i;
+      return TRUE;
+    }
+  }
+  return FALSE;
+}
+
+/* ---- GstMeta plumbing ---- */
+
+GType
+vg_analysis_meta_api_get_type (void)
+{
+  static GType type = 0;
+  /* Coordinates depend on the frame's size and orientation, not on its
+   * colours: videoconvert keeps the meta, videoscale calls our transform with
+   * the scale, and elements that flip or crop drop it. */
+  static const gchar *tags[] = { GST_META_TAG_VIDEO_STR,
+    GST_META_TAG_VIDEO_ORIENTATION_STR, GST_META_TAG_VIDEO_SIZE_STR, NULL
+  };
+
+  if (g_once_init_enter (&type)) {
+    GType t = gst_meta_api_type_register ("VgAnalysisMetaAPI", tags);
+    g_once_init_leave (&type, t);
+  }
+  return type;
+}
+
+static gboolean
+vg_analysis_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
+{
+  VgAnalysisMeta *m = (VgAnalysisMeta *) meta;
+  (void) params;
+  (void) buffer;
+
+  m->next_id = 0;
+  m->stages = 0;
+  m->ellipses = g_array_new (FALSE, FALSE, sizeof (VgEllipse));
+  m->segments = g_array_new (FALSE, FALSE, sizeof (VgSegment));
+  m->lines = g_array_new (FALSE, FALSE, sizeof (VgLine));
+  m->intersections = g_array_new (FALSE, FALSE, sizeof (VgIntersection));
+  m->detections = g_array_new (FALSE, FALSE, sizeof (VgDetection));
+  m->mask = NULL;
+  m->mask_width = m->mask_height = m->mask_stride = 0;
+  m->mask_scale_x = m->mask_scale_y = 1.0;
+  return TRUE;
+}
+
+static void
+vg_analysis_meta_free (GstMeta * meta, GstBuffer * buffer)
+{
+  VgAnalysisMeta *m = (VgAnalysisMeta *) meta;
+  (void) buffer;
+
+  g_array_unref (m->ellipses);
+  g_array_unref (m->segments);
+  g_array_unref (m->lines);
+  g_array_unref (m->intersections);
+  g_array_unref (m->detections);
+  gst_clear_buffer (&m->mask);
+}
+
+static void
+copy_entries (VgAnalysisMeta * dst, const VgAnalysisMeta * src)
+{
+  g_array_append_vals (dst->ellipses, src->ellipses->data, src->ellipses->len);
+  g_array_append_vals (dst->segments, src->segments->data, src->segments->len);
+  g_array_append_vals (dst->lines, src->lines->data, src->lines->len);
+  g_array_append_vals (dst->intersections, src->intersections->data,
+      src->intersections->len);
+  g_array_append_vals (dst->detections, src->detections->data,
+      src->detections->len);
+  dst->next_id = src->next_id;
+  dst->stages = src->stages;
+  if (src->mask)
+    dst->mask = gst_buffer_ref (src->mask);
+  dst->mask_width = src->mask_width;
+  dst->mask_height = src->mask_height;
+  dst->mask_stride = src->mask_stride;
+  dst->mask_scale_x = src->mask_scale_x;
+  dst->mask_scale_y = src->mask_scale_y;
+}
+
+/* The ellipse (cx, cy, w, h, angle) after scaling x by sx and y by sy: the
+ * shape matrix of the scaled ellipse, its principal axes, written the way
+ * closest to the original angle so an unscaled copy is the same numbers. */
+static void
+scale_ellipse (VgEllipse * e, gdouble sx, gdouble sy)
+{
+  const gdouble theta = e->angle_deg * G_PI / 180.0;
+  const gdouble a = 0.5 * e->width, b = 0.5 * e->height;
+  /* Conjugate semi-diameters after scaling: the columns of S R diag(a, b). */
+  const gdouble ux = sx * a * cos (theta), uy = sy * a * sin (theta);
+  const gdouble vx = -sx * b * sin (theta), vy = sy * b * cos (theta);
+  const gdouble p = ux * ux + vx * vx, q = ux * uy + vx * vy,
+      r = uy * uy + vy * vy;
+  gdouble phi = 0.5 * atan2 (2.0 * q, p - r);
+  gdouble e1 = p * cos (phi) * cos (phi) + 2.0 * q * sin (phi) * cos (phi) +
+      r * sin (phi) * sin (phi);
+  gdouble e2 = p + r - e1;
+  gdouble phi_deg = phi * 180.0 / G_PI;
+  /* The same ellipse written with the axes swapped and 90 degrees added. */
+  gdouble d0 = fmod (fabs (phi_deg - e->angle_deg), 180.0);
+  gdouble d1 = fmod (fabs (phi_deg + 90.0 - e->angle_deg), 180.0);
+  d0 = MIN (d0, 180.0 - d0);
+  d1 = MIN (d1, 180.0 - d1);
+  if (d1 < d0) {
+    gdouble t = e1;
+    e1 = e2;
+    e2 = t;
+    phi_deg += 90.0;
+  }
+  /* Keep the angle in the original's half turn. */
+  while (phi_deg - e->angle_deg > 90.0)
+    phi_deg -= 180.0;
+  while (phi_deg - e->angle_deg < -90.0)
+    phi_deg += 180.0;
+
+  e->cx *= sx;
+  e->cy *= sy;
+  e->width = 2.0 * sqrt (MAX (e1, 0.0));
+  e->height = 2.0 * sqrt (MAX (e2, 0.0));
+  e->angle_deg = phi_deg;
+  e->inner_radius *= sqrt (sx * sy);
+}
+
+static gdouble
+line_angle_deg (const VgLine * a, const VgLine * b)
+{
+  gdouble da = atan2 (a->y1 - a->y0, a->x1 - a->x0);
+  gdouble db = atan2 (b->y1 - b->y0, b->x1 - b->x0);
+  gdouble d = fmod (fabs (da - db) * 180.0 / G_PI, 180.0);
+  return d > 90.0 ? 180.0 - d : d;
+}
+
+static void
+scale_entries (VgAnalysisMeta * m, gdouble sx, gdouble sy)
+{
+  for (guint i = 0; i < m->ellipses->len; i++)
+    scale_ellipse (&g_array_index (m->ellipses, VgEllipse, i), sx, sy);
+
+  for (guint i = 0; i < m->segments->len; i++) {
+    VgSegment *s = &g_array_index (m->segments, VgSegment, i);
+    s->x0 *= sx, s->x1 *= sx, s->y0 *= sy, s->y1 *= sy;
+  }
+  for (guint i = 0; i < m->lines->len; i++) {
+    VgLine *l = &g_array_index (m->lines, VgLine, i);
+    l->x0 *= sx, l->x1 *= sx, l->y0 *= sy, l->y1 *= sy;
+  }
+  for (guint i = 0; i < m->intersections->len; i++) {
+    VgIntersection *x = &g_array_index (m->intersections, VgIntersection, i);
+    const VgLine *a = vg_analysis_meta_find_line (m, x->parent);
+    const VgLine *b = vg_analysis_meta_find_line (m, x->line_b);
+    x->x *= sx;
+    x->y *= sy;
+    if (a && b)
+      x->angle_deg = line_angle_deg (a, b);
+  }
+  for (guint i = 0; i < m->detections->len; i++) {
+    VgDetection *d = &g_array_index (m->detections, VgDetection, i);
+    const VgEllipse *ring = vg_analysis_meta_find_ellipse (m, d->parent);
+    d->x *= sx;
+    d->y *= sy;
+    if (d->has_heading) {
+      /* The heading's direction (sin h, -cos h) in image axes, scaled. */
+      gdouble h = d->heading_deg * G_PI / 180.0;
+      gdouble nh = atan2 (sx * sin (h), sy * cos (h)) * 180.0 / G_PI;
+      d->heading_deg = nh < 0 ? nh + 360.0 : nh;
+      if (d->heading_deg >= 360.0f)
+        d->heading_deg = 0.0f;
+    }
+    if (d->has_radius)
+      d->radius_px = ring ? 0.25f * (ring->width + ring->height)
+          : d->radius_px * 0.5 * (sx + sy);
+  }
+  m->mask_scale_x *= sx;
+  m->mask_scale_y *= sy;
+}
+
+static gboolean
+vg_analysis_meta_transform (GstBuffer * dest, GstMeta * meta,
+    GstBuffer * buffer, GQuark type, gpointer data)
+{
+  const VgAnalysisMeta *src = (const VgAnalysisMeta *) meta;
+  VgAnalysisMeta *dst;
+  (void) buffer;
+
+  if (GST_META_TRANSFORM_IS_COPY (type)) {
+    /* A region copy of a video buffer is still the same frame's pixels. */
+    if (gst_buffer_get_vg_analysis_meta (dest))
+      return TRUE;
+    dst = vg_analysis_meta_get_or_add (dest);
+    copy_entries (dst, src);
+    return TRUE;
+  }
+
+  if (GST_VIDEO_META_TRANSFORM_IS_SCALE (type)) {
+    const GstVideoMetaTransform *trans = (const GstVideoMetaTransform *) data;
+    gint in_w = GST_VIDEO_INFO_WIDTH (trans->in_info);
+    gint in_h = GST_VIDEO_INFO_HEIGHT (trans->in_info);
+    if (in_w <= 0 || in_h <= 0 || gst_buffer_get_vg_analysis_meta (dest))
+      return FALSE;
+    dst = vg_analysis_meta_get_or_add (dest);
+    copy_entries (dst, src);
+    scale_entries (dst, (gdouble) GST_VIDEO_INFO_WIDTH (trans->out_info) / in_w,
+        (gdouble) GST_VIDEO_INFO_HEIGHT (trans->out_info) / in_h);
+    return TRUE;
+  }
+
+  /* Other transforms (a crop, a flip) would leave the coordinates wrong. */
+  return FALSE;
+}
+
+const GstMetaInfo *
+vg_analysis_meta_get_info (void)
+{
+  static const GstMetaInfo *info = NULL;
+
+  if (g_once_init_enter ((GstMetaInfo **) & info)) {
+    const GstMetaInfo *i = gst_meta_register (VG_ANALYSIS_META_API_TYPE,
+        "VgAnalysisMeta", sizeof (VgAnalysisMeta), vg_analysis_meta_init,
+        vg_analysis_meta_free, vg_analysis_meta_transform);
+    g_once_init_leave ((GstMetaInfo **) & info, (GstMetaInfo *) i);
+  }
+  return info;
+}
+
+VgAnalysisMeta *
+gst_buffer_get_vg_analysis_meta (GstBuffer * buffer)
+{
+  g_return_val_if_fail (GST_IS_BUFFER (buffer), NULL);
+  return (VgAnalysisMeta *) gst_buffer_get_meta (buffer,
+      VG_ANALYSIS_META_API_TYPE);
+}
+
+VgAnalysisMeta *
+vg_analysis_meta_get_or_add (GstBuffer * buffer)
+{
+  VgAnalysisMeta *meta = gst_buffer_get_vg_analysis_meta (buffer);
+  if (meta)
+    return meta;
+  g_return_val_if_fail (gst_buffer_is_writable (buffer), NULL);
+  return (VgAnalysisMeta *) gst_buffer_add_meta (buffer, VG_ANALYSIS_META_INFO,
+      NULL);
+}
+
+/* ---- entries ---- */
+
+#define VG_DEFINE_ENTRY(Type, name, plural)                                   \
+  gint vg_analysis_meta_add_##name (VgAnalysisMeta * meta, const Type * entry) \
+  {                                                                           \
+    Type copy;                                                                \
+    g_return_val_if_fail (meta != NULL && entry != NULL, VG_ID_NONE);         \
+    copy = *entry;                                                            \
+    copy.id = meta->next_id++;                                                \
+    g_array_append_val (meta->plural, copy);                                  \
+    return copy.id;                                                           \
+  }                                                                           \
+  guint vg_analysis_meta_n_##plural (const VgAnalysisMeta * meta)             \
+  {                                                                           \
+    g_return_val_if_fail (meta != NULL, 0);                                   \
+    return meta->plural->len;                                                 \
+  }                                                                           \
+  const Type *vg_analysis_meta_get_##name (const VgAnalysisMeta * meta,       \
+      guint index)                                                            \
+  {                                                                           \
+    g_return_val_if_fail (meta != NULL, NULL);                                \
+    if (index >= meta->plural->len)                                           \
+      return NULL;                                                            \
+    return &g_array_index (meta->plural, Type, index);                        \
+  }
+
+VG_DEFINE_ENTRY (VgEllipse, ellipse, ellipses)
+VG_DEFINE_ENTRY (VgSegment, segment, segments)
+VG_DEFINE_ENTRY (VgLine, line, lines)
+VG_DEFINE_ENTRY (VgIntersection, intersection, intersections)
+VG_DEFINE_ENTRY (VgDetection, detection, detections)
+
+const VgDetection *
+vg_analysis_meta_get_detections (const VgAnalysisMeta * meta,
+    guint * n_detections)
+{
+  g_return_val_if_fail (meta != NULL, NULL);
+  if (n_detections)
+    *n_detections = meta->detections->len;
+  return meta->detections->len ? (const VgDetection *) meta->detections->data
+      : NULL;
+}
+
+const VgEllipse *
+vg_analysis_meta_find_ellipse (const VgAnalysisMeta * meta, gint id)
+{
+  g_return_val_if_fail (meta != NULL, NULL);
+  for (guint i = 0; id != VG_ID_NONE && i < meta->ellipses->len; i++)
+    if (g_array_index (meta->ellipses, VgEllipse, i).id == id)
+      return &g_array_index (meta->ellipses, VgEllipse, i);
+  return NULL;
+}
+
+const VgLine *
+vg_analysis_meta_find_line (const VgAnalysisMeta * meta, gint id)
+{
+  g_return_val_if_fail (meta != NULL, NULL);
+  for (guint i = 0; id != VG_ID_NONE && i < meta->lines->len; i++)
+    if (g_array_index (meta->lines, VgLine, i).id == id)
+      return &g_array_index (meta->lines, VgLine, i);
+  return NULL;
+}
+
+void
+vg_analysis_meta_mark_stage (VgAnalysisMeta * meta, VgStage stage)
+{
+  g_return_if_fail (meta != NULL);
+  meta->stages |= stage;
+}
+
+gboolean
+vg_analysis_meta_has_stage (const VgAnalysisMeta * meta, VgStage stage)
+{
+  g_return_val_if_fail (meta != NULL, FALSE);
+  return (meta->stages & stage) == (guint) stage;
+}
+
+/* ---- mask ---- */
+
+gboolean
+vg_analysis_meta_set_mask (VgAnalysisMeta * meta, GstBuffer * mask,
+    gint width, gint height, gint stride)
+{
+  g_return_val_if_fail (meta != NULL && GST_IS_BUFFER (mask), FALSE);
+  g_return_val_if_fail (width > 0 && height > 0 && stride >= width, FALSE);
+  g_return_val_if_fail (gst_buffer_get_size (mask) >= (gsize) stride * height,
+      FALSE);
+  if (meta->mask)
+    return FALSE;
+  meta->mask = gst_buffer_ref (mask);
+  meta->mask_width = width;
+  meta->mask_height = height;
+  meta->mask_stride = stride;
+  meta->mask_scale_x = meta->mask_scale_y = 1.0;
+  return TRUE;
+}
+
+gboolean
+vg_analysis_meta_get_mask (const VgAnalysisMeta * meta, GstBuffer ** mask,
+    gint * width, gint * height, gint * stride, gdouble * scale_x,
+    gdouble * scale_y)
+{
+  g_return_val_if_fail (meta != NULL, FALSE);
+  if (!meta->mask)
+    return FALSE;
+  if (mask)
+    *mask = meta->mask;
+  if (width)
+    *width = meta->mask_width;
+  if (height)
+    *height = meta->mask_height;
+  if (stride)
+    *stride = meta->mask_stride;
+  if (scale_x)
+    *scale_x = meta->mask_scale_x;
+  if (scale_y)
+    *scale_y = meta->mask_scale_y;
+  return TRUE;
+}
