@@ -264,7 +264,8 @@ void apply_shadow(cv::Mat& img, cv::Point2d through, double width, cv::RNG& rng)
   const cv::Point2d dir(std::cos(a), std::sin(a)), across(-dir.y, dir.x);
   const double reach = 2.0 * (img.cols + img.rows);
   const double w0 = width * rng.uniform(0.6, 1.0), w1 = width * rng.uniform(0.6, 1.4);
-  const cv::Point2d offset = across * rng.uniform(-0.3, 0.3) * width;
+  // Off-centre, so that an edge of the shadow usually crosses the pad.
+  const cv::Point2d offset = across * (rng.uniform(0, 2) ? 1 : -1) * rng.uniform(0.2, 0.6) * width;
   const std::vector<cv::Point2d> band = {through + offset - reach * dir - 0.5 * w0 * across,
                                          through + offset + reach * dir - 0.5 * w1 * across,
                                          through + offset + reach * dir + 0.5 * w1 * across,
@@ -492,7 +493,7 @@ std::vector<SceneParams> make_benchmark_set(uint32_t seed, int count, cv::Size f
 
 std::vector<SceneParams> make_approach_sequence(Pattern pattern, int frames, cv::Size frame, uint32_t seed) {
   std::vector<SceneParams> seq;
-  const double start = 40.0, end = 1.5 * std::max(frame.width, frame.height);
+  const double start = 40.0, end = 1.25 * std::max(frame.width, frame.height);
   for (int i = 0; i < frames; ++i) {
     const double t = frames > 1 ? double(i) / (frames - 1) : 0.0;
     const double ease = t * t * (3 - 2 * t);
