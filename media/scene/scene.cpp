@@ -136,9 +136,11 @@ cv::Mat make_ground(Background kind, cv::Size size, cv::RNG& rng) {
   const cv::Mat luma = octave_noise(size, luma_amp, rng);
   std::vector<cv::Mat> channels(3);
   for (int c = 0; c < 3; ++c) {
-    channels[c] = luma + base[c] + octave_noise(size, {0, 0, 0, 0, tint_amp[c], tint_amp[c]}, rng);
+    // 8-bit per channel early: a 4096 px ground texture stays small.
+    cv::Mat channel = luma + base[c] + octave_noise(size, {0, 0, 0, 0, tint_amp[c], tint_amp[c]}, rng);
+    channel.convertTo(channels[c], CV_8U);
   }
-  cv::Mat ground;
+  cv::Mat ground;  // CV_8UC3
   cv::merge(channels, ground);
   if (kind == Background::Gravel) {
     // Pebbles: small mid-grey blobs, lighter and darker than the base.
@@ -151,7 +153,7 @@ cv::Mat make_ground(Background kind, cv::Size size, cv::RNG& rng) {
     }
   }
   // Ground has no black structures that could pass for a ring.
-  cv::min(cv::max(ground, 40.0), 225.0, ground);
+  cv::min(cv::max(ground, cv::Scalar::all(40)), cv::Scalar::all(225), ground);
   return ground;
 }
 
@@ -247,7 +249,7 @@ const cv::Mat& ground_texture(Background kind, uint32_t seed, int distractors) {
   cv::Mat& t = cache[{static_cast<int>(kind), seed, distractors}];
   if (t.empty()) {
     cv::RNG ground_rng(mix(seed, kGround)), distractor_rng(mix(seed, kDistractors));
-    make_ground(kind, cv::Size(kGroundTexturePx, kGroundTexturePx), ground_rng).convertTo(t, CV_8UC3);
+    t = make_ground(kind, cv::Size(kGroundTexturePx, kGroundTexturePx), ground_rng);
     const double px_per_d = kGroundTexturePx / (2 * kGroundExtentD);
     const float c = 0.5f * kGroundTexturePx, clear = float(0.7 * px_per_d);
     draw_distractors(t, distractors, float(0.2 * px_per_d), float(2.5 * px_per_d),
@@ -382,7 +384,7 @@ Scene render_scene(const SceneParams& p) {
     img.convertTo(img, CV_32FC3);
   } else {
     cv::RNG ground_rng = stream(p, kGround), distractor_rng = stream(p, kDistractors);
-    img = make_ground(p.background, frame, ground_rng);
+    make_ground(p.background, frame, ground_rng).convertTo(img, CV_32FC3);
     const float largest = 0.3f * std::min(frame.width, frame.height);
     draw_distractors(img, p.distractors, std::min(10.f, largest), largest, pad_box, distractor_rng);
   }
