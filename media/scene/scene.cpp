@@ -71,7 +71,7 @@ cv::Matx33d pad_homography(const SceneParams& p) {
   const cv::Matx33d h = k * plane * spin;
 
   // The field's corners must stay well in front of the camera.
-  const double half = 0.5 * pattern_geometry(Pattern::Cross).field_side;
+  const double half = 0.5 * pattern_geometry(p.pattern.value_or(Pattern::Cross)).field_side;
   for (double u : {-half, half})
     for (double v : {-half, half}) {
       const cv::Vec3d q = plane * spin * cv::Vec3d(u, v, 1);
