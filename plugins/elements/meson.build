@@ -1,1 +1,17 @@
-# plugins/elements
+# plugins/elements: the vguide GStreamer plugin, one element per file.
+vguide_plugin = shared_module('gstvguide',
+  'plugin.cpp',
+  'vgcommon.cpp',
+  'gstvganalyzer.cpp',
+  'gstvgbinarize.cpp',
+  'gstvgellipsefinder.cpp',
+  'gstvgsegmentfinder.cpp',
+  'gstvglinejoiner.cpp',
+  'gstvgpatternmatcher.cpp',
+  'gstvgoverlay.cpp',
+  'gstvgdetectionsink.cpp',
+  'gstvglandingdetector.cpp',
+  cpp_args : ['-DVGUIDE_VERSION="@0@"'.format(meson.project_version())],
+  dependencies : [gst_dep, gstbase_dep, gstvideo_dep, opencv_dep, vgmeta_dep, vgvision_dep],
+  install : true,
+  install_dir : plugins_install_dir)

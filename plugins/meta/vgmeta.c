@@ -3,6 +3,15 @@
 
 #include <gst/video/video.h>
 #include <math.h>
+#include <string.h>
+
+/* A GRAY8 image the meta shares (never copies): scale_x/y map its pixels to
+ * the frame's. */
+typedef struct {
+  GstBuffer *buffer;
+  gint width, height, stride;
+  gdouble scale_x, scale_y;
+} VgImage;
 
 struct _VgAnalysisMeta {
   GstMeta meta;
@@ -15,9 +24,8 @@ struct _VgAnalysisMeta {
   GArray *intersections;  /* VgIntersection */
   GArray *detections;     /* VgDetection */
 
-  GstBuffer *mask;
-  gint mask_width, mask_height, mask_stride;
-  gdouble mask_scale_x, mask_scale_y;
+  VgImage mask;
+  VgImage blurred;
 };
 
 static const gchar *const pattern_names[] = { "cross", "triangles" };
@@ -77,9 +85,8 @@ vg_analysis_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
   m->lines = g_array_new (FALSE, FALSE, sizeof (VgLine));
   m->intersections = g_array_new (FALSE, FALSE, sizeof (VgIntersection));
   m->detections = g_array_new (FALSE, FALSE, sizeof (VgDetection));
-  m->mask = NULL;
-  m->mask_width = m->mask_height = m->mask_stride = 0;
-  m->mask_scale_x = m->mask_scale_y = 1.0;
+  memset (&m->mask, 0, sizeof m->mask);
+  memset (&m->blurred, 0, sizeof m->blurred);
   return TRUE;
 }
 
@@ -94,7 +101,8 @@ vg_analysis_meta_free (GstMeta * meta, GstBuffer * buffer)
   g_array_unref (m->lines);
   g_array_unref (m->intersections);
   g_array_unref (m->detections);
-  gst_clear_buffer (&m->mask);
+  gst_clear_buffer (&m->mask.buffer);
+  gst_clear_buffer (&m->blurred.buffer);
 }
 
 static void
@@ -109,13 +117,12 @@ copy_entries (VgAnalysisMeta * dst, const VgAnalysisMeta * src)
       src->detections->len);
   dst->next_id = src->next_id;
   dst->stages = src->stages;
-  if (src->mask)
-    dst->mask = gst_buffer_ref (src->mask);
-  dst->mask_width = src->mask_width;
-  dst->mask_height = src->mask_height;
-  dst->mask_stride = src->mask_stride;
-  dst->mask_scale_x = src->mask_scale_x;
-  dst->mask_scale_y = src->mask_scale_y;
+  dst->mask = src->mask;
+  if (dst->mask.buffer)
+    gst_buffer_ref (dst->mask.buffer);
+  dst->blurred = src->blurred;
+  if (dst->blurred.buffer)
+    gst_buffer_ref (dst->blurred.buffer);
 }
 
 /* The ellipse (cx, cy, w, h, angle) after scaling x by sx and y by sy: the
@@ -210,8 +217,10 @@ scale_entries (VgAnalysisMeta * m, gdouble sx, gdouble sy)
       d->radius_px = ring ? 0.25f * (ring->width + ring->height)
           : d->radius_px * 0.5 * (sx + sy);
   }
-  m->mask_scale_x *= sx;
-  m->mask_scale_y *= sy;
+  m->mask.scale_x *= sx;
+  m->mask.scale_y *= sy;
+  m->blurred.scale_x *= sx;
+  m->blurred.scale_y *= sy;
 }
 
 static gboolean
@@ -360,22 +369,51 @@ vg_analysis_meta_has_stage (const VgAnalysisMeta * meta, VgStage stage)
 
 /* ---- mask ---- */
 
+static gboolean
+set_image (VgImage * image, GstBuffer * buffer, gint width, gint height,
+    gint stride)
+{
+  g_return_val_if_fail (GST_IS_BUFFER (buffer), FALSE);
+  g_return_val_if_fail (width > 0 && height > 0 && stride >= width, FALSE);
+  g_return_val_if_fail (gst_buffer_get_size (buffer) >= (gsize) stride * height,
+      FALSE);
+  if (image->buffer)
+    return FALSE;
+  image->buffer = gst_buffer_ref (buffer);
+  image->width = width;
+  image->height = height;
+  image->stride = stride;
+  image->scale_x = image->scale_y = 1.0;
+  return TRUE;
+}
+
+static gboolean
+get_image (const VgImage * image, GstBuffer ** buffer, gint * width,
+    gint * height, gint * stride, gdouble * scale_x, gdouble * scale_y)
+{
+  if (!image->buffer)
+    return FALSE;
+  if (buffer)
+    *buffer = image->buffer;
+  if (width)
+    *width = image->width;
+  if (height)
+    *height = image->height;
+  if (stride)
+    *stride = image->stride;
+  if (scale_x)
+    *scale_x = image->scale_x;
+  if (scale_y)
+    *scale_y = image->scale_y;
+  return TRUE;
+}
+
 gboolean
 vg_analysis_meta_set_mask (VgAnalysisMeta * meta, GstBuffer * mask,
     gint width, gint height, gint stride)
 {
-  g_return_val_if_fail (meta != NULL && GST_IS_BUFFER (mask), FALSE);
-  g_return_val_if_fail (width > 0 && height > 0 && stride >= width, FALSE);
-  g_return_val_if_fail (gst_buffer_get_size (mask) >= (gsize) stride * height,
-      FALSE);
-  if (meta->mask)
-    return FALSE;
-  meta->mask = gst_buffer_ref (mask);
-  meta->mask_width = width;
-  meta->mask_height = height;
-  meta->mask_stride = stride;
-  meta->mask_scale_x = meta->mask_scale_y = 1.0;
-  return TRUE;
+  g_return_val_if_fail (meta != NULL, FALSE);
+  return set_image (&meta->mask, mask, width, height, stride);
 }
 
 gboolean
@@ -384,19 +422,23 @@ vg_analysis_meta_get_mask (const VgAnalysisMeta * meta, GstBuffer ** mask,
     gdouble * scale_y)
 {
   g_return_val_if_fail (meta != NULL, FALSE);
-  if (!meta->mask)
-    return FALSE;
-  if (mask)
-    *mask = meta->mask;
-  if (width)
-    *width = meta->mask_width;
-  if (height)
-    *height = meta->mask_height;
-  if (stride)
-    *stride = meta->mask_stride;
-  if (scale_x)
-    *scale_x = meta->mask_scale_x;
-  if (scale_y)
-    *scale_y = meta->mask_scale_y;
-  return TRUE;
+  return get_image (&meta->mask, mask, width, height, stride, scale_x, scale_y);
+}
+
+gboolean
+vg_analysis_meta_set_blurred (VgAnalysisMeta * meta, GstBuffer * blurred,
+    gint width, gint height, gint stride)
+{
+  g_return_val_if_fail (meta != NULL, FALSE);
+  return set_image (&meta->blurred, blurred, width, height, stride);
+}
+
+gboolean
+vg_analysis_meta_get_blurred (const VgAnalysisMeta * meta,
+    GstBuffer ** blurred, gint * width, gint * height, gint * stride,
+    gdouble * scale_x, gdouble * scale_y)
+{
+  g_return_val_if_fail (meta != NULL, FALSE);
+  return get_image (&meta->blurred, blurred, width, height, stride, scale_x,
+      scale_y);
 }

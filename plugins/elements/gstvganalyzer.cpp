@@ -1,0 +1,114 @@
+#include "gstvganalyzer.h"
+
+#include "vgcommon.h"
+
+GST_DEBUG_CATEGORY_STATIC (gst_vg_analyzer_debug);
+#define GST_CAT_DEFAULT gst_vg_analyzer_debug
+
+G_DEFINE_ABSTRACT_TYPE_WITH_CODE (GstVgAnalyzer, gst_vg_analyzer, GST_TYPE_VIDEO_FILTER,
+    GST_DEBUG_CATEGORY_INIT (gst_vg_analyzer_debug, "vganalyzer", 0,
+        "vguide in-place stage base"));
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE ("sink",
+    GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS (VG_VIDEO_CAPS));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE ("src",
+    GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS (VG_VIDEO_CAPS));
+
+/* A caps event is the format upstream has settled on: when we cannot take it,
+ * say so with the formats we can take. The probe runs before the pad's own
+ * accept-caps check, which would refuse it silently (not-negotiated). Caps
+ * queries are left alone: refusing those is part of normal negotiation. */
+static GstPadProbeReturn
+check_caps_probe (GstPad * pad, GstPadProbeInfo * info, gpointer user_data)
+{
+  GstEvent *event = GST_PAD_PROBE_INFO_EVENT (info);
+  auto *self = static_cast<GstVgAnalyzer *> (user_data);
+  GstCaps *caps = nullptr;
+
+  if (GST_EVENT_TYPE (event) != GST_EVENT_CAPS)
+    return GST_PAD_PROBE_OK;
+  gst_event_parse_caps (event, &caps);
+  GstCaps *templ = gst_pad_get_pad_template_caps (pad);
+  if (!gst_caps_can_intersect (caps, templ)) {
+    gchar *text = gst_caps_to_string (caps);
+    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION,
+        ("%s cannot take %s: it takes video/x-raw in system memory, format "
+            VG_VIDEO_FORMATS_TEXT " (add videoconvert before it)",
+            GST_ELEMENT_NAME (self), text), ("not-negotiated"));
+    g_free (text);
+  }
+  gst_caps_unref (templ);
+  return GST_PAD_PROBE_OK;
+}
+
+static gboolean
+gst_vg_analyzer_set_info (GstVideoFilter * filter, GstCaps *, GstVideoInfo * in_info,
+    GstCaps *, GstVideoInfo *)
+{
+  if (GST_VIDEO_INFO_WIDTH (in_info) < kVgMinFrameSide
+      || GST_VIDEO_INFO_HEIGHT (in_info) < kVgMinFrameSide) {
+    GST_ELEMENT_ERROR (filter, STREAM, FORMAT,
+        ("%s: frames of %dx%d are too small, the smallest is %dx%d",
+            GST_ELEMENT_NAME (filter), GST_VIDEO_INFO_WIDTH (in_info),
+            GST_VIDEO_INFO_HEIGHT (in_info), kVgMinFrameSide, kVgMinFrameSide),
+        (nullptr));
+    return FALSE;
+  }
+  return TRUE;
+}
+
+/* Instead of GstVideoFilter's, which maps every frame for writing: an
+ * analyzer only reads, so a frame shared with a tee branch is not copied. */
+static GstFlowReturn
+gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
+{
+  auto *self = GST_VG_ANALYZER (trans);
+  auto *filter = GST_VIDEO_FILTER (trans);
+  auto *klass = GST_VG_ANALYZER_GET_CLASS (self);
+  GstVideoFrame frame;
+
+  if (!filter->negotiated) {
+    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, (nullptr),
+        ("a buffer arrived before caps were set"));
+    return GST_FLOW_NOT_NEGOTIATED;
+  }
+  /* Before the map: a mapped frame holds a ref, so the buffer would no
+   * longer be writable. */
+  VgAnalysisMeta *meta = vg_analysis_meta_get_or_add (buffer);
+  const GstMapFlags flags =
+      klass->writes_pixels ? GST_MAP_READWRITE : GST_MAP_READ;
+  if (!gst_video_frame_map (&frame, &filter->in_info, buffer,
+          GstMapFlags (flags | GST_VIDEO_FRAME_MAP_FLAG_NO_REF))) {
+    GST_ELEMENT_ERROR (self, STREAM, FAILED, ("could not map the frame"), (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  GstFlowReturn ret = klass->analyze (self, &frame, meta);
+  gst_video_frame_unmap (&frame);
+  return ret;
+}
+
+static void
+gst_vg_analyzer_class_init (GstVgAnalyzerClass * klass)
+{
+  auto *element_class = GST_ELEMENT_CLASS (klass);
+  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+  auto *filter_class = GST_VIDEO_FILTER_CLASS (klass);
+
+  gst_element_class_add_static_pad_template (element_class, &sink_template);
+  gst_element_class_add_static_pad_template (element_class, &src_template);
+
+  trans_class->passthrough_on_same_caps = FALSE;
+  trans_class->transform_ip_on_passthrough = FALSE;
+  trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_vg_analyzer_transform_ip);
+  filter_class->set_info = GST_DEBUG_FUNCPTR (gst_vg_analyzer_set_info);
+
+  gst_type_mark_as_plugin_api (GST_TYPE_VG_ANALYZER, GstPluginAPIFlags (0));
+}
+
+static void
+gst_vg_analyzer_init (GstVgAnalyzer * self)
+{
+  gst_base_transform_set_in_place (GST_BASE_TRANSFORM (self), TRUE);
+  gst_pad_add_probe (GST_BASE_TRANSFORM_SINK_PAD (self),
+      GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM, check_caps_probe, self, nullptr);
+}

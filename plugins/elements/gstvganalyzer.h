@@ -1,0 +1,26 @@
+// GstVgAnalyzer: the base of the in-place landing stages. It takes the
+// formats in VG_VIDEO_FORMATS, refuses others with a message naming them,
+// refuses frames under 16x16, maps each frame (read-only unless the subclass
+// draws) and hands it with the buffer's analysis meta to `analyze`.
+#pragma once
+
+#include <gst/video/gstvideofilter.h>
+#include <vguide/vgmeta.h>
+
+G_BEGIN_DECLS
+
+#define GST_TYPE_VG_ANALYZER (gst_vg_analyzer_get_type ())
+G_DECLARE_DERIVABLE_TYPE (GstVgAnalyzer, gst_vg_analyzer, GST, VG_ANALYZER, GstVideoFilter)
+
+struct _GstVgAnalyzerClass {
+  GstVideoFilterClass parent_class;
+
+  /* TRUE for elements that draw on the frame (the overlay). */
+  gboolean writes_pixels;
+
+  /* One frame; `meta` is the buffer's analysis (added if it had none). */
+  GstFlowReturn (*analyze) (GstVgAnalyzer * self, GstVideoFrame * frame,
+      VgAnalysisMeta * meta);
+};
+
+G_END_DECLS

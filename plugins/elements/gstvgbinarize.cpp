@@ -1,0 +1,268 @@
+// vgbinarize: stage 1. Grayscale (the luma plane itself for GRAY8, I420 and
+// NV12), Gaussian blur, threshold; the mask goes on the analysis meta.
+#include "elements.h"
+#include "gstvganalyzer.h"
+#include "vgcommon.h"
+
+#include "vision/binarize.h"
+
+GST_DEBUG_CATEGORY_STATIC (gst_vg_binarize_debug);
+#define GST_CAT_DEFAULT gst_vg_binarize_debug
+
+#define GST_TYPE_VG_BINARIZE (gst_vg_binarize_get_type ())
+G_DECLARE_FINAL_TYPE (GstVgBinarize, gst_vg_binarize, GST, VG_BINARIZE, GstVgAnalyzer)
+
+static constexpr vg::BinarizeParams kDefaults{};
+#define DEFAULT_BLUR_SIZE kDefaults.blur_size
+#define DEFAULT_BLUR_SIGMA kDefaults.blur_sigma
+#define DEFAULT_METHOD kDefaults.method
+#define DEFAULT_THRESHOLD kDefaults.fixed_threshold
+#define DEFAULT_ADAPTIVE_BLOCK kDefaults.adaptive_block
+#define DEFAULT_ADAPTIVE_C kDefaults.adaptive_c
+#define DEFAULT_INVERT kDefaults.invert
+
+enum {
+  PROP_0,
+  PROP_BLUR_SIZE,
+  PROP_BLUR_SIGMA,
+  PROP_METHOD,
+  PROP_THRESHOLD,
+  PROP_ADAPTIVE_BLOCK,
+  PROP_ADAPTIVE_C,
+  PROP_INVERT,
+};
+
+/* Built in start(), freed in stop(): the buffers reused from frame to frame. */
+struct BinarizeState {
+  cv::Mat gray_storage;
+  vg::BinarizeResult result;
+};
+
+struct _GstVgBinarize {
+  GstVgAnalyzer parent;
+
+  vg::BinarizeParams settings;  /* under the object lock */
+  BinarizeState *state;
+};
+
+G_DEFINE_TYPE_WITH_CODE (GstVgBinarize, gst_vg_binarize, GST_TYPE_VG_ANALYZER,
+    GST_DEBUG_CATEGORY_INIT (gst_vg_binarize_debug, "vgbinarize", 0,
+        "vguide binarize stage"));
+GST_ELEMENT_REGISTER_DEFINE (vgbinarize, "vgbinarize", GST_RANK_NONE,
+    GST_TYPE_VG_BINARIZE);
+
+GType
+gst_vg_threshold_method_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {int (vg::ThresholdMethod::Otsu), "Otsu's global threshold", "otsu"},
+    {int (vg::ThresholdMethod::Fixed), "The fixed 'threshold'", "fixed"},
+    {int (vg::ThresholdMethod::Adaptive),
+        "Local mean minus 'adaptive-c' over 'adaptive-block'", "adaptive"},
+    {0, nullptr, nullptr},
+  };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, g_enum_register_static ("GstVgThresholdMethod", values));
+  return type;
+}
+
+static void
+gst_vg_binarize_set_property (GObject * object, guint prop_id, const GValue * value,
+    GParamSpec * pspec)
+{
+  auto *self = GST_VG_BINARIZE (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_BLUR_SIZE:
+      self->settings.blur_size = g_value_get_int (value);
+      break;
+    case PROP_BLUR_SIGMA:
+      self->settings.blur_sigma = g_value_get_double (value);
+      break;
+    case PROP_METHOD:
+      self->settings.method = vg::ThresholdMethod (g_value_get_enum (value));
+      break;
+    case PROP_THRESHOLD:
+      self->settings.fixed_threshold = g_value_get_int (value);
+      break;
+    case PROP_ADAPTIVE_BLOCK:
+      self->settings.adaptive_block = g_value_get_int (value);
+      break;
+    case PROP_ADAPTIVE_C:
+      self->settings.adaptive_c = g_value_get_double (value);
+      break;
+    case PROP_INVERT:
+      self->settings.invert = g_value_get_boolean (value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_vg_binarize_get_property (GObject * object, guint prop_id, GValue * value,
+    GParamSpec * pspec)
+{
+  auto *self = GST_VG_BINARIZE (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_BLUR_SIZE:
+      g_value_set_int (value, self->settings.blur_size);
+      break;
+    case PROP_BLUR_SIGMA:
+      g_value_set_double (value, self->settings.blur_sigma);
+      break;
+    case PROP_METHOD:
+      g_value_set_enum (value, int (self->settings.method));
+      break;
+    case PROP_THRESHOLD:
+      g_value_set_int (value, self->settings.fixed_threshold);
+      break;
+    case PROP_ADAPTIVE_BLOCK:
+      g_value_set_int (value, self->settings.adaptive_block);
+      break;
+    case PROP_ADAPTIVE_C:
+      g_value_set_double (value, self->settings.adaptive_c);
+      break;
+    case PROP_INVERT:
+      g_value_set_boolean (value, self->settings.invert);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static gboolean
+gst_vg_binarize_start (GstBaseTransform * trans)
+{
+  auto *self = GST_VG_BINARIZE (trans);
+  self->state = new BinarizeState ();
+  return TRUE;
+}
+
+static gboolean
+gst_vg_binarize_stop (GstBaseTransform * trans)
+{
+  auto *self = GST_VG_BINARIZE (trans);
+  delete self->state;
+  self->state = nullptr;
+  return TRUE;
+}
+
+static GstFlowReturn
+gst_vg_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
+    VgAnalysisMeta * meta)
+{
+  auto *self = GST_VG_BINARIZE (analyzer);
+  BinarizeState & state = *self->state;
+
+  GST_OBJECT_LOCK (self);
+  const vg::Binarizer binarizer (self->settings);
+  GST_OBJECT_UNLOCK (self);
+
+  const vg::FrameView view = vgst::frame_view (frame);
+  const cv::Mat gray = vg::gray_view (view, state.gray_storage);
+
+  /* The mask and the blurred frame are written straight into the buffers
+   * that travel on the meta (OpenCV keeps a destination of the right size
+   * and type; if it did not, they are copied there). */
+  const gsize size = gsize (view.width) * gsize (view.height);
+  GstBuffer *mask = gst_buffer_new_allocate (nullptr, size, nullptr);
+  GstBuffer *blurred = gst_buffer_new_allocate (nullptr, size, nullptr);
+  bool mapped;
+  {
+    vgst::BufferMap mask_map (mask, GST_MAP_WRITE);
+    vgst::BufferMap blurred_map (blurred, GST_MAP_WRITE);
+    mapped = mask_map.ok () && blurred_map.ok ();
+    if (mapped) {
+      const cv::Mat mask_mat (view.height, view.width, CV_8UC1, mask_map.data ());
+      const cv::Mat blurred_mat (view.height, view.width, CV_8UC1, blurred_map.data ());
+      state.result.mask = mask_mat;
+      state.result.blurred = blurred_mat;
+      binarizer.run (gray, state.result);
+      if (state.result.mask.data != mask_mat.data)
+        state.result.mask.copyTo (mask_mat);
+      if (state.result.blurred.data != blurred_mat.data)
+        state.result.blurred.copyTo (blurred_mat);
+      state.result.mask.release ();
+      state.result.blurred.release ();
+    }
+  }
+  if (mapped && (!vg_analysis_meta_set_mask (meta, mask, view.width, view.height, view.width)
+          || !vg_analysis_meta_set_blurred (meta, blurred, view.width, view.height,
+              view.width)))
+    GST_WARNING_OBJECT (self, "the frame has a mask already (two vgbinarize?): kept it");
+  gst_buffer_unref (mask);
+  gst_buffer_unref (blurred);
+  if (!mapped) {
+    GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("could not map the mask"), (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  vg_analysis_meta_mark_stage (meta, VG_STAGE_BINARIZE);
+  GST_LOG_OBJECT (self, "threshold %.1f", state.result.threshold);
+  return GST_FLOW_OK;
+}
+
+static void
+gst_vg_binarize_class_init (GstVgBinarizeClass * klass)
+{
+  auto *gobject_class = G_OBJECT_CLASS (klass);
+  auto *element_class = GST_ELEMENT_CLASS (klass);
+  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+  auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
+
+  gobject_class->set_property = gst_vg_binarize_set_property;
+  gobject_class->get_property = gst_vg_binarize_get_property;
+
+  g_object_class_install_property (gobject_class, PROP_BLUR_SIZE,
+      vgst::param_int ("blur-size", "Blur size",
+          "Side in px of the Gaussian kernel applied before the threshold "
+          "(an even size is rounded up to odd; 0 or 1 = no blur)", 0, 63,
+          DEFAULT_BLUR_SIZE));
+  g_object_class_install_property (gobject_class, PROP_BLUR_SIGMA,
+      vgst::param_double ("blur-sigma", "Blur sigma",
+          "Standard deviation in px of the blur (0 = derived from blur-size, as "
+          "OpenCV does)", 0.0, 32.0, DEFAULT_BLUR_SIGMA));
+  g_object_class_install_property (gobject_class, PROP_METHOD,
+      vgst::param_enum ("method", "Method", "How the threshold is chosen",
+          GST_TYPE_VG_THRESHOLD_METHOD, int (DEFAULT_METHOD)));
+  g_object_class_install_property (gobject_class, PROP_THRESHOLD,
+      vgst::param_int ("threshold", "Threshold",
+          "Gray level for method=fixed: darker pixels are ink", 0, 255,
+          DEFAULT_THRESHOLD));
+  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_BLOCK,
+      vgst::param_int ("adaptive-block", "Adaptive block",
+          "Side in px of the neighbourhood for method=adaptive (an even size is "
+          "rounded up to odd)", 3, 255, DEFAULT_ADAPTIVE_BLOCK));
+  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_C,
+      vgst::param_double ("adaptive-c", "Adaptive C",
+          "For method=adaptive: a pixel is ink when darker than its "
+          "neighbourhood's mean by more than this many gray levels", -255.0, 255.0,
+          DEFAULT_ADAPTIVE_C));
+  g_object_class_install_property (gobject_class, PROP_INVERT,
+      vgst::param_boolean ("invert", "Invert",
+          "Light ink on a dark pad: the light pixels are the pattern", DEFAULT_INVERT));
+
+  gst_element_class_set_static_metadata (element_class, "vguide binarize",
+      "Filter/Analyzer/Video",
+      "Landing stage 1: thresholds the frame into an ink mask on the analysis meta",
+      "vguide");
+
+  trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_binarize_start);
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_binarize_stop);
+  analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_binarize_analyze);
+
+  gst_type_mark_as_plugin_api (GST_TYPE_VG_THRESHOLD_METHOD, GstPluginAPIFlags (0));
+}
+
+static void
+gst_vg_binarize_init (GstVgBinarize * self)
+{
+  self->settings = kDefaults;
+  self->state = nullptr;
+}

@@ -1,0 +1,168 @@
+// vgellipsefinder: stage 2. Rings in the mask vgbinarize put on the meta.
+#include "elements.h"
+#include "gstvganalyzer.h"
+#include "vgcommon.h"
+
+#include "vision/ellipse_finder.h"
+
+GST_DEBUG_CATEGORY_STATIC (gst_vg_ellipse_finder_debug);
+#define GST_CAT_DEFAULT gst_vg_ellipse_finder_debug
+
+#define GST_TYPE_VG_ELLIPSE_FINDER (gst_vg_ellipse_finder_get_type ())
+G_DECLARE_FINAL_TYPE (GstVgEllipseFinder, gst_vg_ellipse_finder, GST, VG_ELLIPSE_FINDER,
+    GstVgAnalyzer)
+
+static constexpr vg::EllipseParams kDefaults{};
+#define DEFAULT_MIN_RADIUS kDefaults.min_radius
+#define DEFAULT_MAX_RADIUS kDefaults.max_radius
+#define DEFAULT_AREA_TOLERANCE kDefaults.area_tolerance
+#define DEFAULT_MAX_AXIS_RATIO kDefaults.max_axis_ratio
+#define DEFAULT_MAX_ELLIPSES kDefaults.max_ellipses
+
+enum {
+  PROP_0,
+  PROP_MIN_RADIUS,
+  PROP_MAX_RADIUS,
+  PROP_AREA_TOLERANCE,
+  PROP_MAX_AXIS_RATIO,
+  PROP_MAX_ELLIPSES,
+};
+
+struct _GstVgEllipseFinder {
+  GstVgAnalyzer parent;
+
+  vg::EllipseParams settings;  /* under the object lock */
+};
+
+G_DEFINE_TYPE_WITH_CODE (GstVgEllipseFinder, gst_vg_ellipse_finder, GST_TYPE_VG_ANALYZER,
+    GST_DEBUG_CATEGORY_INIT (gst_vg_ellipse_finder_debug, "vgellipsefinder", 0,
+        "vguide ellipse stage"));
+GST_ELEMENT_REGISTER_DEFINE (vgellipsefinder, "vgellipsefinder", GST_RANK_NONE,
+    GST_TYPE_VG_ELLIPSE_FINDER);
+
+static void
+gst_vg_ellipse_finder_set_property (GObject * object, guint prop_id,
+    const GValue * value, GParamSpec * pspec)
+{
+  auto *self = GST_VG_ELLIPSE_FINDER (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_MIN_RADIUS:
+      self->settings.min_radius = g_value_get_float (value);
+      break;
+    case PROP_MAX_RADIUS:
+      self->settings.max_radius = g_value_get_float (value);
+      break;
+    case PROP_AREA_TOLERANCE:
+      self->settings.area_tolerance = g_value_get_float (value);
+      break;
+    case PROP_MAX_AXIS_RATIO:
+      self->settings.max_axis_ratio = g_value_get_float (value);
+      break;
+    case PROP_MAX_ELLIPSES:
+      self->settings.max_ellipses = g_value_get_int (value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_vg_ellipse_finder_get_property (GObject * object, guint prop_id, GValue * value,
+    GParamSpec * pspec)
+{
+  auto *self = GST_VG_ELLIPSE_FINDER (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_MIN_RADIUS:
+      g_value_set_float (value, self->settings.min_radius);
+      break;
+    case PROP_MAX_RADIUS:
+      g_value_set_float (value, self->settings.max_radius);
+      break;
+    case PROP_AREA_TOLERANCE:
+      g_value_set_float (value, self->settings.area_tolerance);
+      break;
+    case PROP_MAX_AXIS_RATIO:
+      g_value_set_float (value, self->settings.max_axis_ratio);
+      break;
+    case PROP_MAX_ELLIPSES:
+      g_value_set_int (value, self->settings.max_ellipses);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static GstFlowReturn
+gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
+    VgAnalysisMeta * meta)
+{
+  auto *self = GST_VG_ELLIPSE_FINDER (analyzer);
+
+  GST_OBJECT_LOCK (self);
+  const vg::EllipseFinder finder (self->settings);
+  GST_OBJECT_UNLOCK (self);
+
+  vgst::ImageView mask;
+  if (!mask.load_mask (meta, cv::Size (GST_VIDEO_FRAME_WIDTH (frame),
+              GST_VIDEO_FRAME_HEIGHT (frame)))) {
+    GST_ELEMENT_ERROR (self, CORE, FAILED,
+        ("%s needs the binary mask: add vgbinarize upstream", GST_ELEMENT_NAME (self)),
+        ("the frame's analysis meta has no mask"));
+    return GST_FLOW_ERROR;
+  }
+  const std::vector<vg::Ellipse> ellipses = finder.run (mask.mat ());
+  vgst::add_ellipses (meta, ellipses);
+  vg_analysis_meta_mark_stage (meta, VG_STAGE_ELLIPSES);
+  GST_LOG_OBJECT (self, "%zu ellipses", ellipses.size ());
+  return GST_FLOW_OK;
+}
+
+static void
+gst_vg_ellipse_finder_class_init (GstVgEllipseFinderClass * klass)
+{
+  auto *gobject_class = G_OBJECT_CLASS (klass);
+  auto *element_class = GST_ELEMENT_CLASS (klass);
+  auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
+
+  gobject_class->set_property = gst_vg_ellipse_finder_set_property;
+  gobject_class->get_property = gst_vg_ellipse_finder_get_property;
+
+  g_object_class_install_property (gobject_class, PROP_MIN_RADIUS,
+      vgst::param_float ("min-radius", "Minimum radius",
+          "Smallest ring kept, as the mean radius in px of its outer edge", 1.f,
+          100000.f, DEFAULT_MIN_RADIUS));
+  g_object_class_install_property (gobject_class, PROP_MAX_RADIUS,
+      vgst::param_float ("max-radius", "Maximum radius",
+          "Largest ring kept, mean outer radius in px (0 = no limit)", 0.f, 100000.f,
+          DEFAULT_MAX_RADIUS));
+  g_object_class_install_property (gobject_class, PROP_AREA_TOLERANCE,
+      vgst::param_float ("area-tolerance", "Area tolerance",
+          "A contour is a ring when its area differs from its fitted ellipse's by at "
+          "most this fraction of the ellipse's", 0.f, 1.f, DEFAULT_AREA_TOLERANCE));
+  g_object_class_install_property (gobject_class, PROP_MAX_AXIS_RATIO,
+      vgst::param_float ("max-axis-ratio", "Maximum axis ratio",
+          "Largest major/minor axis ratio kept (4 = seen up to about 75 degrees "
+          "from straight above)", 1.f, 20.f, DEFAULT_MAX_AXIS_RATIO));
+  g_object_class_install_property (gobject_class, PROP_MAX_ELLIPSES,
+      vgst::param_int ("max-ellipses", "Maximum ellipses",
+          "At most this many rings a frame, those whose area agrees best", 1, 1024,
+          DEFAULT_MAX_ELLIPSES));
+
+  gst_element_class_set_static_metadata (element_class, "vguide ellipse finder",
+      "Filter/Analyzer/Video",
+      "Landing stage 2: finds the rings in vgbinarize's mask", "vguide");
+
+  analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_ellipse_finder_analyze);
+}
+
+static void
+gst_vg_ellipse_finder_init (GstVgEllipseFinder * self)
+{
+  self->settings = kDefaults;
+}

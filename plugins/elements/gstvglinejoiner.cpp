@@ -1,0 +1,184 @@
+// vglinejoiner: stage 4. Collinear segments become one line; the lines of
+// each region are intersected pairwise.
+#include "elements.h"
+#include "gstvganalyzer.h"
+#include "vgcommon.h"
+
+#include "vision/line_joiner.h"
+
+GST_DEBUG_CATEGORY_STATIC (gst_vg_line_joiner_debug);
+#define GST_CAT_DEFAULT gst_vg_line_joiner_debug
+
+#define GST_TYPE_VG_LINE_JOINER (gst_vg_line_joiner_get_type ())
+G_DECLARE_FINAL_TYPE (GstVgLineJoiner, gst_vg_line_joiner, GST, VG_LINE_JOINER, GstVgAnalyzer)
+
+static constexpr vg::JoinParams kDefaults{};
+#define DEFAULT_ANGLE_TOLERANCE kDefaults.angle_tolerance_deg
+#define DEFAULT_DISTANCE_TOLERANCE kDefaults.distance_tolerance
+#define DEFAULT_MIN_INTERSECTION_ANGLE kDefaults.min_intersection_angle_deg
+#define DEFAULT_EXTENSION kDefaults.extension
+
+enum {
+  PROP_0,
+  PROP_ANGLE_TOLERANCE,
+  PROP_DISTANCE_TOLERANCE,
+  PROP_MIN_INTERSECTION_ANGLE,
+  PROP_EXTENSION,
+};
+
+struct JoinerState {
+  cv::Mat gray_storage;
+};
+
+struct _GstVgLineJoiner {
+  GstVgAnalyzer parent;
+
+  vg::JoinParams settings;  /* under the object lock */
+  JoinerState *state;
+};
+
+G_DEFINE_TYPE_WITH_CODE (GstVgLineJoiner, gst_vg_line_joiner, GST_TYPE_VG_ANALYZER,
+    GST_DEBUG_CATEGORY_INIT (gst_vg_line_joiner_debug, "vglinejoiner", 0,
+        "vguide line joining stage"));
+GST_ELEMENT_REGISTER_DEFINE (vglinejoiner, "vglinejoiner", GST_RANK_NONE,
+    GST_TYPE_VG_LINE_JOINER);
+
+static void
+gst_vg_line_joiner_set_property (GObject * object, guint prop_id, const GValue * value,
+    GParamSpec * pspec)
+{
+  auto *self = GST_VG_LINE_JOINER (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_ANGLE_TOLERANCE:
+      self->settings.angle_tolerance_deg = g_value_get_float (value);
+      break;
+    case PROP_DISTANCE_TOLERANCE:
+      self->settings.distance_tolerance = g_value_get_float (value);
+      break;
+    case PROP_MIN_INTERSECTION_ANGLE:
+      self->settings.min_intersection_angle_deg = g_value_get_float (value);
+      break;
+    case PROP_EXTENSION:
+      self->settings.extension = g_value_get_float (value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_vg_line_joiner_get_property (GObject * object, guint prop_id, GValue * value,
+    GParamSpec * pspec)
+{
+  auto *self = GST_VG_LINE_JOINER (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_ANGLE_TOLERANCE:
+      g_value_set_float (value, self->settings.angle_tolerance_deg);
+      break;
+    case PROP_DISTANCE_TOLERANCE:
+      g_value_set_float (value, self->settings.distance_tolerance);
+      break;
+    case PROP_MIN_INTERSECTION_ANGLE:
+      g_value_set_float (value, self->settings.min_intersection_angle_deg);
+      break;
+    case PROP_EXTENSION:
+      g_value_set_float (value, self->settings.extension);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static gboolean
+gst_vg_line_joiner_start (GstBaseTransform * trans)
+{
+  GST_VG_LINE_JOINER (trans)->state = new JoinerState ();
+  return TRUE;
+}
+
+static gboolean
+gst_vg_line_joiner_stop (GstBaseTransform * trans)
+{
+  auto *self = GST_VG_LINE_JOINER (trans);
+  delete self->state;
+  self->state = nullptr;
+  return TRUE;
+}
+
+static GstFlowReturn
+gst_vg_line_joiner_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
+    VgAnalysisMeta * meta)
+{
+  auto *self = GST_VG_LINE_JOINER (analyzer);
+
+  GST_OBJECT_LOCK (self);
+  const vg::LineJoiner joiner (self->settings);
+  GST_OBJECT_UNLOCK (self);
+
+  if (!vg_analysis_meta_has_stage (meta, VG_STAGE_SEGMENTS)) {
+    GST_ELEMENT_ERROR (self, CORE, FAILED,
+        ("%s needs segments: add vgsegmentfinder upstream", GST_ELEMENT_NAME (self)),
+        ("the frame's analysis meta has no segment stage"));
+    return GST_FLOW_ERROR;
+  }
+  vgst::ImageView blurred;
+  const cv::Mat gray = vgst::edge_image (meta, frame, blurred, self->state->gray_storage);
+  const vgst::Analysis upstream = vgst::read_analysis (meta);
+  const vg::JoinResult joined = joiner.run (upstream.segments, upstream.ellipses, gray);
+  vgst::add_joined (meta, upstream, joined);
+  vg_analysis_meta_mark_stage (meta, VG_STAGE_LINES);
+  GST_LOG_OBJECT (self, "%zu lines, %zu intersections", joined.lines.size (),
+      joined.intersections.size ());
+  return GST_FLOW_OK;
+}
+
+static void
+gst_vg_line_joiner_class_init (GstVgLineJoinerClass * klass)
+{
+  auto *gobject_class = G_OBJECT_CLASS (klass);
+  auto *element_class = GST_ELEMENT_CLASS (klass);
+  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+  auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
+
+  gobject_class->set_property = gst_vg_line_joiner_set_property;
+  gobject_class->get_property = gst_vg_line_joiner_get_property;
+
+  g_object_class_install_property (gobject_class, PROP_ANGLE_TOLERANCE,
+      vgst::param_float ("angle-tolerance", "Angle tolerance",
+          "Segments whose directions differ by at most this many degrees may join", 0.f,
+          45.f, DEFAULT_ANGLE_TOLERANCE));
+  g_object_class_install_property (gobject_class, PROP_DISTANCE_TOLERANCE,
+      vgst::param_float ("distance-tolerance", "Distance tolerance",
+          "Segments may join when their perpendicular distance is at most this "
+          "fraction of the region's radius", 0.f, 1.f, DEFAULT_DISTANCE_TOLERANCE));
+  g_object_class_install_property (gobject_class, PROP_MIN_INTERSECTION_ANGLE,
+      vgst::param_float ("min-intersection-angle", "Minimum intersection angle",
+          "Lines closer to parallel than this many degrees are not intersected", 0.f,
+          90.f, DEFAULT_MIN_INTERSECTION_ANGLE));
+  g_object_class_install_property (gobject_class, PROP_EXTENSION,
+      vgst::param_float ("extension", "Extension",
+          "An intersection may lie this fraction of a line's length beyond its ends",
+          0.f, 4.f, DEFAULT_EXTENSION));
+
+  gst_element_class_set_static_metadata (element_class, "vguide line joiner",
+      "Filter/Analyzer/Video",
+      "Landing stage 4: joins collinear segments into lines and intersects them",
+      "vguide");
+
+  trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_line_joiner_start);
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_line_joiner_stop);
+  analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_line_joiner_analyze);
+}
+
+static void
+gst_vg_line_joiner_init (GstVgLineJoiner * self)
+{
+  self->settings = kDefaults;
+  self->state = nullptr;
+}

@@ -1,0 +1,243 @@
+// vgpatternmatcher: stage 5. The cross and triangles rules over the joined
+// lines; each detection goes on the analysis meta and, for generic tools, as a
+// GstVideoRegionOfInterestMeta.
+#include "elements.h"
+#include "gstvganalyzer.h"
+#include "vgcommon.h"
+
+#include "vision/pattern_matcher.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+GST_DEBUG_CATEGORY_STATIC (gst_vg_pattern_matcher_debug);
+#define GST_CAT_DEFAULT gst_vg_pattern_matcher_debug
+
+#define GST_TYPE_VG_PATTERN_MATCHER (gst_vg_pattern_matcher_get_type ())
+G_DECLARE_FINAL_TYPE (GstVgPatternMatcher, gst_vg_pattern_matcher, GST, VG_PATTERN_MATCHER,
+    GstVgAnalyzer)
+
+static constexpr vg::MatchParams kDefaults{};
+#define DEFAULT_PATTERNS \
+  guint ((kDefaults.cross ? GST_VG_PATTERN_CROSS : 0) | \
+      (kDefaults.triangles ? GST_VG_PATTERN_TRIANGLES : 0))
+#define DEFAULT_CENTER_TOLERANCE kDefaults.center_tolerance
+#define DEFAULT_MIN_SCORE kDefaults.min_score
+#define DEFAULT_FRAME_MIN_SIZE kDefaults.frame_min_size
+
+enum {
+  PROP_0,
+  PROP_PATTERNS,
+  PROP_CENTER_TOLERANCE,
+  PROP_MIN_SCORE,
+  PROP_FRAME_MIN_SIZE,
+};
+
+struct _GstVgPatternMatcher {
+  GstVgAnalyzer parent;
+
+  vg::MatchParams settings;  /* under the object lock */
+};
+
+G_DEFINE_TYPE_WITH_CODE (GstVgPatternMatcher, gst_vg_pattern_matcher, GST_TYPE_VG_ANALYZER,
+    GST_DEBUG_CATEGORY_INIT (gst_vg_pattern_matcher_debug, "vgpatternmatcher", 0,
+        "vguide pattern stage"));
+GST_ELEMENT_REGISTER_DEFINE (vgpatternmatcher, "vgpatternmatcher", GST_RANK_NONE,
+    GST_TYPE_VG_PATTERN_MATCHER);
+
+GType
+gst_vg_pattern_flags_get_type (void)
+{
+  static GType type = 0;
+  static const GFlagsValue values[] = {
+    {GST_VG_PATTERN_CROSS, "The symmetric cross (position only)", "cross"},
+    {GST_VG_PATTERN_TRIANGLES, "The triangles (position and heading)", "triangles"},
+    {0, nullptr, nullptr},
+  };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, g_flags_register_static ("GstVgPatternFlags", values));
+  return type;
+}
+
+static void
+gst_vg_pattern_matcher_set_property (GObject * object, guint prop_id,
+    const GValue * value, GParamSpec * pspec)
+{
+  auto *self = GST_VG_PATTERN_MATCHER (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_PATTERNS:{
+      const guint flags = g_value_get_flags (value);
+      self->settings.cross = (flags & GST_VG_PATTERN_CROSS) != 0;
+      self->settings.triangles = (flags & GST_VG_PATTERN_TRIANGLES) != 0;
+      break;
+    }
+    case PROP_CENTER_TOLERANCE:
+      self->settings.center_tolerance = g_value_get_float (value);
+      break;
+    case PROP_MIN_SCORE:
+      self->settings.min_score = g_value_get_float (value);
+      break;
+    case PROP_FRAME_MIN_SIZE:
+      self->settings.frame_min_size = g_value_get_float (value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_vg_pattern_matcher_get_property (GObject * object, guint prop_id, GValue * value,
+    GParamSpec * pspec)
+{
+  auto *self = GST_VG_PATTERN_MATCHER (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_PATTERNS:
+      g_value_set_flags (value, (self->settings.cross ? GST_VG_PATTERN_CROSS : 0) |
+          (self->settings.triangles ? GST_VG_PATTERN_TRIANGLES : 0));
+      break;
+    case PROP_CENTER_TOLERANCE:
+      g_value_set_float (value, self->settings.center_tolerance);
+      break;
+    case PROP_MIN_SCORE:
+      g_value_set_float (value, self->settings.min_score);
+      break;
+    case PROP_FRAME_MIN_SIZE:
+      g_value_set_float (value, self->settings.frame_min_size);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+/* The detection's box for the ROI meta: its ring's bounding box, or (close
+ * range) the box of the intersections it was matched from. */
+static cv::Rect
+detection_box (const vg::Detection & d, const vgst::Analysis & upstream, cv::Size frame)
+{
+  cv::Rect box;
+  if (d.region >= 0 && size_t (d.region) < upstream.ellipses.size ()) {
+    box = upstream.ellipses[size_t (d.region)].rect ().boundingRect ();
+  } else {
+    std::vector<cv::Point2f> points{d.center};
+    for (int i : d.intersections)
+      if (i >= 0 && size_t (i) < upstream.intersections.size ())
+        points.push_back (upstream.intersections[size_t (i)].point);
+    box = cv::boundingRect (points);
+  }
+  return box & cv::Rect (0, 0, frame.width, frame.height);
+}
+
+static void
+add_detection (GstVgPatternMatcher * self, GstBuffer * buffer, VgAnalysisMeta * meta,
+    const vgst::Analysis & upstream, const vg::Detection & d, cv::Size frame)
+{
+  VgDetection v{};
+  v.parent = upstream.region_id (d.region);
+  v.pattern = d.pattern == vg::Pattern::Triangles ? VG_PATTERN_TRIANGLES : VG_PATTERN_CROSS;
+  v.x = d.center.x;
+  v.y = d.center.y;
+  v.has_heading = d.heading_deg.has_value ();
+  v.heading_deg = d.heading_deg.value_or (0.f);
+  v.has_radius = d.radius_px.has_value ();
+  v.radius_px = d.radius_px.value_or (0.f);
+  v.score = d.score;
+  const gint id = vg_analysis_meta_add_detection (meta, &v);
+
+  const cv::Rect box = detection_box (d, upstream, frame);
+  GstVideoRegionOfInterestMeta *roi = gst_buffer_add_video_region_of_interest_meta (buffer,
+      vg_pattern_to_string (v.pattern), guint (box.x), guint (box.y), guint (box.width),
+      guint (box.height));
+  roi->id = id;
+  GstStructure *params = gst_structure_new ("vguide-detection",
+      "x", G_TYPE_DOUBLE, double (v.x), "y", G_TYPE_DOUBLE, double (v.y),
+      "score", G_TYPE_DOUBLE, double (v.score), nullptr);
+  if (v.has_heading)
+    gst_structure_set (params, "heading_deg", G_TYPE_DOUBLE, double (v.heading_deg), nullptr);
+  if (v.has_radius)
+    gst_structure_set (params, "radius_px", G_TYPE_DOUBLE, double (v.radius_px), nullptr);
+  gst_video_region_of_interest_meta_add_param (roi, params);
+  GST_LOG_OBJECT (self, "%s at (%.2f, %.2f) score %.3f", vg_pattern_to_string (v.pattern),
+      v.x, v.y, v.score);
+}
+
+static GstFlowReturn
+gst_vg_pattern_matcher_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
+    VgAnalysisMeta * meta)
+{
+  auto *self = GST_VG_PATTERN_MATCHER (analyzer);
+  const cv::Size size (GST_VIDEO_FRAME_WIDTH (frame), GST_VIDEO_FRAME_HEIGHT (frame));
+
+  GST_OBJECT_LOCK (self);
+  const vg::PatternMatcher matcher (self->settings);
+  GST_OBJECT_UNLOCK (self);
+
+  if (!vg_analysis_meta_has_stage (meta, VG_STAGE_LINES)) {
+    GST_ELEMENT_ERROR (self, CORE, FAILED,
+        ("%s needs joined lines: add vglinejoiner upstream", GST_ELEMENT_NAME (self)),
+        ("the frame's analysis meta has no line stage"));
+    return GST_FLOW_ERROR;
+  }
+  vgst::ImageView mask;
+  if (!mask.load_mask (meta, size)) {
+    GST_ELEMENT_ERROR (self, CORE, FAILED,
+        ("%s needs the binary mask: add vgbinarize upstream", GST_ELEMENT_NAME (self)),
+        ("the frame's analysis meta has no mask"));
+    return GST_FLOW_ERROR;
+  }
+  const vgst::Analysis upstream = vgst::read_analysis (meta);
+  const std::vector<vg::Detection> detections = matcher.run (upstream.lines,
+      upstream.intersections, upstream.ellipses, mask.mat ());
+  for (const vg::Detection & d : detections)
+    add_detection (self, frame->buffer, meta, upstream, d, size);
+  vg_analysis_meta_mark_stage (meta, VG_STAGE_PATTERNS);
+  return GST_FLOW_OK;
+}
+
+static void
+gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
+{
+  auto *gobject_class = G_OBJECT_CLASS (klass);
+  auto *element_class = GST_ELEMENT_CLASS (klass);
+  auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
+
+  gobject_class->set_property = gst_vg_pattern_matcher_set_property;
+  gobject_class->get_property = gst_vg_pattern_matcher_get_property;
+
+  g_object_class_install_property (gobject_class, PROP_PATTERNS,
+      vgst::param_flags ("patterns", "Patterns", "The patterns looked for",
+          GST_TYPE_VG_PATTERN_FLAGS, DEFAULT_PATTERNS));
+  g_object_class_install_property (gobject_class, PROP_CENTER_TOLERANCE,
+      vgst::param_float ("center-tolerance", "Centre tolerance",
+          "Largest distance between the figure's centre and its ring's, as a "
+          "fraction of the ring's radius", 0.f, 1.f, DEFAULT_CENTER_TOLERANCE));
+  g_object_class_install_property (gobject_class, PROP_MIN_SCORE,
+      vgst::param_float ("min-score", "Minimum score",
+          "Detections scoring below this are dropped", 0.f, 1.f, DEFAULT_MIN_SCORE));
+  g_object_class_install_property (gobject_class, PROP_FRAME_MIN_SIZE,
+      vgst::param_float ("frame-min-size", "Frame minimum size",
+          "Without a ring (close range), the figure's smallest size as a fraction of "
+          "the frame's smaller side", 0.f, 1.f, DEFAULT_FRAME_MIN_SIZE));
+
+  gst_element_class_set_static_metadata (element_class, "vguide pattern matcher",
+      "Filter/Analyzer/Video",
+      "Landing stage 5: finds the cross and triangles patterns and their heading",
+      "vguide");
+
+  analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_pattern_matcher_analyze);
+
+  gst_type_mark_as_plugin_api (GST_TYPE_VG_PATTERN_FLAGS, GstPluginAPIFlags (0));
+}
+
+static void
+gst_vg_pattern_matcher_init (GstVgPatternMatcher * self)
+{
+  self->settings = kDefaults;
+}

@@ -1,0 +1,289 @@
+// vgsegmentfinder: stage 3. Straight edge segments inside each ring, over the
+// whole frame, or over the frame when the rings give nothing.
+#include "elements.h"
+#include "gstvganalyzer.h"
+#include "vgcommon.h"
+
+#include "vision/landing_detector.h"
+#include "vision/segment_finder.h"
+
+GST_DEBUG_CATEGORY_STATIC (gst_vg_segment_finder_debug);
+#define GST_CAT_DEFAULT gst_vg_segment_finder_debug
+
+#define GST_TYPE_VG_SEGMENT_FINDER (gst_vg_segment_finder_get_type ())
+G_DECLARE_FINAL_TYPE (GstVgSegmentFinder, gst_vg_segment_finder, GST, VG_SEGMENT_FINDER,
+    GstVgAnalyzer)
+
+static constexpr vg::SegmentParams kDefaults{};
+#define DEFAULT_SCOPE kDefaults.scope
+#define DEFAULT_CANNY_LOW kDefaults.canny_low
+#define DEFAULT_CANNY_HIGH kDefaults.canny_high
+#define DEFAULT_HOUGH_THRESHOLD kDefaults.hough_threshold
+#define DEFAULT_MIN_LENGTH kDefaults.min_length
+#define DEFAULT_MAX_GAP kDefaults.max_gap
+#define DEFAULT_REGION_RADIUS kDefaults.region_radius
+#define DEFAULT_NORMALIZED_RADIUS kDefaults.normalized_radius
+#define DEFAULT_FRAME_MAX_SIDE kDefaults.frame_max_side
+
+enum {
+  PROP_0,
+  PROP_SCOPE,
+  PROP_CANNY_LOW,
+  PROP_CANNY_HIGH,
+  PROP_HOUGH_THRESHOLD,
+  PROP_MIN_LENGTH,
+  PROP_MAX_GAP,
+  PROP_REGION_RADIUS,
+  PROP_NORMALIZED_RADIUS,
+  PROP_FRAME_MAX_SIDE,
+};
+
+struct SegmentState {
+  cv::Mat gray_storage;
+};
+
+struct _GstVgSegmentFinder {
+  GstVgAnalyzer parent;
+
+  vg::SegmentParams settings;  /* under the object lock */
+  SegmentState *state;
+};
+
+G_DEFINE_TYPE_WITH_CODE (GstVgSegmentFinder, gst_vg_segment_finder, GST_TYPE_VG_ANALYZER,
+    GST_DEBUG_CATEGORY_INIT (gst_vg_segment_finder_debug, "vgsegmentfinder", 0,
+        "vguide segment stage"));
+GST_ELEMENT_REGISTER_DEFINE (vgsegmentfinder, "vgsegmentfinder", GST_RANK_NONE,
+    GST_TYPE_VG_SEGMENT_FINDER);
+
+GType
+gst_vg_segment_scope_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {int (vg::SegmentScope::Ellipses), "Inside each ring only", "ellipses"},
+    {int (vg::SegmentScope::Frame), "Over the whole frame only", "frame"},
+    {int (vg::SegmentScope::EllipsesThenFrame),
+        "Inside each ring; over the frame when there is no ring or the rings' "
+          "segments match no pattern", "ellipses-then-frame"},
+    {0, nullptr, nullptr},
+  };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, g_enum_register_static ("GstVgSegmentScope", values));
+  return type;
+}
+
+static void
+gst_vg_segment_finder_set_property (GObject * object, guint prop_id,
+    const GValue * value, GParamSpec * pspec)
+{
+  auto *self = GST_VG_SEGMENT_FINDER (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_SCOPE:
+      self->settings.scope = vg::SegmentScope (g_value_get_enum (value));
+      break;
+    case PROP_CANNY_LOW:
+      self->settings.canny_low = g_value_get_double (value);
+      break;
+    case PROP_CANNY_HIGH:
+      self->settings.canny_high = g_value_get_double (value);
+      break;
+    case PROP_HOUGH_THRESHOLD:
+      self->settings.hough_threshold = g_value_get_int (value);
+      break;
+    case PROP_MIN_LENGTH:
+      self->settings.min_length = g_value_get_float (value);
+      break;
+    case PROP_MAX_GAP:
+      self->settings.max_gap = g_value_get_float (value);
+      break;
+    case PROP_REGION_RADIUS:
+      self->settings.region_radius = g_value_get_float (value);
+      break;
+    case PROP_NORMALIZED_RADIUS:
+      self->settings.normalized_radius = g_value_get_int (value);
+      break;
+    case PROP_FRAME_MAX_SIDE:
+      self->settings.frame_max_side = g_value_get_int (value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_vg_segment_finder_get_property (GObject * object, guint prop_id, GValue * value,
+    GParamSpec * pspec)
+{
+  auto *self = GST_VG_SEGMENT_FINDER (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_SCOPE:
+      g_value_set_enum (value, int (self->settings.scope));
+      break;
+    case PROP_CANNY_LOW:
+      g_value_set_double (value, self->settings.canny_low);
+      break;
+    case PROP_CANNY_HIGH:
+      g_value_set_double (value, self->settings.canny_high);
+      break;
+    case PROP_HOUGH_THRESHOLD:
+      g_value_set_int (value, self->settings.hough_threshold);
+      break;
+    case PROP_MIN_LENGTH:
+      g_value_set_float (value, self->settings.min_length);
+      break;
+    case PROP_MAX_GAP:
+      g_value_set_float (value, self->settings.max_gap);
+      break;
+    case PROP_REGION_RADIUS:
+      g_value_set_float (value, self->settings.region_radius);
+      break;
+    case PROP_NORMALIZED_RADIUS:
+      g_value_set_int (value, self->settings.normalized_radius);
+      break;
+    case PROP_FRAME_MAX_SIDE:
+      g_value_set_int (value, self->settings.frame_max_side);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static gboolean
+gst_vg_segment_finder_start (GstBaseTransform * trans)
+{
+  GST_VG_SEGMENT_FINDER (trans)->state = new SegmentState ();
+  return TRUE;
+}
+
+static gboolean
+gst_vg_segment_finder_stop (GstBaseTransform * trans)
+{
+  auto *self = GST_VG_SEGMENT_FINDER (trans);
+  delete self->state;
+  self->state = nullptr;
+  return TRUE;
+}
+
+static GstFlowReturn
+gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
+    VgAnalysisMeta * meta)
+{
+  auto *self = GST_VG_SEGMENT_FINDER (analyzer);
+
+  GST_OBJECT_LOCK (self);
+  const vg::SegmentFinder finder (self->settings);
+  GST_OBJECT_UNLOCK (self);
+  const vg::SegmentScope scope = finder.params ().scope;
+
+  if (scope != vg::SegmentScope::Frame
+      && !vg_analysis_meta_has_stage (meta, VG_STAGE_ELLIPSES)) {
+    GST_ELEMENT_ERROR (self, CORE, FAILED,
+        ("%s needs the rings: add vgellipsefinder upstream (or set scope=frame)",
+            GST_ELEMENT_NAME (self)), ("the frame's analysis meta has no ellipse stage"));
+    return GST_FLOW_ERROR;
+  }
+
+  vgst::ImageView blurred;
+  const cv::Mat gray = vgst::edge_image (meta, frame, blurred, self->state->gray_storage);
+  const vgst::Analysis upstream = vgst::read_analysis (meta);
+  std::vector<vg::Segment> segments;
+  switch (scope) {
+    case vg::SegmentScope::Frame:
+      segments = finder.in_frame (gray);
+      break;
+    case vg::SegmentScope::Ellipses:
+      segments = finder.in_ellipses (gray, upstream.ellipses);
+      break;
+    case vg::SegmentScope::EllipsesThenFrame:{
+      /* Whether the rings' segments match a pattern is the downstream
+       * stages' question; it is asked here with their default settings. */
+      vgst::ImageView mask;
+      if (!mask.load_mask (meta, gray.size ())) {
+        GST_ELEMENT_ERROR (self, CORE, FAILED,
+            ("%s needs the binary mask: add vgbinarize upstream",
+                GST_ELEMENT_NAME (self)), ("the frame's analysis meta has no mask"));
+        return GST_FLOW_ERROR;
+      }
+      segments = vg::find_segments (finder, vg::LineJoiner (), vg::PatternMatcher (), gray,
+          mask.mat (), upstream.ellipses);
+      break;
+    }
+  }
+  vgst::add_segments (meta, upstream, segments);
+  vg_analysis_meta_mark_stage (meta, VG_STAGE_SEGMENTS);
+  GST_LOG_OBJECT (self, "%zu segments", segments.size ());
+  return GST_FLOW_OK;
+}
+
+static void
+gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
+{
+  auto *gobject_class = G_OBJECT_CLASS (klass);
+  auto *element_class = GST_ELEMENT_CLASS (klass);
+  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+  auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
+
+  gobject_class->set_property = gst_vg_segment_finder_set_property;
+  gobject_class->get_property = gst_vg_segment_finder_get_property;
+
+  g_object_class_install_property (gobject_class, PROP_SCOPE,
+      vgst::param_enum ("scope", "Scope", "Where segments are searched",
+          GST_TYPE_VG_SEGMENT_SCOPE, int (DEFAULT_SCOPE)));
+  g_object_class_install_property (gobject_class, PROP_CANNY_LOW,
+      vgst::param_double ("canny-low", "Canny low",
+          "Canny's lower hysteresis threshold, gray levels of gradient (0 = from "
+          "the region's contrast)", 0.0, 2000.0, DEFAULT_CANNY_LOW));
+  g_object_class_install_property (gobject_class, PROP_CANNY_HIGH,
+      vgst::param_double ("canny-high", "Canny high",
+          "Canny's upper hysteresis threshold (0 = from the region's contrast)", 0.0,
+          2000.0, DEFAULT_CANNY_HIGH));
+  g_object_class_install_property (gobject_class, PROP_HOUGH_THRESHOLD,
+      vgst::param_int ("hough-threshold", "Hough threshold",
+          "Votes a line needs in the probabilistic Hough transform, counted in the "
+          "normalised region", 1, 1000, DEFAULT_HOUGH_THRESHOLD));
+  g_object_class_install_property (gobject_class, PROP_MIN_LENGTH,
+      vgst::param_float ("min-length", "Minimum length",
+          "Shortest segment kept, as a fraction of the normalised radius (rings) or "
+          "of half the frame's smaller side (frame)", 0.f, 2.f, DEFAULT_MIN_LENGTH));
+  g_object_class_install_property (gobject_class, PROP_MAX_GAP,
+      vgst::param_float ("max-gap", "Maximum gap",
+          "Largest gap bridged within one segment, in min-length's units", 0.f, 1.f,
+          DEFAULT_MAX_GAP));
+  g_object_class_install_property (gobject_class, PROP_REGION_RADIUS,
+      vgst::param_float ("region-radius", "Region radius",
+          "Fraction of a ring's outer radius searched (the ring itself is left "
+          "out)", 0.1f, 1.f, DEFAULT_REGION_RADIUS));
+  g_object_class_install_property (gobject_class, PROP_NORMALIZED_RADIUS,
+      vgst::param_int ("normalized-radius", "Normalised radius",
+          "Radius in px each ring is resampled to before the search, so one set of "
+          "parameters fits every distance and tilt", 16, 1024,
+          DEFAULT_NORMALIZED_RADIUS));
+  g_object_class_install_property (gobject_class, PROP_FRAME_MAX_SIDE,
+      vgst::param_int ("frame-max-side", "Frame maximum side",
+          "The whole-frame search works on the frame scaled down to this longer "
+          "side in px", 64, 16384, DEFAULT_FRAME_MAX_SIDE));
+
+  gst_element_class_set_static_metadata (element_class, "vguide segment finder",
+      "Filter/Analyzer/Video",
+      "Landing stage 3: finds straight edge segments inside the rings or over the frame",
+      "vguide");
+
+  trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_segment_finder_start);
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_segment_finder_stop);
+  analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_segment_finder_analyze);
+
+  gst_type_mark_as_plugin_api (GST_TYPE_VG_SEGMENT_SCOPE, GstPluginAPIFlags (0));
+}
+
+static void
+gst_vg_segment_finder_init (GstVgSegmentFinder * self)
+{
+  self->settings = kDefaults;
+  self->state = nullptr;
+}

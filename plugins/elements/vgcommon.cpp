@@ -1,0 +1,251 @@
+#include "vgcommon.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace vgst {
+namespace {
+
+// GLib keeps a pspec's blurb for the life of the process; intern it.
+const char* blurb(const std::string& text) { return g_intern_string(text.c_str()); }
+
+std::string number(double v) {
+  char buf[G_ASCII_DTOSTR_BUF_SIZE];
+  return g_ascii_formatd(buf, sizeof buf, "%g", v);
+}
+
+}  // namespace
+
+GParamSpec* param_int(const char* name, const char* nick, const char* meaning, int min, int max,
+                      int def) {
+  const std::string b = std::string(meaning) + ". Range " + std::to_string(min) + " to " +
+                        std::to_string(max) + ", default " + std::to_string(def) + ".";
+  return g_param_spec_int(name, nick, blurb(b), min, max, def, VG_PARAM_FLAGS);
+}
+
+GParamSpec* param_double(const char* name, const char* nick, const char* meaning, double min,
+                         double max, double def) {
+  const std::string b = std::string(meaning) + ". Range " + number(min) + " to " + number(max) +
+                        ", default " + number(def) + ".";
+  return g_param_spec_double(name, nick, blurb(b), min, max, def, VG_PARAM_FLAGS);
+}
+
+GParamSpec* param_float(const char* name, const char* nick, const char* meaning, float min,
+                        float max, float def) {
+  const std::string b = std::string(meaning) + ". Range " + number(min) + " to " + number(max) +
+                        ", default " + number(def) + ".";
+  return g_param_spec_float(name, nick, blurb(b), min, max, def, VG_PARAM_FLAGS);
+}
+
+GParamSpec* param_boolean(const char* name, const char* nick, const char* meaning, bool def) {
+  const std::string b = std::string(meaning) + ". Default " + (def ? "true" : "false") + ".";
+  return g_param_spec_boolean(name, nick, blurb(b), def, VG_PARAM_FLAGS);
+}
+
+GParamSpec* param_enum(const char* name, const char* nick, const char* meaning, GType type,
+                       int def) {
+  auto* klass = static_cast<GEnumClass*>(g_type_class_ref(type));
+  std::string b = std::string(meaning) + ". One of";
+  for (guint i = 0; i < klass->n_values; ++i)
+    b += std::string(i ? ", " : " ") + klass->values[i].value_nick;
+  const GEnumValue* d = g_enum_get_value(klass, def);
+  b += std::string("; default ") + (d ? d->value_nick : "?") + ".";
+  g_type_class_unref(klass);
+  return g_param_spec_enum(name, nick, blurb(b), type, def, VG_PARAM_FLAGS);
+}
+
+GParamSpec* param_flags(const char* name, const char* nick, const char* meaning, GType type,
+                        guint def) {
+  auto* klass = static_cast<GFlagsClass*>(g_type_class_ref(type));
+  std::string b = std::string(meaning) + ". Any of";
+  std::string d;
+  for (guint i = 0; i < klass->n_values; ++i) {
+    b += std::string(i ? ", " : " ") + klass->values[i].value_nick;
+    if ((def & klass->values[i].value) == klass->values[i].value)
+      d += (d.empty() ? "" : "+") + std::string(klass->values[i].value_nick);
+  }
+  b += "; default " + (d.empty() ? std::string("none") : d) + ".";
+  g_type_class_unref(klass);
+  return g_param_spec_flags(name, nick, blurb(b), type, def, VG_PARAM_FLAGS);
+}
+
+vg::FrameView frame_view(const GstVideoFrame* frame) {
+  vg::FrameView v;
+  switch (GST_VIDEO_FRAME_FORMAT(frame)) {
+    case GST_VIDEO_FORMAT_GRAY8: v.layout = vg::PixelLayout::Gray8; break;
+    case GST_VIDEO_FORMAT_I420: v.layout = vg::PixelLayout::I420; break;
+    case GST_VIDEO_FORMAT_NV12: v.layout = vg::PixelLayout::NV12; break;
+    case GST_VIDEO_FORMAT_RGB: v.layout = vg::PixelLayout::RGB; break;
+    case GST_VIDEO_FORMAT_BGR: v.layout = vg::PixelLayout::BGR; break;
+    case GST_VIDEO_FORMAT_RGBA: v.layout = vg::PixelLayout::RGBA; break;
+    case GST_VIDEO_FORMAT_BGRA: v.layout = vg::PixelLayout::BGRA; break;
+    case GST_VIDEO_FORMAT_RGBx: v.layout = vg::PixelLayout::RGBx; break;
+    case GST_VIDEO_FORMAT_BGRx: v.layout = vg::PixelLayout::BGRx; break;
+    default: g_assert_not_reached();  // the pad templates take no other format
+  }
+  v.width = GST_VIDEO_FRAME_WIDTH(frame);
+  v.height = GST_VIDEO_FRAME_HEIGHT(frame);
+  for (guint p = 0; p < GST_VIDEO_FRAME_N_PLANES(frame) && p < 3; ++p) {
+    v.planes[p] = static_cast<const uint8_t*>(GST_VIDEO_FRAME_PLANE_DATA(frame, p));
+    v.strides[p] = GST_VIDEO_FRAME_PLANE_STRIDE(frame, p);
+  }
+  return v;
+}
+
+bool ImageView::load(GstBuffer* buffer, int width, int height, int stride, cv::Size frame,
+                     int interpolation) {
+  buffer_ = gst_buffer_ref(buffer);
+  mapped_ = gst_buffer_map(buffer_, &info_, GST_MAP_READ);
+  if (!mapped_) return false;
+  cv::Mat own(height, width, CV_8UC1, info_.data, size_t(stride));
+  if (own.size() == frame)
+    mat_ = own;
+  else
+    cv::resize(own, mat_, frame, 0, 0, interpolation);
+  return true;
+}
+
+bool ImageView::load_mask(const VgAnalysisMeta* meta, cv::Size frame) {
+  GstBuffer* buffer = nullptr;
+  gint w = 0, h = 0, stride = 0;
+  return vg_analysis_meta_get_mask(meta, &buffer, &w, &h, &stride, nullptr, nullptr) &&
+         load(buffer, w, h, stride, frame, cv::INTER_NEAREST);
+}
+
+bool ImageView::load_blurred(const VgAnalysisMeta* meta, cv::Size frame) {
+  GstBuffer* buffer = nullptr;
+  gint w = 0, h = 0, stride = 0;
+  return vg_analysis_meta_get_blurred(meta, &buffer, &w, &h, &stride, nullptr, nullptr) &&
+         load(buffer, w, h, stride, frame, cv::INTER_LINEAR);
+}
+
+ImageView::~ImageView() {
+  if (mapped_) gst_buffer_unmap(buffer_, &info_);
+  if (buffer_) gst_buffer_unref(buffer_);
+}
+
+cv::Mat edge_image(const VgAnalysisMeta* meta, const GstVideoFrame* frame, ImageView& view,
+                   cv::Mat& storage) {
+  const cv::Size size(GST_VIDEO_FRAME_WIDTH(frame), GST_VIDEO_FRAME_HEIGHT(frame));
+  if (view.load_blurred(meta, size)) return view.mat();
+  return vg::gray_view(frame_view(frame), storage);
+}
+
+gint Analysis::region_id(int region) const {
+  if (region < 0 || size_t(region) >= ellipse_ids.size()) return VG_ID_NONE;
+  return ellipse_ids[size_t(region)];
+}
+
+int Analysis::region_index(gint id) const {
+  auto it = std::find(ellipse_ids.begin(), ellipse_ids.end(), id);
+  return id == VG_ID_NONE || it == ellipse_ids.end() ? vg::kFrameRegion
+                                                     : int(it - ellipse_ids.begin());
+}
+
+Analysis read_analysis(const VgAnalysisMeta* meta) {
+  Analysis a;
+  for (guint i = 0; i < vg_analysis_meta_n_ellipses(meta); ++i) {
+    const VgEllipse* e = vg_analysis_meta_get_ellipse(meta, i);
+    vg::Ellipse v;
+    v.center = {e->cx, e->cy};
+    v.axes = {e->width, e->height};
+    v.angle_deg = e->angle_deg;
+    v.inner_radius = e->inner_radius;
+    a.ellipses.push_back(v);
+    a.ellipse_ids.push_back(e->id);
+  }
+  for (guint i = 0; i < vg_analysis_meta_n_segments(meta); ++i) {
+    const VgSegment* s = vg_analysis_meta_get_segment(meta, i);
+    a.segments.push_back({{s->x0, s->y0}, {s->x1, s->y1}, a.region_index(s->parent)});
+  }
+  for (guint i = 0; i < vg_analysis_meta_n_lines(meta); ++i) {
+    const VgLine* l = vg_analysis_meta_get_line(meta, i);
+    vg::JoinedLine v;
+    const cv::Point2f p0(l->x0, l->y0), p1(l->x1, l->y1);
+    const float len = float(cv::norm(p1 - p0));
+    v.point = p0;
+    v.dir = len > 0 ? (p1 - p0) / len : cv::Point2f(1, 0);
+    v.t0 = 0;
+    v.t1 = len;
+    v.region = a.region_index(l->parent);
+    a.lines.push_back(v);
+    a.line_ids.push_back(l->id);
+  }
+  auto line_index = [&](gint id) {
+    auto it = std::find(a.line_ids.begin(), a.line_ids.end(), id);
+    return it == a.line_ids.end() ? -1 : int(it - a.line_ids.begin());
+  };
+  for (guint i = 0; i < vg_analysis_meta_n_intersections(meta); ++i) {
+    const VgIntersection* x = vg_analysis_meta_get_intersection(meta, i);
+    vg::Intersection v;
+    v.point = {x->x, x->y};
+    v.line_a = line_index(x->parent);
+    v.line_b = line_index(x->line_b);
+    v.region = a.region_index(x->region);
+    v.angle_deg = x->angle_deg;
+    a.intersections.push_back(v);
+    a.intersection_ids.push_back(x->id);
+  }
+  return a;
+}
+
+std::vector<gint> add_ellipses(VgAnalysisMeta* meta, const std::vector<vg::Ellipse>& ellipses) {
+  std::vector<gint> ids;
+  for (const vg::Ellipse& e : ellipses) {
+    VgEllipse v{};
+    v.parent = VG_ID_NONE;
+    v.cx = e.center.x;
+    v.cy = e.center.y;
+    v.width = e.axes.width;
+    v.height = e.axes.height;
+    v.angle_deg = e.angle_deg;
+    v.inner_radius = e.inner_radius;
+    ids.push_back(vg_analysis_meta_add_ellipse(meta, &v));
+  }
+  return ids;
+}
+
+void add_segments(VgAnalysisMeta* meta, const Analysis& upstream,
+                  const std::vector<vg::Segment>& segments) {
+  for (const vg::Segment& s : segments) {
+    VgSegment v{};
+    v.parent = upstream.region_id(s.region);
+    v.x0 = s.a.x;
+    v.y0 = s.a.y;
+    v.x1 = s.b.x;
+    v.y1 = s.b.y;
+    vg_analysis_meta_add_segment(meta, &v);
+  }
+}
+
+void add_joined(VgAnalysisMeta* meta, const Analysis& upstream, const vg::JoinResult& joined) {
+  std::vector<gint> line_ids;
+  for (const vg::JoinedLine& l : joined.lines) {
+    VgLine v{};
+    v.parent = upstream.region_id(l.region);
+    const cv::Point2f a = l.end0(), b = l.end1();
+    v.x0 = a.x;
+    v.y0 = a.y;
+    v.x1 = b.x;
+    v.y1 = b.y;
+    v.n_segments = gint(l.segments.size());
+    line_ids.push_back(vg_analysis_meta_add_line(meta, &v));
+  }
+  auto line_id = [&](int index) {
+    return index >= 0 && size_t(index) < line_ids.size() ? line_ids[size_t(index)] : VG_ID_NONE;
+  };
+  for (const vg::Intersection& x : joined.intersections) {
+    VgIntersection v{};
+    v.parent = line_id(x.line_a);
+    v.line_b = line_id(x.line_b);
+    v.region = upstream.region_id(x.region);
+    v.x = x.point.x;
+    v.y = x.point.y;
+    v.angle_deg = x.angle_deg;
+    vg_analysis_meta_add_intersection(meta, &v);
+  }
+}
+
+}  // namespace vgst
