@@ -128,27 +128,28 @@ class InterruptGuard {
   struct sigaction previous_ {};
 };
 
-// Per-frame processing time: a buffer's arrival at the start pad is matched
-// by its timestamp with its arrival at the end pad. Both probes see a frame
-// before the element behind the pad processes it, so the time covers every
-// element from the start pad's element up to, not including, the sink.
+// Counts frames and times their processing. A buffer's arrival at the start
+// pad is matched by its timestamp with its arrival at the end pad. Both
+// probes see a frame before the element behind the pad processes it, so the
+// time covers every element from the start pad's element up to, not
+// including, the sink. Frames are counted at the start pad, which carries
+// raw video, when there is one (the end may be a filesink after a muxer).
 class FrameTimer {
  public:
-  void started(GstClockTime pts) {
+  explicit FrameTimer(bool count_at_start) : count_at_start_(count_at_start) {}
+
+  void started(GstBuffer* buffer) {
+    const GstClockTime pts = GST_BUFFER_PTS(buffer);
     std::lock_guard<std::mutex> lock(mutex_);
+    if (count_at_start_) count(buffer);
+    if (!GST_CLOCK_TIME_IS_VALID(pts)) return;
     if (in_flight_.size() > 1000) in_flight_.erase(in_flight_.begin());  // never reached the end
     in_flight_[pts] = Clock::now();
   }
   void ended(GstBuffer* buffer) {
-    const GstClockTime pts = GST_BUFFER_PTS(buffer);
     std::lock_guard<std::mutex> lock(mutex_);
-    ++frames_;
-    if (GST_CLOCK_TIME_IS_VALID(pts)) {
-      GstClockTime end = pts;
-      if (GST_BUFFER_DURATION_IS_VALID(buffer)) end += GST_BUFFER_DURATION(buffer);
-      last_end_ = std::max(last_end_, end);
-    }
-    auto found = in_flight_.find(pts);
+    if (!count_at_start_) count(buffer);
+    auto found = in_flight_.find(GST_BUFFER_PTS(buffer));
     if (found == in_flight_.end()) return;
     processing_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - found->second).count());
     in_flight_.erase(found);
@@ -157,6 +158,7 @@ class FrameTimer {
     std::lock_guard<std::mutex> lock(mutex_);
     return frames_;
   }
+  // The end time of the latest frame counted, to tell a truncated file.
   GstClockTime last_end() {
     std::lock_guard<std::mutex> lock(mutex_);
     return last_end_;
@@ -167,6 +169,15 @@ class FrameTimer {
   }
 
  private:
+  void count(GstBuffer* buffer) {
+    ++frames_;
+    const GstClockTime pts = GST_BUFFER_PTS(buffer);
+    if (!GST_CLOCK_TIME_IS_VALID(pts)) return;
+    const GstClockTime duration = GST_BUFFER_DURATION_IS_VALID(buffer) ? GST_BUFFER_DURATION(buffer) : 0;
+    last_end_ = std::max(last_end_, pts + duration);
+  }
+
+  const bool count_at_start_;
   std::mutex mutex_;
   std::map<GstClockTime, Clock::time_point> in_flight_;
   std::vector<double> processing_ms_;
@@ -175,8 +186,7 @@ class FrameTimer {
 };
 
 GstPadProbeReturn on_start_buffer(GstPad*, GstPadProbeInfo* info, gpointer timer) {
-  const GstClockTime pts = GST_BUFFER_PTS(GST_PAD_PROBE_INFO_BUFFER(info));
-  if (GST_CLOCK_TIME_IS_VALID(pts)) static_cast<FrameTimer*>(timer)->started(pts);
+  static_cast<FrameTimer*>(timer)->started(GST_PAD_PROBE_INFO_BUFFER(info));
   return GST_PAD_PROBE_OK;
 }
 
@@ -308,11 +318,11 @@ class ProgressDisplay {
 RunReport run_pipeline(GstElement* pipeline, const RunOptions& options) {
   RunReport report;
   InterruptGuard interrupt_guard;
-  FrameTimer timer;
 
   GstElement* end_sink = find_end_sink(pipeline);
   PadPtr end_pad = end_sink ? first_pad(end_sink, GST_PAD_SINK) : nullptr;
   PadPtr start_pad = end_sink ? find_start_pad(end_sink) : nullptr;
+  FrameTimer timer(start_pad != nullptr);
   if (end_pad) gst_pad_add_probe(end_pad.get(), GST_PAD_PROBE_TYPE_BUFFER, on_end_buffer, &timer, nullptr);
   if (start_pad) {
     gst_pad_add_probe(start_pad.get(), GST_PAD_PROBE_TYPE_BUFFER, on_start_buffer, &timer, nullptr);
