@@ -32,6 +32,16 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
   const double area = cv::contourArea(contour);
   const float error = float(std::abs(area - ellipse_area) / ellipse_area);
   if (error > p.area_tolerance) return std::nullopt;
+  // Area alone lets squares and rounded blobs through: every boundary point
+  // must lie near the ellipse too (within a pixel, plus a share of the radius).
+  const float th = r.angle * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
+  const float limit = p.boundary_tolerance + 1.0f / std::min(a, b);
+  const size_t step = std::max<size_t>(1, contour.size() / 64);
+  for (size_t k = 0; k < contour.size(); k += step) {
+    const float x = float(contour[k].x) - r.center.x, y = float(contour[k].y) - r.center.y;
+    const float u = (x * c + y * s) / a, v = (-x * s + y * c) / b;
+    if (std::abs(std::sqrt(u * u + v * v) - 1.f) > limit) return std::nullopt;
+  }
   Ellipse e;
   e.center = r.center;
   e.axes = r.size;

@@ -10,6 +10,7 @@ struct EllipseParams {
   float min_radius = 5.f;        // px, mean radius of the outer edge
   float max_radius = 0.f;        // px, 0 = no limit
   float area_tolerance = 0.12f;  // |contour area - ellipse area| / ellipse area
+  float boundary_tolerance = 0.08f;  // largest radial distance of a contour point from the ellipse, fraction of the radius (plus 1 px)
   float max_axis_ratio = 4.f;    // major/minor; 4 = tilt up to ~75 degrees
   int max_ellipses = 16;         // the best ones by area error are kept
 };

@@ -3,15 +3,15 @@
 namespace vg {
 
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
-                                   const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
+                                   const PatternMatcher& matcher, const cv::Mat& gray,
                                    const std::vector<Ellipse>& ellipses) {
   const SegmentScope scope = finder.params().scope;
   if (scope == SegmentScope::Frame) return finder.in_frame(gray);
   std::vector<Segment> segments = finder.in_ellipses(gray, ellipses);
   if (scope == SegmentScope::Ellipses) return segments;
   if (!ellipses.empty()) {
-    const JoinResult joined = joiner.run(segments, ellipses, gray.size());
-    if (!matcher.run(joined.lines, joined.intersections, ellipses, mask).empty()) return segments;
+    const JoinResult joined = joiner.run(segments, ellipses, gray);
+    if (!matcher.run(joined.lines, joined.intersections, ellipses, gray).empty()) return segments;
   }
   std::vector<Segment> frame = finder.in_frame(gray);
   segments.insert(segments.end(), frame.begin(), frame.end());
@@ -29,9 +29,11 @@ LandingDetector::LandingDetector(LandingParams params)
 void LandingDetector::run(const cv::Mat& gray, LandingResult& out) const {
   binarizer_.run(gray, out.binary);
   out.ellipses = ellipses_.run(out.binary.mask);
-  out.segments = find_segments(segments_, joiner_, matcher_, out.binary.blurred, out.binary.mask, out.ellipses);
-  out.joined = joiner_.run(out.segments, out.ellipses, gray.size());
-  out.detections = matcher_.run(out.joined.lines, out.joined.intersections, out.ellipses, out.binary.mask);
+  // Every stage after the mask reads the frame's own grey image, as the
+  // elements do: the blur is binarize's business.
+  out.segments = find_segments(segments_, joiner_, matcher_, gray, out.ellipses);
+  out.joined = joiner_.run(out.segments, out.ellipses, gray);
+  out.detections = matcher_.run(out.joined.lines, out.joined.intersections, out.ellipses, gray);
 }
 
 }  // namespace vg

@@ -14,7 +14,7 @@ namespace vg {
 // searched too when there is no ellipse, or when the ellipses' segments match
 // no pattern (that needs the joiner and the matcher, which are cheap).
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
-                                   const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
+                                   const PatternMatcher& matcher, const cv::Mat& gray,
                                    const std::vector<Ellipse>& ellipses);
 
 struct LandingParams {

@@ -54,10 +54,92 @@ void fit_line(const std::vector<Segment>& segments, JoinedLine& line) {
   line.t1 = t1;
 }
 
+float bilinear(const cv::Mat& img, float x, float y) {
+  const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows) return -1.f;
+  const float fx = x - float(x0), fy = y - float(y0);
+  const uint8_t* r0 = img.ptr<uint8_t>(y0) + x0;
+  const uint8_t* r1 = img.ptr<uint8_t>(y0 + 1) + x0;
+  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+}
+
+// Fits the line to the image's edge: at every pixel along it, the position of
+// the strongest intensity step across it (sub-pixel, from a parabola through
+// the derivative's peak), then a least-squares line through those positions
+// without the ones far off it. Hough's segments are quantised to a pixel and a
+// degree; the pattern's centre needs a tenth of a pixel.
+void refine_on_image(const cv::Mat& gray, float search, JoinedLine& line) {
+  const cv::Point2f n(-line.dir.y, line.dir.x);
+  constexpr float kStep = 0.5f;
+  const int half = std::max(2, int(std::ceil(search / kStep)));
+  std::vector<float> profile(size_t(2 * half + 3));
+  std::vector<cv::Point2f> peaks;
+  std::vector<float> signs;
+  // Stay off the ends: corners bend the edge there.
+  const float margin = std::min(2.f, 0.1f * line.length());
+  for (float t = line.t0 + margin; t <= line.t1 - margin; t += 1.f) {
+    const cv::Point2f p = line.point + t * line.dir;
+    bool inside = true;
+    for (int k = -half - 1; k <= half + 1 && inside; ++k) {
+      const cv::Point2f q = p + (float(k) * kStep) * n;
+      profile[size_t(k + half + 1)] = bilinear(gray, q.x, q.y);
+      inside = profile[size_t(k + half + 1)] >= 0.f;
+    }
+    if (!inside) continue;
+    float best = 0.f;
+    int best_k = 0;
+    for (int k = -half; k <= half; ++k) {
+      const float d = profile[size_t(k + half + 2)] - profile[size_t(k + half)];
+      if (std::abs(d) > std::abs(best)) best = d, best_k = k;
+    }
+    if (best_k == -half || best_k == half || std::abs(best) < 4.f) continue;
+    auto deriv = [&](int k) { return std::abs(profile[size_t(k + half + 2)] - profile[size_t(k + half)]); };
+    const float l = deriv(best_k - 1), c = deriv(best_k), r = deriv(best_k + 1);
+    const float den = l - 2.f * c + r;
+    const float off = den < 0.f ? 0.5f * (l - r) / den : 0.f;
+    peaks.push_back(p + (float(best_k) + off) * kStep * n);
+    signs.push_back(best > 0.f ? 1.f : -1.f);
+  }
+  if (peaks.size() < 4) return;
+  // One edge has one polarity: drop the peaks of the other.
+  float polarity = 0.f;
+  for (float s : signs) polarity += s;
+  std::vector<cv::Point2f> kept;
+  for (size_t i = 0; i < peaks.size(); ++i)
+    if (signs[i] * polarity > 0.f) kept.push_back(peaks[i]);
+  for (float tolerance : {1.0f, 0.35f}) {
+    if (kept.size() < 4) return;
+    double mx = 0, my = 0;
+    for (const auto& q : kept) mx += q.x, my += q.y;
+    mx /= double(kept.size());
+    my /= double(kept.size());
+    double cxx = 0, cxy = 0, cyy = 0;
+    for (const auto& q : kept) {
+      const double x = q.x - mx, y = q.y - my;
+      cxx += x * x, cxy += x * y, cyy += y * y;
+    }
+    const double angle = 0.5 * std::atan2(2 * cxy, cxx - cyy);
+    cv::Point2f dir(float(std::cos(angle)), float(std::sin(angle)));
+    if (dir.dot(line.dir) < 0.f) dir = -dir;
+    const cv::Point2f point{float(mx), float(my)};
+    // Keep the extent: the old ends projected on the new line.
+    const cv::Point2f e0 = line.end0(), e1 = line.end1();
+    line.point = point;
+    line.dir = dir;
+    line.t0 = (e0 - point).dot(dir);
+    line.t1 = (e1 - point).dot(dir);
+    const cv::Point2f nn(-dir.y, dir.x);
+    kept.erase(std::remove_if(kept.begin(), kept.end(),
+                              [&](const cv::Point2f& q) { return std::abs((q - point).dot(nn)) > tolerance; }),
+               kept.end());
+  }
+}
+
 }  // namespace
 
 JoinResult LineJoiner::run(const std::vector<Segment>& segments, const std::vector<Ellipse>& ellipses,
-                           cv::Size frame) const {
+                           const cv::Mat& gray) const {
+  const cv::Size frame = gray.size();
   JoinResult out;
   const float cos_tol = std::cos(params_.angle_tolerance_deg * float(CV_PI) / 180.f);
 
@@ -68,21 +150,21 @@ JoinResult LineJoiner::run(const std::vector<Segment>& segments, const std::vect
     return segments[size_t(a)].length() > segments[size_t(b)].length();
   });
 
+  auto collinear = [&](const JoinedLine& l, cv::Point2f a, cv::Point2f b, float tol) {
+    const float len = float(cv::norm(b - a));
+    if (len <= 0.f || std::abs(l.dir.dot((b - a) / len)) < cos_tol) return false;
+    return std::abs(cross2(l.dir, a - l.point)) <= tol && std::abs(cross2(l.dir, b - l.point)) <= tol;
+  };
   for (int si : order) {
     const Segment& s = segments[size_t(si)];
-    const float len = s.length();
-    if (len <= 0.f) continue;
-    const cv::Point2f dir = (s.b - s.a) / len;
+    if (s.length() <= 0.f) continue;
     const float tol = params_.distance_tolerance * region_scale(s.region, ellipses, frame);
     JoinedLine* home = nullptr;
-    for (JoinedLine& l : out.lines) {
-      if (l.region != s.region) continue;
-      if (std::abs(l.dir.dot(dir)) < cos_tol) continue;
-      if (std::abs(cross2(l.dir, s.a - l.point)) > tol || std::abs(cross2(l.dir, s.b - l.point)) > tol)
-        continue;
-      home = &l;
-      break;
-    }
+    for (JoinedLine& l : out.lines)
+      if (l.region == s.region && collinear(l, s.a, s.b, tol)) {
+        home = &l;
+        break;
+      }
     if (!home) {
       out.lines.push_back({});
       home = &out.lines.back();
@@ -90,6 +172,31 @@ JoinResult LineJoiner::run(const std::vector<Segment>& segments, const std::vect
     }
     home->segments.push_back(si);
     fit_line(segments, *home);
+  }
+  // A line's direction settles as segments join it, so two lines begun from
+  // short segments may turn out to be one: merge those.
+  for (size_t i = 0; i < out.lines.size(); ++i) {
+    for (size_t j = i + 1; j < out.lines.size();) {
+      JoinedLine& a = out.lines[i];
+      const JoinedLine& b = out.lines[j];
+      const float tol = params_.distance_tolerance * region_scale(a.region, ellipses, frame);
+      if (a.region == b.region && collinear(a, b.end0(), b.end1(), tol)) {
+        a.segments.insert(a.segments.end(), b.segments.begin(), b.segments.end());
+        fit_line(segments, a);
+        out.lines.erase(out.lines.begin() + long(j));
+      } else {
+        ++j;
+      }
+    }
+  }
+
+  if (params_.refine && !gray.empty()) {
+    for (JoinedLine& l : out.lines) {
+      // The search reaches as far as Hough's error: a pixel of the region's
+      // resampled image, which is more than one of the frame's for near rings.
+      const float search = std::max(1.5f, 2.5f * region_scale(l.region, ellipses, frame) / 48.f);
+      refine_on_image(gray, std::min(search, 6.f), l);
+    }
   }
 
   // Pairwise intersections of the lines of one region.

@@ -7,10 +7,11 @@
 namespace vg {
 
 struct JoinParams {
-  float angle_tolerance_deg = 4.f;  // segments within this angle may join
-  float distance_tolerance = 0.03f;  // perpendicular distance, fraction of the region's radius
-  float min_intersection_angle_deg = 20.f;  // nearly parallel lines do not intersect
+  float angle_tolerance_deg = 5.f;  // segments within this angle may join
+  float distance_tolerance = 0.045f;  // perpendicular distance, fraction of the region's radius
+  float min_intersection_angle_deg = 8.f;  // nearly parallel lines do not intersect
   float extension = 0.35f;  // an intersection may lie this fraction of a line's length beyond its ends
+  bool refine = true;       // fit each joined line to the image's edge, to a fraction of a pixel
 };
 
 struct JoinResult {
@@ -22,10 +23,10 @@ class LineJoiner {
  public:
   explicit LineJoiner(JoinParams params = {}) : params_(params) {}
   const JoinParams& params() const { return params_; }
-  // `region_scale(region)` is the region's radius in px (an ellipse's, or half
-  // the frame's smaller side): tolerances scale with it.
+  // Tolerances scale with each region's radius (an ellipse's, or half the
+  // frame's smaller side). `gray` (the blurred frame) is where lines are refined.
   JoinResult run(const std::vector<Segment>& segments, const std::vector<Ellipse>& ellipses,
-                 cv::Size frame) const;
+                 const cv::Mat& gray) const;
 
  private:
   JoinParams params_;

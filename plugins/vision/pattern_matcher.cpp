@@ -47,19 +47,22 @@ struct NormLine {
   float param(cv::Point2f q) const { return (q - p).dot(d); }
 };
 
-// Mask sampling: ink = 255. Points outside the frame count as not ink.
-bool ink_at(const cv::Mat& mask, cv::Point2f p) {
-  const int x = int(std::lround(p.x)), y = int(std::lround(p.y));
-  if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows) return false;
-  return mask.at<uint8_t>(y, x) != 0;
+// Grey level at a sub-pixel point (bilinear); -1 outside the frame.
+float grey_at(const cv::Mat& gray, cv::Point2f p) {
+  const int x0 = int(std::floor(p.x)), y0 = int(std::floor(p.y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= gray.cols || y0 + 1 >= gray.rows) return -1.f;
+  const float fx = p.x - float(x0), fy = p.y - float(y0);
+  const uint8_t* r0 = gray.ptr<uint8_t>(y0) + x0;
+  const uint8_t* r1 = gray.ptr<uint8_t>(y0 + 1) + x0;
+  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
 }
 
 class RegionMatcher {
  public:
-  RegionMatcher(const MatchParams& params, int region, const Normalizer& norm, const cv::Mat& mask,
+  RegionMatcher(const MatchParams& params, int region, const Normalizer& norm, const cv::Mat& gray,
                 const std::vector<JoinedLine>& lines, const std::vector<Intersection>& intersections,
                 cv::Size frame)
-      : p_(params), region_(region), norm_(norm), mask_(mask), intersections_(intersections), frame_(frame) {
+      : p_(params), region_(region), norm_(norm), gray_(gray), intersections_(intersections), frame_(frame) {
     for (size_t i = 0; i < lines.size(); ++i) {
       const JoinedLine& l = lines[i];
       if (l.region != region) continue;
@@ -101,11 +104,27 @@ class RegionMatcher {
   }
   cv::Point2f norm_point(int ix) const { return norm_.to_norm(intersections_[size_t(ix)].point); }
   bool in_ellipse() const { return region_ >= 0; }
-  // Fraction of sample points whose ink matches what the pattern predicts.
+  // The figure's own test: where the pattern has ink the image must be dark,
+  // where it has paper light, with a clear step between the two. Returns the
+  // fraction of points on the right side of the midpoint, 0 without contrast.
   float verify(const std::vector<std::pair<cv::Point2f, bool>>& samples) const {
+    std::vector<float> grey(samples.size());
+    float ink = 0, paper = 0;
+    int n_ink = 0, n_paper = 0;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      grey[i] = grey_at(gray_, norm_.to_image(samples[i].first));
+      if (grey[i] < 0.f) continue;
+      (samples[i].second ? ink : paper) += grey[i];
+      ++(samples[i].second ? n_ink : n_paper);
+    }
+    if (n_ink == 0 || n_paper == 0) return 0.f;
+    ink /= float(n_ink);
+    paper /= float(n_paper);
+    if (paper - ink < p_.min_contrast) return 0.f;
+    const float mid = 0.5f * (ink + paper);
     int ok = 0;
-    for (const auto& [q, want_ink] : samples) ok += ink_at(mask_, norm_.to_image(q)) == want_ink;
-    return samples.empty() ? 0.f : float(ok) / float(samples.size());
+    for (size_t i = 0; i < samples.size(); ++i) ok += grey[i] >= 0.f && (grey[i] < mid) == samples[i].second;
+    return float(ok) / float(samples.size());
   }
   std::vector<Bar> bars() const;
   std::vector<Triangle> triangles() const;
@@ -113,7 +132,7 @@ class RegionMatcher {
   const MatchParams& p_;
   int region_;
   Normalizer norm_;
-  const cv::Mat& mask_;
+  const cv::Mat& gray_;
   const std::vector<Intersection>& intersections_;
   cv::Size frame_;
   std::vector<NormLine> lines_;
@@ -186,9 +205,20 @@ void RegionMatcher::match_cross(std::vector<Detection>& out) const {
       const float half_u = 0.5f * u.extent, half_v = 0.5f * v.extent;
       const float w = 0.5f * (u.width + v.width);
       std::vector<std::pair<cv::Point2f, bool>> samples{{c, true}};
-      for (float sgn : {-1.f, 1.f}) {
-        samples.push_back({c + sgn * 0.6f * half_u * u.d, true});
-        samples.push_back({c + sgn * 0.6f * half_v * v.d, true});
+      for (const Bar* bar : {&u, &v}) {
+        const float half = 0.5f * bar->extent;
+        const cv::Point2f across(-bar->d.y, bar->d.x);
+        // Beside a thick bar, the paper starts at its edge; a thin one has no width.
+        const float beside = bar->width > 0.f ? 0.5f * bar->width + 0.3f * w : 0.12f;
+        for (float sgn : {-1.f, 1.f})
+          for (float f : {0.35f, 0.6f, 0.85f}) {
+            const cv::Point2f on = c + sgn * f * half * bar->d;
+            samples.push_back({on, true});
+            if (f == 0.6f) {
+              samples.push_back({on + beside * across, false});
+              samples.push_back({on - beside * across, false});
+            }
+          }
       }
       // Between the bars: the pad's white.
       const float reach = (0.5f * w + 0.15f * std::min(half_u, half_v) * 1.3f) * 1.42f;
@@ -213,7 +243,7 @@ void RegionMatcher::match_cross(std::vector<Detection>& out) const {
 std::vector<RegionMatcher::Triangle> RegionMatcher::triangles() const {
   std::vector<Triangle> out;
   const size_t n = lines_.size();
-  const float sin_min = std::sin(12.f * kDeg);
+  const float sin_min = std::sin(8.f * kDeg);
   for (size_t i = 0; i < n; ++i)
     for (size_t j = i + 1; j < n; ++j) {
       if (std::abs(cross2(lines_[i].d, lines_[j].d)) < sin_min) continue;
@@ -256,15 +286,18 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
   const std::vector<Triangle> all = triangles();
   auto evidence = [&](const Triangle& t) {
     const cv::Point2f mid = 0.5f * (t.base1 + t.base2);
+    const cv::Point2f centroid = (t.apex + t.base1 + t.base2) / 3.f;
     const float margin = 0.25f * t.base;
     std::vector<std::pair<cv::Point2f, bool>> samples{
-        {(t.apex + t.base1 + t.base2) / 3.f, true},
-        {t.apex + 0.45f * (mid - t.apex), true},
-        {t.apex + 0.8f * (mid - t.apex), true},
-        {mid + margin * t.axis(), false}};
-    for (const cv::Point2f& b : {t.base1, t.base2}) {
-      const cv::Point2f leg_mid = 0.5f * (t.apex + b);
-      samples.push_back({leg_mid + margin * unit(leg_mid - mid), false});
+        {centroid, true}, {t.apex + 0.45f * (mid - t.apex), true}, {t.apex + 0.8f * (mid - t.apex), true}};
+    // Paper just outside each side, at three places along it.
+    const cv::Point2f corners[3] = {t.apex, t.base1, t.base2};
+    for (int k = 0; k < 3; ++k) {
+      const cv::Point2f a = corners[k], b = corners[(k + 1) % 3];
+      for (float f : {0.3f, 0.55f, 0.8f}) {
+        const cv::Point2f on = a + f * (b - a);
+        samples.push_back({on + margin * unit(on - centroid), false});
+      }
     }
     return verify(samples);
   };
@@ -322,11 +355,12 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
 
 std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
                                            const std::vector<Intersection>& intersections,
-                                           const std::vector<Ellipse>& ellipses, const cv::Mat& mask) const {
+                                           const std::vector<Ellipse>& ellipses, const cv::Mat& gray) const {
+  CV_Assert(gray.type() == CV_8UC1);
   std::vector<Detection> found;
-  const cv::Size frame = mask.size();
+  const cv::Size frame = gray.size();
   for (size_t e = 0; e < ellipses.size(); ++e) {
-    RegionMatcher m(params_, int(e), Normalizer::for_ellipse(ellipses[e]), mask, lines, intersections, frame);
+    RegionMatcher m(params_, int(e), Normalizer::for_ellipse(ellipses[e]), gray, lines, intersections, frame);
     std::vector<Detection> here;
     if (params_.cross) m.match_cross(here);
     if (params_.triangles) m.match_triangles(here);
@@ -335,7 +369,7 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
   }
   if (found.empty()) {
     // Close range: the ring is cut off or unseen; the figure alone must do.
-    RegionMatcher m(params_, kFrameRegion, Normalizer::for_frame(frame), mask, lines, intersections, frame);
+    RegionMatcher m(params_, kFrameRegion, Normalizer::for_frame(frame), gray, lines, intersections, frame);
     if (params_.cross) m.match_cross(found);
     if (params_.triangles) m.match_triangles(found);
   }

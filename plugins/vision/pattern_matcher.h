@@ -12,17 +12,19 @@ struct MatchParams {
   bool triangles = true;
   float center_tolerance = 0.22f;  // fraction of the radius between the figure's centre and the ring's
   float min_score = 0.5f;
-  float frame_min_size = 0.3f;     // without a ring: the figure's size as a fraction of min(w, h)
+  float frame_min_size = 0.4f;     // without a ring: the figure's size as a fraction of min(w, h)
+  float min_contrast = 40.f;       // grey levels between the figure's ink and the paper around it
 };
 
 class PatternMatcher {
  public:
   explicit PatternMatcher(MatchParams params = {}) : params_(params) {}
   const MatchParams& params() const { return params_; }
-  // `mask` is the binarize stage's (ink = 255): candidates are checked against it.
+  // `gray` is the frame's grey image: each candidate is checked against it
+  // (ink where the figure has ink, paper around it).
   std::vector<Detection> run(const std::vector<JoinedLine>& lines,
                              const std::vector<Intersection>& intersections,
-                             const std::vector<Ellipse>& ellipses, const cv::Mat& mask) const;
+                             const std::vector<Ellipse>& ellipses, const cv::Mat& gray) const;
 
  private:
   MatchParams params_;

@@ -1,6 +1,9 @@
 #include "segment_finder.h"
 
 #include <opencv2/imgproc.hpp>
+#ifdef VG_DEBUG_PATCH
+#include <opencv2/imgcodecs.hpp>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -40,8 +43,81 @@ void auto_canny(const cv::Mat& dx, const cv::Mat& dy, const cv::Mat& region_mask
   low = 0.4 * high;
 }
 
-void hough(const cv::Mat& edges, int threshold, double min_length, double max_gap,
+// Total least squares line through points, then once more without the points
+// more than a pixel off (a corner or a neighbouring edge caught by the search).
+bool fit_points(std::vector<cv::Point2f>& pts, cv::Point2f& point, cv::Point2f& dir) {
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pts.size() < 3) return false;
+    double mx = 0, my = 0;
+    for (const auto& p : pts) mx += p.x, my += p.y;
+    mx /= double(pts.size());
+    my /= double(pts.size());
+    double cxx = 0, cxy = 0, cyy = 0;
+    for (const auto& p : pts) {
+      const double x = p.x - mx, y = p.y - my;
+      cxx += x * x, cxy += x * y, cyy += y * y;
+    }
+    const double angle = 0.5 * std::atan2(2 * cxy, cxx - cyy);
+    point = {float(mx), float(my)};
+    dir = {float(std::cos(angle)), float(std::sin(angle))};
+    if (pass == 1) break;
+    const cv::Point2f n(-dir.y, dir.x);
+    pts.erase(std::remove_if(pts.begin(), pts.end(), [&](const cv::Point2f& p) { return std::abs((p - point).dot(n)) > 1.f; }),
+              pts.end());
+  }
+  return true;
+}
+
+// Moves a Hough segment onto the edge it came from, to a fraction of a pixel:
+// along the segment, the gradient's peak across it (a parabola through the
+// three samples around the peak), then a least-squares line through the peaks.
+// Hough alone is quantised to a pixel and a degree.
+bool refine(const cv::Mat& dx, const cv::Mat& dy, cv::Vec4i& seg_in, cv::Vec4f& out) {
+  const cv::Point2f a{float(seg_in[0]), float(seg_in[1])}, b{float(seg_in[2]), float(seg_in[3])};
+  const float len = float(cv::norm(b - a));
+  if (len < 2.f) return false;
+  const cv::Point2f d = (b - a) / len, n(-d.y, d.x);
+  auto magnitude = [&](cv::Point2f p) {
+    const int x = int(std::lround(p.x)), y = int(std::lround(p.y));
+    if (x < 0 || y < 0 || x >= dx.cols || y >= dx.rows) return 0.f;
+    // The gradient's component across the segment: an edge's, not a corner's.
+    return std::abs(float(dx.at<short>(y, x)) * n.x + float(dy.at<short>(y, x)) * n.y);
+  };
+  std::vector<cv::Point2f> peaks;
+  const int steps = std::max(3, int(len / 1.5f));
+  for (int i = 1; i < steps; ++i) {
+    const cv::Point2f p = a + (len * float(i) / float(steps)) * d;
+    float best = -1.f;
+    int best_k = 0;
+    float m[7];
+    for (int k = -3; k <= 3; ++k) {
+      m[k + 3] = magnitude(p + float(k) * n);
+      if (m[k + 3] > best) {
+        best = m[k + 3];
+        best_k = k;
+      }
+    }
+    if (best_k == -3 || best_k == 3 || best <= 0.f) continue;
+    const float l = m[best_k + 2], c = m[best_k + 3], r = m[best_k + 4];
+    const float den = l - 2.f * c + r;
+    const float off = den < 0.f ? 0.5f * (l - r) / den : 0.f;
+    peaks.push_back(p + (float(best_k) + off) * n);
+  }
+  if (peaks.size() < 3) return false;
+  cv::Point2f fp, fd;
+  if (!fit_points(peaks, fp, fd)) return false;
+  const float ta = (a - fp).dot(fd), tb = (b - fp).dot(fd);
+  const cv::Point2f ra = fp + ta * fd, rb = fp + tb * fd;
+  out = {ra.x, ra.y, rb.x, rb.y};
+  return true;
+}
+
+void hough(cv::Mat& edges, int threshold, double min_length, double max_gap, bool thicken,
            std::vector<cv::Vec4i>& out) {
+  // A digital edge wanders by a pixel around its line: thickened, the whole of
+  // it stays inside Hough's one-pixel corridor, so a side comes out in one piece.
+  // `refine` puts the segment back on the edge.
+  if (thicken) cv::dilate(edges, edges, cv::Mat(), {-1, -1}, 1);
   cv::HoughLinesP(edges, out, 1.0, CV_PI / 180.0, threshold, min_length, max_gap);
 }
 
@@ -55,12 +131,16 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
   const int half = int(std::ceil(rn * params_.region_radius)) + 2;
   const int side = 2 * half + 1;
   cv::Mat patch, dx, dy, edges;
-  cv::Mat disc = cv::Mat::zeros(side, side, CV_8U);
-  cv::circle(disc, {half, half}, int(rn * params_.region_radius), cv::Scalar(255), cv::FILLED);
+  cv::Mat disc;
   std::vector<cv::Vec4i> lines;
 
   for (size_t i = 0; i < ellipses.size(); ++i) {
     const Ellipse& e = ellipses[i];
+    // Search inside the ring's hole: its edges would give chords, not the figure.
+    float reach = params_.region_radius;
+    if (e.inner_radius > 0.f) reach = std::min(reach, 0.92f * e.inner_radius / e.mean_radius());
+    disc = cv::Mat::zeros(side, side, CV_8U);
+    cv::circle(disc, {half, half}, int(rn * reach), cv::Scalar(255), cv::FILLED);
     // Affine map from the patch (a circle of radius rn at (half, half)) to the
     // image (the ellipse): the region looks the same at every distance and tilt.
     const double th = e.angle_deg * CV_PI / 180.0;
@@ -79,13 +159,18 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
     if (low <= 0 || high <= 0) auto_canny(dx, dy, disc, low, high);
     cv::Canny(dx, dy, edges, low, high, false);
     edges &= disc;
-    hough(edges, params_.hough_threshold, params_.min_length * rn, params_.max_gap * rn, lines);
-    for (const cv::Vec4i& l : lines) {
+#ifdef VG_DEBUG_PATCH
+    if (i == 0) { cv::imwrite("/tmp/dev/patch.png", patch); cv::imwrite("/tmp/dev/edges.png", edges); printf("canny %f %f\n", low, high); }
+#endif
+    hough(edges, params_.hough_threshold, params_.min_length * rn, params_.max_gap * rn, true, lines);
+    for (cv::Vec4i& raw : lines) {
+      cv::Vec4f l;
+      if (!refine(dx, dy, raw, l)) continue;
       auto map = [&](float x, float y) {
         return cv::Point2f(float(to_image(0, 0) * x + to_image(0, 1) * y + to_image(0, 2)),
                            float(to_image(1, 0) * x + to_image(1, 1) * y + to_image(1, 2)));
       };
-      segments.push_back({map(float(l[0]), float(l[1])), map(float(l[2]), float(l[3])), int(i)});
+      segments.push_back({map(l[0], l[1]), map(l[2], l[3]), int(i)});
     }
   }
   return segments;
@@ -108,12 +193,16 @@ std::vector<Segment> SegmentFinder::in_frame(const cv::Mat& gray) const {
   cv::Canny(dx, dy, edges, low, high, false);
   const double unit = 0.5 * std::min(small.cols, small.rows);
   std::vector<cv::Vec4i> lines;
-  hough(edges, params_.hough_threshold * 3, params_.min_length * unit, params_.max_gap * unit, lines);
+  hough(edges, params_.hough_threshold * 3, params_.min_length * unit, params_.max_gap * unit, false, lines);
   std::vector<Segment> segments;
   segments.reserve(lines.size());
   const float inv = float(1.0 / scale);
-  for (const cv::Vec4i& l : lines)
-    segments.push_back({{l[0] * inv, l[1] * inv}, {l[2] * inv, l[3] * inv}, kFrameRegion});
+  // Pixel centres sit at integers in both images: x = (x' + 0.5) / scale - 0.5.
+  auto up = [&](float x, float y) { return cv::Point2f((x + 0.5f) * inv - 0.5f, (y + 0.5f) * inv - 0.5f); };
+  for (cv::Vec4i& raw : lines) {
+    cv::Vec4f l;
+    if (refine(dx, dy, raw, l)) segments.push_back({up(l[0], l[1]), up(l[2], l[3]), kFrameRegion});
+  }
   return segments;
 }
 

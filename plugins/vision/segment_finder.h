@@ -16,9 +16,9 @@ struct SegmentParams {
   int hough_threshold = 12;      // votes, in the normalised region
   float min_length = 0.18f;      // fraction of the normalised radius (ellipses) or of min(w, h) / 2 (frame)
   float max_gap = 0.06f;         // same units as min_length
-  float region_radius = 0.86f;   // fraction of the outer radius searched (the ring itself is left out)
-  int normalized_radius = 64;    // px, the radius an ellipse is resampled to
-  int frame_max_side = 640;      // px, the frame fallback works on the frame scaled to this
+  float region_radius = 0.8f;    // fraction of the outer radius searched (within the ring's hole when it was seen)
+  int normalized_radius = 48;    // px, the radius an ellipse is resampled to
+  int frame_max_side = 240;      // px, the frame fallback works on the frame scaled to this
 };
 
 class SegmentFinder {

@@ -1,0 +1,151 @@
+// Landing quality benchmark: vguide's chain and the thesis baseline on one
+// generated set (fixed seed), measured in the same run.
+//
+//   build/tests/bench/bench-landing-quality [--count 600] [--seed 1] [--width 640 --height 480]
+//                                           [--failures DIR]
+//
+// Prints recall by diameter and by tilt, false positives per frame, centre and
+// heading error (median and p95). A detection is correct when it names the right
+// pattern and its centre lies within max(2 px, 0.25 x ring radius) of the truth;
+// every other detection is a false positive.
+#include "scene/scene.h"
+#include "thesis_baseline.h"
+#include "vision/landing_detector.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Bin {
+  const char* label;
+  float lo, hi;
+  int frames = 0, found = 0;
+};
+
+struct Tally {
+  std::vector<Bin> by_diameter, by_tilt;
+  int frames = 0, false_positives = 0, target_frames = 0, target_found = 0;
+  std::vector<double> center_error, heading_error;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+Tally make_tally(int height) {
+  Tally t;
+  const float h = float(height);
+  t.by_diameter = {{"14-24 px", 14, 24}, {"24-48 px", 24, 48}, {"48-96 px", 48, 96}, {"96-192 px", 96, 192},
+                   {"192 px-frame height", 192, h}, {"> frame height (close)", h, 1e9f}};
+  t.by_tilt = {{"tilt 0-15", 0, 15}, {"tilt 15-30", 15, 30}, {"tilt 30-45", 30, 45}, {"tilt 45-60", 45, 61}};
+  return t;
+}
+
+void score(Tally& t, const vg::media::SceneParams& p, const vg::media::SceneTruth& truth,
+           const std::vector<vg::Detection>& found, bool& hit) {
+  ++t.frames;
+  hit = false;
+  for (const vg::Detection& d : found) {
+    const bool correct = truth.has_pattern && !hit && d.pattern == truth.pattern &&
+                         cv::norm(d.center - truth.center) <= std::max(2.0, 0.25 * truth.radius_px);
+    if (!correct) {
+      ++t.false_positives;
+      continue;
+    }
+    hit = true;
+    t.center_error.push_back(cv::norm(d.center - truth.center));
+    if (truth.heading_deg && d.heading_deg) {
+      double e = std::abs(*d.heading_deg - *truth.heading_deg);
+      t.heading_error.push_back(std::min(e, 360.0 - e));
+    }
+  }
+  if (!truth.has_pattern) return;
+  for (Bin& b : t.by_diameter)
+    if (p.diameter_px >= b.lo && p.diameter_px < b.hi) b.frames++, b.found += hit;
+  for (Bin& b : t.by_tilt)
+    if (p.tilt_deg >= b.lo && p.tilt_deg < b.hi && p.diameter_px < float(p.frame.height))
+      b.frames++, b.found += hit;
+  // The target: diameters from 24 px to the frame height at tilt <= 45.
+  if (p.diameter_px >= 24 && p.diameter_px <= float(p.frame.height) && p.tilt_deg <= 45)
+    t.target_frames++, t.target_found += hit;
+}
+
+void print(const char* name, const Tally& t) {
+  std::printf("\n== %s ==\n", name);
+  for (const Bin& b : t.by_diameter)
+    std::printf("  recall %-24s %6.1f%%  (%d/%d)\n", b.label, b.frames ? 100.0 * b.found / b.frames : NAN, b.found,
+                b.frames);
+  for (const Bin& b : t.by_tilt)
+    std::printf("  recall %-24s %6.1f%%  (%d/%d, diameter < frame height)\n", b.label,
+                b.frames ? 100.0 * b.found / b.frames : NAN, b.found, b.frames);
+  std::printf("  recall 24 px-frame height, tilt <= 45: %.1f%% (%d/%d)   [target >= 99%%]\n",
+              t.target_frames ? 100.0 * t.target_found / t.target_frames : NAN, t.target_found, t.target_frames);
+  std::printf("  false positives: %d in %d frames = %.4f per frame   [target <= 0.001]\n", t.false_positives, t.frames,
+              double(t.false_positives) / std::max(1, t.frames));
+  std::printf("  centre error px: median %.3f  p95 %.3f   [target median <= 0.3]\n", percentile(t.center_error, 0.5),
+              percentile(t.center_error, 0.95));
+  std::printf("  heading error deg: median %.3f  p95 %.3f   [target median <= 0.5]\n",
+              percentile(t.heading_error, 0.5), percentile(t.heading_error, 0.95));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int count = 600, width = 640, height = 480;
+  unsigned seed = 1;
+  std::string failures;
+  for (int i = 1; i < argc; ++i) {
+    auto next = [&]() -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", argv[i]);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (!std::strcmp(argv[i], "--count")) count = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--seed")) seed = unsigned(std::atol(next()));
+    else if (!std::strcmp(argv[i], "--width")) width = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--height")) height = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--failures")) failures = next();
+    else {
+      std::fprintf(stderr, "usage: %s [--count N] [--seed S] [--width W --height H] [--failures DIR]\n", argv[0]);
+      return 2;
+    }
+  }
+  cv::setNumThreads(1);
+  const auto set = vg::media::make_benchmark_set(seed, count, {width, height});
+  vg::LandingDetector detector;
+  vg::LandingResult result;
+  Tally ours = make_tally(height), baseline = make_tally(height);
+  cv::Mat gray;
+  for (size_t i = 0; i < set.size(); ++i) {
+    const vg::media::Scene scene = vg::media::render_scene(set[i]);
+    cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
+    detector.run(gray, result);
+    bool hit = false, base_hit = false;
+    score(ours, set[i], scene.truth, result.detections, hit);
+    score(baseline, set[i], scene.truth, vg::bench::thesis_detect(gray), base_hit);
+    const bool failed = (scene.truth.has_pattern && !hit) || result.detections.size() > size_t(hit);
+    if (failed && !failures.empty()) {
+      char name[64];
+      std::snprintf(name, sizeof name, "/%05zu-%s-d%.0f-t%.0f.png", i,
+                    scene.truth.has_pattern ? (hit ? "fp" : "miss") : "fp-empty", set[i].diameter_px, set[i].tilt_deg);
+      cv::imwrite(failures + name, scene.image);
+    }
+  }
+  std::printf("landing quality: %d frames %dx%d, seed %u (both patterns, %s)\n", count, width, height, seed,
+              "generated by vg::media::make_benchmark_set");
+  print("vguide", ours);
+  print("thesis baseline (same frames)", baseline);
+  return 0;
+}
