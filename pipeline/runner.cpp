@@ -62,8 +62,8 @@ std::string first_of_sequence(GstElement* element, const std::string& pattern) {
   static const std::regex number("%(0?[0-9]*)[dui]");
   std::smatch match;
   if (!std::regex_search(pattern, match, number)) return pattern;
-  gint index = 0;
-  g_object_get(element, "index", &index, nullptr);
+  gint index = 0;  // "index" reads 0 until the element starts
+  g_object_get(element, "start-index", &index, nullptr);
   char formatted[32];
   std::snprintf(formatted, sizeof formatted, ("%" + match.str(1) + "d").c_str(), index);
   return match.prefix().str() + formatted + match.suffix().str();
@@ -81,7 +81,7 @@ std::vector<std::string> check_inputs_and_outputs(GstElement* pipeline) {
         problems.push_back("camera not found: " + device);
       }
       if (location.empty() || location.find("://") != std::string::npos) continue;
-      const bool sequence = g_object_class_find_property(G_OBJECT_GET_CLASS(element), "index");
+      const bool sequence = g_object_class_find_property(G_OBJECT_GET_CLASS(element), "start-index");
       const std::string path = sequence ? first_of_sequence(element, location) : location;
       if (access(path.c_str(), R_OK) != 0) {
         problems.push_back(std::string(sequence ? "first image not found: " : "input file not found: ") + path);

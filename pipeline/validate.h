@@ -4,6 +4,7 @@
 #pragma once
 
 #include "description.h"
+#include "variables.h"
 
 #include <gst/gst.h>
 
@@ -21,12 +22,6 @@ std::vector<std::string> closest_factory_names(const std::string& name);
 
 // The properties a description may set on elements of `factory`.
 std::vector<std::string> writable_properties(GstElementFactory* factory);
-
-}  // namespace vguide
-
-#include "variables.h"
-
-namespace vguide {
 
 struct CheckedDescription {
   PipelineDescription description;

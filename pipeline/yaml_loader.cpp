@@ -418,7 +418,6 @@ class Loader {
       if (auto text = text_of(options["start-index"], "start-index")) {
         const Location where = at(options["start-index"]);
         add_property(files, "start-index", *text, where, where);
-        add_property(files, "index", *text, where, where);
       }
     }
     add_property(files, "caps", media_type + ",framerate=" + framerate, at(node), at(node));

@@ -5,6 +5,8 @@
 #include <dirent.h>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 
 namespace {
 
@@ -57,4 +59,66 @@ TEST(Configs, EmptyVideoVariableRecordsNone) {
   const auto without = vguide::load_and_validate(VGUIDE_CONFIGS_DIR "/landing-file.yaml", no_video);
   EXPECT_NE(with.description.find("video-file"), nullptr);
   EXPECT_EQ(without.description.find("video-file"), nullptr);
+}
+
+namespace {
+
+bool have_vguide_elements() {
+  vguide_test::init_gstreamer();
+  GstElementFactory* detector = gst_element_factory_find("vglandingdetector");
+  if (!detector) return false;
+  gst_object_unref(detector);
+  return true;
+}
+
+int count_lines(const std::string& path) {
+  std::ifstream in(path);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  return lines;
+}
+
+const std::string kClip = VGUIDE_SOURCE_ROOT "/media/clips/landing-triangles.mp4";
+
+}  // namespace
+
+TEST(Configs, LandingFileProcessesTheBundledClip) {
+  if (!have_vguide_elements()) GTEST_SKIP() << "the vguide elements are not built yet";
+  vguide_test::TempDir directory;
+  const std::string jsonl = directory.file("landing.jsonl");
+  const std::string video = directory.file("landing.mkv");
+  const auto result = vguide_test::run_vguide({"run", VGUIDE_CONFIGS_DIR "/landing-file.yaml", "--var",
+                                               "input=" + kClip, "--var", "output=" + jsonl, "--var",
+                                               "video=" + video});
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const long frames = vguide_test::frames_in_summary(result.output);
+  EXPECT_GT(frames, 0) << result.output;
+  EXPECT_EQ(count_lines(jsonl), frames);
+  EXPECT_EQ(vguide_test::count_lines_with(result.output, "frames with a detection: n/a"), 0) << result.output;
+  // The recording plays back with every frame.
+  const auto replay = vguide_test::run_vguide({"launch", "filesrc location=" + video + " ! decodebin ! fakesink"});
+  EXPECT_EQ(replay.exit_code, 0) << replay.output;
+  EXPECT_EQ(vguide_test::frames_in_summary(replay.output), frames) << replay.output;
+}
+
+TEST(Configs, TruncatedClipKeepsEveryFrameBeforeTheCut) {
+  if (!have_vguide_elements()) GTEST_SKIP() << "the vguide elements are not built yet";
+  vguide_test::TempDir directory;
+  // Half of a Matroska file decodes up to the cut and ends there.
+  const std::string whole = directory.file("whole.mkv");
+  ASSERT_EQ(vguide_test::run_vguide({"launch", "filesrc location=" + kClip + " ! qtdemux ! h264parse ! "
+                                               "matroskamux ! filesink location=" + whole})
+                .exit_code,
+            0);
+  std::ifstream in(whole, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string half = directory.write("half.mkv", bytes.substr(0, bytes.size() / 2));
+  const std::string jsonl = directory.file("half.jsonl");
+  const auto result = vguide_test::run_vguide({"run", VGUIDE_CONFIGS_DIR "/landing-file.yaml", "--var",
+                                               "input=" + half, "--var", "output=" + jsonl, "--var", "video="});
+  EXPECT_EQ(result.exit_code, 1) << result.output;
+  EXPECT_NE(result.output.find("the file looks truncated"), std::string::npos) << result.output;
+  const long frames = vguide_test::frames_in_summary(result.output);
+  EXPECT_GT(frames, 10) << result.output;
+  EXPECT_EQ(count_lines(jsonl), frames);
 }
