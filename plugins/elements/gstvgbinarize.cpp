@@ -168,41 +168,28 @@ gst_vg_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   const vg::FrameView view = vgst::frame_view (frame);
   const cv::Mat gray = vg::gray_view (view, state.gray_storage);
 
-  /* The mask and the blurred frame are written straight into the buffers
-   * that travel on the meta (OpenCV keeps a destination of the right size
-   * and type; if it did not, they are copied there). */
+  /* The mask is written straight into the buffer that travels on the meta
+   * (OpenCV keeps a destination of the right size and type; if it did not,
+   * it is copied there). */
   const gsize size = gsize (view.width) * gsize (view.height);
   GstBuffer *mask = gst_buffer_new_allocate (nullptr, size, nullptr);
-  GstBuffer *blurred = gst_buffer_new_allocate (nullptr, size, nullptr);
-  bool mapped;
   {
-    vgst::BufferMap mask_map (mask, GST_MAP_WRITE);
-    vgst::BufferMap blurred_map (blurred, GST_MAP_WRITE);
-    mapped = mask_map.ok () && blurred_map.ok ();
-    if (mapped) {
-      const cv::Mat mask_mat (view.height, view.width, CV_8UC1, mask_map.data ());
-      const cv::Mat blurred_mat (view.height, view.width, CV_8UC1, blurred_map.data ());
-      state.result.mask = mask_mat;
-      state.result.blurred = blurred_mat;
-      binarizer.run (gray, state.result);
-      if (state.result.mask.data != mask_mat.data)
-        state.result.mask.copyTo (mask_mat);
-      if (state.result.blurred.data != blurred_mat.data)
-        state.result.blurred.copyTo (blurred_mat);
-      state.result.mask.release ();
-      state.result.blurred.release ();
+    vgst::BufferMap map (mask, GST_MAP_WRITE);
+    if (!map.ok ()) {
+      gst_buffer_unref (mask);
+      GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("could not map the mask"), (nullptr));
+      return GST_FLOW_ERROR;
     }
+    const cv::Mat mask_mat (view.height, view.width, CV_8UC1, map.data ());
+    state.result.mask = mask_mat;
+    binarizer.run (gray, state.result);
+    if (state.result.mask.data != mask_mat.data)
+      state.result.mask.copyTo (mask_mat);
+    state.result.mask.release ();
   }
-  if (mapped && (!vg_analysis_meta_set_mask (meta, mask, view.width, view.height, view.width)
-          || !vg_analysis_meta_set_blurred (meta, blurred, view.width, view.height,
-              view.width)))
+  if (!vg_analysis_meta_set_mask (meta, mask, view.width, view.height, view.width))
     GST_WARNING_OBJECT (self, "the frame has a mask already (two vgbinarize?): kept it");
   gst_buffer_unref (mask);
-  gst_buffer_unref (blurred);
-  if (!mapped) {
-    GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("could not map the mask"), (nullptr));
-    return GST_FLOW_ERROR;
-  }
   vg_analysis_meta_mark_stage (meta, VG_STAGE_BINARIZE);
   GST_LOG_OBJECT (self, "threshold %.1f", state.result.threshold);
   return GST_FLOW_OK;

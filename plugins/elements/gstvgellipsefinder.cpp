@@ -108,8 +108,8 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   const vg::EllipseFinder finder (self->settings);
   GST_OBJECT_UNLOCK (self);
 
-  vgst::ImageView mask;
-  if (!mask.load_mask (meta, cv::Size (GST_VIDEO_FRAME_WIDTH (frame),
+  vgst::MaskView mask;
+  if (!mask.load (meta, cv::Size (GST_VIDEO_FRAME_WIDTH (frame),
               GST_VIDEO_FRAME_HEIGHT (frame)))) {
     GST_ELEMENT_ERROR (self, CORE, FAILED,
         ("%s needs the binary mask: add vgbinarize upstream", GST_ELEMENT_NAME (self)),

@@ -127,8 +127,7 @@ gst_vg_line_joiner_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         ("the frame's analysis meta has no segment stage"));
     return GST_FLOW_ERROR;
   }
-  vgst::ImageView blurred;
-  const cv::Mat gray = vgst::edge_image (meta, frame, blurred, self->state->gray_storage);
+  const cv::Mat gray = vg::gray_view (vgst::frame_view (frame), self->state->gray_storage);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   const vg::JoinResult joined = joiner.run (upstream.segments, upstream.ellipses, gray);
   vgst::add_joined (meta, upstream, joined);

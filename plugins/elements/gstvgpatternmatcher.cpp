@@ -1,5 +1,5 @@
 // vgpatternmatcher: stage 5. The cross and triangles rules over the joined
-// lines; each detection goes on the analysis meta and, for generic tools, as a
+// lines, each candidate checked against the frame's gray; each detection goes on the analysis meta and, for generic tools, as a
 // GstVideoRegionOfInterestMeta.
 #include "elements.h"
 #include "gstvganalyzer.h"
@@ -26,6 +26,7 @@ static constexpr vg::MatchParams kDefaults{};
 #define DEFAULT_CENTER_TOLERANCE kDefaults.center_tolerance
 #define DEFAULT_MIN_SCORE kDefaults.min_score
 #define DEFAULT_FRAME_MIN_SIZE kDefaults.frame_min_size
+#define DEFAULT_MIN_CONTRAST kDefaults.min_contrast
 
 enum {
   PROP_0,
@@ -33,12 +34,18 @@ enum {
   PROP_CENTER_TOLERANCE,
   PROP_MIN_SCORE,
   PROP_FRAME_MIN_SIZE,
+  PROP_MIN_CONTRAST,
+};
+
+struct MatcherState {
+  cv::Mat gray_storage;
 };
 
 struct _GstVgPatternMatcher {
   GstVgAnalyzer parent;
 
   vg::MatchParams settings;  /* under the object lock */
+  MatcherState *state;
 };
 
 G_DEFINE_TYPE_WITH_CODE (GstVgPatternMatcher, gst_vg_pattern_matcher, GST_TYPE_VG_ANALYZER,
@@ -83,6 +90,9 @@ gst_vg_pattern_matcher_set_property (GObject * object, guint prop_id,
     case PROP_FRAME_MIN_SIZE:
       self->settings.frame_min_size = g_value_get_float (value);
       break;
+    case PROP_MIN_CONTRAST:
+      self->settings.min_contrast = g_value_get_float (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -109,6 +119,9 @@ gst_vg_pattern_matcher_get_property (GObject * object, guint prop_id, GValue * v
       break;
     case PROP_FRAME_MIN_SIZE:
       g_value_set_float (value, self->settings.frame_min_size);
+      break;
+    case PROP_MIN_CONTRAST:
+      g_value_set_float (value, self->settings.min_contrast);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -168,6 +181,22 @@ add_detection (GstVgPatternMatcher * self, GstBuffer * buffer, VgAnalysisMeta * 
       v.x, v.y, v.score);
 }
 
+static gboolean
+gst_vg_pattern_matcher_start (GstBaseTransform * trans)
+{
+  GST_VG_PATTERN_MATCHER (trans)->state = new MatcherState ();
+  return TRUE;
+}
+
+static gboolean
+gst_vg_pattern_matcher_stop (GstBaseTransform * trans)
+{
+  auto *self = GST_VG_PATTERN_MATCHER (trans);
+  delete self->state;
+  self->state = nullptr;
+  return TRUE;
+}
+
 static GstFlowReturn
 gst_vg_pattern_matcher_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     VgAnalysisMeta * meta)
@@ -185,16 +214,10 @@ gst_vg_pattern_matcher_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         ("the frame's analysis meta has no line stage"));
     return GST_FLOW_ERROR;
   }
-  vgst::ImageView mask;
-  if (!mask.load_mask (meta, size)) {
-    GST_ELEMENT_ERROR (self, CORE, FAILED,
-        ("%s needs the binary mask: add vgbinarize upstream", GST_ELEMENT_NAME (self)),
-        ("the frame's analysis meta has no mask"));
-    return GST_FLOW_ERROR;
-  }
+  const cv::Mat gray = vg::gray_view (vgst::frame_view (frame), self->state->gray_storage);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   const std::vector<vg::Detection> detections = matcher.run (upstream.lines,
-      upstream.intersections, upstream.ellipses, mask.mat ());
+      upstream.intersections, upstream.ellipses, gray);
   for (const vg::Detection & d : detections)
     add_detection (self, frame->buffer, meta, upstream, d, size);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_PATTERNS);
@@ -206,6 +229,7 @@ gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
 {
   auto *gobject_class = G_OBJECT_CLASS (klass);
   auto *element_class = GST_ELEMENT_CLASS (klass);
+  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
   auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
 
   gobject_class->set_property = gst_vg_pattern_matcher_set_property;
@@ -225,12 +249,18 @@ gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
       vgst::param_float ("frame-min-size", "Frame minimum size",
           "Without a ring (close range), the figure's smallest size as a fraction of "
           "the frame's smaller side", 0.f, 1.f, DEFAULT_FRAME_MIN_SIZE));
+  g_object_class_install_property (gobject_class, PROP_MIN_CONTRAST,
+      vgst::param_float ("min-contrast", "Minimum contrast",
+          "Gray levels a figure's ink must lie below the paper around it", 0.f, 255.f,
+          DEFAULT_MIN_CONTRAST));
 
   gst_element_class_set_static_metadata (element_class, "vguide pattern matcher",
       "Filter/Analyzer/Video",
       "Landing stage 5: finds the cross and triangles patterns and their heading",
       "vguide");
 
+  trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_pattern_matcher_start);
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_pattern_matcher_stop);
   analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_pattern_matcher_analyze);
 
   gst_type_mark_as_plugin_api (GST_TYPE_VG_PATTERN_FLAGS, GstPluginAPIFlags (0));
@@ -240,4 +270,5 @@ static void
 gst_vg_pattern_matcher_init (GstVgPatternMatcher * self)
 {
   self->settings = kDefaults;
+  self->state = nullptr;
 }

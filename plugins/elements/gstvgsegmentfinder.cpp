@@ -189,8 +189,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     return GST_FLOW_ERROR;
   }
 
-  vgst::ImageView blurred;
-  const cv::Mat gray = vgst::edge_image (meta, frame, blurred, self->state->gray_storage);
+  const cv::Mat gray = vg::gray_view (vgst::frame_view (frame), self->state->gray_storage);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   std::vector<vg::Segment> segments;
   switch (scope) {
@@ -200,20 +199,12 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     case vg::SegmentScope::Ellipses:
       segments = finder.in_ellipses (gray, upstream.ellipses);
       break;
-    case vg::SegmentScope::EllipsesThenFrame:{
+    case vg::SegmentScope::EllipsesThenFrame:
       /* Whether the rings' segments match a pattern is the downstream
        * stages' question; it is asked here with their default settings. */
-      vgst::ImageView mask;
-      if (!mask.load_mask (meta, gray.size ())) {
-        GST_ELEMENT_ERROR (self, CORE, FAILED,
-            ("%s needs the binary mask: add vgbinarize upstream",
-                GST_ELEMENT_NAME (self)), ("the frame's analysis meta has no mask"));
-        return GST_FLOW_ERROR;
-      }
       segments = vg::find_segments (finder, vg::LineJoiner (), vg::PatternMatcher (), gray,
-          mask.mat (), upstream.ellipses);
+          upstream.ellipses);
       break;
-    }
   }
   vgst::add_segments (meta, upstream, segments);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_SEGMENTS);

@@ -94,43 +94,24 @@ vg::FrameView frame_view(const GstVideoFrame* frame) {
   return v;
 }
 
-bool ImageView::load(GstBuffer* buffer, int width, int height, int stride, cv::Size frame,
-                     int interpolation) {
-  buffer_ = gst_buffer_ref(buffer);
+bool MaskView::load(const VgAnalysisMeta* meta, cv::Size frame) {
+  GstBuffer* mask = nullptr;
+  gint w = 0, h = 0, stride = 0;
+  if (!vg_analysis_meta_get_mask(meta, &mask, &w, &h, &stride, nullptr, nullptr)) return false;
+  buffer_ = gst_buffer_ref(mask);
   mapped_ = gst_buffer_map(buffer_, &info_, GST_MAP_READ);
   if (!mapped_) return false;
-  cv::Mat own(height, width, CV_8UC1, info_.data, size_t(stride));
+  cv::Mat own(h, w, CV_8UC1, info_.data, size_t(stride));
   if (own.size() == frame)
     mat_ = own;
   else
-    cv::resize(own, mat_, frame, 0, 0, interpolation);
+    cv::resize(own, mat_, frame, 0, 0, cv::INTER_NEAREST);
   return true;
 }
 
-bool ImageView::load_mask(const VgAnalysisMeta* meta, cv::Size frame) {
-  GstBuffer* buffer = nullptr;
-  gint w = 0, h = 0, stride = 0;
-  return vg_analysis_meta_get_mask(meta, &buffer, &w, &h, &stride, nullptr, nullptr) &&
-         load(buffer, w, h, stride, frame, cv::INTER_NEAREST);
-}
-
-bool ImageView::load_blurred(const VgAnalysisMeta* meta, cv::Size frame) {
-  GstBuffer* buffer = nullptr;
-  gint w = 0, h = 0, stride = 0;
-  return vg_analysis_meta_get_blurred(meta, &buffer, &w, &h, &stride, nullptr, nullptr) &&
-         load(buffer, w, h, stride, frame, cv::INTER_LINEAR);
-}
-
-ImageView::~ImageView() {
+MaskView::~MaskView() {
   if (mapped_) gst_buffer_unmap(buffer_, &info_);
   if (buffer_) gst_buffer_unref(buffer_);
-}
-
-cv::Mat edge_image(const VgAnalysisMeta* meta, const GstVideoFrame* frame, ImageView& view,
-                   cv::Mat& storage) {
-  const cv::Size size(GST_VIDEO_FRAME_WIDTH(frame), GST_VIDEO_FRAME_HEIGHT(frame));
-  if (view.load_blurred(meta, size)) return view.mat();
-  return vg::gray_view(frame_view(frame), storage);
 }
 
 gint Analysis::region_id(int region) const {

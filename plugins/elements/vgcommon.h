@@ -47,12 +47,6 @@ GParamSpec* param_flags(const char* name, const char* nick, const char* meaning,
 // The frame's planes as the vision code takes them.
 vg::FrameView frame_view(const GstVideoFrame* frame);
 
-// The gray image later stages look for edges in: binarize's blurred frame
-// when the meta has it, else the frame's own gray (converted into `storage`
-// for RGB formats).
-cv::Mat edge_image(const VgAnalysisMeta* meta, const GstVideoFrame* frame, class ImageView& view,
-                   cv::Mat& storage);
-
 // A mapped GstBuffer, unmapped when it goes out of scope.
 class BufferMap {
  public:
@@ -74,23 +68,20 @@ class BufferMap {
   bool ok_ = false;
 };
 
-// One of the meta's images in the pixels of a frame of `frame` size: the
-// image's memory itself when it was made at that size (the usual case), a
-// resize otherwise (the frame was rescaled after binarize).
-class ImageView {
+// The meta's mask in the pixels of a frame of `frame` size: the mask's
+// memory itself when it was made at that size (the usual case), a
+// nearest-neighbour resize otherwise (the frame was rescaled after binarize).
+class MaskView {
  public:
-  ImageView() = default;
-  ImageView(const ImageView&) = delete;
-  ImageView& operator=(const ImageView&) = delete;
-  ~ImageView();
-  // False when the meta has no such image or it cannot be read.
-  bool load_mask(const VgAnalysisMeta* meta, cv::Size frame);
-  bool load_blurred(const VgAnalysisMeta* meta, cv::Size frame);
+  MaskView() = default;
+  MaskView(const MaskView&) = delete;
+  MaskView& operator=(const MaskView&) = delete;
+  ~MaskView();
+  // False when the meta has no mask or it cannot be read.
+  bool load(const VgAnalysisMeta* meta, cv::Size frame);
   const cv::Mat& mat() const { return mat_; }
 
  private:
-  bool load(GstBuffer* buffer, int width, int height, int stride, cv::Size frame,
-            int interpolation);
   GstBuffer* buffer_ = nullptr;
   GstMapInfo info_{};
   bool mapped_ = false;

@@ -25,7 +25,6 @@ struct _VgAnalysisMeta {
   GArray *detections;     /* VgDetection */
 
   VgImage mask;
-  VgImage blurred;
 };
 
 static const gchar *const pattern_names[] = { "cross", "triangles" };
@@ -86,7 +85,6 @@ vg_analysis_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
   m->intersections = g_array_new (FALSE, FALSE, sizeof (VgIntersection));
   m->detections = g_array_new (FALSE, FALSE, sizeof (VgDetection));
   memset (&m->mask, 0, sizeof m->mask);
-  memset (&m->blurred, 0, sizeof m->blurred);
   return TRUE;
 }
 
@@ -102,7 +100,7 @@ vg_analysis_meta_free (GstMeta * meta, GstBuffer * buffer)
   g_array_unref (m->intersections);
   g_array_unref (m->detections);
   gst_clear_buffer (&m->mask.buffer);
-  gst_clear_buffer (&m->blurred.buffer);
+
 }
 
 static void
@@ -120,9 +118,6 @@ copy_entries (VgAnalysisMeta * dst, const VgAnalysisMeta * src)
   dst->mask = src->mask;
   if (dst->mask.buffer)
     gst_buffer_ref (dst->mask.buffer);
-  dst->blurred = src->blurred;
-  if (dst->blurred.buffer)
-    gst_buffer_ref (dst->blurred.buffer);
 }
 
 /* The ellipse (cx, cy, w, h, angle) after scaling x by sx and y by sy: the
@@ -219,8 +214,7 @@ scale_entries (VgAnalysisMeta * m, gdouble sx, gdouble sy)
   }
   m->mask.scale_x *= sx;
   m->mask.scale_y *= sy;
-  m->blurred.scale_x *= sx;
-  m->blurred.scale_y *= sy;
+
 }
 
 static gboolean
@@ -423,22 +417,4 @@ vg_analysis_meta_get_mask (const VgAnalysisMeta * meta, GstBuffer ** mask,
 {
   g_return_val_if_fail (meta != NULL, FALSE);
   return get_image (&meta->mask, mask, width, height, stride, scale_x, scale_y);
-}
-
-gboolean
-vg_analysis_meta_set_blurred (VgAnalysisMeta * meta, GstBuffer * blurred,
-    gint width, gint height, gint stride)
-{
-  g_return_val_if_fail (meta != NULL, FALSE);
-  return set_image (&meta->blurred, blurred, width, height, stride);
-}
-
-gboolean
-vg_analysis_meta_get_blurred (const VgAnalysisMeta * meta,
-    GstBuffer ** blurred, gint * width, gint * height, gint * stride,
-    gdouble * scale_x, gdouble * scale_y)
-{
-  g_return_val_if_fail (meta != NULL, FALSE);
-  return get_image (&meta->blurred, blurred, width, height, stride, scale_x,
-      scale_y);
 }

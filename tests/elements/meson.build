@@ -1,1 +1,25 @@
-# tests/elements
+# tests/elements: each element under GstHarness, the meta through queue, tee,
+# videoconvert and videoscale, the sink's exact output, the bin end to end,
+# and an application reading detections with the meta library alone.
+if not gstcheck_dep.found()
+  message('gstreamer-check-1.0 not found: element tests are not built')
+  subdir_done()
+endif
+
+elements_test_common = files('element_test.cpp')
+vision_headers = include_directories('../../plugins')
+
+foreach name : ['stages', 'meta', 'sink', 'bin']
+  test('elements-' + name,
+    executable('test_elements_' + name, 'test_' + name + '.cpp', elements_test_common,
+      include_directories : vision_headers,
+      dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
+                      opencv_dep, gtest_dep]),
+    env : test_env, suite : 'elements', timeout : 120, depends : vguide_plugin)
+endforeach
+
+# Links the meta library, GStreamer and the pattern renderer: not the plugin.
+test('elements-app-meta',
+  executable('test_app_meta', 'test_app_meta.cpp',
+    dependencies : [gst_dep, gstapp_dep, vgmeta_dep, vgmedia_dep, gtest_dep]),
+  env : test_env, suite : 'elements', timeout : 120, depends : vguide_plugin)

@@ -10,8 +10,7 @@
  *   intersection  (parent: its first line; line_b: its second line)
  *   detection     (parent: the ring's ellipse, or VG_ID_NONE at close range)
  *
- * plus the binary mask of the binarize stage (and the blurred gray frame it
- * was made from). Entries are only ever added:
+ * plus the binary mask of the binarize stage. Entries are only ever added:
  * a stage never rewrites what upstream found. Coordinates are pixels of the
  * frame the meta travels with (OpenCV's convention: the centre of pixel (0,0)
  * is at (0,0)).
@@ -163,15 +162,6 @@ gboolean vg_analysis_meta_set_mask (VgAnalysisMeta * meta, GstBuffer * mask,
  * frame was rescaled after the mask was made. Any out argument may be NULL. */
 gboolean vg_analysis_meta_get_mask (const VgAnalysisMeta * meta,
     GstBuffer ** mask, gint * width, gint * height, gint * stride,
-    gdouble * scale_x, gdouble * scale_y);
-
-/* The blurred gray frame the mask was thresholded from (GRAY8, the same
- * size as the mask): later stages look for edges in it. Same rules as the
- * mask: set once, shared on copy, kept at its own size on rescale. */
-gboolean vg_analysis_meta_set_blurred (VgAnalysisMeta * meta, GstBuffer * blurred,
-    gint width, gint height, gint stride);
-gboolean vg_analysis_meta_get_blurred (const VgAnalysisMeta * meta,
-    GstBuffer ** blurred, gint * width, gint * height, gint * stride,
     gdouble * scale_x, gdouble * scale_y);
 
 G_END_DECLS
