@@ -1,0 +1,421 @@
+// The landing stages on rendered scenes with known truth: each stage alone,
+// then the whole chain. Scenes are clean (no noise, blur or distractors)
+// unless a test says otherwise, so a miss here is the algorithm's, not the
+// image's.
+#include "scene/scene.h"
+#include "vision/landing_detector.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+using namespace vg;
+using media::SceneParams;
+
+namespace {
+
+SceneParams clean_scene(Pattern pattern, float diameter, float rotation = 0.f, float tilt = 0.f) {
+  SceneParams p;
+  p.pattern = pattern;
+  p.diameter_px = diameter;
+  p.rotation_deg = rotation;
+  p.tilt_deg = tilt;
+  return p;
+}
+
+cv::Mat gray_of(const SceneParams& p) {
+  cv::Mat gray;
+  cv::cvtColor(media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+// The outer ring's image as an ellipse. The scene's truth gives the pattern
+// centre, which under perspective is not the ellipse's centre; this repeats
+// the scene's camera (media/scene/scene.cpp: focal = frame width, pad at depth
+// 1) and the test checks it against the truth before trusting it.
+cv::RotatedRect ring_ellipse(const SceneParams& p) {
+  const double f = p.frame.width;
+  const cv::Point2d pp(0.5 * (p.frame.width - 1), 0.5 * (p.frame.height - 1));
+  const double d = p.diameter_px / f;
+  const double axis = p.tilt_axis_deg * CV_PI / 180.0;
+  cv::Matx33d tilt;
+  cv::Rodrigues(cv::Vec3d(std::cos(axis), std::sin(axis), 0) * (p.tilt_deg * CV_PI / 180.0), tilt);
+  const cv::Matx33d k(f, 0, pp.x, 0, f, pp.y, 0, 0, 1);
+  const cv::Matx33d plane(d * tilt(0, 0), d * tilt(0, 1), (p.center.x - pp.x) / f,  //
+                          d * tilt(1, 0), d * tilt(1, 1), (p.center.y - pp.y) / f,  //
+                          d * tilt(2, 0), d * tilt(2, 1), 1.0);
+  const cv::Matx33d h = k * plane;  // the ring is round: in-plane rotation does not matter
+  std::vector<cv::Point2f> ring;
+  for (int i = 0; i < 360; ++i) {
+    const double a = i * CV_PI / 180.0;
+    const cv::Vec3d q = h * cv::Vec3d(0.5 * std::cos(a), 0.5 * std::sin(a), 1);
+    ring.emplace_back(float(q[0] / q[2]), float(q[1] / q[2]));
+  }
+  const cv::Vec3d c = h * cv::Vec3d(0, 0, 1);
+  const media::SceneTruth truth = media::scene_truth(p);
+  EXPECT_NEAR(c[0] / c[2], truth.center.x, 1e-3) << "the test's camera is not the scene's";
+  EXPECT_NEAR(c[1] / c[2], truth.center.y, 1e-3) << "the test's camera is not the scene's";
+  return cv::fitEllipse(ring);
+}
+
+double heading_error(float found, float truth) {
+  const double e = std::abs(double(found) - double(truth));
+  return std::min(e, 360.0 - e);
+}
+
+std::vector<Detection> detect(const cv::Mat& gray, LandingParams params = {}) {
+  LandingDetector detector(params);
+  LandingResult result;
+  detector.run(gray, result);
+  return result.detections;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- Binarizer
+
+TEST(Binarizer, OtsuMarksRingInkAndLeavesPaper) {
+  const SceneParams p = clean_scene(Pattern::Cross, 200);
+  const cv::Mat gray = gray_of(p);
+  BinarizeResult out;
+  Binarizer().run(gray, out);
+  ASSERT_EQ(out.mask.type(), CV_8UC1);
+  ASSERT_EQ(out.mask.size(), gray.size());
+  // Off the bars (45 degrees): ring ink at 0.46 D, paper at 0.38 D and in the quiet zone.
+  const float s = 0.5f * std::sqrt(2.f) * p.diameter_px;
+  auto at = [&](float r) { return out.mask.at<uchar>(cvRound(p.center.y - r * s), cvRound(p.center.x + r * s)); };
+  EXPECT_EQ(at(0.46f), 255);
+  EXPECT_EQ(at(0.38f), 0);
+  EXPECT_EQ(at(0.55f), 0);
+  EXPECT_EQ(out.mask.at<uchar>(cvRound(p.center.y), cvRound(p.center.x)), 255) << "the cross's centre is ink";
+  EXPECT_GT(out.threshold, 0);
+  EXPECT_LT(out.threshold, 255);
+}
+
+TEST(Binarizer, InvertMarksLightPixels) {
+  const SceneParams p = clean_scene(Pattern::Cross, 200);
+  const cv::Mat gray = gray_of(p);
+  BinarizeParams params;
+  params.invert = true;
+  BinarizeResult out;
+  Binarizer(params).run(gray, out);
+  const float s = 0.5f * std::sqrt(2.f) * p.diameter_px;
+  auto at = [&](float r) { return out.mask.at<uchar>(cvRound(p.center.y - r * s), cvRound(p.center.x + r * s)); };
+  EXPECT_EQ(at(0.46f), 0);
+  EXPECT_EQ(at(0.38f), 255);
+}
+
+TEST(Binarizer, FixedThresholdUsesTheGivenValue) {
+  // A horizontal ramp 0..255 without blur: the mask is exactly the columns at or below the threshold.
+  cv::Mat ramp(8, 256, CV_8UC1);
+  for (int x = 0; x < 256; ++x) ramp.col(x).setTo(x);
+  BinarizeParams params;
+  params.method = ThresholdMethod::Fixed;
+  params.fixed_threshold = 77;
+  params.blur_size = 0;
+  BinarizeResult out;
+  Binarizer(params).run(ramp, out);
+  EXPECT_EQ(out.threshold, 77);
+  EXPECT_EQ(out.mask.at<uchar>(4, 60), 255);
+  EXPECT_EQ(out.mask.at<uchar>(4, 77), 255);
+  EXPECT_EQ(out.mask.at<uchar>(4, 78), 0);
+  EXPECT_EQ(out.mask.at<uchar>(4, 100), 0) << "100 would be ink at the default 128";
+  EXPECT_EQ(cv::countNonZero(out.mask), 8 * 78);
+}
+
+TEST(Binarizer, GrayViewWrapsPlanarLumaWithoutCopying) {
+  constexpr int w = 64, h = 48, stride = 80;  // padded rows, as decoders hand them out
+  for (PixelLayout layout : {PixelLayout::I420, PixelLayout::NV12, PixelLayout::Gray8}) {
+    std::vector<uint8_t> buffer(size_t(stride) * h * 2, 7);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) buffer[size_t(y * stride + x)] = uint8_t(x + y);
+    FrameView f;
+    f.layout = layout;
+    f.width = w;
+    f.height = h;
+    f.planes[0] = buffer.data();
+    f.strides[0] = stride;
+    f.planes[1] = buffer.data() + stride * h;
+    f.strides[1] = layout == PixelLayout::I420 ? stride / 2 : stride;
+    f.planes[2] = layout == PixelLayout::I420 ? f.planes[1] + (stride / 2) * (h / 2) : nullptr;
+    f.strides[2] = layout == PixelLayout::I420 ? stride / 2 : 0;
+    cv::Mat storage;
+    const cv::Mat g = gray_view(f, storage);
+    EXPECT_EQ(g.data, buffer.data()) << "layout " << int(layout);
+    EXPECT_EQ(g.type(), CV_8UC1);
+    EXPECT_EQ(g.size(), cv::Size(w, h));
+    EXPECT_EQ(int(g.step), stride);
+    EXPECT_EQ(g.at<uchar>(10, 20), 30);
+    EXPECT_TRUE(storage.empty());
+  }
+}
+
+TEST(Binarizer, GrayViewConvertsRgb) {
+  cv::Mat rgb(48, 64, CV_8UC3);
+  cv::randu(rgb, 0, 255);
+  FrameView f;
+  f.layout = PixelLayout::RGB;
+  f.width = rgb.cols;
+  f.height = rgb.rows;
+  f.planes[0] = rgb.data;
+  f.strides[0] = int(rgb.step);
+  cv::Mat storage, expected;
+  const cv::Mat g = gray_view(f, storage);
+  cv::cvtColor(rgb, expected, cv::COLOR_RGB2GRAY);
+  ASSERT_EQ(g.type(), CV_8UC1);
+  EXPECT_NE(g.data, rgb.data);
+  EXPECT_EQ(cv::norm(g, expected, cv::NORM_INF), 0);
+}
+
+// ------------------------------------------------------------ EllipseFinder
+
+class EllipseFinderTilt : public ::testing::TestWithParam<float> {};
+
+TEST_P(EllipseFinderTilt, FindsTheRingOfAHundredTwentyPixelPad) {
+  SceneParams p = clean_scene(Pattern::Triangles, 120, 20, GetParam());
+  // Asphalt: grass and gravel have light blobs whose outlines are ellipses too
+  // (the matcher rejects them); here the count says the ring's two edges
+  // became one ellipse.
+  p.background = media::Background::Asphalt;
+  const cv::RotatedRect truth = ring_ellipse(p);
+  const float truth_radius = media::scene_truth(p).radius_px;
+  EXPECT_NEAR(0.25f * (truth.size.width + truth.size.height), truth_radius, 0.05f);
+
+  BinarizeResult bin;
+  Binarizer().run(gray_of(p), bin);
+  const std::vector<Ellipse> found = EllipseFinder().run(bin.mask);
+  ASSERT_EQ(found.size(), 1u) << "one ring, one ellipse";
+  const Ellipse& e = found[0];
+  EXPECT_LE(cv::norm(e.center - truth.center), 1.0) << "found " << e.center << " truth " << truth.center;
+  EXPECT_NEAR(e.mean_radius(), truth_radius, 0.03f * truth_radius);
+  EXPECT_GT(e.inner_radius, 0.f) << "the ring's inner edge is merged into its ellipse";
+  EXPECT_LT(e.inner_radius, e.mean_radius());
+}
+
+TEST_P(EllipseFinderTilt, FindsTheRingOnceOnGrass) {
+  const SceneParams p = clean_scene(Pattern::Triangles, 120, 20, GetParam());
+  const cv::RotatedRect truth = ring_ellipse(p);
+  BinarizeResult bin;
+  Binarizer().run(gray_of(p), bin);
+  int near_ring = 0;
+  for (const Ellipse& e : EllipseFinder().run(bin.mask))
+    if (cv::norm(e.center - truth.center) < 0.5 * truth.size.width) {
+      ++near_ring;
+      EXPECT_LE(cv::norm(e.center - truth.center), 1.0);
+      EXPECT_GT(e.inner_radius, 0.f);
+    }
+  EXPECT_EQ(near_ring, 1) << "the ring's inner and outer edges are one ellipse";
+}
+
+INSTANTIATE_TEST_SUITE_P(Tilts, EllipseFinderTilt, ::testing::Values(0.f, 40.f),
+                         [](const auto& info) { return "Tilt" + std::to_string(int(info.param)); });
+
+TEST(EllipseFinder, NoEllipseOnAFilledSquare) {
+  cv::Mat mask = cv::Mat::zeros(480, 640, CV_8UC1);
+  cv::rectangle(mask, cv::Rect(250, 170, 140, 140), 255, cv::FILLED);
+  EXPECT_TRUE(EllipseFinder().run(mask).empty());
+}
+
+TEST(EllipseFinder, RespectsMinAndMaxRadius) {
+  SceneParams p = clean_scene(Pattern::Cross, 120);
+  p.background = media::Background::Asphalt;
+  BinarizeResult bin;
+  Binarizer().run(gray_of(p), bin);
+  EllipseParams params;
+  EXPECT_EQ(EllipseFinder(params).run(bin.mask).size(), 1u);
+  params.min_radius = 70;  // the ring's radius is 60
+  EXPECT_TRUE(EllipseFinder(params).run(bin.mask).empty());
+  params.min_radius = 5;
+  params.max_radius = 50;
+  EXPECT_TRUE(EllipseFinder(params).run(bin.mask).empty());
+  params.max_radius = 70;
+  EXPECT_EQ(EllipseFinder(params).run(bin.mask).size(), 1u);
+}
+
+// ------------------------------------------------------------ SegmentFinder
+
+TEST(SegmentFinder, TagsSegmentsInsideTheEllipseWithItsIndex) {
+  SceneParams p = clean_scene(Pattern::Cross, 160, 10);
+  p.background = media::Background::Asphalt;
+  const cv::Mat gray = gray_of(p);
+  BinarizeResult bin;
+  Binarizer().run(gray, bin);
+  const std::vector<Ellipse> ellipses = EllipseFinder().run(bin.mask);
+  ASSERT_EQ(ellipses.size(), 1u);
+  const std::vector<Segment> segments = SegmentFinder().in_ellipses(gray, ellipses);
+  ASSERT_GE(segments.size(), 8u) << "the cross's eight long edges";
+  for (const Segment& s : segments) {
+    EXPECT_EQ(s.region, 0);
+    for (const cv::Point2f& q : {s.a, s.b})
+      EXPECT_LT(cv::norm(q - ellipses[0].center), ellipses[0].mean_radius()) << "segment end " << q;
+  }
+}
+
+TEST(SegmentFinder, FrameScopeTagsTheFrameRegion) {
+  // Close range: the ring is cut off, the cross fills the frame.
+  const SceneParams p = clean_scene(Pattern::Cross, 1.3f * 480);
+  const std::vector<Segment> segments = SegmentFinder().in_frame(gray_of(p));
+  ASSERT_GE(segments.size(), 4u);
+  for (const Segment& s : segments) EXPECT_EQ(s.region, kFrameRegion);
+}
+
+// --------------------------------------------------------------- LineJoiner
+
+namespace {
+
+// One region of radius 100 (tolerances scale with it), no refinement on the
+// blank image: the joiner's geometry alone.
+struct JoinFixture {
+  std::vector<Ellipse> ellipses{Ellipse{{200, 200}, {200, 200}, 0.f}};
+  cv::Mat gray = cv::Mat(400, 400, CV_8UC1, cv::Scalar(255));
+  LineJoiner joiner{[] {
+    JoinParams j;
+    j.refine = false;
+    return j;
+  }()};
+};
+
+}  // namespace
+
+TEST(LineJoiner, JoinsTwoCollinearSegments) {
+  JoinFixture f;
+  const std::vector<Segment> segments = {{{120, 180}, {170, 180}, 0}, {{185, 180}, {260, 180}, 0}};
+  const JoinResult r = f.joiner.run(segments, f.ellipses, f.gray);
+  ASSERT_EQ(r.lines.size(), 1u);
+  EXPECT_EQ(r.lines[0].segments.size(), 2u);
+  EXPECT_NEAR(r.lines[0].length(), 140.f, 0.01f);
+  EXPECT_EQ(r.lines[0].region, 0);
+}
+
+TEST(LineJoiner, KeepsParallelLinesTenPixelsApart) {
+  JoinFixture f;
+  const std::vector<Segment> segments = {{{120, 180}, {260, 180}, 0}, {{120, 190}, {260, 190}, 0}};
+  const JoinResult r = f.joiner.run(segments, f.ellipses, f.gray);
+  EXPECT_EQ(r.lines.size(), 2u);
+  EXPECT_TRUE(r.intersections.empty()) << "parallel lines do not intersect";
+}
+
+TEST(LineJoiner, IntersectsHorizontalAndVerticalAtTheCrossing) {
+  JoinFixture f;
+  const std::vector<Segment> segments = {{{130.25f, 190.5f}, {270.25f, 190.5f}, 0},
+                                         {{210.75f, 120.f}, {210.75f, 260.f}, 0}};
+  const JoinResult r = f.joiner.run(segments, f.ellipses, f.gray);
+  ASSERT_EQ(r.lines.size(), 2u);
+  ASSERT_EQ(r.intersections.size(), 1u);
+  const Intersection& x = r.intersections[0];
+  EXPECT_NEAR(x.point.x, 210.75f, 0.01f);
+  EXPECT_NEAR(x.point.y, 190.5f, 0.01f);
+  EXPECT_NEAR(x.angle_deg, 90.f, 0.01f);
+  EXPECT_EQ(x.region, 0);
+}
+
+// ---------------------------------------------- PatternMatcher and the chain
+
+namespace {
+
+struct Case {
+  Pattern pattern;
+  float diameter, rotation, tilt;
+};
+
+std::string case_name(const Case& c) {
+  return std::string(pattern_name(c.pattern)) + "_d" + std::to_string(int(c.diameter)) + "_r" +
+         std::to_string(int(c.rotation)) + "_t" + std::to_string(int(c.tilt));
+}
+
+void expect_found(const Case& c) {
+  const SceneParams p = clean_scene(c.pattern, c.diameter, c.rotation, c.tilt);
+  const media::SceneTruth truth = media::scene_truth(p);
+  const std::vector<Detection> found = detect(gray_of(p));
+  ASSERT_EQ(found.size(), 1u) << case_name(c);
+  const Detection& d = found[0];
+  EXPECT_EQ(d.pattern, c.pattern) << case_name(c);
+  EXPECT_LE(cv::norm(d.center - truth.center), 0.5) << case_name(c) << ": found " << d.center << " truth "
+                                                     << truth.center;
+  ASSERT_TRUE(d.radius_px.has_value()) << case_name(c) << ": the ring is in view";
+  // A pixel or 3%: at 40 px the blurred mask's ring is ~0.7 px thin of the truth.
+  EXPECT_NEAR(*d.radius_px, truth.radius_px, std::max(1.f, 0.03f * truth.radius_px)) << case_name(c);
+  EXPECT_GE(d.score, 0.f);
+  EXPECT_LE(d.score, 1.f);
+  if (c.pattern == Pattern::Triangles) {
+    ASSERT_TRUE(d.heading_deg.has_value()) << case_name(c);
+    EXPECT_LE(heading_error(*d.heading_deg, *truth.heading_deg), 1.0)
+        << case_name(c) << ": found " << *d.heading_deg << " truth " << *truth.heading_deg;
+  } else {
+    EXPECT_FALSE(d.heading_deg.has_value()) << case_name(c) << ": the cross has no heading";
+  }
+}
+
+}  // namespace
+
+TEST(LandingDetector, FindsCrossAtSeveralSizesAndRotations) {
+  for (float diameter : {40.f, 120.f, 300.f})
+    for (float rotation : {0.f, 17.f, 45.f, 71.f}) expect_found({Pattern::Cross, diameter, rotation, 0});
+}
+
+TEST(LandingDetector, FindsTrianglesHeadingAtSeveralSizesAndRotations) {
+  for (float diameter : {40.f, 120.f, 300.f})
+    for (float rotation : {37.f, 90.f, 200.f, 333.f}) expect_found({Pattern::Triangles, diameter, rotation, 0});
+  // Heading straight up (the base horizontal, legs symmetric about the axis).
+  for (float diameter : {40.f, 120.f}) expect_found({Pattern::Triangles, diameter, 0, 0});
+}
+
+TEST(LandingDetector, FindsTrianglesHeadingWhenTiltedForty) {
+  for (float rotation : {0.f, 30.f, 180.f, 250.f}) expect_found({Pattern::Triangles, 120, rotation, 40});
+}
+
+TEST(LandingDetector, FindsCrossWhenTiltedForty) { expect_found({Pattern::Cross, 120, 30, 40}); }
+
+TEST(LandingDetector, FindsCloseRangeCrossWithoutItsRing) {
+  const SceneParams p = clean_scene(Pattern::Cross, 1.3f * 480, 15);
+  const media::SceneTruth truth = media::scene_truth(p);
+  ASSERT_FALSE(truth.ring_visible);
+  const std::vector<Detection> found = detect(gray_of(p));
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].pattern, Pattern::Cross);
+  EXPECT_FALSE(found[0].radius_px.has_value()) << "found without its ring";
+  EXPECT_LE(cv::norm(found[0].center - truth.center), 0.5) << found[0].center << " truth " << truth.center;
+}
+
+TEST(LandingDetector, NothingInAFrameWithOnlyDistractors) {
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    SceneParams p;
+    p.pattern = std::nullopt;
+    p.distractors = 12;
+    p.seed = seed;
+    EXPECT_TRUE(detect(gray_of(p)).empty()) << "seed " << seed;
+  }
+}
+
+TEST(LandingDetector, NothingInAPlainFrame) {
+  SceneParams p;
+  p.pattern = std::nullopt;
+  EXPECT_TRUE(detect(gray_of(p)).empty());
+}
+
+TEST(PatternMatcher, RingsWithoutACrossGiveNothing) {
+  // Plain rings drawn in the pad's proportions (outer 0.50 D, inner 0.42 D) on white.
+  cv::Mat gray(480, 640, CV_8UC1, cv::Scalar(235));
+  for (auto [c, d] : {std::pair{cv::Point(160, 160), 120}, {cv::Point(450, 300), 200}, {cv::Point(120, 400), 60}})
+    cv::circle(gray, c, int(0.46 * d), cv::Scalar(20), int(0.08 * d), cv::LINE_AA);
+  LandingDetector detector;
+  LandingResult result;
+  detector.run(gray, result);
+  EXPECT_GE(result.ellipses.size(), 3u) << "the rings themselves are found";
+  EXPECT_TRUE(result.detections.empty());
+  // The matcher alone, on the chain's lines, agrees.
+  EXPECT_TRUE(PatternMatcher()
+                  .run(result.joined.lines, result.joined.intersections, result.ellipses, gray)
+                  .empty());
+}
+
+TEST(PatternMatcher, CrossOnlyParamsIgnoreTriangles) {
+  const SceneParams p = clean_scene(Pattern::Triangles, 160, 30);
+  LandingParams params;
+  params.match.triangles = false;
+  EXPECT_TRUE(detect(gray_of(p), params).empty());
+}
