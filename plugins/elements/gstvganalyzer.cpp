@@ -5,9 +5,21 @@
 GST_DEBUG_CATEGORY_STATIC (gst_vg_analyzer_debug);
 #define GST_CAT_DEFAULT gst_vg_analyzer_debug
 
+struct GstVgAnalyzerPrivate {
+  cv::Mat *gray_storage;  /* RGB frames converted to gray, reused */
+};
+
 G_DEFINE_ABSTRACT_TYPE_WITH_CODE (GstVgAnalyzer, gst_vg_analyzer, GST_TYPE_VIDEO_FILTER,
+    G_ADD_PRIVATE (GstVgAnalyzer);
     GST_DEBUG_CATEGORY_INIT (gst_vg_analyzer_debug, "vganalyzer", 0,
         "vguide in-place stage base"));
+
+cv::Mat
+gst_vg_analyzer_gray (GstVgAnalyzer * self, const GstVideoFrame * frame)
+{
+  auto *priv = static_cast<GstVgAnalyzerPrivate *> (gst_vg_analyzer_get_instance_private (self));
+  return vg::gray_view (vgst::frame_view (frame), *priv->gray_storage);
+}
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE ("sink",
     GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS (VG_VIDEO_CAPS));
@@ -88,8 +100,18 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
 }
 
 static void
+gst_vg_analyzer_finalize (GObject * object)
+{
+  auto *priv = static_cast<GstVgAnalyzerPrivate *> (
+      gst_vg_analyzer_get_instance_private (GST_VG_ANALYZER (object)));
+  delete priv->gray_storage;
+  G_OBJECT_CLASS (gst_vg_analyzer_parent_class)->finalize (object);
+}
+
+static void
 gst_vg_analyzer_class_init (GstVgAnalyzerClass * klass)
 {
+  G_OBJECT_CLASS (klass)->finalize = gst_vg_analyzer_finalize;
   auto *element_class = GST_ELEMENT_CLASS (klass);
   auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
   auto *filter_class = GST_VIDEO_FILTER_CLASS (klass);
@@ -108,6 +130,8 @@ gst_vg_analyzer_class_init (GstVgAnalyzerClass * klass)
 static void
 gst_vg_analyzer_init (GstVgAnalyzer * self)
 {
+  auto *priv = static_cast<GstVgAnalyzerPrivate *> (gst_vg_analyzer_get_instance_private (self));
+  priv->gray_storage = new cv::Mat ();
   gst_base_transform_set_in_place (GST_BASE_TRANSFORM (self), TRUE);
   gst_pad_add_probe (GST_BASE_TRANSFORM_SINK_PAD (self),
       GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM, check_caps_probe, self, nullptr);

@@ -24,3 +24,11 @@ struct _GstVgAnalyzerClass {
 };
 
 G_END_DECLS
+
+#ifdef __cplusplus
+#include <opencv2/core.hpp>
+
+/* The frame's gray image: the luma plane itself for GRAY8, I420 and NV12, a
+ * conversion (into storage the analyzer keeps between frames) otherwise. */
+cv::Mat gst_vg_analyzer_gray (GstVgAnalyzer * self, const GstVideoFrame * frame);
+#endif

@@ -34,7 +34,6 @@ enum {
 
 /* Built in start(), freed in stop(): the buffers reused from frame to frame. */
 struct BinarizeState {
-  cv::Mat gray_storage;
   vg::BinarizeResult result;
 };
 
@@ -166,7 +165,7 @@ gst_vg_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   GST_OBJECT_UNLOCK (self);
 
   const vg::FrameView view = vgst::frame_view (frame);
-  const cv::Mat gray = vg::gray_view (view, state.gray_storage);
+  const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
 
   /* The mask is written straight into the buffer that travels on the meta
    * (OpenCV keeps a destination of the right size and type; if it did not,

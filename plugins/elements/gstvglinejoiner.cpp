@@ -26,15 +26,10 @@ enum {
   PROP_EXTENSION,
 };
 
-struct JoinerState {
-  cv::Mat gray_storage;
-};
-
 struct _GstVgLineJoiner {
   GstVgAnalyzer parent;
 
   vg::JoinParams settings;  /* under the object lock */
-  JoinerState *state;
 };
 
 G_DEFINE_TYPE_WITH_CODE (GstVgLineJoiner, gst_vg_line_joiner, GST_TYPE_VG_ANALYZER,
@@ -95,22 +90,6 @@ gst_vg_line_joiner_get_property (GObject * object, guint prop_id, GValue * value
   GST_OBJECT_UNLOCK (self);
 }
 
-static gboolean
-gst_vg_line_joiner_start (GstBaseTransform * trans)
-{
-  GST_VG_LINE_JOINER (trans)->state = new JoinerState ();
-  return TRUE;
-}
-
-static gboolean
-gst_vg_line_joiner_stop (GstBaseTransform * trans)
-{
-  auto *self = GST_VG_LINE_JOINER (trans);
-  delete self->state;
-  self->state = nullptr;
-  return TRUE;
-}
-
 static GstFlowReturn
 gst_vg_line_joiner_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     VgAnalysisMeta * meta)
@@ -127,7 +106,7 @@ gst_vg_line_joiner_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         ("the frame's analysis meta has no segment stage"));
     return GST_FLOW_ERROR;
   }
-  const cv::Mat gray = vg::gray_view (vgst::frame_view (frame), self->state->gray_storage);
+  const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   const vg::JoinResult joined = joiner.run (upstream.segments, upstream.ellipses, gray);
   vgst::add_joined (meta, upstream, joined);
@@ -142,7 +121,6 @@ gst_vg_line_joiner_class_init (GstVgLineJoinerClass * klass)
 {
   auto *gobject_class = G_OBJECT_CLASS (klass);
   auto *element_class = GST_ELEMENT_CLASS (klass);
-  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
   auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
 
   gobject_class->set_property = gst_vg_line_joiner_set_property;
@@ -170,8 +148,6 @@ gst_vg_line_joiner_class_init (GstVgLineJoinerClass * klass)
       "Landing stage 4: joins collinear segments into lines and intersects them",
       "vguide");
 
-  trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_line_joiner_start);
-  trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_line_joiner_stop);
   analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_line_joiner_analyze);
 }
 
@@ -179,5 +155,4 @@ static void
 gst_vg_line_joiner_init (GstVgLineJoiner * self)
 {
   self->settings = kDefaults;
-  self->state = nullptr;
 }

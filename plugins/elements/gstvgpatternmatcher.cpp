@@ -37,15 +37,10 @@ enum {
   PROP_MIN_CONTRAST,
 };
 
-struct MatcherState {
-  cv::Mat gray_storage;
-};
-
 struct _GstVgPatternMatcher {
   GstVgAnalyzer parent;
 
   vg::MatchParams settings;  /* under the object lock */
-  MatcherState *state;
 };
 
 G_DEFINE_TYPE_WITH_CODE (GstVgPatternMatcher, gst_vg_pattern_matcher, GST_TYPE_VG_ANALYZER,
@@ -181,22 +176,6 @@ add_detection (GstVgPatternMatcher * self, GstBuffer * buffer, VgAnalysisMeta * 
       v.x, v.y, v.score);
 }
 
-static gboolean
-gst_vg_pattern_matcher_start (GstBaseTransform * trans)
-{
-  GST_VG_PATTERN_MATCHER (trans)->state = new MatcherState ();
-  return TRUE;
-}
-
-static gboolean
-gst_vg_pattern_matcher_stop (GstBaseTransform * trans)
-{
-  auto *self = GST_VG_PATTERN_MATCHER (trans);
-  delete self->state;
-  self->state = nullptr;
-  return TRUE;
-}
-
 static GstFlowReturn
 gst_vg_pattern_matcher_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     VgAnalysisMeta * meta)
@@ -214,7 +193,7 @@ gst_vg_pattern_matcher_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         ("the frame's analysis meta has no line stage"));
     return GST_FLOW_ERROR;
   }
-  const cv::Mat gray = vg::gray_view (vgst::frame_view (frame), self->state->gray_storage);
+  const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   const std::vector<vg::Detection> detections = matcher.run (upstream.lines,
       upstream.intersections, upstream.ellipses, gray);
@@ -229,7 +208,6 @@ gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
 {
   auto *gobject_class = G_OBJECT_CLASS (klass);
   auto *element_class = GST_ELEMENT_CLASS (klass);
-  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
   auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
 
   gobject_class->set_property = gst_vg_pattern_matcher_set_property;
@@ -259,8 +237,6 @@ gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
       "Landing stage 5: finds the cross and triangles patterns and their heading",
       "vguide");
 
-  trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_pattern_matcher_start);
-  trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_pattern_matcher_stop);
   analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_pattern_matcher_analyze);
 
   gst_type_mark_as_plugin_api (GST_TYPE_VG_PATTERN_FLAGS, GstPluginAPIFlags (0));
@@ -270,5 +246,4 @@ static void
 gst_vg_pattern_matcher_init (GstVgPatternMatcher * self)
 {
   self->settings = kDefaults;
-  self->state = nullptr;
 }

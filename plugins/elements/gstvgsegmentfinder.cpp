@@ -38,15 +38,10 @@ enum {
   PROP_FRAME_MAX_SIDE,
 };
 
-struct SegmentState {
-  cv::Mat gray_storage;
-};
-
 struct _GstVgSegmentFinder {
   GstVgAnalyzer parent;
 
   vg::SegmentParams settings;  /* under the object lock */
-  SegmentState *state;
 };
 
 G_DEFINE_TYPE_WITH_CODE (GstVgSegmentFinder, gst_vg_segment_finder, GST_TYPE_VG_ANALYZER,
@@ -154,22 +149,6 @@ gst_vg_segment_finder_get_property (GObject * object, guint prop_id, GValue * va
   GST_OBJECT_UNLOCK (self);
 }
 
-static gboolean
-gst_vg_segment_finder_start (GstBaseTransform * trans)
-{
-  GST_VG_SEGMENT_FINDER (trans)->state = new SegmentState ();
-  return TRUE;
-}
-
-static gboolean
-gst_vg_segment_finder_stop (GstBaseTransform * trans)
-{
-  auto *self = GST_VG_SEGMENT_FINDER (trans);
-  delete self->state;
-  self->state = nullptr;
-  return TRUE;
-}
-
 static GstFlowReturn
 gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     VgAnalysisMeta * meta)
@@ -189,7 +168,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     return GST_FLOW_ERROR;
   }
 
-  const cv::Mat gray = vg::gray_view (vgst::frame_view (frame), self->state->gray_storage);
+  const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   std::vector<vg::Segment> segments;
   switch (scope) {
@@ -217,7 +196,6 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
 {
   auto *gobject_class = G_OBJECT_CLASS (klass);
   auto *element_class = GST_ELEMENT_CLASS (klass);
-  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
   auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
 
   gobject_class->set_property = gst_vg_segment_finder_set_property;
@@ -265,8 +243,6 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
       "Landing stage 3: finds straight edge segments inside the rings or over the frame",
       "vguide");
 
-  trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_segment_finder_start);
-  trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_segment_finder_stop);
   analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_segment_finder_analyze);
 
   gst_type_mark_as_plugin_api (GST_TYPE_VG_SEGMENT_SCOPE, GstPluginAPIFlags (0));
@@ -276,5 +252,4 @@ static void
 gst_vg_segment_finder_init (GstVgSegmentFinder * self)
 {
   self->settings = kDefaults;
-  self->state = nullptr;
 }

@@ -14,7 +14,7 @@ foreach name : ['stages', 'meta', 'sink', 'bin']
     executable('test_elements_' + name, 'test_' + name + '.cpp', elements_test_common,
       include_directories : vision_headers,
       dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
-                      opencv_dep, gtest_dep]),
+                      vgvision_dep, opencv_dep, gtest_dep]),
     env : test_env, suite : 'elements', timeout : 120, depends : vguide_plugin)
 endforeach
 

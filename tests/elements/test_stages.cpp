@@ -3,6 +3,7 @@
 #include "element_test.h"
 
 #include "vision/binarize.h"
+#include "vision/landing_detector.h"
 #include "vision/ellipse_finder.h"
 #include "vision/line_joiner.h"
 #include "vision/pattern_matcher.h"
@@ -216,6 +217,36 @@ TEST(Chain, FindsTheTrianglesHeadingUp) {
   EXPECT_TRUE(gst_structure_get_double(
       gst_video_region_of_interest_meta_get_param(roi, "vguide-detection"), "heading_deg",
       &heading));
+}
+
+TEST(Chain, FindsWhatTheLandingDetectorFindsOnTheSameFrame) {
+  // The elements are adapters: through GStreamer the five stages give what
+  // vg::LandingDetector gives on the same gray image.
+  const std::vector<cv::Mat> frames = {
+      default_scene(vg::Pattern::Cross), default_scene(vg::Pattern::Triangles),
+      scene(vg::Pattern::Triangles, {320, 240}, 90, {100.3f, 150.6f}),
+      scene(vg::Pattern::Cross, {320, 240}, 400, {170.f, 110.f})};  // larger than the frame
+  for (size_t i = 0; i < frames.size(); ++i) {
+    vg::LandingResult expected;
+    vg::LandingDetector().run(frames[i], expected);
+    auto h = harness(kChain);
+    BufferPtr out = run_one(h.get(), frames[i], GST_VIDEO_FORMAT_I420);
+    guint n = 0;
+    const VgDetection* d = vg_analysis_meta_get_detections(meta_of(out), &n);
+    ASSERT_EQ(n, expected.detections.size()) << "frame " << i;
+    EXPECT_EQ(vg_analysis_meta_n_ellipses(meta_of(out)), expected.ellipses.size());
+    EXPECT_EQ(vg_analysis_meta_n_segments(meta_of(out)), expected.segments.size());
+    EXPECT_EQ(vg_analysis_meta_n_lines(meta_of(out)), expected.joined.lines.size());
+    for (guint k = 0; k < n; ++k) {
+      const vg::Detection& e = expected.detections[k];
+      EXPECT_STREQ(vg_pattern_to_string(d[k].pattern), vg::pattern_name(e.pattern));
+      EXPECT_FLOAT_EQ(d[k].x, e.center.x) << "frame " << i;
+      EXPECT_FLOAT_EQ(d[k].y, e.center.y) << "frame " << i;
+      EXPECT_FLOAT_EQ(d[k].score, e.score) << "frame " << i;
+      EXPECT_EQ(bool(d[k].has_heading), e.heading_deg.has_value());
+      EXPECT_EQ(bool(d[k].has_radius), e.radius_px.has_value());
+    }
+  }
 }
 
 TEST(Chain, FindsNothingOnAnEmptyFrame) {
