@@ -29,6 +29,29 @@ cv::Mat gray_view(const FrameView& f, cv::Mat& storage) {
   return {};
 }
 
+int otsu3_lower_threshold(const cv::Mat& gray) {
+  double hist[256] = {0};
+  for (int y = 0; y < gray.rows; ++y) {
+    const uint8_t* row = gray.ptr<uint8_t>(y);
+    for (int x = 0; x < gray.cols; ++x) hist[row[x]] += 1.0;
+  }
+  // Prefix sums of counts and of grey levels, so each class's moments are O(1).
+  double n[257] = {0}, s[257] = {0};
+  for (int i = 0; i < 256; ++i) n[i + 1] = n[i] + hist[i], s[i + 1] = s[i] + i * hist[i];
+  auto term = [&](int a, int b) {  // classes hold levels [a, b)
+    const double w = n[b] - n[a];
+    return w > 0 ? (s[b] - s[a]) * (s[b] - s[a]) / w : 0.0;
+  };
+  double best = -1;
+  int best_t1 = 0;
+  for (int t1 = 1; t1 < 255; ++t1)
+    for (int t2 = t1 + 1; t2 < 256; ++t2) {
+      const double v = term(0, t1) + term(t1, t2) + term(t2, 256);
+      if (v > best) best = v, best_t1 = t1;
+    }
+  return best_t1;
+}
+
 void Binarizer::run(const cv::Mat& gray, BinarizeResult& out) const {
   CV_Assert(gray.type() == CV_8UC1);
   const int k = params_.blur_size;
@@ -44,6 +67,19 @@ void Binarizer::run(const cv::Mat& gray, BinarizeResult& out) const {
     case ThresholdMethod::Otsu:
       out.threshold = cv::threshold(out.blurred, out.mask, 0, 255, type | cv::THRESH_OTSU);
       break;
+    case ThresholdMethod::Otsu3: {
+      cv::Mat ink_side = out.blurred;
+      cv::Mat flipped;
+      if (params_.invert) {  // light ink: the upper threshold of the flipped image
+        cv::bitwise_not(out.blurred, flipped);
+        ink_side = flipped;
+      }
+      const int t = otsu3_lower_threshold(ink_side);
+      out.threshold = params_.invert ? 255 - t : t;
+      // Ink is [0, t) of ink_side.
+      cv::threshold(ink_side, out.mask, t - 1, 255, cv::THRESH_BINARY_INV);
+      break;
+    }
     case ThresholdMethod::Fixed:
       out.threshold = cv::threshold(out.blurred, out.mask, params_.fixed_threshold, 255, type);
       break;

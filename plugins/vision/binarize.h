@@ -20,7 +20,15 @@ struct FrameView {
 // without copying; for packed RGB it converts into `storage`.
 cv::Mat gray_view(const FrameView& frame, cv::Mat& storage);
 
-enum class ThresholdMethod { Otsu, Fixed, Adaptive };
+// Otsu: two classes, ink below the threshold. Otsu3: three classes (ink, the
+// ground's mid-tones, paper) and ink below the lower threshold, so a dark
+// ground or a shadow does not join the ink. Fixed: a given level. Adaptive: the
+// local mean minus an offset.
+enum class ThresholdMethod { Otsu, Fixed, Adaptive, Otsu3 };
+
+// The lower of the two thresholds that split a histogram of 256 bins into three
+// classes with the largest between-class variance.
+int otsu3_lower_threshold(const cv::Mat& gray);
 
 struct BinarizeParams {
   int blur_size = 5;           // Gaussian kernel side (odd, 0 or 1 = no blur)

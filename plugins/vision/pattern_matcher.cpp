@@ -120,7 +120,9 @@ class RegionMatcher {
     if (n_ink == 0 || n_paper == 0) return 0.f;
     ink /= float(n_ink);
     paper /= float(n_paper);
-    if (paper - ink < p_.min_contrast) return 0.f;
+    // Without a ring to vouch for it, a figure must be printed-black on white.
+    const float needed = in_ellipse() ? p_.min_contrast : 2.f * p_.min_contrast;
+    if (paper - ink < needed) return 0.f;
     const float mid = 0.5f * (ink + paper);
     int ok = 0;
     for (size_t i = 0; i < samples.size(); ++i) ok += grey[i] >= 0.f && (grey[i] < mid) == samples[i].second;
@@ -173,10 +175,10 @@ void RegionMatcher::match_cross(std::vector<Detection>& out) const {
       const Bar& u = all[i];
       const Bar& v = all[j];
       const float sn = std::abs(cross2(u.d, v.d));
-      if (sn < std::sin(55.f * kDeg)) continue;
+      if (sn < std::sin(40.f * kDeg)) continue;
       const bool thin_u = u.l2 < 0, thin_v = v.l2 < 0;
       if (thin_u != thin_v) continue;
-      if (!thin_u && std::max(u.width, v.width) > 1.8f * std::min(u.width, v.width)) continue;
+      if (!thin_u && std::max(u.width, v.width) > 2.5f * std::min(u.width, v.width)) continue;
       if (!in_ellipse() && (thin_u || std::min(u.extent, v.extent) * norm_.a < min_extent_px)) continue;
 
       std::vector<int> corners;
@@ -271,10 +273,10 @@ std::vector<RegionMatcher::Triangle> RegionMatcher::triangles() const {
         if (!supported) continue;
         const int apex = int(std::min_element(side, side + 3) - side);
         const float leg1 = side[(apex + 1) % 3], leg2 = side[(apex + 2) % 3], base = side[apex];
-        if (std::max(leg1, leg2) > 1.35f * std::min(leg1, leg2)) continue;
+        if (std::max(leg1, leg2) > 1.6f * std::min(leg1, leg2)) continue;
         const float leg = 0.5f * (leg1 + leg2);
         const float ratio = base / leg;
-        if (ratio < 0.3f || ratio > 0.78f) continue;
+        if (ratio < 0.25f || ratio > 0.9f) continue;
         out.push_back({v[apex], v[(apex + 1) % 3], v[(apex + 2) % 3], corners[apex].ix,
                        corners[(apex + 1) % 3].ix, corners[(apex + 2) % 3].ix, leg, base});
       }
@@ -323,14 +325,14 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
   for (const Triangle& t : all) {
     const float offset = float(cv::norm(t.apex));
     if (in_ellipse()) {
-      if (offset > p_.center_tolerance || t.leg < 0.4f || t.leg > 1.0f) continue;
+      if (offset > p_.center_tolerance || t.leg < 0.35f || t.leg > 1.1f) continue;
     } else if (t.leg * norm_.a < min_leg_px) {
       continue;
     }
     const float ev = evidence(t);
     if (ev < 0.8f) continue;
     const int partners = companions(t);
-    if (!in_ellipse() && partners == 0) continue;  // without a ring, the whole figure must be there
+    if (!in_ellipse() && partners < 2) continue;  // without a ring, the whole figure must be there
     const float shape = 1.f - std::min(1.f, std::abs(t.base / t.leg - 0.5f) / 0.28f) * 0.5f;
     float score = ev * (0.55f * shape + 0.15f + 0.15f * float(partners));
     if (in_ellipse()) score *= 1.f - 0.4f * offset / p_.center_tolerance;

@@ -10,7 +10,7 @@ namespace vg {
 struct MatchParams {
   bool cross = true;
   bool triangles = true;
-  float center_tolerance = 0.22f;  // fraction of the radius between the figure's centre and the ring's
+  float center_tolerance = 0.35f;  // fraction of the radius between the figure's centre and the ring's
   float min_score = 0.5f;
   float frame_min_size = 0.4f;     // without a ring: the figure's size as a fraction of min(w, h)
   float min_contrast = 40.f;       // grey levels between the figure's ink and the paper around it

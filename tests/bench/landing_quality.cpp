@@ -2,7 +2,7 @@
 // generated set (fixed seed), measured in the same run.
 //
 //   build/tests/bench/bench-landing-quality [--count 600] [--seed 1] [--width 640 --height 480]
-//                                           [--failures DIR]
+//                                           [--method otsu|otsu3|adaptive|fixed] [--failures DIR]
 //
 // Prints recall by diameter and by tilt, false positives per frame, centre and
 // heading error (median and p95). A detection is correct when it names the right
@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
   int count = 600, width = 640, height = 480;
   unsigned seed = 1;
   std::string failures;
+  vg::LandingParams params;
   for (int i = 1; i < argc; ++i) {
     auto next = [&]() -> const char* {
       if (i + 1 >= argc) {
@@ -117,6 +118,13 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--width")) width = std::atoi(next());
     else if (!std::strcmp(argv[i], "--height")) height = std::atoi(next());
     else if (!std::strcmp(argv[i], "--failures")) failures = next();
+    else if (!std::strcmp(argv[i], "--method")) {
+      const std::string m = next();
+      params.binarize.method = m == "adaptive" ? vg::ThresholdMethod::Adaptive
+                               : m == "fixed"  ? vg::ThresholdMethod::Fixed
+                               : m == "otsu3"  ? vg::ThresholdMethod::Otsu3
+                                               : vg::ThresholdMethod::Otsu;
+    }
     else {
       std::fprintf(stderr, "usage: %s [--count N] [--seed S] [--width W --height H] [--failures DIR]\n", argv[0]);
       return 2;
@@ -124,7 +132,7 @@ int main(int argc, char** argv) {
   }
   cv::setNumThreads(1);
   const auto set = vg::media::make_benchmark_set(seed, count, {width, height});
-  vg::LandingDetector detector;
+  vg::LandingDetector detector(params);
   vg::LandingResult result;
   Tally ours = make_tally(height), baseline = make_tally(height);
   cv::Mat gray;
@@ -141,6 +149,12 @@ int main(int argc, char** argv) {
       std::snprintf(name, sizeof name, "/%05zu-%s-d%.0f-t%.0f.png", i,
                     scene.truth.has_pattern ? (hit ? "fp" : "miss") : "fp-empty", set[i].diameter_px, set[i].tilt_deg);
       cv::imwrite(failures + name, scene.image);
+      std::printf("failure %s: truth (%.2f, %.2f) r %.1f heading %.1f;", name + 1, scene.truth.center.x,
+                  scene.truth.center.y, scene.truth.radius_px, scene.truth.heading_deg.value_or(-1.f));
+      for (const vg::Detection& d : result.detections)
+        std::printf(" found %s (%.2f, %.2f) heading %.1f", vg::pattern_name(d.pattern), d.center.x, d.center.y,
+                    d.heading_deg.value_or(-1.f));
+      std::printf("\n");
     }
   }
   std::printf("landing quality: %d frames %dx%d, seed %u (both patterns, %s)\n", count, width, height, seed,
