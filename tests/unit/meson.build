@@ -7,3 +7,7 @@ test('media', executable('test_media', 'test_media.cpp', dependencies : [vgmedia
 # vision: each landing stage, then the whole chain, on rendered scenes with known truth
 test('vision', executable('test_vision', 'test_vision.cpp', dependencies : [vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'unit', env : test_env, timeout : 120)
+
+# mbzirc: real aerial photos of the MBZIRC pad (skipped when ../shared/media is absent)
+test('mbzirc', executable('test_mbzirc', 'test_mbzirc.cpp', dependencies : [vgvision_dep, gtest_dep]),
+  suite : 'unit', env : test_env, timeout : 120)

@@ -1,0 +1,94 @@
+// The landing detector on real aerial photos: the MBZIRC 2017 pad (a ring with
+// a thick X cross) on a moving truck, ../shared/media/landing/mbzirc-castacks.
+// The requirement: at least 90% of the annotated pads found (centre
+// within 0.1 x min(width, height) of the truth, the dataset authors' rule) and
+// no detection at all on frames without the pad. bench-mbzirc prints the same
+// figures per folder, beside the thesis baseline.
+#include "vision/landing_detector.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Entry {
+  std::string file;
+  bool has_target = false;
+  cv::Point2f center;
+  float width = 0, height = 0;
+};
+
+// ground_truth.txt: a header line, then Filename HasTarget X Y W H Angle,
+// tab-separated; entries with -1 were not annotated.
+std::vector<Entry> read_truth(const fs::path& folder) {
+  std::vector<Entry> out;
+  std::ifstream in(folder / "ground_truth.txt");
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    Entry e;
+    int has = 0;
+    float angle = 0;
+    if (!(fields >> e.file >> has >> e.center.x >> e.center.y >> e.width >> e.height >> angle)) continue;
+    if (has < 0 || e.center.x == -1 || e.center.y == -1 || e.width == -1 || e.height == -1) continue;
+    e.has_target = has == 1;
+    out.push_back(e);
+  }
+  return out;
+}
+
+fs::path dataset() {
+  const char* shared = std::getenv("VGUIDE_SHARED_MEDIA");
+  return fs::path(shared ? shared : "../shared/media") / "landing" / "mbzirc-castacks";
+}
+
+}  // namespace
+
+TEST(Mbzirc, FindsTheRealPadAndNothingWithoutIt) {
+  const fs::path root = dataset();
+  if (!fs::is_directory(root)) GTEST_SKIP() << root << " is absent (set VGUIDE_SHARED_MEDIA)";
+
+  vg::LandingParams params;
+  params.match.triangles = false;  // the MBZIRC pad is a cross
+  const vg::LandingDetector detector(params);
+  vg::LandingResult result;
+
+  int annotated = 0, found = 0, empty_frames = 0, false_on_empty = 0;
+  std::string missed, false_frames;
+  for (const auto& item : fs::directory_iterator(root)) {
+    if (!item.is_directory() || !fs::exists(item.path() / "ground_truth.txt")) continue;
+    for (const Entry& e : read_truth(item.path())) {
+      const fs::path image = item.path() / e.file;
+      const cv::Mat gray = cv::imread(image.string(), cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(gray.empty()) << "cannot read " << image;
+      detector.run(gray, result);
+      const std::string name = item.path().filename().string() + "/" + e.file;
+      if (!e.has_target) {
+        ++empty_frames;
+        false_on_empty += int(result.detections.size());
+        if (!result.detections.empty()) false_frames += " " + name;
+        continue;
+      }
+      ++annotated;
+      const bool hit = std::any_of(result.detections.begin(), result.detections.end(), [&](const vg::Detection& d) {
+        return cv::norm(d.center - e.center) <= 0.1 * std::min(e.width, e.height);
+      });
+      found += hit;
+      if (!hit) missed += " " + name;
+    }
+  }
+  ASSERT_GT(annotated, 0) << "no annotated frame under " << root;
+  EXPECT_GE(found, 0.9 * annotated) << "found " << found << "/" << annotated << "; missed:" << missed;
+  EXPECT_EQ(false_on_empty, 0) << "on " << empty_frames << " frames without the pad:" << false_frames;
+}
