@@ -8,7 +8,8 @@
 // (cross, triangles, triangles tilted 35 degrees; mild noise) and one without
 // a pad (ground and distractors). Each stage is timed on its own inputs,
 // taken from one untimed run of the chain; a figure is the median over the
-// repetitions of one scene, averaged over the scenes.
+// repetitions of one scene, averaged over the scenes with a pad; the frame
+// without one is reported beside them.
 #include "scene/scene.h"
 #include "thesis_baseline.h"
 #include "vision/landing_detector.h"
@@ -135,13 +136,16 @@ int main(int argc, char** argv) {
   std::printf("bench-landing-speed: rerun with\n"
               "  ninja -C build tests/bench/bench-landing-speed && build/tests/bench/bench-landing-speed --reps %d\n"
               "one thread (cv::setNumThreads(1)); us per frame, median of %d repetitions per scene,\n"
-              "mean over 3 scenes with a pad (~0.25 x height) and 1 without\n",
+              "3 scenes with a pad (~0.25 x height, figures averaged) and 1 without\n",
               reps, reps);
   cv::setNumThreads(1);
 
-  double e2e_vga = 0, e2e_vga_base = 0;
+  // Frames with a pad and the frame without one are summarised apart: the
+  // frame fallback makes the second cost something else entirely.
+  double vga_pad = 0, vga_pad_base = 0, vga_empty = 0, vga_empty_base = 0;
   for (const cv::Size frame : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
-    Row mean;
+    Row pad, empty;
+    int pads = 0;
     const auto scenes = scenes_for(frame);
     std::printf("\n== %dx%d ==\n", frame.width, frame.height);
     for (const auto& p : scenes) {
@@ -151,22 +155,32 @@ int main(int argc, char** argv) {
       std::printf("  scene %-9s rotation %3.0f tilt %2.0f: end to end %8.1f us (%zu found), baseline %8.1f us (%zu found)\n",
                   p.pattern ? vg::pattern_name(*p.pattern) : "no pad", p.rotation_deg, p.tilt_deg, row.ours[EndToEnd],
                   row.found, row.base[EndToEnd], row.base_found);
-      for (int s = 0; s < kStages; ++s) {
-        mean.ours[s] += row.ours[s] / double(scenes.size());
-        mean.base[s] += row.base[s] / double(scenes.size());
-      }
+      Row& sum = p.pattern ? pad : empty;
+      pads += bool(p.pattern);
+      for (int s = 0; s < kStages; ++s) sum.ours[s] += row.ours[s], sum.base[s] += row.base[s];
     }
-    std::printf("  %-12s %12s %12s %10s\n", "stage", "vguide us", "baseline us", "ratio");
+    for (int s = 0; s < kStages; ++s) pad.ours[s] /= pads, pad.base[s] /= pads;
+    auto ratio = [](double base, double ours) { return ours > 0 ? base / ours : 0.0; };
+    std::printf("  %-12s | %-32s | %-32s\n", "", "  with a pad (mean of 3 scenes)", "  without a pad");
+    std::printf("  %-12s | %10s %10s %9s | %10s %10s %9s\n", "stage", "vguide us", "baseline", "ratio", "vguide us",
+                "baseline", "ratio");
     for (int s = 0; s < kStages; ++s)
-      std::printf("  %-12s %12.1f %12.1f %9.2fx\n", kStageNames[s], mean.ours[s], mean.base[s],
-                  mean.ours[s] > 0 ? mean.base[s] / mean.ours[s] : 0.0);
-    if (frame.width == 640) e2e_vga = mean.ours[EndToEnd], e2e_vga_base = mean.base[EndToEnd];
+      std::printf("  %-12s | %10.1f %10.1f %8.2fx | %10.1f %10.1f %8.2fx\n", kStageNames[s], pad.ours[s],
+                  pad.base[s], ratio(pad.base[s], pad.ours[s]), empty.ours[s], empty.base[s],
+                  ratio(empty.base[s], empty.ours[s]));
+    if (frame.width == 640) {
+      vga_pad = pad.ours[EndToEnd], vga_pad_base = pad.base[EndToEnd];
+      vga_empty = empty.ours[EndToEnd], vga_empty_base = empty.base[EndToEnd];
+    }
   }
   std::printf("\n  (segments includes the frame-fallback decision: a join and a match when the ellipses'\n"
-              "   segments match nothing; end to end is LandingDetector::run, measured on its own)\n");
+              "   segments match nothing, then the whole-frame search; end to end is LandingDetector::run,\n"
+              "   measured on its own; ratio = baseline / vguide)\n");
+  auto verdict = [](double ours, double base) { return ours <= 2000 && base >= 3 * ours ? "met" : "NOT met"; };
   std::printf("\ntarget: <= 2000 us end to end at 640x480 and >= 3x faster than the baseline\n"
-              "  measured: %.1f us, %.2fx  -> %s\n",
-              e2e_vga, e2e_vga > 0 ? e2e_vga_base / e2e_vga : 0.0,
-              e2e_vga <= 2000 && e2e_vga_base >= 3 * e2e_vga ? "met" : "NOT met");
+              "  with a pad:    %8.1f us, %6.2fx  -> %s\n"
+              "  without a pad: %8.1f us, %6.2fx  -> %s\n",
+              vga_pad, vga_pad > 0 ? vga_pad_base / vga_pad : 0.0, verdict(vga_pad, vga_pad_base), vga_empty,
+              vga_empty > 0 ? vga_empty_base / vga_empty : 0.0, verdict(vga_empty, vga_empty_base));
   return 0;
 }
