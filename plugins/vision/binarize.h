@@ -33,7 +33,10 @@ int otsu3_lower_threshold(const cv::Mat& gray);
 struct BinarizeParams {
   int blur_size = 5;           // Gaussian kernel side (odd, 0 or 1 = no blur)
   double blur_sigma = 0.0;     // 0 = derived from the size, as OpenCV does
-  ThresholdMethod method = ThresholdMethod::Otsu;
+  // Adaptive by default: on the real MBZIRC frames and the generated set it
+  // finds more pads than Otsu (shadows and grey ink split a global threshold),
+  // with no more false positives; see tests/bench/README.md.
+  ThresholdMethod method = ThresholdMethod::Adaptive;
   int fixed_threshold = 128;   // for Fixed
   int adaptive_block = 31;     // for Adaptive: odd neighbourhood side
   double adaptive_c = 10.0;    // for Adaptive: offset below the local mean
