@@ -39,7 +39,7 @@ struct BinarizeParams {
   ThresholdMethod method = ThresholdMethod::Adaptive;
   int fixed_threshold = 128;   // for Fixed
   int adaptive_block = 31;     // for Adaptive: odd neighbourhood side
-  double adaptive_c = 10.0;    // for Adaptive: offset below the local mean
+  double adaptive_c = 10.0;    // for Adaptive: offset below the local mean (grey levels)
   bool invert = false;         // light ink on a dark pad
 };
 

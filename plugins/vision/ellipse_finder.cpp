@@ -22,6 +22,15 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
   // A contour shorter than the circumference of the smallest ring cannot be one.
   const float min_points = 2.f * float(CV_PI) * p.min_radius * 0.6f;
   if (contour.size() < 6 || float(contour.size()) < min_points) return std::nullopt;
+  // Cheap tests first: a textured ground gives hundreds of ragged contours. An
+  // ellipse's boundary is about 1.4x its bounding box's half-perimeter (w + h);
+  // a ragged blob's is far longer, and a sliver's box is too thin.
+  const cv::Rect box = cv::boundingRect(contour);
+  const float half_perimeter = float(box.width + box.height);
+  if (float(contour.size()) > 2.2f * half_perimeter) return std::nullopt;
+  if (std::max(box.width, box.height) > 1.5f * p.max_axis_ratio * std::min(box.width, box.height) + 2.f)
+    return std::nullopt;
+  if (0.25f * half_perimeter < 0.8f * p.min_radius) return std::nullopt;
   const cv::RotatedRect r = cv::fitEllipse(contour);
   const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
   if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return std::nullopt;

@@ -71,6 +71,13 @@ class RegionMatcher {
       if (len <= 1e-6f) continue;
       lines_.push_back({int(i), a, (b - a) / len, 0.f, len});
     }
+    // The figure's edges are a region's longest lines; bounding their number
+    // bounds the pair and triple searches below on cluttered regions.
+    constexpr size_t kMaxLines = 40;
+    if (lines_.size() > kMaxLines) {
+      std::sort(lines_.begin(), lines_.end(), [](const NormLine& a, const NormLine& b) { return a.length() > b.length(); });
+      lines_.resize(kMaxLines);
+    }
     for (size_t k = 0; k < intersections.size(); ++k) {
       const Intersection& x = intersections[k];
       if (x.region == region) pair_[key(x.line_a, x.line_b)] = int(k);

@@ -199,6 +199,12 @@ std::vector<Segment> SegmentFinder::in_frame(const cv::Mat& gray) const {
   const float inv = float(1.0 / scale);
   // Pixel centres sit at integers in both images: x = (x' + 0.5) / scale - 0.5.
   auto up = [&](float x, float y) { return cv::Point2f((x + 0.5f) * inv - 0.5f, (y + 0.5f) * inv - 0.5f); };
+  // A close-range figure is the frame's longest straight edges; textured ground
+  // gives many short ones. Keeping the longest bounds the later stages' work.
+  std::sort(lines.begin(), lines.end(), [](const cv::Vec4i& a, const cv::Vec4i& b) {
+    return std::hypot(a[2] - a[0], a[3] - a[1]) > std::hypot(b[2] - b[0], b[3] - b[1]);
+  });
+  if (lines.size() > size_t(params_.frame_max_segments)) lines.resize(size_t(params_.frame_max_segments));
   for (cv::Vec4i& raw : lines) {
     cv::Vec4f l;
     if (refine(dx, dy, raw, l)) segments.push_back({up(l[0], l[1]), up(l[2], l[3]), kFrameRegion});
