@@ -24,6 +24,7 @@ static constexpr vg::SegmentParams kDefaults{};
 #define DEFAULT_REGION_RADIUS kDefaults.region_radius
 #define DEFAULT_NORMALIZED_RADIUS kDefaults.normalized_radius
 #define DEFAULT_FRAME_MAX_SIDE kDefaults.frame_max_side
+#define DEFAULT_FRAME_MAX_SEGMENTS kDefaults.frame_max_segments
 
 enum {
   PROP_0,
@@ -36,6 +37,7 @@ enum {
   PROP_REGION_RADIUS,
   PROP_NORMALIZED_RADIUS,
   PROP_FRAME_MAX_SIDE,
+  PROP_FRAME_MAX_SEGMENTS,
 };
 
 struct _GstVgSegmentFinder {
@@ -101,6 +103,9 @@ gst_vg_segment_finder_set_property (GObject * object, guint prop_id,
     case PROP_FRAME_MAX_SIDE:
       self->settings.frame_max_side = g_value_get_int (value);
       break;
+    case PROP_FRAME_MAX_SEGMENTS:
+      self->settings.frame_max_segments = g_value_get_int (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -141,6 +146,9 @@ gst_vg_segment_finder_get_property (GObject * object, guint prop_id, GValue * va
       break;
     case PROP_FRAME_MAX_SIDE:
       g_value_set_int (value, self->settings.frame_max_side);
+      break;
+    case PROP_FRAME_MAX_SEGMENTS:
+      g_value_set_int (value, self->settings.frame_max_segments);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -237,6 +245,10 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
       vgst::param_int ("frame-max-side", "Frame maximum side",
           "The whole-frame search works on the frame scaled down to this longer "
           "side in px", 64, 16384, DEFAULT_FRAME_MAX_SIDE));
+  g_object_class_install_property (gobject_class, PROP_FRAME_MAX_SEGMENTS,
+      vgst::param_int ("frame-max-segments", "Frame maximum segments",
+          "The whole-frame search keeps this many of its longest segments "
+          "(bounds the work on textured ground)", 4, 4096, DEFAULT_FRAME_MAX_SEGMENTS));
 
   gst_element_class_set_static_metadata (element_class, "vguide segment finder",
       "Filter/Analyzer/Video",
