@@ -11,3 +11,8 @@ test('vision', executable('test_vision', 'test_vision.cpp', dependencies : [vgvi
 # mbzirc: real aerial photos of the MBZIRC pad (skipped when ../shared/media is absent)
 test('mbzirc', executable('test_mbzirc', 'test_mbzirc.cpp', dependencies : [vgvision_dep, gtest_dep]),
   suite : 'unit', env : test_env, timeout : 120)
+
+# lanes: camera calibration on the Udacity chessboard photos (skipped when ../shared/media is absent)
+test('lanes-calibration', executable('test_lanes_calibration', 'test_lanes_calibration.cpp',
+    dependencies : [vglanes_dep, gtest_dep]),
+  suite : 'unit', env : test_env, timeout : 180)
