@@ -31,6 +31,18 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
   if (std::max(box.width, box.height) > 1.5f * p.max_axis_ratio * std::min(box.width, box.height) + 2.f)
     return std::nullopt;
   if (0.25f * half_perimeter < 0.8f * p.min_radius) return std::nullopt;
+  // Roundness 4 pi A / L^2: about 0.9 for a digital circle, 0.7 for an ellipse
+  // at the largest tilt, far less for the ragged speckle of a textured ground.
+  const double area = cv::contourArea(contour);
+  const double length = cv::arcLength(contour, true);
+  if (length <= 0 || 4.0 * CV_PI * area / (length * length) < 0.4) return std::nullopt;
+  // A filled ellipse's area is 4 pi sqrt(det C) for its second moments C: a
+  // test from the contour's moments alone, before the costlier fit.
+  const cv::Moments m = cv::moments(contour);
+  if (m.m00 <= 0) return std::nullopt;
+  const double det = (m.mu20 * m.mu02 - m.mu11 * m.mu11) / (m.m00 * m.m00);  // det of the covariance
+  const double moment_ratio = det > 0 ? m.m00 / (4.0 * CV_PI * std::sqrt(det)) : 0.0;
+  if (std::abs(moment_ratio - 1.0) > 0.5 * p.area_tolerance + 0.08) return std::nullopt;
   const cv::RotatedRect r = cv::fitEllipse(contour);
   const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
   if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return std::nullopt;
@@ -38,7 +50,6 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
   if (mean_radius < p.min_radius || mean_radius > max_radius) return std::nullopt;
   if (std::max(a, b) > p.max_axis_ratio * std::min(a, b)) return std::nullopt;
   const double ellipse_area = CV_PI * a * b;
-  const double area = cv::contourArea(contour);
   const float error = float(std::abs(area - ellipse_area) / ellipse_area);
   if (error > p.area_tolerance) return std::nullopt;
   // Area alone lets squares and rounded blobs through: every boundary point
@@ -57,6 +68,23 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
   e.angle_deg = r.angle;
   e.area_error = error;
   return e;
+}
+
+// A ring whose hole was not seen as a contour (its figure touches it, as on
+// the MBZIRC pad) is still mostly paper inside; a solid blob is ink.
+bool mostly_ink_inside(const cv::Mat& mask, const Ellipse& e) {
+  const float th = e.angle_deg * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
+  int ink = 0, total = 0;
+  for (float r : {0.45f, 0.7f})
+    for (int k = 0; k < 16; ++k) {
+      const float t = float(k) * float(CV_PI) / 8.f;
+      const float u = r * 0.5f * e.axes.width * std::cos(t), v = r * 0.5f * e.axes.height * std::sin(t);
+      const int x = int(std::lround(e.center.x + u * c - v * s)), y = int(std::lround(e.center.y + u * s + v * c));
+      if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows) continue;
+      ++total;
+      ink += mask.at<uint8_t>(y, x) != 0;
+    }
+  return total > 0 && ink > 0.7 * total;
 }
 
 }  // namespace
@@ -114,6 +142,8 @@ std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask) const {
       // the outer edge follows from the ring's proportions.
       e.inner_radius = e.mean_radius();
       e.axes = {e.axes.width / kRingRatio, e.axes.height / kRingRatio};
+    } else if (mostly_ink_inside(mask, e)) {
+      continue;  // a solid blob (a speckle of the ground, a disc), not a ring
     }
     rings.push_back(e);
   }

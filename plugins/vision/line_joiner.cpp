@@ -77,7 +77,9 @@ void refine_on_image(const cv::Mat& gray, float search, JoinedLine& line) {
   std::vector<float> signs;
   // Stay off the ends: corners bend the edge there.
   const float margin = std::min(2.f, 0.1f * line.length());
-  for (float t = line.t0 + margin; t <= line.t1 - margin; t += 1.f) {
+  // A pixel apart along short lines; at most 64 samples along long ones.
+  const float step = std::max(1.f, (line.length() - 2.f * margin) / 64.f);
+  for (float t = line.t0 + margin; t <= line.t1 - margin; t += step) {
     const cv::Point2f p = line.point + t * line.dir;
     bool inside = true;
     for (int k = -half - 1; k <= half + 1 && inside; ++k) {

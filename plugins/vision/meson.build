@@ -23,6 +23,9 @@ vgvision_dep = declare_dependency(link_with : vgvision_lib,
 # landing chain links none of it. vglanes_dep brings vgvision_dep along.
 vglanes_lib = static_library('vglanes',
   'calibration.cpp',
+  'lane_mask.cpp',
+  'lane_warp.cpp',
+  'lane_finder.cpp',
   dependencies : [opencv_dep],
   include_directories : include_directories('..'),
   cpp_args : ['-O3'],
@@ -30,3 +33,16 @@ vglanes_lib = static_library('vglanes',
 
 vglanes_dep = declare_dependency(link_with : vglanes_lib,
   dependencies : [vgvision_dep])
+
+# Pose, tracking and MAVLink (issue 6): from detections in pixels to the
+# target in metres and to the autopilot. A library of its own beside vgvision.
+vgpose_lib = static_library('vgpose',
+  'pose_estimator.cpp',
+  dependencies : [opencv_dep, vgvision_dep],
+  include_directories : include_directories('..'),
+  cpp_args : ['-O3'],
+  pic : true)
+
+vgpose_dep = declare_dependency(link_with : vgpose_lib,
+  include_directories : include_directories('..'),
+  dependencies : [opencv_dep, vgvision_dep])

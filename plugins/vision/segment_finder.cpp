@@ -189,7 +189,13 @@ std::vector<Segment> SegmentFinder::in_frame(const cv::Mat& gray) const {
   cv::Sobel(small, dx, CV_16S, 1, 0, 3);
   cv::Sobel(small, dy, CV_16S, 0, 1, 3);
   double low = params_.canny_low, high = params_.canny_high;
-  if (low <= 0 || high <= 0) auto_canny(dx, dy, cv::Mat(), low, high);
+  if (low <= 0 || high <= 0) {
+    auto_canny(dx, dy, cv::Mat(), low, high);
+    // A close-range figure is ink on paper: its edges are far stronger than a
+    // textured ground's, which would otherwise flood Hough.
+    high = std::max(high, double(params_.frame_min_edge));
+    low = 0.4 * high;
+  }
   cv::Canny(dx, dy, edges, low, high, false);
   const double unit = 0.5 * std::min(small.cols, small.rows);
   std::vector<cv::Vec4i> lines;

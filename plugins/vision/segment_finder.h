@@ -18,6 +18,7 @@ struct SegmentParams {
   float max_gap = 0.06f;         // same units as min_length
   float region_radius = 0.8f;    // fraction of the outer radius searched (within the ring's hole when it was seen)
   int normalized_radius = 48;    // px, the radius an ellipse is resampled to
+  int frame_min_edge = 150;      // frame fallback: Canny's high threshold at least this (ink-on-paper edges)
   int frame_max_segments = 48;   // the frame fallback keeps its longest segments
   int frame_max_side = 240;      // px, the frame fallback works on the frame scaled to this
 };

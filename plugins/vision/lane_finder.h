@@ -1,0 +1,91 @@
+// LaneFinder: the ego lane's two lines in a car's forward camera, frame after
+// frame. Plain C++ and OpenCV: no GStreamer.
+//
+// Per frame: paint masks (lane_mask.h); Hough segments in the warp's source
+// quadrilateral split into left and right by slope, near-horizontal ones
+// dropped, and fitted to straight near-field lines; the frame warped to a
+// bird's-eye view (lane_warp.h); a sliding-window search for each line there,
+// seeded from the last good fit (else from the near-field line, else a column
+// histogram); second-order fits; plausibility (lane width, parallelism);
+// an exponential average of the fits over frames; the last good lane held for
+// a few frames when a frame has none, flagged `held`. No paint found: no lane.
+#pragma once
+
+#include "lane_mask.h"
+#include "lane_types.h"
+#include "lane_warp.h"
+
+#include <optional>
+
+namespace vg {
+
+struct LaneFinderOptions {
+  LaneMaskOptions mask;
+
+  // Near-field Hough segments, on the mask at half resolution.
+  int hough_threshold = 12;      // votes
+  int hough_min_length_px = 10;  // half-resolution pixels
+  int hough_max_gap_px = 6;
+  float min_abs_slope = 0.35f;   // |dy/dx| below this: near-horizontal, dropped
+
+  // Sliding-window search in the bird's-eye view.
+  int windows = 10;
+  int window_margin_px = 16;     // half width of a window
+  int min_window_pixels = 10;    // fewer: the window follows the line's course instead
+  int min_line_pixels = 60;      // fewer in all the windows: the line is not found
+
+  // Plausibility, in metres.
+  double lane_width_m = 3.7;
+  double min_lane_width_m = 2.6;
+  double max_lane_width_m = 5.0;
+  double max_width_change_m = 0.9;  // between the near and the far edge of the view: parallelism
+
+  // Over frames.
+  double smoothing = 0.35;  // weight of the new fit in the exponential average; 1 = none
+  int hold_frames = 5;      // frames the last good lane is held when none is found
+
+  // Classification.
+  float solid_min_painted = 0.65f;  // painted fraction at least this: solid, else dashed
+  float yellow_min_fraction = 0.3f; // fraction of a line's paint pixels that are yellow
+
+  // Curvature and steering.
+  double straight_radius_m = 5000;  // a larger radius is reported as straight (no radius)
+  double hint_radius_m = 800;       // tighter bends than this give a left or right hint
+  double hint_offset_m = 0.6;       // or an offset larger than this, back towards the centre
+};
+
+class LaneFinder {
+ public:
+  LaneFinder(const BirdsEyeWarp& warp, const LaneFinderOptions& options = {});
+
+  // One frame (BGR, or gray: white paint only), in order. Empty: no lane.
+  std::optional<Lanes> find(const cv::Mat& frame);
+  void reset();
+
+  const BirdsEyeWarp& warp() const { return warp_; }
+  const LaneFinderOptions& options() const { return options_; }
+  // The last frame's bird's-eye mask (LaneMaskBits), for overlays and tests.
+  const cv::Mat& birds_eye_mask() const { return birds_eye_mask_; }
+
+ private:
+  struct Side;  // one line's search result
+  struct Track {  // one line over frames, bird's-eye pixel polynomial in rows up from the bottom
+    std::optional<Polynomial2> fit_px;
+    float painted = 0.f, yellow = 0.f;
+    int n_pixels = 0;
+  };
+
+  void find_near_field(const cv::Mat& bgr, Lanes& lanes);
+  Side search(const std::optional<Polynomial2>& prior, double seed_x) const;
+  LaneLine make_line(const Track& track) const;
+  Polynomial2 to_metres(const Polynomial2& px) const;
+
+  BirdsEyeWarp warp_;
+  LaneFinderOptions options_;
+  cv::Mat birds_eye_, birds_eye_mask_, near_mask_;
+  Track left_, right_;
+  int frames_held_ = 0;
+  bool has_lane_ = false;
+};
+
+}  // namespace vg
