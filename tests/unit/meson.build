@@ -16,3 +16,12 @@ test('mbzirc', executable('test_mbzirc', 'test_mbzirc.cpp', dependencies : [vgvi
 test('lanes-calibration', executable('test_lanes_calibration', 'test_lanes_calibration.cpp',
     dependencies : [vglanes_dep, gtest_dep]),
   suite : 'unit', env : test_env, timeout : 180)
+
+# pose: the target in metres from the ring or the figure, against the scenes' own geometry
+test('pose', executable('test_pose', 'test_pose.cpp', dependencies : [vgpose_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'unit', env : test_env, timeout : 120)
+
+# lanes: the lane finder on the Udacity dash-camera stills and clip (skipped when ../shared/media is absent)
+test('lanes-footage', executable('test_lanes_footage', 'test_lanes_footage.cpp',
+    dependencies : [vglanes_dep, gtest_dep]),
+  suite : 'unit', env : test_env, timeout : 180)
