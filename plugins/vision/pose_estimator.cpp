@@ -197,10 +197,12 @@ PoseEstimator::PoseEstimator(CameraModel camera, PoseParams params)
 
 std::optional<TargetPose> PoseEstimator::estimate(const Detection& d, const Ellipse* ring,
                                                   const std::vector<cv::Point2f>& figure_points) const {
-  if (ring) {
-    if (auto pose = from_ring(d, *ring)) return pose;
-  }
-  return from_figure(d, figure_points);
+  std::optional<TargetPose> by_ring = ring ? from_ring(d, *ring) : std::nullopt;
+  std::optional<TargetPose> by_figure = from_figure(d, figure_points, ring ? ring->mean_radius() / kRingOuter : 0);
+  if (!by_ring || !by_figure) return by_ring ? by_ring : by_figure;
+  const double gap = std::abs(by_ring->distance() - by_figure->distance());
+  const double spread = std::hypot(cv::norm(by_ring->sigma), cv::norm(by_figure->sigma));
+  return gap > 3 * spread && gap > 0.02 * by_figure->distance() ? by_figure : by_ring;
 }
 
 std::optional<TargetPose> PoseEstimator::from_ring(const Detection& d, const Ellipse& ring) const {
@@ -311,7 +313,8 @@ std::optional<TargetPose> PoseEstimator::from_ring(const Detection& d, const Ell
 }
 
 std::optional<TargetPose> PoseEstimator::from_figure(const Detection& d,
-                                                     const std::vector<cv::Point2f>& figure_points) const {
+                                                     const std::vector<cv::Point2f>& figure_points,
+                                                     double scale_hint) const {
   const std::vector<cv::Point2d> model = pattern_model_points(d.pattern);
   const bool triangles = d.pattern == Pattern::Triangles;
   const size_t min_matches = triangles ? 5 : 4;
@@ -320,7 +323,8 @@ std::optional<TargetPose> PoseEstimator::from_figure(const Detection& d,
   // 1. A similarity (the centre fixed at the detection's, scale and rotation
   // searched) that lands the most model points on image points.
   const cv::Size frame = camera_.image_size;
-  const double s_min = 20.0, s_max = 4.0 * std::max(frame.width, frame.height);
+  const double s_min = scale_hint > 0 ? 0.7 * scale_hint : 20.0;
+  const double s_max = scale_hint > 0 ? 1.4 * scale_hint : 4.0 * std::max(frame.width, frame.height);
   std::vector<std::pair<int, int>> best;
   double best_cost = 1e30;
   std::vector<double> rotations;
@@ -400,7 +404,11 @@ std::optional<TargetPose> PoseEstimator::from_figure(const Detection& d,
   if (triangles) pose.yaw_deg = yaw_from_rotation(rot);
   const cv::Mat j6 = jacobian.colRange(0, 6);
   cv::Mat info = j6.t() * j6;
-  cv::Mat cov = info.inv(cv::DECOMP_SVD) * (params_.pixel_noise * params_.pixel_noise);
+  // The residuals say how noisy these points really were (or that one was
+  // matched wrong): never claim better than they show.
+  const double dof = std::max(1.0, 2.0 * double(img.size()) - 6.0);
+  const double noise = std::max(params_.pixel_noise, rms * std::sqrt(2.0 * double(img.size()) / dof));
+  cv::Mat cov = info.inv(cv::DECOMP_SVD) * (noise * noise);
   pose.sigma = {std::sqrt(cov.at<double>(3, 3)), std::sqrt(cov.at<double>(4, 4)), std::sqrt(cov.at<double>(5, 5))};
   const cv::Vec3d n = pose.normal();
   const cv::Matx33d cov_r(cov(cv::Rect(0, 0, 3, 3)).clone().ptr<double>());

@@ -91,14 +91,18 @@ class PoseEstimator {
   // `ring`: the detection's ring, or nullptr (close range). `figure_points`:
   // intersections found around the detection (may hold others; they are
   // matched to the pattern's points). nullopt when no pose can be had (no
-  // ring and too few figure points matched).
+  // ring and too few figure points matched). With both, the ring's pose is
+  // kept unless the figure's disagrees with it beyond their uncertainties:
+  // at close range the ring is cut off, and what looks like it is its hole or
+  // a clipped edge.
   std::optional<TargetPose> estimate(const Detection& d, const Ellipse* ring,
                                      const std::vector<cv::Point2f>& figure_points) const;
 
   // The two steps, for tests and tools.
   std::optional<TargetPose> from_ring(const Detection& d, const Ellipse& ring) const;
-  std::optional<TargetPose> from_figure(const Detection& d,
-                                        const std::vector<cv::Point2f>& figure_points) const;
+  // `scale_hint`: about how many pixels D spans (from the ring), 0 = unknown.
+  std::optional<TargetPose> from_figure(const Detection& d, const std::vector<cv::Point2f>& figure_points,
+                                        double scale_hint = 0) const;
 
  private:
   CameraModel camera_;
