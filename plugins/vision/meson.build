@@ -38,6 +38,8 @@ vglanes_dep = declare_dependency(link_with : vglanes_lib,
 # target in metres and to the autopilot. A library of its own beside vgvision.
 vgpose_lib = static_library('vgpose',
   'pose_estimator.cpp',
+  'target_tracker.cpp',
+  'mavlink_landing.cpp',
   dependencies : [opencv_dep, vgvision_dep],
   include_directories : include_directories('..'),
   cpp_args : ['-O3'],

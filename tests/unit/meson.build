@@ -25,3 +25,11 @@ test('pose', executable('test_pose', 'test_pose.cpp', dependencies : [vgpose_dep
 test('lanes-footage', executable('test_lanes_footage', 'test_lanes_footage.cpp',
     dependencies : [vglanes_dep, gtest_dep]),
   suite : 'unit', env : test_env, timeout : 180)
+
+# tracker: smoothing, prediction, jump rejection, search region
+test('pose-tracker', executable('test_pose_tracker', 'test_pose_tracker.cpp', dependencies : [vgpose_dep, gtest_dep]),
+  suite : 'unit')
+
+# mavlink: LANDING_TARGET and HEARTBEAT framing against the specification
+test('mavlink', executable('test_mavlink', 'test_mavlink.cpp', dependencies : [vgpose_dep, gtest_dep]),
+  suite : 'unit')
