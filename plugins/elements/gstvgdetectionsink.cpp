@@ -128,6 +128,54 @@ append_detections (std::string & out, const VgAnalysisMeta * meta)
   out += "]";
 }
 
+/* The `lanes` field of ../shared/PATTERNS.md: the ego lane, or null. */
+static void
+append_lane_line (std::string & out, const char *name, const VgLaneLine & line)
+{
+  out += std::string (", \"") + name + "\": ";
+  if (!line.present) {
+    out += "null";
+    return;
+  }
+  out += std::string ("{\"color\": \"") + vg_lane_color_to_string (line.color) +
+      "\", \"type\": \"" + vg_lane_type_to_string (line.type) + "\", \"fit\": [";
+  for (int k = 0; k < 3; ++k) {
+    if (k)
+      out += ", ";
+    append_number (out, line.fit_m[k], 6);
+  }
+  out += "], \"points\": [";
+  for (guint p = 0; p < line.n_points; ++p) {
+    out += p ? ", [" : "[";
+    append_number (out, line.points[p][0], 1);
+    out += ", ";
+    append_number (out, line.points[p][1], 1);
+    out += "]";
+  }
+  out += "]}";
+}
+
+static void
+append_lanes (std::string & out, const VgAnalysisMeta * meta)
+{
+  const VgLanes *lanes = vg_analysis_meta_n_lanes (meta) ? vg_analysis_meta_get_lanes (meta, 0)
+      : nullptr;
+  out += ", \"lanes\": ";
+  if (!lanes) {
+    out += "null";
+    return;
+  }
+  out += "{\"id\": " + std::to_string (lanes->id);
+  append_lane_line (out, "left", lanes->left);
+  append_lane_line (out, "right", lanes->right);
+  append_field (out, "radius_m", lanes->has_radius ? lanes->radius_m : NAN, 1);
+  append_field (out, "offset_m", lanes->has_offset ? lanes->offset_m : NAN, 3);
+  out += std::string (", \"hint\": \"") + vg_steering_hint_to_string (lanes->hint) + "\"";
+  out += std::string (", \"held\": ") + (lanes->held ? "true" : "false");
+  append_field (out, "score", lanes->score, 3);
+  out += "}";
+}
+
 static void
 append_intermediates (std::string & out, const VgAnalysisMeta * meta)
 {
@@ -288,7 +336,8 @@ gst_vg_detection_sink_render (GstBaseSink * sink, GstBuffer * buffer)
   GST_OBJECT_UNLOCK (self);
 
   const VgAnalysisMeta *meta = gst_buffer_get_vg_analysis_meta (buffer);
-  if ((!meta || !vg_analysis_meta_has_stage (meta, VG_STAGE_PATTERNS))
+  const bool has_lanes = meta && vg_analysis_meta_has_stage (meta, VG_STAGE_LANES);
+  if ((!meta || !vg_analysis_meta_has_stage (meta, VG_STAGE_PATTERNS)) && !has_lanes
       && !state.warned_no_matcher) {
     state.warned_no_matcher = true;
     GST_ELEMENT_WARNING (self, STREAM, FORMAT,
@@ -303,6 +352,8 @@ gst_vg_detection_sink_render (GstBaseSink * sink, GstBuffer * buffer)
   out += ", \"width\": " + std::to_string (state.width) +
       ", \"height\": " + std::to_string (state.height);
   append_detections (out, meta);
+  if (has_lanes)
+    append_lanes (out, meta);
   if (level == GST_VG_SINK_LEVEL_ALL)
     append_intermediates (out, meta);
   out += "}\n";

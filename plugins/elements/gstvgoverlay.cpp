@@ -21,6 +21,7 @@ typedef enum {
   GST_VG_LAYER_LINES = 1 << 2,
   GST_VG_LAYER_INTERSECTIONS = 1 << 3,
   GST_VG_LAYER_DETECTIONS = 1 << 4,
+  GST_VG_LAYER_LANES = 1 << 5,
 } GstVgLayers;
 
 #define GST_TYPE_VG_LAYERS (gst_vg_layers_get_type ())
@@ -28,7 +29,7 @@ static GType gst_vg_layers_get_type (void);
 
 #define DEFAULT_LAYERS \
   guint (GST_VG_LAYER_ELLIPSES | GST_VG_LAYER_LINES | GST_VG_LAYER_INTERSECTIONS | \
-      GST_VG_LAYER_DETECTIONS)
+      GST_VG_LAYER_DETECTIONS | GST_VG_LAYER_LANES)
 #define DEFAULT_THICKNESS 2
 
 enum {
@@ -61,6 +62,8 @@ gst_vg_layers_get_type (void)
     {GST_VG_LAYER_SEGMENTS, "The edge segments (blue)", "segments"},
     {GST_VG_LAYER_LINES, "The joined lines (green)", "lines"},
     {GST_VG_LAYER_INTERSECTIONS, "The lines' intersections (magenta)", "intersections"},
+    {GST_VG_LAYER_LANES, "The ego lane: its area filled (green), its lines, the curvature radius, "
+        "the offset and the steering hint", "lanes"},
     {GST_VG_LAYER_DETECTIONS, "Each detection's centre, heading arrow and score (red)",
         "detections"},
     {0, nullptr, nullptr},
@@ -172,6 +175,23 @@ struct Canvas {
               int (std::lround (0.5 * axes.height * p.scale * (1 << kShift)))),
           angle, 0, 360, p.colour (rgb), width (p), cv::LINE_AA, kShift);
   }
+  /* A polygon blended over the frame at `alpha`, so the road stays visible. */
+  void fill (const std::vector<cv::Point2f> & polygon, cv::Scalar rgb, double alpha) {
+    for (Plane & p : planes) {
+      std::vector<cv::Point> scaled;
+      for (const auto & q : polygon)
+        scaled.emplace_back (int (std::lround (q.x * p.scale)), int (std::lround (q.y * p.scale)));
+      const cv::Rect box = cv::boundingRect (scaled) & cv::Rect (0, 0, p.mat.cols, p.mat.rows);
+      if (box.empty ())
+        continue;
+      cv::Mat area = p.mat (box), painted = area.clone ();
+      for (auto & q : scaled)
+        q -= box.tl ();
+      cv::fillPoly (painted, std::vector<std::vector<cv::Point>> {scaled}, p.colour (rgb),
+          cv::LINE_AA);
+      cv::addWeighted (painted, alpha, area, 1.0 - alpha, 0.0, area);
+    }
+  }
   void text (const std::string & s, cv::Point2f at, cv::Scalar rgb) {
     for (Plane & p : planes)
       cv::putText (p.mat, s, cv::Point (int (at.x * p.scale), int (at.y * p.scale)),
@@ -182,9 +202,56 @@ struct Canvas {
 static const cv::Scalar kYellow (255, 220, 0), kBlue (40, 120, 255), kGreen (0, 220, 0),
     kMagenta (255, 0, 255), kRed (255, 30, 30);
 
+/* The ego lane: the area between the lines, the lines in their paint's
+ * colour, and the radius, offset and hint as text in the top-left corner. */
+static void
+draw_lanes (Canvas & canvas, const VgAnalysisMeta * meta)
+{
+  static const cv::Scalar kLaneArea (0, 200, 80), kWhitePaint (240, 240, 240),
+      kYellowPaint (255, 200, 0), kText (255, 255, 255);
+  for (guint i = 0; i < vg_analysis_meta_n_lanes (meta); ++i) {
+    const VgLanes *lanes = vg_analysis_meta_get_lanes (meta, i);
+    auto points = [] (const VgLaneLine & line) {
+      std::vector<cv::Point2f> out;
+      for (guint p = 0; p < line.n_points; ++p)
+        out.emplace_back (line.points[p][0], line.points[p][1]);
+      return out;
+    };
+    const auto left = points (lanes->left), right = points (lanes->right);
+    if (!left.empty () && !right.empty ()) {
+      std::vector<cv::Point2f> area (left);
+      area.insert (area.end (), right.rbegin (), right.rend ());
+      canvas.fill (area, kLaneArea, 0.3);
+    }
+    for (const VgLaneLine *line : {&lanes->left, &lanes->right}) {
+      const auto pts = points (*line);
+      const cv::Scalar paint = line->color == VG_LANE_COLOR_YELLOW ? kYellowPaint : kWhitePaint;
+      for (size_t p = 1; p < pts.size (); ++p)
+        if (line->type == VG_LANE_TYPE_SOLID || p % 2)
+          canvas.line (pts[p - 1], pts[p], paint);
+    }
+    char text[96];
+    if (lanes->has_radius)
+      g_snprintf (text, sizeof text, "Radius of curvature = %.0f m", lanes->radius_m);
+    else
+      g_snprintf (text, sizeof text, "Radius of curvature = straight");
+    canvas.text (text, {12.f, 24.f}, kText);
+    if (lanes->has_offset) {
+      g_snprintf (text, sizeof text, "Vehicle is %.2f m %s of centre", std::abs (lanes->offset_m),
+          lanes->offset_m >= 0 ? "right" : "left");
+      canvas.text (text, {12.f, 46.f}, kText);
+    }
+    g_snprintf (text, sizeof text, "Steer %s%s", vg_steering_hint_to_string (lanes->hint),
+        lanes->held ? " (held)" : "");
+    canvas.text (text, {12.f, 68.f}, kText);
+  }
+}
+
 static void
 draw (Canvas & canvas, const VgAnalysisMeta * meta, guint layers)
 {
+  if (layers & GST_VG_LAYER_LANES)
+    draw_lanes (canvas, meta);
   if (layers & GST_VG_LAYER_ELLIPSES)
     for (guint i = 0; i < vg_analysis_meta_n_ellipses (meta); ++i) {
       const VgEllipse *e = vg_analysis_meta_get_ellipse (meta, i);

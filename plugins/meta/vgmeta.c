@@ -23,6 +23,7 @@ struct _VgAnalysisMeta {
   GArray *lines;          /* VgLine */
   GArray *intersections;  /* VgIntersection */
   GArray *detections;     /* VgDetection */
+  GArray *lanes;          /* VgLanes */
 
   VgImage mask;
 };
@@ -84,6 +85,7 @@ vg_analysis_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
   m->lines = g_array_new (FALSE, FALSE, sizeof (VgLine));
   m->intersections = g_array_new (FALSE, FALSE, sizeof (VgIntersection));
   m->detections = g_array_new (FALSE, FALSE, sizeof (VgDetection));
+  m->lanes = g_array_new (FALSE, FALSE, sizeof (VgLanes));
   memset (&m->mask, 0, sizeof m->mask);
   return TRUE;
 }
@@ -99,6 +101,7 @@ vg_analysis_meta_free (GstMeta * meta, GstBuffer * buffer)
   g_array_unref (m->lines);
   g_array_unref (m->intersections);
   g_array_unref (m->detections);
+  g_array_unref (m->lanes);
   gst_clear_buffer (&m->mask.buffer);
 
 }
@@ -113,6 +116,7 @@ copy_entries (VgAnalysisMeta * dst, const VgAnalysisMeta * src)
       src->intersections->len);
   g_array_append_vals (dst->detections, src->detections->data,
       src->detections->len);
+  g_array_append_vals (dst->lanes, src->lanes->data, src->lanes->len);
   dst->next_id = src->next_id;
   dst->stages = src->stages;
   dst->mask = src->mask;
@@ -172,6 +176,20 @@ line_angle_deg (const VgLine * a, const VgLine * b)
   return d > 90.0 ? 180.0 - d : d;
 }
 
+/* A lane line's frame pixels after scaling x by sx and y by sy; the metres
+ * of the bird's-eye fit do not change. x' = sx*x(y'/sy). */
+static void
+scale_lane_line (VgLaneLine * line, gdouble sx, gdouble sy)
+{
+  line->fit_px[0] *= sx / (sy * sy);
+  line->fit_px[1] *= sx / sy;
+  line->fit_px[2] *= sx;
+  for (guint p = 0; p < line->n_points && p < VG_LANE_MAX_POINTS; p++) {
+    line->points[p][0] *= sx;
+    line->points[p][1] *= sy;
+  }
+}
+
 static void
 scale_entries (VgAnalysisMeta * m, gdouble sx, gdouble sy)
 {
@@ -211,6 +229,11 @@ scale_entries (VgAnalysisMeta * m, gdouble sx, gdouble sy)
     if (d->has_radius)
       d->radius_px = ring ? 0.25f * (ring->width + ring->height)
           : d->radius_px * 0.5 * (sx + sy);
+  }
+  for (guint i = 0; i < m->lanes->len; i++) {
+    VgLanes *l = &g_array_index (m->lanes, VgLanes, i);
+    scale_lane_line (&l->left, sx, sy);
+    scale_lane_line (&l->right, sx, sy);
   }
   m->mask.scale_x *= sx;
   m->mask.scale_y *= sy;
@@ -315,6 +338,35 @@ VG_DEFINE_ENTRY (VgSegment, segment, segments)
 VG_DEFINE_ENTRY (VgLine, line, lines)
 VG_DEFINE_ENTRY (VgIntersection, intersection, intersections)
 VG_DEFINE_ENTRY (VgDetection, detection, detections)
+VG_DEFINE_ENTRY (VgLanes, lanes, lanes)
+
+const gchar *
+vg_lane_color_to_string (VgLaneColor color)
+{
+  return color == VG_LANE_COLOR_YELLOW ? "yellow"
+      : color == VG_LANE_COLOR_WHITE ? "white" : NULL;
+}
+
+const gchar *
+vg_lane_type_to_string (VgLaneType type)
+{
+  return type == VG_LANE_TYPE_DASHED ? "dashed"
+      : type == VG_LANE_TYPE_SOLID ? "solid" : NULL;
+}
+
+const gchar *
+vg_steering_hint_to_string (VgSteeringHint hint)
+{
+  switch (hint) {
+    case VG_STEERING_STRAIGHT:
+      return "straight";
+    case VG_STEERING_LEFT:
+      return "left";
+    case VG_STEERING_RIGHT:
+      return "right";
+  }
+  return NULL;
+}
 
 const VgDetection *
 vg_analysis_meta_get_detections (const VgAnalysisMeta * meta,

@@ -96,6 +96,7 @@ typedef enum {
   VG_STAGE_SEGMENTS = 1 << 2,
   VG_STAGE_LINES = 1 << 3,
   VG_STAGE_PATTERNS = 1 << 4,
+  VG_STAGE_LANES = 1 << 5,
 } VgStage;
 
 typedef struct _VgAnalysisMeta VgAnalysisMeta;
@@ -163,6 +164,68 @@ gboolean vg_analysis_meta_set_mask (VgAnalysisMeta * meta, GstBuffer * mask,
 gboolean vg_analysis_meta_get_mask (const VgAnalysisMeta * meta,
     GstBuffer ** mask, gint * width, gint * height, gint * stride,
     gdouble * scale_x, gdouble * scale_y);
+
+/* ---- lanes (vglanefinder) ----
+ *
+ * One VgLanes entry per frame in which an ego lane was found (none when no
+ * line was seen: never an invented lane). */
+
+typedef enum {
+  VG_LANE_COLOR_WHITE = 0,
+  VG_LANE_COLOR_YELLOW = 1,
+} VgLaneColor;
+
+typedef enum {
+  VG_LANE_TYPE_SOLID = 0,
+  VG_LANE_TYPE_DASHED = 1,
+} VgLaneType;
+
+typedef enum {
+  VG_STEERING_STRAIGHT = 0,
+  VG_STEERING_LEFT = 1,
+  VG_STEERING_RIGHT = 2,
+} VgSteeringHint;
+
+/* "white"/"yellow", "solid"/"dashed", "straight"/"left"/"right". */
+const gchar *vg_lane_color_to_string (VgLaneColor color);
+const gchar *vg_lane_type_to_string (VgLaneType type);
+const gchar *vg_steering_hint_to_string (VgSteeringHint hint);
+
+#define VG_LANE_MAX_POINTS 20
+
+/* One lane line. fit_m: the bird's-eye polynomial x = a*y^2 + b*y + c in
+ * metres (x right of the vehicle, y forward from the bottom of the frame);
+ * fit_px: x = a*y^2 + b*y + c in frame pixels; points: the line in frame
+ * pixels, bottom to top. */
+typedef struct {
+  gboolean present;
+  VgLaneColor color;
+  VgLaneType type;
+  gdouble fit_m[3];
+  gdouble fit_px[3];
+  guint n_points;
+  gfloat points[VG_LANE_MAX_POINTS][2];
+} VgLaneLine;
+
+/* The ego lane. radius_m: curvature radius in metres (has_radius FALSE when
+ * straight within the fit's noise); offset_m: positive when the vehicle is
+ * right of the lane centre; held: carried over from earlier frames. */
+typedef struct {
+  gint id, parent;
+  VgLaneLine left, right;
+  gboolean has_radius;
+  gdouble radius_m;
+  gboolean has_offset;
+  gdouble offset_m;
+  VgSteeringHint hint;
+  gboolean held;
+  gfloat score;      /* [0, 1] */
+} VgLanes;
+
+gint vg_analysis_meta_add_lanes (VgAnalysisMeta * meta, const VgLanes * lanes);
+guint vg_analysis_meta_n_lanes (const VgAnalysisMeta * meta);
+const VgLanes *vg_analysis_meta_get_lanes (const VgAnalysisMeta * meta,
+    guint index);
 
 G_END_DECLS
 
