@@ -23,3 +23,11 @@ test('elements-app-meta',
   executable('test_app_meta', 'test_app_meta.cpp',
     dependencies : [gst_dep, gstapp_dep, vgmeta_dep, vgmedia_dep, gtest_dep]),
   env : test_env, suite : 'elements', timeout : 120, depends : vguide_plugin)
+
+# vglanefinder: empty road, bad warp, the Udacity clip to JSON Lines (skipped without ../shared/media)
+test('elements-lanes',
+  executable('test_elements_lanes', 'test_lanes_element.cpp', elements_test_common,
+    include_directories : vision_headers,
+    dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
+                    vgvision_dep, opencv_dep, gtest_dep]),
+  env : test_env, suite : 'elements', timeout : 120, depends : vguide_plugin)

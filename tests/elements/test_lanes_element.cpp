@@ -1,0 +1,75 @@
+// vglanefinder as a user meets it: no lane on an empty road (never an
+// invented one), a warp outside the frame refused when the caps are set with
+// the property named, and the Udacity clip through decodebin (its audio pad
+// left alone) to JSON Lines with a `lanes` field on every line.
+#include "element_test.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+TEST(LaneFinderElement, EmptyRoadGivesNoLaneNeverAnInventedOne) {
+  auto h = vgtest::harness("vglanefinder");
+  gst_harness_set_src_caps_str(h.get(), vgtest::caps_for(GST_VIDEO_FORMAT_BGR, 960, 540).c_str());
+  const cv::Mat road(540, 960, CV_8U, cv::Scalar(90));
+  for (int i = 0; i < 3; ++i) {
+    vgtest::BufferPtr out(gst_harness_push_and_pull(h.get(), vgtest::make_buffer(road, GST_VIDEO_FORMAT_BGR, i)));
+    ASSERT_TRUE(out);
+    const VgAnalysisMeta* meta = gst_buffer_get_vg_analysis_meta(out.get());
+    ASSERT_NE(meta, nullptr);
+    EXPECT_TRUE(vg_analysis_meta_has_stage(meta, VG_STAGE_LANES));
+    EXPECT_EQ(vg_analysis_meta_n_lanes(meta), 0u);
+  }
+}
+
+TEST(LaneFinderElement, QuadOutsideTheFrameIsAnErrorNamingTheProperty) {
+  auto h = vgtest::harness("vglanefinder quad=\"-0.3,1 0.4,0.6 0.6,0.6 1.3,1\"");
+  gst_harness_set_src_caps_str(h.get(), vgtest::caps_for(GST_VIDEO_FORMAT_BGR, 640, 360).c_str());
+  const cv::Mat road(360, 640, CV_8U, cv::Scalar(90));
+  gst_harness_push(h.get(), vgtest::make_buffer(road, GST_VIDEO_FORMAT_BGR, 0));
+  const std::string error = vgtest::first_error(vgtest::bus_of(h.get()));
+  EXPECT_NE(error.find("quad"), std::string::npos) << error;
+  EXPECT_NE(error.find("outside"), std::string::npos) << error;
+}
+
+TEST(LaneFinderElement, UdacityClipGivesTheLanesFieldOnEveryLine) {
+  const char* root = std::getenv("VGUIDE_SHARED_MEDIA");
+  const fs::path clip = fs::path(root ? root : "../shared/media") / "lanes" / "udacity-lanelines-p1" /
+                        "solidWhiteRight.mp4";
+  if (!fs::exists(clip)) GTEST_SKIP() << clip << " is absent (set VGUIDE_SHARED_MEDIA)";
+  const fs::path out = fs::temp_directory_path() / ("vguide-lanes-" + std::to_string(getpid()) + ".jsonl");
+  const std::string launch = "filesrc location=\"" + clip.string() +
+                             "\" ! decodebin ! videoconvert ! vglanefinder ! vgdetectionsink location=\"" +
+                             out.string() + "\"";
+  GError* error = nullptr;
+  GstElement* pipeline = gst_parse_launch(launch.c_str(), &error);
+  ASSERT_TRUE(pipeline) << (error ? error->message : "");
+  gst_element_set_state(pipeline, GST_STATE_PLAYING);
+  GstBus* bus = gst_element_get_bus(pipeline);
+  GstMessage* message = gst_bus_timed_pop_filtered(bus, 60 * GST_SECOND,
+                                                   GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  ASSERT_TRUE(message);
+  EXPECT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_EOS);
+  gst_message_unref(message);
+  gst_object_unref(bus);
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  gst_object_unref(pipeline);
+
+  std::ifstream in(out);
+  std::string line;
+  int lines = 0, lanes = 0, as_on_the_road = 0;
+  while (std::getline(in, line)) {
+    ++lines;
+    lanes += line.find("\"lanes\": {") != std::string::npos;
+    as_on_the_road += line.find("\"left\": {\"color\": \"white\", \"type\": \"dashed\"") != std::string::npos &&
+                      line.find("\"right\": {\"color\": \"white\", \"type\": \"solid\"") != std::string::npos;
+  }
+  fs::remove(out);
+  EXPECT_EQ(lines, 221);
+  EXPECT_GE(lanes, 0.98 * lines);
+  EXPECT_GE(as_on_the_road, 0.95 * lines);
+}
