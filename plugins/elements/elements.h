@@ -13,6 +13,8 @@ GST_ELEMENT_REGISTER_DECLARE (vgpatternmatcher);
 GST_ELEMENT_REGISTER_DECLARE (vgoverlay);
 GST_ELEMENT_REGISTER_DECLARE (vgdetectionsink);
 GST_ELEMENT_REGISTER_DECLARE (vglandingdetector);
+GST_ELEMENT_REGISTER_DECLARE (vgposeestimator);
+GST_ELEMENT_REGISTER_DECLARE (vgmavlinksink);
 GST_ELEMENT_REGISTER_DECLARE (vglanefinder);
 
 /* Enum and flags types the elements share (the bin proxies them). */

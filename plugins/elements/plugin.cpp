@@ -17,6 +17,8 @@ plugin_init (GstPlugin * plugin)
   ok |= GST_ELEMENT_REGISTER (vgpatternmatcher, plugin);
   ok |= GST_ELEMENT_REGISTER (vgoverlay, plugin);
   ok |= GST_ELEMENT_REGISTER (vgdetectionsink, plugin);
+  ok |= GST_ELEMENT_REGISTER (vgposeestimator, plugin);
+  ok |= GST_ELEMENT_REGISTER (vgmavlinksink, plugin);
   ok |= GST_ELEMENT_REGISTER (vglanefinder, plugin);
   /* Last: its class looks the stages up by name. */
   ok |= GST_ELEMENT_REGISTER (vglandingdetector, plugin);
