@@ -82,6 +82,7 @@ struct MavState {
   vg::mavlink::Framer framer;
   gint64 last_heartbeat_us = -1;
   gint64 last_target_us = -1;
+  bool opened = false;
   bool warned_send = false;
   guint64 sent_targets = 0;
 };
@@ -262,18 +263,13 @@ send_bytes (GstVgMavlinkSink * self, const std::vector<uint8_t> & bytes)
   }
 }
 
-static gboolean
-gst_vg_mavlink_sink_start (GstBaseSink * sink)
+/* The destination, on the first frame (so its warning reaches the bus the
+ * application watches by then); a failure is warned once and sends nothing. */
+static void
+open_destination (GstVgMavlinkSink * self, const MavSettings & s)
 {
-  auto *self = GST_VG_MAVLINK_SINK (sink);
-  GST_OBJECT_LOCK (self);
-  const MavSettings s = *self->settings;
-  GST_OBJECT_UNLOCK (self);
-
-  auto *st = new MavState ();
-  st->framer = vg::mavlink::Framer (uint8_t (s.system_id), uint8_t (s.component_id));
-  self->state = st;
-
+  MavState & st = *self->state;
+  st.opened = true;
   addrinfo hints{}, *found = nullptr;
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_DGRAM;
@@ -283,15 +279,27 @@ gst_vg_mavlink_sink_start (GstBaseSink * sink)
     GST_ELEMENT_WARNING (self, RESOURCE, NOT_FOUND,
         ("Cannot resolve the autopilot's host \"%s\": %s; nothing is sent", s.host.c_str (),
             gai_strerror (rc)), (nullptr));
-    return TRUE;  /* the pipeline keeps running */
+    return;  /* the pipeline keeps running */
   }
-  st->socket = socket (found->ai_family, SOCK_DGRAM, 0);
-  std::memcpy (&st->address, found->ai_addr, found->ai_addrlen);
-  st->address_len = found->ai_addrlen;
+  st.socket = socket (found->ai_family, SOCK_DGRAM, 0);
+  std::memcpy (&st.address, found->ai_addr, found->ai_addrlen);
+  st.address_len = found->ai_addrlen;
   freeaddrinfo (found);
-  if (st->socket < 0)
+  if (st.socket < 0)
     GST_ELEMENT_WARNING (self, RESOURCE, OPEN_WRITE,
         ("Cannot open a UDP socket: %s; nothing is sent", g_strerror (errno)), (nullptr));
+}
+
+static gboolean
+gst_vg_mavlink_sink_start (GstBaseSink * sink)
+{
+  auto *self = GST_VG_MAVLINK_SINK (sink);
+  GST_OBJECT_LOCK (self);
+  const MavSettings s = *self->settings;
+  GST_OBJECT_UNLOCK (self);
+  delete self->state;
+  self->state = new MavState ();
+  self->state->framer = vg::mavlink::Framer (uint8_t (s.system_id), uint8_t (s.component_id));
   return TRUE;
 }
 
@@ -379,6 +387,8 @@ gst_vg_mavlink_sink_render (GstBaseSink * sink, GstBuffer * buffer)
   const MavSettings s = *self->settings;
   GST_OBJECT_UNLOCK (self);
 
+  if (!st.opened)
+    open_destination (self, s);
   const gint64 now = g_get_monotonic_time ();
   if (s.heartbeat && (st.last_heartbeat_us < 0 || now - st.last_heartbeat_us >= G_USEC_PER_SEC)) {
     st.last_heartbeat_us = now;

@@ -31,3 +31,11 @@ test('elements-lanes',
     dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
                     vgvision_dep, opencv_dep, gtest_dep]),
   env : test_env, suite : 'elements', timeout : 120, depends : vguide_plugin)
+
+# vgmavlinksink decoded by node-mavlink (npm, skipped without it) and vgposeestimator
+test('elements-mavlink',
+  executable('test_elements_mavlink', 'test_mavlink_sink.cpp', elements_test_common,
+    include_directories : vision_headers,
+    dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgposemeta_dep, vgmedia_dep,
+                    vgpose_dep, vgvision_dep, opencv_dep, gtest_dep]),
+  env : test_env, suite : 'elements', timeout : 300, depends : vguide_plugin)
