@@ -20,8 +20,8 @@ vgpipeline_dep = declare_dependency(
 # The plugin of this build tree, found without GST_PLUGIN_PATH.
 vguide_plugin_build_dir = meson.project_build_root() / 'plugins' / 'elements'
 
-vguide_exe = executable('vguide', 'vguide_main.cpp',
-  dependencies : [vgpipeline_dep],
+vguide_exe = executable('vguide', 'vguide_main.cpp', 'calibrate_command.cpp',
+  dependencies : [vgpipeline_dep, vglanes_dep],
   cpp_args : ['-DVGUIDE_PLUGIN_BUILD_DIR="@0@"'.format(vguide_plugin_build_dir)],
   install : true,
 )

@@ -1,6 +1,7 @@
 // vguide: run, check and print pipelines from YAML files or gst-launch
 // strings. See README.md in this folder.
 #include "build.h"
+#include "calibrate_command.h"
 #include "runner.h"
 #include "validate.h"
 
@@ -34,6 +35,8 @@ const char* const kUsage =
     "      print the equivalent gst-launch string (vguide launch runs it the same way)\n"
     "  vguide elements\n"
     "      list the elements of the vguide plugin\n"
+    "  vguide calibrate --out CAMERA.yaml [--board 9x6] [--square SIZE] PHOTO|DIR ...\n"
+    "      calibrate a camera from chessboard photos, for vgundistort\n"
     "\n"
     "Variables ${NAME} and ${NAME:-default} in the file come from --var, then\n"
     "the environment. While running, the first Ctrl-C ends the stream cleanly\n"
@@ -206,6 +209,7 @@ int main(int argc, char** argv) {
   }
   if (command == "launch") return command_launch(words);
   if (command == "elements") return command_elements();
+  if (command == "calibrate") return vguide::command_calibrate(words);
   if (command == "run" || command == "validate" || command == "print") {
     const Arguments arguments = parse_file_arguments(words);
     if (!arguments.error.empty()) {

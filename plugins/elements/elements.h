@@ -16,6 +16,7 @@ GST_ELEMENT_REGISTER_DECLARE (vglandingdetector);
 GST_ELEMENT_REGISTER_DECLARE (vgposeestimator);
 GST_ELEMENT_REGISTER_DECLARE (vgmavlinksink);
 GST_ELEMENT_REGISTER_DECLARE (vglanefinder);
+GST_ELEMENT_REGISTER_DECLARE (vgundistort);
 
 /* Enum and flags types the elements share (the bin proxies them). */
 GType gst_vg_threshold_method_get_type (void);

@@ -20,6 +20,7 @@ plugin_init (GstPlugin * plugin)
   ok |= GST_ELEMENT_REGISTER (vgposeestimator, plugin);
   ok |= GST_ELEMENT_REGISTER (vgmavlinksink, plugin);
   ok |= GST_ELEMENT_REGISTER (vglanefinder, plugin);
+  ok |= GST_ELEMENT_REGISTER (vgundistort, plugin);
   /* Last: its class looks the stages up by name. */
   ok |= GST_ELEMENT_REGISTER (vglandingdetector, plugin);
   return ok;

@@ -39,3 +39,12 @@ test('elements-mavlink',
     dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgposemeta_dep, vgmedia_dep,
                     vgpose_dep, vgvision_dep, opencv_dep, gtest_dep]),
   env : test_env, suite : 'elements', timeout : 300, depends : vguide_plugin)
+
+# vgundistort and vguide calibrate on the Udacity chessboard photos (skipped without ../shared/media)
+test('elements-lanes-undistort',
+  executable('test_elements_lanes_undistort', 'test_lanes_undistort.cpp', elements_test_common,
+    include_directories : vision_headers,
+    cpp_args : ['-DVGUIDE_BINARY="@0@"'.format(vguide_exe.full_path())],
+    dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
+                    vglanes_dep, opencv_dep, gtest_dep]),
+  env : test_env, suite : 'elements', timeout : 180, depends : [vguide_plugin, vguide_exe])
