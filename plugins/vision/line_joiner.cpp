@@ -76,7 +76,7 @@ void refine_on_image(const cv::Mat& gray, float search, JoinedLine& line) {
   std::vector<cv::Point2f> peaks;
   std::vector<float> signs;
   // Stay off the ends: corners bend the edge there.
-  const float margin = std::min(2.f, 0.1f * line.length());
+  const float margin = std::min(4.f, 0.15f * line.length());
   // A pixel apart along short lines; at most 64 samples along long ones.
   const float step = std::max(1.f, (line.length() - 2.f * margin) / 64.f);
   for (float t = line.t0 + margin; t <= line.t1 - margin; t += step) {
@@ -160,7 +160,7 @@ JoinResult LineJoiner::run(const std::vector<Segment>& segments, const std::vect
   for (int si : order) {
     const Segment& s = segments[size_t(si)];
     if (s.length() <= 0.f) continue;
-    const float tol = params_.distance_tolerance * region_scale(s.region, ellipses, frame);
+    const float tol = std::max(params_.min_distance_tolerance, params_.distance_tolerance * region_scale(s.region, ellipses, frame));
     JoinedLine* home = nullptr;
     for (JoinedLine& l : out.lines)
       if (l.region == s.region && collinear(l, s.a, s.b, tol)) {
@@ -176,29 +176,51 @@ JoinResult LineJoiner::run(const std::vector<Segment>& segments, const std::vect
     fit_line(segments, *home);
   }
   // A line's direction settles as segments join it, so two lines begun from
-  // short segments may turn out to be one: merge those.
-  for (size_t i = 0; i < out.lines.size(); ++i) {
-    for (size_t j = i + 1; j < out.lines.size();) {
-      JoinedLine& a = out.lines[i];
-      const JoinedLine& b = out.lines[j];
-      const float tol = params_.distance_tolerance * region_scale(a.region, ellipses, frame);
-      if (a.region == b.region && collinear(a, b.end0(), b.end1(), tol)) {
+  // short segments may turn out to be one: merge those. Once refined, lines
+  // are exact, and pieces of one edge cut apart by another figure (a leg
+  // crossed by nothing, a bar's edge interrupted by the other bar) line up.
+  auto merge_collinear = [&](bool refined) {
+    std::vector<bool> merged(out.lines.size(), false);
+    for (size_t i = 0; i < out.lines.size(); ++i) {
+      for (size_t j = i + 1; j < out.lines.size();) {
+        JoinedLine& a = out.lines[i];
+        const JoinedLine& b = out.lines[j];
+        const float tol = std::max(params_.min_distance_tolerance,
+                                   params_.distance_tolerance * region_scale(a.region, ellipses, frame));
+        if (a.region != b.region || !collinear(a, b.end0(), b.end1(), refined ? 0.5f * tol : tol)) {
+          ++j;
+          continue;
+        }
         a.segments.insert(a.segments.end(), b.segments.begin(), b.segments.end());
-        fit_line(segments, a);
+        if (refined) {  // keep the refined geometry; widen the extent over both
+          for (const cv::Point2f& e : {b.end0(), b.end1()}) {
+            const float t = (e - a.point).dot(a.dir);
+            a.t0 = std::min(a.t0, t);
+            a.t1 = std::max(a.t1, t);
+          }
+        } else {
+          fit_line(segments, a);
+        }
+        merged[i] = true;
         out.lines.erase(out.lines.begin() + long(j));
-      } else {
-        ++j;
+        merged.erase(merged.begin() + long(j));
       }
     }
-  }
+    return merged;
+  };
+  merge_collinear(false);
 
   if (params_.refine && !gray.empty()) {
-    for (JoinedLine& l : out.lines) {
+    auto refine = [&](JoinedLine& l) {
       // The search reaches as far as Hough's error: a pixel of the region's
       // resampled image, which is more than one of the frame's for near rings.
       const float search = std::max(1.5f, 2.5f * region_scale(l.region, ellipses, frame) / 48.f);
       refine_on_image(gray, std::min(search, 6.f), l);
-    }
+    };
+    for (JoinedLine& l : out.lines) refine(l);
+    const std::vector<bool> merged = merge_collinear(true);
+    for (size_t i = 0; i < out.lines.size(); ++i)
+      if (merged[i]) refine(out.lines[i]);
   }
 
   // Pairwise intersections of the lines of one region.

@@ -9,6 +9,7 @@ namespace vg {
 struct JoinParams {
   float angle_tolerance_deg = 5.f;  // segments within this angle may join
   float distance_tolerance = 0.045f;  // perpendicular distance, fraction of the region's radius
+  float min_distance_tolerance = 1.0f;  // px: small rings still allow a pixel of Hough's error
   float min_intersection_angle_deg = 8.f;  // nearly parallel lines do not intersect
   float extension = 0.35f;  // an intersection may lie this fraction of a line's length beyond its ends
   bool refine = true;       // fit each joined line to the image's edge, to a fraction of a pixel

@@ -332,7 +332,9 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
   for (const Triangle& t : all) {
     const float offset = float(cv::norm(t.apex));
     if (in_ellipse()) {
-      if (offset > p_.center_tolerance || t.leg < 0.35f || t.leg > 1.1f) continue;
+      // The heading triangle's legs are 0.68 of the radius, the small ones' 0.44:
+      // the line between keeps a small triangle from passing for the heading one.
+      if (offset > p_.center_tolerance || t.leg < 0.55f || t.leg > 1.1f) continue;
     } else if (t.leg * norm_.a < min_leg_px) {
       continue;
     }
@@ -360,6 +362,25 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
   if (best.score >= p_.min_score) out.push_back(best);
 }
 
+// The figure's centre comes from intersecting lines, a few tenths of a pixel
+// off on small rings (a triangle's apex from two legs 29 degrees apart); the
+// ring's ellipse centre is off by the perspective shift of a circle's centre,
+// about R^2 sin(t) cos(t) / f for tilt t, tiny on small rings. Each is weighted
+// by its expected error (f taken as the frame's width, a common wide lens).
+cv::Point2f fuse_with_ring_center(const Detection& d, const Ellipse& ring, cv::Size frame) {
+  const float r = ring.mean_radius();
+  const float minor = std::min(ring.axes.width, ring.axes.height), major = std::max(ring.axes.width, ring.axes.height);
+  const float cos_tilt = major > 0.f ? minor / major : 1.f;
+  const float sin_tilt = std::sqrt(std::max(0.f, 1.f - cos_tilt * cos_tilt));
+  const float ring_error = std::max(0.05f, r * r * sin_tilt * cos_tilt / float(frame.width));
+  const float figure_error = d.pattern == Pattern::Triangles ? 0.4f : 0.15f;
+  const float wf = 1.f / (figure_error * figure_error), wr = 1.f / (ring_error * ring_error);
+  // Only when the two agree: a ring centre far from the figure is a shifted
+  // ring (perspective at close range), not a better estimate.
+  if (cv::norm(d.center - ring.center) > 3.f * (figure_error + ring_error)) return d.center;
+  return (wf * d.center + wr * ring.center) / (wf + wr);
+}
+
 }  // namespace
 
 std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
@@ -373,7 +394,10 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
     std::vector<Detection> here;
     if (params_.cross) m.match_cross(here);
     if (params_.triangles) m.match_triangles(here);
-    for (Detection& d : here) d.radius_px = ellipses[e].mean_radius();
+    for (Detection& d : here) {
+      d.radius_px = ellipses[e].mean_radius();
+      d.center = fuse_with_ring_center(d, ellipses[e], frame);
+    }
     found.insert(found.end(), here.begin(), here.end());
   }
   if (found.empty()) {

@@ -1,9 +1,6 @@
 #include "segment_finder.h"
 
 #include <opencv2/imgproc.hpp>
-#ifdef VG_DEBUG_PATCH
-#include <opencv2/imgcodecs.hpp>
-#endif
 
 #include <algorithm>
 #include <cmath>
@@ -121,6 +118,28 @@ void hough(cv::Mat& edges, int threshold, double min_length, double max_gap, boo
   cv::HoughLinesP(edges, out, 1.0, CV_PI / 180.0, threshold, min_length, max_gap);
 }
 
+// Straight sides of the ink shapes inside a ring: the region's own Otsu
+// threshold, the outlines of its blobs, and each outline's polygon. Hough
+// misses short sides where figures come close (the triangles' tips near the
+// centre); a blob's outline has them all. Appended to `out` as segments.
+void outline_edges(const cv::Mat& patch, const cv::Mat& disc, double min_length, std::vector<cv::Vec4i>& out) {
+  cv::Mat ink;
+  cv::threshold(patch, ink, 0, 255, cv::THRESH_BINARY_INV | cv::THRESH_OTSU);
+  ink &= disc;
+  std::vector<std::vector<cv::Point>> outlines;
+  cv::findContours(ink, outlines, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
+  std::vector<cv::Point> polygon;
+  for (const auto& outline : outlines) {
+    if (cv::contourArea(outline) < min_length * min_length * 0.2) continue;
+    cv::approxPolyDP(outline, polygon, 1.5, true);
+    if (polygon.size() < 3 || polygon.size() > 16) continue;
+    for (size_t k = 0; k < polygon.size(); ++k) {
+      const cv::Point a = polygon[k], b = polygon[(k + 1) % polygon.size()];
+      if (cv::norm(b - a) >= min_length) out.push_back({a.x, a.y, b.x, b.y});
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
@@ -159,18 +178,15 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
     if (low <= 0 || high <= 0) auto_canny(dx, dy, disc, low, high);
     cv::Canny(dx, dy, edges, low, high, false);
     edges &= disc;
-#ifdef VG_DEBUG_PATCH
-    if (i == 0) { cv::imwrite("/tmp/dev/patch.png", patch); cv::imwrite("/tmp/dev/edges.png", edges); printf("canny %f %f\n", low, high); }
-#endif
     hough(edges, params_.hough_threshold, params_.min_length * rn, params_.max_gap * rn, true, lines);
+    if (params_.outline_segments) outline_edges(patch, disc, params_.min_length * rn, lines);
+    auto map = [&](float x, float y) {
+      return cv::Point2f(float(to_image(0, 0) * x + to_image(0, 1) * y + to_image(0, 2)),
+                         float(to_image(1, 0) * x + to_image(1, 1) * y + to_image(1, 2)));
+    };
     for (cv::Vec4i& raw : lines) {
       cv::Vec4f l;
-      if (!refine(dx, dy, raw, l)) continue;
-      auto map = [&](float x, float y) {
-        return cv::Point2f(float(to_image(0, 0) * x + to_image(0, 1) * y + to_image(0, 2)),
-                           float(to_image(1, 0) * x + to_image(1, 1) * y + to_image(1, 2)));
-      };
-      segments.push_back({map(l[0], l[1]), map(l[2], l[3]), int(i)});
+      if (refine(dx, dy, raw, l)) segments.push_back({map(l[0], l[1]), map(l[2], l[3]), int(i)});
     }
   }
   return segments;

@@ -13,10 +13,11 @@ struct SegmentParams {
   SegmentScope scope = SegmentScope::EllipsesThenFrame;
   double canny_low = 0;          // 0 = from the region's contrast
   double canny_high = 0;         // 0 = from the region's contrast
-  int hough_threshold = 12;      // votes, in the normalised region
+  int hough_threshold = 8;       // votes, in the normalised region
   float min_length = 0.18f;      // fraction of the normalised radius (ellipses) or of min(w, h) / 2 (frame)
   float max_gap = 0.06f;         // same units as min_length
   float region_radius = 0.8f;    // fraction of the outer radius searched (within the ring's hole when it was seen)
+  bool outline_segments = true;  // also the straight sides of the ink outlines inside each ring
   int normalized_radius = 48;    // px, the radius an ellipse is resampled to
   int frame_min_edge = 150;      // frame fallback: Canny's high threshold at least this (ink-on-paper edges)
   int frame_max_segments = 48;   // the frame fallback keeps its longest segments

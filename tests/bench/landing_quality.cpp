@@ -6,8 +6,9 @@
 //
 // Prints recall by diameter and by tilt, false positives per frame, centre and
 // heading error (median and p95). A detection is correct when it names the right
-// pattern and its centre lies within max(2 px, 0.25 x ring radius) of the truth;
-// every other detection is a false positive.
+// pattern, its centre lies within max(2 px, 0.25 x ring radius) of the truth and
+// (triangles) its heading within 15 degrees; every other detection is a false
+// positive.
 #include "scene/scene.h"
 #include "thesis_baseline.h"
 #include "vision/landing_detector.h"
@@ -56,7 +57,12 @@ void score(Tally& t, const vg::media::SceneParams& p, const vg::media::SceneTrut
   ++t.frames;
   hit = false;
   for (const vg::Detection& d : found) {
-    const bool correct = truth.has_pattern && !hit && d.pattern == truth.pattern &&
+    // A heading off by more than 15 degrees points the vehicle the wrong way:
+    // that detection is false, not merely inaccurate.
+    const bool heading_ok = !truth.heading_deg || !d.heading_deg ||
+                            std::min(std::abs(*d.heading_deg - *truth.heading_deg),
+                                     360.f - std::abs(*d.heading_deg - *truth.heading_deg)) <= 15.f;
+    const bool correct = truth.has_pattern && !hit && d.pattern == truth.pattern && heading_ok &&
                          cv::norm(d.center - truth.center) <= std::max(2.0, 0.25 * truth.radius_px);
     if (!correct) {
       ++t.false_positives;
@@ -149,7 +155,7 @@ int main(int argc, char** argv) {
       char name[64];
       std::snprintf(name, sizeof name, "/%05zu-%s-d%.0f-t%.0f.png", i,
                     scene.truth.has_pattern ? (hit ? "fp" : "miss") : "fp-empty", set[i].diameter_px, set[i].tilt_deg);
-      cv::imwrite(failures + name, scene.image);
+      cv::imwrite(failures + name, gray);  // exactly what the detector saw
       std::printf("failure %s: truth (%.2f, %.2f) r %.1f heading %.1f;", name + 1, scene.truth.center.x,
                   scene.truth.center.y, scene.truth.radius_px, scene.truth.heading_deg.value_or(-1.f));
       for (const vg::Detection& d : result.detections)
