@@ -19,3 +19,14 @@ vguide_render = executable('vguide-render',
   'tools/vguide_render.cpp',
   dependencies : vgmedia_dep,
   install : true)
+
+# media/road: synthetic road scenes with lane truth (vgroad_dep), for the
+# lane tests and benchmarks.
+vgroad_lib = static_library('vgroad', 'road/road.cpp', 'road/lane_score.cpp',
+  include_directories : vgmedia_inc,
+  dependencies : [vglanes_dep],
+  cpp_args : ['-O2'])
+
+vgroad_dep = declare_dependency(link_with : vgroad_lib,
+  include_directories : vgmedia_inc,
+  dependencies : [vglanes_dep])

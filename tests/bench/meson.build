@@ -13,3 +13,12 @@ executable('bench-landing-speed', 'landing_speed.cpp',
 executable('bench-mbzirc', 'mbzirc.cpp',
   link_with : bench_baseline,
   dependencies : [vgvision_dep])
+
+# Pose error by distance and tilt on a rendered approach, jitter with and
+# without tracking, tracked-region cost against a full search (issue 6).
+executable('bench-pose-approach', 'pose_approach.cpp',
+  dependencies : [vgpose_dep, vgvision_dep, vgmedia_dep])
+
+# Lanes: quality on generated roads, speed on the Udacity clip (or generated frames).
+executable('bench-lanes-quality', 'lanes_quality.cpp',
+  dependencies : [vgroad_dep])
