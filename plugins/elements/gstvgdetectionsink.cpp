@@ -4,6 +4,8 @@
 #include "elements.h"
 #include "vgcommon.h"
 
+#include <vguide/vgposemeta.h>
+
 #include <gst/base/gstbasesink.h>
 #include <glib/gstdio.h>
 
@@ -108,8 +110,65 @@ append_field (std::string & out, const char *name, double v, int decimals)
   append_number (out, v, decimals);
 }
 
+/* vgposeestimator's fields, only when it ran upstream (lines without it are
+ * unchanged):
+ *   detection "pose": {"source": "ring"|"figure", "x_m", "y_m", "z_m" (camera
+ *     frame: x right, y down, z along the optical axis), "sigma_x_m",
+ *     "sigma_y_m", "sigma_z_m" (standard deviations), "yaw_deg" (triangles:
+ *     the pattern's up seen along the optical axis, clockwise from image up;
+ *     null for the cross), "sigma_yaw_deg"}; absent without a calibration;
+ *   frame "target": the track, or null: {"track" (id), "detection" (the
+ *     detection's id, null when predicted), "predicted", "rejected" (a
+ *     detection was refused as a jump), "x", "y" (filtered pixels), "x_m",
+ *     "y_m", "z_m", "sigma_*_m" (filtered, null without a pose), "yaw_deg",
+ *     "roi": [x, y, w, h] (where the next frame's target should be)}. */
 static void
-append_detections (std::string & out, const VgAnalysisMeta * meta)
+append_pose (std::string & out, const VgPose * p)
+{
+  out += ", \"pose\": {\"source\": \"";
+  out += vg_pose_source_to_string (p->source);
+  out += "\"";
+  append_field (out, "x_m", p->x, 4);
+  append_field (out, "y_m", p->y, 4);
+  append_field (out, "z_m", p->z, 4);
+  append_field (out, "sigma_x_m", p->sigma_x, 4);
+  append_field (out, "sigma_y_m", p->sigma_y, 4);
+  append_field (out, "sigma_z_m", p->sigma_z, 4);
+  append_field (out, "yaw_deg", p->has_yaw ? p->yaw_deg : NAN, 2);
+  append_field (out, "sigma_yaw_deg", p->has_yaw ? p->sigma_yaw_deg : NAN, 2);
+  out += "}";
+}
+
+static void
+append_target (std::string & out, const VgPoseMeta * pm)
+{
+  const VgTarget *t = pm ? vg_pose_meta_get_target (pm) : nullptr;
+  if (!pm)
+    return;
+  out += ", \"target\": ";
+  if (!t) {
+    out += "null";
+    return;
+  }
+  out += "{\"track\": " + std::to_string (t->track_id);
+  out += ", \"detection\": " + (t->detection == VG_ID_NONE ? std::string ("null") : std::to_string (t->detection));
+  out += std::string (", \"predicted\": ") + (t->predicted ? "true" : "false");
+  out += std::string (", \"rejected\": ") + (t->rejected ? "true" : "false");
+  append_field (out, "x", t->x_px, 2);
+  append_field (out, "y", t->y_px, 2);
+  append_field (out, "x_m", t->has_position ? t->x : NAN, 4);
+  append_field (out, "y_m", t->has_position ? t->y : NAN, 4);
+  append_field (out, "z_m", t->has_position ? t->z : NAN, 4);
+  append_field (out, "sigma_x_m", t->has_position ? t->sigma_x : NAN, 4);
+  append_field (out, "sigma_y_m", t->has_position ? t->sigma_y : NAN, 4);
+  append_field (out, "sigma_z_m", t->has_position ? t->sigma_z : NAN, 4);
+  append_field (out, "yaw_deg", t->has_yaw ? t->yaw_deg : NAN, 2);
+  out += ", \"roi\": [" + std::to_string (t->roi_x) + ", " + std::to_string (t->roi_y) + ", " +
+      std::to_string (t->roi_width) + ", " + std::to_string (t->roi_height) + "]}";
+}
+
+static void
+append_detections (std::string & out, const VgAnalysisMeta * meta, const VgPoseMeta * pm)
 {
   out += ", \"detections\": [";
   for (guint i = 0; meta && i < vg_analysis_meta_n_detections (meta); ++i) {
@@ -123,6 +182,8 @@ append_detections (std::string & out, const VgAnalysisMeta * meta)
     append_field (out, "heading_deg", d->has_heading ? d->heading_deg : NAN, 2);
     append_field (out, "radius_px", d->has_radius ? d->radius_px : NAN, 2);
     append_field (out, "score", d->score, 3);
+    if (const VgPose *p = pm ? vg_pose_meta_find_pose (pm, d->id) : nullptr)
+      append_pose (out, p);
     out += "}";
   }
   out += "]";
@@ -351,7 +412,9 @@ gst_vg_detection_sink_render (GstBaseSink * sink, GstBuffer * buffer)
   out += GST_CLOCK_TIME_IS_VALID (pts) ? std::to_string (pts) : std::string ("null");
   out += ", \"width\": " + std::to_string (state.width) +
       ", \"height\": " + std::to_string (state.height);
-  append_detections (out, meta);
+  const VgPoseMeta *pose_meta = gst_buffer_get_vg_pose_meta (buffer);
+  append_detections (out, meta, pose_meta);
+  append_target (out, pose_meta);
   if (has_lanes)
     append_lanes (out, meta);
   if (level == GST_VG_SINK_LEVEL_ALL)

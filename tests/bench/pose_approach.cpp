@@ -1,0 +1,202 @@
+// Pose benchmark on a rendered approach from ~30 m to touchdown
+// (media::make_approach_sequence, truth from tests/bench/pose_truth.h):
+// position error in % of the distance and yaw error by distance and tilt;
+// jitter on a still target with and without the tracker; and the cost of a
+// detector run on the tracker's search region against the full frame.
+//   ninja -C build tests/bench/bench-pose-approach && build/tests/bench/bench-pose-approach [--frames N]
+#include "pose_truth.h"
+#include "scene/scene.h"
+#include "vision/landing_detector.h"
+#include "vision/pose_estimator.h"
+#include "vision/target_tracker.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+double stddev_of_steps(const std::vector<double>& v) {
+  // Frame-to-frame: the standard deviation of the values about their mean.
+  if (v.size() < 2) return NAN;
+  double m = 0, s = 0;
+  for (double x : v) m += x;
+  m /= double(v.size());
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / double(v.size() - 1));
+}
+
+cv::Mat gray_of(const vg::media::SceneParams& p) {
+  cv::Mat gray;
+  cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+struct Estimate {
+  std::optional<vg::Detection> detection;
+  std::optional<vg::TargetPose> pose;
+};
+
+Estimate estimate(const vg::LandingDetector& det, const vg::PoseEstimator& est, const cv::Mat& gray,
+                  cv::Point2f offset = {0, 0}) {
+  vg::LandingResult r;
+  det.run(gray, r);
+  Estimate e;
+  if (r.detections.empty()) return e;
+  vg::Detection d = *std::max_element(r.detections.begin(), r.detections.end(),
+                                      [](const auto& a, const auto& b) { return a.score < b.score; });
+  vg::Ellipse ring;
+  const bool has_ring = d.region >= 0;
+  if (has_ring) ring = r.ellipses[size_t(d.region)], ring.center += offset;
+  std::vector<cv::Point2f> pts;
+  for (const auto& x : r.joined.intersections)
+    if (x.region == d.region) pts.push_back(x.point + offset);
+  d.center += offset;
+  e.detection = d;
+  e.pose = est.estimate(d, has_ring ? &ring : nullptr, pts);
+  return e;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 240;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
+  const cv::Size size(640, 480);
+  // 40 px at the start = 30 m with focal 640: D = 30 * 40 / 640.
+  const double diameter = 30.0 * 40.0 / size.width;
+  const vg::LandingDetector detector;
+  const vg::PoseEstimator estimator(vgtruth::scene_camera(size), {diameter});
+
+  std::printf("pose on the rendered approach (%d frames, %dx%d, D = %.3f m, 30 m to %.1f m)\n", frames,
+              size.width, size.height, diameter, size.width * diameter / (1.25 * size.width));
+  for (auto pattern : {vg::Pattern::Triangles, vg::Pattern::Cross}) {
+    const auto seq = vg::media::make_approach_sequence(pattern, frames, size);
+    std::map<std::string, std::vector<double>> pos, yaw;
+    std::map<std::string, int> found, total;
+    std::vector<double> pos_all, yaw_all;
+    vg::TargetTracker tracker({}, size);
+    std::vector<double> tracked_err;
+    for (size_t i = 0; i < seq.size(); ++i) {
+      const auto& p = seq[i];
+      const auto truth = vgtruth::true_pose(p, diameter);
+      const double z = truth.distance();
+      const std::string band = z > 15 ? "a 15-30 m" : z > 6 ? "b 6-15 m" : z > 3 ? "c 3-6 m" : "d <3 m";
+      total[band]++;
+      const Estimate e = estimate(detector, estimator, gray_of(p));
+      vg::TrackMeasurement m;
+      if (e.detection) {
+        m.image = e.detection->center;
+        m.radius_px = e.detection->radius_px.value_or(0.25f * size.height);
+        m.pose = e.pose;
+      }
+      const auto& ts = tracker.update(double(i) / 30, e.detection ? &m : nullptr);
+      if (ts.position) tracked_err.push_back(100 * cv::norm(*ts.position - truth.position) / z);
+      if (!e.pose) continue;
+      found[band]++;
+      const double err = 100 * cv::norm(e.pose->position - truth.position) / z;
+      pos[band].push_back(err);
+      pos_all.push_back(err);
+      if (e.pose->yaw_deg) {
+        const double y = vgtruth::angle_diff_deg(*e.pose->yaw_deg, truth.yaw_deg);
+        yaw[band].push_back(y);
+        yaw_all.push_back(y);
+      }
+    }
+    std::printf("\n%s: band      frames  posed  pos err median %%  p90 %%   yaw median deg\n",
+                vg::pattern_name(pattern));
+    for (auto& [band, n] : total) {
+      auto v = pos[band];
+      std::sort(v.begin(), v.end());
+      const double p90 = v.empty() ? NAN : v[size_t(0.9 * double(v.size() - 1))];
+      std::printf("  %-14s %6d %6d %18.2f %7.2f %14.2f\n", band.c_str() + 2, n, found[band], median(pos[band]),
+                  p90, median(yaw[band]));
+    }
+    std::printf("  all            %6zu %6zu %18.2f %7s %14.2f   tracked: %.2f %%\n", seq.size(), pos_all.size(),
+                median(pos_all), "", median(yaw_all), median(tracked_err));
+  }
+
+  // Tilt at a fixed 10 m (64 px... D / 10 m * 640).
+  std::printf("\nby tilt at 10 m (triangles, 12 rotations each): tilt  pos err median %%  yaw median deg\n");
+  for (float tilt : {0.f, 15.f, 30.f, 45.f, 60.f}) {
+    std::vector<double> pe, ye;
+    for (int k = 0; k < 12; ++k) {
+      vg::media::SceneParams p;
+      p.frame = size;
+      p.pattern = vg::Pattern::Triangles;
+      p.diameter_px = float(size.width * diameter / 10.0);
+      p.tilt_deg = tilt;
+      p.tilt_axis_deg = 37.f * float(k);
+      p.rotation_deg = 29.f * float(k);
+      p.noise_sigma = 2.5f;
+      p.seed = uint32_t(k + 1);
+      const auto truth = vgtruth::true_pose(p, diameter);
+      const Estimate e = estimate(detector, estimator, gray_of(p));
+      if (!e.pose) continue;
+      pe.push_back(100 * cv::norm(e.pose->position - truth.position) / truth.distance());
+      if (e.pose->yaw_deg) ye.push_back(vgtruth::angle_diff_deg(*e.pose->yaw_deg, truth.yaw_deg));
+    }
+    std::printf("  %5.0f  %16.2f  %14.2f   (%zu/12 posed)\n", tilt, median(pe), median(ye), pe.size());
+  }
+
+  // Jitter and the search region on a still, noisy target at 10 m.
+  vg::media::SceneParams still;
+  still.frame = size;
+  still.pattern = vg::Pattern::Triangles;
+  still.diameter_px = float(size.width * diameter / 10.0);
+  still.tilt_deg = 10;
+  still.center = {350, 220};
+  still.noise_sigma = 6;
+  still.ground_follows_pad = true;
+  vg::TargetTracker tracker({}, size);
+  std::vector<double> raw_z, trk_z, raw_x, trk_x;
+  double full_ms = 0, roi_ms = 0;
+  int roi_runs = 0, roi_found = 0;
+  for (int i = 0; i < 120; ++i) {
+    still.frame_index = uint32_t(i);
+    const cv::Mat gray = gray_of(still);
+    const cv::Rect roi = tracker.state().active ? tracker.state().roi : cv::Rect();
+    auto t0 = Clock::now();
+    const Estimate e = estimate(detector, estimator, gray);
+    full_ms += ms_since(t0);
+    if (roi.area() > 0) {
+      t0 = Clock::now();
+      const Estimate c = estimate(detector, estimator, gray(roi).clone(), cv::Point2f(float(roi.x), float(roi.y)));
+      roi_ms += ms_since(t0);
+      ++roi_runs;
+      roi_found += c.pose.has_value();
+    }
+    vg::TrackMeasurement m;
+    if (e.detection) m.image = e.detection->center, m.radius_px = e.detection->radius_px.value_or(30), m.pose = e.pose;
+    const auto& ts = tracker.update(i / 30.0, e.pose ? &m : nullptr);
+    if (i < 30 || !e.pose || !ts.position) continue;  // the filter settles
+    raw_z.push_back(e.pose->position[2]), trk_z.push_back((*ts.position)[2]);
+    raw_x.push_back(e.pose->position[0]), trk_x.push_back((*ts.position)[0]);
+  }
+  std::printf("\nstill target at 10 m, noise 6 grey levels, %zu frames after 30 to settle:\n", raw_z.size());
+  std::printf("  jitter z: raw %.4f m, tracked %.4f m (%.1fx); x: raw %.4f m, tracked %.4f m (%.1fx)\n",
+              stddev_of_steps(raw_z), stddev_of_steps(trk_z), stddev_of_steps(raw_z) / stddev_of_steps(trk_z),
+              stddev_of_steps(raw_x), stddev_of_steps(trk_x), stddev_of_steps(raw_x) / stddev_of_steps(trk_x));
+  std::printf("  detector + pose: full frame %.2f ms, tracker's region %.2f ms (%.2fx of full; %d/%d found in it)\n",
+              full_ms / 120, roi_runs ? roi_ms / roi_runs : NAN,
+              roi_runs ? (roi_ms / roi_runs) / (full_ms / 120) : NAN, roi_found, roi_runs);
+  return 0;
+}
