@@ -49,7 +49,11 @@ std::optional<Polynomial2> fit_polynomial(const std::vector<cv::Point2f>& points
 }  // namespace
 
 LaneFinder::LaneFinder(const BirdsEyeWarp& warp, const LaneFinderOptions& options)
-    : warp_(warp), options_(options) {}
+    : warp_(warp), options_(options), birds_eye_mask_options_(options.mask) {
+  birds_eye_mask_options_.ridge_min = options.ridge_min;
+  birds_eye_mask_options_.ridge_reach_px =
+      std::max(2, static_cast<int>(std::lround(options.ridge_reach_m / warp.metres_per_px_x)));
+}
 
 void LaneFinder::reset() {
   left_ = {};
@@ -121,7 +125,7 @@ LaneFinder::Side LaneFinder::search(const std::optional<Polynomial2>& prior, dou
   const int h = mask.rows, w = mask.cols, margin = options_.window_margin_px;
   const int window_rows = std::max(1, h / std::max(1, options_.windows));
   std::vector<cv::Point2f> points;  // (x, rows up from the bottom)
-  int yellow = 0;
+  int yellow = 0, coloured = 0;  // paint pixels by colour (ridge-only pixels have none)
   double guess = seed_x, step = 0;  // the course so far, per window
   int last_found = -1;
   double last_found_x = 0;
@@ -138,6 +142,7 @@ LaneFinder::Side LaneFinder::search(const std::optional<Polynomial2>& prior, dou
         if (!row[x]) continue;
         points.emplace_back(static_cast<float>(x), static_cast<float>(up));
         if (row[x] & kLaneMaskYellow) ++yellow;
+        if (row[x] & (kLaneMaskYellow | kLaneMaskWhite)) ++coloured;
         sum_x += x;
         ++count;
       }
@@ -176,7 +181,7 @@ LaneFinder::Side LaneFinder::search(const std::optional<Polynomial2>& prior, dou
   }
   if (!fit || side.n_pixels == 0) return side;
   side.fit_px = fit;
-  side.yellow = static_cast<float>(yellow) / points.size();
+  side.yellow = coloured ? static_cast<float>(yellow) / coloured : 0.f;
 
   // Painted fraction: bands of rows with paint within a few pixels of the fit.
   constexpr int kBand = 4, kReach = 3;
@@ -229,7 +234,7 @@ std::optional<Lanes> LaneFinder::find(const cv::Mat& frame) {
   find_near_field(bgr, lanes);
   cv::warpPerspective(bgr, birds_eye_, cv::Mat(warp_.to_birds_eye), warp_.size, cv::INTER_LINEAR,
                       cv::BORDER_CONSTANT);
-  make_lane_mask(birds_eye_, options_.mask, birds_eye_mask_);
+  make_lane_mask(birds_eye_, birds_eye_mask_options_, birds_eye_mask_);
 
   // Seeds: the near-field line's foot, else the strongest column of the near half.
   const int w = birds_eye_mask_.cols, h = birds_eye_mask_.rows;
@@ -269,13 +274,37 @@ std::optional<Lanes> LaneFinder::find(const cv::Mat& frame) {
     return std::abs(far_width - near_width) <= options_.max_width_change_m;
   };
 
+  // A search, then a second one around its own fit: the windows follow the
+  // line, the second pass gathers all of its paint (far dashes included).
+  auto search_refined = [&](const std::optional<Polynomial2>& prior, double seed) {
+    Side side = search(prior, seed);
+    if (side.fit_px) {
+      Side refined = search(side.fit_px, seed);
+      if (refined.fit_px) side = refined;
+    }
+    return side;
+  };
+  // Lines are parallel: the stronger line, shifted by the lane's width, is
+  // where to look for the weaker one (a dashed line on a bend).
+  auto pair_up = [&](Side& left_side, Side& right_side) {
+    Side& strong = left_side.n_pixels >= right_side.n_pixels ? left_side : right_side;
+    Side& weak = &strong == &left_side ? right_side : left_side;
+    if (!strong.fit_px) return;
+    const double shift = (&strong == &left_side ? 1 : -1) * warp_.lane_px;
+    Polynomial2 guess = *strong.fit_px;
+    guess.c += shift;
+    Side found = search_refined(guess, guess.c);
+    if (found.fit_px) weak = found;
+  };
+
   const bool tracking = has_lane_;
-  Side left = search(tracking ? left_.fit_px : std::nullopt, seeds[0]);
-  Side right = search(tracking ? right_.fit_px : std::nullopt, seeds[1]);
+  Side left = search_refined(tracking ? left_.fit_px : std::nullopt, seeds[0]);
+  Side right = search_refined(tracking ? right_.fit_px : std::nullopt, seeds[1]);
   if (tracking && !plausible(left, right)) {  // lost the track: search afresh
-    left = search(std::nullopt, seeds[0]);
-    right = search(std::nullopt, seeds[1]);
+    left = search_refined(std::nullopt, seeds[0]);
+    right = search_refined(std::nullopt, seeds[1]);
   }
+  if (!plausible(left, right)) pair_up(left, right);
 
   if (plausible(left, right)) {
     const double a = has_lane_ ? options_.smoothing : 1.0;

@@ -21,6 +21,10 @@ namespace vg {
 
 struct LaneFinderOptions {
   LaneMaskOptions mask;
+  // The ridge mask in the bird's-eye view (see LaneMaskOptions), with its
+  // reach set from the warp's scale; the near-field Hough uses colour only.
+  int ridge_min = 30;
+  double ridge_reach_m = 0.3;
 
   // Near-field Hough segments, on the mask at half resolution.
   int hough_threshold = 12;      // votes
@@ -30,7 +34,7 @@ struct LaneFinderOptions {
 
   // Sliding-window search in the bird's-eye view.
   int windows = 10;
-  int window_margin_px = 16;     // half width of a window
+  int window_margin_px = 24;     // half width of a window
   int min_window_pixels = 10;    // fewer: the window follows the line's course instead
   int min_line_pixels = 60;      // fewer in all the windows: the line is not found
 
@@ -38,7 +42,7 @@ struct LaneFinderOptions {
   double lane_width_m = 3.7;
   double min_lane_width_m = 2.6;
   double max_lane_width_m = 5.0;
-  double max_width_change_m = 0.9;  // between the near and the far edge of the view: parallelism
+  double max_width_change_m = 1.2;  // between the near and the far edge of the view: parallelism
 
   // Over frames.
   double smoothing = 0.35;  // weight of the new fit in the exponential average; 1 = none
@@ -82,6 +86,7 @@ class LaneFinder {
 
   BirdsEyeWarp warp_;
   LaneFinderOptions options_;
+  LaneMaskOptions birds_eye_mask_options_;
   cv::Mat birds_eye_, birds_eye_mask_, near_mask_;
   Track left_, right_;
   int frames_held_ = 0;

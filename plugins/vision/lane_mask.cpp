@@ -2,6 +2,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+
 namespace vg {
 
 void make_lane_mask(const cv::Mat& bgr, const LaneMaskOptions& options, cv::Mat& mask) {
@@ -20,6 +22,19 @@ void make_lane_mask(const cv::Mat& bgr, const LaneMaskOptions& options, cv::Mat&
           v >= options.yellow_v_min)
         bits |= kLaneMaskYellow;
       m[x] = bits;
+    }
+  }
+  if (options.ridge_min > 0) {
+    const int reach = options.ridge_reach_px;
+    for (int y = 0; y < hsv.rows; ++y) {
+      const uint8_t* p = hsv.ptr<uint8_t>(y);
+      uint8_t* m = mask.ptr<uint8_t>(y);
+      for (int x = reach; x < hsv.cols - reach; ++x) {
+        const int v = p[3 * x + 2];
+        const int left = p[3 * (x - reach) + 2], right = p[3 * (x + reach) + 2];
+        // Black outside the warped frame is no road to compare with.
+        if (left > 0 && right > 0 && v - std::max(left, right) >= options.ridge_min) m[x] |= kLaneMaskRidge;
+      }
     }
   }
   if (options.gradient_min > 0) {

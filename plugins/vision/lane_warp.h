@@ -19,10 +19,12 @@ struct BirdsEyeWarp {
   // Bottom-left, top-left, top-right, bottom-right, input frame pixels.
   std::array<cv::Point2f, 4> source;
   cv::Size frame_size;
-  cv::Size size{320, 320};   // the bird's-eye image
+  // The bird's-eye image: about 5.8 m either side of the lane centre, so
+  // that a 100 m bend stays in view to the top.
+  cv::Size size{400, 320};
   float lane_px = 128.f;     // the quadrilateral's width there (centred)
   double metres_per_px_x = 0, metres_per_px_y = 0;
-  double vehicle_x_px = 160;  // where the frame's bottom centre lands (the camera's column)
+  double vehicle_x_px = 200;  // where the frame's bottom centre lands (the camera's column)
   cv::Matx33d to_birds_eye, to_frame;
 
   // x metres right of the vehicle, y metres forward of the view's near edge.

@@ -38,9 +38,16 @@ int main(int argc, char** argv) {
     const cv::Mat image = vgroad::render_road(scenes[i], kNearM, kFarM, &truth);
     auto finder = finder_for(scenes[i]);
     const int before = still_score.correct_points, total = still_score.truth_points;
-    still_score.add(truth, finder.find(image));
+    const auto lanes = finder.find(image);
+    still_score.add(truth, lanes);
     const double accuracy = double(still_score.correct_points - before) / std::max(1, still_score.truth_points - total);
-    if (save && accuracy < 0.85) cv::imwrite(std::string(save) + "/still" + std::to_string(i) + ".png", image);
+    if (save && accuracy < 0.85) {
+      const auto& s = scenes[i];
+      cv::imwrite(std::string(save) + "/still" + std::to_string(i) + ".png", image);
+      std::printf("still %zu: accuracy %.2f; radius %.0f offset %.2f wear %.2f shadows %d car %d pavement %d; "
+                  "found %s%s\n", i, accuracy, s.radius_m, s.offset_m, s.wear, s.tree_shadows, s.car_ahead,
+                  s.pavement_change, lanes && lanes->left ? "left " : "", lanes && lanes->right ? "right" : "");
+    }
   }
   std::printf("== stills (%d generated roads, a fresh finder each)\n%s\n", stills, still_score.summary().c_str());
 
