@@ -70,6 +70,44 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
   return e;
 }
 
+// A ring cut by the frame's edge (the pad leaving the view): its contour runs
+// along the edge there. The ellipse is fitted to the rest, which must lie on it
+// and go at least 200 degrees round; the area test cannot apply.
+std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const EllipseParams& p,
+                               float max_radius, cv::Size frame) {
+  std::vector<cv::Point> arc;
+  arc.reserve(contour.size());
+  for (const cv::Point& q : contour)
+    if (q.x > 0 && q.y > 0 && q.x < frame.width - 1 && q.y < frame.height - 1) arc.push_back(q);
+  const float min_points = 2.f * float(CV_PI) * p.min_radius * 0.6f;
+  if (arc.size() < 12 || float(arc.size()) < min_points) return std::nullopt;
+  const cv::RotatedRect r = cv::fitEllipse(arc);
+  const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
+  if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return std::nullopt;
+  const float mean_radius = 0.5f * (a + b);
+  if (mean_radius < p.min_radius || mean_radius > max_radius) return std::nullopt;
+  if (std::max(a, b) > p.max_axis_ratio * std::min(a, b)) return std::nullopt;
+  const float th = r.angle * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
+  const float limit = p.boundary_tolerance + 1.0f / std::min(a, b);
+  bool sector[12] = {false};
+  double squared = 0;
+  for (const cv::Point& q : arc) {
+    const float x = float(q.x) - r.center.x, y = float(q.y) - r.center.y;
+    const float u = (x * c + y * s) / a, v = (-x * s + y * c) / b;
+    const float dev = std::sqrt(u * u + v * v) - 1.f;
+    if (std::abs(dev) > limit) return std::nullopt;
+    squared += double(dev) * dev;
+    sector[int((std::atan2(v, u) + CV_PI) / (2 * CV_PI) * 12) % 12] = true;
+  }
+  if (std::count(sector, sector + 12, true) < 7) return std::nullopt;
+  Ellipse e;
+  e.center = r.center;
+  e.axes = r.size;
+  e.angle_deg = r.angle;
+  e.area_error = float(std::sqrt(squared / double(arc.size())));
+  return e;
+}
+
 // A ring whose hole was not seen as a contour (its figure touches it, as on
 // the MBZIRC pad) is still mostly paper inside; a solid blob is ink.
 bool mostly_ink_inside(const cv::Mat& mask, const Ellipse& e) {
@@ -102,7 +140,9 @@ std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask) const {
   std::vector<Candidate> candidates;
   std::vector<int> candidate_of(contours.size(), -1);
   for (size_t i = 0; i < contours.size(); ++i) {
-    auto e = fit(contours[i], params_, max_radius);
+    const cv::Rect box = cv::boundingRect(contours[i]);
+    const bool cut = box.x <= 0 || box.y <= 0 || box.x + box.width >= mask.cols || box.y + box.height >= mask.rows;
+    auto e = cut ? fit_cut(contours[i], params_, max_radius, mask.size()) : fit(contours[i], params_, max_radius);
     if (!e) continue;
     const bool hole = hierarchy[i][3] >= 0;
     candidate_of[i] = int(candidates.size());

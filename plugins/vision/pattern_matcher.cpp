@@ -131,9 +131,16 @@ class RegionMatcher {
     const float needed = in_ellipse() ? p_.min_contrast : 2.f * p_.min_contrast;
     if (paper - ink < needed) return 0.f;
     const float mid = 0.5f * (ink + paper);
-    int ok = 0;
-    for (size_t i = 0; i < samples.size(); ++i) ok += grey[i] >= 0.f && (grey[i] < mid) == samples[i].second;
-    return float(ok) / float(samples.size());
+    // Points off the frame say nothing (a pad leaving the view), but most of
+    // the figure must be seen.
+    int ok = 0, seen = 0;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      if (grey[i] < 0.f) continue;
+      ++seen;
+      ok += (grey[i] < mid) == samples[i].second;
+    }
+    if (float(seen) < 0.75f * float(samples.size())) return 0.f;
+    return float(ok) / float(seen);
   }
   std::vector<Bar> bars() const;
   std::vector<Triangle> triangles() const;
