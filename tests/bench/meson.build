@@ -22,3 +22,6 @@ executable('bench-pose-approach', 'pose_approach.cpp',
 # Lanes: quality on generated roads, speed on the Udacity clip (or generated frames).
 executable('bench-lanes-quality', 'lanes_quality.cpp',
   dependencies : [vgroad_dep])
+
+executable('bench-lanes-speed', 'lanes_speed.cpp',
+  dependencies : [vgroad_dep])
