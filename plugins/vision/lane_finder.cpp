@@ -53,6 +53,15 @@ LaneFinder::LaneFinder(const BirdsEyeWarp& warp, const LaneFinderOptions& option
   birds_eye_mask_options_.ridge_min = options.ridge_min;
   birds_eye_mask_options_.ridge_reach_px =
       std::max(2, static_cast<int>(std::lround(options.ridge_reach_m / warp.metres_per_px_x)));
+  cv::Mat map_x(warp.size, CV_32F), map_y(warp.size, CV_32F);
+  for (int v = 0; v < warp.size.height; ++v) {
+    for (int u = 0; u < warp.size.width; ++u) {
+      const cv::Point2f p = warp.birds_eye_to_frame({static_cast<float>(u), static_cast<float>(v)});
+      map_x.at<float>(v, u) = p.x;
+      map_y.at<float>(v, u) = p.y;
+    }
+  }
+  cv::convertMaps(map_x, map_y, birds_eye_map1_, birds_eye_map2_, CV_16SC2);
 }
 
 void LaneFinder::reset() {
@@ -232,8 +241,7 @@ std::optional<Lanes> LaneFinder::find(const cv::Mat& frame) {
 
   Lanes lanes;
   find_near_field(bgr, lanes);
-  cv::warpPerspective(bgr, birds_eye_, cv::Mat(warp_.to_birds_eye), warp_.size, cv::INTER_LINEAR,
-                      cv::BORDER_CONSTANT);
+  cv::remap(bgr, birds_eye_, birds_eye_map1_, birds_eye_map2_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
   make_lane_mask(birds_eye_, birds_eye_mask_options_, birds_eye_mask_);
 
   // Seeds: the near-field line's foot, else the strongest column of the near half.

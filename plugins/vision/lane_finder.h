@@ -87,6 +87,7 @@ class LaneFinder {
   BirdsEyeWarp warp_;
   LaneFinderOptions options_;
   LaneMaskOptions birds_eye_mask_options_;
+  cv::Mat birds_eye_map1_, birds_eye_map2_;  // the warp as fixed-point remap tables: faster
   cv::Mat birds_eye_, birds_eye_mask_, near_mask_;
   Track left_, right_;
   int frames_held_ = 0;

@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
   const double reference = whole.mean();
   std::printf("  lane found in %d of %zu frames\n", found, frames.size() * repeats);
   print("LaneFinder::find (end to end)", whole, reference);
-  print("  of which: bird's-eye warp", warping, reference);
+  print("  warpPerspective (remap replaces it)", warping, reference);
   print("  of which: bird's-eye colour mask", masking, reference);
   print("report pipeline (Canny + Hough)", report, reference);
   std::printf("  target: <= 3 ms per frame end to end: %s\n", reference <= 3.0 ? "met" : "NOT met");
