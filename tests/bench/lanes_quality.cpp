@@ -3,7 +3,7 @@
 // the targets. Stills (a fresh finder each) and clips (one finder
 // over consecutive frames, the car driving on).
 //
-//   build/tests/bench/bench-lanes-quality [STILLS [CLIPS]]     (defaults 200, 10 x 20 frames)
+//   build/tests/bench/bench-lanes-quality [STILLS [CLIPS [SEED]]]   (defaults 200, 10 x 20 frames, 7)
 //   VGUIDE_LANES_SAVE=dir/ also writes each still that scored below 85%.
 #include "road/lane_score.h"
 #include "road/road.h"
@@ -28,11 +28,12 @@ vg::LaneFinder finder_for(const vgroad::RoadScene& scene) {
 int main(int argc, char** argv) {
   const int stills = argc > 1 ? std::atoi(argv[1]) : 200;
   const int clips = argc > 2 ? std::atoi(argv[2]) : 10;
+  const uint32_t seed = argc > 3 ? static_cast<uint32_t>(std::atoi(argv[3])) : 7;
   constexpr int kClipFrames = 20;
   const char* save = std::getenv("VGUIDE_LANES_SAVE");
 
   vgroad::LaneScore still_score;
-  const auto scenes = vgroad::road_set(stills, 7);
+  const auto scenes = vgroad::road_set(stills, seed);
   for (size_t i = 0; i < scenes.size(); ++i) {
     vgroad::RoadTruth truth;
     const cv::Mat image = vgroad::render_road(scenes[i], kNearM, kFarM, &truth);
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
   std::printf("== stills (%d generated roads, a fresh finder each)\n%s\n", stills, still_score.summary().c_str());
 
   vgroad::LaneScore clip_score;
-  const auto clip_scenes = vgroad::road_set(clips, 11);
+  const auto clip_scenes = vgroad::road_set(clips, seed + 4);
   for (const auto& start : clip_scenes) {
     auto finder = finder_for(start);
     for (int f = 0; f < kClipFrames; ++f) {

@@ -33,3 +33,7 @@ test('pose-tracker', executable('test_pose_tracker', 'test_pose_tracker.cpp', de
 # mavlink: LANDING_TARGET and HEARTBEAT framing against the specification
 test('mavlink', executable('test_mavlink', 'test_mavlink.cpp', dependencies : [vgpose_dep, gtest_dep]),
   suite : 'unit')
+
+# lanes: the lane finder on generated roads with truth, and over frames
+test('lanes', executable('test_lanes', 'test_lanes.cpp', dependencies : [vgroad_dep, gtest_dep]),
+  suite : 'unit', env : test_env, timeout : 120)
