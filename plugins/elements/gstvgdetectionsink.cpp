@@ -203,7 +203,7 @@ append_lane_line (std::string & out, const char *name, const VgLaneLine & line)
   for (int k = 0; k < 3; ++k) {
     if (k)
       out += ", ";
-    append_number (out, line.fit_m[k], 6);
+    append_number (out, line.fit_m[k], 8);  /* a is ~1e-4 on gentle bends */
   }
   out += "], \"points\": [";
   for (guint p = 0; p < line.n_points; ++p) {

@@ -28,9 +28,11 @@ test('elements-app-meta',
 test('elements-lanes',
   executable('test_elements_lanes', 'test_lanes_element.cpp', elements_test_common,
     include_directories : vision_headers,
+    cpp_args : ['-DVGUIDE_BINARY="@0@"'.format(vguide_exe.full_path()),
+                '-DVGUIDE_CONFIGS_DIR="@0@"'.format(meson.project_source_root() / 'configs')],
     dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
                     vgvision_dep, opencv_dep, gtest_dep]),
-  env : test_env, suite : 'elements', timeout : 120, depends : vguide_plugin)
+  env : test_env, suite : 'elements', timeout : 120, depends : [vguide_plugin, vguide_exe])
 
 # vgmavlinksink decoded by node-mavlink (npm, skipped without it) and vgposeestimator
 test('elements-mavlink',

@@ -73,3 +73,29 @@ TEST(LaneFinderElement, UdacityClipGivesTheLanesFieldOnEveryLine) {
   EXPECT_GE(lanes, 0.98 * lines);
   EXPECT_GE(as_on_the_road, 0.95 * lines);
 }
+
+TEST(LaneFinderElement, LanesFileConfigWritesJsonLinesAndAnAnnotatedVideo) {
+  const char* root = std::getenv("VGUIDE_SHARED_MEDIA");
+  const fs::path clip = fs::path(root ? root : "../shared/media") / "lanes" / "udacity-lanelines-p1" /
+                        "solidWhiteRight.mp4";
+  if (!fs::exists(clip)) GTEST_SKIP() << clip << " is absent (set VGUIDE_SHARED_MEDIA)";
+  const fs::path base = fs::temp_directory_path() / ("vguide-lanes-config-" + std::to_string(getpid()));
+  const std::string command = std::string(VGUIDE_BINARY) + " run " + VGUIDE_CONFIGS_DIR "/lanes-file.yaml --var input=" +
+                              clip.string() + " --var output=" + base.string() + ".jsonl --var video=" +
+                              base.string() + ".mkv 2>/dev/null";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << command;
+  std::ifstream in(base.string() + ".jsonl");
+  std::string line;
+  int lines = 0, lanes = 0;
+  while (std::getline(in, line)) {
+    ++lines;
+    lanes += line.find("\"lanes\": {") != std::string::npos;
+  }
+  EXPECT_EQ(lines, 221);
+  EXPECT_GE(lanes, 0.98 * lines);
+  EXPECT_GT(fs::file_size(base.string() + ".mkv"), 100000u);
+  fs::remove(base.string() + ".jsonl");
+  fs::remove(base.string() + ".mkv");
+}
