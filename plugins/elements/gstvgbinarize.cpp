@@ -1,10 +1,15 @@
 // vgbinarize: stage 1. Grayscale (the luma plane itself for GRAY8, I420 and
 // NV12), Gaussian blur, threshold; the mask goes on the analysis meta.
+// mode=lanes instead masks lane paint (vision/lane_mask.h): HSV ranges for
+// white and yellow, optionally a gradient mask.
 #include "elements.h"
 #include "gstvganalyzer.h"
 #include "vgcommon.h"
 
+#include "vglanecommon.h"
+
 #include "vision/binarize.h"
+#include "vision/lane_mask.h"
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_binarize_debug);
 #define GST_CAT_DEFAULT gst_vg_binarize_debug
@@ -20,6 +25,16 @@ static constexpr vg::BinarizeParams kDefaults{};
 #define DEFAULT_ADAPTIVE_BLOCK kDefaults.adaptive_block
 #define DEFAULT_ADAPTIVE_C kDefaults.adaptive_c
 #define DEFAULT_INVERT kDefaults.invert
+#define DEFAULT_MODE GST_VG_BINARIZE_MODE_LANDING
+static const vg::LaneMaskOptions kLaneDefaults{};
+
+/* What the mask is of: the landing pattern's ink (default), or lane paint. */
+typedef enum {
+  GST_VG_BINARIZE_MODE_LANDING = 0,
+  GST_VG_BINARIZE_MODE_LANES = 1,
+} GstVgBinarizeMode;
+#define GST_TYPE_VG_BINARIZE_MODE (gst_vg_binarize_mode_get_type ())
+static GType gst_vg_binarize_mode_get_type (void);
 
 enum {
   PROP_0,
@@ -30,17 +45,28 @@ enum {
   PROP_ADAPTIVE_BLOCK,
   PROP_ADAPTIVE_C,
   PROP_INVERT,
+  PROP_MODE,
+  PROP_WHITE_S_MAX,
+  PROP_WHITE_V_MIN,
+  PROP_YELLOW_H_MIN,
+  PROP_YELLOW_H_MAX,
+  PROP_YELLOW_S_MIN,
+  PROP_YELLOW_V_MIN,
+  PROP_GRADIENT_MIN,
 };
 
 /* Built in start(), freed in stop(): the buffers reused from frame to frame. */
 struct BinarizeState {
   vg::BinarizeResult result;
+  cv::Mat bgr, lane_mask;  /* mode=lanes */
 };
 
 struct _GstVgBinarize {
   GstVgAnalyzer parent;
 
   vg::BinarizeParams settings;  /* under the object lock */
+  GstVgBinarizeMode mode;
+  vg::LaneMaskOptions lane_mask;
   BinarizeState *state;
 };
 
@@ -63,6 +89,21 @@ gst_vg_threshold_method_get_type (void)
   };
   if (g_once_init_enter (&type))
     g_once_init_leave (&type, g_enum_register_static ("GstVgThresholdMethod", values));
+  return type;
+}
+
+static GType
+gst_vg_binarize_mode_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {GST_VG_BINARIZE_MODE_LANDING, "The landing pattern's ink: blur and threshold", "landing"},
+    {GST_VG_BINARIZE_MODE_LANES,
+        "Lane paint: the white and yellow HSV ranges (and gradient-min)", "lanes"},
+    {0, nullptr, nullptr},
+  };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, g_enum_register_static ("GstVgBinarizeMode", values));
   return type;
 }
 
@@ -94,6 +135,14 @@ gst_vg_binarize_set_property (GObject * object, guint prop_id, const GValue * va
     case PROP_INVERT:
       self->settings.invert = g_value_get_boolean (value);
       break;
+    case PROP_MODE: self->mode = GstVgBinarizeMode (g_value_get_enum (value)); break;
+    case PROP_WHITE_S_MAX: self->lane_mask.white_s_max = g_value_get_int (value); break;
+    case PROP_WHITE_V_MIN: self->lane_mask.white_v_min = g_value_get_int (value); break;
+    case PROP_YELLOW_H_MIN: self->lane_mask.yellow_h_min = g_value_get_int (value); break;
+    case PROP_YELLOW_H_MAX: self->lane_mask.yellow_h_max = g_value_get_int (value); break;
+    case PROP_YELLOW_S_MIN: self->lane_mask.yellow_s_min = g_value_get_int (value); break;
+    case PROP_YELLOW_V_MIN: self->lane_mask.yellow_v_min = g_value_get_int (value); break;
+    case PROP_GRADIENT_MIN: self->lane_mask.gradient_min = g_value_get_int (value); break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -129,6 +178,14 @@ gst_vg_binarize_get_property (GObject * object, guint prop_id, GValue * value,
     case PROP_INVERT:
       g_value_set_boolean (value, self->settings.invert);
       break;
+    case PROP_MODE: g_value_set_enum (value, self->mode); break;
+    case PROP_WHITE_S_MAX: g_value_set_int (value, self->lane_mask.white_s_max); break;
+    case PROP_WHITE_V_MIN: g_value_set_int (value, self->lane_mask.white_v_min); break;
+    case PROP_YELLOW_H_MIN: g_value_set_int (value, self->lane_mask.yellow_h_min); break;
+    case PROP_YELLOW_H_MAX: g_value_set_int (value, self->lane_mask.yellow_h_max); break;
+    case PROP_YELLOW_S_MIN: g_value_set_int (value, self->lane_mask.yellow_s_min); break;
+    case PROP_YELLOW_V_MIN: g_value_set_int (value, self->lane_mask.yellow_v_min); break;
+    case PROP_GRADIENT_MIN: g_value_set_int (value, self->lane_mask.gradient_min); break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -162,6 +219,8 @@ gst_vg_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
 
   GST_OBJECT_LOCK (self);
   const vg::Binarizer binarizer (self->settings);
+  const GstVgBinarizeMode mode = self->mode;
+  const vg::LaneMaskOptions lane_mask = self->lane_mask;
   GST_OBJECT_UNLOCK (self);
 
   const vg::FrameView view = vgst::frame_view (frame);
@@ -180,17 +239,23 @@ gst_vg_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       return GST_FLOW_ERROR;
     }
     const cv::Mat mask_mat (view.height, view.width, CV_8UC1, map.data ());
-    state.result.mask = mask_mat;
-    binarizer.run (gray, state.result);
-    if (state.result.mask.data != mask_mat.data)
-      state.result.mask.copyTo (mask_mat);
-    state.result.mask.release ();
+    if (mode == GST_VG_BINARIZE_MODE_LANES) {
+      vg::make_lane_mask (vgst::frame_bgr (frame, state.bgr), lane_mask, state.lane_mask);
+      cv::compare (state.lane_mask, 0, mask_mat, cv::CMP_NE);  /* any paint: 255 */
+    } else {
+      state.result.mask = mask_mat;
+      binarizer.run (gray, state.result);
+      if (state.result.mask.data != mask_mat.data)
+        state.result.mask.copyTo (mask_mat);
+      state.result.mask.release ();
+    }
   }
   if (!vg_analysis_meta_set_mask (meta, mask, view.width, view.height, view.width))
     GST_WARNING_OBJECT (self, "the frame has a mask already (two vgbinarize?): kept it");
   gst_buffer_unref (mask);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_BINARIZE);
-  GST_LOG_OBJECT (self, "threshold %.1f", state.result.threshold);
+  if (mode == GST_VG_BINARIZE_MODE_LANDING)
+    GST_LOG_OBJECT (self, "threshold %.1f", state.result.threshold);
   return GST_FLOW_OK;
 }
 
@@ -233,6 +298,38 @@ gst_vg_binarize_class_init (GstVgBinarizeClass * klass)
   g_object_class_install_property (gobject_class, PROP_INVERT,
       vgst::param_boolean ("invert", "Invert",
           "Light ink on a dark pad: the light pixels are the pattern", DEFAULT_INVERT));
+  g_object_class_install_property (gobject_class, PROP_MODE,
+      vgst::param_enum ("mode", "Mode",
+          "What the mask is of: landing-pattern ink (blur and threshold) or lane paint "
+          "(the HSV ranges below; the blur and threshold properties are unused then)",
+          GST_TYPE_VG_BINARIZE_MODE, DEFAULT_MODE));
+  g_object_class_install_property (gobject_class, PROP_WHITE_S_MAX,
+      vgst::param_int ("white-s-max", "White S max",
+          "mode=lanes: white paint has HSV saturation at most this", 0, 255,
+          kLaneDefaults.white_s_max));
+  g_object_class_install_property (gobject_class, PROP_WHITE_V_MIN,
+      vgst::param_int ("white-v-min", "White V min",
+          "mode=lanes: white paint has HSV value at least this", 0, 255, kLaneDefaults.white_v_min));
+  g_object_class_install_property (gobject_class, PROP_YELLOW_H_MIN,
+      vgst::param_int ("yellow-h-min", "Yellow H min",
+          "mode=lanes: yellow paint has HSV hue at least this (OpenCV's 0..180)", 0, 180,
+          kLaneDefaults.yellow_h_min));
+  g_object_class_install_property (gobject_class, PROP_YELLOW_H_MAX,
+      vgst::param_int ("yellow-h-max", "Yellow H max",
+          "mode=lanes: yellow paint has HSV hue at most this (OpenCV's 0..180)", 0, 180,
+          kLaneDefaults.yellow_h_max));
+  g_object_class_install_property (gobject_class, PROP_YELLOW_S_MIN,
+      vgst::param_int ("yellow-s-min", "Yellow S min",
+          "mode=lanes: yellow paint has HSV saturation at least this", 0, 255,
+          kLaneDefaults.yellow_s_min));
+  g_object_class_install_property (gobject_class, PROP_YELLOW_V_MIN,
+      vgst::param_int ("yellow-v-min", "Yellow V min",
+          "mode=lanes: yellow paint has HSV value at least this", 0, 255,
+          kLaneDefaults.yellow_v_min));
+  g_object_class_install_property (gobject_class, PROP_GRADIENT_MIN,
+      vgst::param_int ("gradient-min", "Gradient min",
+          "mode=lanes: also mask pixels whose horizontal gradient of V (Sobel 3x3) is at least "
+          "this; 0 = colour only", 0, 2040, kLaneDefaults.gradient_min));
 
   gst_element_class_set_static_metadata (element_class, "vguide binarize",
       "Filter/Analyzer/Video",
@@ -244,11 +341,14 @@ gst_vg_binarize_class_init (GstVgBinarizeClass * klass)
   analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_binarize_analyze);
 
   gst_type_mark_as_plugin_api (GST_TYPE_VG_THRESHOLD_METHOD, GstPluginAPIFlags (0));
+  gst_type_mark_as_plugin_api (GST_TYPE_VG_BINARIZE_MODE, GstPluginAPIFlags (0));
 }
 
 static void
 gst_vg_binarize_init (GstVgBinarize * self)
 {
   self->settings = kDefaults;
+  self->mode = DEFAULT_MODE;
+  self->lane_mask = kLaneDefaults;
   self->state = nullptr;
 }

@@ -99,3 +99,37 @@ TEST(LaneFinderElement, LanesFileConfigWritesJsonLinesAndAnAnnotatedVideo) {
   fs::remove(base.string() + ".jsonl");
   fs::remove(base.string() + ".mkv");
 }
+
+TEST(BinarizeLaneMode, LandingStaysTheDefaultAndLanesMasksYellowAndWhitePaint) {
+  // A fresh vgbinarize still thresholds landing ink.
+  GstElement* fresh = gst_element_factory_make("vgbinarize", nullptr);
+  ASSERT_TRUE(fresh);
+  GParamSpec* spec = g_object_class_find_property(G_OBJECT_GET_CLASS(fresh), "mode");
+  ASSERT_TRUE(spec);
+  gint mode = -1;
+  g_object_get(fresh, "mode", &mode, nullptr);
+  EXPECT_STREQ(g_enum_get_value(G_PARAM_SPEC_ENUM(spec)->enum_class, mode)->value_nick, "landing");
+  gst_object_unref(fresh);
+
+  auto h = vgtest::harness("vgbinarize mode=lanes");
+  gst_harness_set_src_caps_str(h.get(), "video/x-raw,format=BGR,width=64,height=32,framerate=30/1");
+  cv::Mat road(32, 64, CV_8UC3, cv::Scalar(92, 94, 98));
+  road.colRange(10, 14).setTo(cv::Scalar(40, 190, 225));  // yellow paint
+  road.colRange(50, 54).setTo(cv::Scalar(225, 225, 225));  // white paint
+  GstBuffer* in = gst_buffer_new_allocate(nullptr, road.total() * 3, nullptr);
+  gst_buffer_fill(in, 0, road.data, road.total() * 3);
+  vgtest::BufferPtr out(gst_harness_push_and_pull(h.get(), in));
+  ASSERT_TRUE(out);
+  const VgAnalysisMeta* meta = gst_buffer_get_vg_analysis_meta(out.get());
+  ASSERT_TRUE(meta);
+  GstBuffer* mask = nullptr;
+  gint w = 0, h_px = 0, stride = 0;
+  ASSERT_TRUE(vg_analysis_meta_get_mask(meta, &mask, &w, &h_px, &stride, nullptr, nullptr));
+  GstMapInfo map;
+  ASSERT_TRUE(gst_buffer_map(mask, &map, GST_MAP_READ));
+  const cv::Mat m(h_px, w, CV_8U, map.data, size_t(stride));
+  EXPECT_EQ(m.at<uint8_t>(16, 12), 255);
+  EXPECT_EQ(m.at<uint8_t>(16, 52), 255);
+  EXPECT_EQ(m.at<uint8_t>(16, 30), 0);
+  gst_buffer_unmap(mask, &map);
+}
