@@ -31,7 +31,7 @@ enum class ThresholdMethod { Otsu, Fixed, Adaptive, Otsu3 };
 int otsu3_lower_threshold(const cv::Mat& gray);
 
 struct BinarizeParams {
-  int blur_size = 5;           // Gaussian kernel side (odd, 0 or 1 = no blur)
+  int blur_size = 3;           // Gaussian kernel side (odd, 0 or 1 = no blur)
   double blur_sigma = 0.0;     // 0 = derived from the size, as OpenCV does
   // Adaptive by default: on the real MBZIRC frames and the generated set it
   // finds more pads than Otsu (shadows and grey ink split a global threshold),

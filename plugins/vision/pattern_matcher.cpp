@@ -349,6 +349,9 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     if (ev < 0.8f) continue;
     const int partners = companions(t);
     if (!in_ellipse() && partners < 2) continue;  // without a ring, the whole figure must be there
+    // On a far ring the heading triangle is a few pixels: its size alone does
+    // not tell it from a small one, so one of the small ones must confirm it.
+    if (in_ellipse() && norm_.a * norm_.b < 12.f * 12.f && partners < 1) continue;
     const float shape = 1.f - std::min(1.f, std::abs(t.base / t.leg - 0.5f) / 0.28f) * 0.5f;
     float score = ev * (0.55f * shape + 0.15f + 0.15f * float(partners));
     if (in_ellipse()) score *= 1.f - 0.4f * offset / p_.center_tolerance;

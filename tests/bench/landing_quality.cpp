@@ -2,7 +2,7 @@
 // generated set (fixed seed), measured in the same run.
 //
 //   build/tests/bench/bench-landing-quality [--count 600] [--seed 1] [--width 640 --height 480]
-//                                           [--method otsu|otsu3|adaptive|fixed] [--adaptive-c C] [--failures DIR]
+//                                           [--method otsu|otsu3|adaptive|fixed] [--adaptive-c C] [--blur K] [--block B] [--failures DIR]
 //
 // Prints recall by diameter and by tilt, false positives per frame, centre and
 // heading error (median and p95). A detection is correct when it names the right
@@ -125,6 +125,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--height")) height = std::atoi(next());
     else if (!std::strcmp(argv[i], "--failures")) failures = next();
     else if (!std::strcmp(argv[i], "--adaptive-c")) params.binarize.adaptive_c = std::atof(next());
+    else if (!std::strcmp(argv[i], "--blur")) params.binarize.blur_size = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--block")) params.binarize.adaptive_block = std::atoi(next());
     else if (!std::strcmp(argv[i], "--method")) {
       const std::string m = next();
       params.binarize.method = m == "adaptive" ? vg::ThresholdMethod::Adaptive
