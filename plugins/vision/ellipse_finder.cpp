@@ -17,8 +17,26 @@ struct Candidate {
   int parent = -1;  // for holes: the outer contour they belong to
 };
 
+// A ring whose hole was not seen as a contour (its figure touches it, as on
+// the MBZIRC pad) is still mostly paper inside; a solid blob is ink.
+bool mostly_ink_inside(const cv::Mat& mask, const Ellipse& e) {
+  const float th = e.angle_deg * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
+  int ink = 0, total = 0;
+  for (float r : {0.45f, 0.7f})
+    for (int k = 0; k < 16; ++k) {
+      const float t = float(k) * float(CV_PI) / 8.f;
+      const float u = r * 0.5f * e.axes.width * std::cos(t), v = r * 0.5f * e.axes.height * std::sin(t);
+      const int x = int(std::lround(e.center.x + u * c - v * s)), y = int(std::lround(e.center.y + u * s + v * c));
+      if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows) continue;
+      ++total;
+      ink += mask.at<uint8_t>(y, x) != 0;
+    }
+  return total > 0 && ink > 0.7 * total;
+}
+
+
 std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseParams& p,
-                           float max_radius) {
+                           float max_radius, const cv::Mat& mask, bool is_hole) {
   // A contour shorter than the circumference of the smallest ring cannot be one.
   const float min_points = 2.f * float(CV_PI) * p.min_radius * 0.6f;
   if (contour.size() < 6 || float(contour.size()) < min_points) return std::nullopt;
@@ -43,6 +61,42 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
   const double det = (m.mu20 * m.mu02 - m.mu11 * m.mu11) / (m.m00 * m.m00);  // det of the covariance
   const double moment_ratio = det > 0 ? m.m00 / (4.0 * CV_PI * std::sqrt(det)) : 0.0;
   if (std::abs(moment_ratio - 1.0) > 0.5 * p.area_tolerance + 0.08) return std::nullopt;
+  // The ellipse with the region's own moments (centroid; semi-axes twice the
+  // square roots of the covariance's eigenvalues) is the ellipse itself for a
+  // filled ellipse, and cheap: every boundary point must lie near it (within a
+  // pixel plus a share of the radius), which squares and blobs do not. Only
+  // then the least-squares fit, whose centre and axes the later stages use.
+  const double cxx = m.mu20 / m.m00, cyy = m.mu02 / m.m00, cxy = m.mu11 / m.m00;
+  const double half_trace = 0.5 * (cxx + cyy);
+  const double spread = std::sqrt(std::max(0.0, 0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
+  const float ma = float(2.0 * std::sqrt(half_trace + spread));
+  const float mb = float(2.0 * std::sqrt(std::max(0.0, half_trace - spread)));
+  if (!(mb > 0.f) || ma > p.max_axis_ratio * mb) return std::nullopt;
+  {
+    const float th = float(0.5 * std::atan2(2 * cxy, cxx - cyy)), c = std::cos(th), s = std::sin(th);
+    const float cx = float(m.m10 / m.m00), cy = float(m.m01 / m.m00);
+    // Half a pixel more than the fit's test: the moments' ellipse sits
+    // between the boundary's pixel centres and the shape's true edge.
+    const float limit = p.boundary_tolerance + 1.5f / mb;
+    const size_t step = std::max<size_t>(1, contour.size() / 48);
+    for (size_t k = 0; k < contour.size(); k += step) {
+      const float x = float(contour[k].x) - cx, y = float(contour[k].y) - cy;
+      const float u = (x * c + y * s) / ma, v = (-x * s + y * c) / mb;
+      if (std::abs(std::sqrt(u * u + v * v) - 1.f) > limit) return std::nullopt;
+    }
+  }
+  // Light specks in a dark textured ground are holes too, mostly small: a
+  // ring's hole is its inner edge, 0.84 of a radius no smaller than min-radius
+  // and in practice a few pixels more.
+  if (is_hole && mb < 1.5f * p.min_radius) return std::nullopt;
+  if (!is_hole) {
+    // A solid blob (a speck of the ground, a disc) is no ring.
+    Ellipse rough;
+    rough.center = {float(m.m10 / m.m00), float(m.m01 / m.m00)};
+    rough.axes = {2.f * ma, 2.f * mb};
+    rough.angle_deg = float(0.25 * std::atan2(2 * cxy, cxx - cyy) * 360.0 / CV_PI);
+    if (mostly_ink_inside(mask, rough)) return std::nullopt;
+  }
   const cv::RotatedRect r = cv::fitEllipse(contour);
   const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
   if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return std::nullopt;
@@ -52,8 +106,6 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
   const double ellipse_area = CV_PI * a * b;
   const float error = float(std::abs(area - ellipse_area) / ellipse_area);
   if (error > p.area_tolerance) return std::nullopt;
-  // Area alone lets squares and rounded blobs through: every boundary point
-  // must lie near the ellipse too (within a pixel, plus a share of the radius).
   const float th = r.angle * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
   const float limit = p.boundary_tolerance + 1.0f / std::min(a, b);
   const size_t step = std::max<size_t>(1, contour.size() / 64);
@@ -81,6 +133,10 @@ std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const Elli
     if (q.x > 0 && q.y > 0 && q.x < frame.width - 1 && q.y < frame.height - 1) arc.push_back(q);
   const float min_points = 2.f * float(CV_PI) * p.min_radius * 0.6f;
   if (arc.size() < 12 || float(arc.size()) < min_points) return std::nullopt;
+  // Specks along the edge are common; a ring worth fitting spans a few radii.
+  const cv::Rect box = cv::boundingRect(arc);
+  if (std::max(box.width, box.height) < 4.f * p.min_radius || float(arc.size()) > 2.5f * float(box.width + box.height))
+    return std::nullopt;
   const cv::RotatedRect r = cv::fitEllipse(arc);
   const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
   if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return std::nullopt;
@@ -108,23 +164,6 @@ std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const Elli
   return e;
 }
 
-// A ring whose hole was not seen as a contour (its figure touches it, as on
-// the MBZIRC pad) is still mostly paper inside; a solid blob is ink.
-bool mostly_ink_inside(const cv::Mat& mask, const Ellipse& e) {
-  const float th = e.angle_deg * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
-  int ink = 0, total = 0;
-  for (float r : {0.45f, 0.7f})
-    for (int k = 0; k < 16; ++k) {
-      const float t = float(k) * float(CV_PI) / 8.f;
-      const float u = r * 0.5f * e.axes.width * std::cos(t), v = r * 0.5f * e.axes.height * std::sin(t);
-      const int x = int(std::lround(e.center.x + u * c - v * s)), y = int(std::lround(e.center.y + u * s + v * c));
-      if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows) continue;
-      ++total;
-      ink += mask.at<uint8_t>(y, x) != 0;
-    }
-  return total > 0 && ink > 0.7 * total;
-}
-
 }  // namespace
 
 std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask) const {
@@ -142,9 +181,10 @@ std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask) const {
   for (size_t i = 0; i < contours.size(); ++i) {
     const cv::Rect box = cv::boundingRect(contours[i]);
     const bool cut = box.x <= 0 || box.y <= 0 || box.x + box.width >= mask.cols || box.y + box.height >= mask.rows;
-    auto e = cut ? fit_cut(contours[i], params_, max_radius, mask.size()) : fit(contours[i], params_, max_radius);
-    if (!e) continue;
     const bool hole = hierarchy[i][3] >= 0;
+    auto e = cut ? fit_cut(contours[i], params_, max_radius, mask.size())
+                 : fit(contours[i], params_, max_radius, mask, hole);
+    if (!e) continue;
     candidate_of[i] = int(candidates.size());
     candidates.push_back({*e, hole, hole ? hierarchy[i][3] : -1});
   }
@@ -182,8 +222,6 @@ std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask) const {
       // the outer edge follows from the ring's proportions.
       e.inner_radius = e.mean_radius();
       e.axes = {e.axes.width / kRingRatio, e.axes.height / kRingRatio};
-    } else if (mostly_ink_inside(mask, e)) {
-      continue;  // a solid blob (a speckle of the ground, a disc), not a ring
     }
     rings.push_back(e);
   }
