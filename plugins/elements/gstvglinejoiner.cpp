@@ -24,6 +24,8 @@ enum {
   PROP_DISTANCE_TOLERANCE,
   PROP_MIN_INTERSECTION_ANGLE,
   PROP_EXTENSION,
+  PROP_MIN_DISTANCE_TOLERANCE,
+  PROP_REFINE,
 };
 
 struct _GstVgLineJoiner {
@@ -57,6 +59,12 @@ gst_vg_line_joiner_set_property (GObject * object, guint prop_id, const GValue *
     case PROP_EXTENSION:
       self->settings.extension = g_value_get_float (value);
       break;
+    case PROP_MIN_DISTANCE_TOLERANCE:
+      self->settings.min_distance_tolerance = g_value_get_float (value);
+      break;
+    case PROP_REFINE:
+      self->settings.refine = g_value_get_boolean (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -82,6 +90,12 @@ gst_vg_line_joiner_get_property (GObject * object, guint prop_id, GValue * value
       break;
     case PROP_EXTENSION:
       g_value_set_float (value, self->settings.extension);
+      break;
+    case PROP_MIN_DISTANCE_TOLERANCE:
+      g_value_set_float (value, self->settings.min_distance_tolerance);
+      break;
+    case PROP_REFINE:
+      g_value_set_boolean (value, self->settings.refine);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -143,6 +157,14 @@ gst_vg_line_joiner_class_init (GstVgLineJoinerClass * klass)
           "An intersection may lie this fraction of a line's length beyond its ends",
           0.f, 4.f, DEFAULT_EXTENSION));
 
+  g_object_class_install_property (gobject_class, PROP_MIN_DISTANCE_TOLERANCE,
+      vgst::param_float ("min-distance-tolerance", "Minimum distance tolerance",
+          "Segments may always join within this many px, however small the region "
+          "(a far ring's edges are a few pixels long)", 0.f, 20.f, kDefaults.min_distance_tolerance));
+  g_object_class_install_property (gobject_class, PROP_REFINE,
+      vgst::param_boolean ("refine", "Refine",
+          "Fit each joined line to the image's edge to a fraction of a pixel "
+          "(Hough alone is quantised to a pixel and a degree)", kDefaults.refine));
   gst_element_class_set_static_metadata (element_class, "vguide line joiner",
       "Filter/Analyzer/Video",
       "Landing stage 4: joins collinear segments into lines and intersects them",

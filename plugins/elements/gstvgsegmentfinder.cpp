@@ -38,6 +38,8 @@ enum {
   PROP_NORMALIZED_RADIUS,
   PROP_FRAME_MAX_SIDE,
   PROP_FRAME_MAX_SEGMENTS,
+  PROP_FRAME_MIN_EDGE,
+  PROP_OUTLINE_SEGMENTS,
 };
 
 struct _GstVgSegmentFinder {
@@ -106,6 +108,12 @@ gst_vg_segment_finder_set_property (GObject * object, guint prop_id,
     case PROP_FRAME_MAX_SEGMENTS:
       self->settings.frame_max_segments = g_value_get_int (value);
       break;
+    case PROP_FRAME_MIN_EDGE:
+      self->settings.frame_min_edge = g_value_get_int (value);
+      break;
+    case PROP_OUTLINE_SEGMENTS:
+      self->settings.outline_segments = g_value_get_boolean (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -149,6 +157,12 @@ gst_vg_segment_finder_get_property (GObject * object, guint prop_id, GValue * va
       break;
     case PROP_FRAME_MAX_SEGMENTS:
       g_value_set_int (value, self->settings.frame_max_segments);
+      break;
+    case PROP_FRAME_MIN_EDGE:
+      g_value_set_int (value, self->settings.frame_min_edge);
+      break;
+    case PROP_OUTLINE_SEGMENTS:
+      g_value_set_boolean (value, self->settings.outline_segments);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -250,6 +264,15 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
           "The whole-frame search keeps this many of its longest segments "
           "(bounds the work on textured ground)", 4, 4096, DEFAULT_FRAME_MAX_SEGMENTS));
 
+  g_object_class_install_property (gobject_class, PROP_FRAME_MIN_EDGE,
+      vgst::param_int ("frame-min-edge", "Frame minimum edge",
+          "The whole-frame search's Canny high threshold is at least this (a "
+          "close-range figure is ink on paper; a textured ground's edges are weaker)",
+          0, 2000, kDefaults.frame_min_edge));
+  g_object_class_install_property (gobject_class, PROP_OUTLINE_SEGMENTS,
+      vgst::param_boolean ("outline-segments", "Outline segments",
+          "Also take the straight sides of the ink outlines inside each ring "
+          "(Hough misses short sides where the figures come close)", kDefaults.outline_segments));
   gst_element_class_set_static_metadata (element_class, "vguide segment finder",
       "Filter/Analyzer/Video",
       "Landing stage 3: finds straight edge segments inside the rings or over the frame",
