@@ -123,14 +123,11 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
 }
 
 // A ring cut by the frame's edge (the pad leaving the view): its contour runs
-// along the edge there. The ellipse is fitted to the rest, which must lie on it
-// and go at least 200 degrees round; the area test cannot apply.
-std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const EllipseParams& p,
-                               float max_radius, cv::Size frame) {
-  std::vector<cv::Point> arc;
-  arc.reserve(contour.size());
-  for (const cv::Point& q : contour)
-    if (q.x > 0 && q.y > 0 && q.x < frame.width - 1 && q.y < frame.height - 1) arc.push_back(q);
+// round the outer edge, along the frame, round the inner edge and back. Each
+// run off the frame's edge is fitted alone; a run must lie on its ellipse and
+// go at least 200 degrees round (the area test cannot apply). The largest is
+// the ring's outer edge, a smaller one round the same centre its inner edge.
+std::optional<Ellipse> fit_arc(const std::vector<cv::Point>& arc, const EllipseParams& p, float max_radius) {
   const float min_points = 2.f * float(CV_PI) * p.min_radius * 0.6f;
   if (arc.size() < 12 || float(arc.size()) < min_points) return std::nullopt;
   // Specks along the edge are common; a ring worth fitting spans a few radii.
@@ -162,6 +159,40 @@ std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const Elli
   e.angle_deg = r.angle;
   e.area_error = float(std::sqrt(squared / double(arc.size())));
   return e;
+}
+
+std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const EllipseParams& p,
+                               float max_radius, cv::Size frame) {
+  auto inside = [&](const cv::Point& q) {
+    return q.x > 0 && q.y > 0 && q.x < frame.width - 1 && q.y < frame.height - 1;
+  };
+  // Runs of consecutive points off the frame's edge, the contour being a loop.
+  const size_t n = contour.size();
+  size_t first_edge = 0;
+  while (first_edge < n && inside(contour[first_edge])) ++first_edge;
+  if (first_edge == n) return std::nullopt;
+  std::vector<std::vector<cv::Point>> runs(1);
+  for (size_t k = 1; k <= n; ++k) {
+    const cv::Point& q = contour[(first_edge + k) % n];
+    if (inside(q)) {
+      runs.back().push_back(q);
+    } else if (!runs.back().empty()) {
+      runs.emplace_back();
+    }
+  }
+  std::optional<Ellipse> outer;
+  std::vector<Ellipse> fits;
+  for (const auto& run : runs)
+    if (auto e = fit_arc(run, p, max_radius)) fits.push_back(*e);
+  for (const Ellipse& e : fits)
+    if (!outer || e.mean_radius() > outer->mean_radius()) outer = e;
+  if (!outer) return std::nullopt;
+  for (const Ellipse& e : fits) {
+    const float ratio = e.mean_radius() / outer->mean_radius();
+    if (ratio > 0.55f && ratio < 0.97f && cv::norm(e.center - outer->center) < 0.15f * outer->mean_radius())
+      outer->inner_radius = std::max(outer->inner_radius, e.mean_radius());
+  }
+  return outer;
 }
 
 }  // namespace
