@@ -187,7 +187,7 @@ JoinResult LineJoiner::run(const std::vector<Segment>& segments, const std::vect
         const JoinedLine& b = out.lines[j];
         const float tol = std::max(params_.min_distance_tolerance,
                                    params_.distance_tolerance * region_scale(a.region, ellipses, frame));
-        if (a.region != b.region || !collinear(a, b.end0(), b.end1(), refined ? 0.5f * tol : tol)) {
+        if (a.region != b.region || !collinear(a, b.end0(), b.end1(), tol)) {
           ++j;
           continue;
         }
