@@ -13,6 +13,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <new>
 #include <string>
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_lane_finder_debug);
@@ -29,10 +30,12 @@ static const vg::LaneFinderOptions kDefaults{};
 #define DEFAULT_CAMERA_PITCH 2.0
 #define DEFAULT_FOCAL_LENGTH 900.0
 #define DEFAULT_CAMERA_NEAR 5.0
+#define DEFAULT_VANISHING_POINT ""
 
 enum {
   PROP_0,
   PROP_QUAD,
+  PROP_VANISHING_POINT,
   PROP_WARP_LENGTH,
   PROP_LANE_WIDTH,
   PROP_CAMERA_HEIGHT,
@@ -55,6 +58,7 @@ enum {
 
 struct LaneFinderSettings {
   std::string quad = DEFAULT_QUAD;
+  std::string vanishing_point = DEFAULT_VANISHING_POINT;  /* "x,y" fractions, or empty */
   double warp_length = DEFAULT_WARP_LENGTH;
   double camera_height = DEFAULT_CAMERA_HEIGHT;  // > 0: the warp comes from the camera
   double camera_pitch = DEFAULT_CAMERA_PITCH;
@@ -123,9 +127,27 @@ make_finder (const LaneFinderSettings & s, cv::Size size, std::string & error)
       error = "quad: '" + s.quad + "' is not four x,y pairs (fractions of the frame)";
       return nullptr;
     }
+    float vx = 0, vy = 0;
+    char extra = 0;
+    if (!s.vanishing_point.empty ()) {
+      if (std::sscanf (s.vanishing_point.c_str (), "%f,%f%c", &vx, &vy, &extra) != 2) {
+        error = "vanishing-point: '" + s.vanishing_point + "' is not x,y (fractions of the frame)";
+        return nullptr;
+      }
+      /* The top corners slide along the lines from the bottom ones to the
+       * vanishing point, at the quad's top row. */
+      const float bottom = 0.5f * (quad[0].y + quad[3].y), top = 0.5f * (quad[1].y + quad[2].y);
+      if (vy >= top) {
+        error = "vanishing-point: it must lie above the quad's top";
+        return nullptr;
+      }
+      const float along = (bottom - top) / (bottom - vy);
+      quad[1] = quad[0] + along * (cv::Point2f (vx, vy) - quad[0]);
+      quad[2] = quad[3] + along * (cv::Point2f (vx, vy) - quad[3]);
+    }
     warp = vg::warp_from_quad (size, quad, s.warp_length, lane_width, &error);
     if (!error.empty ())
-      error = "quad: " + error;
+      error = (s.vanishing_point.empty () ? "quad: " : "quad, vanishing-point: ") + error;
   }
   if (!error.empty ())
     return nullptr;
@@ -143,6 +165,9 @@ gst_vg_lane_finder_set_property (GObject * object, guint prop_id, const GValue *
   switch (prop_id) {
     case PROP_QUAD:
       s.quad = g_value_get_string (value) ? g_value_get_string (value) : DEFAULT_QUAD;
+      break;
+    case PROP_VANISHING_POINT:
+      s.vanishing_point = g_value_get_string (value) ? g_value_get_string (value) : "";
       break;
     case PROP_WARP_LENGTH: s.warp_length = g_value_get_double (value); break;
     case PROP_LANE_WIDTH: s.options.lane_width_m = g_value_get_double (value); break;
@@ -181,6 +206,7 @@ gst_vg_lane_finder_get_property (GObject * object, guint prop_id, GValue * value
   const vg::LaneMaskOptions & m = s.options.mask;
   switch (prop_id) {
     case PROP_QUAD: g_value_set_string (value, s.quad.c_str ()); break;
+    case PROP_VANISHING_POINT: g_value_set_string (value, s.vanishing_point.c_str ()); break;
     case PROP_WARP_LENGTH: g_value_set_double (value, s.warp_length); break;
     case PROP_LANE_WIDTH: g_value_set_double (value, s.options.lane_width_m); break;
     case PROP_CAMERA_HEIGHT: g_value_set_double (value, s.camera_height); break;
@@ -204,6 +230,14 @@ gst_vg_lane_finder_get_property (GObject * object, guint prop_id, GValue * value
       break;
   }
   GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_vg_lane_finder_finalize (GObject * object)
+{
+  auto *self = GST_VG_LANE_FINDER (object);
+  self->settings.~LaneFinderSettings ();
+  G_OBJECT_CLASS (gst_vg_lane_finder_parent_class)->finalize (object);
 }
 
 static gboolean
@@ -325,6 +359,7 @@ gst_vg_lane_finder_class_init (GstVgLaneFinderClass * klass)
 
   gobject_class->set_property = gst_vg_lane_finder_set_property;
   gobject_class->get_property = gst_vg_lane_finder_get_property;
+  gobject_class->finalize = gst_vg_lane_finder_finalize;
 
   auto install = [&](guint id, GParamSpec * spec) {
     g_object_class_install_property (gobject_class, id, spec);
@@ -335,6 +370,11 @@ gst_vg_lane_finder_class_init (GstVgLaneFinderClass * klass)
           "bottom-right; its bottom corners on the lane's lines near the car. Used when "
           "camera-height is 0. Default: '" DEFAULT_QUAD "' (a centred dash camera)",
           DEFAULT_QUAD, VG_PARAM_FLAGS));
+  install (PROP_VANISHING_POINT, g_param_spec_string ("vanishing-point", "Vanishing point",
+          "Where the lane's lines meet, 'x,y' fractions of the frame: the quad's top corners "
+          "are then put on the lines from its bottom corners to it (the region of interest "
+          "becomes the trapezoid up to the quad's top row). Default: '' (the quad as given)",
+          DEFAULT_VANISHING_POINT, VG_PARAM_FLAGS));
   install (PROP_WARP_LENGTH, vgst::param_double ("warp-length", "Warp length",
           "Metres of road from the bottom to the top of the quad (or from camera-near on): "
           "sets the metres per bird's-eye pixel along the road", 1.0, 200.0, DEFAULT_WARP_LENGTH));
@@ -396,7 +436,9 @@ gst_vg_lane_finder_class_init (GstVgLaneFinderClass * klass)
 static void
 gst_vg_lane_finder_init (GstVgLaneFinder * self)
 {
-  self->settings = LaneFinderSettings ();
+  /* GObject zeroes the instance but runs no constructor: the settings hold
+   * std::strings, so they are built here and destroyed in finalize. */
+  new (&self->settings) LaneFinderSettings ();
   self->settings_version = 0;
   self->state = nullptr;
 }

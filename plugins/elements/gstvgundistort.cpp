@@ -12,6 +12,7 @@
 
 #include <map>
 #include <memory>
+#include <new>
 #include <string>
 #include <utility>
 
@@ -83,6 +84,15 @@ gst_vg_undistort_get_property (GObject * object, guint prop_id, GValue * value,
       break;
   }
   GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_vg_undistort_finalize (GObject * object)
+{
+  auto *self = GST_VG_UNDISTORT (object);
+  using std::string;
+  self->calibration_path.~string ();
+  G_OBJECT_CLASS (gst_vg_undistort_parent_class)->finalize (object);
 }
 
 static gboolean
@@ -185,6 +195,7 @@ gst_vg_undistort_class_init (GstVgUndistortClass * klass)
 
   gobject_class->set_property = gst_vg_undistort_set_property;
   gobject_class->get_property = gst_vg_undistort_get_property;
+  gobject_class->finalize = gst_vg_undistort_finalize;
 
   g_object_class_install_property (gobject_class, PROP_CALIBRATION,
       g_param_spec_string ("calibration", "Calibration",
@@ -208,5 +219,7 @@ gst_vg_undistort_class_init (GstVgUndistortClass * klass)
 static void
 gst_vg_undistort_init (GstVgUndistort * self)
 {
+  /* GObject runs no constructor: the path is built here, destroyed in finalize. */
+  new (&self->calibration_path) std::string (DEFAULT_CALIBRATION);
   self->state = nullptr;
 }

@@ -133,3 +133,22 @@ TEST(BinarizeLaneMode, LandingStaysTheDefaultAndLanesMasksYellowAndWhitePaint) {
   EXPECT_EQ(m.at<uint8_t>(16, 30), 0);
   gst_buffer_unmap(mask, &map);
 }
+
+TEST(LaneFinderElement, StringPropertiesRoundTripAndSurviveManyInstances) {
+  for (int i = 0; i < 20; ++i) {
+    GstElement* lanes = gst_element_factory_make("vglanefinder", nullptr);
+    GstElement* undistort = gst_element_factory_make("vgundistort", nullptr);
+    ASSERT_TRUE(lanes && undistort);
+    g_object_set(lanes, "quad", "0.1,1 0.4,0.6 0.6,0.6 0.9,1", "vanishing-point", "0.5,0.5", nullptr);
+    g_object_set(undistort, "calibration", "/some/camera.yaml", nullptr);
+    gchar *quad = nullptr, *point = nullptr, *calibration = nullptr;
+    g_object_get(lanes, "quad", &quad, "vanishing-point", &point, nullptr);
+    g_object_get(undistort, "calibration", &calibration, nullptr);
+    EXPECT_STREQ(quad, "0.1,1 0.4,0.6 0.6,0.6 0.9,1");
+    EXPECT_STREQ(point, "0.5,0.5");
+    EXPECT_STREQ(calibration, "/some/camera.yaml");
+    g_free(quad), g_free(point), g_free(calibration);
+    gst_object_unref(lanes);
+    gst_object_unref(undistort);
+  }
+}
