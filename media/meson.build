@@ -30,3 +30,6 @@ vgroad_lib = static_library('vgroad', 'road/road.cpp', 'road/lane_score.cpp',
 vgroad_dep = declare_dependency(link_with : vgroad_lib,
   include_directories : vgmedia_inc,
   dependencies : [vglanes_dep])
+
+vguide_road = executable('vguide-road', 'road/vguide_road.cpp',
+  dependencies : vgroad_dep)
