@@ -3,7 +3,7 @@
 // No detection at all on frames without the pad, and the pad found (centre
 // within 0.1 x min(width, height) of the truth, the dataset authors' rule) on
 // at least kFloor of the annotated frames. The issue's target is 90%; the
-// detector reaches 24/35 (69%) today, so the floor guards what works while the
+// detector reaches 27/35 (77%) today, so the floor guards what works while the
 // target stays open: bench-mbzirc prints the figures per folder, beside the
 // thesis baseline. Raise kFloor as the detector improves.
 #include "vision/landing_detector.h"
@@ -92,7 +92,7 @@ TEST(Mbzirc, FindsTheRealPadAndNothingWithoutIt) {
     }
   }
   ASSERT_GT(annotated, 0) << "no annotated frame under " << root;
-  constexpr double kFloor = 0.65;
+  constexpr double kFloor = 0.72;
   EXPECT_GE(found, kFloor * annotated) << "found " << found << "/" << annotated << "; missed:" << missed;
   std::printf("MBZIRC: found %d/%d annotated pads (issue target 90%%)\n", found, annotated);
   EXPECT_EQ(false_on_empty, 0) << "on " << empty_frames << " frames without the pad:" << false_frames;
