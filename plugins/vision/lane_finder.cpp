@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace vg {
 
@@ -257,10 +258,27 @@ std::optional<Lanes> LaneFinder::find(const cv::Mat& frame) {
     for (int side = 0; side < 2; ++side) {
       const int from = std::max(0, cvRound(side ? vehicle : vehicle - reach));
       const int to = std::min(w, cvRound(side ? vehicle + reach : vehicle));
-      int best = -1, best_count = 0;
-      for (int x = from; x < to; ++x)
-        if (columns[x] > best_count) best_count = columns[x], best = x;
-      if (best >= 0) seeds[side] = best;
+      // The paint nearest the car that is strong enough, not the strongest:
+      // the neighbouring lane's line may show more paint than a worn ego line.
+      int strongest = 0;
+      for (int x = from; x < to; ++x) strongest = std::max(strongest, columns[x]);
+      const int enough = std::max(1, strongest / 3);
+      int best = -1;
+      if (side == 0) {
+        for (int x = to - 1; x >= from && best < 0; --x)
+          if (columns[x] >= enough) best = x;
+      } else {
+        for (int x = from; x < to && best < 0; ++x)
+          if (columns[x] >= enough) best = x;
+      }
+      // The column with the most paint of that stroke, a line's width on.
+      if (best >= 0) {
+        const int stroke_end = side == 0 ? std::max(from, best - 8) : std::min(to - 1, best + 8);
+        int peak = best;
+        for (int x = std::min(best, stroke_end); x <= std::max(best, stroke_end); ++x)
+          if (columns[x] > columns[peak]) peak = x;
+        seeds[side] = peak;
+      }
       const auto& near = side ? lanes.near_right : lanes.near_left;
       if (near) {
         const double foot = warp_.frame_to_birds_eye(near->bottom).x;
@@ -271,6 +289,8 @@ std::optional<Lanes> LaneFinder::find(const cv::Mat& frame) {
 
   auto plausible = [&](const Side& l, const Side& r) {
     if (!l.fit_px || !r.fit_px) return false;
+    // The ego lane has the car between its lines.
+    if (!(l.fit_px->c < vehicle && vehicle < r.fit_px->c)) return false;
     const double sx = warp_.metres_per_px_x;
     double near_width = 0, far_width = 0;
     for (int k = 0; k <= 2; ++k) {
@@ -294,15 +314,22 @@ std::optional<Lanes> LaneFinder::find(const cv::Mat& frame) {
   };
   // Lines are parallel: the stronger line, shifted by the lane's width, is
   // where to look for the weaker one (a dashed line on a bend).
+  // Each line in turn is kept and the other sought beside it; the plausible
+  // pair with more paint wins.
   auto pair_up = [&](Side& left_side, Side& right_side) {
-    Side& strong = left_side.n_pixels >= right_side.n_pixels ? left_side : right_side;
-    Side& weak = &strong == &left_side ? right_side : left_side;
-    if (!strong.fit_px) return;
-    const double shift = (&strong == &left_side ? 1 : -1) * warp_.lane_px;
-    Polynomial2 guess = *strong.fit_px;
-    guess.c += shift;
-    Side found = search_refined(guess, guess.c);
-    if (found.fit_px) weak = found;
+    std::optional<std::pair<Side, Side>> best;
+    for (int keep = 0; keep < 2; ++keep) {
+      const Side& kept = keep == 0 ? left_side : right_side;
+      if (!kept.fit_px) continue;
+      Polynomial2 guess = *kept.fit_px;
+      guess.c += (keep == 0 ? 1 : -1) * warp_.lane_px;
+      const Side other = search_refined(guess, guess.c);
+      const Side& l = keep == 0 ? kept : other;
+      const Side& r = keep == 0 ? other : kept;
+      if (plausible(l, r) && (!best || l.n_pixels + r.n_pixels > best->first.n_pixels + best->second.n_pixels))
+        best = std::make_pair(l, r);
+    }
+    if (best) left_side = best->first, right_side = best->second;
   };
 
   const bool tracking = has_lane_;

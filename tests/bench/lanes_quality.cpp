@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
       clip_score.add(truth, finder.find(image));
     }
   }
-  std::printf("== clips (%d clips of %d frames, one finder each)\n%s", clips, kClipFrames,
-              clip_score.summary().c_str());
+  if (clips > 0)
+    std::printf("== clips (%d clips of %d frames, one finder each)\n%s", clips, kClipFrames,
+                clip_score.summary().c_str());
   return 0;
 }
