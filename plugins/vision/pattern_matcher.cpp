@@ -243,7 +243,7 @@ void RegionMatcher::match_cross(std::vector<Detection>& out) const {
       const float evidence = verify(samples);
       if (evidence < 0.85f) continue;
       float score = evidence * (0.6f + 0.4f * sn);
-      if (in_ellipse()) score *= 1.f - 0.5f * offset / p_.center_tolerance;
+      if (in_ellipse()) score *= 1.f - 0.25f * offset / p_.center_tolerance;
       if (score <= best.score) continue;
       best.pattern = Pattern::Cross;
       best.center = center_img;
@@ -354,7 +354,7 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     if (in_ellipse() && norm_.a * norm_.b < 12.f * 12.f && partners < 1) continue;
     const float shape = 1.f - std::min(1.f, std::abs(t.base / t.leg - 0.5f) / 0.28f) * 0.5f;
     float score = ev * (0.55f * shape + 0.15f + 0.15f * float(partners));
-    if (in_ellipse()) score *= 1.f - 0.4f * offset / p_.center_tolerance;
+    if (in_ellipse()) score *= 1.f - 0.2f * offset / p_.center_tolerance;
     if (score <= best.score) continue;
     const cv::Point2f apex = intersections_[size_t(t.ix_apex)].point;
     const cv::Point2f mid =
