@@ -46,13 +46,8 @@ enum {
   PROP_ADAPTIVE_C,
   PROP_INVERT,
   PROP_MODE,
-  PROP_WHITE_S_MAX,
-  PROP_WHITE_V_MIN,
-  PROP_YELLOW_H_MIN,
-  PROP_YELLOW_H_MAX,
-  PROP_YELLOW_S_MIN,
-  PROP_YELLOW_V_MIN,
-  PROP_GRADIENT_MIN,
+  PROP_LANE_MASK_FIRST,  /* white-s-max .. gradient-min: vglanecommon.h */
+  PROP_LANE_MASK_LAST = PROP_LANE_MASK_FIRST + vgst::kLaneMaskPropertyCount - 1,
 };
 
 /* Built in start(), freed in stop(): the buffers reused from frame to frame. */
@@ -136,15 +131,9 @@ gst_vg_binarize_set_property (GObject * object, guint prop_id, const GValue * va
       self->settings.invert = g_value_get_boolean (value);
       break;
     case PROP_MODE: self->mode = GstVgBinarizeMode (g_value_get_enum (value)); break;
-    case PROP_WHITE_S_MAX: self->lane_mask.white_s_max = g_value_get_int (value); break;
-    case PROP_WHITE_V_MIN: self->lane_mask.white_v_min = g_value_get_int (value); break;
-    case PROP_YELLOW_H_MIN: self->lane_mask.yellow_h_min = g_value_get_int (value); break;
-    case PROP_YELLOW_H_MAX: self->lane_mask.yellow_h_max = g_value_get_int (value); break;
-    case PROP_YELLOW_S_MIN: self->lane_mask.yellow_s_min = g_value_get_int (value); break;
-    case PROP_YELLOW_V_MIN: self->lane_mask.yellow_v_min = g_value_get_int (value); break;
-    case PROP_GRADIENT_MIN: self->lane_mask.gradient_min = g_value_get_int (value); break;
     default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      if (!vgst::set_lane_mask_property (self->lane_mask, PROP_LANE_MASK_FIRST, prop_id, value))
+        G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
   }
   GST_OBJECT_UNLOCK (self);
@@ -179,15 +168,9 @@ gst_vg_binarize_get_property (GObject * object, guint prop_id, GValue * value,
       g_value_set_boolean (value, self->settings.invert);
       break;
     case PROP_MODE: g_value_set_enum (value, self->mode); break;
-    case PROP_WHITE_S_MAX: g_value_set_int (value, self->lane_mask.white_s_max); break;
-    case PROP_WHITE_V_MIN: g_value_set_int (value, self->lane_mask.white_v_min); break;
-    case PROP_YELLOW_H_MIN: g_value_set_int (value, self->lane_mask.yellow_h_min); break;
-    case PROP_YELLOW_H_MAX: g_value_set_int (value, self->lane_mask.yellow_h_max); break;
-    case PROP_YELLOW_S_MIN: g_value_set_int (value, self->lane_mask.yellow_s_min); break;
-    case PROP_YELLOW_V_MIN: g_value_set_int (value, self->lane_mask.yellow_v_min); break;
-    case PROP_GRADIENT_MIN: g_value_set_int (value, self->lane_mask.gradient_min); break;
     default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      if (!vgst::get_lane_mask_property (self->lane_mask, PROP_LANE_MASK_FIRST, prop_id, value))
+        G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
   }
   GST_OBJECT_UNLOCK (self);
@@ -303,33 +286,7 @@ gst_vg_binarize_class_init (GstVgBinarizeClass * klass)
           "What the mask is of: landing-pattern ink (blur and threshold) or lane paint "
           "(the HSV ranges below; the blur and threshold properties are unused then)",
           GST_TYPE_VG_BINARIZE_MODE, DEFAULT_MODE));
-  g_object_class_install_property (gobject_class, PROP_WHITE_S_MAX,
-      vgst::param_int ("white-s-max", "White S max",
-          "mode=lanes: white paint has HSV saturation at most this", 0, 255,
-          kLaneDefaults.white_s_max));
-  g_object_class_install_property (gobject_class, PROP_WHITE_V_MIN,
-      vgst::param_int ("white-v-min", "White V min",
-          "mode=lanes: white paint has HSV value at least this", 0, 255, kLaneDefaults.white_v_min));
-  g_object_class_install_property (gobject_class, PROP_YELLOW_H_MIN,
-      vgst::param_int ("yellow-h-min", "Yellow H min",
-          "mode=lanes: yellow paint has HSV hue at least this (OpenCV's 0..180)", 0, 180,
-          kLaneDefaults.yellow_h_min));
-  g_object_class_install_property (gobject_class, PROP_YELLOW_H_MAX,
-      vgst::param_int ("yellow-h-max", "Yellow H max",
-          "mode=lanes: yellow paint has HSV hue at most this (OpenCV's 0..180)", 0, 180,
-          kLaneDefaults.yellow_h_max));
-  g_object_class_install_property (gobject_class, PROP_YELLOW_S_MIN,
-      vgst::param_int ("yellow-s-min", "Yellow S min",
-          "mode=lanes: yellow paint has HSV saturation at least this", 0, 255,
-          kLaneDefaults.yellow_s_min));
-  g_object_class_install_property (gobject_class, PROP_YELLOW_V_MIN,
-      vgst::param_int ("yellow-v-min", "Yellow V min",
-          "mode=lanes: yellow paint has HSV value at least this", 0, 255,
-          kLaneDefaults.yellow_v_min));
-  g_object_class_install_property (gobject_class, PROP_GRADIENT_MIN,
-      vgst::param_int ("gradient-min", "Gradient min",
-          "mode=lanes: also mask pixels whose horizontal gradient of V (Sobel 3x3) is at least "
-          "this; 0 = colour only", 0, 2040, kLaneDefaults.gradient_min));
+  vgst::install_lane_mask_properties (gobject_class, PROP_LANE_MASK_FIRST, "mode=lanes: ");
 
   gst_element_class_set_static_metadata (element_class, "vguide binarize",
       "Filter/Analyzer/Video",

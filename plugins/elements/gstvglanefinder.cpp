@@ -42,13 +42,9 @@ enum {
   PROP_CAMERA_PITCH,
   PROP_FOCAL_LENGTH,
   PROP_CAMERA_NEAR,
-  PROP_WHITE_S_MAX,
-  PROP_WHITE_V_MIN,
-  PROP_YELLOW_H_MIN,
-  PROP_YELLOW_H_MAX,
-  PROP_YELLOW_S_MIN,
-  PROP_YELLOW_V_MIN,
-  PROP_GRADIENT_MIN,
+  PROP_LANE_MASK_FIRST,  /* white-s-max .. gradient-min: vglanecommon.h */
+  PROP_LANE_MASK_LAST = PROP_LANE_MASK_FIRST + vgst::kLaneMaskPropertyCount - 1,
+  PROP_RIDGE_MIN,
   PROP_SMOOTHING,
   PROP_HOLD_FRAMES,
   PROP_HINT_RADIUS,
@@ -175,19 +171,15 @@ gst_vg_lane_finder_set_property (GObject * object, guint prop_id, const GValue *
     case PROP_CAMERA_PITCH: s.camera_pitch = g_value_get_double (value); break;
     case PROP_FOCAL_LENGTH: s.focal_length = g_value_get_double (value); break;
     case PROP_CAMERA_NEAR: s.camera_near = g_value_get_double (value); break;
-    case PROP_WHITE_S_MAX: m.white_s_max = g_value_get_int (value); break;
-    case PROP_WHITE_V_MIN: m.white_v_min = g_value_get_int (value); break;
-    case PROP_YELLOW_H_MIN: m.yellow_h_min = g_value_get_int (value); break;
-    case PROP_YELLOW_H_MAX: m.yellow_h_max = g_value_get_int (value); break;
-    case PROP_YELLOW_S_MIN: m.yellow_s_min = g_value_get_int (value); break;
-    case PROP_YELLOW_V_MIN: m.yellow_v_min = g_value_get_int (value); break;
-    case PROP_GRADIENT_MIN: m.gradient_min = g_value_get_int (value); break;
+    case PROP_RIDGE_MIN: s.options.ridge_min = g_value_get_int (value); break;
     case PROP_SMOOTHING: s.options.smoothing = g_value_get_double (value); break;
     case PROP_HOLD_FRAMES: s.options.hold_frames = g_value_get_int (value); break;
     case PROP_HINT_RADIUS: s.options.hint_radius_m = g_value_get_double (value); break;
     case PROP_HINT_OFFSET: s.options.hint_offset_m = g_value_get_double (value); break;
     case PROP_STRAIGHT_RADIUS: s.options.straight_radius_m = g_value_get_double (value); break;
     default:
+      if (vgst::set_lane_mask_property (m, PROP_LANE_MASK_FIRST, prop_id, value))
+        break;
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       GST_OBJECT_UNLOCK (self);
       return;
@@ -213,20 +205,15 @@ gst_vg_lane_finder_get_property (GObject * object, guint prop_id, GValue * value
     case PROP_CAMERA_PITCH: g_value_set_double (value, s.camera_pitch); break;
     case PROP_FOCAL_LENGTH: g_value_set_double (value, s.focal_length); break;
     case PROP_CAMERA_NEAR: g_value_set_double (value, s.camera_near); break;
-    case PROP_WHITE_S_MAX: g_value_set_int (value, m.white_s_max); break;
-    case PROP_WHITE_V_MIN: g_value_set_int (value, m.white_v_min); break;
-    case PROP_YELLOW_H_MIN: g_value_set_int (value, m.yellow_h_min); break;
-    case PROP_YELLOW_H_MAX: g_value_set_int (value, m.yellow_h_max); break;
-    case PROP_YELLOW_S_MIN: g_value_set_int (value, m.yellow_s_min); break;
-    case PROP_YELLOW_V_MIN: g_value_set_int (value, m.yellow_v_min); break;
-    case PROP_GRADIENT_MIN: g_value_set_int (value, m.gradient_min); break;
+    case PROP_RIDGE_MIN: g_value_set_int (value, s.options.ridge_min); break;
     case PROP_SMOOTHING: g_value_set_double (value, s.options.smoothing); break;
     case PROP_HOLD_FRAMES: g_value_set_int (value, s.options.hold_frames); break;
     case PROP_HINT_RADIUS: g_value_set_double (value, s.options.hint_radius_m); break;
     case PROP_HINT_OFFSET: g_value_set_double (value, s.options.hint_offset_m); break;
     case PROP_STRAIGHT_RADIUS: g_value_set_double (value, s.options.straight_radius_m); break;
     default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      if (!vgst::get_lane_mask_property (m, PROP_LANE_MASK_FIRST, prop_id, value))
+        G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
   }
   GST_OBJECT_UNLOCK (self);
@@ -355,7 +342,6 @@ gst_vg_lane_finder_class_init (GstVgLaneFinderClass * klass)
   auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
   auto *filter_class = GST_VIDEO_FILTER_CLASS (klass);
   auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
-  const vg::LaneMaskOptions & m = kDefaults.mask;
 
   gobject_class->set_property = gst_vg_lane_finder_set_property;
   gobject_class->get_property = gst_vg_lane_finder_get_property;
@@ -391,21 +377,11 @@ gst_vg_lane_finder_class_init (GstVgLaneFinderClass * klass)
   install (PROP_CAMERA_NEAR, vgst::param_double ("camera-near", "Camera near",
           "Metres ahead of the camera where the camera warp begins", 0.5, 100.0,
           DEFAULT_CAMERA_NEAR));
-  install (PROP_WHITE_S_MAX, vgst::param_int ("white-s-max", "White S max",
-          "White paint: HSV saturation at most this", 0, 255, m.white_s_max));
-  install (PROP_WHITE_V_MIN, vgst::param_int ("white-v-min", "White V min",
-          "White paint: HSV value at least this", 0, 255, m.white_v_min));
-  install (PROP_YELLOW_H_MIN, vgst::param_int ("yellow-h-min", "Yellow H min",
-          "Yellow paint: HSV hue at least this (OpenCV's 0..180)", 0, 180, m.yellow_h_min));
-  install (PROP_YELLOW_H_MAX, vgst::param_int ("yellow-h-max", "Yellow H max",
-          "Yellow paint: HSV hue at most this (OpenCV's 0..180)", 0, 180, m.yellow_h_max));
-  install (PROP_YELLOW_S_MIN, vgst::param_int ("yellow-s-min", "Yellow S min",
-          "Yellow paint: HSV saturation at least this", 0, 255, m.yellow_s_min));
-  install (PROP_YELLOW_V_MIN, vgst::param_int ("yellow-v-min", "Yellow V min",
-          "Yellow paint: HSV value at least this", 0, 255, m.yellow_v_min));
-  install (PROP_GRADIENT_MIN, vgst::param_int ("gradient-min", "Gradient min",
-          "Also count as paint pixels whose horizontal gradient of V (Sobel 3x3) is at least "
-          "this (faint, worn paint); 0 = colour masks only", 0, 2040, m.gradient_min));
+  vgst::install_lane_mask_properties (gobject_class, PROP_LANE_MASK_FIRST, "");
+  install (PROP_RIDGE_MIN, vgst::param_int ("ridge-min", "Ridge min",
+          "In the bird's-eye view, also count as paint pixels brighter by at least this (HSV V) "
+          "than the road 0.3 m to their left and right alike: paint in shadow, on pale concrete; "
+          "0 = colour masks only", 0, 255, kDefaults.ridge_min));
   install (PROP_SMOOTHING, vgst::param_double ("smoothing", "Smoothing",
           "Weight of the new frame's fit in the exponential average over frames (1 = no "
           "smoothing)", 0.01, 1.0, kDefaults.smoothing));

@@ -4,6 +4,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <string>
+
 namespace vgst {
 
 cv::Mat
@@ -49,6 +51,63 @@ frame_bgr (GstVideoFrame * frame, cv::Mat & storage)
       break;
   }
   return storage;
+}
+
+}  // namespace vgst
+
+namespace vgst {
+
+namespace {
+
+struct LaneMaskProperty {
+  const char* name;
+  const char* nick;
+  const char* meaning;
+  int max;
+  int vg::LaneMaskOptions::*field;
+};
+
+const LaneMaskProperty kLaneMaskProperties[kLaneMaskPropertyCount] = {
+    {"white-s-max", "White S max", "White paint has HSV saturation at most this", 255,
+     &vg::LaneMaskOptions::white_s_max},
+    {"white-v-min", "White V min", "White paint has HSV value at least this", 255,
+     &vg::LaneMaskOptions::white_v_min},
+    {"yellow-h-min", "Yellow H min", "Yellow paint has HSV hue at least this (OpenCV's 0..180)", 180,
+     &vg::LaneMaskOptions::yellow_h_min},
+    {"yellow-h-max", "Yellow H max", "Yellow paint has HSV hue at most this (OpenCV's 0..180)", 180,
+     &vg::LaneMaskOptions::yellow_h_max},
+    {"yellow-s-min", "Yellow S min", "Yellow paint has HSV saturation at least this", 255,
+     &vg::LaneMaskOptions::yellow_s_min},
+    {"yellow-v-min", "Yellow V min", "Yellow paint has HSV value at least this", 255,
+     &vg::LaneMaskOptions::yellow_v_min},
+    {"gradient-min", "Gradient min",
+     "Also paint: pixels whose horizontal gradient of V (Sobel 3x3) is at least this (faint, worn "
+     "paint); 0 = colour only",
+     2040, &vg::LaneMaskOptions::gradient_min},
+};
+
+}  // namespace
+
+void install_lane_mask_properties(GObjectClass* klass, guint first_id, const char* condition) {
+  static const vg::LaneMaskOptions defaults{};
+  for (guint i = 0; i < kLaneMaskPropertyCount; ++i) {
+    const LaneMaskProperty& p = kLaneMaskProperties[i];
+    const std::string meaning = std::string(condition) + p.meaning;  // param_int interns it
+    g_object_class_install_property(klass, first_id + i,
+                                    param_int(p.name, p.nick, meaning.c_str(), 0, p.max, defaults.*p.field));
+  }
+}
+
+bool set_lane_mask_property(vg::LaneMaskOptions& options, guint first_id, guint id, const GValue* value) {
+  if (id < first_id || id >= first_id + kLaneMaskPropertyCount) return false;
+  options.*kLaneMaskProperties[id - first_id].field = g_value_get_int(value);
+  return true;
+}
+
+bool get_lane_mask_property(const vg::LaneMaskOptions& options, guint first_id, guint id, GValue* value) {
+  if (id < first_id || id >= first_id + kLaneMaskPropertyCount) return false;
+  g_value_set_int(value, options.*kLaneMaskProperties[id - first_id].field);
+  return true;
 }
 
 }  // namespace vgst
