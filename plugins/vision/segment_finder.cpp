@@ -195,7 +195,10 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
 std::vector<Segment> SegmentFinder::in_frame(const cv::Mat& gray) const {
   CV_Assert(gray.type() == CV_8UC1);
   const int longest = std::max(gray.cols, gray.rows);
-  const double scale = longest > params_.frame_max_side ? double(params_.frame_max_side) / longest : 1.0;
+  // A whole factor: INTER_AREA is a plain block average then, several times
+  // cheaper than at a fractional scale.
+  const int factor = (longest + params_.frame_max_side - 1) / params_.frame_max_side;
+  const double scale = 1.0 / std::max(1, factor);
   cv::Mat small, dx, dy, edges;
   if (scale < 1.0)
     cv::resize(gray, small, {}, scale, scale, cv::INTER_AREA);
