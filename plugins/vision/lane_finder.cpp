@@ -221,16 +221,14 @@ LaneLine LaneFinder::make_line(const Track& track) const {
   line.n_pixels = track.n_pixels;
   const int h = warp_.size.height;
   constexpr int kPoints = 20;
-  std::vector<cv::Point2f> image_points;
   for (int i = 0; i < kPoints; ++i) {
     const double up = (h - 1) * i / (kPoints - 1.0);
     line.points.push_back(warp_.birds_eye_to_frame(
         {static_cast<float>(px.at(up)), static_cast<float>(h - 1 - up)}));
-    // x as a function of y for the image fit
-    image_points.emplace_back(line.points.back().x, line.points.back().y);
   }
   const double scale = 1.0 / std::max(1, warp_.frame_size.height);
-  if (auto fit = fit_polynomial(image_points, true, scale)) line.fit_image = *fit;
+  // The points are (x, y): fitted as x of y, like the bird's-eye fit.
+  if (auto fit = fit_polynomial(line.points, true, scale)) line.fit_image = *fit;
   return line;
 }
 
@@ -245,7 +243,8 @@ std::optional<Lanes> LaneFinder::find(const cv::Mat& frame) {
   cv::remap(bgr, birds_eye_, birds_eye_map1_, birds_eye_map2_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
   make_lane_mask(birds_eye_, birds_eye_mask_options_, birds_eye_mask_);
 
-  // Seeds: the near-field line's foot, else the strongest column of the near half.
+  // Seeds: the near-field line's foot, else the paint nearest the car in the
+  // near half of the view, else a nominal lane.
   const int w = birds_eye_mask_.cols, h = birds_eye_mask_.rows;
   const double vehicle = warp_.vehicle_x_px, reach = 1.5 * warp_.lane_px;
   double seeds[2] = {vehicle - 0.5 * warp_.lane_px, vehicle + 0.5 * warp_.lane_px};
