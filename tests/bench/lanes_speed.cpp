@@ -1,5 +1,7 @@
 // Lane finder speed per 960x540 frame on one core (cv::setNumThreads(1)):
-// the whole vg::LaneFinder::find, its main steps timed alone, and beside it,
+// the whole vg::LaneFinder::find, two of its steps' OpenCV work timed alone
+// (warpPerspective, which its remap tables replace; the colour mask without
+// the ridge), and beside it,
 // measured in the same run, the classic Python-report pipeline's OpenCV calls
 // (gray, 5x5 blur, Canny, region mask, probabilistic Hough on the whole frame).
 // Frames: solidWhiteRight.mp4 from ../shared/media (VGUIDE_SHARED_MEDIA), else
@@ -111,8 +113,8 @@ int main(int argc, char** argv) {
   const double reference = whole.mean();
   std::printf("  lane found in %d of %zu frames\n", found, frames.size() * repeats);
   print("LaneFinder::find (end to end)", whole, reference);
-  print("  warpPerspective (remap replaces it)", warping, reference);
-  print("  of which: bird's-eye colour mask", masking, reference);
+  print("  warpPerspective, for scale", warping, reference);
+  print("  colour mask of the view", masking, reference);
   print("report pipeline (Canny + Hough)", report, reference);
   std::printf("  target: <= 3 ms per frame end to end: %s\n", reference <= 3.0 ? "met" : "NOT met");
   return 0;
