@@ -6,6 +6,7 @@ vgvision_sources = files(
   'segment_finder.cpp',
   'line_joiner.cpp',
   'pattern_matcher.cpp',
+  'figure_template.cpp',
   'landing_detector.cpp',
 )
 

@@ -1,5 +1,7 @@
 #include "pattern_matcher.h"
 
+#include "figure_template.h"
+
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -404,6 +406,21 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
     std::vector<Detection> here;
     if (params_.cross) m.match_cross(here);
     if (params_.triangles) m.match_triangles(here);
+    if (here.empty() && ellipses[e].mean_radius() < params_.far_ring_radius) {
+      // A far ring: its figure's edges are too short for lines, so the figure
+      // is compared with the drawing; at this size the ring's centre is the
+      // pattern's to a fraction of a pixel (perspective shifts it by r^2/f).
+      const auto m = match_figure(gray, ellipses[e], params_.cross, params_.triangles, params_.min_contrast);
+      if (m && m->correlation >= params_.min_correlation) {
+        Detection d;
+        d.pattern = m->pattern;
+        d.center = ellipses[e].center;
+        if (m->pattern == Pattern::Triangles) d.heading_deg = m->heading_deg;
+        d.region = int(e);
+        d.score = m->correlation;
+        here.push_back(d);
+      }
+    }
     for (Detection& d : here) {
       d.radius_px = ellipses[e].mean_radius();
       d.center = fuse_with_ring_center(d, ellipses[e], frame);
