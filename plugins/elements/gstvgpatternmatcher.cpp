@@ -35,6 +35,8 @@ enum {
   PROP_MIN_SCORE,
   PROP_FRAME_MIN_SIZE,
   PROP_MIN_CONTRAST,
+  PROP_FAR_RING_RADIUS,
+  PROP_MIN_CORRELATION,
 };
 
 struct _GstVgPatternMatcher {
@@ -88,6 +90,12 @@ gst_vg_pattern_matcher_set_property (GObject * object, guint prop_id,
     case PROP_MIN_CONTRAST:
       self->settings.min_contrast = g_value_get_float (value);
       break;
+    case PROP_FAR_RING_RADIUS:
+      self->settings.far_ring_radius = g_value_get_float (value);
+      break;
+    case PROP_MIN_CORRELATION:
+      self->settings.min_correlation = g_value_get_float (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -117,6 +125,12 @@ gst_vg_pattern_matcher_get_property (GObject * object, guint prop_id, GValue * v
       break;
     case PROP_MIN_CONTRAST:
       g_value_set_float (value, self->settings.min_contrast);
+      break;
+    case PROP_FAR_RING_RADIUS:
+      g_value_set_float (value, self->settings.far_ring_radius);
+      break;
+    case PROP_MIN_CORRELATION:
+      g_value_set_float (value, self->settings.min_correlation);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -232,6 +246,15 @@ gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
           "Gray levels a figure's ink must lie below the paper around it", 0.f, 255.f,
           DEFAULT_MIN_CONTRAST));
 
+  g_object_class_install_property (gobject_class, PROP_FAR_RING_RADIUS,
+      vgst::param_float ("far-ring-radius", "Far ring radius",
+          "Rings smaller than this (mean radius, px) also have their figure compared "
+          "with the drawing at every rotation, their edges being too short for lines "
+          "(0 = never)", 0.f, 1000.f, kDefaults.far_ring_radius));
+  g_object_class_install_property (gobject_class, PROP_MIN_CORRELATION,
+      vgst::param_float ("min-correlation", "Minimum correlation",
+          "A far ring's figure must match the drawing with at least this normalised "
+          "cross-correlation", -1.f, 1.f, kDefaults.min_correlation));
   gst_element_class_set_static_metadata (element_class, "vguide pattern matcher",
       "Filter/Analyzer/Video",
       "Landing stage 5: finds the cross and triangles patterns and their heading",

@@ -37,3 +37,7 @@ test('mavlink', executable('test_mavlink', 'test_mavlink.cpp', dependencies : [v
 # lanes: the lane finder on generated roads with truth, and over frames
 test('lanes', executable('test_lanes', 'test_lanes.cpp', dependencies : [vgroad_dep, gtest_dep]),
   suite : 'unit', env : test_env, timeout : 120)
+
+# far rings: pads a few tens of pixels across, the figure compared with the drawing
+test('far-rings', executable('test_far_rings', 'test_far_rings.cpp', dependencies : [vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'unit', env : test_env)
