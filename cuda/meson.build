@@ -1,1 +1,36 @@
-# cuda: see the README in this folder
+# cuda: the CUDA variants of the stages (issue 4); see README.md in this folder.
+# Defines have_vgcuda and vgcuda_dep (a not-found dependency without CUDA).
+cuda_opt = get_option('cuda')
+have_vgcuda = false
+vgcuda_dep = dependency('', required : false)
+
+if add_languages('cuda', required : cuda_opt, native : false)
+  # An explicit list: meson's 'Common' arch list names architectures CUDA 13 dropped.
+  vgcuda_arch_args = [
+    '-gencode=arch=compute_75,code=sm_75',
+    '-gencode=arch=compute_80,code=sm_80',
+    '-gencode=arch=compute_86,code=sm_86',
+    '-gencode=arch=compute_89,code=sm_89',
+    '-gencode=arch=compute_90,code=sm_90',
+    '-gencode=arch=compute_90,code=compute_90',
+  ]
+  cudart_dep = dependency('cuda', modules : ['cudart'], required : cuda_opt)
+  if cudart_dep.found()
+    vgcuda_lib = static_library('vgcuda',
+      'cuda_binarize.cu',
+      'kernels/binarize_kernels.cu',
+      cuda_args : vgcuda_arch_args + ['-DGST_USE_UNSTABLE_API', '-O3'],
+      override_options : ['cuda_std=c++17'],
+      dependencies : [cudart_dep],
+      pic : true)
+    vgcuda_dep = declare_dependency(link_with : vgcuda_lib,
+      include_directories : include_directories('.'),
+      dependencies : [cudart_dep])
+    have_vgcuda = true
+  endif
+endif
+
+# The per-thread functions alone, for the grid tests that run without a GPU.
+vgcuda_ops_dep = declare_dependency(include_directories : include_directories('.'))
+
+summary({'CUDA stages (vgcuda)' : have_vgcuda}, section : 'Features')

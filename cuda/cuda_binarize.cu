@@ -1,0 +1,166 @@
+#include "cuda_binarize.h"
+
+#include <cuda_runtime.h>
+
+#include "kernels/binarize_kernels.cuh"
+
+namespace vg::cuda {
+namespace {
+
+std::string cuda_error(const char* what, cudaError_t err) {
+  return std::string(what) + ": " + cudaGetErrorString(err);
+}
+
+struct DeviceBuffer {
+  void* ptr = nullptr;
+  size_t bytes = 0;
+  ~DeviceBuffer() { cudaFree(ptr); }
+  // Grows only: a pool of one, reused for every frame of the same size or smaller.
+  cudaError_t reserve(size_t wanted) {
+    if (wanted <= bytes) return cudaSuccess;
+    cudaFree(ptr);
+    ptr = nullptr;
+    bytes = 0;
+    const cudaError_t err = cudaMalloc(&ptr, wanted);
+    if (err == cudaSuccess) bytes = wanted;
+    return err;
+  }
+  template <typename T>
+  T* as() const { return static_cast<T*>(ptr); }
+};
+
+cuda_ops::PackedLayout packed_layout(FrameLayout layout) {
+  switch (layout) {
+    case FrameLayout::Gray8: return {1, 0};
+    case FrameLayout::RGB: return {3, 0};
+    case FrameLayout::BGR: return {3, 2};
+    case FrameLayout::RGBA: return {4, 0};
+    case FrameLayout::BGRA: return {4, 2};
+  }
+  return {1, 0};
+}
+
+}  // namespace
+
+std::string device_problem() {
+  int count = 0;
+  const cudaError_t err = cudaGetDeviceCount(&count);
+  if (err != cudaSuccess)
+    return std::string("no CUDA device (") + cudaGetErrorString(err) + "): use vgbinarize or device=cpu";
+  if (count == 0) return "no CUDA device: use vgbinarize or device=cpu";
+  return {};
+}
+
+struct CudaBinarizer::DeviceState {
+  cudaStream_t stream = nullptr;
+  DeviceBuffer frame, gray, rows, blurred, mask, hist, threshold;
+  int width = 0, height = 0;
+  ~DeviceState() {
+    if (stream) cudaStreamDestroy(stream);
+  }
+};
+
+CudaBinarizer::CudaBinarizer(CudaBinarizeParams params) : params_(params) {}
+CudaBinarizer::~CudaBinarizer() = default;
+
+const uint8_t* CudaBinarizer::device_mask() const { return state_ ? state_->mask.as<uint8_t>() : nullptr; }
+
+bool CudaBinarizer::run(const HostFrame& frame, std::string& error) {
+  cuda_ops::GaussianTaps taps;
+  const int side = params_.blur_size > 1 ? (params_.blur_size | 1) : 1;
+  if (!cuda_ops::gaussian_taps(side, params_.blur_sigma, taps)) {
+    error = "blur-size " + std::to_string(params_.blur_size) + " is wider than the CUDA kernels take (31)";
+    return false;
+  }
+  if (frame.width <= 0 || frame.height <= 0 || !frame.data) {
+    error = "empty frame";
+    return false;
+  }
+  if (!state_) {
+    error = device_problem();
+    if (!error.empty()) return false;
+    auto state = std::make_unique<DeviceState>();
+    if (cudaError_t err = cudaStreamCreateWithFlags(&state->stream, cudaStreamNonBlocking); err != cudaSuccess) {
+      error = cuda_error("cudaStreamCreate", err);
+      return false;
+    }
+    state_ = std::move(state);
+  }
+  DeviceState& s = *state_;
+  const cuda_ops::PackedLayout layout = packed_layout(frame.layout);
+  const size_t row_bytes = static_cast<size_t>(frame.width) * layout.channels;
+  const size_t pixels = static_cast<size_t>(frame.width) * frame.height;
+  for (auto [buffer, bytes] : {std::pair{&s.frame, row_bytes * frame.height}, std::pair{&s.gray, pixels},
+                               std::pair{&s.rows, pixels * sizeof(float)}, std::pair{&s.blurred, pixels},
+                               std::pair{&s.mask, pixels}, std::pair{&s.hist, 256 * sizeof(unsigned int)},
+                               std::pair{&s.threshold, sizeof(int)}})
+    if (cudaError_t err = buffer->reserve(bytes); err != cudaSuccess) {
+      error = cuda_error("cudaMalloc", err);
+      return false;
+    }
+  s.width = frame.width;
+  s.height = frame.height;
+
+  const int count = static_cast<int>(pixels);
+  cudaMemcpy2DAsync(s.frame.ptr, row_bytes, frame.data, frame.stride, row_bytes, frame.height,
+                    cudaMemcpyHostToDevice, s.stream);
+  // A gray frame needs no conversion: blur it where it landed.
+  const uint8_t* gray = s.frame.as<uint8_t>();
+  if (layout.channels != 1) {
+    cuda_kernels::launch_gray(s.frame.as<uint8_t>(), static_cast<int>(row_bytes), layout, s.gray.as<uint8_t>(),
+                              frame.width, frame.height, s.stream);
+    gray = s.gray.as<uint8_t>();
+  }
+  const uint8_t* blurred = gray;
+  if (taps.count > 1) {
+    cuda_kernels::launch_blur(gray, s.rows.as<float>(), s.blurred.as<uint8_t>(), frame.width, frame.height, taps,
+                              s.stream);
+    blurred = s.blurred.as<uint8_t>();
+  } else {
+    cudaMemcpyAsync(s.blurred.ptr, gray, pixels, cudaMemcpyDeviceToDevice, s.stream);
+  }
+  cudaMemsetAsync(s.hist.ptr, 0, 256 * sizeof(unsigned int), s.stream);
+  cuda_kernels::launch_histogram(blurred, count, s.hist.as<unsigned int>(), s.stream);
+  cuda_kernels::launch_otsu(s.hist.as<unsigned int>(), count, s.threshold.as<int>(), s.stream);
+  cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, s.mask.as<uint8_t>(),
+                                 s.stream);
+  // The only copy back per frame: four bytes, the level (the mask stays on the device).
+  cudaMemcpyAsync(&threshold_, s.threshold.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
+  if (cudaError_t err = cudaStreamSynchronize(s.stream); err != cudaSuccess) {
+    error = cuda_error("binarize kernels", err);
+    return false;
+  }
+  if (cudaError_t err = cudaGetLastError(); err != cudaSuccess) {
+    error = cuda_error("binarize kernels", err);
+    return false;
+  }
+  return true;
+}
+
+namespace {
+bool download(const DeviceBuffer& buffer, int width, int height, cudaStream_t stream, uint8_t* out, int stride,
+              std::string& error) {
+  if (!buffer.ptr) {
+    error = "no frame binarized yet";
+    return false;
+  }
+  cudaMemcpy2DAsync(out, stride, buffer.ptr, width, width, height, cudaMemcpyDeviceToHost, stream);
+  if (cudaError_t err = cudaStreamSynchronize(stream); err != cudaSuccess) {
+    error = cuda_error("download", err);
+    return false;
+  }
+  return true;
+}
+}  // namespace
+
+bool CudaBinarizer::download_mask(uint8_t* mask, int stride, std::string& error) const {
+  if (!state_) return error = "no frame binarized yet", false;
+  return download(state_->mask, state_->width, state_->height, state_->stream, mask, stride, error);
+}
+
+bool CudaBinarizer::download_blurred(uint8_t* blurred, int stride, std::string& error) const {
+  if (!state_) return error = "no frame binarized yet", false;
+  return download(state_->blurred, state_->width, state_->height, state_->stream, blurred, stride, error);
+}
+
+}  // namespace vg::cuda

@@ -1,0 +1,56 @@
+// The binarize stage on the GPU (Otsu's method only, for now): the frame is
+// uploaded once, gray, blur, histogram, Otsu and the threshold run on one CUDA
+// stream, and the mask stays in device memory until asked for. Plain C++: no
+// CUDA header needed to use it.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace vg::cuda {
+
+// Empty when a CUDA device answers; else what is wrong, in words a user can act on.
+std::string device_problem();
+
+enum class FrameLayout { Gray8, RGB, BGR, RGBA, BGRA };  // Gray8 also stands for the luma plane of I420/NV12
+
+struct HostFrame {
+  FrameLayout layout = FrameLayout::Gray8;
+  int width = 0, height = 0;
+  const uint8_t* data = nullptr;
+  int stride = 0;  // bytes per row
+};
+
+struct CudaBinarizeParams {
+  int blur_size = 3;        // Gaussian kernel side (odd, up to 31; 0 or 1 = no blur), as vg::BinarizeParams
+  double blur_sigma = 0.0;  // 0 = derived from the size, as OpenCV does
+  bool invert = false;      // light ink on a dark pad
+};
+
+class CudaBinarizer {
+ public:
+  explicit CudaBinarizer(CudaBinarizeParams params = {});
+  ~CudaBinarizer();
+  CudaBinarizer(const CudaBinarizer&) = delete;
+  CudaBinarizer& operator=(const CudaBinarizer&) = delete;
+
+  // Binarizes one frame; the device buffers are allocated on the first frame
+  // (and again only when the size grows), then reused. Returns false with
+  // `error` set (no CUDA device, bad parameters, a CUDA failure); never throws.
+  bool run(const HostFrame& frame, std::string& error);
+
+  // The last frame's results. The mask is width*height bytes, 255 = ink.
+  bool download_mask(uint8_t* mask, int stride, std::string& error) const;
+  bool download_blurred(uint8_t* blurred, int stride, std::string& error) const;
+  int threshold() const { return threshold_; }
+  const uint8_t* device_mask() const;  // for the next CUDA stage; valid until the next run
+
+ private:
+  struct DeviceState;
+  CudaBinarizeParams params_;
+  std::unique_ptr<DeviceState> state_;
+  int threshold_ = -1;
+};
+
+}  // namespace vg::cuda

@@ -1,0 +1,89 @@
+#include "binarize_kernels.cuh"
+
+namespace vg::cuda_kernels {
+namespace {
+
+constexpr int kBlock = 256;
+
+int grid_for(long count) {
+  const long blocks = (count + kBlock - 1) / kBlock;
+  return static_cast<int>(blocks < 4096 ? (blocks > 0 ? blocks : 1) : 4096);
+}
+
+__global__ void gray_kernel(const uint8_t* src, int src_stride, cuda_ops::PackedLayout layout, uint8_t* gray,
+                            int width, int height) {
+  const long count = static_cast<long>(width) * height;
+  for (long i = blockIdx.x * static_cast<long>(blockDim.x) + threadIdx.x; i < count;
+       i += static_cast<long>(gridDim.x) * blockDim.x)
+    gray[i] = cuda_ops::gray_at(src, src_stride, layout, static_cast<int>(i % width), static_cast<int>(i / width));
+}
+
+__global__ void blur_row_kernel(const uint8_t* gray, float* rows, int width, int height,
+                                cuda_ops::GaussianTaps taps) {
+  const long count = static_cast<long>(width) * height;
+  for (long i = blockIdx.x * static_cast<long>(blockDim.x) + threadIdx.x; i < count;
+       i += static_cast<long>(gridDim.x) * blockDim.x)
+    rows[i] = cuda_ops::blur_row_at(gray, width, width, taps, static_cast<int>(i % width), static_cast<int>(i / width));
+}
+
+__global__ void blur_column_kernel(const float* rows, uint8_t* blurred, int width, int height,
+                                   cuda_ops::GaussianTaps taps) {
+  const long count = static_cast<long>(width) * height;
+  for (long i = blockIdx.x * static_cast<long>(blockDim.x) + threadIdx.x; i < count;
+       i += static_cast<long>(gridDim.x) * blockDim.x)
+    blurred[i] = cuda_ops::blur_column_at(rows, width, height, taps, static_cast<int>(i % width),
+                                          static_cast<int>(i / width));
+}
+
+// Per-block bins in shared memory first, so the global atomics are 256 a block.
+__global__ void histogram_kernel(const uint8_t* image, int count, unsigned int* hist) {
+  __shared__ unsigned int local[256];
+  for (int b = threadIdx.x; b < 256; b += blockDim.x) local[b] = 0;
+  __syncthreads();
+  for (int i = blockIdx.x * blockDim.x + threadIdx.x; i < count; i += gridDim.x * blockDim.x)
+    atomicAdd(&local[image[i]], 1u);
+  __syncthreads();
+  for (int b = threadIdx.x; b < 256; b += blockDim.x)
+    if (local[b]) atomicAdd(&hist[b], local[b]);
+}
+
+__global__ void otsu_kernel(const unsigned int* hist, int count, int* threshold) {
+  if (blockIdx.x == 0 && threadIdx.x == 0) *threshold = cuda_ops::otsu_threshold(hist, count);
+}
+
+__global__ void threshold_kernel(const uint8_t* image, int count, const int* threshold, bool invert, uint8_t* mask) {
+  const int t = *threshold;
+  for (int i = blockIdx.x * blockDim.x + threadIdx.x; i < count; i += gridDim.x * blockDim.x)
+    mask[i] = cuda_ops::threshold_at(image[i], t, invert);
+}
+
+}  // namespace
+
+void launch_gray(const uint8_t* src, int src_stride, cuda_ops::PackedLayout layout, uint8_t* gray, int width,
+                 int height, cudaStream_t stream) {
+  gray_kernel<<<grid_for(static_cast<long>(width) * height), kBlock, 0, stream>>>(src, src_stride, layout, gray,
+                                                                                  width, height);
+}
+
+void launch_blur(const uint8_t* gray, float* rows, uint8_t* blurred, int width, int height,
+                 const cuda_ops::GaussianTaps& taps, cudaStream_t stream) {
+  const int grid = grid_for(static_cast<long>(width) * height);
+  blur_row_kernel<<<grid, kBlock, 0, stream>>>(gray, rows, width, height, taps);
+  blur_column_kernel<<<grid, kBlock, 0, stream>>>(rows, blurred, width, height, taps);
+}
+
+void launch_histogram(const uint8_t* image, int count, unsigned int* hist, cudaStream_t stream) {
+  const int grid = grid_for(count) < 256 ? grid_for(count) : 256;
+  histogram_kernel<<<grid, kBlock, 0, stream>>>(image, count, hist);
+}
+
+void launch_otsu(const unsigned int* hist, int count, int* threshold, cudaStream_t stream) {
+  otsu_kernel<<<1, 1, 0, stream>>>(hist, count, threshold);
+}
+
+void launch_threshold(const uint8_t* image, int count, const int* threshold, bool invert, uint8_t* mask,
+                      cudaStream_t stream) {
+  threshold_kernel<<<grid_for(count), kBlock, 0, stream>>>(image, count, threshold, invert, mask);
+}
+
+}  // namespace vg::cuda_kernels

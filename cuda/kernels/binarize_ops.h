@@ -1,0 +1,130 @@
+// One thread's work for each binarize kernel, written once for the device and
+// the host: the kernels in binarize_kernels.cu are loops over these, and the
+// grid tests (tests/cuda/test_binarize_grid.cpp) run them on the CPU over the
+// whole image and compare with vg::Binarizer. No CUDA header is needed here,
+// so plain g++ compiles this file.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#ifdef __CUDACC__
+#define VG_HD __host__ __device__
+#else
+#define VG_HD
+#endif
+
+namespace vg::cuda_ops {
+
+// The widest blur the kernels take: 31 taps (OpenCV's default sigma for that
+// side is 5; wider blurs erase the pattern's thin strokes anyway).
+constexpr int kMaxTaps = 31;
+
+// A packed frame: 1 (GRAY8, or the luma plane of I420/NV12), 3 or 4 bytes a pixel.
+struct PackedLayout {
+  int channels = 1;
+  int red_index = 0;  // 0 for RGB/RGBA/RGBx, 2 for BGR/BGRA/BGRx
+};
+
+// Gaussian weights by value, so a kernel gets them as an argument.
+struct GaussianTaps {
+  int count = 1;  // odd; 1 = no blur
+  float weight[kMaxTaps] = {1.f};
+};
+
+VG_HD inline int clamp_index(int i, int n) { return i < 0 ? 0 : (i >= n ? n - 1 : i); }
+
+// OpenCV's RGB2GRAY for 8 bits (RY15, GY15, BY15 in its color.hpp): BT.601
+// weights in 15-bit fixed point, rounded.
+VG_HD inline uint8_t rgb_to_gray(int r, int g, int b) {
+  return static_cast<uint8_t>((r * 9798 + g * 19235 + b * 3735 + (1 << 14)) >> 15);
+}
+
+// Gray of pixel (x, y) of a packed frame.
+VG_HD inline uint8_t gray_at(const uint8_t* src, int stride, PackedLayout layout, int x, int y) {
+  const uint8_t* p = src + static_cast<long>(y) * stride + static_cast<long>(x) * layout.channels;
+  if (layout.channels == 1) return p[0];
+  return rgb_to_gray(p[layout.red_index], p[1], p[2 - layout.red_index]);
+}
+
+// First pass of the separable blur: along the row, borders replicated (as
+// Binarizer's cv::BORDER_REPLICATE), kept in float for the second pass.
+VG_HD inline float blur_row_at(const uint8_t* gray, int stride, int width, const GaussianTaps& taps, int x, int y) {
+  const uint8_t* row = gray + static_cast<long>(y) * stride;
+  const int radius = taps.count / 2;
+  float sum = 0.f;
+  for (int k = 0; k < taps.count; ++k) sum += taps.weight[k] * row[clamp_index(x + k - radius, width)];
+  return sum;
+}
+
+// Second pass: along the column of the first pass's output, rounded to 8 bits.
+VG_HD inline uint8_t blur_column_at(const float* rows, int width, int height, const GaussianTaps& taps, int x, int y) {
+  const int radius = taps.count / 2;
+  float sum = 0.f;
+  for (int k = 0; k < taps.count; ++k)
+    sum += taps.weight[k] * rows[static_cast<long>(clamp_index(y + k - radius, height)) * width + x];
+  const int v = static_cast<int>(sum + 0.5f);
+  return static_cast<uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+}
+
+// Otsu's threshold from a 256-bin histogram of `total` pixels: the same
+// arithmetic as OpenCV's getThreshVal_Otsu_8u, so one histogram gives one
+// answer on both sides. Ink is at or below the returned level.
+VG_HD inline int otsu_threshold(const unsigned int* hist, double total) {
+  const double scale = 1.0 / total;
+  double mu = 0;
+  for (int i = 0; i < 256; ++i) mu += i * static_cast<double>(hist[i]);
+  mu *= scale;
+  const double eps = 1.1920928955078125e-07;  // FLT_EPSILON, as OpenCV
+  double mu1 = 0, q1 = 0, max_sigma = 0;
+  int best = 0;
+  for (int i = 0; i < 256; ++i) {
+    const double p_i = hist[i] * scale;
+    mu1 *= q1;
+    q1 += p_i;
+    const double q2 = 1.0 - q1;
+    if ((q1 < q2 ? q1 : q2) < eps || (q1 > q2 ? q1 : q2) > 1.0 - eps) continue;
+    mu1 = (mu1 + i * p_i) / q1;
+    const double mu2 = (mu - q1 * mu1) / q2;
+    const double sigma = q1 * q2 * (mu1 - mu2) * (mu1 - mu2);
+    if (sigma > max_sigma) max_sigma = sigma, best = i;
+  }
+  return best;
+}
+
+// The mask: 255 for ink (at or below the threshold; above it with `invert`),
+// as cv::threshold with THRESH_BINARY_INV (THRESH_BINARY).
+VG_HD inline uint8_t threshold_at(uint8_t value, int threshold, bool invert) {
+  const bool above = value > threshold;
+  return (above == invert) ? 255 : 0;
+}
+
+// OpenCV's getGaussianKernel for CV_32F: its fixed table for sides up to 9
+// with sigma <= 0, else the sampled Gaussian, normalised. Returns false when
+// `size` is even or wider than kMaxTaps.
+inline bool gaussian_taps(int size, double sigma, GaussianTaps& taps) {
+  if (size < 1 || size % 2 == 0 || size > kMaxTaps) return false;
+  static const float small[5][9] = {
+      {1.f},
+      {0.25f, 0.5f, 0.25f},
+      {0.0625f, 0.25f, 0.375f, 0.25f, 0.0625f},
+      {0.03125f, 0.109375f, 0.21875f, 0.28125f, 0.21875f, 0.109375f, 0.03125f},
+      {0.015625f, 0.05078125f, 0.1171875f, 0.19921875f, 0.234375f, 0.19921875f, 0.1171875f, 0.05078125f, 0.015625f}};
+  taps.count = size;
+  if (size <= 9 && sigma <= 0) {
+    for (int i = 0; i < size; ++i) taps.weight[i] = small[size / 2][i];
+    return true;
+  }
+  const double s = sigma > 0 ? sigma : ((size - 1) * 0.5 - 1) * 0.3 + 0.8;
+  const double scale2 = -0.5 / (s * s);
+  double w[kMaxTaps], sum = 0;
+  for (int i = 0; i < size; ++i) {
+    const double x = i - (size - 1) * 0.5;
+    w[i] = std::exp(scale2 * x * x);
+    sum += w[i];
+  }
+  for (int i = 0; i < size; ++i) taps.weight[i] = static_cast<float>(w[i] / sum);
+  return true;
+}
+
+}  // namespace vg::cuda_ops

@@ -1,0 +1,12 @@
+# tests/cuda: the CUDA stages (issue 4). The grid tests run the kernels'
+# per-thread functions on the CPU and always run; the device tests skip
+# without a GPU ("no CUDA device: skipped").
+test('cuda-binarize-grid', executable('test_cuda_binarize_grid', 'test_binarize_grid.cpp',
+    dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'cuda', env : test_env, timeout : 120)
+
+if have_vgcuda
+  test('cuda-binarize-device', executable('test_cuda_binarize_device', 'test_binarize_device.cpp',
+      dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+    suite : 'cuda', env : test_env, timeout : 120)
+endif

@@ -1,0 +1,147 @@
+// The binarize kernels' per-thread functions (cuda/kernels/binarize_ops.h)
+// run on the CPU over the whole image grid, as the kernels would, against
+// OpenCV and vg::Binarizer. Needs no GPU, so every CI run checks the logic.
+#include "kernels/binarize_ops.h"
+
+#include "binarize_compare.h"
+#include "scene/scene.h"
+#include "vision/binarize.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <vector>
+
+using namespace vg;
+namespace ops = vg::cuda_ops;
+
+namespace {
+
+cv::Mat scene_bgr(float tilt_deg, float noise, float gradient, uint32_t seed = 1) {
+  media::SceneParams p;
+  p.diameter_px = 160.f;
+  p.tilt_deg = tilt_deg;
+  p.noise_sigma = noise;
+  p.gradient = gradient;
+  p.seed = seed;
+  return media::render_scene(p).image;
+}
+
+// The gray kernel, one call a thread.
+cv::Mat grid_gray(const cv::Mat& packed, ops::PackedLayout layout) {
+  cv::Mat gray(packed.size(), CV_8UC1);
+  for (int y = 0; y < packed.rows; ++y)
+    for (int x = 0; x < packed.cols; ++x)
+      gray.at<uint8_t>(y, x) = ops::gray_at(packed.data, static_cast<int>(packed.step), layout, x, y);
+  return gray;
+}
+
+// The two blur kernels, one call a thread each.
+cv::Mat grid_blur(const cv::Mat& gray, const ops::GaussianTaps& taps) {
+  std::vector<float> rows(gray.total());
+  for (int y = 0; y < gray.rows; ++y)
+    for (int x = 0; x < gray.cols; ++x)
+      rows[y * gray.cols + x] = ops::blur_row_at(gray.data, static_cast<int>(gray.step), gray.cols, taps, x, y);
+  cv::Mat blurred(gray.size(), CV_8UC1);
+  for (int y = 0; y < gray.rows; ++y)
+    for (int x = 0; x < gray.cols; ++x)
+      blurred.at<uint8_t>(y, x) = ops::blur_column_at(rows.data(), gray.cols, gray.rows, taps, x, y);
+  return blurred;
+}
+
+// The histogram, Otsu and threshold kernels.
+cuda_test::BinarizeOutput grid_binarize(const cv::Mat& gray, int blur_size, double blur_sigma, bool invert) {
+  cuda_test::BinarizeOutput out;
+  ops::GaussianTaps taps;
+  EXPECT_TRUE(ops::gaussian_taps(blur_size | 1, blur_sigma, taps));
+  out.blurred = grid_blur(gray, taps);
+  unsigned int hist[256] = {0};
+  for (int y = 0; y < gray.rows; ++y)
+    for (int x = 0; x < gray.cols; ++x) ++hist[out.blurred.at<uint8_t>(y, x)];
+  out.threshold = ops::otsu_threshold(hist, static_cast<double>(gray.total()));
+  out.mask.create(gray.size(), CV_8UC1);
+  for (int y = 0; y < gray.rows; ++y)
+    for (int x = 0; x < gray.cols; ++x)
+      out.mask.at<uint8_t>(y, x) = ops::threshold_at(out.blurred.at<uint8_t>(y, x), out.threshold, invert);
+  return out;
+}
+
+cuda_test::BinarizeOutput cpu_binarize(const cv::Mat& gray, int blur_size, double blur_sigma, bool invert) {
+  BinarizeParams params;
+  params.method = ThresholdMethod::Otsu;
+  params.blur_size = blur_size;
+  params.blur_sigma = blur_sigma;
+  params.invert = invert;
+  BinarizeResult result;
+  Binarizer(params).run(gray, result);
+  return {result.blurred, result.mask, static_cast<int>(result.threshold)};
+}
+
+}  // namespace
+
+TEST(CudaBinarizeGrid, GrayOfBgrAndRgbaIsOpenCvsExactly) {
+  const cv::Mat bgr = scene_bgr(30.f, 6.f, 0.5f);
+  cv::Mat expected, rgba;
+  cv::cvtColor(bgr, expected, cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(cv::countNonZero(grid_gray(bgr, {3, 2}) != expected), 0);
+  cv::cvtColor(bgr, rgba, cv::COLOR_BGR2RGBA);
+  EXPECT_EQ(cv::countNonZero(grid_gray(rgba, {4, 0}) != expected), 0);
+  EXPECT_EQ(cv::countNonZero(grid_gray(expected, {1, 0}) != expected), 0);
+}
+
+TEST(CudaBinarizeGrid, GaussianTapsAreOpenCvsKernel) {
+  for (int side : {1, 3, 5, 7, 9, 15, 31})
+    for (double sigma : {0.0, 1.2, 4.0}) {
+      ops::GaussianTaps taps;
+      ASSERT_TRUE(ops::gaussian_taps(side, sigma, taps));
+      const cv::Mat expected = cv::getGaussianKernel(side, sigma, CV_32F);
+      for (int i = 0; i < side; ++i)
+        EXPECT_NEAR(taps.weight[i], expected.at<float>(i), 1e-6) << "side " << side << " sigma " << sigma;
+    }
+  ops::GaussianTaps taps;
+  EXPECT_FALSE(ops::gaussian_taps(33, 0, taps));
+  EXPECT_FALSE(ops::gaussian_taps(4, 0, taps));
+}
+
+TEST(CudaBinarizeGrid, BlurIsWithinOneLevelOfBinarizersWithReplicatedBorders) {
+  cv::Mat gray;
+  cv::cvtColor(scene_bgr(40.f, 8.f, 0.6f), gray, cv::COLOR_BGR2GRAY);
+  for (int side : {3, 5, 7, 9, 15})
+    for (double sigma : {0.0, 2.0}) {
+      ops::GaussianTaps taps;
+      ASSERT_TRUE(ops::gaussian_taps(side, sigma, taps));
+      const cv::Mat expected = cpu_binarize(gray, side, sigma, false).blurred;
+      cv::Mat diff;
+      cv::absdiff(grid_blur(gray, taps), expected, diff);
+      double max_diff = 0;
+      cv::minMaxLoc(diff, nullptr, &max_diff);
+      EXPECT_LE(max_diff, 1.0) << "side " << side << " sigma " << sigma;
+    }
+}
+
+TEST(CudaBinarizeGrid, OtsuOfOneHistogramIsOpenCvsLevel) {
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    cv::Mat gray, mask;
+    cv::cvtColor(scene_bgr(20.f * seed, 5.f * seed, 0.3f * seed, seed), gray, cv::COLOR_BGR2GRAY);
+    unsigned int hist[256] = {0};
+    for (int y = 0; y < gray.rows; ++y)
+      for (int x = 0; x < gray.cols; ++x) ++hist[gray.at<uint8_t>(y, x)];
+    const double expected = cv::threshold(gray, mask, 0, 255, cv::THRESH_BINARY_INV | cv::THRESH_OTSU);
+    EXPECT_EQ(ops::otsu_threshold(hist, static_cast<double>(gray.total())), static_cast<int>(expected));
+  }
+  unsigned int flat[256] = {0};
+  flat[100] = 50;  // one grey level: no split, as OpenCV answers 0
+  EXPECT_EQ(ops::otsu_threshold(flat, 50), 0);
+}
+
+TEST(CudaBinarizeGrid, MaskMatchesBinarizersOtsuOnTiltedNoisyPads) {
+  for (float tilt : {0.f, 45.f})
+    for (bool invert : {false, true})
+      for (int side : {3, 5}) {
+        cv::Mat gray;
+        cv::cvtColor(scene_bgr(tilt, 6.f, 0.5f), gray, cv::COLOR_BGR2GRAY);
+        EXPECT_TRUE(cuda_test::same_binarization(cpu_binarize(gray, side, 0.0, invert),
+                                                 grid_binarize(gray, side, 0.0, invert)))
+            << "tilt " << tilt << " invert " << invert << " blur " << side;
+      }
+}
