@@ -1,5 +1,7 @@
 #include "figure_template.h"
 
+#include "geometry.h"
+
 #include <array>
 #include <cmath>
 #include <vector>
@@ -92,15 +94,6 @@ const Bank& bank() {
     return k;
   }();
   return b;
-}
-
-float bilinear(const cv::Mat& g, cv::Point2f p) {
-  const int x0 = int(std::floor(p.x)), y0 = int(std::floor(p.y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= g.cols || y0 + 1 >= g.rows) return -1.f;
-  const float fx = p.x - float(x0), fy = p.y - float(y0);
-  const uint8_t* r0 = g.ptr<uint8_t>(y0) + x0;
-  const uint8_t* r1 = g.ptr<uint8_t>(y0 + 1) + x0;
-  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
 }
 
 // Best correlation over a bank of rotations, refined between steps by a

@@ -1,5 +1,7 @@
 #include "line_joiner.h"
 
+#include "geometry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -54,15 +56,6 @@ void fit_line(const std::vector<Segment>& segments, JoinedLine& line) {
   line.t1 = t1;
 }
 
-float bilinear(const cv::Mat& img, float x, float y) {
-  const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows) return -1.f;
-  const float fx = x - float(x0), fy = y - float(y0);
-  const uint8_t* r0 = img.ptr<uint8_t>(y0) + x0;
-  const uint8_t* r1 = img.ptr<uint8_t>(y0 + 1) + x0;
-  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
-}
-
 // Fits the line to the image's edge: at every pixel along it, the position of
 // the strongest intensity step across it (sub-pixel, from a parabola through
 // the derivative's peak), then a least-squares line through those positions
@@ -84,7 +77,7 @@ void refine_on_image(const cv::Mat& gray, float search, JoinedLine& line) {
     bool inside = true;
     for (int k = -half - 1; k <= half + 1 && inside; ++k) {
       const cv::Point2f q = p + (float(k) * kStep) * n;
-      profile[size_t(k + half + 1)] = bilinear(gray, q.x, q.y);
+      profile[size_t(k + half + 1)] = bilinear(gray, q);
       inside = profile[size_t(k + half + 1)] >= 0.f;
     }
     if (!inside) continue;
@@ -109,32 +102,15 @@ void refine_on_image(const cv::Mat& gray, float search, JoinedLine& line) {
   std::vector<cv::Point2f> kept;
   for (size_t i = 0; i < peaks.size(); ++i)
     if (signs[i] * polarity > 0.f) kept.push_back(peaks[i]);
-  for (float tolerance : {1.0f, 0.35f}) {
-    if (kept.size() < 4) return;
-    double mx = 0, my = 0;
-    for (const auto& q : kept) mx += q.x, my += q.y;
-    mx /= double(kept.size());
-    my /= double(kept.size());
-    double cxx = 0, cxy = 0, cyy = 0;
-    for (const auto& q : kept) {
-      const double x = q.x - mx, y = q.y - my;
-      cxx += x * x, cxy += x * y, cyy += y * y;
-    }
-    const double angle = 0.5 * std::atan2(2 * cxy, cxx - cyy);
-    cv::Point2f dir(float(std::cos(angle)), float(std::sin(angle)));
-    if (dir.dot(line.dir) < 0.f) dir = -dir;
-    const cv::Point2f point{float(mx), float(my)};
-    // Keep the extent: the old ends projected on the new line.
-    const cv::Point2f e0 = line.end0(), e1 = line.end1();
-    line.point = point;
-    line.dir = dir;
-    line.t0 = (e0 - point).dot(dir);
-    line.t1 = (e1 - point).dot(dir);
-    const cv::Point2f nn(-dir.y, dir.x);
-    kept.erase(std::remove_if(kept.begin(), kept.end(),
-                              [&](const cv::Point2f& q) { return std::abs((q - point).dot(nn)) > tolerance; }),
-               kept.end());
-  }
+  cv::Point2f point, dir;
+  if (!fit_line_robust(kept, 1.0f, 4, point, dir)) return;
+  if (dir.dot(line.dir) < 0.f) dir = -dir;
+  // Keep the extent: the old ends projected on the new line.
+  const cv::Point2f e0 = line.end0(), e1 = line.end1();
+  line.point = point;
+  line.dir = dir;
+  line.t0 = (e0 - point).dot(dir);
+  line.t1 = (e1 - point).dot(dir);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 # The algorithms: plain C++ and OpenCV, no GStreamer type.
 vgvision_sources = files(
   'types.cpp',
+  'geometry.cpp',
   'binarize.cpp',
   'ellipse_finder.cpp',
   'segment_finder.cpp',

@@ -1,6 +1,7 @@
 #include "pattern_matcher.h"
 
 #include "figure_template.h"
+#include "geometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -48,16 +49,6 @@ struct NormLine {
   float length() const { return t1 - t0; }
   float param(cv::Point2f q) const { return (q - p).dot(d); }
 };
-
-// Grey level at a sub-pixel point (bilinear); -1 outside the frame.
-float grey_at(const cv::Mat& gray, cv::Point2f p) {
-  const int x0 = int(std::floor(p.x)), y0 = int(std::floor(p.y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= gray.cols || y0 + 1 >= gray.rows) return -1.f;
-  const float fx = p.x - float(x0), fy = p.y - float(y0);
-  const uint8_t* r0 = gray.ptr<uint8_t>(y0) + x0;
-  const uint8_t* r1 = gray.ptr<uint8_t>(y0 + 1) + x0;
-  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
-}
 
 class RegionMatcher {
  public:
@@ -121,7 +112,7 @@ class RegionMatcher {
     float ink = 0, paper = 0;
     int n_ink = 0, n_paper = 0;
     for (size_t i = 0; i < samples.size(); ++i) {
-      grey[i] = grey_at(gray_, norm_.to_image(samples[i].first));
+      grey[i] = bilinear(gray_, norm_.to_image(samples[i].first));
       if (grey[i] < 0.f) continue;
       (samples[i].second ? ink : paper) += grey[i];
       ++(samples[i].second ? n_ink : n_paper);

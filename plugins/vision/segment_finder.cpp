@@ -1,5 +1,7 @@
 #include "segment_finder.h"
 
+#include "geometry.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -40,31 +42,6 @@ void auto_canny(const cv::Mat& dx, const cv::Mat& dy, const cv::Mat& region_mask
   low = 0.4 * high;
 }
 
-// Total least squares line through points, then once more without the points
-// more than a pixel off (a corner or a neighbouring edge caught by the search).
-bool fit_points(std::vector<cv::Point2f>& pts, cv::Point2f& point, cv::Point2f& dir) {
-  for (int pass = 0; pass < 2; ++pass) {
-    if (pts.size() < 3) return false;
-    double mx = 0, my = 0;
-    for (const auto& p : pts) mx += p.x, my += p.y;
-    mx /= double(pts.size());
-    my /= double(pts.size());
-    double cxx = 0, cxy = 0, cyy = 0;
-    for (const auto& p : pts) {
-      const double x = p.x - mx, y = p.y - my;
-      cxx += x * x, cxy += x * y, cyy += y * y;
-    }
-    const double angle = 0.5 * std::atan2(2 * cxy, cxx - cyy);
-    point = {float(mx), float(my)};
-    dir = {float(std::cos(angle)), float(std::sin(angle))};
-    if (pass == 1) break;
-    const cv::Point2f n(-dir.y, dir.x);
-    pts.erase(std::remove_if(pts.begin(), pts.end(), [&](const cv::Point2f& p) { return std::abs((p - point).dot(n)) > 1.f; }),
-              pts.end());
-  }
-  return true;
-}
-
 // Moves a Hough segment onto the edge it came from, to a fraction of a pixel:
 // along the segment, the gradient's peak across it (a parabola through the
 // three samples around the peak), then a least-squares line through the peaks.
@@ -102,7 +79,7 @@ bool refine(const cv::Mat& dx, const cv::Mat& dy, cv::Vec4i& seg_in, cv::Vec4f& 
   }
   if (peaks.size() < 3) return false;
   cv::Point2f fp, fd;
-  if (!fit_points(peaks, fp, fd)) return false;
+  if (!fit_line_robust(peaks, 1.f, 3, fp, fd)) return false;
   const float ta = (a - fp).dot(fd), tb = (b - fp).dot(fd);
   const cv::Point2f ra = fp + ta * fd, rb = fp + tb * fd;
   out = {ra.x, ra.y, rb.x, rb.y};

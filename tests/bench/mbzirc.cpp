@@ -12,6 +12,7 @@
 // for the baseline too: the pad is a cross.
 #include "thesis_baseline.h"
 #include "vision/landing_detector.h"
+#include "mbzirc_truth.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -28,31 +29,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Entry {
-  std::string file;
-  bool has_target = false;
-  cv::Point2f center;
-  float width = 0, height = 0;
-};
-
-// ground_truth.txt: a header line, then Filename HasTarget X Y W H Angle, tab-separated.
-std::vector<Entry> read_truth(const fs::path& folder) {
-  std::vector<Entry> out;
-  std::ifstream in(folder / "ground_truth.txt");
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    Entry e;
-    int has = 0;
-    float angle = 0;
-    if (!(fields >> e.file >> has >> e.center.x >> e.center.y >> e.width >> e.height >> angle)) continue;
-    if (has < 0 || e.center.x == -1 || e.center.y == -1 || e.width == -1 || e.height == -1) continue;
-    e.has_target = has == 1;
-    out.push_back(e);
-  }
-  return out;
-}
+using Entry = vg::bench::MbzircEntry;
+using vg::bench::read_mbzirc_truth;
 
 struct Tally {
   int annotated = 0, found = 0, empty_frames = 0, false_on_empty = 0, false_on_pad = 0;
@@ -118,7 +96,7 @@ int main(int argc, char** argv) {
   Tally ours_total, base_total;
   for (const fs::path& folder : folders) {
     Tally ours, base;
-    for (const Entry& e : read_truth(folder)) {
+    for (const Entry& e : read_mbzirc_truth(folder)) {
       const cv::Mat gray = cv::imread((folder / e.file).string(), cv::IMREAD_GRAYSCALE);
       if (gray.empty()) {
         std::fprintf(stderr, "bench-mbzirc: cannot read %s\n", (folder / e.file).c_str());

@@ -7,6 +7,7 @@
 // target stays open: bench-mbzirc prints the figures per folder, beside the
 // thesis baseline. Raise kFloor as the detector improves.
 #include "vision/landing_detector.h"
+#include "../bench/mbzirc_truth.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -24,32 +25,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Entry {
-  std::string file;
-  bool has_target = false;
-  cv::Point2f center;
-  float width = 0, height = 0;
-};
-
-// ground_truth.txt: a header line, then Filename HasTarget X Y W H Angle,
-// tab-separated; entries with -1 were not annotated.
-std::vector<Entry> read_truth(const fs::path& folder) {
-  std::vector<Entry> out;
-  std::ifstream in(folder / "ground_truth.txt");
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    Entry e;
-    int has = 0;
-    float angle = 0;
-    if (!(fields >> e.file >> has >> e.center.x >> e.center.y >> e.width >> e.height >> angle)) continue;
-    if (has < 0 || e.center.x == -1 || e.center.y == -1 || e.width == -1 || e.height == -1) continue;
-    e.has_target = has == 1;
-    out.push_back(e);
-  }
-  return out;
-}
+using Entry = vg::bench::MbzircEntry;
+using vg::bench::read_mbzirc_truth;
 
 fs::path dataset() {
   const char* shared = std::getenv("VGUIDE_SHARED_MEDIA");
@@ -71,7 +48,7 @@ TEST(Mbzirc, FindsTheRealPadAndNothingWithoutIt) {
   std::string missed, false_frames;
   for (const auto& item : fs::directory_iterator(root)) {
     if (!item.is_directory() || !fs::exists(item.path() / "ground_truth.txt")) continue;
-    for (const Entry& e : read_truth(item.path())) {
+    for (const Entry& e : read_mbzirc_truth(item.path())) {
       const fs::path image = item.path() / e.file;
       const cv::Mat gray = cv::imread(image.string(), cv::IMREAD_GRAYSCALE);
       ASSERT_FALSE(gray.empty()) << "cannot read " << image;
