@@ -341,7 +341,7 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     const float ev = evidence(t);
     if (ev < 0.8f) continue;
     const int partners = companions(t);
-    if (!in_ellipse() && partners < 2) continue;  // without a ring, the whole figure must be there
+    if (!in_ellipse() && partners < 1) continue;  // without a ring, a small triangle must confirm the heading one
     // On a far ring the heading triangle is a few pixels: its size alone does
     // not tell it from a small one, so one of the small ones must confirm it.
     if (in_ellipse() && norm_.a * norm_.b < 12.f * 12.f && partners < 1) continue;
