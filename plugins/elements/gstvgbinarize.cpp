@@ -80,6 +80,8 @@ gst_vg_threshold_method_get_type (void)
     {int (vg::ThresholdMethod::Fixed), "The fixed 'threshold'", "fixed"},
     {int (vg::ThresholdMethod::Adaptive),
         "Local mean minus 'adaptive-c' over 'adaptive-block'", "adaptive"},
+    {int (vg::ThresholdMethod::Otsu3),
+        "Three-class Otsu, ink below the lower threshold (a dark ground or a shadow stays out)", "otsu3"},
     {0, nullptr, nullptr},
   };
   if (g_once_init_enter (&type))

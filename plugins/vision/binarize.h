@@ -44,7 +44,7 @@ struct BinarizeParams {
 };
 
 struct BinarizeResult {
-  cv::Mat blurred;    // the blurred gray image (later stages reuse it)
+  cv::Mat blurred;    // the blurred gray image the mask was thresholded from
   cv::Mat mask;       // CV_8U, 255 = ink
   double threshold = 0;  // the global threshold used (Otsu's or the fixed one)
 };

@@ -1,6 +1,8 @@
 // Stage 5: the pattern rules. Within an ellipse the points are first mapped to
-// the ellipse's circle, so the rules hold at any tilt; without one (close
-// range) the figure must be large and complete.
+// the ellipse's circle, so the rules hold at any tilt; a far ring's figure,
+// too small for lines, is compared with the drawing instead (figure_template.h).
+// Without a ring (close range) the figure must be large and printed black on
+// white, and the triangles' heading one confirmed by a small one.
 #pragma once
 
 #include "types.h"
