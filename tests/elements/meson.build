@@ -50,3 +50,9 @@ test('elements-lanes-undistort',
     dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
                     vglanes_dep, opencv_dep, gtest_dep]),
   env : test_env, suite : 'elements', timeout : 180, depends : [vguide_plugin, vguide_exe])
+
+# The bundled demo clips through vglandingdetector, against their truth
+test('elements-clips',
+  executable('test_elements_clips', 'test_clips.cpp',
+    dependencies : [gst_dep, gstapp_dep, vgmeta_dep, gtest_dep]),
+  env : test_env, suite : 'elements', timeout : 180, depends : vguide_plugin)
