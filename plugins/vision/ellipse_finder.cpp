@@ -97,7 +97,7 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
     rough.angle_deg = float(0.25 * std::atan2(2 * cxy, cxx - cyy) * 360.0 / CV_PI);
     if (mostly_ink_inside(mask, rough)) return std::nullopt;
   }
-  const cv::RotatedRect r = cv::fitEllipse(contour);
+  const cv::RotatedRect r = cv::fitEllipseDirect(contour);
   const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
   if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return std::nullopt;
   const float mean_radius = 0.5f * (a + b);
@@ -134,7 +134,7 @@ std::optional<Ellipse> fit_arc(const std::vector<cv::Point>& arc, const EllipseP
   const cv::Rect box = cv::boundingRect(arc);
   if (std::max(box.width, box.height) < 4.f * p.min_radius || float(arc.size()) > 2.5f * float(box.width + box.height))
     return std::nullopt;
-  const cv::RotatedRect r = cv::fitEllipse(arc);
+  const cv::RotatedRect r = cv::fitEllipseDirect(arc);
   const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
   if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return std::nullopt;
   const float mean_radius = 0.5f * (a + b);
