@@ -56,13 +56,6 @@ class RegionMatcher {
                 const std::vector<JoinedLine>& lines, const std::vector<Intersection>& intersections,
                 cv::Size frame)
       : p_(params), region_(region), norm_(norm), gray_(gray), intersections_(intersections), frame_(frame) {
-    if (region >= 0) {
-      // Any point of the ellipse off the frame: its four extreme points tell.
-      for (const cv::Point2f& q : {cv::Point2f(1, 0), cv::Point2f(-1, 0), cv::Point2f(0, 1), cv::Point2f(0, -1)}) {
-        const cv::Point2f p = norm.to_image(q);
-        ring_cut_ = ring_cut_ || p.x < 0.f || p.y < 0.f || p.x > float(frame.width - 1) || p.y > float(frame.height - 1);
-      }
-    }
     for (size_t i = 0; i < lines.size(); ++i) {
       const JoinedLine& l = lines[i];
       if (l.region != region) continue;
@@ -151,7 +144,6 @@ class RegionMatcher {
   const cv::Mat& gray_;
   const std::vector<Intersection>& intersections_;
   cv::Size frame_;
-  bool ring_cut_ = false;  // the region's ring runs off the frame
   std::vector<NormLine> lines_;
   std::unordered_map<long long, int> pair_;
 };
@@ -349,14 +341,10 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     const float ev = evidence(t);
     if (ev < 0.8f) continue;
     const int partners = companions(t);
-    if (!in_ellipse() && partners < 2) continue;  // without a ring, the whole figure must be there
+    if (!in_ellipse() && partners < 1) continue;  // without a ring, a small triangle must confirm the heading one
     // On a far ring the heading triangle is a few pixels: its size alone does
     // not tell it from a small one, so one of the small ones must confirm it.
     if (in_ellipse() && norm_.a * norm_.b < 12.f * 12.f && partners < 1) continue;
-    // A ring running off the frame was fitted to an arc (perhaps its inner
-    // edge) and seen in strong perspective: its centre and size say less, so
-    // a small triangle must confirm the heading one here too.
-    if (in_ellipse() && ring_cut_ && partners < 1) continue;
     const float shape = 1.f - std::min(1.f, std::abs(t.base / t.leg - 0.5f) / 0.28f) * 0.5f;
     float score = ev * (0.55f * shape + 0.15f + 0.15f * float(partners));
     if (in_ellipse()) score *= 1.f - 0.2f * offset / p_.center_tolerance;
