@@ -348,6 +348,9 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     const float shape = 1.f - std::min(1.f, std::abs(t.base / t.leg - 0.5f) / 0.28f) * 0.5f;
     float score = ev * (0.55f * shape + 0.15f + 0.15f * float(partners));
     if (in_ellipse()) score *= 1.f - 0.2f * offset / p_.center_tolerance;
+    // Alone, a heading triangle must be clearly one: random texture inside a
+    // ring can pass the ink test just above the bar.
+    if (partners == 0 && score < p_.min_score + 0.05f) continue;
     if (score <= best.score) continue;
     const cv::Point2f apex = intersections_[size_t(t.ix_apex)].point;
     const cv::Point2f mid =
