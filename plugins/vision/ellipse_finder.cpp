@@ -17,6 +17,13 @@ struct Candidate {
   int parent = -1;  // for holes: the outer contour they belong to
 };
 
+// Semi-axes a, b within the size limits and the largest tilt.
+bool size_ok(float a, float b, const EllipseParams& p, float max_radius) {
+  if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return false;
+  const float mean_radius = 0.5f * (a + b);
+  return mean_radius >= p.min_radius && mean_radius <= max_radius && std::max(a, b) <= p.max_axis_ratio * std::min(a, b);
+}
+
 // A ring whose hole was not seen as a contour (its figure touches it, as on
 // the MBZIRC pad) is still mostly paper inside; a solid blob is ink.
 bool mostly_ink_inside(const cv::Mat& mask, const Ellipse& e) {
@@ -99,10 +106,7 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
   }
   const cv::RotatedRect r = cv::fitEllipseDirect(contour);
   const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
-  if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return std::nullopt;
-  const float mean_radius = 0.5f * (a + b);
-  if (mean_radius < p.min_radius || mean_radius > max_radius) return std::nullopt;
-  if (std::max(a, b) > p.max_axis_ratio * std::min(a, b)) return std::nullopt;
+  if (!size_ok(a, b, p, max_radius)) return std::nullopt;
   const double ellipse_area = CV_PI * a * b;
   const float error = float(std::abs(area - ellipse_area) / ellipse_area);
   if (error > p.area_tolerance) return std::nullopt;
@@ -136,10 +140,7 @@ std::optional<Ellipse> fit_arc(const std::vector<cv::Point>& arc, const EllipseP
     return std::nullopt;
   const cv::RotatedRect r = cv::fitEllipseDirect(arc);
   const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
-  if (!(a > 0.f && b > 0.f) || !std::isfinite(a + b)) return std::nullopt;
-  const float mean_radius = 0.5f * (a + b);
-  if (mean_radius < p.min_radius || mean_radius > max_radius) return std::nullopt;
-  if (std::max(a, b) > p.max_axis_ratio * std::min(a, b)) return std::nullopt;
+  if (!size_ok(a, b, p, max_radius)) return std::nullopt;
   const float th = r.angle * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
   const float limit = p.boundary_tolerance + 1.0f / std::min(a, b);
   bool sector[12] = {false};

@@ -31,7 +31,15 @@ void LandingDetector::run(const cv::Mat& gray, LandingResult& out) const {
   out.ellipses = ellipses_.run(out.binary.mask);
   // Every stage after the mask reads the frame's own grey image, as the
   // elements do: the blur is binarize's business.
-  out.segments = find_segments(segments_, joiner_, matcher_, gray, out.ellipses);
+  const SegmentScope scope = segments_.params().scope;
+  out.segments = scope == SegmentScope::Frame ? segments_.in_frame(gray) : segments_.in_ellipses(gray, out.ellipses);
+  out.joined = joiner_.run(out.segments, out.ellipses, gray);
+  out.detections = matcher_.run(out.joined.lines, out.joined.intersections, out.ellipses, gray);
+  // The frame fallback (find_segments' rule); the rings' own join and match
+  // above are its decision, so they are not run twice.
+  if (scope != SegmentScope::EllipsesThenFrame || !out.detections.empty()) return;
+  const std::vector<Segment> frame = segments_.in_frame(gray);
+  out.segments.insert(out.segments.end(), frame.begin(), frame.end());
   out.joined = joiner_.run(out.segments, out.ellipses, gray);
   out.detections = matcher_.run(out.joined.lines, out.joined.intersections, out.ellipses, gray);
 }
