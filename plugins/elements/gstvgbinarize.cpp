@@ -24,6 +24,7 @@ static constexpr vg::BinarizeParams kDefaults{};
 #define DEFAULT_THRESHOLD kDefaults.fixed_threshold
 #define DEFAULT_ADAPTIVE_BLOCK kDefaults.adaptive_block
 #define DEFAULT_ADAPTIVE_C kDefaults.adaptive_c
+#define DEFAULT_ADAPTIVE_NOISE_FACTOR kDefaults.adaptive_noise_factor
 #define DEFAULT_INVERT kDefaults.invert
 #define DEFAULT_MODE GST_VG_BINARIZE_MODE_LANDING
 static const vg::LaneMaskOptions kLaneDefaults{};
@@ -44,6 +45,7 @@ enum {
   PROP_THRESHOLD,
   PROP_ADAPTIVE_BLOCK,
   PROP_ADAPTIVE_C,
+  PROP_ADAPTIVE_NOISE_FACTOR,
   PROP_INVERT,
   PROP_MODE,
   PROP_LANE_MASK_FIRST,  /* white-s-max .. gradient-min: vglanecommon.h */
@@ -79,7 +81,7 @@ gst_vg_threshold_method_get_type (void)
     {int (vg::ThresholdMethod::Otsu), "Otsu's global threshold", "otsu"},
     {int (vg::ThresholdMethod::Fixed), "The fixed 'threshold'", "fixed"},
     {int (vg::ThresholdMethod::Adaptive),
-        "Local mean minus 'adaptive-c' over 'adaptive-block'", "adaptive"},
+        "Local mean minus an offset (adaptive-c, more on a textured frame) over 'adaptive-block'", "adaptive"},
     {int (vg::ThresholdMethod::Otsu3),
         "Three-class Otsu, ink below the lower threshold (a dark ground or a shadow stays out)", "otsu3"},
     {0, nullptr, nullptr},
@@ -129,6 +131,9 @@ gst_vg_binarize_set_property (GObject * object, guint prop_id, const GValue * va
     case PROP_ADAPTIVE_C:
       self->settings.adaptive_c = g_value_get_double (value);
       break;
+    case PROP_ADAPTIVE_NOISE_FACTOR:
+      self->settings.adaptive_noise_factor = g_value_get_double (value);
+      break;
     case PROP_INVERT:
       self->settings.invert = g_value_get_boolean (value);
       break;
@@ -165,6 +170,9 @@ gst_vg_binarize_get_property (GObject * object, guint prop_id, GValue * value,
       break;
     case PROP_ADAPTIVE_C:
       g_value_set_double (value, self->settings.adaptive_c);
+      break;
+    case PROP_ADAPTIVE_NOISE_FACTOR:
+      g_value_set_double (value, self->settings.adaptive_noise_factor);
       break;
     case PROP_INVERT:
       g_value_set_boolean (value, self->settings.invert);
@@ -278,8 +286,15 @@ gst_vg_binarize_class_init (GstVgBinarizeClass * klass)
   g_object_class_install_property (gobject_class, PROP_ADAPTIVE_C,
       vgst::param_double ("adaptive-c", "Adaptive C",
           "For method=adaptive: a pixel is ink when darker than its "
-          "neighbourhood's mean by more than this many gray levels", -255.0, 255.0,
+          "neighbourhood's mean by at least this many gray levels (at least 1; "
+          "more on a textured frame, see adaptive-noise-factor)", 0.0, 255.0,
           DEFAULT_ADAPTIVE_C));
+  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_NOISE_FACTOR,
+      vgst::param_double ("adaptive-noise-factor", "Adaptive noise factor",
+          "For method=adaptive: the offset below the mean grows to this many times "
+          "the frame's median |pixel - local mean| when that is more than adaptive-c, "
+          "so a grainy ground (asphalt, grass) stays out of the mask (0 = adaptive-c "
+          "alone)", 0.0, 20.0, DEFAULT_ADAPTIVE_NOISE_FACTOR));
   g_object_class_install_property (gobject_class, PROP_INVERT,
       vgst::param_boolean ("invert", "Invert",
           "Light ink on a dark pad: the light pixels are the pattern", DEFAULT_INVERT));

@@ -40,6 +40,9 @@ enum {
   PROP_FRAME_MAX_SEGMENTS,
   PROP_FRAME_MIN_EDGE,
   PROP_OUTLINE_SEGMENTS,
+  PROP_HOUGH_ANGLE_STEP,
+  PROP_THICKEN_EDGES,
+  PROP_MAX_INTERIOR_ROUGHNESS,
 };
 
 struct _GstVgSegmentFinder {
@@ -114,6 +117,15 @@ gst_vg_segment_finder_set_property (GObject * object, guint prop_id,
     case PROP_OUTLINE_SEGMENTS:
       self->settings.outline_segments = g_value_get_boolean (value);
       break;
+    case PROP_HOUGH_ANGLE_STEP:
+      self->settings.hough_angle_step = g_value_get_double (value);
+      break;
+    case PROP_THICKEN_EDGES:
+      self->settings.thicken_edges = g_value_get_boolean (value);
+      break;
+    case PROP_MAX_INTERIOR_ROUGHNESS:
+      self->settings.max_interior_roughness = g_value_get_float (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -163,6 +175,15 @@ gst_vg_segment_finder_get_property (GObject * object, guint prop_id, GValue * va
       break;
     case PROP_OUTLINE_SEGMENTS:
       g_value_set_boolean (value, self->settings.outline_segments);
+      break;
+    case PROP_HOUGH_ANGLE_STEP:
+      g_value_set_double (value, self->settings.hough_angle_step);
+      break;
+    case PROP_THICKEN_EDGES:
+      g_value_set_boolean (value, self->settings.thicken_edges);
+      break;
+    case PROP_MAX_INTERIOR_ROUGHNESS:
+      g_value_set_float (value, self->settings.max_interior_roughness);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -273,6 +294,23 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
       vgst::param_boolean ("outline-segments", "Outline segments",
           "Also take the straight sides of the ink outlines inside each ring "
           "(Hough misses short sides where the figures come close)", kDefaults.outline_segments));
+  g_object_class_install_property (gobject_class, PROP_HOUGH_ANGLE_STEP,
+      vgst::param_double ("hough-angle-step", "Hough angle step",
+          "Angle resolution of the Hough transform inside the rings in degrees (the "
+          "whole-frame search uses 1; each segment is then "
+          "fitted to its edge to a fraction of a pixel and a degree, so a coarse "
+          "step costs little accuracy and saves much time)", 0.25, 10.0,
+          kDefaults.hough_angle_step));
+  g_object_class_install_property (gobject_class, PROP_THICKEN_EDGES,
+      vgst::param_boolean ("thicken-edges", "Thicken edges",
+          "Dilate each ring's edges before Hough, so a side that wanders by a pixel "
+          "comes out as one segment", kDefaults.thicken_edges));
+  g_object_class_install_property (gobject_class, PROP_MAX_INTERIOR_ROUGHNESS,
+      vgst::param_float ("max-interior-roughness", "Maximum interior roughness",
+          "A ring whose inside is textured holds no pattern and is not searched: the "
+          "median grey step round a circle between the figure and the ring, over the "
+          "ring's contrast (bare paper gives about 0, a grainy ground 0.1 or more; "
+          "0 searches every ring)", 0.f, 10.f, kDefaults.max_interior_roughness));
   gst_element_class_set_static_metadata (element_class, "vguide segment finder",
       "Filter/Analyzer/Video",
       "Landing stage 3: finds straight edge segments inside the rings or over the frame",

@@ -2,6 +2,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 namespace vg {
 
 cv::Mat gray_view(const FrameView& f, cv::Mat& storage) {
@@ -52,6 +55,43 @@ int otsu3_lower_threshold(const cv::Mat& gray) {
   return best_t1;
 }
 
+namespace {
+
+// Ink where the pixel lies `offset` or more below its neighbourhood's mean (above
+// it with `invert`), as cv::adaptiveThreshold's mean method does; the offset is
+// the larger of `least` and `noise_factor` x the median |pixel - mean|.
+double adaptive(const cv::Mat& image, int block, double least, double noise_factor, bool invert,
+                BinarizeResult& out) {
+  cv::boxFilter(image, out.mean, CV_8U, {block, block}, cv::Point(-1, -1), true,
+                cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
+  double offset = least;
+  if (noise_factor > 0) {
+    int hist[256] = {0};
+    // Every fourth row and second column: the median needs no more.
+    int n = 0;
+    for (int y = 0; y < image.rows; y += 4) {
+      const uint8_t* p = image.ptr<uint8_t>(y);
+      const uint8_t* m = out.mean.ptr<uint8_t>(y);
+      for (int x = 0; x < image.cols; x += 2, ++n) ++hist[std::abs(int(p[x]) - int(m[x]))];
+    }
+    const int half = n / 2;
+    int acc = 0, median = 0;
+    while (median < 255 && (acc += hist[median]) < half) ++median;
+    offset = std::max(least, noise_factor * (median + 0.5));
+  }
+  // An integer offset, rounded up: a pixel is ink when mean - pixel >= it
+  // (a saturating difference, then a threshold: both vectorised by OpenCV).
+  const int d = std::max(1, int(std::ceil(offset)));
+  if (!invert)
+    cv::subtract(out.mean, image, out.mask);
+  else
+    cv::subtract(image, out.mean, out.mask);
+  cv::threshold(out.mask, out.mask, d - 1, 255, cv::THRESH_BINARY);
+  return offset;
+}
+
+}  // namespace
+
 void Binarizer::run(const cv::Mat& gray, BinarizeResult& out) const {
   CV_Assert(gray.type() == CV_8UC1);
   const int k = params_.blur_size;
@@ -84,8 +124,8 @@ void Binarizer::run(const cv::Mat& gray, BinarizeResult& out) const {
       out.threshold = cv::threshold(out.blurred, out.mask, params_.fixed_threshold, 255, type);
       break;
     case ThresholdMethod::Adaptive:
-      cv::adaptiveThreshold(out.blurred, out.mask, 255, cv::ADAPTIVE_THRESH_MEAN_C, type,
-                            params_.adaptive_block | 1, params_.adaptive_c);
+      out.offset = adaptive(out.blurred, params_.adaptive_block | 1, params_.adaptive_c,
+                            params_.adaptive_noise_factor, params_.invert, out);
       out.threshold = -1;
       break;
   }

@@ -23,7 +23,7 @@ cv::Mat gray_view(const FrameView& frame, cv::Mat& storage);
 // Otsu: two classes, ink below the threshold. Otsu3: three classes (ink, the
 // ground's mid-tones, paper) and ink below the lower threshold, so a dark
 // ground or a shadow does not join the ink. Fixed: a given level. Adaptive: the
-// local mean minus an offset.
+// local mean minus an offset that grows with the frame's texture.
 enum class ThresholdMethod { Otsu, Fixed, Adaptive, Otsu3 };
 
 // The lower of the two thresholds that split a histogram of 256 bins into three
@@ -39,14 +39,22 @@ struct BinarizeParams {
   ThresholdMethod method = ThresholdMethod::Adaptive;
   int fixed_threshold = 128;   // for Fixed
   int adaptive_block = 31;     // for Adaptive: odd neighbourhood side
-  double adaptive_c = 10.0;    // for Adaptive: offset below the local mean (grey levels)
+  double adaptive_c = 10.0;    // for Adaptive: least offset below the local mean (grey levels)
+  // For Adaptive: the offset grows with the frame's texture, to this many
+  // times the median |pixel - local mean| when that is more than adaptive_c.
+  // A grainy ground (asphalt, grass) then stays out of the mask, where a
+  // fixed offset turns its grain into thousands of specks; ink on paper is
+  // far darker than the grain. 0 = the fixed offset alone.
+  double adaptive_noise_factor = 3.0;
   bool invert = false;         // light ink on a dark pad
 };
 
 struct BinarizeResult {
   cv::Mat blurred;    // the blurred gray image the mask was thresholded from
   cv::Mat mask;       // CV_8U, 255 = ink
+  cv::Mat mean;       // Adaptive: the local mean (reused between frames)
   double threshold = 0;  // the global threshold used (Otsu's or the fixed one)
+  double offset = 0;     // Adaptive: the offset below the local mean that was used
 };
 
 class Binarizer {

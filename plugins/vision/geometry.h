@@ -1,6 +1,8 @@
 // Sub-pixel helpers the stages share. Plain C++ and OpenCV.
 #pragma once
 
+#include "types.h"
+
 #include <opencv2/core.hpp>
 
 #include <cmath>
@@ -24,5 +26,26 @@ inline float bilinear(const cv::Mat& gray, cv::Point2f p) {
 // `points` loses the outliers.
 bool fit_line_robust(std::vector<cv::Point2f>& points, float outlier, size_t min_points, cv::Point2f& point,
                      cv::Point2f& dir);
+
+// Grey levels round a ring's ellipse scaled by `fraction` (1 = the outer
+// edge), `samples` points: the median step between neighbouring samples and
+// their median level; both -1 when fewer than half the points are in the frame.
+struct BandStats {
+  float step = -1.f;
+  float level = -1.f;
+};
+BandStats ring_band(const cv::Mat& gray, const Ellipse& ring, float fraction, int samples = 48);
+
+// How textured a ring's inside is, against the ring's own contrast. Between a
+// pattern's figure (out to 0.68 of the radius) and the ring's hole (0.84) both
+// patterns are bare paper: round that band grey levels change with noise, and
+// where the figure's bars or a shadow's edge cross it; a ring drawn on a
+// textured ground (a distractor, a manhole, a tyre) has the ground's grain
+// there. Returns the band's median step, less 3 grey levels of noise, over
+// the contrast between the band and the ring's ink (dark ink, or light ink on
+// a dark pad); infinity when the inside is neither lighter nor darker than the
+// ring (no paper inside: the hole an adaptive threshold leaves in a thick
+// bar); a negative value when it cannot tell (the ring mostly off the frame).
+float ring_interior_roughness(const cv::Mat& gray, const Ellipse& ring);
 
 }  // namespace vg

@@ -86,13 +86,13 @@ bool refine(const cv::Mat& dx, const cv::Mat& dy, cv::Vec4i& seg_in, cv::Vec4f& 
   return true;
 }
 
-void hough(cv::Mat& edges, int threshold, double min_length, double max_gap, bool thicken,
+void hough(cv::Mat& edges, int threshold, double angle_step_deg, double min_length, double max_gap, bool thicken,
            std::vector<cv::Vec4i>& out) {
   // A digital edge wanders by a pixel around its line: thickened, the whole of
   // it stays inside Hough's one-pixel corridor, so a side comes out in one piece.
   // `refine` puts the segment back on the edge.
   if (thicken) cv::dilate(edges, edges, cv::Mat(), {-1, -1}, 1);
-  cv::HoughLinesP(edges, out, 1.0, CV_PI / 180.0, threshold, min_length, max_gap);
+  cv::HoughLinesP(edges, out, 1.0, angle_step_deg * CV_PI / 180.0, threshold, min_length, max_gap);
 }
 
 // Straight sides of the ink shapes inside a ring: the region's own Otsu
@@ -132,6 +132,8 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
 
   for (size_t i = 0; i < ellipses.size(); ++i) {
     const Ellipse& e = ellipses[i];
+    if (params_.max_interior_roughness > 0.f && ring_interior_roughness(gray, e) > params_.max_interior_roughness)
+      continue;
     // Search inside the ring's hole: its edges would give chords, not the figure.
     float reach = params_.region_radius;
     if (e.inner_radius > 0.f) reach = std::min(reach, 0.92f * e.inner_radius / e.mean_radius());
@@ -155,7 +157,8 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
     if (low <= 0 || high <= 0) auto_canny(dx, dy, disc, low, high);
     cv::Canny(dx, dy, edges, low, high, false);
     edges &= disc;
-    hough(edges, params_.hough_threshold, params_.min_length * rn, params_.max_gap * rn, true, lines);
+    hough(edges, params_.hough_threshold, params_.hough_angle_step, params_.min_length * rn, params_.max_gap * rn,
+          params_.thicken_edges, lines);
     if (params_.outline_segments) outline_edges(patch, disc, params_.min_length * rn, lines);
     auto map = [&](float x, float y) {
       return cv::Point2f(float(to_image(0, 0) * x + to_image(0, 1) * y + to_image(0, 2)),
@@ -195,7 +198,8 @@ std::vector<Segment> SegmentFinder::in_frame(const cv::Mat& gray) const {
   cv::Canny(dx, dy, edges, low, high, false);
   const double unit = 0.5 * std::min(small.cols, small.rows);
   std::vector<cv::Vec4i> lines;
-  hough(edges, params_.hough_threshold * 3, params_.min_length * unit, params_.max_gap * unit, false, lines);
+  // One degree here: a close-range figure's few long sides must each come out.
+  hough(edges, params_.hough_threshold * 3, 1.0, params_.min_length * unit, params_.max_gap * unit, false, lines);
   std::vector<Segment> segments;
   segments.reserve(lines.size());
   const float inv = float(1.0 / scale);

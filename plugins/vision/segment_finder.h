@@ -14,9 +14,14 @@ struct SegmentParams {
   double canny_low = 0;          // 0 = from the region's contrast
   double canny_high = 0;         // 0 = from the region's contrast
   int hough_threshold = 8;       // votes, in the normalised region
+  double hough_angle_step = 2.0; // degrees, Hough's angle resolution in the rings (refine() then fits each segment to its edge); the frame search uses 1
+  bool thicken_edges = true;     // dilate a ring's edges before Hough, so a wandering side comes out in one piece
   float min_length = 0.18f;      // fraction of the normalised radius (ellipses) or of min(w, h) / 2 (frame)
   float max_gap = 0.06f;         // same units as min_length
   float region_radius = 0.8f;    // fraction of the outer radius searched (within the ring's hole when it was seen)
+  // A ring whose inside is textured (see ring_interior_roughness, geometry.h)
+  // holds no pattern: it is not searched. 0 = every ring is searched.
+  float max_interior_roughness = 0.07f;
   bool outline_segments = true;  // also the straight sides of the ink outlines inside each ring
   int normalized_radius = 48;    // px, the radius an ellipse is resampled to
   int frame_min_edge = 150;      // frame fallback: Canny's high threshold at least this (ink-on-paper edges)

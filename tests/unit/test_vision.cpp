@@ -3,6 +3,7 @@
 // unless a test says otherwise, so a miss here is the algorithm's, not the
 // image's.
 #include "scene/scene.h"
+#include "vision/geometry.h"
 #include "vision/landing_detector.h"
 
 #include <gtest/gtest.h>
@@ -145,6 +146,56 @@ TEST(Binarizer, FixedThresholdUsesTheGivenValue) {
   EXPECT_EQ(cv::countNonZero(out.mask), 8 * 78);
 }
 
+// A grainy ground: noise smoothed to a grain of a few pixels, about +-20 grey
+// levels round 120, as asphalt or gravel seen from above.
+cv::Mat grainy_ground(cv::Size size, uint64_t seed) {
+  cv::Mat noise(size, CV_32F), ground;
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
+  cv::GaussianBlur(noise, noise, {0, 0}, 1.5);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(noise, mean, sd);
+  noise.convertTo(ground, CV_8U, 20.0 / sd[0], 120.0);
+  return ground;
+}
+
+int count_contours(const cv::Mat& mask) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask.clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+  return int(contours.size());
+}
+
+TEST(Binarizer, AdaptiveOffsetGrowsWithTheGroundsGrain) {
+  // On a grainy ground a fixed offset of 10 levels turns the grain into
+  // thousands of specks; the noise-scaled offset keeps it out, and the ink of a
+  // pad on the same ground is still ink.
+  cv::Mat gray = grainy_ground({640, 480}, 7);
+  cv::rectangle(gray, {260, 180}, {380, 300}, cv::Scalar(230), cv::FILLED);
+  cv::circle(gray, {320, 240}, 50, cv::Scalar(30), 8);
+  BinarizeParams fixed;
+  fixed.adaptive_noise_factor = 0;
+  BinarizeResult a, b;
+  Binarizer(fixed).run(gray, a);
+  Binarizer().run(gray, b);
+  EXPECT_DOUBLE_EQ(a.offset, 10.0);
+  EXPECT_GT(b.offset, 20.0) << "the grain's median deviation is several levels";
+  EXPECT_LT(b.offset, 60.0);
+  const int specks_fixed = count_contours(a.mask), specks_scaled = count_contours(b.mask);
+  EXPECT_GT(specks_fixed, 1000);
+  EXPECT_LT(specks_scaled, specks_fixed / 2) << "offset " << b.offset;
+  // The ring's ink, all round.
+  for (int k = 0; k < 16; ++k) {
+    const double t = k * CV_PI / 8;
+    EXPECT_EQ(b.mask.at<uint8_t>(int(std::lround(240 + 50 * std::sin(t))), int(std::lround(320 + 50 * std::cos(t)))), 255)
+        << "ring point " << k;
+  }
+  // On a clean frame the least offset holds.
+  cv::Mat clean(480, 640, CV_8U, cv::Scalar(200));
+  cv::circle(clean, {320, 240}, 50, cv::Scalar(30), 8);
+  Binarizer().run(clean, b);
+  EXPECT_DOUBLE_EQ(b.offset, 10.0);
+}
+
 TEST(Binarizer, GrayViewWrapsPlanarLumaWithoutCopying) {
   constexpr int w = 64, h = 48, stride = 80;  // padded rows, as decoders hand them out
   for (PixelLayout layout : {PixelLayout::I420, PixelLayout::NV12, PixelLayout::Gray8}) {
@@ -254,6 +305,48 @@ TEST(EllipseFinder, RespectsMinAndMaxRadius) {
   EXPECT_EQ(EllipseFinder(params).run(bin.mask).size(), 1u);
 }
 
+// ------------------------------------------------------------ ring interior
+
+TEST(RingInterior, BarePaperIsSmoothAndAGrainyGroundIsNot) {
+  cv::Mat gray = grainy_ground({320, 240}, 3);
+  // A pad: paper, a ring, a bar across (the figure); beside it a ring drawn on
+  // the bare ground.
+  cv::circle(gray, {80, 120}, 60, cv::Scalar(225), cv::FILLED);
+  cv::circle(gray, {80, 120}, 46, cv::Scalar(25), 8);
+  cv::rectangle(gray, {56, 114}, {104, 126}, cv::Scalar(25), cv::FILLED);
+  cv::circle(gray, {230, 120}, 46, cv::Scalar(25), 8);
+  Ellipse pad, drawn;
+  pad.center = {80, 120};
+  drawn.center = {230, 120};
+  pad.axes = drawn.axes = {100, 100};  // outer radius 50
+  EXPECT_GE(ring_interior_roughness(gray, pad), 0.f);
+  EXPECT_LT(ring_interior_roughness(gray, pad), 0.03f);
+  EXPECT_GT(ring_interior_roughness(gray, drawn), 0.07f);
+  // A round hole in the middle of thick ink is dark inside: no ring.
+  Ellipse hole;
+  hole.center = {80, 120};
+  hole.axes = {10, 10};
+  cv::circle(gray, {80, 120}, 12, cv::Scalar(25), cv::FILLED);
+  EXPECT_TRUE(std::isinf(ring_interior_roughness(gray, hole)));
+  // Mostly off the frame: cannot tell.
+  Ellipse off;
+  off.center = {-60, 120};
+  off.axes = {100, 100};
+  EXPECT_LT(ring_interior_roughness(gray, off), 0.f);
+}
+
+TEST(SegmentFinder, SkipsARingWithATexturedInside) {
+  cv::Mat gray = grainy_ground({320, 240}, 5);
+  cv::circle(gray, {160, 120}, 46, cv::Scalar(25), 8);
+  Ellipse ring;
+  ring.center = {160, 120};
+  ring.axes = {100, 100};
+  EXPECT_TRUE(SegmentFinder().in_ellipses(gray, {ring}).empty());
+  SegmentParams every;
+  every.max_interior_roughness = 0;
+  EXPECT_FALSE(SegmentFinder(every).in_ellipses(gray, {ring}).empty()) << "the grain gives edges when searched";
+}
+
 // ------------------------------------------------------------ SegmentFinder
 
 TEST(SegmentFinder, TagsSegmentsInsideTheEllipseWithItsIndex) {
@@ -263,7 +356,11 @@ TEST(SegmentFinder, TagsSegmentsInsideTheEllipseWithItsIndex) {
   BinarizeResult bin;
   Binarizer().run(gray, bin);
   const std::vector<Ellipse> ellipses = EllipseFinder().run(bin.mask);
-  ASSERT_EQ(ellipses.size(), 1u);
+  // The ring first (seen with both edges); on asphalt the adaptive threshold
+  // may also leave a round hole in the middle of the thick cross, which is
+  // dark inside and so not searched.
+  ASSERT_GE(ellipses.size(), 1u);
+  EXPECT_NEAR(ellipses[0].mean_radius(), 80.f, 2.f);
   const std::vector<Segment> segments = SegmentFinder().in_ellipses(gray, ellipses);
   ASSERT_GE(segments.size(), 8u) << "the cross's eight long edges";
   for (const Segment& s : segments) {
