@@ -415,6 +415,19 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
         here.push_back(d);
       }
     }
+    if (!here.empty() && ellipses[e].mean_radius() < params_.far_ring_radius) {
+      // A far ring's heading from lines rests on triangles a few pixels long:
+      // a small triangle can pass for the heading one. The drawing compared at
+      // every rotation must agree, or the heading is not reported.
+      for (size_t k = 0; k < here.size(); ++k) {
+        if (here[k].pattern != Pattern::Triangles || !here[k].heading_deg) continue;
+        const auto m = match_figure(gray, ellipses[e], false, true, params_.min_contrast);
+        if (!m || m->correlation < params_.min_correlation) continue;  // no second opinion
+        float diff = std::abs(m->heading_deg - *here[k].heading_deg);
+        diff = std::min(diff, 360.f - diff);
+        if (diff > 30.f) here.erase(here.begin() + long(k--));
+      }
+    }
     for (Detection& d : here) {
       d.radius_px = ellipses[e].mean_radius();
       d.center = fuse_with_ring_center(d, ellipses[e], frame);
