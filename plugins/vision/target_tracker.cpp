@@ -27,6 +27,7 @@ void TargetTracker::Axis::init(double z, double r2, double v2) {
 }
 
 void TargetTracker::Axis::predict(double dt, double q) {
+  q *= scale;
   p += v * dt;
   const cv::Matx22d f(1, dt, 0, 1);
   const cv::Matx22d noise(q * dt * dt * dt / 3, q * dt * dt / 2, q * dt * dt / 2, q * dt);
@@ -37,11 +38,19 @@ void TargetTracker::Axis::correct(double z, double r2) {
   const double s = cov(0, 0) + r2;
   const double k0 = cov(0, 0) / s, k1 = cov(1, 0) / s;
   const double y = z - p;
+  nis = 0.7 * nis + 0.3 * (y * y / s);
   p += k0 * y;
   v += k1 * y;
   const cv::Matx22d c = cov;
   cov = cv::Matx22d(c(0, 0) - k0 * c(0, 0), c(0, 1) - k0 * c(0, 1), c(1, 0) - k1 * c(0, 0),
                     c(1, 1) - k1 * c(0, 1));
+}
+
+void TargetTracker::Axis::adapt(double max_scale) {
+  if (nis > 2.0)
+    scale = std::min(max_scale, scale * 4.0);
+  else if (nis < 1.0)
+    scale = std::max(1.0, scale * 0.7);
 }
 
 TargetTracker::TargetTracker(TrackParams params, cv::Size frame) : params_(params), frame_(frame) {}
@@ -120,8 +129,18 @@ const TrackState& TargetTracker::update(double t_s, const TrackMeasurement* m) {
       accept = std::sqrt(d2 / 2.0) <= params_.gate;
       state_.rejected = !accept;
     }
+    if (m && !accept) {
+      // A jump, or the start of a manoeuvre the steady model did not expect:
+      // widen the prediction, so a real one is taken next frame.
+      for (auto& a : img_) a.widen(params_.max_accel_scale);
+      if (has_pos_)
+        for (auto& a : pos_) a.widen(params_.max_accel_scale);
+    }
     if (accept) {
-      for (int k = 0; k < 2; ++k) img_[k].correct(k ? m->image.y : m->image.x, r2_px);
+      for (int k = 0; k < 2; ++k) {
+        img_[k].correct(k ? m->image.y : m->image.x, r2_px);
+        img_[k].adapt(params_.max_accel_scale);
+      }
       state_.radius_px = 0.5 * (state_.radius_px + m->radius_px);
     }
     if (!accept && ++state_.predicted_frames > params_.max_predicted) {
@@ -140,9 +159,10 @@ const TrackState& TargetTracker::update(double t_s, const TrackMeasurement* m) {
     const TargetPose& p = *m->pose;
     for (int k = 0; k < 3; ++k) {
       const double r2 = std::max(1e-8, p.sigma[k] * p.sigma[k]);
-      if (has_pos_)
+      if (has_pos_) {
         pos_[k].correct(p.position[k], r2);
-      else
+        pos_[k].adapt(params_.max_accel_scale);
+      } else
         pos_[k].init(p.position[k], r2, kInitialSpeedM * kInitialSpeedM);
     }
     has_pos_ = true;

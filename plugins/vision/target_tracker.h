@@ -16,11 +16,18 @@ namespace vg {
 
 struct TrackParams {
   // Random-walk acceleration (white-noise acceleration density) of the
-  // target as seen: in the image in target radii / s^2 (a near target moves
-  // faster on the image for the same motion), in metres / s^2 in the camera
-  // frame. Lower smooths more and follows manoeuvres later.
-  double accel_radii = 0.3;
-  double accel_m = 0.15;
+  // target as seen, while it is steady: in the image in target radii / s^2
+  // (a near target moves faster on the image for the same motion), in
+  // metres / s^2 in the camera frame. Low values smooth a hovering drone's
+  // target well; a manoeuvre raises them (below).
+  double accel_radii = 0.1;
+  double accel_m = 0.005;
+  // Manoeuvres: when the measurements keep falling further from the
+  // prediction than its uncertainty says (the normalised innovation's running
+  // mean above 2), the process noise grows 4x a frame, up to this factor,
+  // and comes back down (x0.7 a frame) once they fit again; a rejected jump
+  // quadruples it, so a real turn is followed within a few frames.
+  double max_accel_scale = 1e4;
   double pixel_noise = 0.5;    // px, standard deviation of a measured centre
   double gate = 5.0;           // largest normalized innovation (sigmas) a measurement may have
   int max_predicted = 15;      // frames predicted without a measurement before the track is dropped
@@ -69,10 +76,14 @@ class TargetTracker {
   struct Axis {
     double p = 0, v = 0;
     cv::Matx22d cov;
+    double nis = 1.0;    // running mean of the normalised innovation squared
+    double scale = 1.0;  // process-noise factor (manoeuvre)
     void init(double z, double r2, double v2);
     void predict(double dt, double q);
     double innovation_sigma2(double r2) const { return cov(0, 0) + r2; }
     void correct(double z, double r2);
+    void adapt(double max_scale);   // after a correction: follow the innovations
+    void widen(double max_scale) { scale = std::min(max_scale, scale * 4.0); }
   };
   double predict_dt(double t_s) const;
   double image_q() const;

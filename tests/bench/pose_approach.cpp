@@ -33,8 +33,8 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-double stddev_of_steps(const std::vector<double>& v) {
-  // Frame-to-frame: the standard deviation of the values about their mean.
+double stddev_of(const std::vector<double>& v) {
+  // Jitter on a still target: the standard deviation of the values about their mean.
   if (v.size() < 2) return NAN;
   double m = 0, s = 0;
   for (double x : v) m += x;
@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
   still.noise_sigma = 6;
   still.ground_follows_pad = true;
   vg::TargetTracker tracker({}, size);
-  std::vector<double> raw_z, trk_z, raw_x, trk_x;
+  std::vector<double> raw_z, trk_z, raw_x, trk_x, sig_z, sig_x;
   double full_ms = 0, roi_ms = 0;
   int roi_runs = 0, roi_found = 0;
   for (int i = 0; i < 120; ++i) {
@@ -189,12 +189,15 @@ int main(int argc, char** argv) {
     const auto& ts = tracker.update(i / 30.0, e.pose ? &m : nullptr);
     if (i < 30 || !e.pose || !ts.position) continue;  // the filter settles
     raw_z.push_back(e.pose->position[2]), trk_z.push_back((*ts.position)[2]);
+    sig_z.push_back(e.pose->sigma[2]), sig_x.push_back(e.pose->sigma[0]);
     raw_x.push_back(e.pose->position[0]), trk_x.push_back((*ts.position)[0]);
   }
   std::printf("\nstill target at 10 m, noise 6 grey levels, %zu frames after 30 to settle:\n", raw_z.size());
   std::printf("  jitter z: raw %.4f m, tracked %.4f m (%.1fx); x: raw %.4f m, tracked %.4f m (%.1fx)\n",
-              stddev_of_steps(raw_z), stddev_of_steps(trk_z), stddev_of_steps(raw_z) / stddev_of_steps(trk_z),
-              stddev_of_steps(raw_x), stddev_of_steps(trk_x), stddev_of_steps(raw_x) / stddev_of_steps(trk_x));
+              stddev_of(raw_z), stddev_of(trk_z), stddev_of(raw_z) / stddev_of(trk_z),
+              stddev_of(raw_x), stddev_of(trk_x), stddev_of(raw_x) / stddev_of(trk_x));
+  std::printf("  the estimator's sigma, median: z %.4f m, x %.4f m; the raw poses' standard deviation: z %.4f m, x %.4f m\n",
+              median(sig_z), median(sig_x), stddev_of(raw_z), stddev_of(raw_x));
   std::printf("  detector + pose: full frame %.2f ms, tracker's region %.2f ms (%.2fx of full; %d/%d found in it)\n",
               full_ms / 120, roi_runs ? roi_ms / roi_runs : NAN,
               roi_runs ? (roi_ms / roi_runs) / (full_ms / 120) : NAN, roi_found, roi_runs);

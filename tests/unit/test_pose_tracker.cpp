@@ -42,6 +42,37 @@ TEST(TargetTracker, SmoothsNoiseOnAStillTarget) {
   EXPECT_LT(std::sqrt(filtered_z2 / n), std::sqrt(raw_z2 / n) / 3);
 }
 
+TEST(TargetTracker, FollowsAManoeuvreAfterAStillSpell) {
+  // Steady for two seconds (the process noise is the hovering level), then
+  // the target moves off at 1 m/s (30 px/s on the image) after a short
+  // acceleration: the track follows within half a second, keeps its id and
+  // takes nearly every measurement.
+  vg::TargetTracker tracker({}, {640, 480});
+  cv::RNG rng(5);
+  for (int i = 0; i < 60; ++i) {
+    auto m = at(320 + rng.gaussian(0.3), 240 + rng.gaussian(0.3), 10);
+    tracker.update(i / 30.0, &m);
+  }
+  const int id = tracker.state().id;
+  double x = 320, v = 0;
+  int rejected = 0;
+  for (int i = 60; i < 120; ++i) {
+    v = std::min(30.0, v + 6.0);  // px/s: 1 m/s reached in 5 frames
+    x += v / 30.0;
+    auto m = at(x + rng.gaussian(0.3), 240, 10);
+    m.pose->position[0] = x / 100;
+    const auto& s = tracker.update(i / 30.0, &m);
+    rejected += s.rejected;
+    if (i >= 75) {
+      EXPECT_NEAR(s.image.x, x, 1.5) << "frame " << i;
+      ASSERT_TRUE(s.position);
+      EXPECT_NEAR((*s.position)[0], x / 100, 0.03) << "frame " << i;
+    }
+  }
+  EXPECT_EQ(tracker.state().id, id);
+  EXPECT_LE(rejected, 2);
+}
+
 TEST(TargetTracker, PredictsThroughAShortLossAndFlagsIt) {
   vg::TargetTracker tracker({}, {640, 480});
   for (int i = 0; i < 30; ++i) {
