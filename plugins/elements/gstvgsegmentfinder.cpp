@@ -7,6 +7,8 @@
 #include "vision/landing_detector.h"
 #include "vision/segment_finder.h"
 
+#include <string>
+
 GST_DEBUG_CATEGORY_STATIC (gst_vg_segment_finder_debug);
 #define GST_CAT_DEFAULT gst_vg_segment_finder_debug
 
@@ -43,12 +45,32 @@ enum {
   PROP_HOUGH_ANGLE_STEP,
   PROP_THICKEN_EDGES,
   PROP_MAX_INTERIOR_ROUGHNESS,
+  PROP_ROI,
+  PROP_VANISHING_POINT_X,
+  PROP_VANISHING_POINT_Y,
+  PROP_ROI_BOTTOM_WIDTH,
+  PROP_ROI_TOP,
+};
+
+/* The region of interest: a polygon (roi), else a trapezoid towards a
+ * vanishing point when vanishing-point-x is set, else the whole frame. */
+struct RegionSettings {
+  std::string text;          /* the roi property as given */
+  vg::RegionPolygon polygon; /* parsed from it */
+  float vp_x = -1.f, vp_y = 0.6f, bottom_width = 1.f, top = 0.9f;
+
+  vg::RegionPolygon region () const {
+    if (!polygon.empty ()) return polygon;
+    if (vp_x >= 0.f) return vg::road_trapezoid ({vp_x, vp_y}, bottom_width, top);
+    return {};
+  }
 };
 
 struct _GstVgSegmentFinder {
   GstVgAnalyzer parent;
 
   vg::SegmentParams settings;  /* under the object lock */
+  RegionSettings *region;      /* under the object lock; C++ state, so on the heap */
 };
 
 G_DEFINE_TYPE_WITH_CODE (GstVgSegmentFinder, gst_vg_segment_finder, GST_TYPE_VG_ANALYZER,
@@ -126,6 +148,32 @@ gst_vg_segment_finder_set_property (GObject * object, guint prop_id,
     case PROP_MAX_INTERIOR_ROUGHNESS:
       self->settings.max_interior_roughness = g_value_get_float (value);
       break;
+    case PROP_ROI: {
+      const char *text = g_value_get_string (value);
+      std::string error;
+      auto polygon = vg::parse_region (text ? text : "", error);
+      if (!polygon) {
+        /* Rejected like an out-of-range number: a warning, the old value kept. */
+        g_warning ("%s: invalid roi \"%s\": %s; keeping \"%s\"", GST_OBJECT_NAME (self), text,
+            error.c_str (), self->region->text.c_str ());
+        break;
+      }
+      self->region->text = text ? text : "";
+      self->region->polygon = std::move (*polygon);
+      break;
+    }
+    case PROP_VANISHING_POINT_X:
+      self->region->vp_x = g_value_get_float (value);
+      break;
+    case PROP_VANISHING_POINT_Y:
+      self->region->vp_y = g_value_get_float (value);
+      break;
+    case PROP_ROI_BOTTOM_WIDTH:
+      self->region->bottom_width = g_value_get_float (value);
+      break;
+    case PROP_ROI_TOP:
+      self->region->top = g_value_get_float (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -185,6 +233,21 @@ gst_vg_segment_finder_get_property (GObject * object, guint prop_id, GValue * va
     case PROP_MAX_INTERIOR_ROUGHNESS:
       g_value_set_float (value, self->settings.max_interior_roughness);
       break;
+    case PROP_ROI:
+      g_value_set_string (value, self->region->text.c_str ());
+      break;
+    case PROP_VANISHING_POINT_X:
+      g_value_set_float (value, self->region->vp_x);
+      break;
+    case PROP_VANISHING_POINT_Y:
+      g_value_set_float (value, self->region->vp_y);
+      break;
+    case PROP_ROI_BOTTOM_WIDTH:
+      g_value_set_float (value, self->region->bottom_width);
+      break;
+    case PROP_ROI_TOP:
+      g_value_set_float (value, self->region->top);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -199,7 +262,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   auto *self = GST_VG_SEGMENT_FINDER (analyzer);
 
   GST_OBJECT_LOCK (self);
-  const vg::SegmentFinder finder (self->settings);
+  const vg::SegmentFinder finder (self->settings, self->region->region ());
   GST_OBJECT_UNLOCK (self);
   const vg::SegmentScope scope = finder.params ().scope;
 
@@ -234,6 +297,8 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   return GST_FLOW_OK;
 }
 
+static void gst_vg_segment_finder_finalize (GObject * object);
+
 static void
 gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
 {
@@ -243,6 +308,7 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
 
   gobject_class->set_property = gst_vg_segment_finder_set_property;
   gobject_class->get_property = gst_vg_segment_finder_get_property;
+  gobject_class->finalize = gst_vg_segment_finder_finalize;
 
   g_object_class_install_property (gobject_class, PROP_SCOPE,
       vgst::param_enum ("scope", "Scope", "Where segments are searched",
@@ -311,6 +377,32 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
           "median grey step round a circle between the figure and the ring, over the "
           "ring's contrast (bare paper gives about 0, a grainy ground 0.1 or more; "
           "0 searches every ring)", 0.f, 10.f, kDefaults.max_interior_roughness));
+  g_object_class_install_property (gobject_class, PROP_ROI,
+      g_param_spec_string ("roi", "Region of interest",
+          "A polygon the search keeps to, as \"x,y x,y x,y ...\" in fractions of the "
+          "frame's width and height (at least three points; rings count when their "
+          "centre lies inside). Default empty: the trapezoid below when "
+          "vanishing-point-x is set, else the whole frame. A malformed value is rejected "
+          "with a warning and the old one kept",
+          "", (GParamFlags) (G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property (gobject_class, PROP_VANISHING_POINT_X,
+      vgst::param_float ("vanishing-point-x", "Vanishing point x",
+          "The road's vanishing point, as a fraction of the frame's width; with it "
+          "(and no roi) the search keeps to a trapezoid: its bottom edge on the "
+          "frame's bottom, roi-bottom-width wide and centred below the point, its "
+          "sides towards the point, cut at roi-top of the way up (-1: no trapezoid)",
+          -1.f, 1.f, -1.f));
+  g_object_class_install_property (gobject_class, PROP_VANISHING_POINT_Y,
+      vgst::param_float ("vanishing-point-y", "Vanishing point y",
+          "The road's vanishing point, as a fraction of the frame's height", 0.f, 1.f, 0.6f));
+  g_object_class_install_property (gobject_class, PROP_ROI_BOTTOM_WIDTH,
+      vgst::param_float ("roi-bottom-width", "ROI bottom width",
+          "The trapezoid's bottom edge as a fraction of the frame's width (above 1 "
+          "reaches past the frame's corners)", 0.05f, 4.f, 1.f));
+  g_object_class_install_property (gobject_class, PROP_ROI_TOP,
+      vgst::param_float ("roi-top", "ROI top",
+          "Where the trapezoid is cut: the fraction of the way from the frame's bottom "
+          "up to the vanishing point", 0.05f, 1.f, 0.9f));
   gst_element_class_set_static_metadata (element_class, "vguide segment finder",
       "Filter/Analyzer/Video",
       "Landing stage 3: finds straight edge segments inside the rings or over the frame",
@@ -325,4 +417,12 @@ static void
 gst_vg_segment_finder_init (GstVgSegmentFinder * self)
 {
   self->settings = kDefaults;
+  self->region = new RegionSettings ();
+}
+
+static void
+gst_vg_segment_finder_finalize (GObject * object)
+{
+  delete GST_VG_SEGMENT_FINDER (object)->region;
+  G_OBJECT_CLASS (gst_vg_segment_finder_parent_class)->finalize (object);
 }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace vg {
 namespace {
@@ -117,7 +118,55 @@ void outline_edges(const cv::Mat& patch, const cv::Mat& disc, double min_length,
   }
 }
 
+// The region as a polygon in pixels of an image of `size`.
+std::vector<cv::Point> region_pixels(const RegionPolygon& region, cv::Size size) {
+  std::vector<cv::Point> out;
+  for (const cv::Point2f& p : region)
+    out.emplace_back(int(std::lround(p.x * float(size.width - 1))), int(std::lround(p.y * float(size.height - 1))));
+  return out;
+}
+
 }  // namespace
+
+RegionPolygon road_trapezoid(cv::Point2f vp, float bottom_width, float top) {
+  const cv::Point2f left(vp.x - 0.5f * bottom_width, 1.f), right(vp.x + 0.5f * bottom_width, 1.f);
+  return {left, left + top * (vp - left), right + top * (vp - right), right};
+}
+
+std::optional<RegionPolygon> parse_region(const std::string& text, std::string& error) {
+  RegionPolygon out;
+  std::string rest = text;
+  for (char& c : rest)
+    if (c == '\t' || c == '\n' || c == ';') c = ' ';
+  size_t at = 0;
+  while (true) {
+    at = rest.find_first_not_of(' ', at);
+    if (at == std::string::npos) break;
+    const size_t end = std::min(rest.find(' ', at), rest.size());
+    const std::string pair = rest.substr(at, end - at);
+    float x = 0, y = 0;
+    char tail = 0;
+    if (std::sscanf(pair.c_str(), "%f,%f%c", &x, &y, &tail) != 2) {
+      error = "'" + pair + "' is not a point: write x,y (fractions of the frame)";
+      return std::nullopt;
+    }
+    if (!(x >= 0.f && x <= 1.f && y >= 0.f && y <= 1.f)) {
+      error = "point '" + pair + "' lies outside the frame: x and y are fractions from 0 to 1";
+      return std::nullopt;
+    }
+    out.emplace_back(x, y);
+    at = end;
+  }
+  if (!out.empty() && out.size() < 3) {
+    error = "a region needs at least three points, got " + std::to_string(out.size());
+    return std::nullopt;
+  }
+  if (out.size() > 64) {
+    error = "a region has at most 64 points, got " + std::to_string(out.size());
+    return std::nullopt;
+  }
+  return out;
+}
 
 std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
                                                 const std::vector<Ellipse>& ellipses) const {
@@ -132,6 +181,7 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
 
   for (size_t i = 0; i < ellipses.size(); ++i) {
     const Ellipse& e = ellipses[i];
+    if (!region_.empty() && cv::pointPolygonTest(region_pixels(region_, gray.size()), e.center, false) < 0) continue;
     if (params_.max_interior_roughness > 0.f && ring_interior_roughness(gray, e) > params_.max_interior_roughness)
       continue;
     // Search inside the ring's hole: its edges would give chords, not the figure.
@@ -196,6 +246,11 @@ std::vector<Segment> SegmentFinder::in_frame(const cv::Mat& gray) const {
     low = 0.4 * high;
   }
   cv::Canny(dx, dy, edges, low, high, false);
+  if (!region_.empty()) {
+    cv::Mat inside = cv::Mat::zeros(edges.size(), CV_8U);
+    cv::fillPoly(inside, std::vector<std::vector<cv::Point>>{region_pixels(region_, edges.size())}, cv::Scalar(255));
+    edges &= inside;
+  }
   const double unit = 0.5 * std::min(small.cols, small.rows);
   std::vector<cv::Vec4i> lines;
   // One degree here: a close-range figure's few long sides must each come out.

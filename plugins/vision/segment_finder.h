@@ -5,6 +5,9 @@
 
 #include "types.h"
 
+#include <optional>
+#include <string>
+
 namespace vg {
 
 enum class SegmentScope { Ellipses, Frame, EllipsesThenFrame };
@@ -29,10 +32,29 @@ struct SegmentParams {
   int frame_max_side = 240;      // px, the frame fallback works on the frame scaled to this
 };
 
+// A region of interest: a polygon in fractions of the frame's width and height
+// ((0, 0) the top-left corner, (1, 1) the bottom-right); empty = the frame.
+using RegionPolygon = std::vector<cv::Point2f>;
+
+// The road ahead of a car's camera: a trapezoid whose bottom edge lies on the
+// frame's bottom, `bottom_width` of the frame wide and centred under the
+// vanishing point, whose sides run towards the vanishing point, cut at `top`
+// of the way from the bottom up to it (1 = the vanishing point itself).
+RegionPolygon road_trapezoid(cv::Point2f vanishing_point, float bottom_width, float top);
+
+// "x,y x,y x,y ..." (fractions, at least three points, at most 64) as a
+// polygon; an empty string is the whole frame. On a malformed text: nothing,
+// and `error` says what is wrong.
+std::optional<RegionPolygon> parse_region(const std::string& text, std::string& error);
+
 class SegmentFinder {
  public:
-  explicit SegmentFinder(SegmentParams params = {}) : params_(params) {}
+  explicit SegmentFinder(SegmentParams params = {}, RegionPolygon region = {})
+      : params_(params), region_(std::move(region)) {}
   const SegmentParams& params() const { return params_; }
+  // Only edges inside the region are searched in the frame, and only rings
+  // whose centre lies inside it.
+  const RegionPolygon& region() const { return region_; }
   // Segments inside each ellipse, tagged with the ellipse's index.
   std::vector<Segment> in_ellipses(const cv::Mat& gray, const std::vector<Ellipse>& ellipses) const;
   // Segments over the whole frame, tagged kFrameRegion.
@@ -40,6 +62,7 @@ class SegmentFinder {
 
  private:
   SegmentParams params_;
+  RegionPolygon region_;
 };
 
 }  // namespace vg

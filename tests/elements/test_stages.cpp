@@ -132,6 +132,37 @@ TEST(SegmentFinder, SegmentsKnowTheRingTheyWereFoundIn) {
               nullptr);
 }
 
+int g_roi_warnings = 0;
+void count_roi_warning(const gchar*, GLogLevelFlags, const gchar* message, gpointer) {
+  if (strstr(message, "invalid roi") && strstr(message, "is not a point")) ++g_roi_warnings;
+}
+
+TEST(SegmentFinder, RoiKeepsTheSearchInsideAndAMalformedOneIsRejected) {
+  // A region over the frame's left 45%: the frame search finds the left arm
+  // of the cross's horizontal bar, and nothing right of the region.
+  auto h = harness("vgsegmentfinder scope=frame roi=\"0,0 0.45,0 0.45,1 0,1\"");
+  BufferPtr out = run_one(h.get(), default_scene(vg::Pattern::Cross), GST_VIDEO_FORMAT_GRAY8);
+  const VgAnalysisMeta* meta = meta_of(out);
+  ASSERT_NE(meta, nullptr);
+  ASSERT_GT(vg_analysis_meta_n_segments(meta), 0u) << "the bar's left arm is inside";
+  for (guint i = 0; i < vg_analysis_meta_n_segments(meta); ++i) {
+    const auto* s = vg_analysis_meta_get_segment(meta, i);
+    EXPECT_LT(std::max(s->x0, s->x1), 0.45 * 320 + 4) << "segment " << i;
+  }
+  GstElement* el = gst_element_factory_make("vgsegmentfinder", nullptr);
+  g_object_set(el, "roi", "0.1,1 0.45,0.6 0.55,0.6 0.9,1", nullptr);
+  const guint handler = g_log_set_handler(nullptr, G_LOG_LEVEL_WARNING, count_roi_warning, nullptr);
+  g_roi_warnings = 0;
+  g_object_set(el, "roi", "0.1,1 0.5", nullptr);
+  g_log_remove_handler(nullptr, handler);
+  EXPECT_EQ(g_roi_warnings, 1);
+  gchar* roi = nullptr;
+  g_object_get(el, "roi", &roi, nullptr);
+  EXPECT_STREQ(roi, "0.1,1 0.45,0.6 0.55,0.6 0.9,1");
+  g_free(roi);
+  gst_object_unref(el);
+}
+
 TEST(LineJoiner, WithoutSegmentFinderUpstreamSaysToAddIt) {
   auto h = harness("vgbinarize ! vglinejoiner");
   GstFlowReturn ret;

@@ -378,6 +378,61 @@ TEST(SegmentFinder, FrameScopeTagsTheFrameRegion) {
   for (const Segment& s : segments) EXPECT_EQ(s.region, kFrameRegion);
 }
 
+TEST(SegmentFinder, RegionPolygonsParseAndRejectWhatIsMalformed) {
+  std::string error;
+  const auto ok = parse_region("0.1,1 0.45,0.6  0.55,0.6 0.9,1", error);
+  ASSERT_TRUE(ok);
+  ASSERT_EQ(ok->size(), 4u);
+  EXPECT_FLOAT_EQ((*ok)[1].x, 0.45f);
+  EXPECT_FLOAT_EQ((*ok)[1].y, 0.6f);
+  EXPECT_TRUE(parse_region("", error)->empty()) << "empty: the whole frame";
+  EXPECT_FALSE(parse_region("0.1,1 0.5", error));
+  EXPECT_NE(error.find("'0.5' is not a point"), std::string::npos) << error;
+  EXPECT_FALSE(parse_region("0,0 1,0", error));
+  EXPECT_NE(error.find("at least three points"), std::string::npos) << error;
+  EXPECT_FALSE(parse_region("0,0 1.5,0 1,1", error));
+  EXPECT_NE(error.find("outside the frame"), std::string::npos) << error;
+  EXPECT_FALSE(parse_region("0,0 a,b 1,1", error));
+}
+
+TEST(SegmentFinder, RoadTrapezoidRunsTowardsTheVanishingPoint) {
+  const RegionPolygon t = road_trapezoid({0.5f, 0.6f}, 1.0f, 0.9f);
+  ASSERT_EQ(t.size(), 4u);
+  EXPECT_NEAR(t[0].x, 0.0f, 1e-6f);
+  EXPECT_NEAR(t[0].y, 1.0f, 1e-6f);
+  EXPECT_NEAR(t[3].x, 1.0f, 1e-6f);
+  // 0.9 of the way up to (0.5, 0.6): y = 1 - 0.9 * 0.4, x = 0.5 -+ 0.05.
+  EXPECT_NEAR(t[1].y, 0.64f, 1e-6f);
+  EXPECT_NEAR(t[1].x, 0.45f, 1e-6f);
+  EXPECT_NEAR(t[2].x, 0.55f, 1e-6f);
+}
+
+TEST(SegmentFinder, TheFrameSearchKeepsToTheRegion) {
+  // Two long dark bars, one in each half of the frame: with a region over the
+  // left half only the left bar's edges are found.
+  cv::Mat gray(480, 640, CV_8U, cv::Scalar(220));
+  cv::rectangle(gray, {100, 60}, {140, 420}, cv::Scalar(20), cv::FILLED);
+  cv::rectangle(gray, {500, 60}, {540, 420}, cv::Scalar(20), cv::FILLED);
+  SegmentParams p;
+  p.scope = SegmentScope::Frame;
+  const auto all = SegmentFinder(p).in_frame(gray);
+  const auto left = SegmentFinder(p, {{0.f, 0.f}, {0.5f, 0.f}, {0.5f, 1.f}, {0.f, 1.f}}).in_frame(gray);
+  auto right_of_middle = [](const std::vector<Segment>& v) {
+    return std::count_if(v.begin(), v.end(), [](const Segment& s) { return s.a.x > 320 || s.b.x > 320; });
+  };
+  EXPECT_GT(right_of_middle(all), 0);
+  ASSERT_FALSE(left.empty());
+  EXPECT_EQ(right_of_middle(left), 0);
+  // Rings are searched only when their centre is inside the region.
+  cv::circle(gray, {520, 240}, 46, cv::Scalar(20), 8);
+  Ellipse ring;
+  ring.center = {520, 240};
+  ring.axes = {100, 100};
+  p.scope = SegmentScope::Ellipses;
+  EXPECT_FALSE(SegmentFinder(p).in_ellipses(gray, {ring}).empty()) << "the bar's edges inside the ring";
+  EXPECT_TRUE(SegmentFinder(p, {{0.f, 0.f}, {0.5f, 0.f}, {0.5f, 1.f}}).in_ellipses(gray, {ring}).empty());
+}
+
 // --------------------------------------------------------------- LineJoiner
 
 namespace {
