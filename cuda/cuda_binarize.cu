@@ -53,7 +53,7 @@ std::string device_problem() {
 
 struct CudaBinarizer::DeviceState {
   cudaStream_t stream = nullptr;
-  DeviceBuffer frame, gray, rows, blurred, mask, hist, threshold;
+  DeviceBuffer frame, gray, rows, blurred, mean, mask, hist, threshold;
   int width = 0, height = 0;
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
@@ -70,6 +70,10 @@ bool CudaBinarizer::run(const HostFrame& frame, std::string& error) {
   const int side = params_.blur_size > 1 ? (params_.blur_size | 1) : 1;
   if (!cuda_ops::gaussian_taps(side, params_.blur_sigma, taps)) {
     error = "blur-size " + std::to_string(params_.blur_size) + " is wider than the CUDA kernels take (31)";
+    return false;
+  }
+  if (params_.method == CudaThreshold::Adaptive && (params_.adaptive_block < 3 || params_.adaptive_block > 255)) {
+    error = "adaptive-block " + std::to_string(params_.adaptive_block) + " is outside 3..255";
     return false;
   }
   if (frame.width <= 0 || frame.height <= 0 || !frame.data) {
@@ -91,7 +95,7 @@ bool CudaBinarizer::run(const HostFrame& frame, std::string& error) {
   const size_t row_bytes = static_cast<size_t>(frame.width) * layout.channels;
   const size_t pixels = static_cast<size_t>(frame.width) * frame.height;
   for (auto [buffer, bytes] : {std::pair{&s.frame, row_bytes * frame.height}, std::pair{&s.gray, pixels},
-                               std::pair{&s.rows, pixels * sizeof(float)}, std::pair{&s.blurred, pixels},
+                               std::pair{&s.rows, pixels * sizeof(float)}, std::pair{&s.blurred, pixels}, std::pair{&s.mean, pixels},
                                std::pair{&s.mask, pixels}, std::pair{&s.hist, 256 * sizeof(unsigned int)},
                                std::pair{&s.threshold, sizeof(int)}})
     if (cudaError_t err = buffer->reserve(bytes); err != cudaSuccess) {
@@ -119,11 +123,40 @@ bool CudaBinarizer::run(const HostFrame& frame, std::string& error) {
   } else {
     cudaMemcpyAsync(s.blurred.ptr, gray, pixels, cudaMemcpyDeviceToDevice, s.stream);
   }
-  cudaMemsetAsync(s.hist.ptr, 0, 256 * sizeof(unsigned int), s.stream);
-  cuda_kernels::launch_histogram(blurred, count, s.hist.as<unsigned int>(), s.stream);
-  cuda_kernels::launch_otsu(s.hist.as<unsigned int>(), count, s.threshold.as<int>(), s.stream);
-  cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, s.mask.as<uint8_t>(),
-                                 s.stream);
+  // (float and int are the same size: the blur's rows buffer serves the box mean too.)
+  static_assert(sizeof(float) == sizeof(int), "rows buffer shared by the blur and the box mean");
+  switch (params_.method) {
+    case CudaThreshold::Otsu:
+      cudaMemsetAsync(s.hist.ptr, 0, 256 * sizeof(unsigned int), s.stream);
+      cuda_kernels::launch_histogram(blurred, count, s.hist.as<unsigned int>(), s.stream);
+      cuda_kernels::launch_otsu(s.hist.as<unsigned int>(), count, s.threshold.as<int>(), s.stream);
+      cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, s.mask.as<uint8_t>(),
+                                     s.stream);
+      break;
+    case CudaThreshold::Fixed: {
+      // The mask is ink at or below the level, as cv::threshold(..., THRESH_BINARY_INV).
+      const int level = params_.fixed_threshold;
+      cudaMemcpyAsync(s.threshold.ptr, &level, sizeof(int), cudaMemcpyHostToDevice, s.stream);
+      cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, s.mask.as<uint8_t>(),
+                                     s.stream);
+      break;
+    }
+    case CudaThreshold::Adaptive: {
+      const int block = params_.adaptive_block | 1;
+      cuda_kernels::launch_box_mean(blurred, static_cast<int*>(s.rows.ptr), s.mean.as<uint8_t>(), frame.width,
+                                    frame.height, block, s.stream);
+      cudaMemsetAsync(s.hist.ptr, 0, 256 * sizeof(unsigned int), s.stream);
+      cuda_kernels::launch_noise_histogram(blurred, s.mean.as<uint8_t>(), frame.width, frame.height,
+                                           s.hist.as<unsigned int>(), s.stream);
+      cuda_kernels::launch_adaptive_offset(s.hist.as<unsigned int>(),
+                                           cuda_ops::noise_sample_count(frame.width, frame.height),
+                                           params_.adaptive_c, params_.adaptive_noise_factor,
+                                           s.threshold.as<int>(), s.stream);
+      cuda_kernels::launch_adaptive_threshold(blurred, s.mean.as<uint8_t>(), count, s.threshold.as<int>(),
+                                              params_.invert, s.mask.as<uint8_t>(), s.stream);
+      break;
+    }
+  }
   // The only copy back per frame: four bytes, the level (the mask stays on the device).
   cudaMemcpyAsync(&threshold_, s.threshold.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
   if (cudaError_t err = cudaStreamSynchronize(s.stream); err != cudaSuccess) {

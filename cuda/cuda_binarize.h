@@ -1,7 +1,7 @@
-// The binarize stage on the GPU (Otsu's method only, for now): the frame is
-// uploaded once, gray, blur, histogram, Otsu and the threshold run on one CUDA
-// stream, and the mask stays in device memory until asked for. Plain C++: no
-// CUDA header needed to use it.
+// The binarize stage on the GPU (Otsu's, a fixed and the adaptive threshold,
+// as vg::Binarizer): the frame is uploaded once, gray, blur, the threshold's
+// statistics and the mask run on one CUDA stream, and the mask stays in device
+// memory until asked for. Plain C++: no CUDA header needed to use it.
 #pragma once
 
 #include <cstdint>
@@ -22,9 +22,17 @@ struct HostFrame {
   int stride = 0;  // bytes per row
 };
 
+enum class CudaThreshold { Otsu, Fixed, Adaptive };  // as vg::ThresholdMethod (no Otsu3 on the GPU yet)
+
+// As vg::BinarizeParams, field by field, with its defaults.
 struct CudaBinarizeParams {
-  int blur_size = 3;        // Gaussian kernel side (odd, up to 31; 0 or 1 = no blur), as vg::BinarizeParams
+  int blur_size = 3;        // Gaussian kernel side (odd, up to 31; 0 or 1 = no blur)
   double blur_sigma = 0.0;  // 0 = derived from the size, as OpenCV does
+  CudaThreshold method = CudaThreshold::Adaptive;
+  int fixed_threshold = 128;
+  int adaptive_block = 31;             // odd, up to 255
+  double adaptive_c = 10.0;            // least offset below the local mean
+  double adaptive_noise_factor = 3.0;  // the offset grows to this x the median |pixel - mean|
   bool invert = false;      // light ink on a dark pad
 };
 
@@ -43,6 +51,7 @@ class CudaBinarizer {
   // The last frame's results. The mask is width*height bytes, 255 = ink.
   bool download_mask(uint8_t* mask, int stride, std::string& error) const;
   bool download_blurred(uint8_t* blurred, int stride, std::string& error) const;
+  // Otsu's or the fixed level; for Adaptive, the offset below the mean used.
   int threshold() const { return threshold_; }
   const uint8_t* device_mask() const;  // for the next CUDA stage; valid until the next run
 

@@ -57,7 +57,74 @@ __global__ void threshold_kernel(const uint8_t* image, int count, const int* thr
     mask[i] = cuda_ops::threshold_at(image[i], t, invert);
 }
 
+__global__ void box_row_kernel(const uint8_t* image, int* rows, int width, int height, int block) {
+  const long count = static_cast<long>(width) * height;
+  for (long i = blockIdx.x * static_cast<long>(blockDim.x) + threadIdx.x; i < count;
+       i += static_cast<long>(gridDim.x) * blockDim.x)
+    rows[i] = cuda_ops::box_row_at(image, width, block, static_cast<int>(i % width), static_cast<int>(i / width));
+}
+
+__global__ void box_column_kernel(const int* rows, uint8_t* mean, int width, int height, int block) {
+  const long count = static_cast<long>(width) * height;
+  for (long i = blockIdx.x * static_cast<long>(blockDim.x) + threadIdx.x; i < count;
+       i += static_cast<long>(gridDim.x) * blockDim.x)
+    mean[i] = cuda_ops::box_column_at(rows, width, height, block, static_cast<int>(i % width),
+                                      static_cast<int>(i / width));
+}
+
+__global__ void noise_histogram_kernel(const uint8_t* image, const uint8_t* mean, int width, int height,
+                                       unsigned int* hist) {
+  __shared__ unsigned int local[256];
+  for (int b = threadIdx.x; b < 256; b += blockDim.x) local[b] = 0;
+  __syncthreads();
+  const long count = static_cast<long>(width) * height;
+  for (long i = blockIdx.x * static_cast<long>(blockDim.x) + threadIdx.x; i < count;
+       i += static_cast<long>(gridDim.x) * blockDim.x) {
+    const int x = static_cast<int>(i % width), y = static_cast<int>(i / width);
+    if (cuda_ops::noise_sample(x, y)) atomicAdd(&local[cuda_ops::abs_difference(image[i], mean[i])], 1u);
+  }
+  __syncthreads();
+  for (int b = threadIdx.x; b < 256; b += blockDim.x)
+    if (local[b]) atomicAdd(&hist[b], local[b]);
+}
+
+__global__ void adaptive_offset_kernel(const unsigned int* hist, int samples, double least, double noise_factor,
+                                       int* offset) {
+  if (blockIdx.x == 0 && threadIdx.x == 0) *offset = cuda_ops::adaptive_offset(hist, samples, least, noise_factor);
+}
+
+__global__ void adaptive_threshold_kernel(const uint8_t* image, const uint8_t* mean, int count, const int* offset,
+                                          bool invert, uint8_t* mask) {
+  const int d = *offset;
+  for (int i = blockIdx.x * blockDim.x + threadIdx.x; i < count; i += gridDim.x * blockDim.x)
+    mask[i] = cuda_ops::adaptive_at(image[i], mean[i], d, invert);
+}
+
 }  // namespace
+
+void launch_box_mean(const uint8_t* image, int* rows, uint8_t* mean, int width, int height, int block,
+                     cudaStream_t stream) {
+  const int grid = grid_for(static_cast<long>(width) * height);
+  box_row_kernel<<<grid, kBlock, 0, stream>>>(image, rows, width, height, block);
+  box_column_kernel<<<grid, kBlock, 0, stream>>>(rows, mean, width, height, block);
+}
+
+void launch_noise_histogram(const uint8_t* image, const uint8_t* mean, int width, int height, unsigned int* hist,
+                            cudaStream_t stream) {
+  const long count = static_cast<long>(width) * height;
+  const int grid = grid_for(count) < 256 ? grid_for(count) : 256;
+  noise_histogram_kernel<<<grid, kBlock, 0, stream>>>(image, mean, width, height, hist);
+}
+
+void launch_adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor, int* offset,
+                            cudaStream_t stream) {
+  adaptive_offset_kernel<<<1, 1, 0, stream>>>(hist, samples, least, noise_factor, offset);
+}
+
+void launch_adaptive_threshold(const uint8_t* image, const uint8_t* mean, int count, const int* offset, bool invert,
+                               uint8_t* mask, cudaStream_t stream) {
+  adaptive_threshold_kernel<<<grid_for(count), kBlock, 0, stream>>>(image, mean, count, offset, invert, mask);
+}
 
 void launch_gray(const uint8_t* src, int src_stride, cuda_ops::PackedLayout layout, uint8_t* gray, int width,
                  int height, cudaStream_t stream) {

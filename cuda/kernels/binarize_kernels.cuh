@@ -27,4 +27,16 @@ void launch_otsu(const unsigned int* hist, int count, int* threshold, cudaStream
 void launch_threshold(const uint8_t* image, int count, const int* threshold, bool invert, uint8_t* mask,
                       cudaStream_t stream);
 
+// The adaptive method: the box mean of `image` (through `rows`, width*height
+// ints), the histogram of |pixel - mean| over the noise samples into `hist`
+// (zeroed by the caller), the offset into *offset (device memory), the mask.
+void launch_box_mean(const uint8_t* image, int* rows, uint8_t* mean, int width, int height, int block,
+                     cudaStream_t stream);
+void launch_noise_histogram(const uint8_t* image, const uint8_t* mean, int width, int height, unsigned int* hist,
+                            cudaStream_t stream);
+void launch_adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor, int* offset,
+                            cudaStream_t stream);
+void launch_adaptive_threshold(const uint8_t* image, const uint8_t* mean, int count, const int* offset, bool invert,
+                               uint8_t* mask, cudaStream_t stream);
+
 }  // namespace vg::cuda_kernels

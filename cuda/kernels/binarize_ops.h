@@ -99,6 +99,59 @@ VG_HD inline uint8_t threshold_at(uint8_t value, int threshold, bool invert) {
   return (above == invert) ? 255 : 0;
 }
 
+// ---- the adaptive method (vg::Binarizer's ThresholdMethod::Adaptive) ----
+
+// First pass of the box mean: the sum of `block` pixels along the row,
+// borders replicated (cv::boxFilter with BORDER_REPLICATE).
+VG_HD inline int box_row_at(const uint8_t* image, int width, int block, int x, int y) {
+  const uint8_t* row = image + static_cast<long>(y) * width;
+  const int radius = block / 2;
+  int sum = 0;
+  for (int k = -radius; k <= radius; ++k) sum += row[clamp_index(x + k, width)];
+  return sum;
+}
+
+// Second pass: the column sum of the first pass's sums, as the mean rounded to
+// the nearest level. The block's area is odd, so there is never a tie:
+// (sum + area / 2) / area is OpenCV's rounded sum * (1 / area).
+VG_HD inline uint8_t box_column_at(const int* rows, int width, int height, int block, int x, int y) {
+  const int radius = block / 2;
+  int sum = 0;
+  for (int k = -radius; k <= radius; ++k) sum += rows[static_cast<long>(clamp_index(y + k, height)) * width + x];
+  const int area = block * block;
+  return static_cast<uint8_t>((sum + area / 2) / area);
+}
+
+// The pixels the noise estimate samples: every fourth row, every second column.
+VG_HD inline bool noise_sample(int x, int y) { return (y & 3) == 0 && (x & 1) == 0; }
+VG_HD inline int noise_sample_count(int width, int height) { return ((height + 3) / 4) * ((width + 1) / 2); }
+
+VG_HD inline int abs_difference(uint8_t a, uint8_t b) { return a > b ? a - b : b - a; }
+
+// The offset below the mean from the histogram of |pixel - mean| over the
+// noise samples: the larger of `least` and `noise_factor` x (median + 0.5),
+// as an integer level rounded up, at least 1 (a pixel is ink when
+// mean - pixel >= it). noise_factor <= 0: `least` alone.
+VG_HD inline int adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor) {
+  double offset = least;
+  if (noise_factor > 0) {
+    const int half = samples / 2;
+    int acc = 0, median = 0;
+    while (median < 255 && (acc += static_cast<int>(hist[median])) < half) ++median;
+    const double scaled = noise_factor * (median + 0.5);
+    if (scaled > offset) offset = scaled;
+  }
+  const int d = static_cast<int>(ceil(offset));
+  return d < 1 ? 1 : d;
+}
+
+// The mask: 255 where the pixel lies `offset` or more below its mean (above
+// it with `invert`).
+VG_HD inline uint8_t adaptive_at(uint8_t value, uint8_t mean, int offset, bool invert) {
+  const int below = invert ? value - mean : mean - value;
+  return below >= offset ? 255 : 0;
+}
+
 // OpenCV's getGaussianKernel for CV_32F: its fixed table for sides up to 9
 // with sigma <= 0, else the sampled Gaussian, normalised. Returns false when
 // `size` is even or wider than kMaxTaps.

@@ -10,6 +10,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 using namespace vg;
 
 namespace {
@@ -68,8 +71,55 @@ TEST(CudaBinarize, MaskMatchesBinarizersOtsuOnGrayAndBgrFrames) {
       const cuda_test::BinarizeOutput reference{expected.blurred, expected.mask, static_cast<int>(expected.threshold)};
 
       // One binarizer for both frames: the second run reuses the device buffers.
-      cuda::CudaBinarizer binarizer({5, 0.0, invert});
+      cuda::CudaBinarizeParams cuda_params;
+      cuda_params.blur_size = 5;
+      cuda_params.method = cuda::CudaThreshold::Otsu;
+      cuda_params.invert = invert;
+      cuda::CudaBinarizer binarizer(cuda_params);
       EXPECT_TRUE(cuda_test::same_binarization(reference, cuda_binarize(binarizer, gray, cuda::FrameLayout::Gray8)));
       EXPECT_TRUE(cuda_test::same_binarization(reference, cuda_binarize(binarizer, bgr, cuda::FrameLayout::BGR)));
     }
+}
+
+TEST(CudaBinarize, AdaptiveMaskMatchesBinarizersOnTexturedGround) {
+  if (const std::string problem = cuda::device_problem(); !problem.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+  // The kernels blur in float, OpenCV in fixed point: a blurred level may be
+  // one off, so the mean may be one off and the noise median (and with it the
+  // offset) a level or so. The masks may differ only where a pixel's depth
+  // below its mean is that close to the offset.
+  for (bool invert : {false, true}) {
+    media::SceneParams p;
+    p.frame = {1280, 720};
+    p.center = {640, 360};
+    p.diameter_px = 200.f;
+    p.tilt_deg = 30.f;
+    p.noise_sigma = 5.f;
+    p.background = media::Background::Asphalt;
+    const cv::Mat bgr = media::render_scene(p).image;
+    cv::Mat gray;
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    BinarizeParams params;
+    params.invert = invert;
+    BinarizeResult cpu;
+    Binarizer(params).run(gray, cpu);
+    const int d_cpu = std::max(1, int(std::ceil(cpu.offset)));
+
+    cuda::CudaBinarizeParams cuda_params;
+    cuda_params.invert = invert;
+    cuda::CudaBinarizer binarizer(cuda_params);
+    const cuda_test::BinarizeOutput gpu = cuda_binarize(binarizer, bgr, cuda::FrameLayout::BGR);
+    EXPECT_LE(std::abs(gpu.threshold - d_cpu), 4) << "offset " << gpu.threshold << ", CPU " << d_cpu;
+    const int slack = std::abs(gpu.threshold - d_cpu) + 2;
+    int off = 0, differ = 0;
+    for (int y = 0; y < gray.rows; ++y)
+      for (int x = 0; x < gray.cols; ++x) {
+        if (gpu.mask.at<uint8_t>(y, x) == cpu.mask.at<uint8_t>(y, x)) continue;
+        ++differ;
+        const int depth = invert ? cpu.blurred.at<uint8_t>(y, x) - cpu.mean.at<uint8_t>(y, x)
+                                 : cpu.mean.at<uint8_t>(y, x) - cpu.blurred.at<uint8_t>(y, x);
+        if (std::abs(depth - d_cpu) > slack) ++off;
+      }
+    EXPECT_EQ(off, 0) << differ << " mask pixels differ, " << off << " away from the offset (invert " << invert << ")";
+  }
 }

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 using namespace vg;
@@ -143,5 +145,79 @@ TEST(CudaBinarizeGrid, MaskMatchesBinarizersOtsuOnTiltedNoisyPads) {
         EXPECT_TRUE(cuda_test::same_binarization(cpu_binarize(gray, side, 0.0, invert),
                                                  grid_binarize(gray, side, 0.0, invert)))
             << "tilt " << tilt << " invert " << invert << " blur " << side;
+      }
+}
+
+namespace {
+
+// The adaptive method's kernels, one call a thread each, on a given blurred image.
+struct AdaptiveGrid {
+  cv::Mat mean, mask;
+  int offset = 0;
+};
+
+AdaptiveGrid grid_adaptive(const cv::Mat& blurred, int block, double least, double noise_factor, bool invert) {
+  AdaptiveGrid out;
+  std::vector<int> rows(blurred.total());
+  for (int y = 0; y < blurred.rows; ++y)
+    for (int x = 0; x < blurred.cols; ++x) rows[y * blurred.cols + x] = ops::box_row_at(blurred.data, blurred.cols, block, x, y);
+  out.mean.create(blurred.size(), CV_8UC1);
+  for (int y = 0; y < blurred.rows; ++y)
+    for (int x = 0; x < blurred.cols; ++x)
+      out.mean.at<uint8_t>(y, x) = ops::box_column_at(rows.data(), blurred.cols, blurred.rows, block, x, y);
+  unsigned int hist[256] = {0};
+  for (int y = 0; y < blurred.rows; ++y)
+    for (int x = 0; x < blurred.cols; ++x)
+      if (ops::noise_sample(x, y)) ++hist[ops::abs_difference(blurred.at<uint8_t>(y, x), out.mean.at<uint8_t>(y, x))];
+  out.offset = ops::adaptive_offset(hist, ops::noise_sample_count(blurred.cols, blurred.rows), least, noise_factor);
+  out.mask.create(blurred.size(), CV_8UC1);
+  for (int y = 0; y < blurred.rows; ++y)
+    for (int x = 0; x < blurred.cols; ++x)
+      out.mask.at<uint8_t>(y, x) =
+          ops::adaptive_at(blurred.at<uint8_t>(y, x), out.mean.at<uint8_t>(y, x), out.offset, invert);
+  return out;
+}
+
+cv::Mat textured_scene(uint32_t seed) {
+  media::SceneParams p;
+  p.diameter_px = 120.f;
+  p.tilt_deg = 25.f;
+  p.noise_sigma = 4.f;
+  p.background = media::Background::Asphalt;
+  p.seed = seed;
+  cv::Mat gray;
+  cv::cvtColor(media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+}  // namespace
+
+TEST(CudaBinarizeGrid, BoxMeanIsOpenCvsExactly) {
+  const cv::Mat gray = textured_scene(1);
+  for (int block : {3, 15, 31, 51}) {
+    cv::Mat expected;
+    cv::boxFilter(gray, expected, CV_8U, {block, block}, {-1, -1}, true, cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
+    const AdaptiveGrid grid = grid_adaptive(gray, block, 10, 0, false);
+    EXPECT_EQ(cv::countNonZero(grid.mean != expected), 0) << "block " << block;
+  }
+}
+
+TEST(CudaBinarizeGrid, AdaptiveMaskIsBinarizersExactlyOnItsBlurredImage) {
+  // From the same blurred image the kernels give the same mean, the same
+  // noise-scaled offset and the same mask as vg::Binarizer, to the pixel.
+  for (uint32_t seed : {1u, 2u})
+    for (double factor : {0.0, 3.0})
+      for (bool invert : {false, true}) {
+        const cv::Mat gray = textured_scene(seed);
+        BinarizeParams params;
+        params.adaptive_noise_factor = factor;
+        params.invert = invert;
+        BinarizeResult cpu;
+        Binarizer(params).run(gray, cpu);
+        const AdaptiveGrid grid = grid_adaptive(cpu.blurred, params.adaptive_block | 1, params.adaptive_c, factor, invert);
+        EXPECT_EQ(grid.offset, std::max(1, int(std::ceil(cpu.offset)))) << "seed " << seed << " factor " << factor;
+        EXPECT_EQ(cv::countNonZero(grid.mask != cpu.mask), 0)
+            << "seed " << seed << " factor " << factor << " invert " << invert;
+        if (factor > 0) EXPECT_GT(grid.offset, int(params.adaptive_c)) << "asphalt's grain raises the offset";
       }
 }
