@@ -22,8 +22,9 @@ plugins_install_dir = get_option('libdir') / 'gstreamer-1.0'
 add_project_arguments('-DGST_USE_UNSTABLE_API', language : ['c', 'cpp'])
 add_project_arguments('-DVGUIDE_SOURCE_ROOT="@0@"'.format(meson.project_source_root()), language : ['c', 'cpp'])
 
-subdir('plugins')
+# cuda first: the plugin registers the CUDA elements when they were built.
 subdir('cuda')
+subdir('plugins')
 subdir('media')
 subdir('pipeline')
 subdir('tests')

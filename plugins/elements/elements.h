@@ -17,14 +17,25 @@ GST_ELEMENT_REGISTER_DECLARE (vgposeestimator);
 GST_ELEMENT_REGISTER_DECLARE (vgmavlinksink);
 GST_ELEMENT_REGISTER_DECLARE (vglanefinder);
 GST_ELEMENT_REGISTER_DECLARE (vgundistort);
+#ifdef VGUIDE_HAVE_CUDA
+GST_ELEMENT_REGISTER_DECLARE (vgcudabinarize);
+#endif
 
 /* Enum and flags types the elements share (the bin proxies them). */
 GType gst_vg_threshold_method_get_type (void);
 GType gst_vg_segment_scope_get_type (void);
 GType gst_vg_pattern_flags_get_type (void);
+GType gst_vg_binarize_mode_get_type (void);
 #define GST_TYPE_VG_THRESHOLD_METHOD (gst_vg_threshold_method_get_type ())
 #define GST_TYPE_VG_SEGMENT_SCOPE (gst_vg_segment_scope_get_type ())
 #define GST_TYPE_VG_PATTERN_FLAGS (gst_vg_pattern_flags_get_type ())
+#define GST_TYPE_VG_BINARIZE_MODE (gst_vg_binarize_mode_get_type ())
+
+/* What the mask is of: the landing pattern's ink (default), or lane paint. */
+typedef enum {
+  GST_VG_BINARIZE_MODE_LANDING = 0,
+  GST_VG_BINARIZE_MODE_LANES = 1,
+} GstVgBinarizeMode;
 
 typedef enum {
   GST_VG_PATTERN_CROSS = 1 << 0,

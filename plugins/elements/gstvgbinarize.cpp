@@ -29,13 +29,7 @@ static constexpr vg::BinarizeParams kDefaults{};
 #define DEFAULT_MODE GST_VG_BINARIZE_MODE_LANDING
 static const vg::LaneMaskOptions kLaneDefaults{};
 
-/* What the mask is of: the landing pattern's ink (default), or lane paint. */
-typedef enum {
-  GST_VG_BINARIZE_MODE_LANDING = 0,
-  GST_VG_BINARIZE_MODE_LANES = 1,
-} GstVgBinarizeMode;
-#define GST_TYPE_VG_BINARIZE_MODE (gst_vg_binarize_mode_get_type ())
-static GType gst_vg_binarize_mode_get_type (void);
+
 
 enum {
   PROP_0,
@@ -91,7 +85,7 @@ gst_vg_threshold_method_get_type (void)
   return type;
 }
 
-static GType
+GType
 gst_vg_binarize_mode_get_type (void)
 {
   static GType type = 0;

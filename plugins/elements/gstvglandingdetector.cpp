@@ -1,8 +1,17 @@
 // vglandingdetector: the five landing stages in one bin,
 //   vgbinarize ! vgellipsefinder ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher
 // with the properties one usually tunes proxied from the stage that owns them
-// (same name, range, default and blurb).
+// (same name, range, default and blurb). `device` picks the binarize stage's
+// variant: vgbinarize (cpu), vgcudabinarize (cuda), or the CUDA one when a
+// device answers (auto); the other stages have no CUDA twin yet.
 #include "elements.h"
+
+#ifdef VGUIDE_HAVE_CUDA
+#include "cuda_binarize.h"
+#include <gst/cuda/gstcudaloader.h>
+#endif
+
+#include <string>
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_landing_detector_debug);
 #define GST_CAT_DEFAULT gst_vg_landing_detector_debug
@@ -28,11 +37,37 @@ static const Proxy kProxies[] = {
   {4, "patterns"}, {4, "min-score"},
 };
 
+typedef enum {
+  GST_VG_DEVICE_CPU = 0,
+  GST_VG_DEVICE_CUDA = 1,
+  GST_VG_DEVICE_AUTO = 2,
+} GstVgDevice;
+
+static GType
+gst_vg_device_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    {GST_VG_DEVICE_CPU, "The CPU stages (OpenCV)", "cpu"},
+    {GST_VG_DEVICE_CUDA, "The CUDA stages where there are any (vgcudabinarize); an error at "
+          "start without a CUDA device or a CUDA build", "cuda"},
+    {GST_VG_DEVICE_AUTO, "CUDA when a device answers, else the CPU; the log says which", "auto"},
+    {0, nullptr, nullptr},
+  };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, g_enum_register_static ("GstVgDevice", values));
+  return type;
+}
+
 struct _GstVgLandingDetector {
   GstBin parent;
 
   GstElement *stages[kNStages];  /* owned by the bin */
+  GstVgDevice device;            /* under the object lock */
 };
+
+/* The device property's id, after the proxies'. */
+#define PROP_DEVICE (G_N_ELEMENTS (kProxies) + 1)
 
 G_DEFINE_TYPE_WITH_CODE (GstVgLandingDetector, gst_vg_landing_detector, GST_TYPE_BIN,
     GST_DEBUG_CATEGORY_INIT (gst_vg_landing_detector_debug, "vglandingdetector", 0,
@@ -51,6 +86,12 @@ gst_vg_landing_detector_set_property (GObject * object, guint prop_id,
     const GValue * value, GParamSpec * pspec)
 {
   auto *self = GST_VG_LANDING_DETECTOR (object);
+  if (prop_id == PROP_DEVICE) {
+    GST_OBJECT_LOCK (self);
+    self->device = GstVgDevice (g_value_get_enum (value));
+    GST_OBJECT_UNLOCK (self);
+    return;
+  }
   if (prop_id < 1 || prop_id > G_N_ELEMENTS (kProxies)) {
     G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
     return;
@@ -64,6 +105,12 @@ gst_vg_landing_detector_get_property (GObject * object, guint prop_id, GValue * 
     GParamSpec * pspec)
 {
   auto *self = GST_VG_LANDING_DETECTOR (object);
+  if (prop_id == PROP_DEVICE) {
+    GST_OBJECT_LOCK (self);
+    g_value_set_enum (value, self->device);
+    GST_OBJECT_UNLOCK (self);
+    return;
+  }
   if (prop_id < 1 || prop_id > G_N_ELEMENTS (kProxies)) {
     G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
     return;
@@ -110,6 +157,102 @@ copy_pspec (GParamSpec * p)
   return nullptr;
 }
 
+/* Replaces the binarize stage by `factory`'s element, with every property
+ * the two share carried over. Only in the NULL state. */
+static bool
+swap_binarize (GstVgLandingDetector * self, const char *factory)
+{
+  GstElement *old = self->stages[0];
+  GstElement *fresh = gst_element_factory_make (factory, nullptr);
+  if (!fresh) return false;
+  guint n = 0;
+  GParamSpec **specs = g_object_class_list_properties (G_OBJECT_GET_CLASS (old), &n);
+  for (guint i = 0; i < n; ++i) {
+    GParamSpec *p = specs[i];
+    if (p->owner_type != G_OBJECT_TYPE (old) || !(p->flags & G_PARAM_READABLE) || !(p->flags & G_PARAM_WRITABLE))
+      continue;
+    GParamSpec *q = g_object_class_find_property (G_OBJECT_GET_CLASS (fresh), p->name);
+    if (!q || q->value_type != p->value_type || !(q->flags & G_PARAM_WRITABLE)) continue;
+    GValue v = G_VALUE_INIT;
+    g_value_init (&v, p->value_type);
+    g_object_get_property (G_OBJECT (old), p->name, &v);
+    if (!g_param_value_validate (q, &v))  /* in the new one's range too */
+      g_object_set_property (G_OBJECT (fresh), p->name, &v);
+    g_value_unset (&v);
+  }
+  g_free (specs);
+
+  GstPad *ghost = gst_element_get_static_pad (GST_ELEMENT (self), "sink");
+  gst_element_unlink (old, self->stages[1]);
+  gst_ghost_pad_set_target (GST_GHOST_PAD (ghost), nullptr);
+  gst_bin_remove (GST_BIN (self), old);
+  gst_bin_add (GST_BIN (self), fresh);
+  gst_element_link (fresh, self->stages[1]);
+  GstPad *target = gst_element_get_static_pad (fresh, "sink");
+  gst_ghost_pad_set_target (GST_GHOST_PAD (ghost), target);
+  gst_object_unref (target);
+  gst_object_unref (ghost);
+  self->stages[0] = fresh;
+  return true;
+}
+
+/* Which binarize stage `device` asks for; an empty string when it cannot be had. */
+static std::string
+binarize_factory (GstVgLandingDetector * self, GstVgDevice device, std::string & why)
+{
+#ifdef VGUIDE_HAVE_CUDA
+  std::string problem = vg::cuda::device_problem ();
+  if (problem.empty () && !gst_cuda_load_library ())
+    problem = "libcuda could not be loaded: use vgbinarize or device=cpu";
+#else
+  const std::string problem = "this vguide was built without CUDA (no nvcc, or -Dcuda=disabled): use device=cpu";
+#endif
+  switch (device) {
+    case GST_VG_DEVICE_CPU:
+      return "vgbinarize";
+    case GST_VG_DEVICE_CUDA:
+      if (!problem.empty ()) {
+        why = problem;
+        return "";
+      }
+      return "vgcudabinarize";
+    case GST_VG_DEVICE_AUTO:
+      if (problem.empty ()) {
+        GST_INFO_OBJECT (self, "device=auto: a CUDA device answers, using vgcudabinarize");
+        return "vgcudabinarize";
+      }
+      GST_INFO_OBJECT (self, "device=auto: %s; using the CPU stages", problem.c_str ());
+      return "vgbinarize";
+  }
+  return "vgbinarize";
+}
+
+static GstStateChangeReturn
+gst_vg_landing_detector_change_state (GstElement * element, GstStateChange transition)
+{
+  auto *self = GST_VG_LANDING_DETECTOR (element);
+  if (transition == GST_STATE_CHANGE_NULL_TO_READY) {
+    GST_OBJECT_LOCK (self);
+    const GstVgDevice device = self->device;
+    GST_OBJECT_UNLOCK (self);
+    std::string why;
+    const std::string factory = binarize_factory (self, device, why);
+    if (factory.empty ()) {
+      GST_ELEMENT_ERROR (self, LIBRARY, INIT, ("%s: device=cuda: %s", GST_ELEMENT_NAME (self), why.c_str ()),
+          (nullptr));
+      return GST_STATE_CHANGE_FAILURE;
+    }
+    GstElementFactory *current = gst_element_get_factory (self->stages[0]);
+    if (factory != GST_OBJECT_NAME (current) && !swap_binarize (self, factory.c_str ())) {
+      GST_ELEMENT_ERROR (self, CORE, MISSING_PLUGIN, ("%s: no element %s", GST_ELEMENT_NAME (self),
+              factory.c_str ()), (nullptr));
+      return GST_STATE_CHANGE_FAILURE;
+    }
+    GST_INFO_OBJECT (self, "binarize stage: %s", factory.c_str ());
+  }
+  return GST_ELEMENT_CLASS (gst_vg_landing_detector_parent_class)->change_state (element, transition);
+}
+
 static void
 gst_vg_landing_detector_class_init (GstVgLandingDetectorClass * klass)
 {
@@ -139,6 +282,16 @@ gst_vg_landing_detector_class_init (GstVgLandingDetectorClass * klass)
     g_type_class_unref (stage_class);
   }
 
+  g_object_class_install_property (gobject_class, PROP_DEVICE,
+      g_param_spec_enum ("device", "Device",
+          "Where the stages run: cpu, cuda (the binarize stage on the GPU, the others on the CPU; "
+          "an error at start without a CUDA device), or auto (CUDA when a device answers, else "
+          "the CPU, saying which in the log). Default cpu: the CUDA stage has not yet been "
+          "checked on a GPU", gst_vg_device_get_type (), GST_VG_DEVICE_CPU,
+          GParamFlags (G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  gst_type_mark_as_plugin_api (gst_vg_device_get_type (), GstPluginAPIFlags (0));
+  element_class->change_state = GST_DEBUG_FUNCPTR (gst_vg_landing_detector_change_state);
+
   gst_element_class_add_static_pad_template (element_class, &sink_template);
   gst_element_class_add_static_pad_template (element_class, &src_template);
   gst_element_class_set_static_metadata (element_class, "vguide landing detector",
@@ -150,6 +303,7 @@ gst_vg_landing_detector_class_init (GstVgLandingDetectorClass * klass)
 static void
 gst_vg_landing_detector_init (GstVgLandingDetector * self)
 {
+  self->device = GST_VG_DEVICE_CPU;
   for (int i = 0; i < kNStages; ++i) {
     self->stages[i] = gst_element_factory_make (kStages[i], nullptr);
     g_assert (self->stages[i] != nullptr);

@@ -21,6 +21,9 @@ plugin_init (GstPlugin * plugin)
   ok |= GST_ELEMENT_REGISTER (vgmavlinksink, plugin);
   ok |= GST_ELEMENT_REGISTER (vglanefinder, plugin);
   ok |= GST_ELEMENT_REGISTER (vgundistort, plugin);
+#ifdef VGUIDE_HAVE_CUDA
+  ok |= GST_ELEMENT_REGISTER (vgcudabinarize, plugin);
+#endif
   /* Last: its class looks the stages up by name. */
   ok |= GST_ELEMENT_REGISTER (vglandingdetector, plugin);
   return ok;

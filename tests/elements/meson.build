@@ -18,6 +18,16 @@ foreach name : ['stages', 'meta', 'sink', 'bin']
     env : test_env, suite : 'elements', timeout : 120, depends : vguide_plugin)
 endforeach
 
+# The CUDA elements, when the plugin has them (GPU comparisons skip without a device).
+if vguide_cuda_sources.length() > 0
+  test('elements-cuda',
+    executable('test_elements_cuda', 'test_cuda_elements.cpp', elements_test_common,
+      include_directories : vision_headers,
+      dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
+                      vgvision_dep, opencv_dep, gtest_dep, vgcuda_dep]),
+    env : test_env, suite : ['elements', 'cuda'], timeout : 180, depends : vguide_plugin)
+endif
+
 # Links the meta library, GStreamer and the pattern renderer: not the plugin.
 test('elements-app-meta',
   executable('test_app_meta', 'test_app_meta.cpp',

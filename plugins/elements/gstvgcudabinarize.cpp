@@ -1,0 +1,346 @@
+// vgcudabinarize: stage 1 on the GPU, a drop-in for vgbinarize (the same
+// properties and defaults, the same mask on the analysis meta). The frame is
+// uploaded once; gray, blur, the threshold's statistics and the mask run on
+// the element's own CUDA stream (cuda/cuda_binarize.h), in the GstCudaContext
+// shared through the "gst.cuda.context" GstContext (pushed and popped around
+// the work, never cudaSetDevice); only the level comes back, and the mask is
+// copied down once, into the meta, for the CPU stages after it.
+//
+// Registered whenever the plugin was built with CUDA. Without a driver or a
+// device, starting it fails with a message that says so and points to
+// vgbinarize or vglandingdetector device=cpu.
+#include "elements.h"
+#include "gstvganalyzer.h"
+#include "vgcommon.h"
+
+#include "cuda_binarize.h"
+#include "vision/binarize.h"
+
+#include <gst/cuda/gstcudacontext.h>
+#include <gst/cuda/gstcudaloader.h>
+#include <gst/cuda/gstcudautils.h>
+
+#include <memory>
+#include <string>
+
+GST_DEBUG_CATEGORY_STATIC (gst_vg_cuda_binarize_debug);
+#define GST_CAT_DEFAULT gst_vg_cuda_binarize_debug
+
+#define GST_TYPE_VG_CUDA_BINARIZE (gst_vg_cuda_binarize_get_type ())
+G_DECLARE_FINAL_TYPE (GstVgCudaBinarize, gst_vg_cuda_binarize, GST, VG_CUDA_BINARIZE, GstVgAnalyzer)
+
+/* The CPU stage's defaults: one source of truth. */
+static constexpr vg::BinarizeParams kDefaults{};
+
+enum {
+  PROP_0,
+  PROP_BLUR_SIZE,
+  PROP_BLUR_SIGMA,
+  PROP_METHOD,
+  PROP_THRESHOLD,
+  PROP_ADAPTIVE_BLOCK,
+  PROP_ADAPTIVE_C,
+  PROP_ADAPTIVE_NOISE_FACTOR,
+  PROP_INVERT,
+  PROP_MODE,
+  PROP_DEVICE_ID,
+};
+
+struct _GstVgCudaBinarize {
+  GstVgAnalyzer parent;
+
+  vg::BinarizeParams settings;  /* under the object lock */
+  GstVgBinarizeMode mode;
+  gint device_id;
+
+  GstCudaContext *context;
+  std::unique_ptr<vg::cuda::CudaBinarizer> *binarizer;  /* C++ state, on the heap */
+  vg::cuda::CudaBinarizeParams built_for;
+};
+
+G_DEFINE_TYPE (GstVgCudaBinarize, gst_vg_cuda_binarize, GST_TYPE_VG_ANALYZER);
+GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudabinarize, "vgcudabinarize", GST_RANK_NONE,
+    GST_TYPE_VG_CUDA_BINARIZE,
+    GST_DEBUG_CATEGORY_INIT (gst_vg_cuda_binarize_debug, "vgcudabinarize", 0,
+        "vguide binarize stage on the GPU"));
+
+static bool
+same_params (const vg::cuda::CudaBinarizeParams & a, const vg::cuda::CudaBinarizeParams & b)
+{
+  return a.blur_size == b.blur_size && a.blur_sigma == b.blur_sigma && a.method == b.method
+      && a.fixed_threshold == b.fixed_threshold && a.adaptive_block == b.adaptive_block
+      && a.adaptive_c == b.adaptive_c && a.adaptive_noise_factor == b.adaptive_noise_factor
+      && a.invert == b.invert;
+}
+
+static void
+gst_vg_cuda_binarize_set_property (GObject * object, guint prop_id, const GValue * value,
+    GParamSpec * pspec)
+{
+  auto *self = GST_VG_CUDA_BINARIZE (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_BLUR_SIZE: self->settings.blur_size = g_value_get_int (value); break;
+    case PROP_BLUR_SIGMA: self->settings.blur_sigma = g_value_get_double (value); break;
+    case PROP_METHOD: self->settings.method = vg::ThresholdMethod (g_value_get_enum (value)); break;
+    case PROP_THRESHOLD: self->settings.fixed_threshold = g_value_get_int (value); break;
+    case PROP_ADAPTIVE_BLOCK: self->settings.adaptive_block = g_value_get_int (value); break;
+    case PROP_ADAPTIVE_C: self->settings.adaptive_c = g_value_get_double (value); break;
+    case PROP_ADAPTIVE_NOISE_FACTOR: self->settings.adaptive_noise_factor = g_value_get_double (value); break;
+    case PROP_INVERT: self->settings.invert = g_value_get_boolean (value); break;
+    case PROP_MODE: self->mode = GstVgBinarizeMode (g_value_get_enum (value)); break;
+    case PROP_DEVICE_ID: self->device_id = g_value_get_int (value); break;
+    default: G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec); break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_vg_cuda_binarize_get_property (GObject * object, guint prop_id, GValue * value, GParamSpec * pspec)
+{
+  auto *self = GST_VG_CUDA_BINARIZE (object);
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_BLUR_SIZE: g_value_set_int (value, self->settings.blur_size); break;
+    case PROP_BLUR_SIGMA: g_value_set_double (value, self->settings.blur_sigma); break;
+    case PROP_METHOD: g_value_set_enum (value, int (self->settings.method)); break;
+    case PROP_THRESHOLD: g_value_set_int (value, self->settings.fixed_threshold); break;
+    case PROP_ADAPTIVE_BLOCK: g_value_set_int (value, self->settings.adaptive_block); break;
+    case PROP_ADAPTIVE_C: g_value_set_double (value, self->settings.adaptive_c); break;
+    case PROP_ADAPTIVE_NOISE_FACTOR: g_value_set_double (value, self->settings.adaptive_noise_factor); break;
+    case PROP_INVERT: g_value_set_boolean (value, self->settings.invert); break;
+    case PROP_MODE: g_value_set_enum (value, self->mode); break;
+    case PROP_DEVICE_ID: g_value_set_int (value, self->device_id); break;
+    default: G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec); break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+/* ---- the shared CUDA context ---- */
+
+static void
+gst_vg_cuda_binarize_set_context (GstElement * element, GstContext * context)
+{
+  auto *self = GST_VG_CUDA_BINARIZE (element);
+  gst_cuda_handle_set_context (element, context, self->device_id, &self->context);
+  GST_ELEMENT_CLASS (gst_vg_cuda_binarize_parent_class)->set_context (element, context);
+}
+
+static gboolean
+gst_vg_cuda_binarize_query (GstBaseTransform * trans, GstPadDirection direction, GstQuery * query)
+{
+  auto *self = GST_VG_CUDA_BINARIZE (trans);
+  if (GST_QUERY_TYPE (query) == GST_QUERY_CONTEXT
+      && gst_cuda_handle_context_query (GST_ELEMENT (self), query, self->context))
+    return TRUE;
+  return GST_BASE_TRANSFORM_CLASS (gst_vg_cuda_binarize_parent_class)->query (trans, direction, query);
+}
+
+static gboolean
+gst_vg_cuda_binarize_start (GstBaseTransform * trans)
+{
+  auto *self = GST_VG_CUDA_BINARIZE (trans);
+  GST_OBJECT_LOCK (self);
+  const GstVgBinarizeMode mode = self->mode;
+  const vg::ThresholdMethod method = self->settings.method;
+  const gint device_id = self->device_id;
+  GST_OBJECT_UNLOCK (self);
+
+  if (mode == GST_VG_BINARIZE_MODE_LANES) {
+    GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS,
+        ("%s: mode=lanes (the paint masks) is not on the GPU yet: use vgbinarize mode=lanes",
+            GST_ELEMENT_NAME (self)), (nullptr));
+    return FALSE;
+  }
+  if (method == vg::ThresholdMethod::Otsu3) {
+    GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS,
+        ("%s: method=otsu3 is not on the GPU yet: use vgbinarize, or method=adaptive, otsu or fixed",
+            GST_ELEMENT_NAME (self)), (nullptr));
+    return FALSE;
+  }
+  if (!gst_cuda_load_library ()) {
+    GST_ELEMENT_ERROR (self, LIBRARY, INIT,
+        ("%s: no CUDA driver (libcuda could not be loaded): use vgbinarize or "
+            "vglandingdetector device=cpu", GST_ELEMENT_NAME (self)), (nullptr));
+    return FALSE;
+  }
+  if (!gst_cuda_ensure_element_context (GST_ELEMENT (self), device_id, &self->context)) {
+    GST_ELEMENT_ERROR (self, LIBRARY, INIT,
+        ("%s: no CUDA device %d answers: use vgbinarize or vglandingdetector device=cpu",
+            GST_ELEMENT_NAME (self), device_id), (nullptr));
+    return FALSE;
+  }
+  self->binarizer = new std::unique_ptr<vg::cuda::CudaBinarizer> ();
+  return TRUE;
+}
+
+static gboolean
+gst_vg_cuda_binarize_stop (GstBaseTransform * trans)
+{
+  auto *self = GST_VG_CUDA_BINARIZE (trans);
+  if (self->binarizer) {
+    /* Device memory is freed in the context it was allocated in. */
+    if (self->context && gst_cuda_context_push (self->context)) {
+      self->binarizer->reset ();
+      gst_cuda_context_pop (nullptr);
+    }
+    delete self->binarizer;
+    self->binarizer = nullptr;
+  }
+  gst_clear_object (&self->context);
+  return TRUE;
+}
+
+static vg::cuda::CudaBinarizeParams
+cuda_params_of (const vg::BinarizeParams & p)
+{
+  vg::cuda::CudaBinarizeParams c;
+  c.blur_size = p.blur_size;
+  c.blur_sigma = p.blur_sigma;
+  c.method = p.method == vg::ThresholdMethod::Otsu ? vg::cuda::CudaThreshold::Otsu
+      : p.method == vg::ThresholdMethod::Fixed ? vg::cuda::CudaThreshold::Fixed
+      : vg::cuda::CudaThreshold::Adaptive;
+  c.fixed_threshold = p.fixed_threshold;
+  c.adaptive_block = p.adaptive_block;
+  c.adaptive_c = p.adaptive_c;
+  c.adaptive_noise_factor = p.adaptive_noise_factor;
+  c.invert = p.invert;
+  return c;
+}
+
+static GstFlowReturn
+gst_vg_cuda_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame, VgAnalysisMeta * meta)
+{
+  auto *self = GST_VG_CUDA_BINARIZE (analyzer);
+  GST_OBJECT_LOCK (self);
+  const vg::BinarizeParams settings = self->settings;
+  GST_OBJECT_UNLOCK (self);
+  if (settings.method == vg::ThresholdMethod::Otsu3) {
+    GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS,
+        ("%s: method=otsu3 is not on the GPU yet: use vgbinarize", GST_ELEMENT_NAME (self)), (nullptr));
+    return GST_FLOW_ERROR;
+  }
+
+  const vg::FrameView view = vgst::frame_view (frame);
+  vg::cuda::HostFrame host;
+  host.width = view.width;
+  host.height = view.height;
+  host.data = view.planes[0];
+  host.stride = view.strides[0];
+  switch (view.layout) {
+    case vg::PixelLayout::Gray8: case vg::PixelLayout::I420: case vg::PixelLayout::NV12:
+      host.layout = vg::cuda::FrameLayout::Gray8; break;  /* the luma plane, as the CPU stage */
+    case vg::PixelLayout::RGB: host.layout = vg::cuda::FrameLayout::RGB; break;
+    case vg::PixelLayout::BGR: host.layout = vg::cuda::FrameLayout::BGR; break;
+    case vg::PixelLayout::RGBA: case vg::PixelLayout::RGBx: host.layout = vg::cuda::FrameLayout::RGBA; break;
+    case vg::PixelLayout::BGRA: case vg::PixelLayout::BGRx: host.layout = vg::cuda::FrameLayout::BGRA; break;
+  }
+
+  const gsize size = gsize (view.width) * gsize (view.height);
+  GstBuffer *mask = gst_buffer_new_allocate (nullptr, size, nullptr);
+  std::string error;
+  bool ok = gst_cuda_context_push (self->context);
+  if (!ok) {
+    error = "could not make the CUDA context current";
+  } else {
+    const vg::cuda::CudaBinarizeParams wanted = cuda_params_of (settings);
+    if (!*self->binarizer || !same_params (wanted, self->built_for)) {
+      *self->binarizer = std::make_unique<vg::cuda::CudaBinarizer> (wanted);
+      self->built_for = wanted;
+    }
+    ok = (*self->binarizer)->run (host, error);
+    if (ok) {
+      vgst::BufferMap map (mask, GST_MAP_WRITE);
+      ok = map.ok () && (*self->binarizer)->download_mask (map.data (), view.width, error);
+      if (!map.ok ()) error = "could not map the mask";
+    }
+    gst_cuda_context_pop (nullptr);
+  }
+  if (!ok) {
+    gst_buffer_unref (mask);
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("%s: %s", GST_ELEMENT_NAME (self), error.c_str ()), (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  if (!vg_analysis_meta_set_mask (meta, mask, view.width, view.height, view.width))
+    GST_WARNING_OBJECT (self, "the frame has a mask already (two binarize stages?): kept it");
+  gst_buffer_unref (mask);
+  vg_analysis_meta_mark_stage (meta, VG_STAGE_BINARIZE);
+  GST_LOG_OBJECT (self, "level %d", (*self->binarizer)->threshold ());
+  return GST_FLOW_OK;
+}
+
+static void
+gst_vg_cuda_binarize_class_init (GstVgCudaBinarizeClass * klass)
+{
+  auto *gobject_class = G_OBJECT_CLASS (klass);
+  auto *element_class = GST_ELEMENT_CLASS (klass);
+  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+  auto *analyzer_class = GST_VG_ANALYZER_CLASS (klass);
+
+  gobject_class->set_property = gst_vg_cuda_binarize_set_property;
+  gobject_class->get_property = gst_vg_cuda_binarize_get_property;
+
+  /* vgbinarize's properties, word for word where they mean the same. */
+  g_object_class_install_property (gobject_class, PROP_BLUR_SIZE,
+      vgst::param_int ("blur-size", "Blur size",
+          "Side in px of the Gaussian kernel applied before the threshold "
+          "(an even size is rounded up to odd; 0 or 1 = no blur; at most 31 on the GPU)", 0, 31,
+          kDefaults.blur_size));
+  g_object_class_install_property (gobject_class, PROP_BLUR_SIGMA,
+      vgst::param_double ("blur-sigma", "Blur sigma",
+          "Standard deviation in px of the blur (0 = derived from blur-size, as "
+          "OpenCV does)", 0.0, 32.0, kDefaults.blur_sigma));
+  g_object_class_install_property (gobject_class, PROP_METHOD,
+      vgst::param_enum ("method", "Method", "How the threshold is chosen (otsu3 is not on the GPU yet)",
+          GST_TYPE_VG_THRESHOLD_METHOD, int (kDefaults.method)));
+  g_object_class_install_property (gobject_class, PROP_THRESHOLD,
+      vgst::param_int ("threshold", "Threshold", "Gray level for method=fixed: darker pixels are ink",
+          0, 255, kDefaults.fixed_threshold));
+  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_BLOCK,
+      vgst::param_int ("adaptive-block", "Adaptive block",
+          "Side in px of the neighbourhood for method=adaptive (an even size is rounded up to odd)",
+          3, 255, kDefaults.adaptive_block));
+  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_C,
+      vgst::param_double ("adaptive-c", "Adaptive C",
+          "For method=adaptive: a pixel is ink when darker than its neighbourhood's mean by at "
+          "least this many gray levels (at least 1; more on a textured frame, see "
+          "adaptive-noise-factor)", 0.0, 255.0, kDefaults.adaptive_c));
+  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_NOISE_FACTOR,
+      vgst::param_double ("adaptive-noise-factor", "Adaptive noise factor",
+          "For method=adaptive: the offset below the mean grows to this many times the frame's "
+          "median |pixel - local mean| when that is more than adaptive-c (0 = adaptive-c alone)",
+          0.0, 20.0, kDefaults.adaptive_noise_factor));
+  g_object_class_install_property (gobject_class, PROP_INVERT,
+      vgst::param_boolean ("invert", "Invert", "Light ink on a dark pad: the light pixels are the pattern",
+          kDefaults.invert));
+  g_object_class_install_property (gobject_class, PROP_MODE,
+      vgst::param_enum ("mode", "Mode",
+          "What the mask is of: landing-pattern ink (the only mode on the GPU yet; lanes is an "
+          "error at start: use vgbinarize mode=lanes)",
+          GST_TYPE_VG_BINARIZE_MODE, GST_VG_BINARIZE_MODE_LANDING));
+  g_object_class_install_property (gobject_class, PROP_DEVICE_ID,
+      vgst::param_int ("device-id", "Device id",
+          "The CUDA device to use (-1 = the first, or the one a shared gst.cuda.context names)",
+          -1, G_MAXINT - 1, -1));
+
+  element_class->set_context = GST_DEBUG_FUNCPTR (gst_vg_cuda_binarize_set_context);
+  gst_element_class_set_static_metadata (element_class, "vguide binarize (CUDA)",
+      "Filter/Analyzer/Video",
+      "Landing stage 1 on the GPU: grayscale, blur and threshold; the mask on the analysis "
+      "meta, as vgbinarize", "vguide");
+
+  trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_cuda_binarize_start);
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_cuda_binarize_stop);
+  trans_class->query = GST_DEBUG_FUNCPTR (gst_vg_cuda_binarize_query);
+  analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_cuda_binarize_analyze);
+}
+
+static void
+gst_vg_cuda_binarize_init (GstVgCudaBinarize * self)
+{
+  self->settings = kDefaults;
+  self->mode = GST_VG_BINARIZE_MODE_LANDING;
+  self->device_id = -1;
+  self->context = nullptr;
+  self->binarizer = nullptr;
+}

@@ -1,0 +1,149 @@
+// The CUDA elements (built when the plugin has CUDA): vgcudabinarize is a
+// drop-in for vgbinarize, and vglandingdetector's `device` property. Without
+// a CUDA device the tests check the clear errors and the CPU fallback, and the
+// GPU comparisons skip with a message; with one they compare the detections.
+#include "element_test.h"
+
+#include "cuda_binarize.h"
+
+#include <gst/app/gstappsink.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+using namespace vgtest;
+
+namespace {
+
+bool have_device() { return vg::cuda::device_problem().empty(); }
+
+struct Found {
+  double x, y;
+};
+
+// Runs `description` (ending in "appsink name=out"), returns every frame's
+// detections, and the first error ("" when none).
+std::vector<std::vector<Found>> run_pipeline(const std::string& description, std::string& error) {
+  std::vector<std::vector<Found>> frames;
+  error.clear();
+  GError* parse_error = nullptr;
+  GstElement* pipeline = gst_parse_launch(description.c_str(), &parse_error);
+  if (!pipeline) {
+    error = parse_error ? parse_error->message : "parse failed";
+    g_clear_error(&parse_error);
+    return frames;
+  }
+  GstElement* sink = gst_bin_get_by_name(GST_BIN(pipeline), "out");
+  GstBus* bus = gst_element_get_bus(pipeline);
+  gst_element_set_state(pipeline, GST_STATE_PLAYING);
+  // An error stops the stream without an EOS: watch the bus between samples.
+  for (int idle = 0; idle < 300;) {
+    if (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
+      GError* e = nullptr;
+      gst_message_parse_error(m, &e, nullptr);
+      error = e ? e->message : "error";
+      g_clear_error(&e);
+      gst_message_unref(m);
+      break;
+    }
+    GstSample* sample = gst_app_sink_try_pull_sample(GST_APP_SINK(sink), 100 * GST_MSECOND);
+    if (!sample) {
+      if (gst_app_sink_is_eos(GST_APP_SINK(sink))) break;
+      ++idle;
+      continue;
+    }
+    idle = 0;
+    std::vector<Found> here;
+    if (const VgAnalysisMeta* meta = gst_buffer_get_vg_analysis_meta(gst_sample_get_buffer(sample)))
+      for (guint i = 0; i < vg_analysis_meta_n_detections(meta); ++i) {
+        const VgDetection* d = vg_analysis_meta_get_detection(meta, i);
+        here.push_back({d->x, d->y});
+      }
+    frames.push_back(here);
+    gst_sample_unref(sample);
+  }
+  gst_object_unref(bus);
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  gst_object_unref(sink);
+  gst_object_unref(pipeline);
+  return frames;
+}
+
+const std::string kClip = std::string(VGUIDE_SOURCE_ROOT) + "/media/clips/landing-cross.mp4";
+std::string clip_into(const std::string& detector) {
+  return "filesrc location=" + kClip + " ! qtdemux ! h264parse ! avdec_h264 ! videoconvert ! " + detector +
+         " ! appsink name=out sync=false";
+}
+
+}  // namespace
+
+TEST(CudaBinarize, HasVgbinarizesLandingPropertiesWithTheirDefaults) {
+  GstElement* cpu = gst_element_factory_make("vgbinarize", nullptr);
+  GstElement* gpu = gst_element_factory_make("vgcudabinarize", nullptr);
+  ASSERT_NE(gpu, nullptr) << "the plugin was built with CUDA: vgcudabinarize must be registered";
+  for (const char* name : {"blur-size", "blur-sigma", "method", "threshold", "adaptive-block", "adaptive-c",
+                           "adaptive-noise-factor", "invert", "mode"}) {
+    GParamSpec* a = g_object_class_find_property(G_OBJECT_GET_CLASS(cpu), name);
+    GParamSpec* b = g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), name);
+    ASSERT_NE(a, nullptr) << name;
+    ASSERT_NE(b, nullptr) << name;
+    EXPECT_EQ(a->value_type, b->value_type) << name;
+    EXPECT_EQ(g_param_values_cmp(a, g_param_spec_get_default_value(a), g_param_spec_get_default_value(b)), 0)
+        << name;
+  }
+  gst_object_unref(cpu);
+  gst_object_unref(gpu);
+}
+
+TEST(CudaBinarize, WithoutADeviceStartingFailsPointingToTheCpuElement) {
+  if (have_device()) GTEST_SKIP() << "a CUDA device answers: the error path is not reachable here";
+  std::string error;
+  run_pipeline("videotestsrc num-buffers=2 ! vgcudabinarize ! appsink name=out", error);
+  EXPECT_NE(error.find("no CUDA"), std::string::npos) << error;
+  EXPECT_NE(error.find("use vgbinarize"), std::string::npos) << error;
+}
+
+TEST(CudaBinarize, LanesModeIsAnErrorNamingTheCpuElement) {
+  std::string error;
+  run_pipeline("videotestsrc num-buffers=2 ! vgcudabinarize mode=lanes ! appsink name=out", error);
+  EXPECT_NE(error.find("use vgbinarize mode=lanes"), std::string::npos) << error;
+}
+
+TEST(LandingDetectorDevice, CudaWithoutADeviceIsAnErrorAndAutoRunsOnTheCpu) {
+  if (have_device()) GTEST_SKIP() << "a CUDA device answers: see GpuAndCpuFindTheSamePads";
+  std::string error;
+  run_pipeline(clip_into("vglandingdetector device=cuda"), error);
+  EXPECT_NE(error.find("device=cuda"), std::string::npos) << error;
+  EXPECT_NE(error.find("device=cpu"), std::string::npos) << error;
+
+  const auto cpu = run_pipeline(clip_into("vglandingdetector device=cpu"), error);
+  ASSERT_EQ(error, "");
+  const auto autod = run_pipeline(clip_into("vglandingdetector device=auto"), error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(autod.size(), cpu.size());
+  ASSERT_GT(cpu.size(), 100u);
+  for (size_t i = 0; i < cpu.size(); ++i) EXPECT_EQ(autod[i].size(), cpu[i].size()) << "frame " << i;
+}
+
+TEST(LandingDetectorDevice, GpuAndCpuFindTheSamePads) {
+  if (const std::string problem = vg::cuda::device_problem(); !problem.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+  std::string error;
+  const auto cpu = run_pipeline(clip_into("vglandingdetector device=cpu"), error);
+  ASSERT_EQ(error, "");
+  const auto gpu = run_pipeline(clip_into("vglandingdetector device=cuda"), error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(gpu.size(), cpu.size());
+  int same = 0, with_pad = 0;
+  for (size_t i = 0; i < cpu.size(); ++i) {
+    if (cpu[i].empty()) continue;
+    ++with_pad;
+    if (gpu[i].size() == cpu[i].size() &&
+        std::hypot(gpu[i][0].x - cpu[i][0].x, gpu[i][0].y - cpu[i][0].y) <= 0.25)
+      ++same;
+  }
+  // The masks differ only where a pixel sits at the threshold: nearly every
+  // frame gives the same detection to a quarter pixel.
+  EXPECT_GE(same, int(0.98 * with_pad)) << same << " of " << with_pad;
+}
