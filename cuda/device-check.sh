@@ -13,4 +13,9 @@ else
 fi
 ninja -C "$build"
 # --verbose: a skip ("no CUDA device: skipped") shows here, so a run that checked nothing is plain.
-meson test -C "$build" --suite cuda --print-errorlogs --verbose
+# The suite holds the grid tests, the kernels against vg::Binarizer, and the
+# elements (vgcudabinarize, vglandingdetector device=cuda against device=cpu).
+meson test -C "$build" --suite cuda --print-errorlogs --verbose || status=$?
+# The benchmark: frames per second at 720p, 1080p and 4K, CPU beside GPU.
+"$build/tests/bench/bench-cuda-binarize" --reps 30
+exit ${status:-0}

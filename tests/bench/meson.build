@@ -25,3 +25,9 @@ executable('bench-lanes-quality', 'lanes_quality.cpp',
 
 executable('bench-lanes-speed', 'lanes_speed.cpp',
   dependencies : [vgroad_dep])
+
+# The binarize stage on the GPU against the CPU (issue 4); needs a CUDA build.
+if have_vgcuda
+  executable('bench-cuda-binarize', 'cuda_binarize.cpp',
+    dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep])
+endif

@@ -1,0 +1,84 @@
+// The binarize stage on the GPU against the CPU stage, in one run: frames per
+// second at 1280x720, 1920x1080 and 3840x2160, for the CPU (vg::Binarizer,
+// one thread), the GPU with the upload and the mask's download counted (a
+// system-memory frame into a CPU stage), and the GPU with the upload alone
+// (the mask stays on the device for the next CUDA stage).
+//
+//   ninja -C build tests/bench/bench-cuda-binarize && build/tests/bench/bench-cuda-binarize [--reps 50]
+//
+// Without a CUDA device it says so and exits 0 (there is nothing to measure).
+#include "cuda_binarize.h"
+#include "scene/scene.h"
+#include "vision/binarize.h"
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <class F>
+double median_us(int reps, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < reps; ++i) {
+    const auto a = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - a).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int reps = 50;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (!std::strcmp(argv[i], "--reps")) reps = std::max(3, std::atoi(argv[i + 1]));
+  if (const std::string problem = vg::cuda::device_problem(); !problem.empty()) {
+    std::printf("bench-cuda-binarize: %s; nothing measured\n", problem.c_str());
+    return 0;
+  }
+  cv::setNumThreads(1);
+  std::printf("binarize (adaptive, the default), median of %d runs, frames per second\n", reps);
+  std::printf("  size        CPU 1 thread   GPU incl. upload+download   GPU incl. upload   GPU/CPU (upload only)\n");
+  for (cv::Size size : {cv::Size(1280, 720), cv::Size(1920, 1080), cv::Size(3840, 2160)}) {
+    vg::media::SceneParams p;
+    p.frame = size;
+    p.center = {size.width * 0.5f, size.height * 0.5f};
+    p.diameter_px = 0.3f * size.height;
+    p.noise_sigma = 4;
+    p.distractors = 4;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    vg::Binarizer cpu;
+    vg::BinarizeResult out;
+    const double cpu_us = median_us(reps, [&] { cpu.run(gray, out); });
+    vg::cuda::CudaBinarizer gpu;
+    std::string error;
+    const vg::cuda::HostFrame frame{vg::cuda::FrameLayout::Gray8, gray.cols, gray.rows, gray.data,
+                                    static_cast<int>(gray.step)};
+    if (!gpu.run(frame, error)) {  // the first run allocates: not timed
+      std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
+      return 1;
+    }
+    cv::Mat mask(gray.size(), CV_8UC1);
+    const double up_us = median_us(reps, [&] { gpu.run(frame, error); });
+    const double round_us = median_us(reps, [&] {
+      gpu.run(frame, error);
+      gpu.download_mask(mask.data, static_cast<int>(mask.step), error);
+    });
+    std::printf("  %4dx%-4d  %10.1f   %18.1f          %14.1f   %10.2fx\n", size.width, size.height, 1e6 / cpu_us,
+                1e6 / round_us, 1e6 / up_us, cpu_us / up_us);
+  }
+  return 0;
+}
