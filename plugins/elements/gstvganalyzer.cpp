@@ -7,6 +7,9 @@ GST_DEBUG_CATEGORY_STATIC (gst_vg_analyzer_debug);
 
 struct GstVgAnalyzerPrivate {
   cv::Mat *gray_storage;  /* RGB frames converted to gray, reused */
+  /* The last search region a tracker downstream asked for (under the object
+   * lock); width 0: the whole frame. */
+  gint region_x, region_y, region_width, region_height;
 };
 
 G_DEFINE_ABSTRACT_TYPE_WITH_CODE (GstVgAnalyzer, gst_vg_analyzer, GST_TYPE_VIDEO_FILTER,
@@ -94,9 +97,52 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
     GST_ELEMENT_ERROR (self, STREAM, FAILED, ("could not map the frame"), (nullptr));
     return GST_FLOW_ERROR;
   }
+  /* The first stage to see the frame gives it the tracker's search region;
+   * the later ones find it on the meta, so all search the same part. */
+  if (!vg_analysis_meta_get_search_region (meta, nullptr, nullptr, nullptr, nullptr)
+      && !vg_analysis_meta_has_stage (meta, VG_STAGE_BINARIZE)) {
+    auto *priv = static_cast<GstVgAnalyzerPrivate *> (gst_vg_analyzer_get_instance_private (self));
+    GST_OBJECT_LOCK (self);
+    const cv::Rect region (priv->region_x, priv->region_y, priv->region_width, priv->region_height);
+    GST_OBJECT_UNLOCK (self);
+    const cv::Rect clipped = region & cv::Rect (0, 0, GST_VIDEO_FRAME_WIDTH (&frame), GST_VIDEO_FRAME_HEIGHT (&frame));
+    if (clipped.width >= kVgMinFrameSide && clipped.height >= kVgMinFrameSide)
+      vg_analysis_meta_set_search_region (meta, clipped.x, clipped.y, clipped.width, clipped.height);
+  }
   GstFlowReturn ret = klass->analyze (self, &frame, meta);
   gst_video_frame_unmap (&frame);
   return ret;
+}
+
+/* The tracker's request travels upstream through every stage: each keeps the
+ * latest, and passes it on. */
+static gboolean
+gst_vg_analyzer_src_event (GstBaseTransform * trans, GstEvent * event)
+{
+  if (GST_EVENT_TYPE (event) == GST_EVENT_CUSTOM_UPSTREAM
+      && gst_event_has_name (event, VG_SEARCH_REGION_EVENT)) {
+    const GstStructure *s = gst_event_get_structure (event);
+    gint x = 0, y = 0, w = 0, h = 0;
+    if (gst_structure_get (s, "x", G_TYPE_INT, &x, "y", G_TYPE_INT, &y, "width", G_TYPE_INT, &w,
+            "height", G_TYPE_INT, &h, nullptr)) {
+      auto *priv = static_cast<GstVgAnalyzerPrivate *> (
+          gst_vg_analyzer_get_instance_private (GST_VG_ANALYZER (trans)));
+      GST_OBJECT_LOCK (trans);
+      priv->region_x = x, priv->region_y = y, priv->region_width = w, priv->region_height = h;
+      GST_OBJECT_UNLOCK (trans);
+      GST_LOG_OBJECT (trans, "search region %dx%d at (%d, %d)", w, h, x, y);
+    }
+  }
+  return GST_BASE_TRANSFORM_CLASS (gst_vg_analyzer_parent_class)->src_event (trans, event);
+}
+
+cv::Rect
+gst_vg_analyzer_search_region (const VgAnalysisMeta * meta, cv::Size frame)
+{
+  gint x, y, w, h;
+  if (!vg_analysis_meta_get_search_region (meta, &x, &y, &w, &h)) return {0, 0, frame.width, frame.height};
+  const cv::Rect r = cv::Rect (x, y, w, h) & cv::Rect (0, 0, frame.width, frame.height);
+  return r.area () > 0 ? r : cv::Rect (0, 0, frame.width, frame.height);
 }
 
 static void
@@ -122,6 +168,7 @@ gst_vg_analyzer_class_init (GstVgAnalyzerClass * klass)
   trans_class->passthrough_on_same_caps = FALSE;
   trans_class->transform_ip_on_passthrough = FALSE;
   trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_vg_analyzer_transform_ip);
+  trans_class->src_event = GST_DEBUG_FUNCPTR (gst_vg_analyzer_src_event);
   filter_class->set_info = GST_DEBUG_FUNCPTR (gst_vg_analyzer_set_info);
 
   gst_type_mark_as_plugin_api (GST_TYPE_VG_ANALYZER, GstPluginAPIFlags (0));

@@ -31,4 +31,8 @@ G_END_DECLS
 /* The frame's gray image: the luma plane itself for GRAY8, I420 and NV12, a
  * conversion (into storage the analyzer keeps between frames) otherwise. */
 cv::Mat gst_vg_analyzer_gray (GstVgAnalyzer * self, const GstVideoFrame * frame);
+/* The part of the frame to search: the meta's search region (a tracker's
+ * request, see vg_analysis_meta_get_search_region) clipped to the frame, or
+ * the whole frame. */
+cv::Rect gst_vg_analyzer_search_region (const VgAnalysisMeta * meta, cv::Size frame);
 #endif

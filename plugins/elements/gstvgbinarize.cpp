@@ -49,6 +49,7 @@ enum {
 /* Built in start(), freed in stop(): the buffers reused from frame to frame. */
 struct BinarizeState {
   vg::BinarizeResult result;
+  double full_frame_offset = -1;  /* adaptive: the last whole frame's offset */
   cv::Mat bgr, lane_mask;  /* mode=lanes */
 };
 
@@ -205,7 +206,7 @@ gst_vg_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   BinarizeState & state = *self->state;
 
   GST_OBJECT_LOCK (self);
-  const vg::Binarizer binarizer (self->settings);
+  vg::BinarizeParams params = self->settings;
   const GstVgBinarizeMode mode = self->mode;
   const vg::LaneMaskOptions lane_mask = self->lane_mask;
   GST_OBJECT_UNLOCK (self);
@@ -225,15 +226,29 @@ gst_vg_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("could not map the mask"), (nullptr));
       return GST_FLOW_ERROR;
     }
-    const cv::Mat mask_mat (view.height, view.width, CV_8UC1, map.data ());
+    cv::Mat mask_mat (view.height, view.width, CV_8UC1, map.data ());
     if (mode == GST_VG_BINARIZE_MODE_LANES) {
       vg::make_lane_mask (vgst::frame_bgr (frame, state.bgr), lane_mask, state.lane_mask);
       cv::compare (state.lane_mask, 0, mask_mat, cv::CMP_NE);  /* any paint: 255 */
     } else {
-      state.result.mask = mask_mat;
-      binarizer.run (gray, state.result);
-      if (state.result.mask.data != mask_mat.data)
-        state.result.mask.copyTo (mask_mat);
+      /* A tracker's search region: only there (the rest of the mask is empty). */
+      const cv::Rect region = gst_vg_analyzer_search_region (meta, gray.size ());
+      if (region.area () < gray.size ().area ())
+        mask_mat.setTo (0);
+      const cv::Mat target = mask_mat (region);
+      const bool whole = region.area () == gray.size ().area ();
+      if (!whole && params.method == vg::ThresholdMethod::Adaptive && state.full_frame_offset > 0) {
+        /* The ground's grain is the whole frame's: a region around the pad is
+         * mostly the pad, whose deviations from the mean are no grain. */
+        params.adaptive_c = std::max (params.adaptive_c, state.full_frame_offset);
+        params.adaptive_noise_factor = 0;
+      }
+      state.result.mask = target;
+      vg::Binarizer (params).run (gray (region), state.result);
+      if (whole && params.method == vg::ThresholdMethod::Adaptive)
+        state.full_frame_offset = state.result.offset;
+      if (state.result.mask.data != target.data)
+        state.result.mask.copyTo (target);
       state.result.mask.release ();
     }
   }

@@ -116,7 +116,11 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         ("the frame's analysis meta has no mask"));
     return GST_FLOW_ERROR;
   }
-  const std::vector<vg::Ellipse> ellipses = finder.run (mask.mat ());
+  /* A tracker's search region: the rings there only. */
+  const cv::Rect region = gst_vg_analyzer_search_region (meta, mask.mat ().size ());
+  std::vector<vg::Ellipse> ellipses = finder.run (mask.mat ()(region));
+  for (vg::Ellipse & e : ellipses)
+    e.center += cv::Point2f (float (region.x), float (region.y));
   vgst::add_ellipses (meta, ellipses);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_ELLIPSES);
   GST_LOG_OBJECT (self, "%zu ellipses", ellipses.size ());

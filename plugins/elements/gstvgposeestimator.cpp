@@ -30,6 +30,7 @@ static const vg::TrackParams kTrackDefaults{};
 #define DEFAULT_DIAMETER kPoseDefaults.diameter_m
 #define DEFAULT_PIXEL_NOISE kPoseDefaults.pixel_noise
 #define DEFAULT_TRACK TRUE
+#define DEFAULT_SEARCH_REGION TRUE
 #define DEFAULT_MAX_PREDICTED kTrackDefaults.max_predicted
 #define DEFAULT_GATE kTrackDefaults.gate
 
@@ -39,6 +40,7 @@ enum {
   PROP_DIAMETER,
   PROP_PIXEL_NOISE,
   PROP_TRACK,
+  PROP_SEARCH_REGION,
   PROP_MAX_PREDICTED,
   PROP_GATE,
 };
@@ -48,6 +50,7 @@ struct PoseSettings {
   double diameter = DEFAULT_DIAMETER;
   double pixel_noise = DEFAULT_PIXEL_NOISE;
   bool track = DEFAULT_TRACK;
+  bool search_region = DEFAULT_SEARCH_REGION;
   int max_predicted = DEFAULT_MAX_PREDICTED;
   double gate = DEFAULT_GATE;
 };
@@ -60,6 +63,8 @@ struct PoseStream {
   cv::Size frame;
   vg::TargetTracker tracker;
   bool warned_no_camera = false;
+  cv::Rect sent_region;  /* the last search region sent upstream */
+  bool sent_any = false;
 };
 
 struct _GstVgPoseEstimator {
@@ -106,6 +111,9 @@ gst_vg_pose_estimator_set_property (GObject * object, guint prop_id, const GValu
     case PROP_TRACK:
       s.track = g_value_get_boolean (value);
       break;
+    case PROP_SEARCH_REGION:
+      s.search_region = g_value_get_boolean (value);
+      break;
     case PROP_MAX_PREDICTED:
       s.max_predicted = g_value_get_int (value);
       break;
@@ -139,6 +147,9 @@ gst_vg_pose_estimator_get_property (GObject * object, guint prop_id, GValue * va
       break;
     case PROP_TRACK:
       g_value_set_boolean (value, s.track);
+      break;
+    case PROP_SEARCH_REGION:
+      g_value_set_boolean (value, s.search_region);
       break;
     case PROP_MAX_PREDICTED:
       g_value_set_int (value, s.max_predicted);
@@ -313,6 +324,19 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       v.roi_x = ts.roi.x, v.roi_y = ts.roi.y, v.roi_width = ts.roi.width, v.roi_height = ts.roi.height;
       vg_pose_meta_set_target (pose_meta, &v);
     }
+    if (s.search_region) {
+      /* Upstream, to the detector's stages: search near the prediction next
+       * frame, or the whole frame again when there is no track. */
+      const cv::Rect r = ts.active ? ts.roi : cv::Rect ();
+      if (r != st.sent_region || !st.sent_any) {
+        gst_pad_push_event (GST_BASE_TRANSFORM_SINK_PAD (self),
+            gst_event_new_custom (GST_EVENT_CUSTOM_UPSTREAM,
+                gst_structure_new (VG_SEARCH_REGION_EVENT, "x", G_TYPE_INT, r.x, "y", G_TYPE_INT, r.y,
+                    "width", G_TYPE_INT, r.width, "height", G_TYPE_INT, r.height, nullptr)));
+        st.sent_region = r;
+        st.sent_any = true;
+      }
+    }
   }
   return GST_FLOW_OK;
 }
@@ -378,6 +402,13 @@ gst_vg_pose_estimator_class_init (GstVgPoseEstimatorClass * klass)
       vgst::param_boolean ("track", "Track",
           "Track the target over frames (smoothing, prediction through losses, jump rejection)",
           DEFAULT_TRACK));
+  g_object_class_install_property (gobject_class, PROP_SEARCH_REGION,
+      vgst::param_boolean ("search-region", "Search region",
+          "While a target is tracked, ask the detector upstream (with the event "
+          "\"" VG_SEARCH_REGION_EVENT "\") to search only the region around the next "
+          "frame's prediction (the target's extent plus three sigmas), and the whole "
+          "frame again once the track is lost: a tracked frame costs a fraction of a full "
+          "search", DEFAULT_SEARCH_REGION));
   g_object_class_install_property (gobject_class, PROP_MAX_PREDICTED,
       vgst::param_int ("max-predicted", "Maximum predicted frames",
           "Frames the track is predicted without a detection before it is dropped", 0, 1000,

@@ -7,6 +7,7 @@
 #include "vision/landing_detector.h"
 #include "vision/segment_finder.h"
 
+#include <algorithm>
 #include <string>
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_segment_finder_debug);
@@ -261,9 +262,20 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
 {
   auto *self = GST_VG_SEGMENT_FINDER (analyzer);
 
+  /* A tracker's search region, when there is one, else the roi properties. */
+  const cv::Size size (GST_VIDEO_FRAME_WIDTH (frame), GST_VIDEO_FRAME_HEIGHT (frame));
+  const cv::Rect tracked = gst_vg_analyzer_search_region (meta, size);
   GST_OBJECT_LOCK (self);
-  const vg::SegmentFinder finder (self->settings, self->region->region ());
+  vg::RegionPolygon region = self->region->region ();
+  const vg::SegmentParams params = self->settings;
   GST_OBJECT_UNLOCK (self);
+  if (tracked.area () < size.area ()) {
+    const float sx = 1.f / float (std::max (1, size.width - 1)), sy = 1.f / float (std::max (1, size.height - 1));
+    const float x0 = float (tracked.x) * sx, y0 = float (tracked.y) * sy;
+    const float x1 = float (tracked.x + tracked.width - 1) * sx, y1 = float (tracked.y + tracked.height - 1) * sy;
+    region = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  }
+  const vg::SegmentFinder finder (params, region);
   const vg::SegmentScope scope = finder.params ().scope;
 
   if (scope != vg::SegmentScope::Frame

@@ -26,6 +26,8 @@ struct _VgAnalysisMeta {
   GArray *lanes;          /* VgLanes */
 
   VgImage mask;
+  gboolean has_region;    /* the search region (a tracker's), frame pixels */
+  gint region_x, region_y, region_width, region_height;
 };
 
 static const gchar *const pattern_names[] = { "cross", "triangles" };
@@ -87,6 +89,8 @@ vg_analysis_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
   m->detections = g_array_new (FALSE, FALSE, sizeof (VgDetection));
   m->lanes = g_array_new (FALSE, FALSE, sizeof (VgLanes));
   memset (&m->mask, 0, sizeof m->mask);
+  m->has_region = FALSE;
+  m->region_x = m->region_y = m->region_width = m->region_height = 0;
   return TRUE;
 }
 
@@ -122,6 +126,9 @@ copy_entries (VgAnalysisMeta * dst, const VgAnalysisMeta * src)
   dst->mask = src->mask;
   if (dst->mask.buffer)
     gst_buffer_ref (dst->mask.buffer);
+  dst->has_region = src->has_region;
+  dst->region_x = src->region_x, dst->region_y = src->region_y;
+  dst->region_width = src->region_width, dst->region_height = src->region_height;
 }
 
 /* The ellipse (cx, cy, w, h, angle) after scaling x by sx and y by sy: the
@@ -237,6 +244,13 @@ scale_entries (VgAnalysisMeta * m, gdouble sx, gdouble sy)
   }
   m->mask.scale_x *= sx;
   m->mask.scale_y *= sy;
+  if (m->has_region) {
+    /* The rectangle that holds the scaled one. */
+    const gdouble x0 = m->region_x * sx, y0 = m->region_y * sy;
+    const gdouble x1 = (m->region_x + m->region_width) * sx, y1 = (m->region_y + m->region_height) * sy;
+    m->region_x = (gint) floor (x0), m->region_y = (gint) floor (y0);
+    m->region_width = (gint) ceil (x1) - m->region_x, m->region_height = (gint) ceil (y1) - m->region_y;
+  }
 
 }
 
@@ -469,4 +483,31 @@ vg_analysis_meta_get_mask (const VgAnalysisMeta * meta, GstBuffer ** mask,
 {
   g_return_val_if_fail (meta != NULL, FALSE);
   return get_image (&meta->mask, mask, width, height, stride, scale_x, scale_y);
+}
+
+void
+vg_analysis_meta_set_search_region (VgAnalysisMeta * meta, gint x, gint y, gint width, gint height)
+{
+  g_return_if_fail (meta != NULL);
+  if (width <= 0 || height <= 0) {
+    meta->has_region = FALSE;
+    return;
+  }
+  meta->has_region = TRUE;
+  meta->region_x = x, meta->region_y = y;
+  meta->region_width = width, meta->region_height = height;
+}
+
+gboolean
+vg_analysis_meta_get_search_region (const VgAnalysisMeta * meta, gint * x, gint * y, gint * width,
+    gint * height)
+{
+  g_return_val_if_fail (meta != NULL, FALSE);
+  if (!meta->has_region)
+    return FALSE;
+  if (x) *x = meta->region_x;
+  if (y) *y = meta->region_y;
+  if (width) *width = meta->region_width;
+  if (height) *height = meta->region_height;
+  return TRUE;
 }

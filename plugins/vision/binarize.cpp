@@ -59,8 +59,9 @@ namespace {
 
 // Ink where the pixel lies `offset` or more below its neighbourhood's mean (above
 // it with `invert`), as cv::adaptiveThreshold's mean method does; the offset is
-// the larger of `least` and `noise_factor` x the median |pixel - mean|.
-double adaptive(const cv::Mat& image, int block, double least, double noise_factor, bool invert,
+// the larger of `least` and `noise_factor` x the median |pixel - mean| (that
+// at most `most`).
+double adaptive(const cv::Mat& image, int block, double least, double noise_factor, double most, bool invert,
                 BinarizeResult& out) {
   cv::boxFilter(image, out.mean, CV_8U, {block, block}, cv::Point(-1, -1), true,
                 cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
@@ -77,7 +78,7 @@ double adaptive(const cv::Mat& image, int block, double least, double noise_fact
     const int half = n / 2;
     int acc = 0, median = 0;
     while (median < 255 && (acc += hist[median]) < half) ++median;
-    offset = std::max(least, noise_factor * (median + 0.5));
+    offset = std::max(least, std::min(most, noise_factor * (median + 0.5)));
   }
   // An integer offset, rounded up: a pixel is ink when mean - pixel >= it
   // (a saturating difference, then a threshold: both vectorised by OpenCV).
@@ -125,7 +126,7 @@ void Binarizer::run(const cv::Mat& gray, BinarizeResult& out) const {
       break;
     case ThresholdMethod::Adaptive:
       out.offset = adaptive(out.blurred, params_.adaptive_block | 1, params_.adaptive_c,
-                            params_.adaptive_noise_factor, params_.invert, out);
+                            params_.adaptive_noise_factor, params_.adaptive_max_offset, params_.invert, out);
       out.threshold = -1;
       break;
   }

@@ -46,6 +46,10 @@ struct BinarizeParams {
   // fixed offset turns its grain into thousands of specks; ink on paper is
   // far darker than the grain. 0 = the fixed offset alone.
   double adaptive_noise_factor = 3.0;
+  // ...but never above this (a frame or a search region filled by the pad
+  // itself has large deviations from the mean everywhere: they are the
+  // pattern's, not a ground's grain).
+  double adaptive_max_offset = 40.0;
   bool invert = false;         // light ink on a dark pad
 };
 

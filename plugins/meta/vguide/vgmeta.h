@@ -165,6 +165,20 @@ gboolean vg_analysis_meta_get_mask (const VgAnalysisMeta * meta,
     GstBuffer ** mask, gint * width, gint * height, gint * stride,
     gdouble * scale_x, gdouble * scale_y);
 
+/* The search region: the part of the frame the stages searched, set when a
+ * tracker downstream (vgposeestimator) asked the detector to look only near
+ * its prediction (the upstream event "vguide/search-region"); absent: the
+ * whole frame. Frame pixels; rescaled with the frame. A width or height of 0
+ * clears it. */
+void vg_analysis_meta_set_search_region (VgAnalysisMeta * meta, gint x, gint y,
+    gint width, gint height);
+gboolean vg_analysis_meta_get_search_region (const VgAnalysisMeta * meta,
+    gint * x, gint * y, gint * width, gint * height);
+
+/* The upstream event's structure name and fields (gint x, y, width, height;
+ * width 0 = search the whole frame again). */
+#define VG_SEARCH_REGION_EVENT "vguide/search-region"
+
 /* ---- lanes (vglanefinder) ----
  *
  * One VgLanes entry per frame in which an ego lane was found (none when no

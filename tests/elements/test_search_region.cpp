@@ -1,0 +1,96 @@
+// The tracker's search region fed back upstream: vgposeestimator asks the
+// detector's stages (the "vguide/search-region" event) to search only near
+// its prediction; they record the region on the meta and find the pad there;
+// a lost track gives the whole frame back.
+#include "element_test.h"
+
+#include "scene/scene.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+using namespace vgtest;
+
+namespace {
+
+cv::Mat pad_at(cv::Point2f centre, uint32_t frame) {
+  vg::media::SceneParams p;
+  p.frame = {640, 480};
+  p.pattern = vg::Pattern::Cross;
+  p.diameter_px = 90;
+  p.center = centre;
+  p.noise_sigma = 3;
+  p.frame_index = frame;
+  cv::Mat gray;
+  cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+struct FrameResult {
+  bool has_region = false;
+  cv::Rect region;
+  bool found = false;
+  cv::Point2f at;
+};
+
+FrameResult push(GstHarness* h, const cv::Mat& gray, int i) {
+  FrameResult r;
+  EXPECT_EQ(gst_harness_push(h, make_buffer(gray, GST_VIDEO_FORMAT_GRAY8, GstClockTime(i) * GST_SECOND / 30)),
+            GST_FLOW_OK);
+  BufferPtr out(gst_harness_pull(h));
+  const VgAnalysisMeta* meta = out ? gst_buffer_get_vg_analysis_meta(out.get()) : nullptr;
+  if (!meta) return r;
+  gint x, y, w, hh;
+  r.has_region = vg_analysis_meta_get_search_region(meta, &x, &y, &w, &hh);
+  if (r.has_region) r.region = {x, y, w, hh};
+  if (vg_analysis_meta_n_detections(meta) > 0) {
+    r.found = true;
+    r.at = {vg_analysis_meta_get_detection(meta, 0)->x, vg_analysis_meta_get_detection(meta, 0)->y};
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(SearchRegion, TheTrackersRegionNarrowsTheSearchAndTheTargetStaysFound) {
+  auto h = harness("vglandingdetector ! vgposeestimator");
+  gst_harness_set_src_caps_str(h.get(), caps_for(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
+  int narrowed = 0;
+  for (int i = 0; i < 40; ++i) {
+    const cv::Point2f centre(200.f + 3.f * i, 240.f + 1.f * i);
+    const FrameResult r = push(h.get(), pad_at(centre, uint32_t(i)), i);
+    ASSERT_TRUE(r.found) << "frame " << i << " region " << r.has_region << " " << r.region;
+    EXPECT_LT(cv::norm(r.at - centre), 1.0) << "frame " << i;
+    if (i == 0) EXPECT_FALSE(r.has_region) << "no track before the first frame";
+    if (r.has_region) {
+      ++narrowed;
+      EXPECT_TRUE(r.region.contains(cv::Point(centre))) << "frame " << i;
+      EXPECT_LT(r.region.area(), 640 * 480 / 4) << "frame " << i;
+    }
+  }
+  EXPECT_GE(narrowed, 37) << "from the second or third frame on";
+
+  // The pad jumps across the frame: outside the region it is not seen, the
+  // track predicts, is dropped after max-predicted frames, and the whole
+  // frame is searched again.
+  int lost = 0, refound_at = -1;
+  for (int i = 40; i < 80 && refound_at < 0; ++i) {
+    const cv::Point2f centre(520.f, 100.f);
+    const FrameResult r = push(h.get(), pad_at(centre, uint32_t(i)), i);
+    if (r.found && cv::norm(r.at - centre) < 1.0) refound_at = i;
+    else ++lost;
+  }
+  ASSERT_GE(refound_at, 0) << "the pad was not found again";
+  EXPECT_LE(lost, 15 + 3);
+}
+
+TEST(SearchRegion, OffTheDetectorSearchesTheWholeFrame) {
+  auto h = harness("vglandingdetector ! vgposeestimator search-region=false");
+  gst_harness_set_src_caps_str(h.get(), caps_for(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
+  for (int i = 0; i < 10; ++i) {
+    const FrameResult r = push(h.get(), pad_at({300.f, 240.f}, uint32_t(i)), i);
+    EXPECT_TRUE(r.found);
+    EXPECT_FALSE(r.has_region) << "frame " << i;
+  }
+}
