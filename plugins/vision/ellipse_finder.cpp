@@ -10,6 +10,10 @@ namespace {
 
 // The pattern's ring: inner radius / outer radius (PATTERNS.md: 0.42 / 0.50).
 constexpr float kRingRatio = 0.84f;
+// A ring cut by the frame's edge: twelfths of the way round its arc must
+// cover, with its inner edge seen too; or more, alone.
+constexpr int kMinArcSectors = 6;
+constexpr int kMinLoneArcSectors = 7;
 
 struct Candidate {
   Ellipse ellipse;
@@ -131,7 +135,8 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
 // run off the frame's edge is fitted alone; a run must lie on its ellipse and
 // go at least 200 degrees round (the area test cannot apply). The largest is
 // the ring's outer edge, a smaller one round the same centre its inner edge.
-std::optional<Ellipse> fit_arc(const std::vector<cv::Point>& arc, const EllipseParams& p, float max_radius) {
+std::optional<Ellipse> fit_arc(const std::vector<cv::Point>& arc, const EllipseParams& p, float max_radius,
+                               int* sectors_out) {
   const float min_points = 2.f * float(CV_PI) * p.min_radius * 0.6f;
   if (arc.size() < 12 || float(arc.size()) < min_points) return std::nullopt;
   // Specks along the edge are common; a ring worth fitting spans a few radii.
@@ -153,7 +158,9 @@ std::optional<Ellipse> fit_arc(const std::vector<cv::Point>& arc, const EllipseP
     squared += double(dev) * dev;
     sector[int((std::atan2(v, u) + CV_PI) / (2 * CV_PI) * 12) % 12] = true;
   }
-  if (std::count(sector, sector + 12, true) < 7) return std::nullopt;
+  const int sectors = int(std::count(sector, sector + 12, true));
+  if (sectors < kMinArcSectors) return std::nullopt;
+  *sectors_out = sectors;
   Ellipse e;
   e.center = r.center;
   e.axes = r.size;
@@ -162,8 +169,26 @@ std::optional<Ellipse> fit_arc(const std::vector<cv::Point>& arc, const EllipseP
   return e;
 }
 
+// Whether the ink lies outside `e` (its contour was a ring's inner edge)
+// rather than inside (the outer edge), from the mask just either side of it.
+bool ink_outside(const cv::Mat& mask, const Ellipse& e) {
+  const float th = e.angle_deg * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
+  int inside = 0, outside = 0;
+  for (int k = 0; k < 48; ++k) {
+    const float t = float(k) * float(CV_PI) / 24.f;
+    for (float f : {0.94f, 1.06f}) {
+      const float u = f * 0.5f * e.axes.width * std::cos(t), v = f * 0.5f * e.axes.height * std::sin(t);
+      const int x = int(std::lround(e.center.x + u * c - v * s)), y = int(std::lround(e.center.y + u * s + v * c));
+      if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows) continue;
+      if (mask.at<uint8_t>(y, x)) ++(f < 1.f ? inside : outside);
+    }
+  }
+  return outside > 2 * inside;
+}
+
 std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const EllipseParams& p,
-                               float max_radius, cv::Size frame) {
+                               float max_radius, const cv::Mat& mask) {
+  const cv::Size frame = mask.size();
   auto inside = [&](const cv::Point& q) {
     return q.x > 0 && q.y > 0 && q.x < frame.width - 1 && q.y < frame.height - 1;
   };
@@ -182,16 +207,30 @@ std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const Elli
     }
   }
   std::optional<Ellipse> outer;
+  int outer_sectors = 0;
   std::vector<Ellipse> fits;
-  for (const auto& run : runs)
-    if (auto e = fit_arc(run, p, max_radius)) fits.push_back(*e);
-  for (const Ellipse& e : fits)
-    if (!outer || e.mean_radius() > outer->mean_radius()) outer = e;
+  std::vector<int> sectors;
+  for (const auto& run : runs) {
+    int n = 0;
+    if (auto e = fit_arc(run, p, max_radius, &n)) fits.push_back(*e), sectors.push_back(n);
+  }
+  for (size_t k = 0; k < fits.size(); ++k)
+    if (!outer || fits[k].mean_radius() > outer->mean_radius()) outer = fits[k], outer_sectors = sectors[k];
   if (!outer) return std::nullopt;
   for (const Ellipse& e : fits) {
     const float ratio = e.mean_radius() / outer->mean_radius();
     if (ratio > 0.55f && ratio < 0.97f && cv::norm(e.center - outer->center) < 0.15f * outer->mean_radius())
       outer->inner_radius = std::max(outer->inner_radius, e.mean_radius());
+  }
+  // Half a ring or a little more (a pad leaving the view) is a ring only with
+  // both its edges: an arc alone that short may be the inner edge of a ring
+  // whose outer edge is off the frame, and would give a wrong radius.
+  if (outer_sectors < kMinLoneArcSectors && !(outer->inner_radius > 0.f)) return std::nullopt;
+  if (!(outer->inner_radius > 0.f) && ink_outside(mask, *outer)) {
+    // The inner edge alone (the outer one off the frame): the ring's outer
+    // edge follows from its proportions, as for a lone hole.
+    outer->inner_radius = outer->mean_radius();
+    outer->axes = {outer->axes.width / kRingRatio, outer->axes.height / kRingRatio};
   }
   return outer;
 }
@@ -214,7 +253,7 @@ std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask) const {
     const cv::Rect box = cv::boundingRect(contours[i]);
     const bool cut = box.x <= 0 || box.y <= 0 || box.x + box.width >= mask.cols || box.y + box.height >= mask.rows;
     const bool hole = hierarchy[i][3] >= 0;
-    auto e = cut ? fit_cut(contours[i], params_, max_radius, mask.size())
+    auto e = cut ? fit_cut(contours[i], params_, max_radius, mask)
                  : fit(contours[i], params_, max_radius, mask, hole);
     if (!e) continue;
     candidate_of[i] = int(candidates.size());

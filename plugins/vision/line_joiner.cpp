@@ -213,8 +213,17 @@ JoinResult LineJoiner::run(const std::vector<Segment>& segments, const std::vect
       const float ta = cross2(d, b.dir) / sn;
       const float tb = cross2(d, a.dir) / sn;
       const float ea = params_.extension * a.length(), eb = params_.extension * b.length();
-      if (ta < a.t0 - ea || ta > a.t1 + ea || tb < b.t0 - eb || tb > b.t1 + eb) continue;
       const cv::Point2f p = a.point + ta * a.dir;
+      // Beyond the frame's edge nothing was seen: a line that runs to the
+      // edge (a pad leaving the view) may meet another anywhere off the frame.
+      const bool off_frame = p.x < -0.5f || p.y < -0.5f || p.x > frame.width - 0.5f || p.y > frame.height - 0.5f;
+      auto reaches = [&](const JoinedLine& l, float t, float e) {
+        if (t >= l.t0 - e && t <= l.t1 + e) return true;
+        if (!off_frame) return false;
+        const cv::Point2f end = l.point + (t < l.t0 ? l.t0 : l.t1) * l.dir;
+        return end.x < 2.f || end.y < 2.f || end.x > frame.width - 3.f || end.y > frame.height - 3.f;
+      };
+      if (!reaches(a, ta, ea) || !reaches(b, tb, eb)) continue;
       if (a.region >= 0) {
         const Ellipse& e = ellipses[size_t(a.region)];
         const cv::Point2f q = p - e.center;

@@ -56,6 +56,15 @@ class RegionMatcher {
                 const std::vector<JoinedLine>& lines, const std::vector<Intersection>& intersections,
                 cv::Size frame)
       : p_(params), region_(region), norm_(norm), gray_(gray), intersections_(intersections), frame_(frame) {
+    // A ring the frame's edge cuts (a pad leaving the view): only part of its
+    // cross can be seen, and a quarter of it (three ink and three paper
+    // points at least) must do. The triangles' heading needs the whole figure.
+    if (region >= 0) {
+      const float reach = std::max(norm.a, norm.b);
+      const bool cut = norm.center.x - reach < 0.f || norm.center.y - reach < 0.f ||
+                       norm.center.x + reach > float(frame.width - 1) || norm.center.y + reach > float(frame.height - 1);
+      if (cut) cut_ = true;
+    }
     for (size_t i = 0; i < lines.size(); ++i) {
       const JoinedLine& l = lines[i];
       if (l.region != region) continue;
@@ -107,7 +116,8 @@ class RegionMatcher {
   // The figure's own test: where the pattern has ink the image must be dark,
   // where it has paper light, with a clear step between the two. Returns the
   // fraction of points on the right side of the midpoint, 0 without contrast.
-  float verify(const std::vector<std::pair<cv::Point2f, bool>>& samples) const {
+  // `partial`: a cross on a ring the frame's edge cuts, of which a part may do.
+  float verify(const std::vector<std::pair<cv::Point2f, bool>>& samples, bool partial = false) const {
     std::vector<float> grey(samples.size());
     float ink = 0, paper = 0;
     int n_ink = 0, n_paper = 0;
@@ -118,6 +128,7 @@ class RegionMatcher {
       ++(samples[i].second ? n_ink : n_paper);
     }
     if (n_ink == 0 || n_paper == 0) return 0.f;
+    if (partial && (n_ink < 3 || n_paper < 3)) return 0.f;  // a part of the figure, but a real part
     ink /= float(n_ink);
     paper /= float(n_paper);
     // Without a ring to vouch for it, a figure must be printed-black on white.
@@ -132,7 +143,7 @@ class RegionMatcher {
       ++seen;
       ok += (grey[i] < mid) == samples[i].second;
     }
-    if (float(seen) < 0.75f * float(samples.size())) return 0.f;
+    if (float(seen) < (partial ? 0.25f : 0.75f) * float(samples.size())) return 0.f;
     return float(ok) / float(seen);
   }
   std::vector<Bar> bars() const;
@@ -144,6 +155,7 @@ class RegionMatcher {
   const cv::Mat& gray_;
   const std::vector<Intersection>& intersections_;
   cv::Size frame_;
+  bool cut_ = false;        // a ring the frame's edge cuts
   std::vector<NormLine> lines_;
   std::unordered_map<long long, int> pair_;
 };
@@ -202,12 +214,19 @@ void RegionMatcher::match_cross(std::vector<Detection>& out) const {
 
       // Every edge runs on both sides of the centre: a cross, not a corner or a T.
       const float arm_min = in_ellipse() ? 0.25f : 1.0f * std::max(u.width, v.width);
+      // On a ring the frame's edge cuts, an arm may run off the frame.
+      auto off_frame = [&](const NormLine& nl, float t) {
+        const cv::Point2f q = norm_.to_image(nl.p + t * nl.d);
+        return q.x < 0.f || q.y < 0.f || q.x > float(frame_.width - 1) || q.y > float(frame_.height - 1);
+      };
       bool arms = true;
       for (int l : {u.l1, u.l2, v.l1, v.l2}) {
         if (l < 0) continue;
         const NormLine& nl = lines_[size_t(l)];
         const float tc = nl.param(c);
-        arms = arms && tc - nl.t0 >= arm_min && nl.t1 - tc >= arm_min;
+        const bool before = tc - nl.t0 >= arm_min || (cut_ && off_frame(nl, tc - arm_min));
+        const bool after = nl.t1 - tc >= arm_min || (cut_ && off_frame(nl, tc + arm_min));
+        arms = arms && before && after;
       }
       if (!arms) continue;
 
@@ -233,7 +252,7 @@ void RegionMatcher::match_cross(std::vector<Detection>& out) const {
       const float reach = (0.5f * w + 0.15f * std::min(half_u, half_v) * 1.3f) * 1.42f;
       for (float su : {-1.f, 1.f})
         for (float sv : {-1.f, 1.f}) samples.push_back({c + reach * unit(su * u.d + sv * v.d), false});
-      const float evidence = verify(samples);
+      const float evidence = verify(samples, cut_);
       if (evidence < 0.85f) continue;
       float score = evidence * (0.6f + 0.4f * sn);
       if (in_ellipse()) score *= 1.f - 0.25f * offset / p_.center_tolerance;
@@ -266,6 +285,15 @@ std::vector<RegionMatcher::Triangle> RegionMatcher::triangles() const {
         const Corner corners[3] = {{jk, int(i)}, {ik, int(j)}, {ij, int(k)}};
         cv::Point2f v[3];
         for (int c = 0; c < 3; ++c) v[c] = norm_point(corners[c].ix);
+        // A triangle's corners must all be seen: lines that run off the frame
+        // meet anywhere out there, and a cut triangle is no measure of one.
+        bool seen = true;
+        for (int c = 0; c < 3; ++c) {
+          const cv::Point2f q = intersections_[size_t(corners[c].ix)].point;
+          seen = seen && q.x >= -0.5f && q.y >= -0.5f && q.x <= float(frame_.width) - 0.5f &&
+                 q.y <= float(frame_.height) - 0.5f;
+        }
+        if (!seen) continue;
         float side[3];
         bool supported = true;
         for (int c = 0; c < 3; ++c) {

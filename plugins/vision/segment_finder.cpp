@@ -214,9 +214,14 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
       return cv::Point2f(float(to_image(0, 0) * x + to_image(0, 1) * y + to_image(0, 2)),
                          float(to_image(1, 0) * x + to_image(1, 1) * y + to_image(1, 2)));
     };
+    // A ring the frame's edge cuts is resampled with the edge row repeated:
+    // the streaks that leaves off the frame are no edges of the pad.
+    const cv::Rect2f inside(-0.5f, -0.5f, float(gray.cols), float(gray.rows));
     for (cv::Vec4i& raw : lines) {
       cv::Vec4f l;
-      if (refine(dx, dy, raw, l)) segments.push_back({map(l[0], l[1]), map(l[2], l[3]), int(i)});
+      if (!refine(dx, dy, raw, l)) continue;
+      const Segment s{map(l[0], l[1]), map(l[2], l[3]), int(i)};
+      if (inside.contains(0.5f * (s.a + s.b))) segments.push_back(s);
     }
   }
   return segments;

@@ -2,10 +2,9 @@
 // a thick X cross) on a moving truck, ../shared/media/landing/mbzirc-castacks.
 // No detection at all on frames without the pad, and the pad found (centre
 // within 0.1 x min(width, height) of the truth, the dataset authors' rule) on
-// at least kFloor of the annotated frames. The issue's target is 90%; the
-// detector reaches 27/35 (77%) today, so the floor guards what works while the
-// target stays open: bench-mbzirc prints the figures per folder, beside the
-// thesis baseline. Raise kFloor as the detector improves.
+// at least 90% of the annotated frames (the issue's target; the detector finds
+// 32/35 today, pads half out of the frame included). bench-mbzirc prints the
+// figures per folder, beside the thesis baseline.
 #include "vision/landing_detector.h"
 #include "../bench/mbzirc_truth.h"
 
@@ -69,8 +68,8 @@ TEST(Mbzirc, FindsTheRealPadAndNothingWithoutIt) {
     }
   }
   ASSERT_GT(annotated, 0) << "no annotated frame under " << root;
-  constexpr double kFloor = 0.72;
-  EXPECT_GE(found, kFloor * annotated) << "found " << found << "/" << annotated << "; missed:" << missed;
+  constexpr double kTarget = 0.90;
+  EXPECT_GE(found, kTarget * annotated) << "found " << found << "/" << annotated << "; missed:" << missed;
   std::printf("MBZIRC: found %d/%d annotated pads (issue target 90%%)\n", found, annotated);
   EXPECT_EQ(false_on_empty, 0) << "on " << empty_frames << " frames without the pad:" << false_frames;
 }

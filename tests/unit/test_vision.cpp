@@ -547,7 +547,9 @@ TEST(LandingDetector, FindsCloseRangeCrossWithoutItsRing) {
   const std::vector<Detection> found = detect(gray_of(p));
   ASSERT_EQ(found.size(), 1u);
   EXPECT_EQ(found[0].pattern, Pattern::Cross);
-  EXPECT_FALSE(found[0].radius_px.has_value()) << "found without its ring";
+  // Found from the cross alone (radius_px null), or with the ring's arcs that
+  // are in the frame: then with their radius.
+  if (found[0].radius_px) EXPECT_NEAR(*found[0].radius_px, truth.radius_px, 0.03f * truth.radius_px);
   EXPECT_LE(cv::norm(found[0].center - truth.center), 0.5) << found[0].center << " truth " << truth.center;
 }
 
