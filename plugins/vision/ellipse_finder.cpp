@@ -206,26 +206,34 @@ std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const Elli
       runs.emplace_back();
     }
   }
-  std::optional<Ellipse> outer;
-  int outer_sectors = 0;
   std::vector<Ellipse> fits;
   std::vector<int> sectors;
   for (const auto& run : runs) {
     int n = 0;
     if (auto e = fit_arc(run, p, max_radius, &n)) fits.push_back(*e), sectors.push_back(n);
   }
-  for (size_t k = 0; k < fits.size(); ++k)
-    if (!outer || fits[k].mean_radius() > outer->mean_radius()) outer = fits[k], outer_sectors = sectors[k];
-  if (!outer) return std::nullopt;
-  for (const Ellipse& e : fits) {
-    const float ratio = e.mean_radius() / outer->mean_radius();
-    if (ratio > 0.55f && ratio < 0.97f && cv::norm(e.center - outer->center) < 0.15f * outer->mean_radius())
-      outer->inner_radius = std::max(outer->inner_radius, e.mean_radius());
+  // The largest arc is the outer edge, a smaller one round the same centre the
+  // inner edge. Half a ring or a little more (a pad leaving the view) is a
+  // ring only with both its edges: an arc alone that short may be the inner
+  // edge of a ring whose outer edge is off the frame. So the largest arc that
+  // either goes far enough round or has its inner edge.
+  std::vector<size_t> order(fits.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return fits[a].mean_radius() > fits[b].mean_radius(); });
+  std::optional<Ellipse> outer;
+  for (size_t k : order) {
+    Ellipse candidate = fits[k];
+    for (const Ellipse& e : fits) {
+      const float ratio = e.mean_radius() / candidate.mean_radius();
+      if (ratio > 0.55f && ratio < 0.97f && cv::norm(e.center - candidate.center) < 0.15f * candidate.mean_radius())
+        candidate.inner_radius = std::max(candidate.inner_radius, e.mean_radius());
+    }
+    if (sectors[k] >= kMinLoneArcSectors || candidate.inner_radius > 0.f) {
+      outer = candidate;
+      break;
+    }
   }
-  // Half a ring or a little more (a pad leaving the view) is a ring only with
-  // both its edges: an arc alone that short may be the inner edge of a ring
-  // whose outer edge is off the frame, and would give a wrong radius.
-  if (outer_sectors < kMinLoneArcSectors && !(outer->inner_radius > 0.f)) return std::nullopt;
+  if (!outer) return std::nullopt;
   if (!(outer->inner_radius > 0.f) && ink_outside(mask, *outer)) {
     // The inner edge alone (the outer one off the frame): the ring's outer
     // edge follows from its proportions, as for a lone hole.
