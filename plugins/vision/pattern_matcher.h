@@ -16,7 +16,7 @@ struct MatchParams {
   float min_score = 0.5f;
   float frame_min_size = 0.4f;     // without a ring: the figure's size as a fraction of min(w, h)
   float min_contrast = 40.f;       // grey levels between the figure's ink and the paper around it
-  float far_ring_radius = 30.f;    // px: below it, a ring's figure is also compared with the drawing
+  float far_ring_radius = 40.f;    // px: below it, a ring's figure is also compared with the drawing
   float min_correlation = 0.7f;    // for that comparison (normalised cross-correlation)
 };
 

@@ -128,6 +128,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--failures")) failures = next();
     else if (!std::strcmp(argv[i], "--adaptive-c")) params.binarize.adaptive_c = std::atof(next());
     else if (!std::strcmp(argv[i], "--blur")) params.binarize.blur_size = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--far-ring")) params.match.far_ring_radius = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--max-offset")) params.binarize.adaptive_max_offset = std::atof(next());
     else if (!std::strcmp(argv[i], "--noise-factor")) params.binarize.adaptive_noise_factor = std::atof(next());
     else if (!std::strcmp(argv[i], "--angle-step")) params.segments.hough_angle_step = std::atof(next());
