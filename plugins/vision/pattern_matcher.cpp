@@ -148,6 +148,7 @@ class RegionMatcher {
   }
   std::vector<Bar> bars() const;
   std::vector<Triangle> triangles() const;
+  std::vector<Triangle> two_leg_triangles() const;
 
   const MatchParams& p_;
   int region_;
@@ -319,6 +320,43 @@ std::vector<RegionMatcher::Triangle> RegionMatcher::triangles() const {
   return out;
 }
 
+// Heading triangles seen by their two legs alone (the base lost in a shadow or
+// blur: it is the shortest side): two lines from a common apex, 18 to 42
+// degrees apart, of about the same length; the base joins their ends at the
+// shorter leg's length, so its midpoint lies on the legs' bisector.
+std::vector<RegionMatcher::Triangle> RegionMatcher::two_leg_triangles() const {
+  std::vector<Triangle> out;
+  const size_t n = lines_.size();
+  const float sin_lo = std::sin(18.f * kDeg), sin_hi = std::sin(42.f * kDeg);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) {
+      const float sn = std::abs(cross2(lines_[i].d, lines_[j].d));
+      if (sn < sin_lo || sn > sin_hi) continue;
+      const int ij = intersection(int(i), int(j));
+      if (ij < 0) continue;
+      const cv::Point2f apex = norm_point(ij);
+      cv::Point2f dir[2];
+      float length[2];
+      bool ok = true;
+      for (int k = 0; k < 2; ++k) {
+        const NormLine& l = lines_[k ? j : i];
+        const float ta = l.param(apex);
+        const float near_t = std::abs(l.t0 - ta) < std::abs(l.t1 - ta) ? l.t0 : l.t1;
+        const float far_t = near_t == l.t0 ? l.t1 : l.t0;
+        length[k] = std::abs(far_t - ta);
+        dir[k] = far_t > ta ? l.d : -l.d;
+        // The leg starts at the apex.
+        ok = ok && std::abs(near_t - ta) <= 0.15f * length[k];
+      }
+      if (!ok || std::max(length[0], length[1]) > 1.3f * std::min(length[0], length[1])) continue;
+      if (dir[0].dot(dir[1]) <= 0.f) continue;  // the legs leave the apex the same way
+      const float leg = std::min(length[0], length[1]);
+      const cv::Point2f b1 = apex + leg * dir[0], b2 = apex + leg * dir[1];
+      out.push_back({apex, b1, b2, ij, -1, -1, leg, float(cv::norm(b2 - b1))});
+    }
+  return out;
+}
+
 void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
   const std::vector<Triangle> all = triangles();
   auto evidence = [&](const Triangle& t) {
@@ -381,8 +419,8 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     if (partners == 0 && score < p_.min_score + 0.05f) continue;
     if (score <= best.score) continue;
     const cv::Point2f apex = intersections_[size_t(t.ix_apex)].point;
-    const cv::Point2f mid =
-        0.5f * (intersections_[size_t(t.ix_b1)].point + intersections_[size_t(t.ix_b2)].point);
+    // (The affine map keeps midpoints: this is the base corners' midpoint.)
+    const cv::Point2f mid = norm_.to_image(0.5f * (t.base1 + t.base2));
     float heading = std::atan2(mid.x - apex.x, -(mid.y - apex.y)) / kDeg;
     if (heading < 0.f) heading += 360.f;
     if (heading >= 360.f) heading -= 360.f;
@@ -390,8 +428,33 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     best.center = apex;
     best.heading_deg = heading;
     best.region = region_;
-    best.intersections = {t.ix_apex, t.ix_b1, t.ix_b2};
+    best.intersections.clear();
+    for (int ix : {t.ix_apex, t.ix_b1, t.ix_b2})
+      if (ix >= 0) best.intersections.push_back(ix);
     best.score = std::min(1.f, score);
+  }
+  if (best.score < p_.min_score && in_ellipse()) {
+    // No whole heading triangle: one by its legs, confirmed by a small one.
+    for (const Triangle& t : two_leg_triangles()) {
+      const float offset = float(cv::norm(t.apex));
+      if (offset > p_.center_tolerance || t.leg < 0.55f || t.leg > 1.1f) continue;
+      if (norm_.a * norm_.b < 20.f * 20.f) continue;  // legs of a few pixels say too little
+      const float ev = evidence(t);
+      if (ev < 0.85f || companions(t) < 1) continue;
+      const float score = ev * (0.55f * 0.8f + 0.3f) * (1.f - 0.2f * offset / p_.center_tolerance);
+      if (score <= best.score || score < p_.min_score) continue;
+      const cv::Point2f apex = intersections_[size_t(t.ix_apex)].point;
+      const cv::Point2f mid = norm_.to_image(0.5f * (t.base1 + t.base2));
+      float heading = std::atan2(mid.x - apex.x, -(mid.y - apex.y)) / kDeg;
+      if (heading < 0.f) heading += 360.f;
+      if (heading >= 360.f) heading -= 360.f;
+      best.pattern = Pattern::Triangles;
+      best.center = apex;
+      best.heading_deg = heading;
+      best.region = region_;
+      best.intersections = {t.ix_apex};
+      best.score = std::min(1.f, score);
+    }
   }
   if (best.score >= p_.min_score) out.push_back(best);
 }
