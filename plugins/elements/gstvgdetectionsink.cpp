@@ -121,7 +121,9 @@ append_field (std::string & out, const char *name, double v, int decimals)
  *     detection's id, null when predicted), "predicted", "rejected" (a
  *     detection was refused as a jump), "x", "y" (filtered pixels), "x_m",
  *     "y_m", "z_m", "sigma_*_m" (filtered, null without a pose), "yaw_deg",
- *     "roi": [x, y, w, h] (where the next frame's target should be)}. */
+ *     "roi": [x, y, w, h] (where the next frame's target should be)};
+ *   frame "search_region": [x, y, w, h], the part of the frame the stages
+ *     searched when a tracker asked them to (absent: the whole frame). */
 static void
 append_pose (std::string & out, const VgPose * p)
 {
@@ -415,6 +417,10 @@ gst_vg_detection_sink_render (GstBaseSink * sink, GstBuffer * buffer)
   const VgPoseMeta *pose_meta = gst_buffer_get_vg_pose_meta (buffer);
   append_detections (out, meta, pose_meta);
   append_target (out, pose_meta);
+  gint rx, ry, rw, rh;
+  if (vg_analysis_meta_get_search_region (meta, &rx, &ry, &rw, &rh))
+    out += ", \"search_region\": [" + std::to_string (rx) + ", " + std::to_string (ry) + ", " +
+        std::to_string (rw) + ", " + std::to_string (rh) + "]";
   if (has_lanes)
     append_lanes (out, meta);
   if (level == GST_VG_SINK_LEVEL_ALL)

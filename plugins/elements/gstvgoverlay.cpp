@@ -22,6 +22,7 @@ typedef enum {
   GST_VG_LAYER_INTERSECTIONS = 1 << 3,
   GST_VG_LAYER_DETECTIONS = 1 << 4,
   GST_VG_LAYER_LANES = 1 << 5,
+  GST_VG_LAYER_SEARCH_REGION = 1 << 6,
 } GstVgLayers;
 
 #define GST_TYPE_VG_LAYERS (gst_vg_layers_get_type ())
@@ -29,7 +30,7 @@ static GType gst_vg_layers_get_type (void);
 
 #define DEFAULT_LAYERS \
   guint (GST_VG_LAYER_ELLIPSES | GST_VG_LAYER_LINES | GST_VG_LAYER_INTERSECTIONS | \
-      GST_VG_LAYER_DETECTIONS | GST_VG_LAYER_LANES)
+      GST_VG_LAYER_DETECTIONS | GST_VG_LAYER_LANES | GST_VG_LAYER_SEARCH_REGION)
 #define DEFAULT_THICKNESS 2
 
 enum {
@@ -66,6 +67,8 @@ gst_vg_layers_get_type (void)
         "the offset and the steering hint", "lanes"},
     {GST_VG_LAYER_DETECTIONS, "Each detection's centre, heading arrow and score (red)",
         "detections"},
+    {GST_VG_LAYER_SEARCH_REGION, "The region a tracker had the stages search (cyan), when "
+        "they did not search the whole frame", "search-region"},
     {0, nullptr, nullptr},
   };
   if (g_once_init_enter (&type))
@@ -250,6 +253,15 @@ draw_lanes (Canvas & canvas, const VgAnalysisMeta * meta)
 static void
 draw (Canvas & canvas, const VgAnalysisMeta * meta, guint layers)
 {
+  gint rx, ry, rw, rh;
+  if ((layers & GST_VG_LAYER_SEARCH_REGION) && vg_analysis_meta_get_search_region (meta, &rx, &ry, &rw, &rh)) {
+    const cv::Scalar cyan (0, 220, 255);
+    const cv::Point2f a {float (rx), float (ry)}, b {float (rx + rw - 1), float (ry + rh - 1)};
+    canvas.line (a, {b.x, a.y}, cyan);
+    canvas.line ({b.x, a.y}, b, cyan);
+    canvas.line (b, {a.x, b.y}, cyan);
+    canvas.line ({a.x, b.y}, a, cyan);
+  }
   if (layers & GST_VG_LAYER_LANES)
     draw_lanes (canvas, meta);
   if (layers & GST_VG_LAYER_ELLIPSES)

@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 
 using namespace vgtest;
 
@@ -83,6 +85,30 @@ TEST(SearchRegion, TheTrackersRegionNarrowsTheSearchAndTheTargetStaysFound) {
   }
   ASSERT_GE(refound_at, 0) << "the pad was not found again";
   EXPECT_LE(lost, 15 + 3);
+}
+
+TEST(SearchRegion, TheSinkWritesIt) {
+  const std::string path = std::string(g_get_tmp_dir()) + "/vguide-search-region.jsonl";
+  auto h = harness(("vglandingdetector ! vgposeestimator ! vgdetectionsink location=" + path).c_str());
+  gst_harness_set_src_caps_str(h.get(), caps_for(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
+  for (int i = 0; i < 5; ++i)
+    ASSERT_EQ(gst_harness_push(h.get(), make_buffer(pad_at({300.f, 240.f}, uint32_t(i)), GST_VIDEO_FORMAT_GRAY8,
+                                                    GstClockTime(i) * GST_SECOND / 30)),
+              GST_FLOW_OK);
+  h.reset();
+  FILE* f = std::fopen(path.c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  char line[4096];
+  int n = 0, with_region = 0;
+  while (std::fgets(line, sizeof line, f)) {
+    ++n;
+    with_region += std::strstr(line, "\"search_region\": [") != nullptr;
+  }
+  std::fclose(f);
+  std::remove(path.c_str());
+  EXPECT_EQ(n, 5);
+  EXPECT_GE(with_region, 3) << "every frame after the track starts";
+  EXPECT_LT(with_region, 5) << "not the first frame";
 }
 
 TEST(SearchRegion, OffTheDetectorSearchesTheWholeFrame) {
