@@ -376,20 +376,27 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     }
     return verify(samples);
   };
-  // A smaller triangle that points at the heading triangle's apex from the side.
+  // A smaller triangle that points at the heading triangle's apex from the
+  // side: whole, or seen by its two legs (its short base is often too short
+  // for Hough when the figure is searched over the whole frame).
+  std::vector<Triangle> smaller = all;
+  const std::vector<Triangle> by_legs = two_leg_triangles();
+  smaller.insert(smaller.end(), by_legs.begin(), by_legs.end());
   auto companions = [&](const Triangle& h) {
-    int count = 0;
-    for (const Triangle& s : all) {
-      if (&s == &h) continue;
+    std::vector<cv::Point2f> counted;  // one small triangle seen whole and by its legs counts once
+    for (const Triangle& s : smaller) {
+      bool again = false;
+      for (const cv::Point2f& c : counted) again = again || cv::norm(c - s.apex) < 0.05f * h.leg;
+      if (again) continue;
       const float size = s.leg / h.leg;
       const float dist = float(cv::norm(s.apex - h.apex)) / h.leg;
       const float turn = std::acos(std::clamp(s.axis().dot(h.axis()), -1.f, 1.f)) / kDeg;
       const bool outward = s.axis().dot(unit(s.apex - h.apex)) > 0.8f;
       if (size > 0.45f && size < 0.85f && dist > 0.1f && dist < 0.45f && turn > 105.f && turn < 165.f &&
           outward && evidence(s) >= 0.8f)
-        ++count;
+        counted.push_back(s.apex);
     }
-    return std::min(count, 2);
+    return std::min(int(counted.size()), 2);
   };
 
   Detection best;
@@ -435,7 +442,7 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
   }
   if (best.score < p_.min_score && in_ellipse()) {
     // No whole heading triangle: one by its legs, confirmed by a small one.
-    for (const Triangle& t : two_leg_triangles()) {
+    for (const Triangle& t : by_legs) {
       const float offset = float(cv::norm(t.apex));
       if (offset > p_.center_tolerance || t.leg < 0.55f || t.leg > 1.1f) continue;
       if (norm_.a * norm_.b < 20.f * 20.f) continue;  // legs of a few pixels say too little
