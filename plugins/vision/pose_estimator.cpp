@@ -325,8 +325,15 @@ std::optional<TargetPose> PoseEstimator::from_figure(const Detection& d,
   const cv::Size frame = camera_.image_size;
   const double s_min = scale_hint > 0 ? 0.7 * scale_hint : 20.0;
   const double s_max = scale_hint > 0 ? 1.4 * scale_hint : 4.0 * std::max(frame.width, frame.height);
-  std::vector<std::pair<int, int>> best;
-  double best_cost = 1e30;
+  // The best rotation at each scale; then the scales by matches, fewest
+  // residuals first. A wrong similarity can match many points (the frame's
+  // edge cuts the figure at close range): the PnP's reprojection decides, and
+  // the next candidate is tried.
+  struct Candidate {
+    std::vector<std::pair<int, int>> pairs;
+    double cost = 1e30, scale = 0;
+  };
+  std::vector<Candidate> candidates;
   std::vector<double> rotations;
   if (triangles && d.heading_deg) {
     for (int k = -4; k <= 4; ++k) rotations.push_back(*d.heading_deg + 2.0 * k);
@@ -335,17 +342,40 @@ std::optional<TargetPose> PoseEstimator::from_figure(const Detection& d,
   }
   for (double s = s_min; s < s_max; s *= 1.03) {
     const double tol = std::max(2.5, 0.03 * s);
+    Candidate here;
+    here.scale = s;
     for (double rot : rotations) {
       const double c = std::cos(rot * kDeg), sn = std::sin(rot * kDeg);
       double cost = 0;
       auto pairs = match_points(model, figure_points, [&](cv::Point2d m) {
         return cv::Point2d(d.center) + s * cv::Point2d(c * m.x - sn * m.y, sn * m.x + c * m.y);
       }, tol, &cost);
-      if (pairs.size() > best.size() || (pairs.size() == best.size() && cost < best_cost))
-        best = std::move(pairs), best_cost = cost;
+      if (pairs.size() > here.pairs.size() || (pairs.size() == here.pairs.size() && cost < here.cost))
+        here.pairs = std::move(pairs), here.cost = cost;
     }
+    if (here.pairs.size() >= min_matches) candidates.push_back(std::move(here));
   }
-  if (best.size() < min_matches) return std::nullopt;
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
+    return x.pairs.size() != y.pairs.size() ? x.pairs.size() > y.pairs.size() : x.cost < y.cost;
+  });
+  std::vector<double> tried;
+  for (const Candidate& c : candidates) {
+    bool near = false;
+    for (double t : tried) near = near || std::abs(c.scale / t - 1.0) < 0.08;
+    if (near) continue;
+    if (auto pose = figure_pose(d, figure_points, c.pairs, c.scale)) return pose;
+    tried.push_back(c.scale);
+    if (tried.size() >= 4) break;
+  }
+  return std::nullopt;
+}
+
+std::optional<TargetPose> PoseEstimator::figure_pose(const Detection& d, const std::vector<cv::Point2f>& figure_points,
+                                                      const std::vector<std::pair<int, int>>& best,
+                                                      double best_scale) const {
+  const std::vector<cv::Point2d> model = pattern_model_points(d.pattern);
+  const bool triangles = d.pattern == Pattern::Triangles;
+  const size_t min_matches = triangles ? 5 : 4;
 
   // 2. PnP on the matches, then once more on everything the pose projects near.
   auto object_of = [&](int m) {
@@ -392,7 +422,9 @@ std::optional<TargetPose> PoseEstimator::from_figure(const Detection& d,
   double sq = 0;
   for (size_t i = 0; i < img.size(); ++i) sq += std::pow(cv::norm(projected[i] - img[i]), 2);
   const double rms = std::sqrt(sq / double(img.size()));
-  if (rms > 3.0 || !(tvec[2] > 0)) return std::nullopt;
+  // 3 px, or 0.5% of the figure's size at close range (the corners of a
+  // figure 600 px across are found to a few pixels).
+  if (rms > std::max(3.0, 0.005 * best_scale) || !(tvec[2] > 0)) return std::nullopt;
 
   TargetPose pose;
   pose.source = PoseSource::Figure;

@@ -103,6 +103,10 @@ class PoseEstimator {
   // `scale_hint`: about how many pixels D spans (from the ring), 0 = unknown.
   std::optional<TargetPose> from_figure(const Detection& d, const std::vector<cv::Point2f>& figure_points,
                                         double scale_hint = 0) const;
+  // PnP on a similarity's matches (model index, point index), then on all the
+  // points the pose projects near; nothing when the reprojection is poor.
+  std::optional<TargetPose> figure_pose(const Detection& d, const std::vector<cv::Point2f>& figure_points,
+                                        const std::vector<std::pair<int, int>>& matches, double scale) const;
 
  private:
   CameraModel camera_;
