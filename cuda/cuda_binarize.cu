@@ -151,7 +151,7 @@ bool CudaBinarizer::run(const HostFrame& frame, std::string& error) {
       cuda_kernels::launch_adaptive_offset(s.hist.as<unsigned int>(),
                                            cuda_ops::noise_sample_count(frame.width, frame.height),
                                            params_.adaptive_c, params_.adaptive_noise_factor,
-                                           s.threshold.as<int>(), s.stream);
+                                           params_.adaptive_max_offset, s.threshold.as<int>(), s.stream);
       cuda_kernels::launch_adaptive_threshold(blurred, s.mean.as<uint8_t>(), count, s.threshold.as<int>(),
                                               params_.invert, s.mask.as<uint8_t>(), s.stream);
       break;

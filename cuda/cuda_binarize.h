@@ -33,6 +33,7 @@ struct CudaBinarizeParams {
   int adaptive_block = 31;             // odd, up to 255
   double adaptive_c = 10.0;            // least offset below the local mean
   double adaptive_noise_factor = 3.0;  // the offset grows to this x the median |pixel - mean|
+  double adaptive_max_offset = 40.0;   // ...but no further
   bool invert = false;      // light ink on a dark pad
 };
 

@@ -89,8 +89,9 @@ __global__ void noise_histogram_kernel(const uint8_t* image, const uint8_t* mean
 }
 
 __global__ void adaptive_offset_kernel(const unsigned int* hist, int samples, double least, double noise_factor,
-                                       int* offset) {
-  if (blockIdx.x == 0 && threadIdx.x == 0) *offset = cuda_ops::adaptive_offset(hist, samples, least, noise_factor);
+                                       double most, int* offset) {
+  if (blockIdx.x == 0 && threadIdx.x == 0)
+    *offset = cuda_ops::adaptive_offset(hist, samples, least, noise_factor, most);
 }
 
 __global__ void adaptive_threshold_kernel(const uint8_t* image, const uint8_t* mean, int count, const int* offset,
@@ -116,9 +117,9 @@ void launch_noise_histogram(const uint8_t* image, const uint8_t* mean, int width
   noise_histogram_kernel<<<grid, kBlock, 0, stream>>>(image, mean, width, height, hist);
 }
 
-void launch_adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor, int* offset,
-                            cudaStream_t stream) {
-  adaptive_offset_kernel<<<1, 1, 0, stream>>>(hist, samples, least, noise_factor, offset);
+void launch_adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor, double most,
+                            int* offset, cudaStream_t stream) {
+  adaptive_offset_kernel<<<1, 1, 0, stream>>>(hist, samples, least, noise_factor, most, offset);
 }
 
 void launch_adaptive_threshold(const uint8_t* image, const uint8_t* mean, int count, const int* offset, bool invert,

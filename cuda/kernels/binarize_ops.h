@@ -129,16 +129,18 @@ VG_HD inline int noise_sample_count(int width, int height) { return ((height + 3
 VG_HD inline int abs_difference(uint8_t a, uint8_t b) { return a > b ? a - b : b - a; }
 
 // The offset below the mean from the histogram of |pixel - mean| over the
-// noise samples: the larger of `least` and `noise_factor` x (median + 0.5),
-// as an integer level rounded up, at least 1 (a pixel is ink when
-// mean - pixel >= it). noise_factor <= 0: `least` alone.
-VG_HD inline int adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor) {
+// noise samples: the larger of `least` and `noise_factor` x (median + 0.5)
+// (that at most `most`), as an integer level rounded up, at least 1 (a pixel
+// is ink when mean - pixel >= it). noise_factor <= 0: `least` alone.
+VG_HD inline int adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor,
+                                 double most) {
   double offset = least;
   if (noise_factor > 0) {
     const int half = samples / 2;
     int acc = 0, median = 0;
     while (median < 255 && (acc += static_cast<int>(hist[median])) < half) ++median;
-    const double scaled = noise_factor * (median + 0.5);
+    double scaled = noise_factor * (median + 0.5);
+    if (scaled > most) scaled = most;
     if (scaled > offset) offset = scaled;
   }
   const int d = static_cast<int>(ceil(offset));

@@ -18,14 +18,6 @@ GST_DEBUG_CATEGORY_STATIC (gst_vg_binarize_debug);
 G_DECLARE_FINAL_TYPE (GstVgBinarize, gst_vg_binarize, GST, VG_BINARIZE, GstVgAnalyzer)
 
 static constexpr vg::BinarizeParams kDefaults{};
-#define DEFAULT_BLUR_SIZE kDefaults.blur_size
-#define DEFAULT_BLUR_SIGMA kDefaults.blur_sigma
-#define DEFAULT_METHOD kDefaults.method
-#define DEFAULT_THRESHOLD kDefaults.fixed_threshold
-#define DEFAULT_ADAPTIVE_BLOCK kDefaults.adaptive_block
-#define DEFAULT_ADAPTIVE_C kDefaults.adaptive_c
-#define DEFAULT_ADAPTIVE_NOISE_FACTOR kDefaults.adaptive_noise_factor
-#define DEFAULT_INVERT kDefaults.invert
 #define DEFAULT_MODE GST_VG_BINARIZE_MODE_LANDING
 static const vg::LaneMaskOptions kLaneDefaults{};
 
@@ -33,14 +25,8 @@ static const vg::LaneMaskOptions kLaneDefaults{};
 
 enum {
   PROP_0,
-  PROP_BLUR_SIZE,
-  PROP_BLUR_SIGMA,
-  PROP_METHOD,
-  PROP_THRESHOLD,
-  PROP_ADAPTIVE_BLOCK,
-  PROP_ADAPTIVE_C,
-  PROP_ADAPTIVE_NOISE_FACTOR,
-  PROP_INVERT,
+  PROP_BINARIZE_FIRST,  /* blur-size .. invert: vgcommon.h */
+  PROP_BINARIZE_LAST = PROP_BINARIZE_FIRST + vgst::kBinarizePropertyCount - 1,
   PROP_MODE,
   PROP_LANE_MASK_FIRST,  /* white-s-max .. gradient-min: vglanecommon.h */
   PROP_LANE_MASK_LAST = PROP_LANE_MASK_FIRST + vgst::kLaneMaskPropertyCount - 1,
@@ -108,33 +94,10 @@ gst_vg_binarize_set_property (GObject * object, guint prop_id, const GValue * va
   auto *self = GST_VG_BINARIZE (object);
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
-    case PROP_BLUR_SIZE:
-      self->settings.blur_size = g_value_get_int (value);
-      break;
-    case PROP_BLUR_SIGMA:
-      self->settings.blur_sigma = g_value_get_double (value);
-      break;
-    case PROP_METHOD:
-      self->settings.method = vg::ThresholdMethod (g_value_get_enum (value));
-      break;
-    case PROP_THRESHOLD:
-      self->settings.fixed_threshold = g_value_get_int (value);
-      break;
-    case PROP_ADAPTIVE_BLOCK:
-      self->settings.adaptive_block = g_value_get_int (value);
-      break;
-    case PROP_ADAPTIVE_C:
-      self->settings.adaptive_c = g_value_get_double (value);
-      break;
-    case PROP_ADAPTIVE_NOISE_FACTOR:
-      self->settings.adaptive_noise_factor = g_value_get_double (value);
-      break;
-    case PROP_INVERT:
-      self->settings.invert = g_value_get_boolean (value);
-      break;
     case PROP_MODE: self->mode = GstVgBinarizeMode (g_value_get_enum (value)); break;
     default:
-      if (!vgst::set_lane_mask_property (self->lane_mask, PROP_LANE_MASK_FIRST, prop_id, value))
+      if (!vgst::set_binarize_property (self->settings, PROP_BINARIZE_FIRST, prop_id, value)
+          && !vgst::set_lane_mask_property (self->lane_mask, PROP_LANE_MASK_FIRST, prop_id, value))
         G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
   }
@@ -148,33 +111,10 @@ gst_vg_binarize_get_property (GObject * object, guint prop_id, GValue * value,
   auto *self = GST_VG_BINARIZE (object);
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
-    case PROP_BLUR_SIZE:
-      g_value_set_int (value, self->settings.blur_size);
-      break;
-    case PROP_BLUR_SIGMA:
-      g_value_set_double (value, self->settings.blur_sigma);
-      break;
-    case PROP_METHOD:
-      g_value_set_enum (value, int (self->settings.method));
-      break;
-    case PROP_THRESHOLD:
-      g_value_set_int (value, self->settings.fixed_threshold);
-      break;
-    case PROP_ADAPTIVE_BLOCK:
-      g_value_set_int (value, self->settings.adaptive_block);
-      break;
-    case PROP_ADAPTIVE_C:
-      g_value_set_double (value, self->settings.adaptive_c);
-      break;
-    case PROP_ADAPTIVE_NOISE_FACTOR:
-      g_value_set_double (value, self->settings.adaptive_noise_factor);
-      break;
-    case PROP_INVERT:
-      g_value_set_boolean (value, self->settings.invert);
-      break;
     case PROP_MODE: g_value_set_enum (value, self->mode); break;
     default:
-      if (!vgst::get_lane_mask_property (self->lane_mask, PROP_LANE_MASK_FIRST, prop_id, value))
+      if (!vgst::get_binarize_property (self->settings, PROP_BINARIZE_FIRST, prop_id, value)
+          && !vgst::get_lane_mask_property (self->lane_mask, PROP_LANE_MASK_FIRST, prop_id, value))
         G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
   }
@@ -272,41 +212,7 @@ gst_vg_binarize_class_init (GstVgBinarizeClass * klass)
   gobject_class->set_property = gst_vg_binarize_set_property;
   gobject_class->get_property = gst_vg_binarize_get_property;
 
-  g_object_class_install_property (gobject_class, PROP_BLUR_SIZE,
-      vgst::param_int ("blur-size", "Blur size",
-          "Side in px of the Gaussian kernel applied before the threshold "
-          "(an even size is rounded up to odd; 0 or 1 = no blur)", 0, 63,
-          DEFAULT_BLUR_SIZE));
-  g_object_class_install_property (gobject_class, PROP_BLUR_SIGMA,
-      vgst::param_double ("blur-sigma", "Blur sigma",
-          "Standard deviation in px of the blur (0 = derived from blur-size, as "
-          "OpenCV does)", 0.0, 32.0, DEFAULT_BLUR_SIGMA));
-  g_object_class_install_property (gobject_class, PROP_METHOD,
-      vgst::param_enum ("method", "Method", "How the threshold is chosen",
-          GST_TYPE_VG_THRESHOLD_METHOD, int (DEFAULT_METHOD)));
-  g_object_class_install_property (gobject_class, PROP_THRESHOLD,
-      vgst::param_int ("threshold", "Threshold",
-          "Gray level for method=fixed: darker pixels are ink", 0, 255,
-          DEFAULT_THRESHOLD));
-  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_BLOCK,
-      vgst::param_int ("adaptive-block", "Adaptive block",
-          "Side in px of the neighbourhood for method=adaptive (an even size is "
-          "rounded up to odd)", 3, 255, DEFAULT_ADAPTIVE_BLOCK));
-  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_C,
-      vgst::param_double ("adaptive-c", "Adaptive C",
-          "For method=adaptive: a pixel is ink when darker than its "
-          "neighbourhood's mean by at least this many gray levels (at least 1; "
-          "more on a textured frame, see adaptive-noise-factor)", 0.0, 255.0,
-          DEFAULT_ADAPTIVE_C));
-  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_NOISE_FACTOR,
-      vgst::param_double ("adaptive-noise-factor", "Adaptive noise factor",
-          "For method=adaptive: the offset below the mean grows to this many times "
-          "the frame's median |pixel - local mean| when that is more than adaptive-c, "
-          "so a grainy ground (asphalt, grass) stays out of the mask (0 = adaptive-c "
-          "alone)", 0.0, 20.0, DEFAULT_ADAPTIVE_NOISE_FACTOR));
-  g_object_class_install_property (gobject_class, PROP_INVERT,
-      vgst::param_boolean ("invert", "Invert",
-          "Light ink on a dark pad: the light pixels are the pattern", DEFAULT_INVERT));
+  vgst::install_binarize_properties (gobject_class, PROP_BINARIZE_FIRST, 63, nullptr);
   g_object_class_install_property (gobject_class, PROP_MODE,
       vgst::param_enum ("mode", "Mode",
           "What the mask is of: landing-pattern ink (blur and threshold) or lane paint "

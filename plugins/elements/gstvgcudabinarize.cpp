@@ -34,14 +34,8 @@ static constexpr vg::BinarizeParams kDefaults{};
 
 enum {
   PROP_0,
-  PROP_BLUR_SIZE,
-  PROP_BLUR_SIGMA,
-  PROP_METHOD,
-  PROP_THRESHOLD,
-  PROP_ADAPTIVE_BLOCK,
-  PROP_ADAPTIVE_C,
-  PROP_ADAPTIVE_NOISE_FACTOR,
-  PROP_INVERT,
+  PROP_BINARIZE_FIRST,  /* blur-size .. invert, as vgbinarize: vgcommon.h */
+  PROP_BINARIZE_LAST = PROP_BINARIZE_FIRST + vgst::kBinarizePropertyCount - 1,
   PROP_MODE,
   PROP_DEVICE_ID,
 };
@@ -70,6 +64,7 @@ same_params (const vg::cuda::CudaBinarizeParams & a, const vg::cuda::CudaBinariz
   return a.blur_size == b.blur_size && a.blur_sigma == b.blur_sigma && a.method == b.method
       && a.fixed_threshold == b.fixed_threshold && a.adaptive_block == b.adaptive_block
       && a.adaptive_c == b.adaptive_c && a.adaptive_noise_factor == b.adaptive_noise_factor
+      && a.adaptive_max_offset == b.adaptive_max_offset
       && a.invert == b.invert;
 }
 
@@ -80,17 +75,12 @@ gst_vg_cuda_binarize_set_property (GObject * object, guint prop_id, const GValue
   auto *self = GST_VG_CUDA_BINARIZE (object);
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
-    case PROP_BLUR_SIZE: self->settings.blur_size = g_value_get_int (value); break;
-    case PROP_BLUR_SIGMA: self->settings.blur_sigma = g_value_get_double (value); break;
-    case PROP_METHOD: self->settings.method = vg::ThresholdMethod (g_value_get_enum (value)); break;
-    case PROP_THRESHOLD: self->settings.fixed_threshold = g_value_get_int (value); break;
-    case PROP_ADAPTIVE_BLOCK: self->settings.adaptive_block = g_value_get_int (value); break;
-    case PROP_ADAPTIVE_C: self->settings.adaptive_c = g_value_get_double (value); break;
-    case PROP_ADAPTIVE_NOISE_FACTOR: self->settings.adaptive_noise_factor = g_value_get_double (value); break;
-    case PROP_INVERT: self->settings.invert = g_value_get_boolean (value); break;
     case PROP_MODE: self->mode = GstVgBinarizeMode (g_value_get_enum (value)); break;
     case PROP_DEVICE_ID: self->device_id = g_value_get_int (value); break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec); break;
+    default:
+      if (!vgst::set_binarize_property (self->settings, PROP_BINARIZE_FIRST, prop_id, value))
+        G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
   }
   GST_OBJECT_UNLOCK (self);
 }
@@ -101,17 +91,12 @@ gst_vg_cuda_binarize_get_property (GObject * object, guint prop_id, GValue * val
   auto *self = GST_VG_CUDA_BINARIZE (object);
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
-    case PROP_BLUR_SIZE: g_value_set_int (value, self->settings.blur_size); break;
-    case PROP_BLUR_SIGMA: g_value_set_double (value, self->settings.blur_sigma); break;
-    case PROP_METHOD: g_value_set_enum (value, int (self->settings.method)); break;
-    case PROP_THRESHOLD: g_value_set_int (value, self->settings.fixed_threshold); break;
-    case PROP_ADAPTIVE_BLOCK: g_value_set_int (value, self->settings.adaptive_block); break;
-    case PROP_ADAPTIVE_C: g_value_set_double (value, self->settings.adaptive_c); break;
-    case PROP_ADAPTIVE_NOISE_FACTOR: g_value_set_double (value, self->settings.adaptive_noise_factor); break;
-    case PROP_INVERT: g_value_set_boolean (value, self->settings.invert); break;
     case PROP_MODE: g_value_set_enum (value, self->mode); break;
     case PROP_DEVICE_ID: g_value_set_int (value, self->device_id); break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec); break;
+    default:
+      if (!vgst::get_binarize_property (self->settings, PROP_BINARIZE_FIRST, prop_id, value))
+        G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
   }
   GST_OBJECT_UNLOCK (self);
 }
@@ -204,6 +189,7 @@ cuda_params_of (const vg::BinarizeParams & p)
   c.adaptive_block = p.adaptive_block;
   c.adaptive_c = p.adaptive_c;
   c.adaptive_noise_factor = p.adaptive_noise_factor;
+  c.adaptive_max_offset = p.adaptive_max_offset;
   c.invert = p.invert;
   return c;
 }
@@ -280,39 +266,8 @@ gst_vg_cuda_binarize_class_init (GstVgCudaBinarizeClass * klass)
   gobject_class->set_property = gst_vg_cuda_binarize_set_property;
   gobject_class->get_property = gst_vg_cuda_binarize_get_property;
 
-  /* vgbinarize's properties, word for word where they mean the same. */
-  g_object_class_install_property (gobject_class, PROP_BLUR_SIZE,
-      vgst::param_int ("blur-size", "Blur size",
-          "Side in px of the Gaussian kernel applied before the threshold "
-          "(an even size is rounded up to odd; 0 or 1 = no blur; at most 31 on the GPU)", 0, 31,
-          kDefaults.blur_size));
-  g_object_class_install_property (gobject_class, PROP_BLUR_SIGMA,
-      vgst::param_double ("blur-sigma", "Blur sigma",
-          "Standard deviation in px of the blur (0 = derived from blur-size, as "
-          "OpenCV does)", 0.0, 32.0, kDefaults.blur_sigma));
-  g_object_class_install_property (gobject_class, PROP_METHOD,
-      vgst::param_enum ("method", "Method", "How the threshold is chosen (otsu3 is not on the GPU yet)",
-          GST_TYPE_VG_THRESHOLD_METHOD, int (kDefaults.method)));
-  g_object_class_install_property (gobject_class, PROP_THRESHOLD,
-      vgst::param_int ("threshold", "Threshold", "Gray level for method=fixed: darker pixels are ink",
-          0, 255, kDefaults.fixed_threshold));
-  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_BLOCK,
-      vgst::param_int ("adaptive-block", "Adaptive block",
-          "Side in px of the neighbourhood for method=adaptive (an even size is rounded up to odd)",
-          3, 255, kDefaults.adaptive_block));
-  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_C,
-      vgst::param_double ("adaptive-c", "Adaptive C",
-          "For method=adaptive: a pixel is ink when darker than its neighbourhood's mean by at "
-          "least this many gray levels (at least 1; more on a textured frame, see "
-          "adaptive-noise-factor)", 0.0, 255.0, kDefaults.adaptive_c));
-  g_object_class_install_property (gobject_class, PROP_ADAPTIVE_NOISE_FACTOR,
-      vgst::param_double ("adaptive-noise-factor", "Adaptive noise factor",
-          "For method=adaptive: the offset below the mean grows to this many times the frame's "
-          "median |pixel - local mean| when that is more than adaptive-c (0 = adaptive-c alone)",
-          0.0, 20.0, kDefaults.adaptive_noise_factor));
-  g_object_class_install_property (gobject_class, PROP_INVERT,
-      vgst::param_boolean ("invert", "Invert", "Light ink on a dark pad: the light pixels are the pattern",
-          kDefaults.invert));
+  /* vgbinarize's properties (the widest blur on the GPU is 31 px). */
+  vgst::install_binarize_properties (gobject_class, PROP_BINARIZE_FIRST, 31, " (otsu3 is not on the GPU yet)");
   g_object_class_install_property (gobject_class, PROP_MODE,
       vgst::param_enum ("mode", "Mode",
           "What the mask is of: landing-pattern ink (the only mode on the GPU yet; lanes is an "

@@ -1,5 +1,7 @@
 #include "vgcommon.h"
 
+#include "elements.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -227,6 +229,73 @@ void add_joined(VgAnalysisMeta* meta, const Analysis& upstream, const vg::JoinRe
     v.angle_deg = x.angle_deg;
     vg_analysis_meta_add_intersection(meta, &v);
   }
+}
+
+void install_binarize_properties(GObjectClass* klass, guint first_id, int max_blur, const char* method_note) {
+  static constexpr vg::BinarizeParams d{};
+  const std::string method_blurb = std::string("How the threshold is chosen") + (method_note ? method_note : "");
+  GParamSpec* specs[kBinarizePropertyCount] = {
+      param_int("blur-size", "Blur size",
+                "Side in px of the Gaussian kernel applied before the threshold "
+                "(an even size is rounded up to odd; 0 or 1 = no blur)",
+                0, max_blur, d.blur_size),
+      param_double("blur-sigma", "Blur sigma",
+                   "Standard deviation in px of the blur (0 = derived from blur-size, as OpenCV does)", 0.0, 32.0,
+                   d.blur_sigma),
+      param_enum("method", "Method", method_blurb.c_str(), GST_TYPE_VG_THRESHOLD_METHOD, int(d.method)),
+      param_int("threshold", "Threshold", "Gray level for method=fixed: darker pixels are ink", 0, 255,
+                d.fixed_threshold),
+      param_int("adaptive-block", "Adaptive block",
+                "Side in px of the neighbourhood for method=adaptive (an even size is rounded up to odd)", 3, 255,
+                d.adaptive_block),
+      param_double("adaptive-c", "Adaptive C",
+                   "For method=adaptive: a pixel is ink when darker than its neighbourhood's mean by at least "
+                   "this many gray levels (at least 1; more on a textured frame, see adaptive-noise-factor)",
+                   0.0, 255.0, d.adaptive_c),
+      param_double("adaptive-noise-factor", "Adaptive noise factor",
+                   "For method=adaptive: the offset below the mean grows to this many times the frame's median "
+                   "|pixel - local mean| when that is more than adaptive-c, so a grainy ground (asphalt, grass) "
+                   "stays out of the mask (0 = adaptive-c alone)",
+                   0.0, 20.0, d.adaptive_noise_factor),
+      param_double("adaptive-max-offset", "Adaptive maximum offset",
+                   "For method=adaptive: the grain-scaled offset is at most this many gray levels (a frame or a "
+                   "search region filled by the pad has large deviations from the mean that are no grain)",
+                   1.0, 255.0, d.adaptive_max_offset),
+      param_boolean("invert", "Invert", "Light ink on a dark pad: the light pixels are the pattern", d.invert),
+  };
+  for (guint k = 0; k < kBinarizePropertyCount; ++k) g_object_class_install_property(klass, first_id + k, specs[k]);
+}
+
+bool set_binarize_property(vg::BinarizeParams& p, guint first_id, guint id, const GValue* value) {
+  if (id < first_id || id >= first_id + kBinarizePropertyCount) return false;
+  switch (id - first_id) {
+    case 0: p.blur_size = g_value_get_int(value); break;
+    case 1: p.blur_sigma = g_value_get_double(value); break;
+    case 2: p.method = vg::ThresholdMethod(g_value_get_enum(value)); break;
+    case 3: p.fixed_threshold = g_value_get_int(value); break;
+    case 4: p.adaptive_block = g_value_get_int(value); break;
+    case 5: p.adaptive_c = g_value_get_double(value); break;
+    case 6: p.adaptive_noise_factor = g_value_get_double(value); break;
+    case 7: p.adaptive_max_offset = g_value_get_double(value); break;
+    case 8: p.invert = g_value_get_boolean(value); break;
+  }
+  return true;
+}
+
+bool get_binarize_property(const vg::BinarizeParams& p, guint first_id, guint id, GValue* value) {
+  if (id < first_id || id >= first_id + kBinarizePropertyCount) return false;
+  switch (id - first_id) {
+    case 0: g_value_set_int(value, p.blur_size); break;
+    case 1: g_value_set_double(value, p.blur_sigma); break;
+    case 2: g_value_set_enum(value, int(p.method)); break;
+    case 3: g_value_set_int(value, p.fixed_threshold); break;
+    case 4: g_value_set_int(value, p.adaptive_block); break;
+    case 5: g_value_set_double(value, p.adaptive_c); break;
+    case 6: g_value_set_double(value, p.adaptive_noise_factor); break;
+    case 7: g_value_set_double(value, p.adaptive_max_offset); break;
+    case 8: g_value_set_boolean(value, p.invert); break;
+  }
+  return true;
 }
 
 }  // namespace vgst

@@ -30,6 +30,19 @@ constexpr int kVgMinFrameSide = 16;
 
 namespace vgst {
 
+// The binarize stage's parameters (vision/binarize.h) as properties, shared
+// by vgbinarize and vgcudabinarize: blur-size, blur-sigma, method, threshold,
+// adaptive-block, adaptive-c, adaptive-noise-factor, adaptive-max-offset,
+// invert, with the ids first_id .. first_id + kBinarizePropertyCount - 1.
+// `max_blur` is the widest blur the element takes; `method_note` (or null)
+// is added to the method's blurb.
+constexpr guint kBinarizePropertyCount = 9;
+void install_binarize_properties(GObjectClass* klass, guint first_id, int max_blur, const char* method_note);
+// False when `id` is not one of them.
+bool set_binarize_property(vg::BinarizeParams& params, guint first_id, guint id, const GValue* value);
+bool get_binarize_property(const vg::BinarizeParams& params, guint first_id, guint id, GValue* value);
+
+
 // Property specs with the range and default appended to the meaning, so the
 // blurb (what gst-inspect shows) cannot drift from the numbers.
 GParamSpec* param_int(const char* name, const char* nick, const char* meaning, int min, int max,

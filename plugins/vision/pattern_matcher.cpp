@@ -401,6 +401,23 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
 
   Detection best;
   best.score = -1.f;
+  // The heading triangle's apex is the pattern's centre; the heading runs from
+  // it to the base's midpoint (the affine map keeps midpoints).
+  auto take = [&](const Triangle& t, float score) {
+    const cv::Point2f apex = intersections_[size_t(t.ix_apex)].point;
+    const cv::Point2f mid = norm_.to_image(0.5f * (t.base1 + t.base2));
+    float heading = std::atan2(mid.x - apex.x, -(mid.y - apex.y)) / kDeg;
+    if (heading < 0.f) heading += 360.f;
+    if (heading >= 360.f) heading -= 360.f;
+    best.pattern = Pattern::Triangles;
+    best.center = apex;
+    best.heading_deg = heading;
+    best.region = region_;
+    best.intersections.clear();
+    for (int ix : {t.ix_apex, t.ix_b1, t.ix_b2})
+      if (ix >= 0) best.intersections.push_back(ix);
+    best.score = std::min(1.f, score);
+  };
   const float min_leg_px = 0.5f * p_.frame_min_size * float(std::min(frame_.width, frame_.height));
   for (const Triangle& t : all) {
     const float offset = float(cv::norm(t.apex));
@@ -425,20 +442,7 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     // ring can pass the ink test just above the bar.
     if (partners == 0 && score < p_.min_score + 0.05f) continue;
     if (score <= best.score) continue;
-    const cv::Point2f apex = intersections_[size_t(t.ix_apex)].point;
-    // (The affine map keeps midpoints: this is the base corners' midpoint.)
-    const cv::Point2f mid = norm_.to_image(0.5f * (t.base1 + t.base2));
-    float heading = std::atan2(mid.x - apex.x, -(mid.y - apex.y)) / kDeg;
-    if (heading < 0.f) heading += 360.f;
-    if (heading >= 360.f) heading -= 360.f;
-    best.pattern = Pattern::Triangles;
-    best.center = apex;
-    best.heading_deg = heading;
-    best.region = region_;
-    best.intersections.clear();
-    for (int ix : {t.ix_apex, t.ix_b1, t.ix_b2})
-      if (ix >= 0) best.intersections.push_back(ix);
-    best.score = std::min(1.f, score);
+    take(t, score);
   }
   if (best.score < p_.min_score && in_ellipse()) {
     // No whole heading triangle: one by its legs, confirmed by a small one.
@@ -450,17 +454,7 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
       if (ev < 0.85f || companions(t) < 1) continue;
       const float score = ev * (0.55f * 0.8f + 0.3f) * (1.f - 0.2f * offset / p_.center_tolerance);
       if (score <= best.score || score < p_.min_score) continue;
-      const cv::Point2f apex = intersections_[size_t(t.ix_apex)].point;
-      const cv::Point2f mid = norm_.to_image(0.5f * (t.base1 + t.base2));
-      float heading = std::atan2(mid.x - apex.x, -(mid.y - apex.y)) / kDeg;
-      if (heading < 0.f) heading += 360.f;
-      if (heading >= 360.f) heading -= 360.f;
-      best.pattern = Pattern::Triangles;
-      best.center = apex;
-      best.heading_deg = heading;
-      best.region = region_;
-      best.intersections = {t.ix_apex};
-      best.score = std::min(1.f, score);
+      take(t, score);
     }
   }
   if (best.score >= p_.min_score) out.push_back(best);

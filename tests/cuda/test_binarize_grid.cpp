@@ -156,7 +156,8 @@ struct AdaptiveGrid {
   int offset = 0;
 };
 
-AdaptiveGrid grid_adaptive(const cv::Mat& blurred, int block, double least, double noise_factor, bool invert) {
+AdaptiveGrid grid_adaptive(const cv::Mat& blurred, int block, double least, double noise_factor, bool invert,
+                           double most = 40.0) {
   AdaptiveGrid out;
   std::vector<int> rows(blurred.total());
   for (int y = 0; y < blurred.rows; ++y)
@@ -169,7 +170,8 @@ AdaptiveGrid grid_adaptive(const cv::Mat& blurred, int block, double least, doub
   for (int y = 0; y < blurred.rows; ++y)
     for (int x = 0; x < blurred.cols; ++x)
       if (ops::noise_sample(x, y)) ++hist[ops::abs_difference(blurred.at<uint8_t>(y, x), out.mean.at<uint8_t>(y, x))];
-  out.offset = ops::adaptive_offset(hist, ops::noise_sample_count(blurred.cols, blurred.rows), least, noise_factor);
+  out.offset =
+      ops::adaptive_offset(hist, ops::noise_sample_count(blurred.cols, blurred.rows), least, noise_factor, most);
   out.mask.create(blurred.size(), CV_8UC1);
   for (int y = 0; y < blurred.rows; ++y)
     for (int x = 0; x < blurred.cols; ++x)
@@ -214,10 +216,13 @@ TEST(CudaBinarizeGrid, AdaptiveMaskIsBinarizersExactlyOnItsBlurredImage) {
         params.invert = invert;
         BinarizeResult cpu;
         Binarizer(params).run(gray, cpu);
-        const AdaptiveGrid grid = grid_adaptive(cpu.blurred, params.adaptive_block | 1, params.adaptive_c, factor, invert);
+        const AdaptiveGrid grid = grid_adaptive(cpu.blurred, params.adaptive_block | 1, params.adaptive_c, factor, invert,
+                                                params.adaptive_max_offset);
         EXPECT_EQ(grid.offset, std::max(1, int(std::ceil(cpu.offset)))) << "seed " << seed << " factor " << factor;
         EXPECT_EQ(cv::countNonZero(grid.mask != cpu.mask), 0)
             << "seed " << seed << " factor " << factor << " invert " << invert;
-        if (factor > 0) EXPECT_GT(grid.offset, int(params.adaptive_c)) << "asphalt's grain raises the offset";
+        if (factor > 0) {
+          EXPECT_GT(grid.offset, int(params.adaptive_c)) << "asphalt's grain raises the offset";
+        }
       }
 }
