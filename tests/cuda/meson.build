@@ -5,8 +5,15 @@ test('cuda-binarize-grid', executable('test_cuda_binarize_grid', 'test_binarize_
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 120)
 
+test('cuda-label-grid', executable('test_cuda_label_grid', 'test_label_grid.cpp',
+    dependencies : [vgcuda_ops_dep, vgvision_dep, gtest_dep]),
+  suite : 'cuda', env : test_env, timeout : 120)
+
 if have_vgcuda
   test('cuda-binarize-device', executable('test_cuda_binarize_device', 'test_binarize_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+    suite : 'cuda', env : test_env, timeout : 120)
+  test('cuda-label-device', executable('test_cuda_label_device', 'test_label_device.cpp',
+      dependencies : [vgcuda_dep, gtest_dep, opencv_dep]),
     suite : 'cuda', env : test_env, timeout : 120)
 endif

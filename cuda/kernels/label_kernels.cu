@@ -1,0 +1,67 @@
+#include "label_kernels.cuh"
+
+namespace vg::cuda_kernels {
+namespace {
+
+constexpr int kBlock = 256;
+
+int grid_for(long count) {
+  const long blocks = (count + kBlock - 1) / kBlock;
+  return static_cast<int>(blocks < 4096 ? (blocks > 0 ? blocks : 1) : 4096);
+}
+
+struct DeviceExchangeMin {
+  __device__ int operator()(int* p, int v) const { return atomicMin(p, v); }
+};
+
+__global__ void label_init_kernel(const uint8_t* mask, int* labels, int count, bool ink) {
+  for (int i = blockIdx.x * blockDim.x + threadIdx.x; i < count; i += gridDim.x * blockDim.x)
+    labels[i] = cuda_ops::label_init(mask, i, ink);
+}
+
+__global__ void label_merge_kernel(const uint8_t* mask, int* labels, int width, int height, bool ink) {
+  const int count = width * height;
+  for (int i = blockIdx.x * blockDim.x + threadIdx.x; i < count; i += gridDim.x * blockDim.x)
+    cuda_ops::label_merge_at(labels, mask, width, height, i % width, i / width, ink, DeviceExchangeMin{});
+}
+
+__global__ void label_flatten_kernel(int* labels, int count) {
+  for (int i = blockIdx.x * blockDim.x + threadIdx.x; i < count; i += gridDim.x * blockDim.x)
+    labels[i] = cuda_ops::label_flatten_at(labels, i);
+}
+
+__global__ void moments_kernel(const int* labels, int width, int height, double* moments, int* touches_edge) {
+  const int count = width * height;
+  for (int i = blockIdx.x * blockDim.x + threadIdx.x; i < count; i += gridDim.x * blockDim.x) {
+    const int root = labels[i];
+    if (root == cuda_ops::kNoLabel) continue;
+    const int x = i % width, y = i / width;
+    const cuda_ops::PixelTerms t = cuda_ops::pixel_terms(x, y);
+    double* m = moments + 6L * root;
+    atomicAdd(m + 0, t.m00);
+    atomicAdd(m + 1, t.m10);
+    atomicAdd(m + 2, t.m01);
+    atomicAdd(m + 3, t.m20);
+    atomicAdd(m + 4, t.m11);
+    atomicAdd(m + 5, t.m02);
+    if (cuda_ops::on_edge(x, y, width, height)) touches_edge[root] = 1;
+  }
+}
+
+}  // namespace
+
+void launch_label(const uint8_t* mask, int* labels, int width, int height, bool ink, cudaStream_t stream) {
+  const int count = width * height;
+  const int grid = grid_for(count);
+  label_init_kernel<<<grid, kBlock, 0, stream>>>(mask, labels, count, ink);
+  label_merge_kernel<<<grid, kBlock, 0, stream>>>(mask, labels, width, height, ink);
+  label_flatten_kernel<<<grid, kBlock, 0, stream>>>(labels, count);
+}
+
+void launch_moments(const int* labels, int width, int height, double* moments, int* touches_edge,
+                    cudaStream_t stream) {
+  moments_kernel<<<grid_for(static_cast<long>(width) * height), kBlock, 0, stream>>>(labels, width, height, moments,
+                                                                                    touches_edge);
+}
+
+}  // namespace vg::cuda_kernels
