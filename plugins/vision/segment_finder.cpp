@@ -203,12 +203,15 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
     cv::GaussianBlur(patch, patch, {5, 5}, 0);
     cv::Sobel(patch, dx, CV_16S, 1, 0, 3);
     cv::Sobel(patch, dy, CV_16S, 0, 1, 3);
-    double low = params_.canny_low, high = params_.canny_high;
-    if (low <= 0 || high <= 0) auto_canny(dx, dy, disc, low, high);
-    cv::Canny(dx, dy, edges, low, high, false);
-    edges &= disc;
-    hough(edges, params_.hough_threshold, params_.hough_angle_step, params_.min_length * rn, params_.max_gap * rn,
-          params_.thicken_edges, lines);
+    lines.clear();
+    if (params_.ring_hough) {
+      double low = params_.canny_low, high = params_.canny_high;
+      if (low <= 0 || high <= 0) auto_canny(dx, dy, disc, low, high);
+      cv::Canny(dx, dy, edges, low, high, false);
+      edges &= disc;
+      hough(edges, params_.hough_threshold, params_.hough_angle_step, params_.min_length * rn, params_.max_gap * rn,
+            params_.thicken_edges, lines);
+    }
     if (params_.outline_segments) outline_edges(patch, disc, params_.min_length * rn, lines);
     auto map = [&](float x, float y) {
       return cv::Point2f(float(to_image(0, 0) * x + to_image(0, 1) * y + to_image(0, 2)),

@@ -25,7 +25,10 @@ struct SegmentParams {
   // A ring whose inside is textured (see ring_interior_roughness, geometry.h)
   // holds no pattern: it is not searched. 0 = every ring is searched.
   float max_interior_roughness = 0.07f;
-  bool outline_segments = true;  // also the straight sides of the ink outlines inside each ring
+  bool outline_segments = true;
+  // Canny and Hough inside the rings; off, the ink outlines' sides alone (a
+  // tracked frame, whose ring is where the tracker said: see LandingParams).
+  bool ring_hough = true;  // also the straight sides of the ink outlines inside each ring
   int normalized_radius = 48;    // px, the radius an ellipse is resampled to
   int frame_min_edge = 150;      // frame fallback: Canny's high threshold at least this (ink-on-paper edges)
   int frame_max_segments = 48;   // the frame fallback keeps its longest segments
