@@ -311,4 +311,84 @@ std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask) const {
   return rings;
 }
 
+std::optional<Ellipse> EllipseFinder::refit(const cv::Mat& mask, const Ellipse& predicted) const {
+  CV_Assert(mask.type() == CV_8UC1);
+  constexpr int kRays = 72;
+  const float th = predicted.angle_deg * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
+  const float a = 0.5f * predicted.axes.width, b = 0.5f * predicted.axes.height;
+  if (!(a > 2.f && b > 2.f)) return std::nullopt;
+  auto ink = [&](cv::Point2f p) {
+    const int x = int(std::lround(p.x)), y = int(std::lround(p.y));
+    if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows) return -1;
+    return mask.at<uint8_t>(y, x) ? 1 : 0;
+  };
+  std::vector<cv::Point2f> outer_f, inner_f;
+  for (int k = 0; k < kRays; ++k) {
+    const float t = 2.f * float(CV_PI) * float(k) / float(kRays);
+    // The predicted ellipse's point at this parameter, and the ray to it.
+    const float u = a * std::cos(t), v = b * std::sin(t);
+    const cv::Point2f on(u * c - v * s, u * s + v * c);
+    const float reach = float(cv::norm(on));
+    const cv::Point2f dir = on / reach;
+    const float step = 0.5f;
+    // Start in the ring's band (0.84..1 of the radius, so 0.92, or the ink
+    // nearest it within the search's reach), then out to the paper beyond
+    // (the outer edge) and in to the paper inside (the inner edge). The
+    // ground outside the pad's paper is never reached from the band.
+    float start = -1.f;
+    bool off = false;
+    for (float d = 0.f; d <= 0.4f * reach && start < 0.f && !off; d += step)
+      for (float r : {0.92f * reach + d, 0.92f * reach - d}) {
+        if (r < 0.65f * reach || r > 1.35f * reach) continue;
+        const int here = ink(predicted.center + r * dir);
+        if (here < 0) { off = true; break; }
+        if (here == 1) { start = r; break; }
+      }
+    if (off || start < 0.f) continue;
+    float outer_r = -1.f, inner_r = -1.f;
+    for (float r = start + step; r <= 1.35f * reach; r += step) {
+      const int here = ink(predicted.center + r * dir);
+      if (here < 0) break;
+      if (here == 0) { outer_r = r - 0.5f * step; break; }
+    }
+    if (outer_r < 0.f) continue;
+    for (float r = start - step; r >= 0.5f * reach; r -= step) {
+      const int here = ink(predicted.center + r * dir);
+      if (here < 0) break;
+      if (here == 0) { inner_r = r + 0.5f * step; break; }
+    }
+    outer_f.push_back(predicted.center + outer_r * dir);
+    if (inner_r > 0.f) inner_f.push_back(predicted.center + inner_r * dir);
+  }
+  if (outer_f.size() < size_t(0.6 * kRays) || outer_f.size() < 6) return std::nullopt;
+  const cv::RotatedRect r = cv::fitEllipseDirect(outer_f);
+  const float fa = 0.5f * r.size.width, fb = 0.5f * r.size.height;
+  const float mean = 0.5f * (fa + fb), predicted_mean = 0.5f * (a + b);
+  if (!(mean > 0.75f * predicted_mean && mean < 1.25f * predicted_mean)) return std::nullopt;
+  if (cv::norm(r.center - predicted.center) > 0.3f * predicted_mean) return std::nullopt;
+  // Every edge point on the fitted ellipse (the contour fit's boundary test).
+  const float rt = r.angle * float(CV_PI) / 180.f, rc = std::cos(rt), rs = std::sin(rt);
+  const float limit = params_.boundary_tolerance + 1.0f / std::min(fa, fb);
+  double squared = 0;
+  for (const cv::Point2f& q : outer_f) {
+    const float x = q.x - r.center.x, y = q.y - r.center.y;
+    const float uu = (x * rc + y * rs) / fa, vv = (-x * rs + y * rc) / fb;
+    const float dev = std::sqrt(uu * uu + vv * vv) - 1.f;
+    if (std::abs(dev) > limit) return std::nullopt;
+    squared += double(dev) * dev;
+  }
+  Ellipse e;
+  e.center = r.center;
+  e.axes = r.size;
+  e.angle_deg = r.angle;
+  e.area_error = float(std::sqrt(squared / double(outer_f.size())));
+  if (inner_f.size() >= size_t(0.6 * kRays)) {
+    const cv::RotatedRect in = cv::fitEllipseDirect(inner_f);
+    const float inner = 0.25f * (in.size.width + in.size.height);
+    if (inner > 0.55f * mean && inner < 0.97f * mean && cv::norm(in.center - r.center) < 0.15f * mean)
+      e.inner_radius = inner;
+  }
+  return e;
+}
+
 }  // namespace vg

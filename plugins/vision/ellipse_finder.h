@@ -20,6 +20,13 @@ class EllipseFinder {
   explicit EllipseFinder(EllipseParams params = {}) : params_(params) {}
   const EllipseParams& params() const { return params_; }
   std::vector<Ellipse> run(const cv::Mat& mask) const;
+  // A tracked frame: the ring near where it was, found again along rays from
+  // the predicted centre (the mask's ink band around 0.92 of the predicted
+  // radius, its edges within 0.5..1.35 of it) instead of tracing every contour; nothing when fewer
+  // than 60% of the rays see the band or the edge points do not lie on one
+  // ellipse. `predicted` is last frame's ring moved to where the tracker
+  // expects it.
+  std::optional<Ellipse> refit(const cv::Mat& mask, const Ellipse& predicted) const;
 
  private:
   EllipseParams params_;

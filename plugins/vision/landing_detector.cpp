@@ -23,6 +23,11 @@ LandingDetector::LandingDetector(LandingParams params)
       binarizer_(params.binarize),
       ellipses_(params.ellipses),
       segments_(params.segments),
+      tracked_segments_([&] {
+        SegmentParams p = params.segments;
+        p.ring_hough = false;
+        return p;
+      }()),
       joiner_(params.join),
       matcher_(params.match) {}
 
@@ -42,6 +47,17 @@ void LandingDetector::run(const cv::Mat& gray, LandingResult& out) const {
   out.segments.insert(out.segments.end(), frame.begin(), frame.end());
   out.joined = joiner_.run(out.segments, out.ellipses, gray);
   out.detections = matcher_.run(out.joined.lines, out.joined.intersections, out.ellipses, gray);
+}
+
+bool LandingDetector::run_tracked(const cv::Mat& gray, const Ellipse& predicted, LandingResult& out) const {
+  binarizer_.run(gray, out.binary);
+  const std::optional<Ellipse> ring = ellipses_.refit(out.binary.mask, predicted);
+  if (!ring) return false;
+  out.ellipses = {*ring};
+  out.segments = tracked_segments_.in_ellipses(gray, out.ellipses);
+  out.joined = joiner_.run(out.segments, out.ellipses, gray);
+  out.detections = matcher_.run(out.joined.lines, out.joined.intersections, out.ellipses, gray);
+  return !out.detections.empty();
 }
 
 }  // namespace vg

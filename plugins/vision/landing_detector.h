@@ -38,12 +38,18 @@ class LandingDetector {
   explicit LandingDetector(LandingParams params = {});
   const LandingParams& params() const { return params_; }
   void run(const cv::Mat& gray, LandingResult& out) const;
+  // A tracked frame: the ring refitted where the tracker expects it
+  // (EllipseFinder::refit), its figure's sides from the ink outlines alone,
+  // joined and matched. False (and `out` undefined) when that finds nothing:
+  // then run() searches as usual.
+  bool run_tracked(const cv::Mat& gray, const Ellipse& predicted, LandingResult& out) const;
 
  private:
   LandingParams params_;
   Binarizer binarizer_;
   EllipseFinder ellipses_;
   SegmentFinder segments_;
+  SegmentFinder tracked_segments_;  // the same, without Hough in the ring
   LineJoiner joiner_;
   PatternMatcher matcher_;
 };

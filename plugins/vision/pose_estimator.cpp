@@ -196,8 +196,11 @@ PoseEstimator::PoseEstimator(CameraModel camera, PoseParams params)
 }
 
 std::optional<TargetPose> PoseEstimator::estimate(const Detection& d, const Ellipse* ring,
-                                                  const std::vector<cv::Point2f>& figure_points) const {
+                                                  const std::vector<cv::Point2f>& figure_points,
+                                                  const TargetPose* prior) const {
   std::optional<TargetPose> by_ring = ring ? from_ring(d, *ring) : std::nullopt;
+  if (by_ring && prior && std::abs(by_ring->distance() - prior->distance()) < 0.05 * prior->distance())
+    return by_ring;
   std::optional<TargetPose> by_figure = from_figure(d, figure_points, ring ? ring->mean_radius() / kRingOuter : 0);
   if (!by_ring || !by_figure) return by_ring ? by_ring : by_figure;
   const double gap = std::abs(by_ring->distance() - by_figure->distance());

@@ -94,9 +94,11 @@ class PoseEstimator {
   // ring and too few figure points matched). With both, the ring's pose is
   // kept unless the figure's disagrees with it beyond their uncertainties:
   // at close range the ring is cut off, and what looks like it is its hole or
-  // a clipped edge.
+  // a clipped edge. With a `prior` (the tracker's last pose) that the ring's
+  // pose agrees with, the figure's is not computed: a tracked frame's check.
   std::optional<TargetPose> estimate(const Detection& d, const Ellipse* ring,
-                                     const std::vector<cv::Point2f>& figure_points) const;
+                                     const std::vector<cv::Point2f>& figure_points,
+                                     const TargetPose* prior = nullptr) const;
 
   // The two steps, for tests and tools.
   std::optional<TargetPose> from_ring(const Detection& d, const Ellipse& ring) const;

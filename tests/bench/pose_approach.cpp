@@ -52,12 +52,18 @@ cv::Mat gray_of(const vg::media::SceneParams& p) {
 struct Estimate {
   std::optional<vg::Detection> detection;
   std::optional<vg::TargetPose> pose;
+  std::optional<vg::Ellipse> ring;  // frame pixels
 };
 
+// The detector and the pose on `gray` (a crop at `offset` of the frame). A
+// tracked frame passes last frame's ring moved to the predicted centre (in
+// the crop's pixels) and last frame's pose: the ring is refitted there and
+// the pose checked against the prior, a full search when that fails.
 Estimate estimate(const vg::LandingDetector& det, const vg::PoseEstimator& est, const cv::Mat& gray,
-                  cv::Point2f offset = {0, 0}) {
+                  cv::Point2f offset = {0, 0}, const vg::Ellipse* predicted = nullptr,
+                  const vg::TargetPose* prior = nullptr) {
   vg::LandingResult r;
-  det.run(gray, r);
+  if (!predicted || !det.run_tracked(gray, *predicted, r)) det.run(gray, r);
   Estimate e;
   if (r.detections.empty()) return e;
   vg::Detection d = *std::max_element(r.detections.begin(), r.detections.end(),
@@ -70,7 +76,8 @@ Estimate estimate(const vg::LandingDetector& det, const vg::PoseEstimator& est, 
     if (x.region == d.region) pts.push_back(x.point + offset);
   d.center += offset;
   e.detection = d;
-  e.pose = est.estimate(d, has_ring ? &ring : nullptr, pts);
+  e.pose = est.estimate(d, has_ring ? &ring : nullptr, pts, prior);
+  e.ring = has_ring ? std::optional<vg::Ellipse>(ring) : std::nullopt;
   return e;
 }
 
@@ -169,7 +176,9 @@ int main(int argc, char** argv) {
   vg::TargetTracker tracker({}, size);
   std::vector<double> raw_z, trk_z, raw_x, trk_x, sig_z, sig_x;
   double full_ms = 0, roi_ms = 0;
-  int roi_runs = 0, roi_found = 0;
+  int roi_runs = 0, roi_found = 0, tracked_hits = 0;
+  std::optional<vg::Ellipse> last_ring;
+  std::optional<vg::TargetPose> last_pose;
   for (int i = 0; i < 120; ++i) {
     still.frame_index = uint32_t(i);
     const cv::Mat gray = gray_of(still);
@@ -178,12 +187,25 @@ int main(int argc, char** argv) {
     const Estimate e = estimate(detector, estimator, gray);
     full_ms += ms_since(t0);
     if (roi.area() > 0) {
+      // Last frame's ring, moved to the tracker's prediction, in the crop's pixels.
+      std::optional<vg::Ellipse> predicted;
+      if (last_ring) {
+        predicted = *last_ring;
+        const cv::Point2f shift(float(tracker.state().image.x - last_ring->center.x),
+                                float(tracker.state().image.y - last_ring->center.y));
+        predicted->center += shift - cv::Point2f(float(roi.x), float(roi.y));
+      }
+      const cv::Mat crop = gray(roi).clone();
       t0 = Clock::now();
-      const Estimate c = estimate(detector, estimator, gray(roi).clone(), cv::Point2f(float(roi.x), float(roi.y)));
+      const Estimate c = estimate(detector, estimator, crop, cv::Point2f(float(roi.x), float(roi.y)),
+                                  predicted ? &*predicted : nullptr, last_pose ? &*last_pose : nullptr);
       roi_ms += ms_since(t0);
+      tracked_hits += c.pose && e.pose && cv::norm(c.pose->position - e.pose->position) < 0.01 * e.pose->distance();
       ++roi_runs;
       roi_found += c.pose.has_value();
     }
+    last_ring = e.ring;
+    last_pose = e.pose;
     vg::TrackMeasurement m;
     if (e.detection) m.image = e.detection->center, m.radius_px = e.detection->radius_px.value_or(30), m.pose = e.pose;
     const auto& ts = tracker.update(i / 30.0, e.pose ? &m : nullptr);
@@ -198,8 +220,9 @@ int main(int argc, char** argv) {
               stddev_of(raw_x), stddev_of(trk_x), stddev_of(raw_x) / stddev_of(trk_x));
   std::printf("  the estimator's sigma, median: z %.4f m, x %.4f m; the raw poses' standard deviation: z %.4f m, x %.4f m\n",
               median(sig_z), median(sig_x), stddev_of(raw_z), stddev_of(raw_x));
-  std::printf("  detector + pose: full frame %.2f ms, tracker's region %.2f ms (%.2fx of full; %d/%d found in it)\n",
+  std::printf("  detector + pose: full frame %.2f ms, tracked frame (the region, the ring refitted, the pose checked "
+              "against the last) %.2f ms (%.2fx of full; %d/%d posed, %d within 1%% of the full search's)\n",
               full_ms / 120, roi_runs ? roi_ms / roi_runs : NAN,
-              roi_runs ? (roi_ms / roi_runs) / (full_ms / 120) : NAN, roi_found, roi_runs);
+              roi_runs ? (roi_ms / roi_runs) / (full_ms / 120) : NAN, roi_found, roi_runs, tracked_hits);
   return 0;
 }
