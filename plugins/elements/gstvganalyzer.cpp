@@ -10,6 +10,8 @@ struct GstVgAnalyzerPrivate {
   /* The last search region a tracker downstream asked for (under the object
    * lock); width 0: the whole frame. */
   gint region_x, region_y, region_width, region_height;
+  gboolean has_ring;  /* and the ring it expects there */
+  VgEllipse ring;
 };
 
 G_DEFINE_ABSTRACT_TYPE_WITH_CODE (GstVgAnalyzer, gst_vg_analyzer, GST_TYPE_VIDEO_FILTER,
@@ -104,10 +106,15 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
     auto *priv = static_cast<GstVgAnalyzerPrivate *> (gst_vg_analyzer_get_instance_private (self));
     GST_OBJECT_LOCK (self);
     const cv::Rect region (priv->region_x, priv->region_y, priv->region_width, priv->region_height);
+    const gboolean has_ring = priv->has_ring;
+    const VgEllipse ring = priv->ring;
     GST_OBJECT_UNLOCK (self);
     const cv::Rect clipped = region & cv::Rect (0, 0, GST_VIDEO_FRAME_WIDTH (&frame), GST_VIDEO_FRAME_HEIGHT (&frame));
-    if (clipped.width >= kVgMinFrameSide && clipped.height >= kVgMinFrameSide)
+    if (clipped.width >= kVgMinFrameSide && clipped.height >= kVgMinFrameSide) {
       vg_analysis_meta_set_search_region (meta, clipped.x, clipped.y, clipped.width, clipped.height);
+      if (has_ring)
+        vg_analysis_meta_set_predicted_ring (meta, &ring);
+    }
   }
   GstFlowReturn ret = klass->analyze (self, &frame, meta);
   gst_video_frame_unmap (&frame);
@@ -127,8 +134,14 @@ gst_vg_analyzer_src_event (GstBaseTransform * trans, GstEvent * event)
             "height", G_TYPE_INT, &h, nullptr)) {
       auto *priv = static_cast<GstVgAnalyzerPrivate *> (
           gst_vg_analyzer_get_instance_private (GST_VG_ANALYZER (trans)));
+      VgEllipse ring{};
+      const gboolean has_ring = gst_structure_get (s, "ring-cx", G_TYPE_FLOAT, &ring.cx, "ring-cy", G_TYPE_FLOAT,
+          &ring.cy, "ring-width", G_TYPE_FLOAT, &ring.width, "ring-height", G_TYPE_FLOAT, &ring.height,
+          "ring-angle", G_TYPE_FLOAT, &ring.angle_deg, "ring-inner", G_TYPE_FLOAT, &ring.inner_radius, nullptr);
       GST_OBJECT_LOCK (trans);
       priv->region_x = x, priv->region_y = y, priv->region_width = w, priv->region_height = h;
+      priv->has_ring = has_ring && w > 0;
+      priv->ring = ring;
       GST_OBJECT_UNLOCK (trans);
       GST_LOG_OBJECT (trans, "search region %dx%d at (%d, %d)", w, h, x, y);
     }

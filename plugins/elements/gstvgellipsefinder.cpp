@@ -116,11 +116,26 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         ("the frame's analysis meta has no mask"));
     return GST_FLOW_ERROR;
   }
-  /* A tracker's search region: the rings there only. */
-  const cv::Rect region = gst_vg_analyzer_search_region (meta, mask.mat ().size ());
-  std::vector<vg::Ellipse> ellipses = finder.run (mask.mat ()(region));
-  for (vg::Ellipse & e : ellipses)
-    e.center += cv::Point2f (float (region.x), float (region.y));
+  /* A tracked frame: the ring refitted where the tracker expects it; else
+   * (or when that fails) the rings in the tracker's search region, or in the
+   * whole frame. */
+  std::vector<vg::Ellipse> ellipses;
+  VgEllipse predicted;
+  if (vg_analysis_meta_get_predicted_ring (meta, &predicted)) {
+    vg::Ellipse p;
+    p.center = {predicted.cx, predicted.cy};
+    p.axes = {predicted.width, predicted.height};
+    p.angle_deg = predicted.angle_deg;
+    p.inner_radius = predicted.inner_radius;
+    if (auto e = finder.refit (mask.mat (), p))
+      ellipses.push_back (*e);
+  }
+  if (ellipses.empty ()) {
+    const cv::Rect region = gst_vg_analyzer_search_region (meta, mask.mat ().size ());
+    ellipses = finder.run (mask.mat ()(region));
+    for (vg::Ellipse & e : ellipses)
+      e.center += cv::Point2f (float (region.x), float (region.y));
+  }
   vgst::add_ellipses (meta, ellipses);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_ELLIPSES);
   GST_LOG_OBJECT (self, "%zu ellipses", ellipses.size ());

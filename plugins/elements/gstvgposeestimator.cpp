@@ -65,6 +65,8 @@ struct PoseStream {
   bool warned_no_camera = false;
   cv::Rect sent_region;  /* the last search region sent upstream */
   bool sent_any = false;
+  std::optional<vg::TargetPose> last_pose;  /* the tracked target's, for the next frame's check */
+  std::optional<vg::Ellipse> last_ring;     /* its ring */
 };
 
 struct _GstVgPoseEstimator {
@@ -276,7 +278,7 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       for (const vg::Intersection & x : upstream.intersections)
         if (x.region == det.region)
           points.push_back (x.point);
-      m.pose = st.estimator->estimate (det, ring, points);
+      m.pose = st.estimator->estimate (det, ring, points, st.last_pose ? &*st.last_pose : nullptr);
       if (m.pose) {
         poses.push_back (to_meta (*m.pose, d->id, s.diameter));
         if (!ring)
@@ -302,6 +304,15 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     if (pick < 0 && !candidates.empty ())
       pick = 0;  /* none near: the tracker decides whether it is a jump */
     const vg::TrackState & ts = st.tracker.update (t, pick >= 0 ? &candidates[size_t (pick)] : nullptr);
+    /* The tracked target's pose and ring, for the next frame. */
+    st.last_pose.reset ();
+    st.last_ring.reset ();
+    if (ts.active && !ts.predicted && pick >= 0) {
+      st.last_pose = candidates[size_t (pick)].pose;
+      const VgDetection *d = vg_analysis_meta_get_detection (meta, guint (pick));
+      const int region = upstream.region_index (d->parent);
+      if (region >= 0) st.last_ring = upstream.ellipses[size_t (region)];
+    }
     if (ts.active) {
       VgTarget v{};
       v.track_id = ts.id;
@@ -328,11 +339,21 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       /* Upstream, to the detector's stages: search near the prediction next
        * frame, or the whole frame again when there is no track. */
       const cv::Rect r = ts.active ? ts.roi : cv::Rect ();
-      if (r != st.sent_region || !st.sent_any) {
+      if (r != st.sent_region || !st.sent_any || st.last_ring) {
+        GstStructure *request = gst_structure_new (VG_SEARCH_REGION_EVENT, "x", G_TYPE_INT, r.x, "y",
+            G_TYPE_INT, r.y, "width", G_TYPE_INT, r.width, "height", G_TYPE_INT, r.height, nullptr);
+        if (st.last_ring && r.area () > 0) {
+          /* Last frame's ring at the centre predicted for the next frame. */
+          const double dt = st.tracker.params ().default_dt;
+          const cv::Point2f centre (float (ts.image.x + ts.image_velocity.x * dt),
+              float (ts.image.y + ts.image_velocity.y * dt));
+          gst_structure_set (request, "ring-cx", G_TYPE_FLOAT, centre.x, "ring-cy", G_TYPE_FLOAT, centre.y,
+              "ring-width", G_TYPE_FLOAT, st.last_ring->axes.width, "ring-height", G_TYPE_FLOAT,
+              st.last_ring->axes.height, "ring-angle", G_TYPE_FLOAT, st.last_ring->angle_deg, "ring-inner",
+              G_TYPE_FLOAT, st.last_ring->inner_radius, nullptr);
+        }
         gst_pad_push_event (GST_BASE_TRANSFORM_SINK_PAD (self),
-            gst_event_new_custom (GST_EVENT_CUSTOM_UPSTREAM,
-                gst_structure_new (VG_SEARCH_REGION_EVENT, "x", G_TYPE_INT, r.x, "y", G_TYPE_INT, r.y,
-                    "width", G_TYPE_INT, r.width, "height", G_TYPE_INT, r.height, nullptr)));
+            gst_event_new_custom (GST_EVENT_CUSTOM_UPSTREAM, request));
         st.sent_region = r;
         st.sent_any = true;
       }

@@ -296,12 +296,24 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     case vg::SegmentScope::Ellipses:
       segments = finder.in_ellipses (gray, upstream.ellipses);
       break;
-    case vg::SegmentScope::EllipsesThenFrame:
+    case vg::SegmentScope::EllipsesThenFrame: {
       /* Whether the rings' segments match a pattern is the downstream
-       * stages' question; it is asked here with their default settings. */
-      segments = vg::find_segments (finder, vg::LineJoiner (), vg::PatternMatcher (), gray,
-          upstream.ellipses);
+       * stages' question; it is asked here with their default settings. A
+       * tracked frame (a predicted ring on the meta) tries the ink outlines'
+       * sides alone first, as LandingDetector::run_tracked does. */
+      const vg::LineJoiner joiner;
+      const vg::PatternMatcher matcher;
+      if (vg_analysis_meta_get_predicted_ring (meta, nullptr) && !upstream.ellipses.empty ()) {
+        vg::SegmentParams outline = params;
+        outline.ring_hough = false;
+        segments = vg::SegmentFinder (outline, region).in_ellipses (gray, upstream.ellipses);
+        const vg::JoinResult joined = joiner.run (segments, upstream.ellipses, gray);
+        if (!matcher.run (joined.lines, joined.intersections, upstream.ellipses, gray).empty ())
+          break;
+      }
+      segments = vg::find_segments (finder, joiner, matcher, gray, upstream.ellipses);
       break;
+    }
   }
   vgst::add_segments (meta, upstream, segments);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_SEGMENTS);

@@ -28,6 +28,8 @@ struct _VgAnalysisMeta {
   VgImage mask;
   gboolean has_region;    /* the search region (a tracker's), frame pixels */
   gint region_x, region_y, region_width, region_height;
+  gboolean has_predicted_ring;  /* where the tracker expects the ring */
+  VgEllipse predicted_ring;
 };
 
 static const gchar *const pattern_names[] = { "cross", "triangles" };
@@ -91,6 +93,8 @@ vg_analysis_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
   memset (&m->mask, 0, sizeof m->mask);
   m->has_region = FALSE;
   m->region_x = m->region_y = m->region_width = m->region_height = 0;
+  m->has_predicted_ring = FALSE;
+  memset (&m->predicted_ring, 0, sizeof m->predicted_ring);
   return TRUE;
 }
 
@@ -129,6 +133,8 @@ copy_entries (VgAnalysisMeta * dst, const VgAnalysisMeta * src)
   dst->has_region = src->has_region;
   dst->region_x = src->region_x, dst->region_y = src->region_y;
   dst->region_width = src->region_width, dst->region_height = src->region_height;
+  dst->has_predicted_ring = src->has_predicted_ring;
+  dst->predicted_ring = src->predicted_ring;
 }
 
 /* The ellipse (cx, cy, w, h, angle) after scaling x by sx and y by sy: the
@@ -244,6 +250,8 @@ scale_entries (VgAnalysisMeta * m, gdouble sx, gdouble sy)
   }
   m->mask.scale_x *= sx;
   m->mask.scale_y *= sy;
+  if (m->has_predicted_ring)
+    scale_ellipse (&m->predicted_ring, sx, sy);
   if (m->has_region) {
     /* The rectangle that holds the scaled one. */
     const gdouble x0 = m->region_x * sx, y0 = m->region_y * sy;
@@ -509,5 +517,27 @@ vg_analysis_meta_get_search_region (const VgAnalysisMeta * meta, gint * x, gint 
   if (y) *y = meta->region_y;
   if (width) *width = meta->region_width;
   if (height) *height = meta->region_height;
+  return TRUE;
+}
+
+void
+vg_analysis_meta_set_predicted_ring (VgAnalysisMeta * meta, const VgEllipse * ring)
+{
+  g_return_if_fail (meta != NULL);
+  meta->has_predicted_ring = ring != NULL;
+  if (ring) {
+    meta->predicted_ring = *ring;
+    meta->predicted_ring.id = meta->predicted_ring.parent = VG_ID_NONE;
+  }
+}
+
+gboolean
+vg_analysis_meta_get_predicted_ring (const VgAnalysisMeta * meta, VgEllipse * ring)
+{
+  g_return_val_if_fail (meta != NULL, FALSE);
+  if (!meta->has_predicted_ring)
+    return FALSE;
+  if (ring)
+    *ring = meta->predicted_ring;
   return TRUE;
 }

@@ -32,6 +32,8 @@ cv::Mat pad_at(cv::Point2f centre, uint32_t frame) {
 struct FrameResult {
   bool has_region = false;
   cv::Rect region;
+  bool has_ring = false;  // the ring the tracker expected, on the meta
+  cv::Point2f ring_at;
   bool found = false;
   cv::Point2f at;
 };
@@ -46,6 +48,9 @@ FrameResult push(GstHarness* h, const cv::Mat& gray, int i) {
   gint x, y, w, hh;
   r.has_region = vg_analysis_meta_get_search_region(meta, &x, &y, &w, &hh);
   if (r.has_region) r.region = {x, y, w, hh};
+  VgEllipse ring;
+  r.has_ring = vg_analysis_meta_get_predicted_ring(meta, &ring);
+  if (r.has_ring) r.ring_at = {ring.cx, ring.cy};
   if (vg_analysis_meta_n_detections(meta) > 0) {
     r.found = true;
     r.at = {vg_analysis_meta_get_detection(meta, 0)->x, vg_analysis_meta_get_detection(meta, 0)->y};
@@ -58,20 +63,29 @@ FrameResult push(GstHarness* h, const cv::Mat& gray, int i) {
 TEST(SearchRegion, TheTrackersRegionNarrowsTheSearchAndTheTargetStaysFound) {
   auto h = harness("vglandingdetector ! vgposeestimator");
   gst_harness_set_src_caps_str(h.get(), caps_for(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
-  int narrowed = 0;
+  int narrowed = 0, with_ring = 0;
   for (int i = 0; i < 40; ++i) {
     const cv::Point2f centre(200.f + 3.f * i, 240.f + 1.f * i);
     const FrameResult r = push(h.get(), pad_at(centre, uint32_t(i)), i);
     ASSERT_TRUE(r.found) << "frame " << i << " region " << r.has_region << " " << r.region;
     EXPECT_LT(cv::norm(r.at - centre), 1.0) << "frame " << i;
-    if (i == 0) EXPECT_FALSE(r.has_region) << "no track before the first frame";
+    if (i == 0) {
+      EXPECT_FALSE(r.has_region) << "no track before the first frame";
+    }
     if (r.has_region) {
       ++narrowed;
       EXPECT_TRUE(r.region.contains(cv::Point(centre))) << "frame " << i;
       EXPECT_LT(r.region.area(), 640 * 480 / 4) << "frame " << i;
     }
+    if (r.has_ring) {
+      // Last frame's ring moved to the prediction: within a tenth of its radius (45 px)
+      // of the pad, the first frame of the track (speed not yet known) included.
+      ++with_ring;
+      EXPECT_LT(cv::norm(r.ring_at - centre), 5.0) << "frame " << i;
+    }
   }
   EXPECT_GE(narrowed, 37) << "from the second or third frame on";
+  EXPECT_GE(with_ring, 36) << "the ring is refitted where the tracker expects it";
 
   // The pad jumps across the frame: outside the region it is not seen, the
   // track predicts, is dropped after max-predicted frames, and the whole

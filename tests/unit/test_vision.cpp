@@ -305,6 +305,39 @@ TEST(EllipseFinder, RespectsMinAndMaxRadius) {
   EXPECT_EQ(EllipseFinder(params).run(bin.mask).size(), 1u);
 }
 
+TEST(EllipseFinder, RefitFindsTheRingNearItsPredictionAndNothingFarFromIt) {
+  SceneParams p = clean_scene(Pattern::Triangles, 160, 30, 25);
+  p.noise_sigma = 4;
+  const cv::Mat gray = gray_of(p);
+  BinarizeResult bin;
+  Binarizer().run(gray, bin);
+  const std::vector<Ellipse> found = EllipseFinder().run(bin.mask);
+  ASSERT_FALSE(found.empty());
+  const Ellipse& ring = found[0];
+  // Moved 4 px and 8% too small: found again, where the contours put it (the
+  // ring's middle, (outer + inner) / 2, within a fraction of a pixel).
+  Ellipse predicted = ring;
+  predicted.center += cv::Point2f(4.f, -3.f);
+  predicted.axes = {0.92f * ring.axes.width, 0.92f * ring.axes.height};
+  const auto again = EllipseFinder().refit(bin.mask, predicted);
+  ASSERT_TRUE(again);
+  EXPECT_LT(cv::norm(again->center - ring.center), 0.3);
+  EXPECT_NEAR(0.5f * (again->mean_radius() + again->inner_radius), 0.5f * (ring.mean_radius() + ring.inner_radius), 0.3);
+  // Half the frame away: no ring there.
+  predicted.center = ring.center + cv::Point2f(200.f, 0.f);
+  EXPECT_FALSE(EllipseFinder().refit(bin.mask, predicted));
+  // The tracked chain finds the pattern with it, at the full search's place.
+  LandingDetector detector;
+  LandingResult full, tracked;
+  detector.run(gray, full);
+  ASSERT_EQ(full.detections.size(), 1u);
+  predicted.center = ring.center + cv::Point2f(2.f, 2.f);
+  ASSERT_TRUE(detector.run_tracked(gray, predicted, tracked));
+  ASSERT_EQ(tracked.detections.size(), 1u);
+  EXPECT_LT(cv::norm(tracked.detections[0].center - full.detections[0].center), 0.3);
+  EXPECT_NEAR(*tracked.detections[0].heading_deg, *full.detections[0].heading_deg, 1.0);
+}
+
 // ------------------------------------------------------------ ring interior
 
 TEST(RingInterior, BarePaperIsSmoothAndAGrainyGroundIsNot) {

@@ -175,8 +175,16 @@ void vg_analysis_meta_set_search_region (VgAnalysisMeta * meta, gint x, gint y,
 gboolean vg_analysis_meta_get_search_region (const VgAnalysisMeta * meta,
     gint * x, gint * y, gint * width, gint * height);
 
-/* The upstream event's structure name and fields (gint x, y, width, height;
- * width 0 = search the whole frame again). */
+/* Where the tracker expects the ring this frame (last frame's ring at the
+ * predicted centre), with the search region: the ring finder refits it there
+ * instead of tracing every contour. NULL clears it. */
+void vg_analysis_meta_set_predicted_ring (VgAnalysisMeta * meta, const VgEllipse * ring);
+gboolean vg_analysis_meta_get_predicted_ring (const VgAnalysisMeta * meta, VgEllipse * ring);
+
+/* The upstream event's structure name and fields: gint x, y, width, height
+ * (width 0 = search the whole frame again), and optionally the predicted
+ * ring, gfloat ring-cx, ring-cy, ring-width, ring-height, ring-angle,
+ * ring-inner (as VgEllipse). */
 #define VG_SEARCH_REGION_EVENT "vguide/search-region"
 
 /* ---- lanes (vglanefinder) ----
