@@ -21,7 +21,7 @@ struct TrackParams {
   // metres / s^2 in the camera frame. Low values smooth a hovering drone's
   // target well; a manoeuvre raises them (below).
   double accel_radii = 0.1;
-  double accel_m = 0.005;
+  double accel_m = 0.004;
   // Manoeuvres: when the measurements keep falling further from the
   // prediction than its uncertainty says (the normalised innovation's running
   // mean above 2), the process noise grows 4x a frame, up to this factor,

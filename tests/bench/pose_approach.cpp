@@ -215,7 +215,7 @@ int main(int argc, char** argv) {
     raw_x.push_back(e.pose->position[0]), trk_x.push_back((*ts.position)[0]);
   }
   std::printf("\nstill target at 10 m, noise 6 grey levels, %zu frames after 30 to settle:\n", raw_z.size());
-  std::printf("  jitter z: raw %.4f m, tracked %.4f m (%.1fx); x: raw %.4f m, tracked %.4f m (%.1fx)\n",
+  std::printf("  jitter z: raw %.5f m, tracked %.5f m (%.2fx); x: raw %.5f m, tracked %.5f m (%.2fx)\n",
               stddev_of(raw_z), stddev_of(trk_z), stddev_of(raw_z) / stddev_of(trk_z),
               stddev_of(raw_x), stddev_of(trk_x), stddev_of(raw_x) / stddev_of(trk_x));
   std::printf("  the estimator's sigma, median: z %.4f m, x %.4f m; the raw poses' standard deviation: z %.4f m, x %.4f m\n",
