@@ -149,6 +149,22 @@ gst_vg_analyzer_src_event (GstBaseTransform * trans, GstEvent * event)
   return GST_BASE_TRANSFORM_CLASS (gst_vg_analyzer_parent_class)->src_event (trans, event);
 }
 
+/* A new stream, or a seek: the tracker's last request is about frames that
+ * are gone. */
+static gboolean
+gst_vg_analyzer_sink_event (GstBaseTransform * trans, GstEvent * event)
+{
+  if (GST_EVENT_TYPE (event) == GST_EVENT_STREAM_START || GST_EVENT_TYPE (event) == GST_EVENT_FLUSH_STOP) {
+    auto *priv = static_cast<GstVgAnalyzerPrivate *> (
+        gst_vg_analyzer_get_instance_private (GST_VG_ANALYZER (trans)));
+    GST_OBJECT_LOCK (trans);
+    priv->region_width = priv->region_height = 0;
+    priv->has_ring = FALSE;
+    GST_OBJECT_UNLOCK (trans);
+  }
+  return GST_BASE_TRANSFORM_CLASS (gst_vg_analyzer_parent_class)->sink_event (trans, event);
+}
+
 cv::Rect
 gst_vg_analyzer_search_region (const VgAnalysisMeta * meta, cv::Size frame)
 {
@@ -182,6 +198,7 @@ gst_vg_analyzer_class_init (GstVgAnalyzerClass * klass)
   trans_class->transform_ip_on_passthrough = FALSE;
   trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_vg_analyzer_transform_ip);
   trans_class->src_event = GST_DEBUG_FUNCPTR (gst_vg_analyzer_src_event);
+  trans_class->sink_event = GST_DEBUG_FUNCPTR (gst_vg_analyzer_sink_event);
   filter_class->set_info = GST_DEBUG_FUNCPTR (gst_vg_analyzer_set_info);
 
   gst_type_mark_as_plugin_api (GST_TYPE_VG_ANALYZER, GstPluginAPIFlags (0));

@@ -101,6 +101,22 @@ TEST(SearchRegion, TheTrackersRegionNarrowsTheSearchAndTheTargetStaysFound) {
   EXPECT_LE(lost, 15 + 3);
 }
 
+TEST(SearchRegion, ASeekSearchesTheWholeFrameAgain) {
+  auto h = harness("vglandingdetector ! vgposeestimator");
+  gst_harness_set_src_caps_str(h.get(), caps_for(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
+  for (int i = 0; i < 10; ++i) push(h.get(), pad_at({200.f, 240.f}, uint32_t(i)), i);
+  ASSERT_TRUE(push(h.get(), pad_at({200.f, 240.f}, 10), 10).has_region);
+  // A seek: the frames after it may show the pad anywhere.
+  ASSERT_TRUE(gst_harness_push_event(h.get(), gst_event_new_flush_start()));
+  ASSERT_TRUE(gst_harness_push_event(h.get(), gst_event_new_flush_stop(TRUE)));
+  GstSegment segment;
+  gst_segment_init(&segment, GST_FORMAT_TIME);
+  ASSERT_TRUE(gst_harness_push_event(h.get(), gst_event_new_segment(&segment)));
+  const FrameResult r = push(h.get(), pad_at({520.f, 120.f}, 11), 11);
+  EXPECT_FALSE(r.has_region);
+  EXPECT_TRUE(r.found && cv::norm(r.at - cv::Point2f(520.f, 120.f)) < 1.0) << "found at once, not after the track drops";
+}
+
 TEST(SearchRegion, TheSinkWritesIt) {
   const std::string path = std::string(g_get_tmp_dir()) + "/vguide-search-region.jsonl";
   auto h = harness(("vglandingdetector ! vgposeestimator ! vgdetectionsink location=" + path).c_str());
