@@ -362,6 +362,22 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   return GST_FLOW_OK;
 }
 
+/* A new stream or a seek: the track is about frames that are gone. */
+static gboolean
+gst_vg_pose_estimator_sink_event (GstBaseTransform * trans, GstEvent * event)
+{
+  if (GST_EVENT_TYPE (event) == GST_EVENT_STREAM_START || GST_EVENT_TYPE (event) == GST_EVENT_FLUSH_STOP) {
+    auto *self = GST_VG_POSE_ESTIMATOR (trans);
+    if (self->stream) {
+      self->stream->tracker.reset ();
+      self->stream->last_pose.reset ();
+      self->stream->last_ring.reset ();
+      self->stream->sent_any = false;
+    }
+  }
+  return GST_BASE_TRANSFORM_CLASS (gst_vg_pose_estimator_parent_class)->sink_event (trans, event);
+}
+
 static gboolean
 gst_vg_pose_estimator_start (GstBaseTransform * trans)
 {
@@ -445,6 +461,7 @@ gst_vg_pose_estimator_class_init (GstVgPoseEstimatorClass * klass)
       "vguide");
 
   trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_pose_estimator_start);
+  trans_class->sink_event = GST_DEBUG_FUNCPTR (gst_vg_pose_estimator_sink_event);
   trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_pose_estimator_stop);
   analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_pose_estimator_analyze);
 }

@@ -115,6 +115,10 @@ TEST(SearchRegion, ASeekSearchesTheWholeFrameAgain) {
   const FrameResult r = push(h.get(), pad_at({520.f, 120.f}, 11), 11);
   EXPECT_FALSE(r.has_region);
   EXPECT_TRUE(r.found && cv::norm(r.at - cv::Point2f(520.f, 120.f)) < 1.0) << "found at once, not after the track drops";
+  // The tracker starts afresh there: the next frame's region is around it.
+  const FrameResult next = push(h.get(), pad_at({520.f, 120.f}, 12), 12);
+  ASSERT_TRUE(next.has_region);
+  EXPECT_TRUE(next.region.contains(cv::Point(520, 120)));
 }
 
 TEST(SearchRegion, TheSinkWritesIt) {
