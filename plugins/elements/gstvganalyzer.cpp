@@ -12,6 +12,7 @@ struct GstVgAnalyzerPrivate {
   gint region_x, region_y, region_width, region_height;
   gboolean has_ring;  /* and the ring it expects there */
   VgEllipse ring;
+  gint region_frame_width, region_frame_height;  /* the frame size they refer to (0: ours) */
 };
 
 G_DEFINE_ABSTRACT_TYPE_WITH_CODE (GstVgAnalyzer, gst_vg_analyzer, GST_TYPE_VIDEO_FILTER,
@@ -105,11 +106,21 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
       && !vg_analysis_meta_has_stage (meta, VG_STAGE_BINARIZE)) {
     auto *priv = static_cast<GstVgAnalyzerPrivate *> (gst_vg_analyzer_get_instance_private (self));
     GST_OBJECT_LOCK (self);
-    const cv::Rect region (priv->region_x, priv->region_y, priv->region_width, priv->region_height);
-    const gboolean has_ring = priv->has_ring;
-    const VgEllipse ring = priv->ring;
+    cv::Rect region (priv->region_x, priv->region_y, priv->region_width, priv->region_height);
+    gboolean has_ring = priv->has_ring;
+    VgEllipse ring = priv->ring;
+    const gint fw = priv->region_frame_width, fh = priv->region_frame_height;
     GST_OBJECT_UNLOCK (self);
-    const cv::Rect clipped = region & cv::Rect (0, 0, GST_VIDEO_FRAME_WIDTH (&frame), GST_VIDEO_FRAME_HEIGHT (&frame));
+    const int width = GST_VIDEO_FRAME_WIDTH (&frame), height = GST_VIDEO_FRAME_HEIGHT (&frame);
+    if (fw > 0 && fh > 0 && (fw != width || fh != height)) {
+      /* The tracker sees the frames scaled (a videoscale between): its
+       * request in our pixels; the ring is left to the full search. */
+      const double sx = double (width) / fw, sy = double (height) / fh;
+      region = cv::Rect (cvFloor (region.x * sx), cvFloor (region.y * sy), cvCeil (region.width * sx) + 1,
+          cvCeil (region.height * sy) + 1);
+      has_ring = FALSE;
+    }
+    const cv::Rect clipped = region & cv::Rect (0, 0, width, height);
     if (clipped.width >= kVgMinFrameSide && clipped.height >= kVgMinFrameSide) {
       vg_analysis_meta_set_search_region (meta, clipped.x, clipped.y, clipped.width, clipped.height);
       if (has_ring)
@@ -138,10 +149,14 @@ gst_vg_analyzer_src_event (GstBaseTransform * trans, GstEvent * event)
       const gboolean has_ring = gst_structure_get (s, "ring-cx", G_TYPE_FLOAT, &ring.cx, "ring-cy", G_TYPE_FLOAT,
           &ring.cy, "ring-width", G_TYPE_FLOAT, &ring.width, "ring-height", G_TYPE_FLOAT, &ring.height,
           "ring-angle", G_TYPE_FLOAT, &ring.angle_deg, "ring-inner", G_TYPE_FLOAT, &ring.inner_radius, nullptr);
+      gint fw = 0, fh = 0;
+      gst_structure_get_int (s, "frame-width", &fw);
+      gst_structure_get_int (s, "frame-height", &fh);
       GST_OBJECT_LOCK (trans);
       priv->region_x = x, priv->region_y = y, priv->region_width = w, priv->region_height = h;
       priv->has_ring = has_ring && w > 0;
       priv->ring = ring;
+      priv->region_frame_width = fw, priv->region_frame_height = fh;
       GST_OBJECT_UNLOCK (trans);
       GST_LOG_OBJECT (trans, "search region %dx%d at (%d, %d)", w, h, x, y);
     }

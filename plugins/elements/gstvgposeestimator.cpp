@@ -341,7 +341,8 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       const cv::Rect r = ts.active ? ts.roi : cv::Rect ();
       if (r != st.sent_region || !st.sent_any || st.last_ring) {
         GstStructure *request = gst_structure_new (VG_SEARCH_REGION_EVENT, "x", G_TYPE_INT, r.x, "y",
-            G_TYPE_INT, r.y, "width", G_TYPE_INT, r.width, "height", G_TYPE_INT, r.height, nullptr);
+            G_TYPE_INT, r.y, "width", G_TYPE_INT, r.width, "height", G_TYPE_INT, r.height,
+            "frame-width", G_TYPE_INT, size.width, "frame-height", G_TYPE_INT, size.height, nullptr);
         if (st.last_ring && r.area () > 0) {
           /* Last frame's ring at the centre predicted for the next frame. */
           const double dt = st.tracker.params ().default_dt;

@@ -121,6 +121,25 @@ TEST(SearchRegion, ASeekSearchesTheWholeFrameAgain) {
   EXPECT_TRUE(next.region.contains(cv::Point(520, 120)));
 }
 
+TEST(SearchRegion, AScaleBetweenTheDetectorAndTheTrackerIsAllowedFor) {
+  // The tracker sees the frames at half size: its region is in those pixels,
+  // and the detector's stages scale it back to theirs.
+  auto h = harness("vglandingdetector ! videoscale ! video/x-raw,width=320,height=240 ! vgposeestimator");
+  gst_harness_set_src_caps_str(h.get(), caps_for(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
+  int narrowed = 0;
+  for (int i = 0; i < 20; ++i) {
+    const cv::Point2f centre(200.f + 4.f * i, 240.f);
+    const FrameResult r = push(h.get(), pad_at(centre, uint32_t(i)), i);
+    ASSERT_TRUE(r.found) << "frame " << i;
+    EXPECT_LT(cv::norm(r.at - 0.5f * centre), 1.0) << "frame " << i << " (half-size pixels)";
+    if (r.has_region) {
+      ++narrowed;
+      EXPECT_TRUE(r.region.contains(cv::Point(0.5f * centre))) << "frame " << i;
+    }
+  }
+  EXPECT_GE(narrowed, 17);
+}
+
 TEST(SearchRegion, TheSinkWritesIt) {
   const std::string path = std::string(g_get_tmp_dir()) + "/vguide-search-region.jsonl";
   auto h = harness(("vglandingdetector ! vgposeestimator ! vgdetectionsink location=" + path).c_str());

@@ -182,7 +182,9 @@ void vg_analysis_meta_set_predicted_ring (VgAnalysisMeta * meta, const VgEllipse
 gboolean vg_analysis_meta_get_predicted_ring (const VgAnalysisMeta * meta, VgEllipse * ring);
 
 /* The upstream event's structure name and fields: gint x, y, width, height
- * (width 0 = search the whole frame again), and optionally the predicted
+ * (width 0 = search the whole frame again), gint frame-width, frame-height
+ * (the size of the frames they are in: a stage that sees other sizes scales
+ * the region), and optionally the predicted
  * ring, gfloat ring-cx, ring-cy, ring-width, ring-height, ring-angle,
  * ring-inner (as VgEllipse). */
 #define VG_SEARCH_REGION_EVENT "vguide/search-region"
