@@ -28,6 +28,23 @@ bool size_ok(float a, float b, const EllipseParams& p, float max_radius) {
   return mean_radius >= p.min_radius && mean_radius <= max_radius && std::max(a, b) <= p.max_axis_ratio * std::min(a, b);
 }
 
+// Whether every `step`th point lies on `r` within `limit` (radial distance in
+// units of the semi-axes); adds their squared deviations to *squared.
+template <class P>
+bool on_ellipse(const std::vector<P>& points, const cv::RotatedRect& r, float limit, size_t step,
+                double* squared = nullptr) {
+  const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
+  const float th = r.angle * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
+  for (size_t k = 0; k < points.size(); k += step) {
+    const float x = float(points[k].x) - r.center.x, y = float(points[k].y) - r.center.y;
+    const float u = (x * c + y * s) / a, v = (-x * s + y * c) / b;
+    const float dev = std::sqrt(u * u + v * v) - 1.f;
+    if (std::abs(dev) > limit) return false;
+    if (squared) *squared += double(dev) * dev;
+  }
+  return true;
+}
+
 // A ring whose hole was not seen as a contour (its figure touches it, as on
 // the MBZIRC pad) is still mostly paper inside; a solid blob is ink.
 bool mostly_ink_inside(const cv::Mat& mask, const Ellipse& e) {
@@ -114,14 +131,8 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
   const double ellipse_area = CV_PI * a * b;
   const float error = float(std::abs(area - ellipse_area) / ellipse_area);
   if (error > p.area_tolerance) return std::nullopt;
-  const float th = r.angle * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
   const float limit = p.boundary_tolerance + 1.0f / std::min(a, b);
-  const size_t step = std::max<size_t>(1, contour.size() / 64);
-  for (size_t k = 0; k < contour.size(); k += step) {
-    const float x = float(contour[k].x) - r.center.x, y = float(contour[k].y) - r.center.y;
-    const float u = (x * c + y * s) / a, v = (-x * s + y * c) / b;
-    if (std::abs(std::sqrt(u * u + v * v) - 1.f) > limit) return std::nullopt;
-  }
+  if (!on_ellipse(contour, r, limit, std::max<size_t>(1, contour.size() / 64))) return std::nullopt;
   Ellipse e;
   e.center = r.center;
   e.axes = r.size;
@@ -367,16 +378,9 @@ std::optional<Ellipse> EllipseFinder::refit(const cv::Mat& mask, const Ellipse& 
   if (!(mean > 0.75f * predicted_mean && mean < 1.25f * predicted_mean)) return std::nullopt;
   if (cv::norm(r.center - predicted.center) > 0.3f * predicted_mean) return std::nullopt;
   // Every edge point on the fitted ellipse (the contour fit's boundary test).
-  const float rt = r.angle * float(CV_PI) / 180.f, rc = std::cos(rt), rs = std::sin(rt);
-  const float limit = params_.boundary_tolerance + 1.0f / std::min(fa, fb);
   double squared = 0;
-  for (const cv::Point2f& q : outer_f) {
-    const float x = q.x - r.center.x, y = q.y - r.center.y;
-    const float uu = (x * rc + y * rs) / fa, vv = (-x * rs + y * rc) / fb;
-    const float dev = std::sqrt(uu * uu + vv * vv) - 1.f;
-    if (std::abs(dev) > limit) return std::nullopt;
-    squared += double(dev) * dev;
-  }
+  if (!on_ellipse(outer_f, r, params_.boundary_tolerance + 1.0f / std::min(fa, fb), 1, &squared))
+    return std::nullopt;
   Ellipse e;
   e.center = r.center;
   e.axes = r.size;

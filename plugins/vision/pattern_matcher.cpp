@@ -379,10 +379,19 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
   // A smaller triangle that points at the heading triangle's apex from the
   // side: whole, or seen by its two legs (its short base is often too short
   // for Hough when the figure is searched over the whole frame).
-  std::vector<Triangle> smaller = all;
-  const std::vector<Triangle> by_legs = two_leg_triangles();
-  smaller.insert(smaller.end(), by_legs.begin(), by_legs.end());
+  // Built when first needed: most regions have no candidate heading triangle.
+  std::optional<std::vector<Triangle>> by_legs;
+  std::vector<Triangle> smaller;
+  auto legs = [&]() -> const std::vector<Triangle>& {
+    if (!by_legs) {
+      by_legs = two_leg_triangles();
+      smaller = all;
+      smaller.insert(smaller.end(), by_legs->begin(), by_legs->end());
+    }
+    return *by_legs;
+  };
   auto companions = [&](const Triangle& h) {
+    legs();
     std::vector<cv::Point2f> counted;  // one small triangle seen whole and by its legs counts once
     for (const Triangle& s : smaller) {
       bool again = false;
@@ -446,7 +455,7 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
   }
   if (best.score < p_.min_score && in_ellipse()) {
     // No whole heading triangle: one by its legs, confirmed by a small one.
-    for (const Triangle& t : by_legs) {
+    for (const Triangle& t : legs()) {
       const float offset = float(cv::norm(t.apex));
       if (offset > p_.center_tolerance || t.leg < 0.55f || t.leg > 1.1f) continue;
       if (norm_.a * norm_.b < 20.f * 20.f) continue;  // legs of a few pixels say too little
