@@ -1,4 +1,5 @@
-// vgellipsefinder: stage 2. Rings in the mask vgbinarize put on the meta.
+// vgellipsefinder: stage 2. Rings in the mask vgbinarize put on the meta
+// (and far, thin rings in a fine mask of the frame: small-ring-radius).
 #include "elements.h"
 #include "gstvganalyzer.h"
 #include "vgcommon.h"
@@ -18,6 +19,10 @@ static constexpr vg::EllipseParams kDefaults{};
 #define DEFAULT_AREA_TOLERANCE kDefaults.area_tolerance
 #define DEFAULT_MAX_AXIS_RATIO kDefaults.max_axis_ratio
 #define DEFAULT_MAX_ELLIPSES kDefaults.max_ellipses
+#define DEFAULT_SMALL_RING_RADIUS kDefaults.small_ring_radius
+#define DEFAULT_SMALL_RING_BLOCK kDefaults.small_ring_block
+#define DEFAULT_SMALL_RING_NOISE_FACTOR kDefaults.small_ring_noise_factor
+#define DEFAULT_SMALL_RING_MIN_OFFSET kDefaults.small_ring_min_offset
 
 enum {
   PROP_0,
@@ -26,6 +31,10 @@ enum {
   PROP_AREA_TOLERANCE,
   PROP_MAX_AXIS_RATIO,
   PROP_MAX_ELLIPSES,
+  PROP_SMALL_RING_RADIUS,
+  PROP_SMALL_RING_BLOCK,
+  PROP_SMALL_RING_NOISE_FACTOR,
+  PROP_SMALL_RING_MIN_OFFSET,
 };
 
 struct _GstVgEllipseFinder {
@@ -62,6 +71,18 @@ gst_vg_ellipse_finder_set_property (GObject * object, guint prop_id,
     case PROP_MAX_ELLIPSES:
       self->settings.max_ellipses = g_value_get_int (value);
       break;
+    case PROP_SMALL_RING_RADIUS:
+      self->settings.small_ring_radius = g_value_get_float (value);
+      break;
+    case PROP_SMALL_RING_BLOCK:
+      self->settings.small_ring_block = g_value_get_int (value) | 1;
+      break;
+    case PROP_SMALL_RING_NOISE_FACTOR:
+      self->settings.small_ring_noise_factor = g_value_get_float (value);
+      break;
+    case PROP_SMALL_RING_MIN_OFFSET:
+      self->settings.small_ring_min_offset = g_value_get_float (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -90,6 +111,18 @@ gst_vg_ellipse_finder_get_property (GObject * object, guint prop_id, GValue * va
       break;
     case PROP_MAX_ELLIPSES:
       g_value_set_int (value, self->settings.max_ellipses);
+      break;
+    case PROP_SMALL_RING_RADIUS:
+      g_value_set_float (value, self->settings.small_ring_radius);
+      break;
+    case PROP_SMALL_RING_BLOCK:
+      g_value_set_int (value, self->settings.small_ring_block);
+      break;
+    case PROP_SMALL_RING_NOISE_FACTOR:
+      g_value_set_float (value, self->settings.small_ring_noise_factor);
+      break;
+    case PROP_SMALL_RING_MIN_OFFSET:
+      g_value_set_float (value, self->settings.small_ring_min_offset);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -132,7 +165,11 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   }
   if (ellipses.empty ()) {
     const cv::Rect region = gst_vg_analyzer_search_region (meta, mask.mat ().size ());
-    ellipses = finder.run (mask.mat ()(region));
+    /* The frame's grey image feeds the small-ring search (it reads the
+     * unblurred frame, not the mask). */
+    const cv::Mat gray = finder.params ().small_ring_radius > 0.f
+        ? gst_vg_analyzer_gray (analyzer, frame) : cv::Mat ();
+    ellipses = finder.run (mask.mat ()(region), gray.empty () ? gray : gray (region));
     for (vg::Ellipse & e : ellipses)
       e.center += cv::Point2f (float (region.x), float (region.y));
   }
@@ -172,6 +209,27 @@ gst_vg_ellipse_finder_class_init (GstVgEllipseFinderClass * klass)
       vgst::param_int ("max-ellipses", "Maximum ellipses",
           "At most this many rings a frame, those whose area agrees best", 1, 1024,
           DEFAULT_MAX_ELLIPSES));
+  g_object_class_install_property (gobject_class, PROP_SMALL_RING_RADIUS,
+      vgst::param_float ("small-ring-radius", "Small-ring radius",
+          "Far rings up to this mean outer radius in px are also searched for in a "
+          "fine mask of the unblurred frame (a ring a pixel or two wide, which the "
+          "blurred mask loses on a grainy ground): the paper pockets that ink "
+          "encloses there, a small ring's inside in size, are fitted. Costs about "
+          "0.5 ms a 640x480 frame on one core; 0 = off", 0.f, 64.f,
+          DEFAULT_SMALL_RING_RADIUS));
+  g_object_class_install_property (gobject_class, PROP_SMALL_RING_BLOCK,
+      vgst::param_int ("small-ring-block", "Small-ring block",
+          "Side in px of the fine mask's local mean (an even size is rounded up to odd)",
+          3, 31, DEFAULT_SMALL_RING_BLOCK));
+  g_object_class_install_property (gobject_class, PROP_SMALL_RING_NOISE_FACTOR,
+      vgst::param_float ("small-ring-noise-factor", "Small-ring noise factor",
+          "The fine mask's offset below the local mean: this many times the frame's "
+          "median |pixel - local mean| (its grain)...", 0.f, 20.f,
+          DEFAULT_SMALL_RING_NOISE_FACTOR));
+  g_object_class_install_property (gobject_class, PROP_SMALL_RING_MIN_OFFSET,
+      vgst::param_float ("small-ring-min-offset", "Small-ring minimum offset",
+          "...and at least this many grey levels", 0.f, 255.f,
+          DEFAULT_SMALL_RING_MIN_OFFSET));
 
   gst_element_class_set_static_metadata (element_class, "vguide ellipse finder",
       "Filter/Analyzer/Video",

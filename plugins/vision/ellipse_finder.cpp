@@ -1,9 +1,11 @@
 #include "ellipse_finder.h"
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace vg {
 namespace {
@@ -256,16 +258,25 @@ std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const Elli
 
 }  // namespace
 
-std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask) const {
+std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask, const cv::Mat& gray) const {
   CV_Assert(mask.type() == CV_8UC1);
+  const float max_radius = params_.max_radius > 0.f
+                               ? params_.max_radius
+                               : 0.5f * float(std::hypot(mask.cols, mask.rows));
+  std::vector<Ellipse> rings = rings_in(mask, max_radius);
+  if (!gray.empty() && params_.small_ring_radius > 0.f) {
+    CV_Assert(gray.type() == CV_8UC1 && gray.size() == mask.size());
+    add_small_rings(gray, rings);
+  }
+  return rings;
+}
+
+std::vector<Ellipse> EllipseFinder::rings_in(const cv::Mat& mask, float max_radius) const {
   std::vector<std::vector<cv::Point>> contours;
   std::vector<cv::Vec4i> hierarchy;
   // CCOMP: outer boundaries of ink and the boundaries of their holes, two levels.
   cv::findContours(mask, contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
 
-  const float max_radius = params_.max_radius > 0.f
-                               ? params_.max_radius
-                               : 0.5f * float(std::hypot(mask.cols, mask.rows));
   std::vector<Candidate> candidates;
   std::vector<int> candidate_of(contours.size(), -1);
   for (size_t i = 0; i < contours.size(); ++i) {
@@ -320,6 +331,205 @@ std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask) const {
                    [](const Ellipse& a, const Ellipse& b) { return a.area_error < b.area_error; });
   if (int(rings.size()) > params_.max_ellipses) rings.resize(size_t(params_.max_ellipses));
   return rings;
+}
+
+namespace {
+// A row of a 0/255 mask as bits (1 = ink), 64 pixels a word, the bits past
+// the row's end set (ink). Sixteen bytes at a time where SIMD is there.
+void row_bits(const uint8_t* row, int w, std::vector<uint64_t>& bits) {
+  bits.assign(size_t((w + 64) / 64), ~0ull);
+  int x = 0;
+#if CV_SIMD128
+  for (; x + 16 <= w; x += 16) {
+    const uint64_t m = uint64_t(uint16_t(cv::v_signmask(cv::v_load(row + x))));
+    uint64_t& word = bits[size_t(x >> 6)];
+    word = (word & ~(0xffffull << (x & 63))) | (m << (x & 63));
+  }
+#endif
+  for (; x < w; ++x)
+    if (!row[x]) bits[size_t(x >> 6)] &= ~(1ull << (x & 63));
+}
+
+// The same for the fine mask, never stored: ink where gray < mean - offset.
+void dark_bits(const uint8_t* gray, const uint8_t* mean, int offset, int w, std::vector<uint64_t>& bits) {
+  bits.assign(size_t((w + 64) / 64), ~0ull);
+  int x = 0;
+#if CV_SIMD128
+  const cv::v_uint8x16 off = cv::v_setall_u8(uint8_t(offset));
+  for (; x + 16 <= w; x += 16) {
+    // 8-bit subtraction saturates: where mean < offset nothing is darker.
+    const cv::v_uint8x16 dark = cv::v_load(gray + x) < (cv::v_load(mean + x) - off);
+    const uint64_t m = uint64_t(uint16_t(cv::v_signmask(dark)));
+    uint64_t& word = bits[size_t(x >> 6)];
+    word = (word & ~(0xffffull << (x & 63))) | (m << (x & 63));
+  }
+#endif
+  for (; x < w; ++x)
+    if (int(gray[x]) >= int(mean[x]) - offset) bits[size_t(x >> 6)] &= ~(1ull << (x & 63));
+}
+
+// Calls emit(x0, x1) for each run of paper (zero bits), x1 exclusive: one
+// count-trailing-zeros a run end, where a byte-by-byte scan's branches cost
+// more than everything else on a grainy mask.
+template <class Emit>
+void paper_runs(const std::vector<uint64_t>& bits, Emit&& emit) {
+  bool in_paper = false;
+  int start = 0;
+  for (size_t i = 0; i < bits.size(); ++i) {
+    const uint64_t paper = ~bits[i];
+    uint64_t edges = paper ^ ((paper << 1) | (in_paper ? 1ull : 0ull));
+    while (edges) {
+      const int pos = int(i) * 64 + __builtin_ctzll(edges);
+      edges &= edges - 1;
+      if (!in_paper) start = pos; else emit(start, pos);
+      in_paper = !in_paper;
+    }
+  }
+}
+
+// enclosed_pockets over a w x h mask whose rows row_bits(y, bits) gives.
+template <class RowBits>
+std::vector<cv::Rect> pockets_in(int w, int h, int min_side, int max_side, RowBits&& row_bits_of) {
+  struct Region {
+    int parent;
+    int x0, y0, x1, y1;  // inclusive box
+    int area;
+    bool open;
+  };
+  // Kept between calls (one set a thread): a grainy frame has tens of
+  // thousands of runs, and growing these every frame costs as much as the scan.
+  thread_local std::vector<Region> tls_regions;
+  std::vector<Region>& regions = tls_regions;  // one TLS lookup, not one a run
+  regions.clear();
+  auto root = [&](int i) {
+    while (regions[size_t(i)].parent != i) {
+      regions[size_t(i)].parent = regions[size_t(regions[size_t(i)].parent)].parent;
+      i = regions[size_t(i)].parent;
+    }
+    return i;
+  };
+  auto unite = [&](int a, int b) {
+    a = root(a);
+    b = root(b);
+    if (a == b) return;
+    Region& ra = regions[size_t(a)];
+    Region& rb = regions[size_t(b)];
+    rb.parent = a;
+    ra.x0 = std::min(ra.x0, rb.x0);
+    ra.y0 = std::min(ra.y0, rb.y0);
+    ra.x1 = std::max(ra.x1, rb.x1);
+    ra.y1 = std::max(ra.y1, rb.y1);
+    ra.area += rb.area;
+    ra.open = ra.open || rb.open || ra.x1 - ra.x0 >= max_side || ra.y1 - ra.y0 >= max_side;
+  };
+  // Runs of zeros, row by row; each run is a region until joined to the
+  // runs it overlaps in the row above (4-connectivity). Most of a frame's
+  // paper is the open ground: a run that touches it is marked open (-1) and
+  // gets no region of its own.
+  struct Run {
+    int x0, x1;  // x1 exclusive
+    int id;      // region, or -1: open
+  };
+  thread_local std::vector<Run> tls_prev, tls_cur;
+  thread_local std::vector<uint64_t> tls_bits;
+  std::vector<Run>& prev = tls_prev;
+  std::vector<Run>& cur = tls_cur;
+  std::vector<uint64_t>& bits = tls_bits;
+  prev.clear();
+  for (int y = 0; y < h; ++y) {
+    cur.clear();
+    size_t q = 0;
+    row_bits_of(y, bits);
+    paper_runs(bits, [&](int x0, int x1) {
+      while (q < prev.size() && prev[q].x1 <= x0) ++q;
+      size_t end = q;  // the runs above that this one overlaps: [q, end)
+      bool open = x0 == 0 || x1 == w || y == 0 || y == h - 1 || x1 - x0 > max_side;
+      for (; end < prev.size() && prev[end].x0 < x1; ++end) open = open || prev[end].id < 0;
+      if (open) {
+        for (size_t k = q; k < end; ++k)
+          if (prev[k].id >= 0) regions[size_t(root(prev[k].id))].open = true;
+        cur.push_back({x0, x1, -1});
+        return;
+      }
+      int id = int(regions.size());
+      regions.push_back({id, x0, y, x1 - 1, y, x1 - x0, false});
+      for (size_t k = q; k < end; ++k) unite(prev[k].id, id);
+      if (regions[size_t(root(id))].open) id = -1;
+      cur.push_back({x0, x1, id});
+    });
+    std::swap(prev, cur);
+  }
+  std::vector<cv::Rect> pockets;
+  for (size_t i = 0; i < regions.size(); ++i) {
+    const Region& r = regions[i];
+    if (r.parent != int(i) || r.open) continue;
+    const int bw = r.x1 - r.x0 + 1, bh = r.y1 - r.y0 + 1;
+    if (bw < min_side || bh < min_side || bw > max_side || bh > max_side) continue;
+    if (std::max(bw, bh) > 4 * std::min(bw, bh)) continue;
+    const float fill = float(r.area) / float(bw * bh);
+    if (fill < 0.25f || fill > 0.85f) continue;
+    pockets.emplace_back(r.x0, r.y0, bw, bh);
+  }
+  return pockets;
+}
+}  // namespace
+
+std::vector<cv::Rect> enclosed_pockets(const cv::Mat& mask, int min_side, int max_side) {
+  CV_Assert(mask.type() == CV_8UC1);
+  return pockets_in(mask.cols, mask.rows, min_side, max_side,
+                    [&](int y, std::vector<uint64_t>& bits) { row_bits(mask.ptr<uint8_t>(y), mask.cols, bits); });
+}
+
+void EllipseFinder::add_small_rings(const cv::Mat& gray, std::vector<Ellipse>& rings) const {
+  const EllipseParams& p = params_;
+  const float max_r = p.max_radius > 0.f ? std::min(p.max_radius, p.small_ring_radius) : p.small_ring_radius;
+  if (max_r < p.min_radius || int(rings.size()) >= p.max_ellipses) return;
+  const int block = std::max(3, p.small_ring_block | 1);
+  // Kept between calls, as binarize keeps its buffers: a fresh frame-sized
+  // Mat is a fresh mapping, paid for in page faults every frame.
+  thread_local cv::Mat tls_mean;
+  cv::Mat& mean = tls_mean;
+  cv::boxFilter(gray, mean, CV_8U, {block, block}, {-1, -1}, true, cv::BORDER_REPLICATE);
+  // The fine offset follows the ground's grain, as binarize's does: the
+  // median |pixel - local mean| over a sparse sample.
+  int hist[256] = {0}, samples = 0;
+  for (int y = 0; y < gray.rows; y += 4) {
+    const uint8_t* g = gray.ptr<uint8_t>(y);
+    const uint8_t* m = mean.ptr<uint8_t>(y);
+    for (int x = 0; x < gray.cols; x += 4, ++samples) ++hist[std::abs(int(g[x]) - int(m[x]))];
+  }
+  int median = 0;
+  for (int acc = 0; median < 255 && (acc += hist[median]) * 2 < samples;) ++median;
+  const int offset = std::min(255, int(std::ceil(std::max(double(p.small_ring_min_offset),
+                                                          double(p.small_ring_noise_factor) * median))));
+
+  // A small ring's inside, from the smallest ring seen edge-on to the largest.
+  const int min_side = std::max(4, int(std::floor(1.4f * kRingRatio * p.min_radius)));
+  const int max_side = int(std::ceil(2.f * kRingRatio * max_r)) + 1;
+  const std::vector<cv::Rect> pockets =
+      pockets_in(gray.cols, gray.rows, min_side, max_side, [&](int y, std::vector<uint64_t>& bits) {
+        dark_bits(gray.ptr<uint8_t>(y), mean.ptr<uint8_t>(y), offset, gray.cols, bits);
+      });
+  const cv::Rect frame(0, 0, gray.cols, gray.rows);
+  cv::Mat fine;
+  for (const cv::Rect& pocket : pockets) {
+    const cv::Point2f c(float(pocket.x) + 0.5f * float(pocket.width - 1), float(pocket.y) + 0.5f * float(pocket.height - 1));
+    const int s = int(0.8f * float(std::max(pocket.width, pocket.height))) + 3;
+    const cv::Rect window = cv::Rect(int(c.x) - s, int(c.y) - s, 2 * s + 1, 2 * s + 1) & frame;
+    // The fine mask, made only here.
+    cv::subtract(mean(window), cv::Scalar(offset), fine);
+    cv::compare(gray(window), fine, fine, cv::CMP_LT);
+    for (Ellipse e : rings_in(fine, max_r)) {
+      e.center += cv::Point2f(float(window.x), float(window.y));
+      if (cv::norm(e.center - c) > 0.3f * e.mean_radius() + 1.5f) continue;  // not this pocket's ring
+      const bool known = std::any_of(rings.begin(), rings.end(), [&](const Ellipse& r) {
+        return cv::norm(r.center - e.center) < 0.3f * r.mean_radius() + 1.f;
+      });
+      if (known) continue;
+      rings.push_back(e);
+      if (int(rings.size()) >= p.max_ellipses) return;
+    }
+  }
 }
 
 std::optional<Ellipse> EllipseFinder::refit(const cv::Mat& mask, const Ellipse& predicted) const {

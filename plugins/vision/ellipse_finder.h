@@ -13,13 +13,33 @@ struct EllipseParams {
   float boundary_tolerance = 0.08f;  // largest radial distance of a contour point from the ellipse, fraction of the radius (plus 1 px)
   float max_axis_ratio = 4.f;    // major/minor; 4 = tilt up to ~75 degrees
   int max_ellipses = 16;         // the best ones by area error are kept
+  // Far rings. A ring this small (outer radius, px) is drawn a pixel or two
+  // wide, and the blurred, coarse mask loses it on a busy ground (the block's
+  // mean falls with the dark ground around the pad's paper, and the offset
+  // grows with the ground's grain). With the grey frame, run() also thresholds
+  // it unblurred against a small local mean, finds the paper pockets enclosed
+  // by ink there that are the size of a small ring's inside, and fits each
+  // pocket's ring in that fine mask. 0 = off.
+  float small_ring_radius = 16.f;
+  int small_ring_block = 7;              // odd side of the fine mask's local mean
+  float small_ring_noise_factor = 2.f;   // fine offset: this times the median |pixel - local mean|...
+  float small_ring_min_offset = 8.f;     // ...and at least this many grey levels
 };
+
+// Paper pockets: the 4-connected regions of a mask's zeros that ink encloses
+// (they touch neither the border nor a run longer than max_side), with both
+// sides of their bounding box in [min_side, max_side], sides within 4:1 and
+// filling 25-85% of the box (a ring's inside, less its figure). Runs of each
+// row joined by union-find: one pass, no contour tracing.
+std::vector<cv::Rect> enclosed_pockets(const cv::Mat& mask, int min_side, int max_side);
 
 class EllipseFinder {
  public:
   explicit EllipseFinder(EllipseParams params = {}) : params_(params) {}
   const EllipseParams& params() const { return params_; }
-  std::vector<Ellipse> run(const cv::Mat& mask) const;
+  // `gray` (the frame, same size as the mask) enables the small-ring search;
+  // without it only the mask is read.
+  std::vector<Ellipse> run(const cv::Mat& mask, const cv::Mat& gray = cv::Mat()) const;
   // A tracked frame: the ring near where it was, found again along rays from
   // the predicted centre (the mask's ink band around 0.92 of the predicted
   // radius, its edges within 0.5..1.35 of it) instead of tracing every contour; nothing when fewer
@@ -29,6 +49,9 @@ class EllipseFinder {
   std::optional<Ellipse> refit(const cv::Mat& mask, const Ellipse& predicted) const;
 
  private:
+  std::vector<Ellipse> rings_in(const cv::Mat& mask, float max_radius) const;
+  void add_small_rings(const cv::Mat& gray, std::vector<Ellipse>& rings) const;
+
   EllipseParams params_;
 };
 

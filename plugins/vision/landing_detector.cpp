@@ -33,7 +33,7 @@ LandingDetector::LandingDetector(LandingParams params)
 
 void LandingDetector::run(const cv::Mat& gray, LandingResult& out) const {
   binarizer_.run(gray, out.binary);
-  out.ellipses = ellipses_.run(out.binary.mask);
+  out.ellipses = ellipses_.run(out.binary.mask, gray);
   // Every stage after the mask reads the frame's own grey image, as the
   // elements do: the blur is binarize's business.
   const SegmentScope scope = segments_.params().scope;

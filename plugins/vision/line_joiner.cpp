@@ -212,7 +212,8 @@ JoinResult LineJoiner::run(const std::vector<Segment>& segments, const std::vect
       const cv::Point2f d = b.point - a.point;
       const float ta = cross2(d, b.dir) / sn;
       const float tb = cross2(d, a.dir) / sn;
-      const float ea = params_.extension * a.length(), eb = params_.extension * b.length();
+      const float ea = params_.extension * a.length() + params_.extension_px;
+      const float eb = params_.extension * b.length() + params_.extension_px;
       const cv::Point2f p = a.point + ta * a.dir;
       // Beyond the frame's edge nothing was seen: a line that runs to the
       // edge (a pad leaving the view) may meet another anywhere off the frame.

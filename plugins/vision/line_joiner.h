@@ -12,6 +12,7 @@ struct JoinParams {
   float min_distance_tolerance = 1.0f;  // px: small rings still allow a pixel of Hough's error
   float min_intersection_angle_deg = 8.f;  // nearly parallel lines do not intersect
   float extension = 0.35f;  // an intersection may lie this fraction of a line's length beyond its ends
+  float extension_px = 3.f;  // plus this much: blur rounds a thin corner off, shortening short legs most
   bool refine = true;       // fit each joined line to the image's edge, to a fraction of a pixel
 };
 

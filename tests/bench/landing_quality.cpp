@@ -135,6 +135,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-thicken")) params.segments.thicken_edges = false;
     else if (!std::strcmp(argv[i], "--rn")) params.segments.normalized_radius = std::atoi(next());
     else if (!std::strcmp(argv[i], "--block")) params.binarize.adaptive_block = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--small-ring-radius")) params.ellipses.small_ring_radius = float(std::atof(next()));
+    else if (!std::strcmp(argv[i], "--small-ring-factor")) params.ellipses.small_ring_noise_factor = float(std::atof(next()));
+    else if (!std::strcmp(argv[i], "--small-ring-offset")) params.ellipses.small_ring_min_offset = float(std::atof(next()));
+    else if (!std::strcmp(argv[i], "--small-ring-block")) params.ellipses.small_ring_block = std::atoi(next());
     else if (!std::strcmp(argv[i], "--method")) {
       const std::string m = next();
       params.binarize.method = m == "adaptive" ? vg::ThresholdMethod::Adaptive

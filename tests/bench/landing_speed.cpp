@@ -97,7 +97,7 @@ Row measure(const cv::Mat& gray, int reps) {
   vg::LandingResult result;
   for (int r = 0; r < reps; ++r) {
     ours[Binarize].push_back(time_us([&] { binarizer.run(gray, binary); }));
-    ours[Ellipses].push_back(time_us([&] { (void)ellipse_finder.run(chain.binary.mask); }));
+    ours[Ellipses].push_back(time_us([&] { (void)ellipse_finder.run(chain.binary.mask, gray); }));
     ours[Segments].push_back(
         time_us([&] { (void)vg::find_segments(segment_finder, joiner, matcher, gray, chain.ellipses); }));
     ours[Join].push_back(time_us([&] { (void)joiner.run(chain.segments, chain.ellipses, gray); }));

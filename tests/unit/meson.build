@@ -8,6 +8,10 @@ test('media', executable('test_media', 'test_media.cpp', dependencies : [vgmedia
 test('vision', executable('test_vision', 'test_vision.cpp', dependencies : [vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'unit', env : test_env, timeout : 120)
 
+# small rings: far pads found in the fine mask's enclosed pockets
+test('small-rings', executable('test_small_rings', 'test_small_rings.cpp', dependencies : [vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'unit', env : test_env, timeout : 120)
+
 # mbzirc: real aerial photos of the MBZIRC pad (skipped when ../shared/media is absent)
 test('mbzirc', executable('test_mbzirc', 'test_mbzirc.cpp', dependencies : [vgvision_dep, gtest_dep]),
   suite : 'unit', env : test_env, timeout : 120)

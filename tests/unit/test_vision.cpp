@@ -582,7 +582,9 @@ TEST(LandingDetector, FindsCloseRangeCrossWithoutItsRing) {
   EXPECT_EQ(found[0].pattern, Pattern::Cross);
   // Found from the cross alone (radius_px null), or with the ring's arcs that
   // are in the frame: then with their radius.
-  if (found[0].radius_px) EXPECT_NEAR(*found[0].radius_px, truth.radius_px, 0.03f * truth.radius_px);
+  if (found[0].radius_px) {
+    EXPECT_NEAR(*found[0].radius_px, truth.radius_px, 0.03f * truth.radius_px);
+  }
   EXPECT_LE(cv::norm(found[0].center - truth.center), 0.5) << found[0].center << " truth " << truth.center;
 }
 

@@ -1,0 +1,166 @@
+// Far rings: the small-ring search of the ellipse finder (a fine mask of the
+// unblurred frame, its enclosed paper pockets, a ring fitted in each), on
+// drawn masks and on rendered pads 15-18 px across on a grainy ground.
+#include "scene/scene.h"
+#include "vision/landing_detector.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+using namespace vg;
+
+namespace {
+
+cv::Mat blank(int w = 120, int h = 100) { return cv::Mat::zeros(h, w, CV_8U); }
+
+// A grainy ground with a small pad on it, as a drone sees it from far away.
+media::Scene far_pad(Pattern pattern, float diameter, uint32_t seed) {
+  media::SceneParams p;
+  p.pattern = pattern;
+  p.diameter_px = diameter;
+  p.center = {300.f + 7.f * float(seed), 200.f + 5.f * float(seed)};
+  p.rotation_deg = 37.f * float(seed);
+  p.tilt_deg = 10.f;
+  p.noise_sigma = 3.f;
+  p.background = media::Background::Grass;
+  p.seed = seed;
+  return media::render_scene(p);
+}
+
+cv::Mat gray_of(const media::Scene& s) {
+  cv::Mat g;
+  cv::cvtColor(s.image, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+bool found(const std::vector<Detection>& detections, const media::SceneTruth& truth, float* heading_error = nullptr) {
+  for (const Detection& d : detections) {
+    if (d.pattern != truth.pattern || cv::norm(d.center - truth.center) > 2.0) continue;
+    if (heading_error && truth.heading_deg && d.heading_deg) {
+      const float e = std::fmod(std::abs(*d.heading_deg - *truth.heading_deg), 360.f);
+      *heading_error = std::min(e, 360.f - e);
+    }
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST(EnclosedPockets, AClosedRingEnclosesOnePocketOfItsInsideSize) {
+  cv::Mat m = blank();
+  cv::circle(m, {60, 50}, 9, cv::Scalar(255), 1, cv::LINE_8);
+  const auto pockets = enclosed_pockets(m, 4, 30);
+  ASSERT_EQ(pockets.size(), 1u);
+  EXPECT_NEAR(pockets[0].x + 0.5 * (pockets[0].width - 1), 60.0, 0.6);
+  EXPECT_NEAR(pockets[0].y + 0.5 * (pockets[0].height - 1), 50.0, 0.6);
+  EXPECT_NEAR(pockets[0].width, 17, 1);  // the inside of a 1 px ring of radius 9
+}
+
+TEST(EnclosedPockets, AFigureInsideLeavesOnePocketAroundIt) {
+  cv::Mat m = blank();
+  cv::circle(m, {60, 50}, 10, cv::Scalar(255), 1, cv::LINE_8);
+  cv::rectangle(m, {57, 47}, {63, 53}, cv::Scalar(255), cv::FILLED);  // the cross's centre, as a blob
+  const auto pockets = enclosed_pockets(m, 4, 30);
+  ASSERT_EQ(pockets.size(), 1u);
+  EXPECT_NEAR(pockets[0].width, 19, 1);
+}
+
+TEST(EnclosedPockets, NothingWhereThePaperLeaksOut) {
+  cv::Mat m = blank();
+  cv::circle(m, {60, 50}, 9, cv::Scalar(255), 1, cv::LINE_8);
+  m(cv::Rect(69, 48, 1, 5)).setTo(0);  // a gap in the ring
+  EXPECT_TRUE(enclosed_pockets(m, 4, 30).empty());
+}
+
+TEST(EnclosedPockets, DiagonalInkStillEncloses) {
+  // An 8-connected ring (diagonal steps) closes the paper for 4-connectivity.
+  cv::Mat m = blank();
+  const cv::Point diamond[] = {{60, 40}, {70, 50}, {60, 60}, {50, 50}};
+  cv::polylines(m, std::vector<cv::Point>(std::begin(diamond), std::end(diamond)), true, cv::Scalar(255), 1, cv::LINE_8);
+  EXPECT_EQ(enclosed_pockets(m, 4, 30).size(), 1u);
+}
+
+TEST(EnclosedPockets, SizeLimitsAndTheBorder) {
+  cv::Mat m = blank();
+  cv::circle(m, {60, 50}, 30, cv::Scalar(255), 1, cv::LINE_8);  // inside 59 px: larger than max_side
+  cv::circle(m, {6, 6}, 2, cv::Scalar(255), 1, cv::LINE_8);      // inside 3 px: smaller than min_side
+  EXPECT_TRUE(enclosed_pockets(m, 4, 30).empty());
+  EXPECT_EQ(enclosed_pockets(m, 4, 64).size(), 1u);
+  // Paper cut off by the frame's edge is not enclosed.
+  cv::Mat edge = blank();
+  cv::circle(edge, {0, 50}, 9, cv::Scalar(255), 1, cv::LINE_8);
+  EXPECT_TRUE(enclosed_pockets(edge, 4, 30).empty());
+}
+
+TEST(SmallRings, FarPadsOnAGrainyGroundAreFound) {
+  const LandingDetector detector;
+  int total = 0;
+  for (Pattern pattern : {Pattern::Cross, Pattern::Triangles})
+    for (float diameter : {15.f, 18.f})
+      for (uint32_t seed = 1; seed <= 3; ++seed, ++total) {
+        const media::Scene scene = far_pad(pattern, diameter, seed);
+        LandingResult r;
+        detector.run(gray_of(scene), r);
+        float heading_error = 0.f;
+        EXPECT_TRUE(found(r.detections, scene.truth, &heading_error))
+            << pattern_name(pattern) << " " << diameter << " px, seed " << seed;
+        if (pattern == Pattern::Triangles) {
+          EXPECT_LT(heading_error, 10.f) << diameter << " px, seed " << seed;
+        }
+        // Nothing else: the grain's pockets are not rings.
+        EXPECT_LE(r.detections.size(), 1u);
+      }
+  EXPECT_EQ(total, 12);
+}
+
+TEST(SmallRings, TheCoarseMaskAloneLosesThem) {
+  // Why the search exists: with it off, the 15 px pads on grain are missed.
+  LandingParams params;
+  params.ellipses.small_ring_radius = 0.f;
+  const LandingDetector without(params);
+  const LandingDetector with;
+  for (Pattern pattern : {Pattern::Cross, Pattern::Triangles}) {
+    const media::Scene scene = far_pad(pattern, 15.f, 1);
+    LandingResult a, b;
+    without.run(gray_of(scene), a);
+    with.run(gray_of(scene), b);
+    EXPECT_FALSE(found(a.detections, scene.truth)) << pattern_name(pattern);
+    EXPECT_TRUE(found(b.detections, scene.truth)) << pattern_name(pattern);
+  }
+}
+
+TEST(SmallRings, EllipseFinderNeedsTheGrayImageForThem) {
+  const media::Scene scene = far_pad(Pattern::Cross, 16.f, 2);
+  const cv::Mat gray = gray_of(scene);
+  BinarizeResult b;
+  Binarizer().run(gray, b);
+  const EllipseFinder finder;
+  auto near_truth = [&](const std::vector<Ellipse>& rings) {
+    for (const Ellipse& e : rings)
+      if (cv::norm(e.center - scene.truth.center) < 1.5 && std::abs(e.mean_radius() - scene.truth.radius_px) < 0.2f * scene.truth.radius_px)
+        return true;
+    return false;
+  };
+  EXPECT_FALSE(near_truth(finder.run(b.mask)));
+  EXPECT_TRUE(near_truth(finder.run(b.mask, gray)));
+}
+
+TEST(SmallRings, NoPadNoRing) {
+  // Grain, distractors and no pad: the small-ring search invents nothing.
+  const LandingDetector detector;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    media::SceneParams p;
+    p.pattern = std::nullopt;
+    p.noise_sigma = 3.f;
+    p.distractors = 8;
+    p.background = media::Background(seed % 4);
+    p.seed = seed;
+    const media::Scene scene = media::render_scene(p);
+    LandingResult r;
+    detector.run(gray_of(scene), r);
+    EXPECT_TRUE(r.detections.empty()) << "seed " << seed;
+  }
+}
