@@ -36,6 +36,7 @@ struct Bin {
 struct Tally {
   std::vector<Bin> by_diameter, by_tilt;
   int frames = 0, false_positives = 0, target_frames = 0, target_found = 0;
+  int far_frames = 0, far_found = 0;  // 14-24 px at tilt <= 45
   std::vector<double> center_error, heading_error;
 };
 
@@ -86,6 +87,9 @@ void score(Tally& t, const vg::media::SceneParams& p, const vg::media::SceneTrut
   // The issue's target: diameters from 24 px to the frame height at tilt <= 45.
   if (p.diameter_px >= 24 && p.diameter_px <= float(p.frame.height) && p.tilt_deg <= 45)
     t.target_frames++, t.target_found += hit;
+  // The far target (>= 90%) for 14-24 px; the issue names the tilt for the
+  // other range only, so both readings are printed.
+  if (p.diameter_px < 24 && p.tilt_deg <= 45) t.far_frames++, t.far_found += hit;
 }
 
 void print(const char* name, const Tally& t) {
@@ -98,6 +102,9 @@ void print(const char* name, const Tally& t) {
                 b.frames ? 100.0 * b.found / b.frames : NAN, b.found, b.frames);
   std::printf("  recall 24 px-frame height, tilt <= 45: %.1f%% (%d/%d)   [target >= 99%%]\n",
               t.target_frames ? 100.0 * t.target_found / t.target_frames : NAN, t.target_found, t.target_frames);
+  std::printf("  recall 14-24 px: %.1f%% at any tilt (above), %.1f%% (%d/%d) at tilt <= 45   [target >= 90%%]\n",
+              t.by_diameter[0].frames ? 100.0 * t.by_diameter[0].found / t.by_diameter[0].frames : NAN,
+              t.far_frames ? 100.0 * t.far_found / t.far_frames : NAN, t.far_found, t.far_frames);
   std::printf("  false positives: %d in %d frames = %.4f per frame   [target <= 0.001]\n", t.false_positives, t.frames,
               double(t.false_positives) / std::max(1, t.frames));
   std::printf("  centre error px: median %.3f  p95 %.3f   [target median <= 0.3]\n", percentile(t.center_error, 0.5),
