@@ -20,6 +20,8 @@ const char* steering_hint_name(SteeringHint hint) {
 
 struct LaneFinder::Side {
   std::optional<Polynomial2> fit_px;  // x in bird's-eye pixels of rows up from the bottom
+  std::vector<cv::Point2f> points;    // the paint it was fitted to (x, rows up)
+  float lowest = 0.f, highest = 0.f;  // the rows the paint spans
   int n_pixels = 0;
   float painted = 0.f;
   float yellow = 0.f;
@@ -191,6 +193,11 @@ LaneFinder::Side LaneFinder::search(const std::optional<Polynomial2>& prior, dou
   }
   if (!fit || side.n_pixels == 0) return side;
   side.fit_px = fit;
+  side.lowest = lowest;
+  side.highest = highest;
+  side.points.clear();
+  for (const auto& p : points)
+    if (std::abs(fit->at(p.y) - p.x) < 0.5 * margin) side.points.push_back(p);
   side.yellow = coloured ? static_cast<float>(yellow) / coloured : 0.f;
 
   // Painted fraction: bands of rows with paint within a few pixels of the fit.
@@ -339,6 +346,30 @@ std::optional<Lanes> LaneFinder::find(const cv::Mat& frame) {
     right = search_refined(std::nullopt, seeds[1]);
   }
   if (!plausible(left, right)) pair_up(left, right);
+
+  // A line with little paint, or paint over a short stretch only (a dashed
+  // line with a dash or two in view, the rest in a shadow), cannot tell the
+  // road's bend; its own quadratic swings off where it has no paint. Lines
+  // are parallel: it takes the other line's shape, placed on its own paint
+  // (the median offset of its pixels).
+  auto follow = [&](Side& weak, const Side& strong) {
+    const float span = weak.highest - weak.lowest, strong_span = strong.highest - strong.lowest;
+    const bool little = weak.n_pixels < options_.weak_line_ratio * strong.n_pixels;
+    const bool short_span = span < options_.weak_line_ratio * strong_span;
+    if ((!little && !short_span) || weak.points.empty()) return;
+    Polynomial2 f = *strong.fit_px;
+    std::vector<double> offsets;
+    offsets.reserve(weak.points.size());
+    for (const auto& p : weak.points) offsets.push_back(p.x - (f.at(p.y) - f.c));
+    std::nth_element(offsets.begin(), offsets.begin() + long(offsets.size() / 2), offsets.end());
+    f.c = offsets[offsets.size() / 2];
+    weak.fit_px = f;
+  };
+  if (plausible(left, right) && options_.weak_line_ratio > 0) {
+    Side l = left, r = right;
+    if (left.n_pixels < right.n_pixels) follow(l, right); else follow(r, left);
+    if (plausible(l, r)) left = l, right = r;
+  }
 
   if (plausible(left, right)) {
     const double a = has_lane_ ? options_.smoothing : 1.0;

@@ -43,6 +43,10 @@ struct LaneFinderOptions {
   double min_lane_width_m = 2.6;
   double max_lane_width_m = 5.0;
   double max_width_change_m = 1.2;  // between the near and the far edge of the view: parallelism
+  // A line with under this share of the other's paint pixels, or of its
+  // stretch of rows, takes the other's shape (parallel), placed on its own
+  // paint. 0 = each line its own fit.
+  double weak_line_ratio = 0.35;
 
   // Over frames.
   double smoothing = 0.35;  // weight of the new fit in the exponential average; 1 = none

@@ -142,3 +142,28 @@ TEST(LaneFinder, SmoothingDampsAJumpBetweenFrames) {
   // A quarter of the 0.4 m step shows in the first frame after it.
   EXPECT_NEAR(*moved->offset_m - *centred->offset_m, 0.25 * 0.4, 0.04);
 }
+
+// Stills of bench-lanes-quality's sets where one line has a dash or two in
+// view and the rest in a shadow or on another pavement: its own quadratic
+// swung off where it had no paint. It now takes the other line's shape.
+TEST(LaneFinder, AWeakLineTakesTheOtherLinesShape) {
+  const std::pair<uint32_t, size_t> stills[] = {{3, 72}, {3, 150}, {5, 37}, {7, 64}, {7, 76}};
+  double with_sum = 0, without_sum = 0;
+  for (const auto& [seed, index] : stills) {
+    const vgroad::RoadScene scene = vgroad::road_set(200, seed)[index];  // as the benchmark draws it
+    vgroad::RoadTruth truth;
+    const cv::Mat image = vgroad::render_road(scene, 5, 30, &truth);
+    vg::LaneFinderOptions own_fits;
+    own_fits.weak_line_ratio = 0;
+    auto with = finder_for(scene), without = finder_for(scene, own_fits);
+    vgroad::LaneScore a, b;
+    a.add(truth, with.find(image));
+    b.add(truth, without.find(image));
+    EXPECT_GE(a.accuracy(), 0.97) << "seed " << seed << " still " << index;
+    EXPECT_EQ(a.false_lines, 0) << "seed " << seed << " still " << index;
+    with_sum += a.accuracy();
+    without_sum += b.accuracy();
+  }
+  // Each line fitted alone does worse on these: the rule is what fixes them.
+  EXPECT_LT(without_sum, with_sum - 0.5);
+}
