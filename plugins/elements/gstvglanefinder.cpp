@@ -46,6 +46,10 @@ enum {
   PROP_LANE_MASK_LAST = PROP_LANE_MASK_FIRST + vgst::kLaneMaskPropertyCount - 1,
   PROP_RIDGE_MIN,
   PROP_SMOOTHING,
+  PROP_MIN_LANE_WIDTH,
+  PROP_MAX_LANE_WIDTH,
+  PROP_MAX_WIDTH_CHANGE,
+  PROP_WEAK_LINE_RATIO,
   PROP_HOLD_FRAMES,
   PROP_HINT_RADIUS,
   PROP_HINT_OFFSET,
@@ -173,6 +177,10 @@ gst_vg_lane_finder_set_property (GObject * object, guint prop_id, const GValue *
     case PROP_CAMERA_NEAR: s.camera_near = g_value_get_double (value); break;
     case PROP_RIDGE_MIN: s.options.ridge_min = g_value_get_int (value); break;
     case PROP_SMOOTHING: s.options.smoothing = g_value_get_double (value); break;
+    case PROP_MIN_LANE_WIDTH: s.options.min_lane_width_m = g_value_get_double (value); break;
+    case PROP_MAX_LANE_WIDTH: s.options.max_lane_width_m = g_value_get_double (value); break;
+    case PROP_MAX_WIDTH_CHANGE: s.options.max_width_change_m = g_value_get_double (value); break;
+    case PROP_WEAK_LINE_RATIO: s.options.weak_line_ratio = g_value_get_double (value); break;
     case PROP_HOLD_FRAMES: s.options.hold_frames = g_value_get_int (value); break;
     case PROP_HINT_RADIUS: s.options.hint_radius_m = g_value_get_double (value); break;
     case PROP_HINT_OFFSET: s.options.hint_offset_m = g_value_get_double (value); break;
@@ -207,6 +215,10 @@ gst_vg_lane_finder_get_property (GObject * object, guint prop_id, GValue * value
     case PROP_CAMERA_NEAR: g_value_set_double (value, s.camera_near); break;
     case PROP_RIDGE_MIN: g_value_set_int (value, s.options.ridge_min); break;
     case PROP_SMOOTHING: g_value_set_double (value, s.options.smoothing); break;
+    case PROP_MIN_LANE_WIDTH: g_value_set_double (value, s.options.min_lane_width_m); break;
+    case PROP_MAX_LANE_WIDTH: g_value_set_double (value, s.options.max_lane_width_m); break;
+    case PROP_MAX_WIDTH_CHANGE: g_value_set_double (value, s.options.max_width_change_m); break;
+    case PROP_WEAK_LINE_RATIO: g_value_set_double (value, s.options.weak_line_ratio); break;
     case PROP_HOLD_FRAMES: g_value_set_int (value, s.options.hold_frames); break;
     case PROP_HINT_RADIUS: g_value_set_double (value, s.options.hint_radius_m); break;
     case PROP_HINT_OFFSET: g_value_set_double (value, s.options.hint_offset_m); break;
@@ -385,6 +397,19 @@ gst_vg_lane_finder_class_init (GstVgLaneFinderClass * klass)
   install (PROP_SMOOTHING, vgst::param_double ("smoothing", "Smoothing",
           "Weight of the new frame's fit in the exponential average over frames (1 = no "
           "smoothing)", 0.01, 1.0, kDefaults.smoothing));
+  install (PROP_MIN_LANE_WIDTH, vgst::param_double ("min-lane-width", "Minimum lane width",
+          "A pair of lines is a lane when they are at least this far apart (metres) at the near "
+          "edge, the middle and the far edge of the bird's-eye view", 0.5, 20.0,
+          kDefaults.min_lane_width_m));
+  install (PROP_MAX_LANE_WIDTH, vgst::param_double ("max-lane-width", "Maximum lane width",
+          "...and at most this far (metres)", 0.5, 20.0, kDefaults.max_lane_width_m));
+  install (PROP_MAX_WIDTH_CHANGE, vgst::param_double ("max-width-change", "Maximum width change",
+          "Parallelism: the lane's width may change by at most this (metres) between the near "
+          "and the far edge of the view", 0.0, 20.0, kDefaults.max_width_change_m));
+  install (PROP_WEAK_LINE_RATIO, vgst::param_double ("weak-line-ratio", "Weak line ratio",
+          "A line with under this share of the other line's paint pixels, or of its stretch of "
+          "rows, takes the other's shape (lines are parallel), placed on its own paint; 0 = "
+          "each line its own fit", 0.0, 1.0, kDefaults.weak_line_ratio));
   install (PROP_HOLD_FRAMES, vgst::param_int ("hold-frames", "Hold frames",
           "Frames the last good lane is reported (held: true) when none is found", 0, 1000,
           kDefaults.hold_frames));

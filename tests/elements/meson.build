@@ -41,7 +41,7 @@ test('elements-lanes',
     cpp_args : ['-DVGUIDE_BINARY="@0@"'.format(vguide_exe.full_path()),
                 '-DVGUIDE_CONFIGS_DIR="@0@"'.format(meson.project_source_root() / 'configs')],
     dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
-                    vgvision_dep, opencv_dep, gtest_dep]),
+                    vgroad_dep, vgvision_dep, opencv_dep, gtest_dep]),
   env : test_env, suite : 'elements', timeout : 120, depends : [vguide_plugin, vguide_exe])
 
 # vgmavlinksink decoded by node-mavlink (npm, skipped without it) and vgposeestimator

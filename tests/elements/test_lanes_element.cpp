@@ -3,6 +3,7 @@
 // the property named, and the Udacity clip through decodebin (its audio pad
 // left alone) to JSON Lines with a `lanes` field on every line.
 #include "element_test.h"
+#include "road/road.h"
 
 #include <cstdlib>
 #include <filesystem>
@@ -151,4 +152,28 @@ TEST(LaneFinderElement, StringPropertiesRoundTripAndSurviveManyInstances) {
     gst_object_unref(lanes);
     gst_object_unref(undistort);
   }
+}
+
+// The plausibility rules are properties: a lane width outside the bounds is
+// no lane (a road of 3.7 m with min-lane-width=4.5 gives none), and the
+// defaults find it.
+TEST(LaneFinderElement, LaneWidthBoundsAreProperties) {
+  vgroad::RoadScene scene;
+  scene.left_type = vg::LaneType::Solid;
+  const cv::Mat road = vgroad::render_road(scene, 5, 30);
+  auto lanes_in = [&](const char* description) {
+    auto h = vgtest::harness(description);
+    gst_harness_set_src_caps_str(h.get(), vgtest::caps_for(GST_VIDEO_FORMAT_BGR, road.cols, road.rows).c_str());
+    // 960 x 3 bytes: rows already 4-byte aligned, as BGR caps expect.
+    GstBuffer* in = gst_buffer_new_allocate(nullptr, road.total() * road.elemSize(), nullptr);
+    gst_buffer_fill(in, 0, road.data, road.total() * road.elemSize());
+    GST_BUFFER_PTS(in) = 0;
+    vgtest::BufferPtr out(gst_harness_push_and_pull(h.get(), in));
+    const VgAnalysisMeta* meta = out ? gst_buffer_get_vg_analysis_meta(out.get()) : nullptr;
+    return meta ? vg_analysis_meta_n_lanes(meta) : size_t(99);
+  };
+  EXPECT_EQ(lanes_in("vglanefinder camera-height=1.3 camera-pitch=2 focal-length=900"), 1u);
+  EXPECT_EQ(lanes_in("vglanefinder camera-height=1.3 camera-pitch=2 focal-length=900 min-lane-width=4.5"), 0u);
+  EXPECT_EQ(lanes_in("vglanefinder camera-height=1.3 camera-pitch=2 focal-length=900 max-lane-width=3.0"), 0u);
+  EXPECT_EQ(lanes_in("vglanefinder camera-height=1.3 camera-pitch=2 focal-length=900 weak-line-ratio=0"), 1u);
 }
