@@ -52,10 +52,12 @@ std::optional<Polynomial2> fit_polynomial(const std::vector<cv::Point2f>& points
 }  // namespace
 
 LaneFinder::LaneFinder(const BirdsEyeWarp& warp, const LaneFinderOptions& options)
-    : warp_(warp), options_(options), birds_eye_mask_options_(options.mask) {
-  birds_eye_mask_options_.ridge_min = options.ridge_min;
-  birds_eye_mask_options_.ridge_reach_px =
+    : warp_(warp), options_(options) {
+  plan_.birds_eye_options = options.mask;
+  plan_.birds_eye_options.ridge_min = options.ridge_min;
+  plan_.birds_eye_options.ridge_reach_px =
       std::max(2, static_cast<int>(std::lround(options.ridge_reach_m / warp.metres_per_px_x)));
+  plan_.birds_eye_size = warp.size;
   cv::Mat map_x(warp.size, CV_32F), map_y(warp.size, CV_32F);
   for (int v = 0; v < warp.size.height; ++v) {
     for (int u = 0; u < warp.size.width; ++u) {
@@ -64,7 +66,33 @@ LaneFinder::LaneFinder(const BirdsEyeWarp& warp, const LaneFinderOptions& option
       map_y.at<float>(v, u) = p.y;
     }
   }
-  cv::convertMaps(map_x, map_y, birds_eye_map1_, birds_eye_map2_, CV_16SC2);
+  cv::convertMaps(map_x, map_y, plan_.map1, plan_.map2, CV_16SC2);
+  // The near field: the source quadrilateral's bounding box at half
+  // resolution, the quad itself as the region of interest.
+  plan_.near_options = options.mask;
+  std::vector<cv::Point> quad;
+  for (const auto& p : warp_.source) quad.emplace_back(cvRound(p.x), cvRound(p.y));
+  const cv::Rect box = cv::boundingRect(quad) & cv::Rect({0, 0}, warp_.frame_size);
+  if (box.width >= 8 && box.height >= 8) {
+    plan_.near_box = box;
+    plan_.near_size = {box.width / 2, box.height / 2};
+    plan_.near_region = cv::Mat::zeros(plan_.near_size, CV_8U);
+    for (auto& p : quad) p = (p - box.tl()) / 2;
+    cv::fillConvexPoly(plan_.near_region, quad, 255);
+  }
+}
+
+void LaneFinder::make_masks(const cv::Mat& bgr, cv::Mat& birds_eye_mask, cv::Mat& near_mask) const {
+  CV_Assert(bgr.type() == CV_8UC3 && bgr.size() == warp_.frame_size);
+  cv::remap(bgr, birds_eye_, plan_.map1, plan_.map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  make_lane_mask(birds_eye_, plan_.birds_eye_options, birds_eye_mask);
+  if (plan_.near_box.empty()) {
+    near_mask.release();
+    return;
+  }
+  cv::resize(bgr(plan_.near_box), near_bgr_, plan_.near_size, 0, 0, cv::INTER_NEAREST);
+  make_lane_mask(near_bgr_, plan_.near_options, near_mask);
+  near_mask &= plan_.near_region;
 }
 
 void LaneFinder::reset() {
@@ -79,28 +107,18 @@ Polynomial2 LaneFinder::to_metres(const Polynomial2& px) const {
   return {sx * px.a / (sy * sy), sx * px.b / sy, sx * (px.c - warp_.vehicle_x_px)};
 }
 
-void LaneFinder::find_near_field(const cv::Mat& bgr, Lanes& lanes) {
-  // The source quadrilateral's bounding box, at half resolution: the region of interest.
-  std::vector<cv::Point> quad;
-  for (const auto& p : warp_.source) quad.emplace_back(cvRound(p.x), cvRound(p.y));
-  const cv::Rect box = cv::boundingRect(quad) & cv::Rect(0, 0, bgr.cols, bgr.rows);
-  if (box.width < 8 || box.height < 8) return;
-  cv::Mat half;
-  cv::resize(bgr(box), half, {box.width / 2, box.height / 2}, 0, 0, cv::INTER_NEAREST);
-  make_lane_mask(half, options_.mask, near_mask_);
-  cv::Mat region = cv::Mat::zeros(near_mask_.size(), CV_8U);
-  for (auto& p : quad) p = (p - box.tl()) / 2;
-  cv::fillConvexPoly(region, quad, 255);
-  near_mask_ &= region;
-
+void LaneFinder::find_near_field(const cv::Mat& near_mask, Lanes& lanes) {
+  if (plan_.near_box.empty() || near_mask.empty()) return;
+  CV_Assert(near_mask.type() == CV_8UC1 && near_mask.size() == plan_.near_size);
+  const cv::Rect box = plan_.near_box;
   std::vector<cv::Vec4i> segments;
-  cv::HoughLinesP(near_mask_, segments, 1, CV_PI / 180, options_.hough_threshold,
+  cv::HoughLinesP(near_mask, segments, 1, CV_PI / 180, options_.hough_threshold,
                   options_.hough_min_length_px, options_.hough_max_gap_px);
 
   // x = m*y + q per side, each segment weighted by its length.
   struct Sums { double w = 0, y = 0, x = 0, yy = 0, xy = 0; int n = 0; } sums[2];
   // The camera column splits the sides, in half-resolution region pixels.
-  const float centre_x = 0.5f * (0.5f * (bgr.cols - 1) - box.x);
+  const float centre_x = 0.5f * (0.5f * (warp_.frame_size.width - 1) - box.x);
   for (const auto& s : segments) {
     const cv::Point2f a(s[0], s[1]), b(s[2], s[3]);
     const float dx = b.x - a.x, dy = b.y - a.y;
@@ -245,10 +263,15 @@ std::optional<Lanes> LaneFinder::find(const cv::Mat& frame) {
   CV_Assert(bgr.type() == CV_8UC3);
   CV_Assert(bgr.size() == warp_.frame_size);
 
+  make_masks(bgr, birds_eye_mask_, near_mask_);
+  return find_in_masks(birds_eye_mask_, near_mask_);
+}
+
+std::optional<Lanes> LaneFinder::find_in_masks(const cv::Mat& birds_eye_mask, const cv::Mat& near_mask) {
+  CV_Assert(birds_eye_mask.type() == CV_8UC1 && birds_eye_mask.size() == plan_.birds_eye_size);
+  if (birds_eye_mask.data != birds_eye_mask_.data) birds_eye_mask.copyTo(birds_eye_mask_);
   Lanes lanes;
-  find_near_field(bgr, lanes);
-  cv::remap(bgr, birds_eye_, birds_eye_map1_, birds_eye_map2_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-  make_lane_mask(birds_eye_, birds_eye_mask_options_, birds_eye_mask_);
+  find_near_field(near_mask, lanes);
 
   // Seeds: the near-field line's foot, else the paint nearest the car in the
   // near half of the view, else a nominal lane.

@@ -62,12 +62,36 @@ struct LaneFinderOptions {
   double hint_offset_m = 0.6;       // or an offset larger than this, back towards the centre
 };
 
+// The per-pixel work of one frame, fixed by the warp and the options: what a
+// GPU (cuda/cuda_lanes.h) needs to make the two masks LaneFinder::find makes.
+struct LaneMaskPlan {
+  // The bird's-eye view: cv::remap of the frame with these fixed-point tables
+  // (CV_16SC2 and CV_16UC1, cv::convertMaps), INTER_LINEAR, black outside;
+  // then make_lane_mask with birds_eye_options.
+  cv::Mat map1, map2;
+  cv::Size birds_eye_size;
+  LaneMaskOptions birds_eye_options;
+  // The near field: the frame's `near_box` resized to `near_size` with
+  // INTER_NEAREST, make_lane_mask with near_options, kept inside
+  // `near_region` (CV_8U, 255 inside the warp's source quad). Empty box: none.
+  cv::Rect near_box;
+  cv::Size near_size;
+  cv::Mat near_region;
+  LaneMaskOptions near_options;
+};
+
 class LaneFinder {
  public:
   LaneFinder(const BirdsEyeWarp& warp, const LaneFinderOptions& options = {});
 
   // One frame (BGR, or gray: white paint only), in order. Empty: no lane.
   std::optional<Lanes> find(const cv::Mat& frame);
+  // The same from the frame's two masks, made elsewhere as mask_plan() says
+  // (on a GPU): everything after the per-pixel work.
+  std::optional<Lanes> find_in_masks(const cv::Mat& birds_eye_mask, const cv::Mat& near_mask);
+  const LaneMaskPlan& mask_plan() const { return plan_; }
+  // The masks of one frame on the CPU, as find() makes them.
+  void make_masks(const cv::Mat& bgr, cv::Mat& birds_eye_mask, cv::Mat& near_mask) const;
   void reset();
 
   const BirdsEyeWarp& warp() const { return warp_; }
@@ -83,16 +107,16 @@ class LaneFinder {
     int n_pixels = 0;
   };
 
-  void find_near_field(const cv::Mat& bgr, Lanes& lanes);
+  void find_near_field(const cv::Mat& near_mask, Lanes& lanes);
   Side search(const std::optional<Polynomial2>& prior, double seed_x) const;
   LaneLine make_line(const Track& track) const;
   Polynomial2 to_metres(const Polynomial2& px) const;
 
   BirdsEyeWarp warp_;
   LaneFinderOptions options_;
-  LaneMaskOptions birds_eye_mask_options_;
-  cv::Mat birds_eye_map1_, birds_eye_map2_;  // the warp as fixed-point remap tables: faster
-  cv::Mat birds_eye_, birds_eye_mask_, near_mask_;
+  LaneMaskPlan plan_;
+  mutable cv::Mat birds_eye_, near_bgr_;  // make_masks' scratch
+  cv::Mat birds_eye_mask_, near_mask_;
   Track left_, right_;
   int frames_held_ = 0;
   bool has_lane_ = false;
