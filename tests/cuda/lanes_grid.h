@@ -1,0 +1,81 @@
+// The lane kernels' per-thread functions run over a whole frame on the CPU,
+// in the order the kernels run them: shared by the grid test and the device
+// test (which compares the GPU's masks with these).
+#pragma once
+
+#include "kernels/lane_ops.h"
+#include "vision/lane_finder.h"
+
+#include <opencv2/core.hpp>
+
+#include <cstring>
+
+namespace vgtest {
+
+inline vg::cuda_ops::LaneMaskParams lane_params(const vg::LaneMaskOptions& o) {
+  vg::cuda_ops::LaneMaskParams p;
+  p.white_s_max = o.white_s_max;
+  p.white_v_min = o.white_v_min;
+  p.yellow_h_min = o.yellow_h_min;
+  p.yellow_h_max = o.yellow_h_max;
+  p.yellow_s_min = o.yellow_s_min;
+  p.yellow_v_min = o.yellow_v_min;
+  p.gradient_min = o.gradient_min;
+  p.ridge_min = o.ridge_min;
+  p.ridge_reach_px = o.ridge_reach_px;
+  return p;
+}
+
+// The mask of a packed BGR-family image (pass 1: HSV and colour bits, V kept;
+// pass 2: ridge and gradient from V), as the kernels make it.
+inline cv::Mat grid_lane_mask(const cv::Mat& image, vg::cuda_ops::PackedLayout layout,
+                              const vg::cuda_ops::LaneMaskParams& p) {
+  using namespace vg::cuda_ops;
+  HsvTables t;
+  make_hsv_tables(t);
+  cv::Mat value(image.size(), CV_8U), mask(image.size(), CV_8U);
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) {
+      int b, g, r, h, s, v;
+      bgr_of(image.ptr<uint8_t>(y) + x * layout.channels, layout, b, g, r);
+      bgr_to_hsv(b, g, r, t.sdiv, t.hdiv, h, s, v);
+      value.at<uint8_t>(y, x) = static_cast<uint8_t>(v);
+      mask.at<uint8_t>(y, x) = colour_bits(h, s, v, p);
+    }
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x)
+      mask.at<uint8_t>(y, x) |= ridge_bit(value.ptr<uint8_t>(y), x, value.cols, p) |
+                                gradient_bit(value.data, static_cast<int>(value.step), value.cols, value.rows, x, y, p);
+  return mask;
+}
+
+// The finder's two masks for one packed frame, through the per-thread functions.
+inline void grid_lane_masks(const vg::LaneMaskPlan& plan, const cv::Mat& frame, vg::cuda_ops::PackedLayout layout,
+                            cv::Mat& birds_eye_mask, cv::Mat& near_mask) {
+  using namespace vg::cuda_ops;
+  static int32_t table[kRemapTableEntries];
+  make_bilinear_table(table);
+  cv::Mat view(plan.birds_eye_size, CV_8UC(layout.channels));
+  for (int y = 0; y < view.rows; ++y)
+    for (int x = 0; x < view.cols; ++x) {
+      const cv::Vec2s xy = plan.map1.at<cv::Vec2s>(y, x);
+      remap_linear_at(frame.data, static_cast<int>(frame.step), layout.channels, frame.cols, frame.rows, xy[0], xy[1],
+                      plan.map2.at<uint16_t>(y, x), table, view.ptr<uint8_t>(y) + x * layout.channels);
+    }
+  birds_eye_mask = grid_lane_mask(view, layout, lane_params(plan.birds_eye_options));
+  if (plan.near_box.empty()) {
+    near_mask.release();
+    return;
+  }
+  cv::Mat near(plan.near_size, CV_8UC(layout.channels));
+  for (int y = 0; y < near.rows; ++y)
+    for (int x = 0; x < near.cols; ++x) {
+      const int sx = plan.near_box.x + nearest_source(x, plan.near_box.width, plan.near_size.width);
+      const int sy = plan.near_box.y + nearest_source(y, plan.near_box.height, plan.near_size.height);
+      std::memcpy(near.ptr<uint8_t>(y) + x * layout.channels, frame.ptr<uint8_t>(sy) + sx * layout.channels,
+                  layout.channels);
+    }
+  near_mask = grid_lane_mask(near, layout, lane_params(plan.near_options)) & plan.near_region;
+}
+
+}  // namespace vgtest
