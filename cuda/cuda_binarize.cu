@@ -2,53 +2,22 @@
 
 #include <cuda_runtime.h>
 
+#include "device_buffer.cuh"
 #include "kernels/binarize_kernels.cuh"
 
 namespace vg::cuda {
-namespace {
 
-std::string cuda_error(const char* what, cudaError_t err) {
-  return std::string(what) + ": " + cudaGetErrorString(err);
-}
-
-struct DeviceBuffer {
-  void* ptr = nullptr;
-  size_t bytes = 0;
-  ~DeviceBuffer() { cudaFree(ptr); }
-  // Grows only: a pool of one, reused for every frame of the same size or smaller.
-  cudaError_t reserve(size_t wanted) {
-    if (wanted <= bytes) return cudaSuccess;
-    cudaFree(ptr);
-    ptr = nullptr;
-    bytes = 0;
-    const cudaError_t err = cudaMalloc(&ptr, wanted);
-    if (err == cudaSuccess) bytes = wanted;
-    return err;
-  }
-  template <typename T>
-  T* as() const { return static_cast<T*>(ptr); }
-};
-
-cuda_ops::PackedLayout packed_layout(FrameLayout layout) {
-  switch (layout) {
-    case FrameLayout::Gray8: return {1, 0};
-    case FrameLayout::RGB: return {3, 0};
-    case FrameLayout::BGR: return {3, 2};
-    case FrameLayout::RGBA: return {4, 0};
-    case FrameLayout::BGRA: return {4, 2};
-  }
-  return {1, 0};
-}
-
-}  // namespace
-
-std::string device_problem() {
+std::string device_missing() {
   int count = 0;
   const cudaError_t err = cudaGetDeviceCount(&count);
-  if (err != cudaSuccess)
-    return std::string("no CUDA device (") + cudaGetErrorString(err) + "): use vgbinarize or device=cpu";
-  if (count == 0) return "no CUDA device: use vgbinarize or device=cpu";
+  if (err != cudaSuccess) return cudaGetErrorString(err);
+  if (count == 0) return "no device found";
   return {};
+}
+
+std::string device_problem() {
+  const std::string missing = device_missing();
+  return missing.empty() ? missing : "no CUDA device (" + missing + "): use vgbinarize or device=cpu";
 }
 
 struct CudaBinarizer::DeviceState {

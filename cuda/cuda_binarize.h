@@ -12,6 +12,8 @@ namespace vg::cuda {
 
 // Empty when a CUDA device answers; else what is wrong, in words a user can act on.
 std::string device_problem();
+// The same without the advice: empty, or why no device answers (the driver's words).
+std::string device_missing();
 
 enum class FrameLayout { Gray8, RGB, BGR, RGBA, BGRA };  // Gray8 also stands for the luma plane of I420/NV12
 

@@ -18,8 +18,10 @@ if add_languages('cuda', required : cuda_opt, native : false)
   if cudart_dep.found()
     vgcuda_lib = static_library('vgcuda',
       'cuda_binarize.cu',
+      'cuda_lanes.cu',
       'kernels/binarize_kernels.cu',
       'kernels/label_kernels.cu',
+      'kernels/lane_kernels.cu',
       cuda_args : vgcuda_arch_args + ['-DGST_USE_UNSTABLE_API', '-O3'],
       override_options : ['cuda_std=c++17'],
       dependencies : [cudart_dep],

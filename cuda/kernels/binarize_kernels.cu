@@ -1,14 +1,8 @@
+#include "launch.cuh"
 #include "binarize_kernels.cuh"
 
 namespace vg::cuda_kernels {
 namespace {
-
-constexpr int kBlock = 256;
-
-int grid_for(long count) {
-  const long blocks = (count + kBlock - 1) / kBlock;
-  return static_cast<int>(blocks < 4096 ? (blocks > 0 ? blocks : 1) : 4096);
-}
 
 __global__ void gray_kernel(const uint8_t* src, int src_stride, cuda_ops::PackedLayout layout, uint8_t* gray,
                             int width, int height) {

@@ -1,14 +1,8 @@
+#include "launch.cuh"
 #include "label_kernels.cuh"
 
 namespace vg::cuda_kernels {
 namespace {
-
-constexpr int kBlock = 256;
-
-int grid_for(long count) {
-  const long blocks = (count + kBlock - 1) / kBlock;
-  return static_cast<int>(blocks < 4096 ? (blocks > 0 ? blocks : 1) : 4096);
-}
 
 struct DeviceExchangeMin {
   __device__ int operator()(int* p, int v) const { return atomicMin(p, v); }

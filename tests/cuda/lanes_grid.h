@@ -4,7 +4,7 @@
 #pragma once
 
 #include "kernels/lane_ops.h"
-#include "vision/lane_finder.h"
+#include "lane_plan.h"
 
 #include <opencv2/core.hpp>
 
@@ -12,19 +12,7 @@
 
 namespace vgtest {
 
-inline vg::cuda_ops::LaneMaskParams lane_params(const vg::LaneMaskOptions& o) {
-  vg::cuda_ops::LaneMaskParams p;
-  p.white_s_max = o.white_s_max;
-  p.white_v_min = o.white_v_min;
-  p.yellow_h_min = o.yellow_h_min;
-  p.yellow_h_max = o.yellow_h_max;
-  p.yellow_s_min = o.yellow_s_min;
-  p.yellow_v_min = o.yellow_v_min;
-  p.gradient_min = o.gradient_min;
-  p.ridge_min = o.ridge_min;
-  p.ridge_reach_px = o.ridge_reach_px;
-  return p;
-}
+inline vg::cuda_ops::LaneMaskParams lane_params(const vg::LaneMaskOptions& o) { return vg::cuda::lane_mask_params(o); }
 
 // The mask of a packed BGR-family image (pass 1: HSV and colour bits, V kept;
 // pass 2: ridge and gradient from V), as the kernels make it.

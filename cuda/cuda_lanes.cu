@@ -1,0 +1,132 @@
+#include "cuda_lanes.h"
+
+#include "device_buffer.cuh"
+#include "kernels/lane_kernels.cuh"
+
+namespace vg::cuda {
+
+struct CudaLaneMasks::DeviceState {
+  cudaStream_t stream = nullptr;
+  DeviceBuffer map1, map2, table, hsv, region;  // per plan
+  DeviceBuffer frame, view, view_value, view_mask, near, near_value, near_mask;  // per frame, reused
+  ~DeviceState() {
+    if (stream) cudaStreamDestroy(stream);
+  }
+};
+
+CudaLaneMasks::CudaLaneMasks() = default;
+CudaLaneMasks::~CudaLaneMasks() = default;
+
+bool CudaLaneMasks::set_plan(const LanePlan& plan, std::string& error) {
+  if (plan.view_width <= 0 || plan.view_height <= 0 || !plan.map1 || !plan.map2) {
+    error = "lane plan without a view";
+    return false;
+  }
+  if (!state_) {
+    const std::string missing = device_missing();
+    if (!missing.empty()) {
+      error = "no CUDA device (" + missing + "): use vglanefinder";
+      return false;
+    }
+    auto state = std::make_unique<DeviceState>();
+    if (cudaError_t err = cudaStreamCreateWithFlags(&state->stream, cudaStreamNonBlocking); err != cudaSuccess) {
+      error = cuda_error("cudaStreamCreate", err);
+      return false;
+    }
+    state_ = std::move(state);
+  }
+  DeviceState& s = *state_;
+  const size_t view_pixels = static_cast<size_t>(plan.view_width) * plan.view_height;
+  const size_t near_pixels = static_cast<size_t>(plan.near_width) * plan.near_height;
+  static int32_t table[cuda_ops::kRemapTableEntries];
+  cuda_ops::make_bilinear_table(table);
+  cuda_ops::HsvTables hsv;
+  cuda_ops::make_hsv_tables(hsv);
+  for (auto [buffer, bytes] : {std::pair{&s.map1, view_pixels * 2 * sizeof(int16_t)},
+                               std::pair{&s.map2, view_pixels * sizeof(uint16_t)}, std::pair{&s.table, sizeof(table)},
+                               std::pair{&s.hsv, sizeof(hsv)}, std::pair{&s.region, near_pixels + 1}})
+    if (cudaError_t err = buffer->reserve(bytes); err != cudaSuccess) {
+      error = cuda_error("cudaMalloc", err);
+      return false;
+    }
+  // Synchronous copies: once per warp, not per frame.
+  cudaError_t err = cudaMemcpy(s.map1.ptr, plan.map1, view_pixels * 2 * sizeof(int16_t), cudaMemcpyHostToDevice);
+  if (err == cudaSuccess) err = cudaMemcpy(s.map2.ptr, plan.map2, view_pixels * sizeof(uint16_t), cudaMemcpyHostToDevice);
+  if (err == cudaSuccess) err = cudaMemcpy(s.table.ptr, table, sizeof(table), cudaMemcpyHostToDevice);
+  if (err == cudaSuccess) err = cudaMemcpy(s.hsv.ptr, &hsv, sizeof(hsv), cudaMemcpyHostToDevice);
+  if (err == cudaSuccess && near_pixels && plan.near_region)
+    err = cudaMemcpy(s.region.ptr, plan.near_region, near_pixels, cudaMemcpyHostToDevice);
+  if (err != cudaSuccess) {
+    error = cuda_error("cudaMemcpy", err);
+    return false;
+  }
+  plan_ = plan;
+  plan_.map1 = nullptr;
+  plan_.map2 = nullptr;
+  plan_.near_region = nullptr;
+  return true;
+}
+
+bool CudaLaneMasks::run(const HostFrame& frame, uint8_t* view_mask, uint8_t* near_mask, std::string& error) {
+  if (!state_ || plan_.view_width == 0) {
+    error = "CudaLaneMasks::run before set_plan";
+    return false;
+  }
+  if (frame.width != plan_.frame_width || frame.height != plan_.frame_height || !frame.data) {
+    error = "frame of " + std::to_string(frame.width) + "x" + std::to_string(frame.height) + ", the plan is for " +
+            std::to_string(plan_.frame_width) + "x" + std::to_string(plan_.frame_height);
+    return false;
+  }
+  DeviceState& s = *state_;
+  const cuda_ops::PackedLayout layout = packed_layout(frame.layout);
+  const int channels = layout.channels;
+  const size_t row_bytes = static_cast<size_t>(frame.width) * channels;
+  const size_t view_pixels = static_cast<size_t>(plan_.view_width) * plan_.view_height;
+  const size_t near_pixels = static_cast<size_t>(plan_.near_width) * plan_.near_height;
+  for (auto [buffer, bytes] :
+       {std::pair{&s.frame, row_bytes * frame.height}, std::pair{&s.view, view_pixels * channels},
+        std::pair{&s.view_value, view_pixels}, std::pair{&s.view_mask, view_pixels},
+        std::pair{&s.near, near_pixels * channels + 1}, std::pair{&s.near_value, near_pixels + 1},
+        std::pair{&s.near_mask, near_pixels + 1}})
+    if (cudaError_t err = buffer->reserve(bytes); err != cudaSuccess) {
+      error = cuda_error("cudaMalloc", err);
+      return false;
+    }
+  const int* sdiv = s.hsv.as<cuda_ops::HsvTables>()->sdiv;
+  const int* hdiv = s.hsv.as<cuda_ops::HsvTables>()->hdiv;
+  const cuda_ops::PackedLayout dense{channels, layout.red_index};
+  cudaMemcpy2DAsync(s.frame.ptr, row_bytes, frame.data, frame.stride, row_bytes, frame.height, cudaMemcpyHostToDevice,
+                    s.stream);
+  cuda_kernels::launch_lane_remap(s.frame.as<uint8_t>(), static_cast<int>(row_bytes), channels, frame.width,
+                                  frame.height, s.map1.as<int16_t>(), s.map2.as<uint16_t>(), s.table.as<int32_t>(),
+                                  s.view.as<uint8_t>(), plan_.view_width, plan_.view_height, s.stream);
+  cuda_kernels::launch_lane_colour(s.view.as<uint8_t>(), dense, plan_.view_width, plan_.view_height, sdiv, hdiv,
+                                   plan_.view_params, s.view_value.as<uint8_t>(), s.view_mask.as<uint8_t>(), s.stream);
+  cuda_kernels::launch_lane_ridge_gradient(s.view_value.as<uint8_t>(), plan_.view_width, plan_.view_height,
+                                           plan_.view_params, nullptr, s.view_mask.as<uint8_t>(), s.stream);
+  cudaMemcpyAsync(view_mask, s.view_mask.ptr, view_pixels, cudaMemcpyDeviceToHost, s.stream);
+  if (near_pixels) {
+    cuda_kernels::launch_lane_near(s.frame.as<uint8_t>(), static_cast<int>(row_bytes), channels, plan_.box_x,
+                                   plan_.box_y, plan_.box_width, plan_.box_height, s.near.as<uint8_t>(),
+                                   plan_.near_width, plan_.near_height, s.stream);
+    cuda_kernels::launch_lane_colour(s.near.as<uint8_t>(), dense, plan_.near_width, plan_.near_height, sdiv, hdiv,
+                                     plan_.near_params, s.near_value.as<uint8_t>(), s.near_mask.as<uint8_t>(),
+                                     s.stream);
+    cuda_kernels::launch_lane_ridge_gradient(s.near_value.as<uint8_t>(), plan_.near_width, plan_.near_height,
+                                             plan_.near_params, s.region.as<uint8_t>(), s.near_mask.as<uint8_t>(),
+                                             s.stream);
+    cudaMemcpyAsync(near_mask, s.near_mask.ptr, near_pixels, cudaMemcpyDeviceToHost, s.stream);
+  }
+  // The frame's one wait: the masks are needed on the host now.
+  if (cudaError_t err = cudaStreamSynchronize(s.stream); err != cudaSuccess) {
+    error = cuda_error("lane kernels", err);
+    return false;
+  }
+  if (cudaError_t err = cudaGetLastError(); err != cudaSuccess) {
+    error = cuda_error("lane kernels", err);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace vg::cuda

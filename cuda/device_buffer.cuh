@@ -1,0 +1,50 @@
+// Device memory for the host-side stage classes: a buffer that grows only (a
+// pool of one, reused every frame), CUDA errors in words, frame layouts.
+#pragma once
+
+#include <cuda_runtime.h>
+
+#include <string>
+
+#include "cuda_binarize.h"        // FrameLayout
+#include "kernels/binarize_ops.h"  // PackedLayout
+
+namespace vg::cuda {
+
+inline std::string cuda_error(const char* what, cudaError_t err) {
+  return std::string(what) + ": " + cudaGetErrorString(err);
+}
+
+struct DeviceBuffer {
+  void* ptr = nullptr;
+  size_t bytes = 0;
+  DeviceBuffer() = default;
+  DeviceBuffer(const DeviceBuffer&) = delete;
+  DeviceBuffer& operator=(const DeviceBuffer&) = delete;
+  ~DeviceBuffer() { cudaFree(ptr); }
+  // Grows only: reused for every frame of the same size or smaller.
+  cudaError_t reserve(size_t wanted) {
+    if (wanted <= bytes) return cudaSuccess;
+    cudaFree(ptr);
+    ptr = nullptr;
+    bytes = 0;
+    const cudaError_t err = cudaMalloc(&ptr, wanted);
+    if (err == cudaSuccess) bytes = wanted;
+    return err;
+  }
+  template <typename T>
+  T* as() const { return static_cast<T*>(ptr); }
+};
+
+inline cuda_ops::PackedLayout packed_layout(FrameLayout layout) {
+  switch (layout) {
+    case FrameLayout::Gray8: return {1, 0};
+    case FrameLayout::RGB: return {3, 0};
+    case FrameLayout::BGR: return {3, 2};
+    case FrameLayout::RGBA: return {4, 0};
+    case FrameLayout::BGRA: return {4, 2};
+  }
+  return {1, 0};
+}
+
+}  // namespace vg::cuda
