@@ -19,6 +19,7 @@ GST_ELEMENT_REGISTER_DECLARE (vglanefinder);
 GST_ELEMENT_REGISTER_DECLARE (vgundistort);
 #ifdef VGUIDE_HAVE_CUDA
 GST_ELEMENT_REGISTER_DECLARE (vgcudabinarize);
+GST_ELEMENT_REGISTER_DECLARE (vgcudalanefinder);
 #endif
 
 /* Enum and flags types the elements share (the bin proxies them). */

@@ -12,6 +12,7 @@
 #include "elements.h"
 #include "gstvganalyzer.h"
 #include "vgcommon.h"
+#include "vgcudacommon.h"
 
 #include "cuda_binarize.h"
 #include "vision/binarize.h"
@@ -143,18 +144,9 @@ gst_vg_cuda_binarize_start (GstBaseTransform * trans)
             GST_ELEMENT_NAME (self)), (nullptr));
     return FALSE;
   }
-  if (!gst_cuda_load_library ()) {
-    GST_ELEMENT_ERROR (self, LIBRARY, INIT,
-        ("%s: no CUDA driver (libcuda could not be loaded): use vgbinarize or "
-            "vglandingdetector device=cpu", GST_ELEMENT_NAME (self)), (nullptr));
+  if (!vgst::cuda_start (GST_ELEMENT (self), device_id, &self->context,
+          "vgbinarize or vglandingdetector device=cpu"))
     return FALSE;
-  }
-  if (!gst_cuda_ensure_element_context (GST_ELEMENT (self), device_id, &self->context)) {
-    GST_ELEMENT_ERROR (self, LIBRARY, INIT,
-        ("%s: no CUDA device %d answers: use vgbinarize or vglandingdetector device=cpu",
-            GST_ELEMENT_NAME (self), device_id), (nullptr));
-    return FALSE;
-  }
   self->binarizer = new std::unique_ptr<vg::cuda::CudaBinarizer> ();
   return TRUE;
 }
@@ -207,21 +199,9 @@ gst_vg_cuda_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame, V
     return GST_FLOW_ERROR;
   }
 
-  const vg::FrameView view = vgst::frame_view (frame);
   vg::cuda::HostFrame host;
-  host.width = view.width;
-  host.height = view.height;
-  host.data = view.planes[0];
-  host.stride = view.strides[0];
-  switch (view.layout) {
-    case vg::PixelLayout::Gray8: case vg::PixelLayout::I420: case vg::PixelLayout::NV12:
-      host.layout = vg::cuda::FrameLayout::Gray8; break;  /* the luma plane, as the CPU stage */
-    case vg::PixelLayout::RGB: host.layout = vg::cuda::FrameLayout::RGB; break;
-    case vg::PixelLayout::BGR: host.layout = vg::cuda::FrameLayout::BGR; break;
-    case vg::PixelLayout::RGBA: case vg::PixelLayout::RGBx: host.layout = vg::cuda::FrameLayout::RGBA; break;
-    case vg::PixelLayout::BGRA: case vg::PixelLayout::BGRx: host.layout = vg::cuda::FrameLayout::BGRA; break;
-  }
-
+  vgst::cuda_host_frame (frame, true, host);  /* every format the caps take */
+  const vg::FrameView view = vgst::frame_view (frame);
   const gsize size = gsize (view.width) * gsize (view.height);
   GstBuffer *mask = gst_buffer_new_allocate (nullptr, size, nullptr);
   std::string error;

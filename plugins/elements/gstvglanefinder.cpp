@@ -3,7 +3,7 @@
 // metres, colour and type, steering hint; one VgLanes entry on the analysis
 // meta per frame with a lane (none without: never an invented lane).
 #include "elements.h"
-#include "gstvganalyzer.h"
+#include "gstvglanefinder.h"
 #include "vgcommon.h"
 #include "vglanecommon.h"
 
@@ -19,18 +19,6 @@
 GST_DEBUG_CATEGORY_STATIC (gst_vg_lane_finder_debug);
 #define GST_CAT_DEFAULT gst_vg_lane_finder_debug
 
-#define GST_TYPE_VG_LANE_FINDER (gst_vg_lane_finder_get_type ())
-G_DECLARE_FINAL_TYPE (GstVgLaneFinder, gst_vg_lane_finder, GST, VG_LANE_FINDER, GstVgAnalyzer)
-
-static const vg::LaneFinderOptions kDefaults{};
-#define DEFAULT_QUAD "0.14,1.0 0.429,0.65 0.571,0.65 0.86,1.0"
-#define DEFAULT_WARP_LENGTH vg::kDefaultWarpLengthM
-#define DEFAULT_LANE_WIDTH vg::kLaneWidthM
-#define DEFAULT_CAMERA_HEIGHT 0.0
-#define DEFAULT_CAMERA_PITCH 2.0
-#define DEFAULT_FOCAL_LENGTH 900.0
-#define DEFAULT_CAMERA_NEAR 5.0
-#define DEFAULT_VANISHING_POINT ""
 
 enum {
   PROP_0,
@@ -56,31 +44,11 @@ enum {
   PROP_STRAIGHT_RADIUS,
 };
 
-struct LaneFinderSettings {
-  std::string quad = DEFAULT_QUAD;
-  std::string vanishing_point = DEFAULT_VANISHING_POINT;  /* "x,y" fractions, or empty */
-  double warp_length = DEFAULT_WARP_LENGTH;
-  double camera_height = DEFAULT_CAMERA_HEIGHT;  // > 0: the warp comes from the camera
-  double camera_pitch = DEFAULT_CAMERA_PITCH;
-  double focal_length = DEFAULT_FOCAL_LENGTH;
-  double camera_near = DEFAULT_CAMERA_NEAR;
-  vg::LaneFinderOptions options = kDefaults;
-};
-
-/* Built in set_info (the warp depends on the frame size), freed in stop. */
-struct LaneFinderState {
-  std::unique_ptr<vg::LaneFinder> finder;
-  cv::Mat bgr;
-  guint settings_version = 0;
-};
-
-struct _GstVgLaneFinder {
-  GstVgAnalyzer parent;
-
-  LaneFinderSettings settings;  /* under the object lock */
-  guint settings_version;       /* bumped on each change: the finder is rebuilt */
-  LaneFinderState *state;
-};
+void
+gst_vg_lane_finder_set_masks_func (GstVgLaneFinder * self, GstVgLaneMasksFunc func)
+{
+  self->masks_func = func;
+}
 
 G_DEFINE_TYPE_WITH_CODE (GstVgLaneFinder, gst_vg_lane_finder, GST_TYPE_VG_ANALYZER,
     GST_DEBUG_CATEGORY_INIT (gst_vg_lane_finder_debug, "vglanefinder", 0,
@@ -281,6 +249,7 @@ gst_vg_lane_finder_set_info (GstVideoFilter * filter, GstCaps * in_caps, GstVide
   if (self->state) {
     self->state->finder = std::move (finder);
     self->state->settings_version = version;
+    ++self->state->generation;
   }
   return TRUE;
 }
@@ -317,6 +286,7 @@ gst_vg_lane_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     state.finder = make_finder (settings,
         {GST_VIDEO_FRAME_WIDTH (frame), GST_VIDEO_FRAME_HEIGHT (frame)}, error);
     state.settings_version = version;
+    ++state.generation;
     if (!state.finder) {
       GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS, ("%s: %s", GST_ELEMENT_NAME (self),
               error.c_str ()), (nullptr));
@@ -324,7 +294,19 @@ gst_vg_lane_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     }
   }
 
-  const auto lanes = state.finder->find (vgst::frame_bgr (frame, state.bgr));
+  std::optional < vg::Lanes > lanes;
+  if (self->masks_func) {
+    std::string error;
+    if (!self->masks_func (self, frame, *state.finder, state.generation, state.view_mask,
+            state.near_mask, error)) {
+      GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("%s: %s", GST_ELEMENT_NAME (self),
+              error.c_str ()), (nullptr));
+      return GST_FLOW_ERROR;
+    }
+    lanes = state.finder->find_in_masks (state.view_mask, state.near_mask);
+  } else {
+    lanes = state.finder->find (vgst::frame_bgr (frame, state.bgr));
+  }
   if (lanes) {
     VgLanes entry {};
     entry.parent = VG_ID_NONE;
@@ -442,4 +424,5 @@ gst_vg_lane_finder_init (GstVgLaneFinder * self)
   new (&self->settings) LaneFinderSettings ();
   self->settings_version = 0;
   self->state = nullptr;
+  self->masks_func = nullptr;
 }

@@ -23,6 +23,7 @@ plugin_init (GstPlugin * plugin)
   ok |= GST_ELEMENT_REGISTER (vgundistort, plugin);
 #ifdef VGUIDE_HAVE_CUDA
   ok |= GST_ELEMENT_REGISTER (vgcudabinarize, plugin);
+  ok |= GST_ELEMENT_REGISTER (vgcudalanefinder, plugin);
 #endif
   /* Last: its class looks the stages up by name. */
   ok |= GST_ELEMENT_REGISTER (vglandingdetector, plugin);

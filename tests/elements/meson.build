@@ -24,7 +24,7 @@ if vguide_cuda_sources.length() > 0
     executable('test_elements_cuda', 'test_cuda_elements.cpp', elements_test_common,
       include_directories : vision_headers,
       dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
-                      vgvision_dep, opencv_dep, gtest_dep, vgcuda_dep]),
+                      vgvision_dep, vgroad_dep, opencv_dep, gtest_dep, vgcuda_dep]),
     env : test_env, suite : ['elements', 'cuda'], timeout : 180, depends : vguide_plugin)
 endif
 

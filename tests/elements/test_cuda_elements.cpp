@@ -5,6 +5,7 @@
 #include "element_test.h"
 
 #include "cuda_binarize.h"
+#include "road/road.h"
 
 #include <gst/app/gstappsink.h>
 
@@ -146,4 +147,71 @@ TEST(LandingDetectorDevice, GpuAndCpuFindTheSamePads) {
   // The masks differ only where a pixel sits at the threshold: nearly every
   // frame gives the same detection to a quarter pixel.
   EXPECT_GE(same, int(0.98 * with_pad)) << same << " of " << with_pad;
+}
+
+// ---- vgcudalanefinder ------------------------------------------------------
+
+TEST(CudaLaneFinder, HasEveryVglanefinderPropertyWithItsDefault) {
+  GstElement* cpu = gst_element_factory_make("vglanefinder", nullptr);
+  GstElement* gpu = gst_element_factory_make("vgcudalanefinder", nullptr);
+  ASSERT_NE(gpu, nullptr) << "the plugin was built with CUDA: vgcudalanefinder must be registered";
+  guint n = 0;
+  GParamSpec** specs = g_object_class_list_properties(G_OBJECT_GET_CLASS(cpu), &n);
+  EXPECT_GT(n, 20u);
+  for (guint i = 0; i < n; ++i) {
+    GParamSpec* b = g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), specs[i]->name);
+    ASSERT_NE(b, nullptr) << specs[i]->name;
+    EXPECT_EQ(specs[i]->value_type, b->value_type) << specs[i]->name;
+    EXPECT_EQ(g_param_values_cmp(specs[i], g_param_spec_get_default_value(specs[i]), g_param_spec_get_default_value(b)),
+              0)
+        << specs[i]->name;
+  }
+  g_free(specs);
+  EXPECT_NE(g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), "device-id"), nullptr);
+  gst_object_unref(cpu);
+  gst_object_unref(gpu);
+}
+
+TEST(CudaLaneFinder, WithoutADeviceStartingFailsPointingToVglanefinder) {
+  if (have_device()) GTEST_SKIP() << "a CUDA device answers: the error path is not reachable here";
+  std::string error;
+  run_pipeline("videotestsrc num-buffers=2 ! video/x-raw,format=BGR,width=960,height=540 ! vgcudalanefinder ! "
+               "appsink name=out",
+               error);
+  EXPECT_NE(error.find("no CUDA"), std::string::npos) << error;
+  EXPECT_NE(error.find("use vglanefinder"), std::string::npos) << error;
+}
+
+TEST(CudaLaneFinder, GpuAndCpuFindTheSameLanes) {
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  vgroad::RoadScene scene;
+  scene.radius_m = -400;
+  scene.tree_shadows = true;
+  const char* props = " camera-height=1.3 camera-pitch=2 focal-length=900";
+  auto cpu = vgtest::harness((std::string("vglanefinder") + props).c_str());
+  auto gpu = vgtest::harness((std::string("vgcudalanefinder") + props).c_str());
+  for (auto* h : {cpu.get(), gpu.get()})
+    gst_harness_set_src_caps_str(h, vgtest::caps_for(GST_VIDEO_FORMAT_BGR, scene.size.width, scene.size.height).c_str());
+  for (int f = 0; f < 8; ++f) {
+    scene.travelled_m = 2.5 * f;
+    const cv::Mat road = vgroad::render_road(scene, 5, 30);
+    double offsets[2] = {0, 0};
+    guint counts[2] = {0, 0};
+    int k = 0;
+    for (auto* h : {cpu.get(), gpu.get()}) {
+      GstBuffer* in = gst_buffer_new_allocate(nullptr, road.total() * road.elemSize(), nullptr);
+      gst_buffer_fill(in, 0, road.data, road.total() * road.elemSize());
+      GST_BUFFER_PTS(in) = f * GST_SECOND / 30;
+      vgtest::BufferPtr out(gst_harness_push_and_pull(h, in));
+      ASSERT_TRUE(out);
+      const VgAnalysisMeta* meta = gst_buffer_get_vg_analysis_meta(out.get());
+      ASSERT_NE(meta, nullptr);
+      counts[k] = vg_analysis_meta_n_lanes(meta);
+      if (counts[k]) offsets[k] = vg_analysis_meta_get_lanes(meta, 0)->offset_m;
+      ++k;
+    }
+    EXPECT_EQ(counts[0], 1u) << "frame " << f;
+    EXPECT_EQ(counts[1], counts[0]) << "frame " << f;
+    EXPECT_EQ(offsets[1], offsets[0]) << "frame " << f;
+  }
 }

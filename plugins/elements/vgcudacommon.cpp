@@ -1,0 +1,51 @@
+#include "vgcudacommon.h"
+
+#include "vgcommon.h"
+
+#include <gst/cuda/gstcudaloader.h>
+#include <gst/cuda/gstcudautils.h>
+
+namespace vgst {
+
+bool
+cuda_start (GstElement * element, gint device_id, GstCudaContext ** context, const char *cpu_twin)
+{
+  if (!gst_cuda_load_library ()) {
+    GST_ELEMENT_ERROR (element, LIBRARY, INIT,
+        ("%s: no CUDA driver (libcuda could not be loaded): use %s", GST_ELEMENT_NAME (element),
+            cpu_twin), (nullptr));
+    return false;
+  }
+  if (!gst_cuda_ensure_element_context (element, device_id, context)) {
+    GST_ELEMENT_ERROR (element, LIBRARY, INIT,
+        ("%s: no CUDA device %d answers: use %s", GST_ELEMENT_NAME (element), device_id,
+            cpu_twin), (nullptr));
+    return false;
+  }
+  return true;
+}
+
+bool
+cuda_host_frame (GstVideoFrame * frame, bool luma_only, vg::cuda::HostFrame & out)
+{
+  const vg::FrameView view = frame_view (frame);
+  out.width = view.width;
+  out.height = view.height;
+  out.data = view.planes[0];
+  out.stride = view.strides[0];
+  switch (view.layout) {
+    case vg::PixelLayout::Gray8: out.layout = vg::cuda::FrameLayout::Gray8; return true;
+    case vg::PixelLayout::I420: case vg::PixelLayout::NV12:
+      out.layout = vg::cuda::FrameLayout::Gray8;  /* the luma plane */
+      return luma_only;
+    case vg::PixelLayout::RGB: out.layout = vg::cuda::FrameLayout::RGB; return true;
+    case vg::PixelLayout::BGR: out.layout = vg::cuda::FrameLayout::BGR; return true;
+    case vg::PixelLayout::RGBA: case vg::PixelLayout::RGBx:
+      out.layout = vg::cuda::FrameLayout::RGBA; return true;
+    case vg::PixelLayout::BGRA: case vg::PixelLayout::BGRx:
+      out.layout = vg::cuda::FrameLayout::BGRA; return true;
+  }
+  return false;
+}
+
+}  // namespace vgst
