@@ -13,9 +13,12 @@ else
 fi
 ninja -C "$build"
 # --verbose: a skip ("no CUDA device: skipped") shows here, so a run that checked nothing is plain.
-# The suite holds the grid tests, the kernels against vg::Binarizer, and the
-# elements (vgcudabinarize, vglandingdetector device=cuda against device=cpu).
+# The suite holds the grid tests, the kernels against vg::Binarizer and
+# vg::LaneFinder's masks, and the elements (vgcudabinarize, vglandingdetector
+# device=cuda against device=cpu, vgcudalanefinder against vglanefinder).
 meson test -C "$build" --suite cuda --print-errorlogs --verbose || status=$?
-# The benchmark: frames per second at 720p, 1080p and 4K, CPU beside GPU.
+# The benchmarks: CPU beside GPU, binarize at 720p, 1080p and 4K, lanes at
+# 540p, 720p and 1080p.
 "$build/tests/bench/bench-cuda-binarize" --reps 30
+"$build/tests/bench/bench-cuda-lanes" --reps 30
 exit ${status:-0}
