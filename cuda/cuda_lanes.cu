@@ -17,34 +17,77 @@ struct CudaLaneMasks::DeviceState {
 CudaLaneMasks::CudaLaneMasks() = default;
 CudaLaneMasks::~CudaLaneMasks() = default;
 
+bool CudaLaneMasks::ensure_state(const char* cpu_twin, std::string& error) {
+  if (state_) return true;
+  const std::string missing = device_missing();
+  if (!missing.empty()) {
+    error = "no CUDA device (" + missing + "): use " + cpu_twin;
+    return false;
+  }
+  auto state = std::make_unique<DeviceState>();
+  if (cudaError_t err = cudaStreamCreateWithFlags(&state->stream, cudaStreamNonBlocking); err != cudaSuccess) {
+    error = cuda_error("cudaStreamCreate", err);
+    return false;
+  }
+  cuda_ops::HsvTables hsv;
+  cuda_ops::make_hsv_tables(hsv);
+  cudaError_t err = state->hsv.reserve(sizeof(hsv));
+  if (err == cudaSuccess) err = cudaMemcpy(state->hsv.ptr, &hsv, sizeof(hsv), cudaMemcpyHostToDevice);
+  if (err != cudaSuccess) {
+    error = cuda_error("cudaMemcpy", err);
+    return false;
+  }
+  state_ = std::move(state);
+  return true;
+}
+
+bool CudaLaneMasks::frame_mask(const HostFrame& frame, const cuda_ops::LaneMaskParams& params, uint8_t* mask,
+                               int mask_stride, std::string& error) {
+  if (frame.width <= 0 || frame.height <= 0 || !frame.data) {
+    error = "empty frame";
+    return false;
+  }
+  if (!ensure_state("vgbinarize mode=lanes", error)) return false;
+  DeviceState& s = *state_;
+  const cuda_ops::PackedLayout layout = packed_layout(frame.layout);
+  const size_t row_bytes = static_cast<size_t>(frame.width) * layout.channels;
+  const size_t pixels = static_cast<size_t>(frame.width) * frame.height;
+  for (auto [buffer, bytes] : {std::pair{&s.frame, row_bytes * frame.height}, std::pair{&s.view_value, pixels},
+                               std::pair{&s.view_mask, pixels}})
+    if (cudaError_t err = buffer->reserve(bytes); err != cudaSuccess) {
+      error = cuda_error("cudaMalloc", err);
+      return false;
+    }
+  const cuda_ops::HsvTables* hsv = s.hsv.as<cuda_ops::HsvTables>();
+  cudaMemcpy2DAsync(s.frame.ptr, row_bytes, frame.data, frame.stride, row_bytes, frame.height, cudaMemcpyHostToDevice,
+                    s.stream);
+  cuda_kernels::launch_lane_colour(s.frame.as<uint8_t>(), layout, frame.width, frame.height, hsv->sdiv, hsv->hdiv,
+                                   params, s.view_value.as<uint8_t>(), s.view_mask.as<uint8_t>(), s.stream);
+  cuda_kernels::launch_lane_ridge_gradient(s.view_value.as<uint8_t>(), frame.width, frame.height, params, nullptr,
+                                           true, s.view_mask.as<uint8_t>(), s.stream);
+  cudaMemcpy2DAsync(mask, mask_stride, s.view_mask.ptr, frame.width, frame.width, frame.height,
+                    cudaMemcpyDeviceToHost, s.stream);
+  if (cudaError_t err = cudaStreamSynchronize(s.stream); err != cudaSuccess) {
+    error = cuda_error("lane mask kernels", err);
+    return false;
+  }
+  return true;
+}
+
 bool CudaLaneMasks::set_plan(const LanePlan& plan, std::string& error) {
   if (plan.view_width <= 0 || plan.view_height <= 0 || !plan.map1 || !plan.map2) {
     error = "lane plan without a view";
     return false;
   }
-  if (!state_) {
-    const std::string missing = device_missing();
-    if (!missing.empty()) {
-      error = "no CUDA device (" + missing + "): use vglanefinder";
-      return false;
-    }
-    auto state = std::make_unique<DeviceState>();
-    if (cudaError_t err = cudaStreamCreateWithFlags(&state->stream, cudaStreamNonBlocking); err != cudaSuccess) {
-      error = cuda_error("cudaStreamCreate", err);
-      return false;
-    }
-    state_ = std::move(state);
-  }
+  if (!ensure_state("vglanefinder", error)) return false;
   DeviceState& s = *state_;
   const size_t view_pixels = static_cast<size_t>(plan.view_width) * plan.view_height;
   const size_t near_pixels = static_cast<size_t>(plan.near_width) * plan.near_height;
   static int32_t table[cuda_ops::kRemapTableEntries];
   cuda_ops::make_bilinear_table(table);
-  cuda_ops::HsvTables hsv;
-  cuda_ops::make_hsv_tables(hsv);
   for (auto [buffer, bytes] : {std::pair{&s.map1, view_pixels * 2 * sizeof(int16_t)},
                                std::pair{&s.map2, view_pixels * sizeof(uint16_t)}, std::pair{&s.table, sizeof(table)},
-                               std::pair{&s.hsv, sizeof(hsv)}, std::pair{&s.region, near_pixels + 1}})
+                               std::pair{&s.region, near_pixels + 1}})
     if (cudaError_t err = buffer->reserve(bytes); err != cudaSuccess) {
       error = cuda_error("cudaMalloc", err);
       return false;
@@ -53,7 +96,6 @@ bool CudaLaneMasks::set_plan(const LanePlan& plan, std::string& error) {
   cudaError_t err = cudaMemcpy(s.map1.ptr, plan.map1, view_pixels * 2 * sizeof(int16_t), cudaMemcpyHostToDevice);
   if (err == cudaSuccess) err = cudaMemcpy(s.map2.ptr, plan.map2, view_pixels * sizeof(uint16_t), cudaMemcpyHostToDevice);
   if (err == cudaSuccess) err = cudaMemcpy(s.table.ptr, table, sizeof(table), cudaMemcpyHostToDevice);
-  if (err == cudaSuccess) err = cudaMemcpy(s.hsv.ptr, &hsv, sizeof(hsv), cudaMemcpyHostToDevice);
   if (err == cudaSuccess && near_pixels && plan.near_region)
     err = cudaMemcpy(s.region.ptr, plan.near_region, near_pixels, cudaMemcpyHostToDevice);
   if (err != cudaSuccess) {
@@ -103,7 +145,7 @@ bool CudaLaneMasks::run(const HostFrame& frame, uint8_t* view_mask, uint8_t* nea
   cuda_kernels::launch_lane_colour(s.view.as<uint8_t>(), dense, plan_.view_width, plan_.view_height, sdiv, hdiv,
                                    plan_.view_params, s.view_value.as<uint8_t>(), s.view_mask.as<uint8_t>(), s.stream);
   cuda_kernels::launch_lane_ridge_gradient(s.view_value.as<uint8_t>(), plan_.view_width, plan_.view_height,
-                                           plan_.view_params, nullptr, s.view_mask.as<uint8_t>(), s.stream);
+                                           plan_.view_params, nullptr, false, s.view_mask.as<uint8_t>(), s.stream);
   cudaMemcpyAsync(view_mask, s.view_mask.ptr, view_pixels, cudaMemcpyDeviceToHost, s.stream);
   if (near_pixels) {
     cuda_kernels::launch_lane_near(s.frame.as<uint8_t>(), static_cast<int>(row_bytes), channels, plan_.box_x,
@@ -113,7 +155,7 @@ bool CudaLaneMasks::run(const HostFrame& frame, uint8_t* view_mask, uint8_t* nea
                                      plan_.near_params, s.near_value.as<uint8_t>(), s.near_mask.as<uint8_t>(),
                                      s.stream);
     cuda_kernels::launch_lane_ridge_gradient(s.near_value.as<uint8_t>(), plan_.near_width, plan_.near_height,
-                                             plan_.near_params, s.region.as<uint8_t>(), s.near_mask.as<uint8_t>(),
+                                             plan_.near_params, s.region.as<uint8_t>(), false, s.near_mask.as<uint8_t>(),
                                              s.stream);
     cudaMemcpyAsync(near_mask, s.near_mask.ptr, near_pixels, cudaMemcpyDeviceToHost, s.stream);
   }

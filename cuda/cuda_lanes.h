@@ -50,7 +50,14 @@ class CudaLaneMasks {
   // first frame and reused. Never throws.
   bool run(const HostFrame& frame, uint8_t* view_mask, uint8_t* near_mask, std::string& error);
 
+  // vgbinarize mode=lanes on the GPU: the frame's own paint mask (no warp,
+  // no plan needed), 255 where any bit of vg::make_lane_mask is set, copied
+  // down into `mask` (frame.width x frame.height, rows `mask_stride` apart).
+  bool frame_mask(const HostFrame& frame, const cuda_ops::LaneMaskParams& params, uint8_t* mask, int mask_stride,
+                  std::string& error);
+
  private:
+  bool ensure_state(const char* cpu_twin, std::string& error);
   struct DeviceState;
   std::unique_ptr<DeviceState> state_;
   LanePlan plan_;  // sizes and parameters only (the pointers are not kept)

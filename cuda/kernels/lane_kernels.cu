@@ -41,14 +41,14 @@ __global__ void colour_kernel(const uint8_t* image, cuda_ops::PackedLayout layou
 }
 
 __global__ void ridge_gradient_kernel(const uint8_t* value, int width, int height, cuda_ops::LaneMaskParams params,
-                                      const uint8_t* region, uint8_t* mask) {
+                                      const uint8_t* region, bool binary, uint8_t* mask) {
   const long count = static_cast<long>(width) * height;
   VG_GRID_LOOP(i, count) {
     const int x = static_cast<int>(i % width), y = static_cast<int>(i / width);
     uint8_t bits = mask[i] | cuda_ops::ridge_bit(value + static_cast<long>(y) * width, x, width, params) |
                    cuda_ops::gradient_bit(value, width, width, height, x, y, params);
     if (region && !region[i]) bits = 0;
-    mask[i] = bits;
+    mask[i] = binary && bits ? 255 : bits;
   }
 }
 
@@ -76,9 +76,9 @@ void launch_lane_colour(const uint8_t* image, cuda_ops::PackedLayout layout, int
 }
 
 void launch_lane_ridge_gradient(const uint8_t* value, int width, int height, cuda_ops::LaneMaskParams params,
-                                const uint8_t* region, uint8_t* mask, cudaStream_t stream) {
-  ridge_gradient_kernel<<<grid_for(static_cast<long>(width) * height), kBlock, 0, stream>>>(value, width, height,
-                                                                                           params, region, mask);
+                                const uint8_t* region, bool binary, uint8_t* mask, cudaStream_t stream) {
+  ridge_gradient_kernel<<<grid_for(static_cast<long>(width) * height), kBlock, 0, stream>>>(
+      value, width, height, params, region, binary, mask);
 }
 
 }  // namespace vg::cuda_kernels

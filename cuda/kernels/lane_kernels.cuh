@@ -24,8 +24,9 @@ void launch_lane_colour(const uint8_t* image, cuda_ops::PackedLayout layout, int
                         uint8_t* mask, cudaStream_t stream);
 
 // The ridge and gradient bits from the V plane, or'ed into the mask; then
-// the mask kept inside `region` (255 inside; nullptr: everywhere).
+// the mask kept inside `region` (255 inside; nullptr: everywhere); `binary`:
+// any bit becomes 255 (vgbinarize mode=lanes's mask).
 void launch_lane_ridge_gradient(const uint8_t* value, int width, int height, cuda_ops::LaneMaskParams params,
-                                const uint8_t* region, uint8_t* mask, cudaStream_t stream);
+                                const uint8_t* region, bool binary, uint8_t* mask, cudaStream_t stream);
 
 }  // namespace vg::cuda_kernels

@@ -4,7 +4,9 @@
 // the element's own CUDA stream (cuda/cuda_binarize.h), in the GstCudaContext
 // shared through the "gst.cuda.context" GstContext (pushed and popped around
 // the work, never cudaSetDevice); only the level comes back, and the mask is
-// copied down once, into the meta, for the CPU stages after it.
+// copied down once, into the meta, for the CPU stages after it. mode=lanes
+// makes vgbinarize's lane-paint mask instead (cuda/cuda_lanes.h: HSV ranges,
+// ridge and gradient bits, 255 where any is set).
 //
 // Registered whenever the plugin was built with CUDA. Without a driver or a
 // device, starting it fails with a message that says so and points to
@@ -15,6 +17,8 @@
 #include "vgcudacommon.h"
 
 #include "cuda_binarize.h"
+#include "lane_plan.h"
+#include "vglanecommon.h"
 #include "vision/binarize.h"
 
 #include <gst/cuda/gstcudacontext.h>
@@ -39,6 +43,8 @@ enum {
   PROP_BINARIZE_LAST = PROP_BINARIZE_FIRST + vgst::kBinarizePropertyCount - 1,
   PROP_MODE,
   PROP_DEVICE_ID,
+  PROP_LANE_MASK_FIRST,  /* white-s-max .. gradient-min, as vgbinarize: vglanecommon.h */
+  PROP_LANE_MASK_LAST = PROP_LANE_MASK_FIRST + vgst::kLaneMaskPropertyCount - 1,
 };
 
 struct _GstVgCudaBinarize {
@@ -46,10 +52,12 @@ struct _GstVgCudaBinarize {
 
   vg::BinarizeParams settings;  /* under the object lock */
   GstVgBinarizeMode mode;
+  vg::LaneMaskOptions lane_mask;
   gint device_id;
 
   GstCudaContext *context;
   std::unique_ptr<vg::cuda::CudaBinarizer> *binarizer;  /* C++ state, on the heap */
+  vg::cuda::CudaLaneMasks *lanes;                       /* mode=lanes */
   vg::cuda::CudaBinarizeParams built_for;
 };
 
@@ -79,7 +87,8 @@ gst_vg_cuda_binarize_set_property (GObject * object, guint prop_id, const GValue
     case PROP_MODE: self->mode = GstVgBinarizeMode (g_value_get_enum (value)); break;
     case PROP_DEVICE_ID: self->device_id = g_value_get_int (value); break;
     default:
-      if (!vgst::set_binarize_property (self->settings, PROP_BINARIZE_FIRST, prop_id, value))
+      if (!vgst::set_binarize_property (self->settings, PROP_BINARIZE_FIRST, prop_id, value)
+          && !vgst::set_lane_mask_property (self->lane_mask, PROP_LANE_MASK_FIRST, prop_id, value))
         G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
   }
@@ -95,7 +104,8 @@ gst_vg_cuda_binarize_get_property (GObject * object, guint prop_id, GValue * val
     case PROP_MODE: g_value_set_enum (value, self->mode); break;
     case PROP_DEVICE_ID: g_value_set_int (value, self->device_id); break;
     default:
-      if (!vgst::get_binarize_property (self->settings, PROP_BINARIZE_FIRST, prop_id, value))
+      if (!vgst::get_binarize_property (self->settings, PROP_BINARIZE_FIRST, prop_id, value)
+          && !vgst::get_lane_mask_property (self->lane_mask, PROP_LANE_MASK_FIRST, prop_id, value))
         G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
   }
@@ -132,13 +142,7 @@ gst_vg_cuda_binarize_start (GstBaseTransform * trans)
   const gint device_id = self->device_id;
   GST_OBJECT_UNLOCK (self);
 
-  if (mode == GST_VG_BINARIZE_MODE_LANES) {
-    GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS,
-        ("%s: mode=lanes (the paint masks) is not on the GPU yet: use vgbinarize mode=lanes",
-            GST_ELEMENT_NAME (self)), (nullptr));
-    return FALSE;
-  }
-  if (method == vg::ThresholdMethod::Otsu3) {
+  if (mode == GST_VG_BINARIZE_MODE_LANDING && method == vg::ThresholdMethod::Otsu3) {
     GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS,
         ("%s: method=otsu3 is not on the GPU yet: use vgbinarize, or method=adaptive, otsu or fixed",
             GST_ELEMENT_NAME (self)), (nullptr));
@@ -148,6 +152,7 @@ gst_vg_cuda_binarize_start (GstBaseTransform * trans)
           "vgbinarize or vglandingdetector device=cpu"))
     return FALSE;
   self->binarizer = new std::unique_ptr<vg::cuda::CudaBinarizer> ();
+  self->lanes = new vg::cuda::CudaLaneMasks ();
   return TRUE;
 }
 
@@ -163,6 +168,15 @@ gst_vg_cuda_binarize_stop (GstBaseTransform * trans)
     }
     delete self->binarizer;
     self->binarizer = nullptr;
+  }
+  if (self->lanes) {
+    if (self->context && gst_cuda_context_push (self->context)) {
+      delete self->lanes;
+      gst_cuda_context_pop (nullptr);
+    } else {
+      delete self->lanes;
+    }
+    self->lanes = nullptr;
   }
   gst_clear_object (&self->context);
   return TRUE;
@@ -192,15 +206,24 @@ gst_vg_cuda_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame, V
   auto *self = GST_VG_CUDA_BINARIZE (analyzer);
   GST_OBJECT_LOCK (self);
   const vg::BinarizeParams settings = self->settings;
+  const GstVgBinarizeMode mode = self->mode;
+  const vg::LaneMaskOptions lane_mask = self->lane_mask;
   GST_OBJECT_UNLOCK (self);
-  if (settings.method == vg::ThresholdMethod::Otsu3) {
+  const bool lanes = mode == GST_VG_BINARIZE_MODE_LANES;
+  if (!lanes && settings.method == vg::ThresholdMethod::Otsu3) {
     GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS,
         ("%s: method=otsu3 is not on the GPU yet: use vgbinarize", GST_ELEMENT_NAME (self)), (nullptr));
     return GST_FLOW_ERROR;
   }
 
   vg::cuda::HostFrame host;
-  vgst::cuda_host_frame (frame, true, host);  /* every format the caps take */
+  cv::Mat bgr;
+  /* The landing mask reads the luma plane of I420/NV12 as it is; lane paint
+   * needs the colours, so those frames go up converted to BGR. */
+  if (!vgst::cuda_host_frame (frame, !lanes, host)) {
+    bgr = vgst::frame_bgr (frame, bgr);
+    host = {vg::cuda::FrameLayout::BGR, bgr.cols, bgr.rows, bgr.data, int (bgr.step)};
+  }
   const vg::FrameView view = vgst::frame_view (frame);
   const gsize size = gsize (view.width) * gsize (view.height);
   GstBuffer *mask = gst_buffer_new_allocate (nullptr, size, nullptr);
@@ -208,6 +231,12 @@ gst_vg_cuda_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame, V
   bool ok = gst_cuda_context_push (self->context);
   if (!ok) {
     error = "could not make the CUDA context current";
+  } else if (lanes) {
+    vgst::BufferMap map (mask, GST_MAP_WRITE);
+    ok = map.ok () && self->lanes->frame_mask (host, vg::cuda::lane_mask_params (lane_mask), map.data (),
+        view.width, error);
+    if (!map.ok ()) error = "could not map the mask";
+    gst_cuda_context_pop (nullptr);
   } else {
     const vg::cuda::CudaBinarizeParams wanted = cuda_params_of (settings);
     if (!*self->binarizer || !same_params (wanted, self->built_for)) {
@@ -231,7 +260,8 @@ gst_vg_cuda_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame, V
     GST_WARNING_OBJECT (self, "the frame has a mask already (two binarize stages?): kept it");
   gst_buffer_unref (mask);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_BINARIZE);
-  GST_LOG_OBJECT (self, "level %d", (*self->binarizer)->threshold ());
+  if (!lanes)
+    GST_LOG_OBJECT (self, "level %d", (*self->binarizer)->threshold ());
   return GST_FLOW_OK;
 }
 
@@ -250,9 +280,9 @@ gst_vg_cuda_binarize_class_init (GstVgCudaBinarizeClass * klass)
   vgst::install_binarize_properties (gobject_class, PROP_BINARIZE_FIRST, 31, " (otsu3 is not on the GPU yet)");
   g_object_class_install_property (gobject_class, PROP_MODE,
       vgst::param_enum ("mode", "Mode",
-          "What the mask is of: landing-pattern ink (the only mode on the GPU yet; lanes is an "
-          "error at start: use vgbinarize mode=lanes)",
-          GST_TYPE_VG_BINARIZE_MODE, GST_VG_BINARIZE_MODE_LANDING));
+          "What the mask is of: landing-pattern ink, or lane paint (the HSV ranges below), as "
+          "vgbinarize", GST_TYPE_VG_BINARIZE_MODE, GST_VG_BINARIZE_MODE_LANDING));
+  vgst::install_lane_mask_properties (gobject_class, PROP_LANE_MASK_FIRST, "mode=lanes: ");
   g_object_class_install_property (gobject_class, PROP_DEVICE_ID,
       vgst::param_int ("device-id", "Device id",
           "The CUDA device to use (-1 = the first, or the one a shared gst.cuda.context names)",
@@ -275,6 +305,8 @@ gst_vg_cuda_binarize_init (GstVgCudaBinarize * self)
 {
   self->settings = kDefaults;
   self->mode = GST_VG_BINARIZE_MODE_LANDING;
+  self->lane_mask = vg::LaneMaskOptions ();
+  self->lanes = nullptr;
   self->device_id = -1;
   self->context = nullptr;
   self->binarizer = nullptr;

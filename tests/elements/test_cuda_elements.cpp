@@ -1,5 +1,6 @@
 // The CUDA elements (built when the plugin has CUDA): vgcudabinarize is a
-// drop-in for vgbinarize, and vglandingdetector's `device` property. Without
+// drop-in for vgbinarize (both modes), vgcudalanefinder for vglanefinder, and
+// vglandingdetector's `device` property. Without
 // a CUDA device the tests check the clear errors and the CPU fallback, and the
 // GPU comparisons skip with a message; with one they compare the detections.
 #include "element_test.h"
@@ -79,24 +80,6 @@ std::string clip_into(const std::string& detector) {
 
 }  // namespace
 
-TEST(CudaBinarize, HasVgbinarizesLandingPropertiesWithTheirDefaults) {
-  GstElement* cpu = gst_element_factory_make("vgbinarize", nullptr);
-  GstElement* gpu = gst_element_factory_make("vgcudabinarize", nullptr);
-  ASSERT_NE(gpu, nullptr) << "the plugin was built with CUDA: vgcudabinarize must be registered";
-  for (const char* name : {"blur-size", "blur-sigma", "method", "threshold", "adaptive-block", "adaptive-c",
-                           "adaptive-noise-factor", "invert", "mode"}) {
-    GParamSpec* a = g_object_class_find_property(G_OBJECT_GET_CLASS(cpu), name);
-    GParamSpec* b = g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), name);
-    ASSERT_NE(a, nullptr) << name;
-    ASSERT_NE(b, nullptr) << name;
-    EXPECT_EQ(a->value_type, b->value_type) << name;
-    EXPECT_EQ(g_param_values_cmp(a, g_param_spec_get_default_value(a), g_param_spec_get_default_value(b)), 0)
-        << name;
-  }
-  gst_object_unref(cpu);
-  gst_object_unref(gpu);
-}
-
 TEST(CudaBinarize, WithoutADeviceStartingFailsPointingToTheCpuElement) {
   if (have_device()) GTEST_SKIP() << "a CUDA device answers: the error path is not reachable here";
   std::string error;
@@ -105,10 +88,62 @@ TEST(CudaBinarize, WithoutADeviceStartingFailsPointingToTheCpuElement) {
   EXPECT_NE(error.find("use vgbinarize"), std::string::npos) << error;
 }
 
-TEST(CudaBinarize, LanesModeIsAnErrorNamingTheCpuElement) {
+TEST(CudaBinarize, HasEveryVgbinarizePropertyWithItsDefaultLaneModeIncluded) {
+  GstElement* cpu = gst_element_factory_make("vgbinarize", nullptr);
+  GstElement* gpu = gst_element_factory_make("vgcudabinarize", nullptr);
+  guint n = 0;
+  GParamSpec** specs = g_object_class_list_properties(G_OBJECT_GET_CLASS(cpu), &n);
+  int lane_properties = 0;
+  for (guint i = 0; i < n; ++i) {
+    GParamSpec* b = g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), specs[i]->name);
+    ASSERT_NE(b, nullptr) << specs[i]->name;
+    EXPECT_EQ(specs[i]->value_type, b->value_type) << specs[i]->name;
+    // The GPU's widest blur is 31 px (vgbinarize's range is wider); the defaults agree.
+    EXPECT_EQ(g_param_values_cmp(specs[i], g_param_spec_get_default_value(specs[i]), g_param_spec_get_default_value(b)),
+              0)
+        << specs[i]->name;
+    lane_properties += g_str_has_prefix(specs[i]->name, "white-") || g_str_has_prefix(specs[i]->name, "yellow-");
+  }
+  g_free(specs);
+  EXPECT_GE(lane_properties, 6);
+  gst_object_unref(cpu);
+  gst_object_unref(gpu);
+}
+
+TEST(CudaBinarize, LanesModeWithoutADeviceFailsPointingToTheCpuElement) {
+  if (have_device()) GTEST_SKIP() << "a CUDA device answers: see LanesModeGivesVgbinarizesMask";
   std::string error;
   run_pipeline("videotestsrc num-buffers=2 ! vgcudabinarize mode=lanes ! appsink name=out", error);
-  EXPECT_NE(error.find("use vgbinarize mode=lanes"), std::string::npos) << error;
+  EXPECT_NE(error.find("no CUDA"), std::string::npos) << error;
+  EXPECT_NE(error.find("use vgbinarize"), std::string::npos) << error;
+}
+
+TEST(CudaBinarize, LanesModeGivesVgbinarizesMask) {
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  vgroad::RoadScene scene;
+  scene.tree_shadows = true;
+  const cv::Mat road = vgroad::render_road(scene, 5, 30);
+  cv::Mat masks[2];
+  int k = 0;
+  for (const char* description : {"vgbinarize mode=lanes gradient-min=60", "vgcudabinarize mode=lanes gradient-min=60"}) {
+    auto h = vgtest::harness(description);
+    gst_harness_set_src_caps_str(h.get(), vgtest::caps_for(GST_VIDEO_FORMAT_BGR, road.cols, road.rows).c_str());
+    GstBuffer* in = gst_buffer_new_allocate(nullptr, road.total() * road.elemSize(), nullptr);
+    gst_buffer_fill(in, 0, road.data, road.total() * road.elemSize());
+    vgtest::BufferPtr out(gst_harness_push_and_pull(h.get(), in));
+    ASSERT_TRUE(out);
+    const VgAnalysisMeta* meta = gst_buffer_get_vg_analysis_meta(out.get());
+    ASSERT_NE(meta, nullptr);
+    GstBuffer* mask = nullptr;
+    gint w = 0, h_px = 0, stride = 0;
+    ASSERT_TRUE(vg_analysis_meta_get_mask(meta, &mask, &w, &h_px, &stride, nullptr, nullptr));
+    GstMapInfo map;
+    ASSERT_TRUE(gst_buffer_map(mask, &map, GST_MAP_READ));
+    masks[k++] = cv::Mat(h_px, w, CV_8U, map.data, size_t(stride)).clone();
+    gst_buffer_unmap(mask, &map);
+  }
+  EXPECT_GT(cv::countNonZero(masks[0]), 1000);
+  EXPECT_EQ(cv::countNonZero(masks[0] != masks[1]), 0);
 }
 
 TEST(LandingDetectorDevice, CudaWithoutADeviceIsAnErrorAndAutoRunsOnTheCpu) {
