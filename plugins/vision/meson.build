@@ -5,6 +5,7 @@ vgvision_sources = files(
   'binarize.cpp',
   'ellipse_finder.cpp',
   'segment_finder.cpp',
+  'edges.cpp',
   'line_joiner.cpp',
   'pattern_matcher.cpp',
   'figure_template.cpp',

@@ -1,5 +1,6 @@
 #include "segment_finder.h"
 
+#include "edges.h"
 #include "geometry.h"
 
 #include <opencv2/imgproc.hpp>
@@ -239,7 +240,7 @@ std::vector<Segment> SegmentFinder::in_frame(const cv::Mat& gray) const {
   const double scale = 1.0 / std::max(1, factor);
   cv::Mat small, dx, dy, edges;
   if (scale < 1.0)
-    cv::resize(gray, small, {}, scale, scale, cv::INTER_AREA);
+    downscale_area(gray, factor, small);
   else
     small = gray;
   cv::GaussianBlur(small, small, {5, 5}, 0);

@@ -8,6 +8,10 @@ test('media', executable('test_media', 'test_media.cpp', dependencies : [vgmedia
 test('vision', executable('test_vision', 'test_vision.cpp', dependencies : [vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'unit', env : test_env, timeout : 120)
 
+# edges: the segment finder's area downscale against OpenCV's
+test('edges', executable('test_edges', 'test_edges.cpp', dependencies : [vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'unit', env : test_env, timeout : 60)
+
 # small rings: far pads found in the fine mask's enclosed pockets
 test('small-rings', executable('test_small_rings', 'test_small_rings.cpp', dependencies : [vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'unit', env : test_env, timeout : 120)
