@@ -37,6 +37,8 @@ enum {
   PROP_MIN_CONTRAST,
   PROP_FAR_RING_RADIUS,
   PROP_MIN_CORRELATION,
+  PROP_MIN_RELATIVE_CORRELATION,
+  PROP_MIN_CORRELATION_MARGIN,
 };
 
 struct _GstVgPatternMatcher {
@@ -96,6 +98,12 @@ gst_vg_pattern_matcher_set_property (GObject * object, guint prop_id,
     case PROP_MIN_CORRELATION:
       self->settings.min_correlation = g_value_get_float (value);
       break;
+    case PROP_MIN_RELATIVE_CORRELATION:
+      self->settings.min_relative_correlation = g_value_get_float (value);
+      break;
+    case PROP_MIN_CORRELATION_MARGIN:
+      self->settings.min_correlation_margin = g_value_get_float (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -131,6 +139,12 @@ gst_vg_pattern_matcher_get_property (GObject * object, guint prop_id, GValue * v
       break;
     case PROP_MIN_CORRELATION:
       g_value_set_float (value, self->settings.min_correlation);
+      break;
+    case PROP_MIN_RELATIVE_CORRELATION:
+      g_value_set_float (value, self->settings.min_relative_correlation);
+      break;
+    case PROP_MIN_CORRELATION_MARGIN:
+      g_value_set_float (value, self->settings.min_correlation_margin);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -255,6 +269,16 @@ gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
       vgst::param_float ("min-correlation", "Minimum correlation",
           "A far ring's figure must match the drawing with at least this normalised "
           "cross-correlation", -1.f, 1.f, kDefaults.min_correlation));
+  g_object_class_install_property (gobject_class, PROP_MIN_RELATIVE_CORRELATION,
+      vgst::param_float ("min-relative-correlation", "Minimum relative correlation",
+          "...or at least this, when both patterns are searched and the other figure "
+          "correlates worse by min-correlation-margin (blur, noise and JPEG lower both "
+          "scores; the right figure stays ahead); 0 = min-correlation alone", 0.f, 1.f,
+          kDefaults.min_relative_correlation));
+  g_object_class_install_property (gobject_class, PROP_MIN_CORRELATION_MARGIN,
+      vgst::param_float ("min-correlation-margin", "Minimum correlation margin",
+          "How much better than the other figure a far ring's figure must correlate to "
+          "be accepted under min-correlation", 0.f, 2.f, kDefaults.min_correlation_margin));
   gst_element_class_set_static_metadata (element_class, "vguide pattern matcher",
       "Filter/Analyzer/Video",
       "Landing stage 5: finds the cross and triangles patterns and their heading",

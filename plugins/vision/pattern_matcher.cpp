@@ -506,7 +506,15 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
       // is compared with the drawing; at this size the ring's centre is the
       // pattern's to a fraction of a pixel (perspective shifts it by r^2/f).
       const auto m = match_figure(gray, ellipses[e], params_.cross, params_.triangles, params_.min_contrast);
-      if (m && m->correlation >= params_.min_correlation) {
+      bool accepted = m && m->correlation >= params_.min_correlation;
+      if (m && !accepted && params_.cross && params_.triangles && params_.min_relative_correlation > 0.f &&
+          m->correlation >= params_.min_relative_correlation) {
+        // The other figure's best, for the margin.
+        const auto other = match_figure(gray, ellipses[e], m->pattern == Pattern::Triangles,
+                                        m->pattern == Pattern::Cross, params_.min_contrast);
+        accepted = other && m->correlation - other->correlation >= params_.min_correlation_margin;
+      }
+      if (accepted) {
         Detection d;
         d.pattern = m->pattern;
         d.center = ellipses[e].center;

@@ -18,6 +18,11 @@ struct MatchParams {
   float min_contrast = 40.f;       // grey levels between the figure's ink and the paper around it
   float far_ring_radius = 40.f;    // px: below it, a ring's figure is also compared with the drawing
   float min_correlation = 0.7f;    // for that comparison (normalised cross-correlation)
+  // ...or at least this, when both figures are searched and the other one
+  // correlates worse by at least min_correlation_margin: blur, noise and JPEG
+  // lower both figures' scores, the right one stays far ahead (0 = off).
+  float min_relative_correlation = 0.4f;
+  float min_correlation_margin = 0.3f;
 };
 
 class PatternMatcher {

@@ -164,3 +164,36 @@ TEST(SmallRings, NoPadNoRing) {
     EXPECT_TRUE(r.detections.empty()) << "seed " << seed;
   }
 }
+
+TEST(SmallRings, BlurredFarTrianglesWinByTheirMarginOverTheCross) {
+  // Blur lowers a far figure's correlation with the sharp drawing below
+  // min-correlation; the triangles still beat the cross by far.
+  LandingParams strict;
+  strict.match.min_relative_correlation = 0.f;
+  const LandingDetector detector, strict_detector(strict);
+  int found_default = 0, found_strict = 0;
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    media::SceneParams p;
+    p.pattern = Pattern::Triangles;
+    p.diameter_px = 18.f;
+    p.center = {200.f + 20.f * float(seed), 240.f};
+    p.rotation_deg = 45.f * float(seed);
+    p.tilt_deg = 15.f;
+    p.blur_sigma = 1.2f;
+    p.background = media::Background::Asphalt;
+    p.seed = seed;
+    const media::Scene scene = media::render_scene(p);
+    LandingResult a, b;
+    detector.run(gray_of(scene), a);
+    strict_detector.run(gray_of(scene), b);
+    float heading_error = 180.f;
+    if (found(a.detections, scene.truth, &heading_error)) {
+      ++found_default;
+      EXPECT_LT(heading_error, 10.f) << "seed " << seed;
+    }
+    found_strict += found(b.detections, scene.truth);
+    EXPECT_LE(a.detections.size(), 1u) << "seed " << seed;
+  }
+  EXPECT_GE(found_default, 7);
+  EXPECT_LT(found_strict, found_default);
+}
