@@ -231,22 +231,23 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
   return segments;
 }
 
-std::vector<Segment> SegmentFinder::in_frame(const cv::Mat& gray) const {
-  CV_Assert(gray.type() == CV_8UC1);
-  const int longest = std::max(gray.cols, gray.rows);
-  // A whole factor: INTER_AREA is a plain block average then, several times
+int SegmentFinder::frame_factor(cv::Size frame) const {
+  // A whole factor: an area average is a plain block mean then, several times
   // cheaper than at a fractional scale.
-  const int factor = (longest + params_.frame_max_side - 1) / params_.frame_max_side;
-  const double scale = 1.0 / std::max(1, factor);
-  cv::Mat small, dx, dy, edges;
-  if (scale < 1.0)
-    downscale_area(gray, factor, small);
-  else
-    small = gray;
-  cv::GaussianBlur(small, small, {5, 5}, 0);
-  cv::Sobel(small, dx, CV_16S, 1, 0, 3);
-  cv::Sobel(small, dy, CV_16S, 0, 1, 3);
-  double low = params_.canny_low, high = params_.canny_high;
+  const int longest = std::max(frame.width, frame.height);
+  return std::max(1, (longest + params_.frame_max_side - 1) / params_.frame_max_side);
+}
+
+cv::Mat SegmentFinder::frame_region(cv::Size edges_size) const {
+  if (region_.empty()) return {};
+  cv::Mat inside = cv::Mat::zeros(edges_size, CV_8U);
+  cv::fillPoly(inside, std::vector<std::vector<cv::Point>>{region_pixels(region_, edges_size)}, cv::Scalar(255));
+  return inside;
+}
+
+void SegmentFinder::frame_thresholds(const cv::Mat& dx, const cv::Mat& dy, double& low, double& high) const {
+  low = params_.canny_low;
+  high = params_.canny_high;
   if (low <= 0 || high <= 0) {
     auto_canny(dx, dy, cv::Mat(), low, high);
     // A close-range figure is ink on paper: its edges are far stronger than a
@@ -254,13 +255,39 @@ std::vector<Segment> SegmentFinder::in_frame(const cv::Mat& gray) const {
     high = std::max(high, double(params_.frame_min_edge));
     low = 0.4 * high;
   }
-  cv::Canny(dx, dy, edges, low, high, false);
-  if (!region_.empty()) {
-    cv::Mat inside = cv::Mat::zeros(edges.size(), CV_8U);
-    cv::fillPoly(inside, std::vector<std::vector<cv::Point>>{region_pixels(region_, edges.size())}, cv::Scalar(255));
-    edges &= inside;
-  }
-  const double unit = 0.5 * std::min(small.cols, small.rows);
+}
+
+SegmentFinder::FrameEdges SegmentFinder::frame_edges(const cv::Mat& gray) const {
+  CV_Assert(gray.type() == CV_8UC1);
+  FrameEdges out;
+  out.factor = frame_factor(gray.size());
+  cv::Mat small;
+  if (out.factor > 1)
+    downscale_area(gray, out.factor, small);
+  else
+    small = gray.clone();
+  cv::GaussianBlur(small, small, {5, 5}, 0);
+  cv::Sobel(small, out.dx, CV_16S, 1, 0, 3);
+  cv::Sobel(small, out.dy, CV_16S, 0, 1, 3);
+  double low, high;
+  frame_thresholds(out.dx, out.dy, low, high);
+  cv::Canny(out.dx, out.dy, out.edges, low, high, false);
+  if (const cv::Mat inside = frame_region(out.edges.size()); !inside.empty()) out.edges &= inside;
+  return out;
+}
+
+std::vector<Segment> SegmentFinder::in_frame(const cv::Mat& gray) const {
+  FrameEdges edges = frame_edges(gray);
+  return segments_from_edges(edges);
+}
+
+std::vector<Segment> SegmentFinder::segments_from_edges(FrameEdges& frame) const {
+  const cv::Mat& dx = frame.dx;
+  const cv::Mat& dy = frame.dy;
+  cv::Mat& edges = frame.edges;
+  const cv::Size small = edges.size();
+  const double scale = 1.0 / frame.factor;
+  const double unit = 0.5 * std::min(small.width, small.height);
   std::vector<cv::Vec4i> lines;
   // One degree here: a close-range figure's few long sides must each come out.
   hough(edges, params_.hough_threshold * 3, 1.0, params_.min_length * unit, params_.max_gap * unit, false, lines);

@@ -60,8 +60,27 @@ class SegmentFinder {
   const RegionPolygon& region() const { return region_; }
   // Segments inside each ellipse, tagged with the ellipse's index.
   std::vector<Segment> in_ellipses(const cv::Mat& gray, const std::vector<Ellipse>& ellipses) const;
-  // Segments over the whole frame, tagged kFrameRegion.
+  // Segments over the whole frame, tagged kFrameRegion: frame_edges, then
+  // segments_from_edges.
   std::vector<Segment> in_frame(const cv::Mat& gray) const;
+
+  // The frame search's per-pixel work, which another device may do instead:
+  // the frame scaled down by a whole factor (to frame_max_side), a 5x5
+  // Gaussian, Sobel gradients, Canny (thresholds from the gradients unless
+  // set) and the region of interest.
+  struct FrameEdges {
+    int factor = 1;     // the frame is `factor` times the edges' size
+    cv::Mat dx, dy;     // CV_16S Sobel gradients of the blurred, scaled frame
+    cv::Mat edges;      // CV_8U, 255 = edge, inside the region
+  };
+  int frame_factor(cv::Size frame) const;
+  // The region of interest at the edges' size (CV_8U, 255 inside); empty: none.
+  cv::Mat frame_region(cv::Size edges_size) const;
+  // Canny's thresholds for these gradients, as the frame search picks them.
+  void frame_thresholds(const cv::Mat& dx, const cv::Mat& dy, double& low, double& high) const;
+  FrameEdges frame_edges(const cv::Mat& gray) const;
+  // Hough on the edges, each segment refined on the gradients, in frame pixels.
+  std::vector<Segment> segments_from_edges(FrameEdges& edges) const;
 
  private:
   SegmentParams params_;
