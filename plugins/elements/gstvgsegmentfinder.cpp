@@ -1,7 +1,7 @@
 // vgsegmentfinder: stage 3. Straight edge segments inside each ring, over the
 // whole frame, or over the frame when the rings give nothing.
 #include "elements.h"
-#include "gstvganalyzer.h"
+#include "gstvgsegmentfinder.h"
 #include "vgcommon.h"
 
 #include "vision/landing_detector.h"
@@ -12,10 +12,6 @@
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_segment_finder_debug);
 #define GST_CAT_DEFAULT gst_vg_segment_finder_debug
-
-#define GST_TYPE_VG_SEGMENT_FINDER (gst_vg_segment_finder_get_type ())
-G_DECLARE_FINAL_TYPE (GstVgSegmentFinder, gst_vg_segment_finder, GST, VG_SEGMENT_FINDER,
-    GstVgAnalyzer)
 
 static constexpr vg::SegmentParams kDefaults{};
 #define DEFAULT_SCOPE kDefaults.scope
@@ -53,26 +49,11 @@ enum {
   PROP_ROI_TOP,
 };
 
-/* The region of interest: a polygon (roi), else a trapezoid towards a
- * vanishing point when vanishing-point-x is set, else the whole frame. */
-struct RegionSettings {
-  std::string text;          /* the roi property as given */
-  vg::RegionPolygon polygon; /* parsed from it */
-  float vp_x = -1.f, vp_y = 0.6f, bottom_width = 1.f, top = 0.9f;
-
-  vg::RegionPolygon region () const {
-    if (!polygon.empty ()) return polygon;
-    if (vp_x >= 0.f) return vg::road_trapezoid ({vp_x, vp_y}, bottom_width, top);
-    return {};
-  }
-};
-
-struct _GstVgSegmentFinder {
-  GstVgAnalyzer parent;
-
-  vg::SegmentParams settings;  /* under the object lock */
-  RegionSettings *region;      /* under the object lock; C++ state, so on the heap */
-};
+void
+gst_vg_segment_finder_set_frame_edges_func (GstVgSegmentFinder * self, GstVgFrameEdgesFunc func)
+{
+  self->frame_edges_func = func;
+}
 
 G_DEFINE_TYPE_WITH_CODE (GstVgSegmentFinder, gst_vg_segment_finder, GST_TYPE_VG_ANALYZER,
     GST_DEBUG_CATEGORY_INIT (gst_vg_segment_finder_debug, "vgsegmentfinder", 0,
@@ -289,9 +270,19 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   std::vector<vg::Segment> segments;
+  /* The frame search: here, or its per-pixel part on another device. */
+  std::string frame_error;
+  vg::FrameSearch frame_search;
+  if (self->frame_edges_func)
+    frame_search = [&] (const cv::Mat & g) {
+      vg::SegmentFinder::FrameEdges edges;
+      if (!frame_error.empty () || !self->frame_edges_func (self, finder, g, edges, frame_error))
+        return std::vector < vg::Segment > ();
+      return finder.segments_from_edges (edges);
+    };
   switch (scope) {
     case vg::SegmentScope::Frame:
-      segments = finder.in_frame (gray);
+      segments = frame_search ? frame_search (gray) : finder.in_frame (gray);
       break;
     case vg::SegmentScope::Ellipses:
       segments = finder.in_ellipses (gray, upstream.ellipses);
@@ -311,9 +302,14 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         if (!matcher.run (joined.lines, joined.intersections, upstream.ellipses, gray).empty ())
           break;
       }
-      segments = vg::find_segments (finder, joiner, matcher, gray, upstream.ellipses);
+      segments = vg::find_segments (finder, joiner, matcher, gray, upstream.ellipses, frame_search);
       break;
     }
+  }
+  if (!frame_error.empty ()) {
+    GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("%s: %s", GST_ELEMENT_NAME (self),
+            frame_error.c_str ()), (nullptr));
+    return GST_FLOW_ERROR;
   }
   vgst::add_segments (meta, upstream, segments);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_SEGMENTS);
@@ -442,6 +438,7 @@ gst_vg_segment_finder_init (GstVgSegmentFinder * self)
 {
   self->settings = kDefaults;
   self->region = new RegionSettings ();
+  self->frame_edges_func = nullptr;
 }
 
 static void

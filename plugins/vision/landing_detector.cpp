@@ -4,16 +4,17 @@ namespace vg {
 
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
                                    const PatternMatcher& matcher, const cv::Mat& gray,
-                                   const std::vector<Ellipse>& ellipses) {
+                                   const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search) {
   const SegmentScope scope = finder.params().scope;
-  if (scope == SegmentScope::Frame) return finder.in_frame(gray);
+  auto in_frame = [&] { return frame_search ? frame_search(gray) : finder.in_frame(gray); };
+  if (scope == SegmentScope::Frame) return in_frame();
   std::vector<Segment> segments = finder.in_ellipses(gray, ellipses);
   if (scope == SegmentScope::Ellipses) return segments;
   if (!ellipses.empty()) {
     const JoinResult joined = joiner.run(segments, ellipses, gray);
     if (!matcher.run(joined.lines, joined.intersections, ellipses, gray).empty()) return segments;
   }
-  std::vector<Segment> frame = finder.in_frame(gray);
+  std::vector<Segment> frame = in_frame();
   segments.insert(segments.end(), frame.begin(), frame.end());
   return segments;
 }

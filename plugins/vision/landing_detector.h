@@ -8,14 +8,18 @@
 #include "pattern_matcher.h"
 #include "segment_finder.h"
 
+#include <functional>
+
 namespace vg {
 
 // Segments for the finder's scope. With EllipsesThenFrame the whole frame is
 // searched too when there is no ellipse, or when the ellipses' segments match
 // no pattern (that needs the joiner and the matcher, which are cheap).
+// `frame_search`, when given, stands in for finder.in_frame (another device's edges).
+using FrameSearch = std::function<std::vector<Segment>(const cv::Mat& gray)>;
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
                                    const PatternMatcher& matcher, const cv::Mat& gray,
-                                   const std::vector<Ellipse>& ellipses);
+                                   const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search = {});
 
 struct LandingParams {
   BinarizeParams binarize;

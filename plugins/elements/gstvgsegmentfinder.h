@@ -1,0 +1,49 @@
+/* vgsegmentfinder's type, for its CUDA twin (gstvgcudasegmentfinder.cpp),
+ * which derives from it: the same properties and meta, with the frame
+ * search's per-pixel work (downscale, blur, Sobel, Canny, the region of
+ * interest) made by a hook. */
+#pragma once
+
+#include "gstvganalyzer.h"
+
+#include "vision/segment_finder.h"
+
+#include <string>
+
+G_BEGIN_DECLS
+
+#define GST_TYPE_VG_SEGMENT_FINDER (gst_vg_segment_finder_get_type ())
+G_DECLARE_FINAL_TYPE (GstVgSegmentFinder, gst_vg_segment_finder, GST, VG_SEGMENT_FINDER,
+    GstVgAnalyzer)
+
+/* Makes finder.frame_edges (gray) elsewhere. False with `error` set: the
+ * frame fails with it. */
+typedef gboolean (*GstVgFrameEdgesFunc) (GstVgSegmentFinder * self, const vg::SegmentFinder & finder,
+    const cv::Mat & gray, vg::SegmentFinder::FrameEdges & edges, std::string & error);
+
+/* The region of interest: a polygon (roi), else a trapezoid towards a
+ * vanishing point when vanishing-point-x is set, else the whole frame. */
+struct RegionSettings {
+  std::string text;          /* the roi property as given */
+  vg::RegionPolygon polygon; /* parsed from it */
+  float vp_x = -1.f, vp_y = 0.6f, bottom_width = 1.f, top = 0.9f;
+
+  vg::RegionPolygon region () const {
+    if (!polygon.empty ()) return polygon;
+    if (vp_x >= 0.f) return vg::road_trapezoid ({vp_x, vp_y}, bottom_width, top);
+    return {};
+  }
+};
+
+struct _GstVgSegmentFinder {
+  GstVgAnalyzer parent;
+
+  vg::SegmentParams settings;  /* under the object lock */
+  RegionSettings *region;      /* under the object lock; C++ state, so on the heap */
+  GstVgFrameEdgesFunc frame_edges_func;  /* NULL: the CPU */
+};
+
+/* Set by a subclass's instance init; NULL: the CPU (SegmentFinder::in_frame). */
+void gst_vg_segment_finder_set_frame_edges_func (GstVgSegmentFinder * self, GstVgFrameEdgesFunc func);
+
+G_END_DECLS
