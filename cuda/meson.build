@@ -19,6 +19,8 @@ if add_languages('cuda', required : cuda_opt, native : false)
     vgcuda_lib = static_library('vgcuda',
       'cuda_binarize.cu',
       'cuda_lanes.cu',
+      'cuda_edges.cu',
+      'kernels/edge_kernels.cu',
       'kernels/binarize_kernels.cu',
       'kernels/label_kernels.cu',
       'kernels/lane_kernels.cu',

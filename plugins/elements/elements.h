@@ -20,6 +20,7 @@ GST_ELEMENT_REGISTER_DECLARE (vgundistort);
 #ifdef VGUIDE_HAVE_CUDA
 GST_ELEMENT_REGISTER_DECLARE (vgcudabinarize);
 GST_ELEMENT_REGISTER_DECLARE (vgcudalanefinder);
+GST_ELEMENT_REGISTER_DECLARE (vgcudasegmentfinder);
 #endif
 
 /* Enum and flags types the elements share (the bin proxies them). */

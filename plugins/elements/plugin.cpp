@@ -24,6 +24,7 @@ plugin_init (GstPlugin * plugin)
 #ifdef VGUIDE_HAVE_CUDA
   ok |= GST_ELEMENT_REGISTER (vgcudabinarize, plugin);
   ok |= GST_ELEMENT_REGISTER (vgcudalanefinder, plugin);
+  ok |= GST_ELEMENT_REGISTER (vgcudasegmentfinder, plugin);
 #endif
   /* Last: its class looks the stages up by name. */
   ok |= GST_ELEMENT_REGISTER (vglandingdetector, plugin);

@@ -250,3 +250,54 @@ TEST(CudaLaneFinder, GpuAndCpuFindTheSameLanes) {
     EXPECT_EQ(offsets[1], offsets[0]) << "frame " << f;
   }
 }
+
+// ---- vgcudasegmentfinder ---------------------------------------------------
+
+TEST(CudaSegmentFinder, HasEveryVgsegmentfinderPropertyWithItsDefault) {
+  GstElement* cpu = gst_element_factory_make("vgsegmentfinder", nullptr);
+  GstElement* gpu = gst_element_factory_make("vgcudasegmentfinder", nullptr);
+  ASSERT_NE(gpu, nullptr) << "the plugin was built with CUDA: vgcudasegmentfinder must be registered";
+  guint n = 0;
+  GParamSpec** specs = g_object_class_list_properties(G_OBJECT_GET_CLASS(cpu), &n);
+  EXPECT_GT(n, 15u);
+  for (guint i = 0; i < n; ++i) {
+    GParamSpec* b = g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), specs[i]->name);
+    ASSERT_NE(b, nullptr) << specs[i]->name;
+    EXPECT_EQ(g_param_values_cmp(specs[i], g_param_spec_get_default_value(specs[i]), g_param_spec_get_default_value(b)),
+              0)
+        << specs[i]->name;
+  }
+  g_free(specs);
+  gst_object_unref(cpu);
+  gst_object_unref(gpu);
+}
+
+TEST(CudaSegmentFinder, WithoutADeviceStartingFailsPointingToVgsegmentfinder) {
+  if (have_device()) GTEST_SKIP() << "a CUDA device answers: the error path is not reachable here";
+  std::string error;
+  run_pipeline("videotestsrc num-buffers=2 ! vgcudasegmentfinder scope=frame ! appsink name=out", error);
+  EXPECT_NE(error.find("no CUDA"), std::string::npos) << error;
+  EXPECT_NE(error.find("use vgsegmentfinder"), std::string::npos) << error;
+}
+
+TEST(CudaSegmentFinder, GpuAndCpuChainsFindTheSamePads) {
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  // The bundled clip through the whole chain, the segment stage swapped:
+  // the frame search runs on the frames where the rings match nothing.
+  auto chain = [](const char* segments) {
+    return std::string("vgbinarize ! vgellipsefinder ! ") + segments + " ! vglinejoiner ! vgpatternmatcher";
+  };
+  std::string error;
+  const auto cpu = run_pipeline(clip_into(chain("vgsegmentfinder")), error);
+  ASSERT_EQ(error, "");
+  const auto gpu = run_pipeline(clip_into(chain("vgcudasegmentfinder")), error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(cpu.size(), gpu.size());
+  for (size_t i = 0; i < cpu.size(); ++i) {
+    ASSERT_EQ(cpu[i].size(), gpu[i].size()) << "frame " << i;
+    for (size_t k = 0; k < cpu[i].size(); ++k) {
+      EXPECT_NEAR(cpu[i][k].x, gpu[i][k].x, 0.25) << "frame " << i;
+      EXPECT_NEAR(cpu[i][k].y, gpu[i][k].y, 0.25) << "frame " << i;
+    }
+  }
+}

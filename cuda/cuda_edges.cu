@@ -1,0 +1,118 @@
+#include "cuda_edges.h"
+
+#include <cmath>
+
+#include "device_buffer.cuh"
+#include "kernels/edge_kernels.cuh"
+
+namespace vg::cuda {
+
+struct CudaFrameEdges::DeviceState {
+  cudaStream_t stream = nullptr;
+  DeviceBuffer frame, small, rows, blurred, dx, dy, hist, thresholds, map, edges, region;
+  ~DeviceState() {
+    if (stream) cudaStreamDestroy(stream);
+  }
+};
+
+CudaFrameEdges::CudaFrameEdges() = default;
+CudaFrameEdges::~CudaFrameEdges() = default;
+
+void CudaFrameEdges::edges_size(int width, int height, int factor, int& out_width, int& out_height) {
+  // cv::resize's rounding of the size (the finder's downscale_area).
+  out_width = factor > 1 ? static_cast<int>(std::lrint(width / static_cast<double>(factor))) : width;
+  out_height = factor > 1 ? static_cast<int>(std::lrint(height / static_cast<double>(factor))) : height;
+}
+
+bool CudaFrameEdges::ensure_state(std::string& error) {
+  if (state_) return true;
+  const std::string missing = device_missing();
+  if (!missing.empty()) {
+    error = "no CUDA device (" + missing + "): use vgsegmentfinder";
+    return false;
+  }
+  auto state = std::make_unique<DeviceState>();
+  if (cudaError_t err = cudaStreamCreateWithFlags(&state->stream, cudaStreamNonBlocking); err != cudaSuccess) {
+    error = cuda_error("cudaStreamCreate", err);
+    return false;
+  }
+  state_ = std::move(state);
+  return true;
+}
+
+bool CudaFrameEdges::set_region(const uint8_t* region, int width, int height, std::string& error) {
+  if (!ensure_state(error)) return false;
+  region_width_ = region_height_ = 0;
+  if (!region) return true;
+  const size_t bytes = static_cast<size_t>(width) * height;
+  cudaError_t err = state_->region.reserve(bytes);
+  if (err == cudaSuccess) err = cudaMemcpy(state_->region.ptr, region, bytes, cudaMemcpyHostToDevice);
+  if (err != cudaSuccess) {
+    error = cuda_error("cudaMemcpy", err);
+    return false;
+  }
+  region_width_ = width;
+  region_height_ = height;
+  return true;
+}
+
+bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height, const FrameEdgesParams& params,
+                         int16_t* dx, int16_t* dy, uint8_t* edges, std::string& error) {
+  if (!gray || width <= 0 || height <= 0 || params.factor < 1) {
+    error = "empty frame";
+    return false;
+  }
+  if (!ensure_state(error)) return false;
+  DeviceState& s = *state_;
+  int w, h;
+  edges_size(width, height, params.factor, w, h);
+  if (params.factor > 1 && (w * params.factor > width || h * params.factor > height)) {
+    error = "frame of " + std::to_string(width) + "x" + std::to_string(height) + " is not a whole " +
+            std::to_string(params.factor) + " times the edges' size";
+    return false;
+  }
+  const bool region = region_width_ > 0;
+  if (region && (region_width_ != w || region_height_ != h)) {
+    error = "the region of interest is for edges of another size";
+    return false;
+  }
+  const size_t frame_bytes = static_cast<size_t>(width) * height, small = static_cast<size_t>(w) * h;
+  for (auto [buffer, bytes] :
+       {std::pair{&s.frame, frame_bytes}, std::pair{&s.small, small}, std::pair{&s.rows, small * sizeof(int)},
+        std::pair{&s.blurred, small}, std::pair{&s.dx, small * sizeof(int16_t)}, std::pair{&s.dy, small * sizeof(int16_t)},
+        std::pair{&s.hist, cuda_ops::kMagnitudeBins * sizeof(unsigned int)}, std::pair{&s.thresholds, 2 * sizeof(int)},
+        std::pair{&s.map, small}, std::pair{&s.edges, small}})
+    if (cudaError_t err = buffer->reserve(bytes); err != cudaSuccess) {
+      error = cuda_error("cudaMalloc", err);
+      return false;
+    }
+  cudaMemcpy2DAsync(s.frame.ptr, width, gray, stride, width, height, cudaMemcpyHostToDevice, s.stream);
+  const uint8_t* scaled = s.frame.as<uint8_t>();
+  if (params.factor > 1) {
+    cuda_kernels::launch_area_downscale(s.frame.as<uint8_t>(), width, params.factor, s.small.as<uint8_t>(), w, h,
+                                        s.stream);
+    scaled = s.small.as<uint8_t>();
+  }
+  cuda_kernels::launch_gauss5(scaled, s.rows.as<int>(), s.blurred.as<uint8_t>(), w, h, s.stream);
+  cudaMemsetAsync(s.hist.ptr, 0, cuda_ops::kMagnitudeBins * sizeof(unsigned int), s.stream);
+  cuda_kernels::launch_sobel_histogram(s.blurred.as<uint8_t>(), w, h, s.dx.as<int16_t>(), s.dy.as<int16_t>(),
+                                       s.hist.as<unsigned int>(), s.stream);
+  cuda_kernels::launch_canny_thresholds(s.hist.as<unsigned int>(), w * h, params.canny_low, params.canny_high,
+                                        params.frame_min_edge, s.thresholds.as<int>(), s.stream);
+  cuda_kernels::launch_canny(s.dx.as<int16_t>(), s.dy.as<int16_t>(), w, h, s.thresholds.as<int>(), s.map.as<uint8_t>(),
+                             region ? s.region.as<uint8_t>() : nullptr, s.edges.as<uint8_t>(), s.stream);
+  cudaMemcpyAsync(dx, s.dx.ptr, small * sizeof(int16_t), cudaMemcpyDeviceToHost, s.stream);
+  cudaMemcpyAsync(dy, s.dy.ptr, small * sizeof(int16_t), cudaMemcpyDeviceToHost, s.stream);
+  cudaMemcpyAsync(edges, s.edges.ptr, small, cudaMemcpyDeviceToHost, s.stream);
+  if (cudaError_t err = cudaStreamSynchronize(s.stream); err != cudaSuccess) {
+    error = cuda_error("frame edge kernels", err);
+    return false;
+  }
+  if (cudaError_t err = cudaGetLastError(); err != cudaSuccess) {
+    error = cuda_error("frame edge kernels", err);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace vg::cuda

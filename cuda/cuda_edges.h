@@ -1,0 +1,49 @@
+// The segment finder's frame search, its per-pixel part on the GPU
+// (vg::SegmentFinder::frame_edges): the gray frame uploaded once, scaled down
+// by a whole factor, blurred, its Sobel gradients, Canny (its thresholds
+// from the gradients' histogram on the device), the region of interest, on
+// one CUDA stream; the small gradients and edges (at most frame_max_side a
+// side: 213x160 for 640x480) are the one copy back and the one wait. The
+// Hough search and the refinement on the gradients stay on the CPU
+// (SegmentFinder::segments_from_edges). Plain C++ to use.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "cuda_binarize.h"  // device_missing
+
+namespace vg::cuda {
+
+struct FrameEdgesParams {
+  int factor = 1;                             // SegmentFinder::frame_factor
+  double canny_low = 0, canny_high = 0;        // 0: from the gradients, as the finder
+  int frame_min_edge = 150;
+};
+
+class CudaFrameEdges {
+ public:
+  CudaFrameEdges();
+  ~CudaFrameEdges();
+  CudaFrameEdges(const CudaFrameEdges&) = delete;
+  CudaFrameEdges& operator=(const CudaFrameEdges&) = delete;
+
+  // The region of interest at the edges' size (255 inside, dense); nullptr:
+  // none. Uploaded once, kept until changed.
+  bool set_region(const uint8_t* region, int width, int height, std::string& error);
+  // One gray frame -> dx, dy (int16) and edges (255 = edge), each
+  // width/factor x height/factor (rounded), dense. Never throws.
+  bool run(const uint8_t* gray, int stride, int width, int height, const FrameEdgesParams& params, int16_t* dx,
+           int16_t* dy, uint8_t* edges, std::string& error);
+  // The edges' size for a frame.
+  static void edges_size(int width, int height, int factor, int& out_width, int& out_height);
+
+ private:
+  struct DeviceState;
+  bool ensure_state(std::string& error);
+  std::unique_ptr<DeviceState> state_;
+  int region_width_ = 0, region_height_ = 0;
+};
+
+}  // namespace vg::cuda

@@ -1,0 +1,205 @@
+// vgcudasegmentfinder: vgsegmentfinder with the frame search's per-pixel
+// work on the GPU (a drop-in: it derives from vgsegmentfinder, so it has the
+// same properties, defaults, region of interest and meta). The gray frame is
+// uploaded once; the downscale, the blur, the Sobel gradients, Canny (its
+// thresholds from the gradients' histogram on the device) and the region of
+// interest run on the element's own CUDA stream (cuda/cuda_edges.h), in the
+// GstCudaContext shared through "gst.cuda.context"; the small gradients and
+// edges come back, and Hough and the refinement run on the CPU, as in
+// vgsegmentfinder: the same segments (tests/cuda/test_edges_device.cpp). The
+// rings' own search (small resampled regions) stays on the CPU.
+//
+// Registered whenever the plugin was built with CUDA. Without a driver or a
+// device, starting it fails with a message that says so and points to
+// vgsegmentfinder.
+#include "elements.h"
+#include "gstvgsegmentfinder.h"
+#include "vgcommon.h"
+#include "vgcudacommon.h"
+
+#include "cuda_edges.h"
+
+#include <gst/cuda/gstcudautils.h>
+
+#include <vector>
+
+GST_DEBUG_CATEGORY_STATIC (gst_vg_cuda_segment_finder_debug);
+#define GST_CAT_DEFAULT gst_vg_cuda_segment_finder_debug
+
+#define GST_TYPE_VG_CUDA_SEGMENT_FINDER (gst_vg_cuda_segment_finder_get_type ())
+G_DECLARE_FINAL_TYPE (GstVgCudaSegmentFinder, gst_vg_cuda_segment_finder, GST, VG_CUDA_SEGMENT_FINDER,
+    GstVgSegmentFinder)
+
+enum {
+  PROP_0,
+  PROP_DEVICE_ID = 1000,  /* after vgsegmentfinder's */
+};
+
+struct CudaSegmentState {
+  vg::cuda::CudaFrameEdges edges;
+  cv::Mat region;  /* the region of interest uploaded, to tell when it changes */
+  cv::Size region_size;
+};
+
+struct _GstVgCudaSegmentFinder {
+  GstVgSegmentFinder parent;
+
+  gint device_id;
+  GstCudaContext *context;
+  CudaSegmentState *cuda;  /* from start to stop */
+};
+
+G_DEFINE_TYPE (GstVgCudaSegmentFinder, gst_vg_cuda_segment_finder, GST_TYPE_VG_SEGMENT_FINDER);
+GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudasegmentfinder, "vgcudasegmentfinder", GST_RANK_NONE,
+    GST_TYPE_VG_CUDA_SEGMENT_FINDER,
+    GST_DEBUG_CATEGORY_INIT (gst_vg_cuda_segment_finder_debug, "vgcudasegmentfinder", 0,
+        "vguide segment stage on the GPU"));
+
+static void
+gst_vg_cuda_segment_finder_set_property (GObject * object, guint prop_id, const GValue * value,
+    GParamSpec * pspec)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (object);
+  if (prop_id != PROP_DEVICE_ID) {
+    G_OBJECT_CLASS (gst_vg_cuda_segment_finder_parent_class)->set_property (object, prop_id, value, pspec);
+    return;
+  }
+  GST_OBJECT_LOCK (self);
+  self->device_id = g_value_get_int (value);
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_vg_cuda_segment_finder_get_property (GObject * object, guint prop_id, GValue * value,
+    GParamSpec * pspec)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (object);
+  if (prop_id != PROP_DEVICE_ID) {
+    G_OBJECT_CLASS (gst_vg_cuda_segment_finder_parent_class)->get_property (object, prop_id, value, pspec);
+    return;
+  }
+  GST_OBJECT_LOCK (self);
+  g_value_set_int (value, self->device_id);
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_vg_cuda_segment_finder_set_context (GstElement * element, GstContext * context)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (element);
+  gst_cuda_handle_set_context (element, context, self->device_id, &self->context);
+  GST_ELEMENT_CLASS (gst_vg_cuda_segment_finder_parent_class)->set_context (element, context);
+}
+
+static gboolean
+gst_vg_cuda_segment_finder_query (GstBaseTransform * trans, GstPadDirection direction, GstQuery * query)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (trans);
+  if (GST_QUERY_TYPE (query) == GST_QUERY_CONTEXT
+      && gst_cuda_handle_context_query (GST_ELEMENT (self), query, self->context))
+    return TRUE;
+  return GST_BASE_TRANSFORM_CLASS (gst_vg_cuda_segment_finder_parent_class)->query (trans, direction, query);
+}
+
+static gboolean
+gst_vg_cuda_segment_finder_start (GstBaseTransform * trans)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (trans);
+  GST_OBJECT_LOCK (self);
+  const gint device_id = self->device_id;
+  GST_OBJECT_UNLOCK (self);
+  if (!vgst::cuda_start (GST_ELEMENT (self), device_id, &self->context, "vgsegmentfinder"))
+    return FALSE;
+  self->cuda = new CudaSegmentState ();
+  auto *parent = GST_BASE_TRANSFORM_CLASS (gst_vg_cuda_segment_finder_parent_class);
+  return parent->start ? parent->start (trans) : TRUE;
+}
+
+static gboolean
+gst_vg_cuda_segment_finder_stop (GstBaseTransform * trans)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (trans);
+  if (self->cuda) {
+    /* Device memory is freed in the context it was allocated in. */
+    const bool pushed = self->context && gst_cuda_context_push (self->context);
+    delete self->cuda;
+    if (pushed)
+      gst_cuda_context_pop (nullptr);
+    self->cuda = nullptr;
+  }
+  gst_clear_object (&self->context);
+  auto *parent = GST_BASE_TRANSFORM_CLASS (gst_vg_cuda_segment_finder_parent_class);
+  return parent->stop ? parent->stop (trans) : TRUE;
+}
+
+/* vgsegmentfinder's hook: this frame's edges on the GPU. */
+static gboolean
+cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & finder, const cv::Mat & gray,
+    vg::SegmentFinder::FrameEdges & out, std::string & error)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  CudaSegmentState & cuda = *self->cuda;
+  out.factor = finder.frame_factor (gray.size ());
+  int w, h;
+  vg::cuda::CudaFrameEdges::edges_size (gray.cols, gray.rows, out.factor, w, h);
+  out.dx.create (h, w, CV_16S);
+  out.dy.create (h, w, CV_16S);
+  out.edges.create (h, w, CV_8U);
+  const cv::Mat region = finder.frame_region ({w, h});
+  vg::cuda::FrameEdgesParams params;
+  params.factor = out.factor;
+  params.canny_low = finder.params ().canny_low;
+  params.canny_high = finder.params ().canny_high;
+  params.frame_min_edge = finder.params ().frame_min_edge;
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  bool ok = true;
+  const bool same_region = region.empty () ? cuda.region.empty ()
+      : (!cuda.region.empty () && cuda.region.size () == region.size ()
+          && cv::countNonZero (cuda.region != region) == 0);
+  if (!same_region) {
+    ok = cuda.edges.set_region (region.empty () ? nullptr : region.data, w, h, error);
+    cuda.region = region.clone ();
+  }
+  if (ok)
+    ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.dx.ptr < int16_t > (),
+        out.dy.ptr < int16_t > (), out.edges.data, error);
+  gst_cuda_context_pop (nullptr);
+  return ok;
+}
+
+static void
+gst_vg_cuda_segment_finder_class_init (GstVgCudaSegmentFinderClass * klass)
+{
+  auto *gobject_class = G_OBJECT_CLASS (klass);
+  auto *element_class = GST_ELEMENT_CLASS (klass);
+  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+
+  gobject_class->set_property = gst_vg_cuda_segment_finder_set_property;
+  gobject_class->get_property = gst_vg_cuda_segment_finder_get_property;
+  g_object_class_install_property (gobject_class, PROP_DEVICE_ID,
+      vgst::param_int ("device-id", "Device id",
+          "The CUDA device to use (-1 = the first, or the one a shared gst.cuda.context names)",
+          -1, G_MAXINT - 1, -1));
+
+  element_class->set_context = GST_DEBUG_FUNCPTR (gst_vg_cuda_segment_finder_set_context);
+  gst_element_class_set_static_metadata (element_class, "vguide segment finder (CUDA)",
+      "Filter/Analyzer/Video",
+      "vgsegmentfinder with the frame search's downscale, blur, gradients, Canny and region of "
+      "interest on the GPU: the same properties, the same segments on the analysis meta", "vguide");
+
+  trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_cuda_segment_finder_start);
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_cuda_segment_finder_stop);
+  trans_class->query = GST_DEBUG_FUNCPTR (gst_vg_cuda_segment_finder_query);
+}
+
+static void
+gst_vg_cuda_segment_finder_init (GstVgCudaSegmentFinder * self)
+{
+  self->device_id = -1;
+  self->context = nullptr;
+  self->cuda = nullptr;
+  gst_vg_segment_finder_set_frame_edges_func (GST_VG_SEGMENT_FINDER (self), cuda_frame_edges);
+}

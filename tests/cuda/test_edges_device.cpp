@@ -1,0 +1,71 @@
+// The segment finder's frame search on a GPU: the kernels' gradients and
+// edges against vg::SegmentFinder::frame_edges, pixel for pixel, with and
+// without a region of interest, and the same segments. Skips, saying so,
+// without a device.
+#include "cuda_edges.h"
+#include "scene/scene.h"
+#include "vision/segment_finder.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+namespace {
+
+cv::Mat scene_gray(uint32_t seed, cv::Size size) {
+  vg::media::SceneParams p;
+  p.frame = size;
+  p.pattern = vg::Pattern::Cross;
+  p.diameter_px = 1.2f * float(size.height);
+  p.center = {0.5f * size.width, 0.5f * size.height};
+  p.rotation_deg = 17.f * float(seed);
+  p.noise_sigma = 3.f;
+  p.seed = seed;
+  cv::Mat g;
+  cv::cvtColor(vg::media::render_scene(p).image, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+}  // namespace
+
+TEST(CudaEdges, FrameEdgesAreTheCpusPixelForPixel) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  const vg::RegionPolygon trapezoid = vg::road_trapezoid({0.5f, 0.55f}, 0.9f, 0.6f);
+  for (cv::Size size : {cv::Size(640, 480), cv::Size(1920, 1080)}) {
+    for (bool roi : {false, true}) {
+      const vg::SegmentFinder finder({}, roi ? trapezoid : vg::RegionPolygon{});
+      const cv::Mat gray = scene_gray(roi ? 2 : 1, size);
+      auto cpu = finder.frame_edges(gray);
+      vg::SegmentFinder::FrameEdges gpu;
+      gpu.factor = cpu.factor;
+      gpu.dx.create(cpu.dx.size(), CV_16S);
+      gpu.dy.create(cpu.dy.size(), CV_16S);
+      gpu.edges.create(cpu.edges.size(), CV_8U);
+      vg::cuda::CudaFrameEdges edges;
+      std::string error;
+      const cv::Mat region = finder.frame_region(cpu.edges.size());
+      ASSERT_TRUE(edges.set_region(region.empty() ? nullptr : region.data, region.cols, region.rows, error)) << error;
+      vg::cuda::FrameEdgesParams params;
+      params.factor = cpu.factor;
+      ASSERT_TRUE(edges.run(gray.data, int(gray.step), gray.cols, gray.rows, params, gpu.dx.ptr<int16_t>(),
+                            gpu.dy.ptr<int16_t>(), gpu.edges.data, error))
+          << error;
+      EXPECT_EQ(cv::countNonZero(gpu.dx != cpu.dx), 0) << size;
+      EXPECT_EQ(cv::countNonZero(gpu.dy != cpu.dy), 0) << size;
+      EXPECT_EQ(cv::countNonZero(gpu.edges != cpu.edges), 0) << size << " roi " << roi;
+      const auto a = finder.segments_from_edges(cpu), b = finder.segments_from_edges(gpu);
+      EXPECT_EQ(a.size(), b.size()) << size;
+    }
+  }
+}
+
+TEST(CudaEdges, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
+  if (vg::cuda::device_missing().empty()) GTEST_SKIP() << "a CUDA device answers: the no-device message is not reachable";
+  vg::cuda::CudaFrameEdges edges;
+  std::string error;
+  const cv::Mat gray(48, 64, CV_8U, cv::Scalar(100));
+  cv::Mat dx(48, 64, CV_16S), dy(48, 64, CV_16S), e(48, 64, CV_8U);
+  EXPECT_FALSE(edges.run(gray.data, 64, 64, 48, {}, dx.ptr<int16_t>(), dy.ptr<int16_t>(), e.data, error));
+  EXPECT_NE(error.find("no CUDA device"), std::string::npos) << error;
+  EXPECT_NE(error.find("vgsegmentfinder"), std::string::npos) << error;
+}
