@@ -14,11 +14,15 @@ fi
 ninja -C "$build"
 # --verbose: a skip ("no CUDA device: skipped") shows here, so a run that checked nothing is plain.
 # The suite holds the grid tests, the kernels against vg::Binarizer and
-# vg::LaneFinder's masks, and the elements (vgcudabinarize, vglandingdetector
-# device=cuda against device=cpu, vgcudalanefinder against vglanefinder).
+# vg::LaneFinder's masks and vg::SegmentFinder's frame edges, and the
+# elements (vgcudabinarize, vglandingdetector device=cuda against device=cpu,
+# vgcudasegmentfinder against vgsegmentfinder, vgcudalanefinder against
+# vglanefinder).
 meson test -C "$build" --suite cuda --print-errorlogs --verbose || status=$?
-# The benchmarks: CPU beside GPU, binarize at 720p, 1080p and 4K, lanes at
-# 540p, 720p and 1080p.
+# The benchmarks: CPU beside GPU, binarize at 720p, 1080p and 4K, the
+# segment finder's frame search at 480p, 720p and 1080p, lanes at 540p, 720p
+# and 1080p.
 "$build/tests/bench/bench-cuda-binarize" --reps 30
+"$build/tests/bench/bench-cuda-segments" --reps 30
 "$build/tests/bench/bench-cuda-lanes" --reps 30
 exit ${status:-0}

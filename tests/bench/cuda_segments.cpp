@@ -1,0 +1,100 @@
+// The segment finder's frame search, CPU beside GPU in one run: per frame at
+// 640x480, 1280x720 and 1920x1080, the per-pixel part alone
+// (SegmentFinder::frame_edges on one thread against CudaFrameEdges, the
+// gray frame's upload and the small results' download counted) and the whole
+// frame search (in_frame against the GPU edges + segments_from_edges), and
+// whether both give the same segments.
+//
+//   ninja -C build tests/bench/bench-cuda-segments && build/tests/bench/bench-cuda-segments [--reps 50]
+//
+// Without a CUDA device it says so and exits 0 (there is nothing to measure).
+#include "cuda_edges.h"
+#include "scene/scene.h"
+#include "vision/segment_finder.h"
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <class F>
+double median_us(int reps, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < reps; ++i) {
+    const auto a = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - a).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int reps = 50;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (!std::strcmp(argv[i], "--reps")) reps = std::max(3, std::atoi(argv[i + 1]));
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty()) {
+    std::printf("bench-cuda-segments: no CUDA device (%s); nothing measured\n", missing.c_str());
+    return 0;
+  }
+  cv::setNumThreads(1);
+  std::printf("frame search, median of %d runs, microseconds per frame (CPU: one thread)\n", reps);
+  std::printf("  size        edges CPU   edges GPU (up+down)   ratio   search CPU   search GPU+CPU   ratio   same\n");
+  for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
+    vg::media::SceneParams p;
+    p.frame = size;
+    p.pattern = vg::Pattern::Triangles;
+    p.diameter_px = 1.2f * float(size.height);
+    p.center = {0.5f * size.width, 0.5f * size.height};
+    p.noise_sigma = 3;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    const vg::SegmentFinder finder;
+    vg::cuda::CudaFrameEdges edges;
+    vg::SegmentFinder::FrameEdges gpu;
+    gpu.factor = finder.frame_factor(size);
+    int w, h;
+    vg::cuda::CudaFrameEdges::edges_size(size.width, size.height, gpu.factor, w, h);
+    gpu.dx.create(h, w, CV_16S);
+    gpu.dy.create(h, w, CV_16S);
+    gpu.edges.create(h, w, CV_8U);
+    vg::cuda::FrameEdgesParams params;
+    params.factor = gpu.factor;
+    std::string error;
+    bool ok = true;
+    auto gpu_edges = [&] {
+      ok = edges.run(gray.data, int(gray.step), gray.cols, gray.rows, params, gpu.dx.ptr<int16_t>(),
+                     gpu.dy.ptr<int16_t>(), gpu.edges.data, error) && ok;
+    };
+    gpu_edges();  // warm-up: the device buffers
+    const double edges_cpu = median_us(reps, [&] { (void)finder.frame_edges(gray); });
+    const double edges_gpu = median_us(reps, gpu_edges);
+    const double search_cpu = median_us(reps, [&] { (void)finder.in_frame(gray); });
+    const double search_gpu = median_us(reps, [&] {
+      gpu_edges();
+      (void)finder.segments_from_edges(gpu);
+    });
+    if (!ok) {
+      std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
+      return 1;
+    }
+    gpu_edges();
+    const auto a = finder.in_frame(gray);
+    const auto b = finder.segments_from_edges(gpu);
+    std::printf("  %4dx%-5d %10.0f %18.0f %11.1fx %11.0f %14.0f %10.1fx   %s (%zu segments)\n", size.width,
+                size.height, edges_cpu, edges_gpu, edges_cpu / edges_gpu, search_cpu, search_gpu,
+                search_cpu / search_gpu, a.size() == b.size() ? "yes" : "NO", a.size());
+  }
+  return 0;
+}
