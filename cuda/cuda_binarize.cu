@@ -128,15 +128,7 @@ bool CudaBinarizer::run(const HostFrame& frame, std::string& error) {
   }
   // The only copy back per frame: four bytes, the level (the mask stays on the device).
   cudaMemcpyAsync(&threshold_, s.threshold.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
-  if (cudaError_t err = cudaStreamSynchronize(s.stream); err != cudaSuccess) {
-    error = cuda_error("binarize kernels", err);
-    return false;
-  }
-  if (cudaError_t err = cudaGetLastError(); err != cudaSuccess) {
-    error = cuda_error("binarize kernels", err);
-    return false;
-  }
-  return true;
+  return finish(s.stream, "binarize kernels", error);
 }
 
 namespace {
@@ -147,11 +139,7 @@ bool download(const DeviceBuffer& buffer, int width, int height, cudaStream_t st
     return false;
   }
   cudaMemcpy2DAsync(out, stride, buffer.ptr, width, width, height, cudaMemcpyDeviceToHost, stream);
-  if (cudaError_t err = cudaStreamSynchronize(stream); err != cudaSuccess) {
-    error = cuda_error("download", err);
-    return false;
-  }
-  return true;
+  return finish(stream, "download", error);
 }
 }  // namespace
 

@@ -104,15 +104,7 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
   cudaMemcpyAsync(dx, s.dx.ptr, small * sizeof(int16_t), cudaMemcpyDeviceToHost, s.stream);
   cudaMemcpyAsync(dy, s.dy.ptr, small * sizeof(int16_t), cudaMemcpyDeviceToHost, s.stream);
   cudaMemcpyAsync(edges, s.edges.ptr, small, cudaMemcpyDeviceToHost, s.stream);
-  if (cudaError_t err = cudaStreamSynchronize(s.stream); err != cudaSuccess) {
-    error = cuda_error("frame edge kernels", err);
-    return false;
-  }
-  if (cudaError_t err = cudaGetLastError(); err != cudaSuccess) {
-    error = cuda_error("frame edge kernels", err);
-    return false;
-  }
-  return true;
+  return finish(s.stream, "frame edge kernels", error);
 }
 
 }  // namespace vg::cuda

@@ -67,11 +67,7 @@ bool CudaLaneMasks::frame_mask(const HostFrame& frame, const cuda_ops::LaneMaskP
                                            true, s.view_mask.as<uint8_t>(), s.stream);
   cudaMemcpy2DAsync(mask, mask_stride, s.view_mask.ptr, frame.width, frame.width, frame.height,
                     cudaMemcpyDeviceToHost, s.stream);
-  if (cudaError_t err = cudaStreamSynchronize(s.stream); err != cudaSuccess) {
-    error = cuda_error("lane mask kernels", err);
-    return false;
-  }
-  return true;
+  return finish(s.stream, "lane mask kernels", error);
 }
 
 bool CudaLaneMasks::set_plan(const LanePlan& plan, std::string& error) {
@@ -160,15 +156,7 @@ bool CudaLaneMasks::run(const HostFrame& frame, uint8_t* view_mask, uint8_t* nea
     cudaMemcpyAsync(near_mask, s.near_mask.ptr, near_pixels, cudaMemcpyDeviceToHost, s.stream);
   }
   // The frame's one wait: the masks are needed on the host now.
-  if (cudaError_t err = cudaStreamSynchronize(s.stream); err != cudaSuccess) {
-    error = cuda_error("lane kernels", err);
-    return false;
-  }
-  if (cudaError_t err = cudaGetLastError(); err != cudaSuccess) {
-    error = cuda_error("lane kernels", err);
-    return false;
-  }
-  return true;
+  return finish(s.stream, "lane kernels", error);
 }
 
 }  // namespace vg::cuda

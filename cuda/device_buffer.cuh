@@ -36,6 +36,16 @@ struct DeviceBuffer {
   T* as() const { return static_cast<T*>(ptr); }
 };
 
+// The frame's one wait: the stream's work done (and no launch failed), or
+// `error` says what went wrong in `what`.
+inline bool finish(cudaStream_t stream, const char* what, std::string& error) {
+  cudaError_t err = cudaStreamSynchronize(stream);
+  if (err == cudaSuccess) err = cudaGetLastError();
+  if (err == cudaSuccess) return true;
+  error = cuda_error(what, err);
+  return false;
+}
+
 inline cuda_ops::PackedLayout packed_layout(FrameLayout layout) {
   switch (layout) {
     case FrameLayout::Gray8: return {1, 0};

@@ -55,82 +55,7 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudalanefinder, "vgcudalanefinder", GST
     GST_DEBUG_CATEGORY_INIT (gst_vg_cuda_lane_finder_debug, "vgcudalanefinder", 0,
         "vguide lane finder on the GPU"));
 
-static void
-gst_vg_cuda_lane_finder_set_property (GObject * object, guint prop_id, const GValue * value,
-    GParamSpec * pspec)
-{
-  auto *self = GST_VG_CUDA_LANE_FINDER (object);
-  if (prop_id != PROP_DEVICE_ID) {
-    G_OBJECT_CLASS (gst_vg_cuda_lane_finder_parent_class)->set_property (object, prop_id, value, pspec);
-    return;
-  }
-  GST_OBJECT_LOCK (self);
-  self->device_id = g_value_get_int (value);
-  GST_OBJECT_UNLOCK (self);
-}
-
-static void
-gst_vg_cuda_lane_finder_get_property (GObject * object, guint prop_id, GValue * value,
-    GParamSpec * pspec)
-{
-  auto *self = GST_VG_CUDA_LANE_FINDER (object);
-  if (prop_id != PROP_DEVICE_ID) {
-    G_OBJECT_CLASS (gst_vg_cuda_lane_finder_parent_class)->get_property (object, prop_id, value, pspec);
-    return;
-  }
-  GST_OBJECT_LOCK (self);
-  g_value_set_int (value, self->device_id);
-  GST_OBJECT_UNLOCK (self);
-}
-
-static void
-gst_vg_cuda_lane_finder_set_context (GstElement * element, GstContext * context)
-{
-  auto *self = GST_VG_CUDA_LANE_FINDER (element);
-  gst_cuda_handle_set_context (element, context, self->device_id, &self->context);
-  GST_ELEMENT_CLASS (gst_vg_cuda_lane_finder_parent_class)->set_context (element, context);
-}
-
-static gboolean
-gst_vg_cuda_lane_finder_query (GstBaseTransform * trans, GstPadDirection direction, GstQuery * query)
-{
-  auto *self = GST_VG_CUDA_LANE_FINDER (trans);
-  if (GST_QUERY_TYPE (query) == GST_QUERY_CONTEXT
-      && gst_cuda_handle_context_query (GST_ELEMENT (self), query, self->context))
-    return TRUE;
-  return GST_BASE_TRANSFORM_CLASS (gst_vg_cuda_lane_finder_parent_class)->query (trans, direction, query);
-}
-
-static gboolean
-gst_vg_cuda_lane_finder_start (GstBaseTransform * trans)
-{
-  auto *self = GST_VG_CUDA_LANE_FINDER (trans);
-  GST_OBJECT_LOCK (self);
-  const gint device_id = self->device_id;
-  GST_OBJECT_UNLOCK (self);
-  if (!vgst::cuda_start (GST_ELEMENT (self), device_id, &self->context, "vglanefinder"))
-    return FALSE;
-  self->cuda = new CudaLaneState ();
-  return GST_BASE_TRANSFORM_CLASS (gst_vg_cuda_lane_finder_parent_class)->start (trans);
-}
-
-static gboolean
-gst_vg_cuda_lane_finder_stop (GstBaseTransform * trans)
-{
-  auto *self = GST_VG_CUDA_LANE_FINDER (trans);
-  if (self->cuda) {
-    /* Device memory is freed in the context it was allocated in. */
-    if (self->context && gst_cuda_context_push (self->context)) {
-      delete self->cuda;
-      gst_cuda_context_pop (nullptr);
-    } else {
-      delete self->cuda;
-    }
-    self->cuda = nullptr;
-  }
-  gst_clear_object (&self->context);
-  return GST_BASE_TRANSFORM_CLASS (gst_vg_cuda_lane_finder_parent_class)->stop (trans);
-}
+VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_lane_finder, GST_VG_CUDA_LANE_FINDER, CudaLaneState, "vglanefinder");
 
 /* vglanefinder's hook: this frame's masks on the GPU. */
 static gboolean
@@ -172,24 +97,12 @@ gst_vg_cuda_lane_finder_class_init (GstVgCudaLaneFinderClass * klass)
 {
   auto *gobject_class = G_OBJECT_CLASS (klass);
   auto *element_class = GST_ELEMENT_CLASS (klass);
-  auto *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
 
-  gobject_class->set_property = gst_vg_cuda_lane_finder_set_property;
-  gobject_class->get_property = gst_vg_cuda_lane_finder_get_property;
-  g_object_class_install_property (gobject_class, PROP_DEVICE_ID,
-      vgst::param_int ("device-id", "Device id",
-          "The CUDA device to use (-1 = the first, or the one a shared gst.cuda.context names)",
-          -1, G_MAXINT - 1, -1));
-
-  element_class->set_context = GST_DEBUG_FUNCPTR (gst_vg_cuda_lane_finder_set_context);
+  gst_vg_cuda_lane_finder_install_plumbing (gobject_class);
   gst_element_class_set_static_metadata (element_class, "vguide lane finder (CUDA)",
       "Filter/Analyzer/Video",
       "vglanefinder with the bird's-eye warp and the paint masks on the GPU: the same "
       "properties, the same lanes on the analysis meta", "vguide");
-
-  trans_class->start = GST_DEBUG_FUNCPTR (gst_vg_cuda_lane_finder_start);
-  trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_cuda_lane_finder_stop);
-  trans_class->query = GST_DEBUG_FUNCPTR (gst_vg_cuda_lane_finder_query);
 }
 
 static void

@@ -7,6 +7,10 @@
 #include <gst/video/video.h>
 
 #include "cuda_binarize.h"
+#include "vgcommon.h"
+
+#include <gst/base/gstbasetransform.h>
+#include <gst/cuda/gstcudautils.h>
 
 namespace vgst {
 
@@ -21,3 +25,91 @@ bool cuda_start (GstElement * element, gint device_id, GstCudaContext ** context
 bool cuda_host_frame (GstVideoFrame * frame, bool luma_only, vg::cuda::HostFrame & out);
 
 }  // namespace vgst
+
+/* The plumbing of a CUDA twin that derives from its CPU element, for an
+ * instance with `gint device_id; GstCudaContext *context; State *cuda;` and
+ * a PROP_DEVICE_ID property: the property (the parent's others chained up),
+ * the shared context (set_context, the context query), start (the context,
+ * a fresh State, then the parent's start) and stop (the State freed in its
+ * context, then the parent's stop). `prefix` names the type's functions
+ * (gst_vg_cuda_lane_finder), CAST its cast macro. */
+#define VG_CUDA_TWIN_PLUMBING(prefix, CAST, State, cpu_twin)                                     \
+  static void prefix##_set_property (GObject * object, guint prop_id, const GValue * value,     \
+      GParamSpec * pspec)                                                                     \
+  {                                                                                            \
+    auto *self = CAST (object);                                                                \
+    if (prop_id != PROP_DEVICE_ID) {                                                           \
+      G_OBJECT_CLASS (prefix##_parent_class)->set_property (object, prop_id, value, pspec);   \
+      return;                                                                                  \
+    }                                                                                          \
+    GST_OBJECT_LOCK (self);                                                                    \
+    self->device_id = g_value_get_int (value);                                                 \
+    GST_OBJECT_UNLOCK (self);                                                                  \
+  }                                                                                            \
+  static void prefix##_get_property (GObject * object, guint prop_id, GValue * value,           \
+      GParamSpec * pspec)                                                                     \
+  {                                                                                            \
+    auto *self = CAST (object);                                                                \
+    if (prop_id != PROP_DEVICE_ID) {                                                           \
+      G_OBJECT_CLASS (prefix##_parent_class)->get_property (object, prop_id, value, pspec);   \
+      return;                                                                                  \
+    }                                                                                          \
+    GST_OBJECT_LOCK (self);                                                                    \
+    g_value_set_int (value, self->device_id);                                                  \
+    GST_OBJECT_UNLOCK (self);                                                                  \
+  }                                                                                            \
+  static void prefix##_set_context (GstElement * element, GstContext * context)                 \
+  {                                                                                            \
+    auto *self = CAST (element);                                                               \
+    gst_cuda_handle_set_context (element, context, self->device_id, &self->context);           \
+    GST_ELEMENT_CLASS (prefix##_parent_class)->set_context (element, context);                 \
+  }                                                                                            \
+  static gboolean prefix##_query (GstBaseTransform * trans, GstPadDirection direction,          \
+      GstQuery * query)                                                                       \
+  {                                                                                            \
+    auto *self = CAST (trans);                                                                 \
+    if (GST_QUERY_TYPE (query) == GST_QUERY_CONTEXT                                            \
+        && gst_cuda_handle_context_query (GST_ELEMENT (self), query, self->context))           \
+      return TRUE;                                                                             \
+    return GST_BASE_TRANSFORM_CLASS (prefix##_parent_class)->query (trans, direction, query);  \
+  }                                                                                            \
+  static gboolean prefix##_start (GstBaseTransform * trans)                                     \
+  {                                                                                            \
+    auto *self = CAST (trans);                                                                 \
+    GST_OBJECT_LOCK (self);                                                                    \
+    const gint device_id = self->device_id;                                                    \
+    GST_OBJECT_UNLOCK (self);                                                                  \
+    if (!vgst::cuda_start (GST_ELEMENT (self), device_id, &self->context, cpu_twin))           \
+      return FALSE;                                                                            \
+    self->cuda = new State ();                                                                 \
+    auto *parent = GST_BASE_TRANSFORM_CLASS (prefix##_parent_class);                           \
+    return parent->start ? parent->start (trans) : TRUE;                                       \
+  }                                                                                            \
+  static gboolean prefix##_stop (GstBaseTransform * trans)                                      \
+  {                                                                                            \
+    auto *self = CAST (trans);                                                                 \
+    if (self->cuda) {                                                                          \
+      /* Device memory is freed in the context it was allocated in. */                        \
+      const bool pushed = self->context && gst_cuda_context_push (self->context);              \
+      delete self->cuda;                                                                       \
+      if (pushed)                                                                              \
+        gst_cuda_context_pop (nullptr);                                                        \
+      self->cuda = nullptr;                                                                    \
+    }                                                                                          \
+    gst_clear_object (&self->context);                                                         \
+    auto *parent = GST_BASE_TRANSFORM_CLASS (prefix##_parent_class);                           \
+    return parent->stop ? parent->stop (trans) : TRUE;                                         \
+  }                                                                                            \
+  static void prefix##_install_plumbing (GObjectClass * gobject_class)                          \
+  {                                                                                            \
+    gobject_class->set_property = prefix##_set_property;                                       \
+    gobject_class->get_property = prefix##_get_property;                                       \
+    g_object_class_install_property (gobject_class, PROP_DEVICE_ID,                            \
+        vgst::param_int ("device-id", "Device id",                                             \
+            "The CUDA device to use (-1 = the first, or the one a shared gst.cuda.context "   \
+            "names)", -1, G_MAXINT - 1, -1));                                                  \
+    GST_ELEMENT_CLASS (gobject_class)->set_context = GST_DEBUG_FUNCPTR (prefix##_set_context); \
+    GST_BASE_TRANSFORM_CLASS (gobject_class)->start = GST_DEBUG_FUNCPTR (prefix##_start);      \
+    GST_BASE_TRANSFORM_CLASS (gobject_class)->stop = GST_DEBUG_FUNCPTR (prefix##_stop);        \
+    GST_BASE_TRANSFORM_CLASS (gobject_class)->query = GST_DEBUG_FUNCPTR (prefix##_query);      \
+  }

@@ -15,6 +15,8 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_util.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -22,23 +24,7 @@
 #include <cstring>
 #include <vector>
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-template <class F>
-double median_us(int reps, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < reps; ++i) {
-    const auto a = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - a).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
-
-}  // namespace
+using vgbench::median_us;
 
 int main(int argc, char** argv) {
   int reps = 50;

@@ -5,12 +5,31 @@
 
 #include "kernels/lane_ops.h"
 #include "lane_plan.h"
+#include "road/road.h"
 
 #include <opencv2/core.hpp>
 
 #include <cstring>
 
 namespace vgtest {
+
+inline vg::LaneFinder lane_finder_for(const vgroad::RoadScene& scene, vg::LaneFinderOptions options = {}) {
+  return vg::LaneFinder(vg::warp_from_camera(scene.size, scene.camera, 5, 30, scene.lane_width_m), options);
+}
+
+// A road with everything on it: a bend, yellow and white paint, wear, shadows,
+// a car, a change of pavement.
+inline vgroad::RoadScene busy_road() {
+  vgroad::RoadScene s;
+  s.radius_m = -400;
+  s.offset_m = 0.3;
+  s.wear = 0.2f;
+  s.tree_shadows = true;
+  s.car_ahead = true;
+  s.pavement_change = true;
+  s.seed = 5;
+  return s;
+}
 
 inline vg::cuda_ops::LaneMaskParams lane_params(const vg::LaneMaskOptions& o) { return vg::cuda::lane_mask_params(o); }
 

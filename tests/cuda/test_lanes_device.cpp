@@ -2,28 +2,13 @@
 // path, bit for bit (the grid test checks the functions; this, the kernels
 // and their launches), for BGR, RGBA and gray frames, and the same lanes over
 // a short drive. Skips, saying so, without a device.
-#include "lane_plan.h"
+#include "lanes_grid.h"
 #include "road/road.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 namespace {
-
-vg::LaneFinder finder_for(const vgroad::RoadScene& scene) {
-  return vg::LaneFinder(vg::warp_from_camera(scene.size, scene.camera, 5, 30, scene.lane_width_m));
-}
-
-vgroad::RoadScene busy_road() {
-  vgroad::RoadScene s;
-  s.radius_m = -400;
-  s.offset_m = 0.3;
-  s.wear = 0.2f;
-  s.tree_shadows = true;
-  s.car_ahead = true;
-  s.seed = 5;
-  return s;
-}
 
 #define SKIP_WITHOUT_DEVICE()                                                        \
   do {                                                                               \
@@ -35,9 +20,9 @@ vgroad::RoadScene busy_road() {
 
 TEST(CudaLanes, MasksAreTheCpusBitForBit) {
   SKIP_WITHOUT_DEVICE();
-  const vgroad::RoadScene scene = busy_road();
+  const vgroad::RoadScene scene = vgtest::busy_road();
   const cv::Mat bgr = vgroad::render_road(scene, 5, 30);
-  vg::LaneFinder finder = finder_for(scene);
+  vg::LaneFinder finder = vgtest::lane_finder_for(scene);
   cv::Mat cpu_view, cpu_near;
   finder.make_masks(bgr, cpu_view, cpu_near);
   vg::cuda::CudaLaneMasks masks;
@@ -64,8 +49,8 @@ TEST(CudaLanes, MasksAreTheCpusBitForBit) {
 
 TEST(CudaLanes, TheSameLanesOverADrive) {
   SKIP_WITHOUT_DEVICE();
-  vgroad::RoadScene scene = busy_road();
-  vg::LaneFinder cpu = finder_for(scene), gpu = finder_for(scene);
+  vgroad::RoadScene scene = vgtest::busy_road();
+  vg::LaneFinder cpu = vgtest::lane_finder_for(scene), gpu = vgtest::lane_finder_for(scene);
   vg::cuda::CudaLaneMasks masks;
   std::string error;
   ASSERT_TRUE(masks.set_plan(vg::cuda::lane_plan(gpu.mask_plan(), scene.size), error)) << error;
@@ -87,8 +72,8 @@ TEST(CudaLanes, TheSameLanesOverADrive) {
 
 TEST(CudaLanes, AFrameOfAnotherSizeIsRefused) {
   SKIP_WITHOUT_DEVICE();
-  const vgroad::RoadScene scene = busy_road();
-  vg::LaneFinder finder = finder_for(scene);
+  const vgroad::RoadScene scene = vgtest::busy_road();
+  vg::LaneFinder finder = vgtest::lane_finder_for(scene);
   vg::cuda::CudaLaneMasks masks;
   std::string error;
   ASSERT_TRUE(masks.set_plan(vg::cuda::lane_plan(finder.mask_plan(), scene.size), error)) << error;
@@ -101,8 +86,8 @@ TEST(CudaLanes, AFrameOfAnotherSizeIsRefused) {
 TEST(CudaLanes, WithoutADeviceSetPlanSaysSoAndNamesTheCpuElement) {
   const std::string problem = vg::cuda::device_problem();
   if (problem.empty()) GTEST_SKIP() << "a CUDA device answers: the no-device message is not reachable here";
-  const vgroad::RoadScene scene = busy_road();
-  vg::LaneFinder finder = finder_for(scene);
+  const vgroad::RoadScene scene = vgtest::busy_road();
+  vg::LaneFinder finder = vgtest::lane_finder_for(scene);
   vg::cuda::CudaLaneMasks masks;
   std::string error;
   EXPECT_FALSE(masks.set_plan(vg::cuda::lane_plan(finder.mask_plan(), scene.size), error));

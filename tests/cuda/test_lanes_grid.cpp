@@ -14,23 +14,6 @@ using namespace vg::cuda_ops;
 
 namespace {
 
-vg::LaneFinder finder_for(const vgroad::RoadScene& scene, vg::LaneFinderOptions options = {}) {
-  return vg::LaneFinder(vg::warp_from_camera(scene.size, scene.camera, 5, 30, scene.lane_width_m), options);
-}
-
-// A road with everything on it: a bend, yellow and white paint, wear, shadows, a car.
-vgroad::RoadScene busy_road() {
-  vgroad::RoadScene s;
-  s.radius_m = -400;
-  s.offset_m = 0.3;
-  s.wear = 0.2f;
-  s.tree_shadows = true;
-  s.car_ahead = true;
-  s.pavement_change = true;
-  s.seed = 5;
-  return s;
-}
-
 int count_different(const cv::Mat& a, const cv::Mat& b) {
   cv::Mat d;
   cv::compare(a, b, d, cv::CMP_NE);
@@ -61,9 +44,9 @@ TEST(LaneGrid, HsvOfEveryEightBitColourIsOpenCvs) {
 }
 
 TEST(LaneGrid, RemapIsCvRemapsToTheByte) {
-  const vgroad::RoadScene scene = busy_road();
+  const vgroad::RoadScene scene = vgtest::busy_road();
   const cv::Mat frame = vgroad::render_road(scene, 5, 30);
-  const vg::LaneFinder finder = finder_for(scene);
+  const vg::LaneFinder finder = vgtest::lane_finder_for(scene);
   const vg::LaneMaskPlan& plan = finder.mask_plan();
   cv::Mat expected;
   cv::remap(frame, expected, plan.map1, plan.map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
@@ -88,9 +71,9 @@ TEST(LaneGrid, BothMasksAreTheFindersBitForBit) {
       options.ridge_min = 20;
       options.mask.gradient_min = 60;
     }
-    const vgroad::RoadScene scene = busy_road();
+    const vgroad::RoadScene scene = vgtest::busy_road();
     const cv::Mat frame = vgroad::render_road(scene, 5, 30);
-    const vg::LaneFinder finder = finder_for(scene, options);
+    const vg::LaneFinder finder = vgtest::lane_finder_for(scene, options);
     cv::Mat cpu_view, cpu_near, grid_view, grid_near;
     finder.make_masks(frame, cpu_view, cpu_near);
     vgtest::grid_lane_masks(finder.mask_plan(), frame, {3, 2}, grid_view, grid_near);
@@ -106,11 +89,11 @@ TEST(LaneGrid, BothMasksAreTheFindersBitForBit) {
 }
 
 TEST(LaneGrid, RgbOrderFramesGiveTheSameMasks) {
-  const vgroad::RoadScene scene = busy_road();
+  const vgroad::RoadScene scene = vgtest::busy_road();
   const cv::Mat bgr = vgroad::render_road(scene, 5, 30);
   cv::Mat rgba;
   cv::cvtColor(bgr, rgba, cv::COLOR_BGR2RGBA);
-  const vg::LaneFinder finder = finder_for(scene);
+  const vg::LaneFinder finder = vgtest::lane_finder_for(scene);
   cv::Mat from_bgr_view, from_bgr_near, from_rgba_view, from_rgba_near;
   vgtest::grid_lane_masks(finder.mask_plan(), bgr, {3, 2}, from_bgr_view, from_bgr_near);
   vgtest::grid_lane_masks(finder.mask_plan(), rgba, {4, 0}, from_rgba_view, from_rgba_near);
@@ -120,8 +103,8 @@ TEST(LaneGrid, RgbOrderFramesGiveTheSameMasks) {
 
 TEST(LaneGrid, LanesFromTheGridMasksAreTheFinders) {
   // Over a short drive: the same lanes, frame by frame, from either masks.
-  vgroad::RoadScene scene = busy_road();
-  vg::LaneFinder cpu = finder_for(scene), grid = finder_for(scene);
+  vgroad::RoadScene scene = vgtest::busy_road();
+  vg::LaneFinder cpu = vgtest::lane_finder_for(scene), grid = vgtest::lane_finder_for(scene);
   for (int f = 0; f < 6; ++f) {
     scene.travelled_m = 2.5 * f;
     const cv::Mat frame = vgroad::render_road(scene, 5, 30);

@@ -78,6 +78,31 @@ std::string clip_into(const std::string& detector) {
          " ! appsink name=out sync=false";
 }
 
+// Every property of the CPU element is on its CUDA twin, with the same type
+// and default; returns how many there are.
+guint expect_twin_properties(const char* cpu_name, const char* gpu_name) {
+  GstElement* cpu = gst_element_factory_make(cpu_name, nullptr);
+  GstElement* gpu = gst_element_factory_make(gpu_name, nullptr);
+  EXPECT_NE(gpu, nullptr) << "the plugin was built with CUDA: " << gpu_name << " must be registered";
+  if (!cpu || !gpu) return 0;
+  guint n = 0;
+  GParamSpec** specs = g_object_class_list_properties(G_OBJECT_GET_CLASS(cpu), &n);
+  for (guint i = 0; i < n; ++i) {
+    GParamSpec* b = g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), specs[i]->name);
+    EXPECT_NE(b, nullptr) << gpu_name << " lacks " << specs[i]->name;
+    if (!b) continue;
+    EXPECT_EQ(specs[i]->value_type, b->value_type) << specs[i]->name;
+    EXPECT_EQ(g_param_values_cmp(specs[i], g_param_spec_get_default_value(specs[i]), g_param_spec_get_default_value(b)),
+              0)
+        << specs[i]->name;
+  }
+  g_free(specs);
+  EXPECT_NE(g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), "device-id"), nullptr) << gpu_name;
+  gst_object_unref(cpu);
+  gst_object_unref(gpu);
+  return n;
+}
+
 }  // namespace
 
 TEST(CudaBinarize, WithoutADeviceStartingFailsPointingToTheCpuElement) {
@@ -89,24 +114,12 @@ TEST(CudaBinarize, WithoutADeviceStartingFailsPointingToTheCpuElement) {
 }
 
 TEST(CudaBinarize, HasEveryVgbinarizePropertyWithItsDefaultLaneModeIncluded) {
-  GstElement* cpu = gst_element_factory_make("vgbinarize", nullptr);
+  // (The GPU's widest blur is 31 px, vgbinarize's range is wider; the defaults agree.)
+  EXPECT_GE(expect_twin_properties("vgbinarize", "vgcudabinarize"), 15u);
   GstElement* gpu = gst_element_factory_make("vgcudabinarize", nullptr);
-  guint n = 0;
-  GParamSpec** specs = g_object_class_list_properties(G_OBJECT_GET_CLASS(cpu), &n);
-  int lane_properties = 0;
-  for (guint i = 0; i < n; ++i) {
-    GParamSpec* b = g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), specs[i]->name);
-    ASSERT_NE(b, nullptr) << specs[i]->name;
-    EXPECT_EQ(specs[i]->value_type, b->value_type) << specs[i]->name;
-    // The GPU's widest blur is 31 px (vgbinarize's range is wider); the defaults agree.
-    EXPECT_EQ(g_param_values_cmp(specs[i], g_param_spec_get_default_value(specs[i]), g_param_spec_get_default_value(b)),
-              0)
-        << specs[i]->name;
-    lane_properties += g_str_has_prefix(specs[i]->name, "white-") || g_str_has_prefix(specs[i]->name, "yellow-");
-  }
-  g_free(specs);
-  EXPECT_GE(lane_properties, 6);
-  gst_object_unref(cpu);
+  ASSERT_NE(gpu, nullptr);
+  EXPECT_NE(g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), "white-s-max"), nullptr);
+  EXPECT_NE(g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), "yellow-h-min"), nullptr);
   gst_object_unref(gpu);
 }
 
@@ -187,24 +200,7 @@ TEST(LandingDetectorDevice, GpuAndCpuFindTheSamePads) {
 // ---- vgcudalanefinder ------------------------------------------------------
 
 TEST(CudaLaneFinder, HasEveryVglanefinderPropertyWithItsDefault) {
-  GstElement* cpu = gst_element_factory_make("vglanefinder", nullptr);
-  GstElement* gpu = gst_element_factory_make("vgcudalanefinder", nullptr);
-  ASSERT_NE(gpu, nullptr) << "the plugin was built with CUDA: vgcudalanefinder must be registered";
-  guint n = 0;
-  GParamSpec** specs = g_object_class_list_properties(G_OBJECT_GET_CLASS(cpu), &n);
-  EXPECT_GT(n, 20u);
-  for (guint i = 0; i < n; ++i) {
-    GParamSpec* b = g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), specs[i]->name);
-    ASSERT_NE(b, nullptr) << specs[i]->name;
-    EXPECT_EQ(specs[i]->value_type, b->value_type) << specs[i]->name;
-    EXPECT_EQ(g_param_values_cmp(specs[i], g_param_spec_get_default_value(specs[i]), g_param_spec_get_default_value(b)),
-              0)
-        << specs[i]->name;
-  }
-  g_free(specs);
-  EXPECT_NE(g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), "device-id"), nullptr);
-  gst_object_unref(cpu);
-  gst_object_unref(gpu);
+  EXPECT_GT(expect_twin_properties("vglanefinder", "vgcudalanefinder"), 20u);
 }
 
 TEST(CudaLaneFinder, WithoutADeviceStartingFailsPointingToVglanefinder) {
@@ -254,22 +250,7 @@ TEST(CudaLaneFinder, GpuAndCpuFindTheSameLanes) {
 // ---- vgcudasegmentfinder ---------------------------------------------------
 
 TEST(CudaSegmentFinder, HasEveryVgsegmentfinderPropertyWithItsDefault) {
-  GstElement* cpu = gst_element_factory_make("vgsegmentfinder", nullptr);
-  GstElement* gpu = gst_element_factory_make("vgcudasegmentfinder", nullptr);
-  ASSERT_NE(gpu, nullptr) << "the plugin was built with CUDA: vgcudasegmentfinder must be registered";
-  guint n = 0;
-  GParamSpec** specs = g_object_class_list_properties(G_OBJECT_GET_CLASS(cpu), &n);
-  EXPECT_GT(n, 15u);
-  for (guint i = 0; i < n; ++i) {
-    GParamSpec* b = g_object_class_find_property(G_OBJECT_GET_CLASS(gpu), specs[i]->name);
-    ASSERT_NE(b, nullptr) << specs[i]->name;
-    EXPECT_EQ(g_param_values_cmp(specs[i], g_param_spec_get_default_value(specs[i]), g_param_spec_get_default_value(b)),
-              0)
-        << specs[i]->name;
-  }
-  g_free(specs);
-  gst_object_unref(cpu);
-  gst_object_unref(gpu);
+  EXPECT_GT(expect_twin_properties("vgsegmentfinder", "vgcudasegmentfinder"), 15u);
 }
 
 TEST(CudaSegmentFinder, WithoutADeviceStartingFailsPointingToVgsegmentfinder) {
