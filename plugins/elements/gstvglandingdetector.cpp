@@ -1,10 +1,12 @@
 // vglandingdetector: the five landing stages in one bin,
 //   vgbinarize ! vgellipsefinder ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher
 // with the properties one usually tunes proxied from the stage that owns them
-// (same name, range, default and blurb). `device` picks the binarize stage's
-// variant: vgbinarize (cpu), vgcudabinarize (cuda), or the CUDA one when a
-// device answers (auto); the other stages have no CUDA twin yet.
+// (same name, range, default and blurb). `device` picks the stages'
+// variants: the CPU ones (cpu), the CUDA twins where there are any
+// (vgcudabinarize, vgcudasegmentfinder) (cuda), or those when a device
+// answers (auto); the other stages have no CUDA twin yet.
 #include "elements.h"
+#include "gstvganalyzer.h"
 
 #ifdef VGUIDE_HAVE_CUDA
 #include "cuda_binarize.h"
@@ -49,7 +51,7 @@ gst_vg_device_get_type (void)
   static GType type = 0;
   static const GEnumValue values[] = {
     {GST_VG_DEVICE_CPU, "The CPU stages (OpenCV)", "cpu"},
-    {GST_VG_DEVICE_CUDA, "The CUDA stages where there are any (vgcudabinarize); an error at "
+    {GST_VG_DEVICE_CUDA, "The CUDA stages where there are any (vgcudabinarize, vgcudasegmentfinder); an error at "
           "start without a CUDA device or a CUDA build", "cuda"},
     {GST_VG_DEVICE_AUTO, "CUDA when a device answers, else the CPU; the log says which", "auto"},
     {0, nullptr, nullptr},
@@ -157,19 +159,21 @@ copy_pspec (GParamSpec * p)
   return nullptr;
 }
 
-/* Replaces the binarize stage by `factory`'s element, with every property
- * the two share carried over. Only in the NULL state. */
+/* Replaces stage `index` by `factory`'s element, with every property the two
+ * share carried over (the stage's own, not GstObject's or GstBaseTransform's).
+ * Only in the NULL state. */
 static bool
-swap_binarize (GstVgLandingDetector * self, const char *factory)
+swap_stage (GstVgLandingDetector * self, int index, const char *factory)
 {
-  GstElement *old = self->stages[0];
+  GstElement *old = self->stages[index];
   GstElement *fresh = gst_element_factory_make (factory, nullptr);
   if (!fresh) return false;
   guint n = 0;
   GParamSpec **specs = g_object_class_list_properties (G_OBJECT_GET_CLASS (old), &n);
   for (guint i = 0; i < n; ++i) {
     GParamSpec *p = specs[i];
-    if (p->owner_type != G_OBJECT_TYPE (old) || !(p->flags & G_PARAM_READABLE) || !(p->flags & G_PARAM_WRITABLE))
+    if (!g_type_is_a (p->owner_type, GST_TYPE_VG_ANALYZER) || p->owner_type == GST_TYPE_VG_ANALYZER
+        || !(p->flags & G_PARAM_READABLE) || !(p->flags & G_PARAM_WRITABLE))
       continue;
     GParamSpec *q = g_object_class_find_property (G_OBJECT_GET_CLASS (fresh), p->name);
     if (!q || q->value_type != p->value_type || !(q->flags & G_PARAM_WRITABLE)) continue;
@@ -182,23 +186,41 @@ swap_binarize (GstVgLandingDetector * self, const char *factory)
   }
   g_free (specs);
 
-  GstPad *ghost = gst_element_get_static_pad (GST_ELEMENT (self), "sink");
-  gst_element_unlink (old, self->stages[1]);
-  gst_ghost_pad_set_target (GST_GHOST_PAD (ghost), nullptr);
+  GstElement *before = index > 0 ? self->stages[index - 1] : nullptr;
+  GstElement *after = index + 1 < kNStages ? self->stages[index + 1] : nullptr;
+  GstPad *ghost = gst_element_get_static_pad (GST_ELEMENT (self), index == 0 ? "sink" : "src");
+  const bool ghosted = index == 0 || index == kNStages - 1;
+  if (before) gst_element_unlink (before, old);
+  if (after) gst_element_unlink (old, after);
+  if (ghosted) gst_ghost_pad_set_target (GST_GHOST_PAD (ghost), nullptr);
   gst_bin_remove (GST_BIN (self), old);
   gst_bin_add (GST_BIN (self), fresh);
-  gst_element_link (fresh, self->stages[1]);
-  GstPad *target = gst_element_get_static_pad (fresh, "sink");
-  gst_ghost_pad_set_target (GST_GHOST_PAD (ghost), target);
-  gst_object_unref (target);
-  gst_object_unref (ghost);
-  self->stages[0] = fresh;
+  if (before) gst_element_link (before, fresh);
+  if (after) gst_element_link (fresh, after);
+  if (ghosted) {
+    GstPad *target = gst_element_get_static_pad (fresh, index == 0 ? "sink" : "src");
+    gst_ghost_pad_set_target (GST_GHOST_PAD (ghost), target);
+    gst_object_unref (target);
+  }
+  if (ghost) gst_object_unref (ghost);
+  self->stages[index] = fresh;
   return true;
 }
 
-/* Which binarize stage `device` asks for; an empty string when it cannot be had. */
-static std::string
-binarize_factory (GstVgLandingDetector * self, GstVgDevice device, std::string & why)
+/* The stages that have a CUDA twin: their index, CPU and CUDA factories. */
+struct Twin {
+  int stage;
+  const char *cpu, *cuda;
+};
+static const Twin kTwins[] = {
+  {0, "vgbinarize", "vgcudabinarize"},
+  {2, "vgsegmentfinder", "vgcudasegmentfinder"},
+};
+
+/* Whether `device` asks for the CUDA twins; false with `why` set when it
+ * asks for them and they cannot be had. */
+static bool
+use_cuda (GstVgLandingDetector * self, GstVgDevice device, bool & cuda, std::string & why)
 {
 #ifdef VGUIDE_HAVE_CUDA
   std::string problem = vg::cuda::device_problem ();
@@ -207,24 +229,26 @@ binarize_factory (GstVgLandingDetector * self, GstVgDevice device, std::string &
 #else
   const std::string problem = "this vguide was built without CUDA (no nvcc, or -Dcuda=disabled): use device=cpu";
 #endif
+  cuda = false;
   switch (device) {
     case GST_VG_DEVICE_CPU:
-      return "vgbinarize";
+      return true;
     case GST_VG_DEVICE_CUDA:
       if (!problem.empty ()) {
         why = problem;
-        return "";
+        return false;
       }
-      return "vgcudabinarize";
+      cuda = true;
+      return true;
     case GST_VG_DEVICE_AUTO:
-      if (problem.empty ()) {
-        GST_INFO_OBJECT (self, "device=auto: a CUDA device answers, using vgcudabinarize");
-        return "vgcudabinarize";
-      }
-      GST_INFO_OBJECT (self, "device=auto: %s; using the CPU stages", problem.c_str ());
-      return "vgbinarize";
+      cuda = problem.empty ();
+      if (cuda)
+        GST_INFO_OBJECT (self, "device=auto: a CUDA device answers, using vgcudabinarize and vgcudasegmentfinder");
+      else
+        GST_INFO_OBJECT (self, "device=auto: %s; using the CPU stages", problem.c_str ());
+      return true;
   }
-  return "vgbinarize";
+  return true;
 }
 
 static GstStateChangeReturn
@@ -236,19 +260,22 @@ gst_vg_landing_detector_change_state (GstElement * element, GstStateChange trans
     const GstVgDevice device = self->device;
     GST_OBJECT_UNLOCK (self);
     std::string why;
-    const std::string factory = binarize_factory (self, device, why);
-    if (factory.empty ()) {
+    bool cuda = false;
+    if (!use_cuda (self, device, cuda, why)) {
       GST_ELEMENT_ERROR (self, LIBRARY, INIT, ("%s: device=cuda: %s", GST_ELEMENT_NAME (self), why.c_str ()),
           (nullptr));
       return GST_STATE_CHANGE_FAILURE;
     }
-    GstElementFactory *current = gst_element_get_factory (self->stages[0]);
-    if (factory != GST_OBJECT_NAME (current) && !swap_binarize (self, factory.c_str ())) {
-      GST_ELEMENT_ERROR (self, CORE, MISSING_PLUGIN, ("%s: no element %s", GST_ELEMENT_NAME (self),
-              factory.c_str ()), (nullptr));
-      return GST_STATE_CHANGE_FAILURE;
+    for (const Twin & twin : kTwins) {
+      const char *factory = cuda ? twin.cuda : twin.cpu;
+      GstElementFactory *current = gst_element_get_factory (self->stages[twin.stage]);
+      if (g_strcmp0 (factory, GST_OBJECT_NAME (current)) != 0 && !swap_stage (self, twin.stage, factory)) {
+        GST_ELEMENT_ERROR (self, CORE, MISSING_PLUGIN, ("%s: no element %s", GST_ELEMENT_NAME (self),
+                factory), (nullptr));
+        return GST_STATE_CHANGE_FAILURE;
+      }
+      GST_INFO_OBJECT (self, "stage %d: %s", twin.stage, factory);
     }
-    GST_INFO_OBJECT (self, "binarize stage: %s", factory.c_str ());
   }
   return GST_ELEMENT_CLASS (gst_vg_landing_detector_parent_class)->change_state (element, transition);
 }
