@@ -102,6 +102,13 @@ bool CudaBinarizer::run(const HostFrame& frame, std::string& error) {
       cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, s.mask.as<uint8_t>(),
                                      s.stream);
       break;
+    case CudaThreshold::Otsu3:
+      cudaMemsetAsync(s.hist.ptr, 0, 256 * sizeof(unsigned int), s.stream);
+      cuda_kernels::launch_histogram(blurred, count, s.hist.as<unsigned int>(), s.stream);
+      cuda_kernels::launch_otsu3(s.hist.as<unsigned int>(), params_.invert, s.threshold.as<int>(), s.stream);
+      cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, s.mask.as<uint8_t>(),
+                                     s.stream);
+      break;
     case CudaThreshold::Fixed: {
       // The mask is ink at or below the level, as cv::threshold(..., THRESH_BINARY_INV).
       const int level = params_.fixed_threshold;
@@ -128,7 +135,10 @@ bool CudaBinarizer::run(const HostFrame& frame, std::string& error) {
   }
   // The only copy back per frame: four bytes, the level (the mask stays on the device).
   cudaMemcpyAsync(&threshold_, s.threshold.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
-  return finish(s.stream, "binarize kernels", error);
+  if (!finish(s.stream, "binarize kernels", error)) return false;
+  // Otsu3's level is the mask's; the threshold reported is the CPU's (its lower one).
+  if (params_.method == CudaThreshold::Otsu3) threshold_ = params_.invert ? threshold_ : threshold_ + 1;
+  return true;
 }
 
 namespace {

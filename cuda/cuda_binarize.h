@@ -1,4 +1,4 @@
-// The binarize stage on the GPU (Otsu's, a fixed and the adaptive threshold,
+// The binarize stage on the GPU (Otsu's, Otsu3, a fixed and the adaptive threshold,
 // as vg::Binarizer): the frame is uploaded once, gray, blur, the threshold's
 // statistics and the mask run on one CUDA stream, and the mask stays in device
 // memory until asked for. Plain C++: no CUDA header needed to use it.
@@ -24,7 +24,7 @@ struct HostFrame {
   int stride = 0;  // bytes per row
 };
 
-enum class CudaThreshold { Otsu, Fixed, Adaptive };  // as vg::ThresholdMethod (no Otsu3 on the GPU yet)
+enum class CudaThreshold { Otsu, Otsu3, Fixed, Adaptive };  // as vg::ThresholdMethod
 
 // As vg::BinarizeParams, field by field, with its defaults.
 struct CudaBinarizeParams {
@@ -54,7 +54,7 @@ class CudaBinarizer {
   // The last frame's results. The mask is width*height bytes, 255 = ink.
   bool download_mask(uint8_t* mask, int stride, std::string& error) const;
   bool download_blurred(uint8_t* blurred, int stride, std::string& error) const;
-  // Otsu's or the fixed level; for Adaptive, the offset below the mean used.
+  // Otsu's, Otsu3's lower or the fixed level; for Adaptive, the offset below the mean used.
   int threshold() const { return threshold_; }
   const uint8_t* device_mask() const;  // for the next CUDA stage; valid until the next run
 

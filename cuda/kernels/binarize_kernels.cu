@@ -45,6 +45,17 @@ __global__ void otsu_kernel(const unsigned int* hist, int count, int* threshold)
   if (blockIdx.x == 0 && threadIdx.x == 0) *threshold = cuda_ops::otsu_threshold(hist, count);
 }
 
+// One block of 256 threads: thread t1 scores its lower threshold.
+__global__ void otsu3_kernel(const unsigned int* hist, bool invert, int* level) {
+  __shared__ double n[257], s[257], best[256];
+  if (threadIdx.x == 0) cuda_ops::otsu3_prefix(hist, invert, n, s);
+  __syncthreads();
+  const int t1 = threadIdx.x;
+  if (t1 >= 1 && t1 < 255) best[t1] = cuda_ops::otsu3_best_for(n, s, t1);
+  __syncthreads();
+  if (threadIdx.x == 0) *level = cuda_ops::otsu3_mask_level(cuda_ops::otsu3_pick(best), invert);
+}
+
 __global__ void threshold_kernel(const uint8_t* image, int count, const int* threshold, bool invert, uint8_t* mask) {
   const int t = *threshold;
   for (int i = blockIdx.x * blockDim.x + threadIdx.x; i < count; i += gridDim.x * blockDim.x)
@@ -141,6 +152,10 @@ void launch_histogram(const uint8_t* image, int count, unsigned int* hist, cudaS
 
 void launch_otsu(const unsigned int* hist, int count, int* threshold, cudaStream_t stream) {
   otsu_kernel<<<1, 1, 0, stream>>>(hist, count, threshold);
+}
+
+void launch_otsu3(const unsigned int* hist, bool invert, int* level, cudaStream_t stream) {
+  otsu3_kernel<<<1, 256, 0, stream>>>(hist, invert, level);
 }
 
 void launch_threshold(const uint8_t* image, int count, const int* threshold, bool invert, uint8_t* mask,

@@ -23,6 +23,9 @@ void launch_histogram(const uint8_t* image, int count, unsigned int* hist, cudaS
 // One thread: Otsu's level of `hist` into *threshold (device memory).
 void launch_otsu(const unsigned int* hist, int count, int* threshold, cudaStream_t stream);
 
+// Block of 256: Otsu3's lower threshold, as the mask's level, into *level.
+void launch_otsu3(const unsigned int* hist, bool invert, int* level, cudaStream_t stream);
+
 // mask = 255 where `image` is ink for the level in *threshold (device memory).
 void launch_threshold(const uint8_t* image, int count, const int* threshold, bool invert, uint8_t* mask,
                       cudaStream_t stream);

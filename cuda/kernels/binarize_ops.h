@@ -92,6 +92,47 @@ VG_HD inline int otsu_threshold(const unsigned int* hist, double total) {
   return best;
 }
 
+// Otsu3 (vg::ThresholdMethod::Otsu3, vg::otsu3_lower_threshold): three
+// classes, the lower of the two thresholds that separate them best. The
+// prefix sums of the histogram (flipped for light ink), then per lower
+// threshold t1 (one thread each) the best score over the upper one, then the
+// first t1 with the highest score: the CPU's scan order, the same doubles.
+VG_HD inline void otsu3_prefix(const unsigned int* hist, bool flip, double* n, double* s) {
+  n[0] = s[0] = 0;
+  for (int i = 0; i < 256; ++i) {
+    const double h = hist[flip ? 255 - i : i];
+    n[i + 1] = n[i] + h;
+    s[i + 1] = s[i] + i * h;
+  }
+}
+
+VG_HD inline double otsu3_term(const double* n, const double* s, int a, int b) {  // levels [a, b)
+  const double w = n[b] - n[a];
+  return w > 0 ? (s[b] - s[a]) * (s[b] - s[a]) / w : 0.0;
+}
+
+VG_HD inline double otsu3_best_for(const double* n, const double* s, int t1) {
+  double best = -1;
+  for (int t2 = t1 + 1; t2 < 256; ++t2) {
+    const double v = otsu3_term(n, s, 0, t1) + otsu3_term(n, s, t1, t2) + otsu3_term(n, s, t2, 256);
+    if (v > best) best = v;
+  }
+  return best;
+}
+
+// `best_for` indexed by t1 (1..254).
+VG_HD inline int otsu3_pick(const double* best_for) {
+  double best = -1;
+  int t = 0;
+  for (int t1 = 1; t1 < 255; ++t1)
+    if (best_for[t1] > best) best = best_for[t1], t = t1;
+  return t;
+}
+
+// The mask's level for Otsu3's lower threshold t: ink is [0, t) of the ink
+// side, so at or below t - 1; with `invert` (the flipped side) above 255 - t.
+VG_HD inline int otsu3_mask_level(int t, bool invert) { return invert ? 255 - t : t - 1; }
+
 // The mask: 255 for ink (at or below the threshold; above it with `invert`),
 // as cv::threshold with THRESH_BINARY_INV (THRESH_BINARY).
 VG_HD inline uint8_t threshold_at(uint8_t value, int threshold, bool invert) {

@@ -137,17 +137,9 @@ gst_vg_cuda_binarize_start (GstBaseTransform * trans)
 {
   auto *self = GST_VG_CUDA_BINARIZE (trans);
   GST_OBJECT_LOCK (self);
-  const GstVgBinarizeMode mode = self->mode;
-  const vg::ThresholdMethod method = self->settings.method;
   const gint device_id = self->device_id;
   GST_OBJECT_UNLOCK (self);
 
-  if (mode == GST_VG_BINARIZE_MODE_LANDING && method == vg::ThresholdMethod::Otsu3) {
-    GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS,
-        ("%s: method=otsu3 is not on the GPU yet: use vgbinarize, or method=adaptive, otsu or fixed",
-            GST_ELEMENT_NAME (self)), (nullptr));
-    return FALSE;
-  }
   if (!vgst::cuda_start (GST_ELEMENT (self), device_id, &self->context,
           "vgbinarize or vglandingdetector device=cpu"))
     return FALSE;
@@ -189,6 +181,7 @@ cuda_params_of (const vg::BinarizeParams & p)
   c.blur_size = p.blur_size;
   c.blur_sigma = p.blur_sigma;
   c.method = p.method == vg::ThresholdMethod::Otsu ? vg::cuda::CudaThreshold::Otsu
+      : p.method == vg::ThresholdMethod::Otsu3 ? vg::cuda::CudaThreshold::Otsu3
       : p.method == vg::ThresholdMethod::Fixed ? vg::cuda::CudaThreshold::Fixed
       : vg::cuda::CudaThreshold::Adaptive;
   c.fixed_threshold = p.fixed_threshold;
@@ -210,11 +203,6 @@ gst_vg_cuda_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame, V
   const vg::LaneMaskOptions lane_mask = self->lane_mask;
   GST_OBJECT_UNLOCK (self);
   const bool lanes = mode == GST_VG_BINARIZE_MODE_LANES;
-  if (!lanes && settings.method == vg::ThresholdMethod::Otsu3) {
-    GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS,
-        ("%s: method=otsu3 is not on the GPU yet: use vgbinarize", GST_ELEMENT_NAME (self)), (nullptr));
-    return GST_FLOW_ERROR;
-  }
 
   vg::cuda::HostFrame host;
   cv::Mat bgr;
@@ -277,7 +265,7 @@ gst_vg_cuda_binarize_class_init (GstVgCudaBinarizeClass * klass)
   gobject_class->get_property = gst_vg_cuda_binarize_get_property;
 
   /* vgbinarize's properties (the widest blur on the GPU is 31 px). */
-  vgst::install_binarize_properties (gobject_class, PROP_BINARIZE_FIRST, 31, " (otsu3 is not on the GPU yet)");
+  vgst::install_binarize_properties (gobject_class, PROP_BINARIZE_FIRST, 31, "");
   g_object_class_install_property (gobject_class, PROP_MODE,
       vgst::param_enum ("mode", "Mode",
           "What the mask is of: landing-pattern ink, or lane paint (the HSV ranges below), as "

@@ -54,16 +54,18 @@ TEST(CudaBinarize, WithoutADeviceRunFailsPointingToTheCpuElement) {
   EXPECT_NE(error.find("use vgbinarize or device=cpu"), std::string::npos) << error;
 }
 
-TEST(CudaBinarize, MaskMatchesBinarizersOtsuOnGrayAndBgrFrames) {
+TEST(CudaBinarize, MaskMatchesBinarizersOtsuAndOtsu3OnGrayAndBgrFrames) {
   if (const std::string problem = cuda::device_problem(); !problem.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+  for (const auto& [method, cuda_method] : {std::pair{ThresholdMethod::Otsu, cuda::CudaThreshold::Otsu},
+                                            std::pair{ThresholdMethod::Otsu3, cuda::CudaThreshold::Otsu3}})
   for (cv::Size frame : {cv::Size(640, 480), cv::Size(1920, 1080)})
     for (bool invert : {false, true}) {
       const cv::Mat bgr = scene_bgr(40.f, frame);
       cv::Mat gray;
       cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
       BinarizeParams params;
-      params.method = ThresholdMethod::Otsu;
+      params.method = method;
       params.blur_size = 5;
       params.invert = invert;
       BinarizeResult expected;
@@ -73,7 +75,7 @@ TEST(CudaBinarize, MaskMatchesBinarizersOtsuOnGrayAndBgrFrames) {
       // One binarizer for both frames: the second run reuses the device buffers.
       cuda::CudaBinarizeParams cuda_params;
       cuda_params.blur_size = 5;
-      cuda_params.method = cuda::CudaThreshold::Otsu;
+      cuda_params.method = cuda_method;
       cuda_params.invert = invert;
       cuda::CudaBinarizer binarizer(cuda_params);
       EXPECT_TRUE(cuda_test::same_binarization(reference, cuda_binarize(binarizer, gray, cuda::FrameLayout::Gray8)));

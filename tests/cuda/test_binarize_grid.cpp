@@ -226,3 +226,37 @@ TEST(CudaBinarizeGrid, AdaptiveMaskIsBinarizersExactlyOnItsBlurredImage) {
         }
       }
 }
+
+TEST(CudaBinarizeGrid, Otsu3IsBinarizersLowerThresholdForBothInkSides) {
+  // One thread a lower threshold, then the first best: vg::otsu3_lower_threshold's scan.
+  for (uint32_t seed : {1u, 2u, 3u, 4u}) {
+    cv::Mat gray;
+    cv::cvtColor(scene_bgr(20.f * seed, 5.f * seed, 0.3f * seed, seed), gray, cv::COLOR_BGR2GRAY);
+    unsigned int hist[256] = {0};
+    for (int y = 0; y < gray.rows; ++y)
+      for (int x = 0; x < gray.cols; ++x) ++hist[gray.at<uint8_t>(y, x)];
+    for (bool invert : {false, true}) {
+      double n[257], s[257], best[256] = {0};
+      ops::otsu3_prefix(hist, invert, n, s);
+      for (int t1 = 1; t1 < 255; ++t1) best[t1] = ops::otsu3_best_for(n, s, t1);
+      const int t = ops::otsu3_pick(best);
+      cv::Mat side = gray.clone();
+      if (invert) cv::bitwise_not(gray, side);
+      EXPECT_EQ(t, vg::otsu3_lower_threshold(side)) << "seed " << seed << " invert " << invert;
+      // The mask from the level is vg::Binarizer's (on the same image, unblurred).
+      vg::BinarizeParams p;
+      p.method = vg::ThresholdMethod::Otsu3;
+      p.blur_size = 0;
+      p.invert = invert;
+      vg::BinarizeResult r;
+      vg::Binarizer(p).run(gray, r);
+      const int level = ops::otsu3_mask_level(t, invert);
+      int wrong = 0;
+      for (int y = 0; y < gray.rows; ++y)
+        for (int x = 0; x < gray.cols; ++x)
+          wrong += ops::threshold_at(gray.at<uint8_t>(y, x), level, invert) != r.mask.at<uint8_t>(y, x);
+      EXPECT_EQ(wrong, 0) << "seed " << seed << " invert " << invert;
+      EXPECT_EQ(invert ? level : level + 1, int(r.threshold)) << "the reported threshold";
+    }
+  }
+}

@@ -47,7 +47,9 @@ TEST(EdgesGrid, FrameEdgesAreTheSegmentFindersPixelForPixel) {
         EXPECT_EQ(differing(grid.dx, cpu.dx), 0) << size << " seed " << seed;
         EXPECT_EQ(differing(grid.dy, cpu.dy), 0) << size << " seed " << seed;
         EXPECT_EQ(differing(grid.edges, cpu.edges), 0) << size << " seed " << seed << " roi " << roi;
-        if (seed == 1 && !roi) EXPECT_GT(cv::countNonZero(cpu.edges), 100) << size;
+        if (seed == 1 && !roi) {
+          EXPECT_GT(cv::countNonZero(cpu.edges), 100) << size;
+        }
       }
     }
   }
