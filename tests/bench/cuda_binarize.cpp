@@ -8,6 +8,8 @@
 //
 // Without a CUDA device it says so and exits 0 (there is nothing to measure).
 #include "cuda_binarize.h"
+#include "cuda_timing.h"
+#include "kernels/binarize_kernels.cuh"
 #include "scene/scene.h"
 #include "vision/binarize.h"
 
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);
   std::printf("binarize (adaptive, the default), median of %d runs, frames per second\n", reps);
   std::printf("  size        CPU 1 thread   GPU incl. upload+download   GPU incl. upload   GPU/CPU (upload only)\n");
+  std::vector<std::pair<cv::Size, cv::Mat>> per_kernel;
   for (cv::Size size : {cv::Size(1280, 720), cv::Size(1920, 1080), cv::Size(3840, 2160)}) {
     vg::media::SceneParams p;
     p.frame = size;
@@ -65,6 +68,48 @@ int main(int argc, char** argv) {
     });
     std::printf("  %4dx%-4d  %10.1f   %18.1f          %14.1f   %10.2fx\n", size.width, size.height, 1e6 / cpu_us,
                 1e6 / round_us, 1e6 / up_us, cpu_us / up_us);
+    per_kernel.push_back({size, gray.clone()});
   }
+  // Per kernel (the adaptive method's, on a BGR frame), microseconds, CUDA events on one stream.
+  std::printf("\nper kernel, microseconds (median of %d, CUDA events)\n", reps);
+  std::printf("  size        upload BGR   gray   blur   box mean   noise hist   offset   threshold   mask down\n");
+  cudaStream_t stream;
+  cudaStreamCreateWithFlags(&stream, cudaStreamNonBlocking);
+  for (const auto& [size, gray] : per_kernel) {
+    cv::Mat bgr;
+    cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
+    const size_t pixels = size_t(size.area());
+    using vgbench::BenchBuffer;
+    BenchBuffer frame(pixels * 3), g(pixels), rows(pixels * sizeof(float)), blurred(pixels), mean(pixels),
+        mask(pixels), hist(256 * sizeof(unsigned int)), offset(sizeof(int));
+    vg::cuda_ops::GaussianTaps taps;
+    vg::cuda_ops::gaussian_taps(3, 0.0, taps);
+    std::vector<uint8_t> host_mask(pixels);
+    namespace k = vg::cuda_kernels;
+    const int w = size.width, h = size.height, count = int(pixels);
+    auto t = [&](auto&& f) { return vgbench::kernel_us(stream, reps, f); };
+    const double up = t([&] {
+      cudaMemcpy2DAsync(frame.ptr, size_t(w) * 3, bgr.data, bgr.step, size_t(w) * 3, h, cudaMemcpyHostToDevice, stream);
+    });
+    const double gray_us = t([&] { k::launch_gray(frame.as<uint8_t>(), w * 3, {3, 2}, g.as<uint8_t>(), w, h, stream); });
+    const double blur_us = t([&] { k::launch_blur(g.as<uint8_t>(), rows.as<float>(), blurred.as<uint8_t>(), w, h, taps, stream); });
+    const double box_us = t([&] { k::launch_box_mean(blurred.as<uint8_t>(), rows.as<int>(), mean.as<uint8_t>(), w, h, 31, stream); });
+    const double noise_us = t([&] {
+      cudaMemsetAsync(hist.ptr, 0, 256 * sizeof(unsigned int), stream);
+      k::launch_noise_histogram(blurred.as<uint8_t>(), mean.as<uint8_t>(), w, h, hist.as<unsigned int>(), stream);
+    });
+    const double offset_us = t([&] {
+      k::launch_adaptive_offset(hist.as<unsigned int>(), vg::cuda_ops::noise_sample_count(w, h), 10, 3, 40,
+                                offset.as<int>(), stream);
+    });
+    const double thr_us = t([&] {
+      k::launch_adaptive_threshold(blurred.as<uint8_t>(), mean.as<uint8_t>(), count, offset.as<int>(), false,
+                                   mask.as<uint8_t>(), stream);
+    });
+    const double down = t([&] { cudaMemcpyAsync(host_mask.data(), mask.ptr, pixels, cudaMemcpyDeviceToHost, stream); });
+    std::printf("  %4dx%-5d %10.1f %7.1f %6.1f %10.1f %12.1f %8.1f %11.1f %11.1f\n", w, h, up, gray_us, blur_us, box_us,
+                noise_us, offset_us, thr_us, down);
+  }
+  cudaStreamDestroy(stream);
   return 0;
 }

@@ -9,6 +9,8 @@
 //
 // Without a CUDA device it says so and exits 0 (there is nothing to measure).
 #include "cuda_edges.h"
+#include "cuda_timing.h"
+#include "kernels/edge_kernels.cuh"
 #include "scene/scene.h"
 #include "vision/segment_finder.h"
 
@@ -81,6 +83,46 @@ int main(int argc, char** argv) {
     std::printf("  %4dx%-5d %10.0f %18.0f %11.1fx %11.0f %14.0f %10.1fx   %s (%zu segments)\n", size.width,
                 size.height, edges_cpu, edges_gpu, edges_cpu / edges_gpu, search_cpu, search_gpu,
                 search_cpu / search_gpu, a.size() == b.size() ? "yes" : "NO", a.size());
+
+    // Per kernel on the GPU, CUDA events on one stream.
+    cudaStream_t stream;
+    cudaStreamCreateWithFlags(&stream, cudaStreamNonBlocking);
+    using vgbench::BenchBuffer;
+    const size_t px = size_t(size.area()), small = size_t(w) * h;
+    BenchBuffer dframe(px), dsmall(small), rows(small * 4), blurred(small), ddx(small * 2), ddy(small * 2),
+        hist(vg::cuda_ops::kMagnitudeBins * 4), thr(8), map(small), dedges(small);
+    namespace k = vg::cuda_kernels;
+    auto t = [&](auto&& f) { return vgbench::kernel_us(stream, reps, f); };
+    const double up = t([&] {
+      cudaMemcpy2DAsync(dframe.ptr, size.width, gray.data, gray.step, size.width, size.height, cudaMemcpyHostToDevice,
+                        stream);
+    });
+    const double down_scale = t([&] {
+      k::launch_area_downscale(dframe.as<uint8_t>(), size.width, gpu.factor, dsmall.as<uint8_t>(), w, h, stream);
+    });
+    const double blur = t([&] { k::launch_gauss5(dsmall.as<uint8_t>(), rows.as<int>(), blurred.as<uint8_t>(), w, h, stream); });
+    const double sobel = t([&] {
+      cudaMemsetAsync(hist.ptr, 0, vg::cuda_ops::kMagnitudeBins * 4, stream);
+      k::launch_sobel_histogram(blurred.as<uint8_t>(), w, h, ddx.as<int16_t>(), ddy.as<int16_t>(),
+                                hist.as<unsigned int>(), stream);
+    });
+    const double thresholds = t([&] {
+      k::launch_canny_thresholds(hist.as<unsigned int>(), w * h, 0, 0, finder.params().frame_min_edge, thr.as<int>(),
+                                 stream);
+    });
+    const double canny = t([&] {
+      k::launch_canny(ddx.as<int16_t>(), ddy.as<int16_t>(), w, h, thr.as<int>(), map.as<uint8_t>(), nullptr,
+                      dedges.as<uint8_t>(), stream);
+    });
+    const double down = t([&] {
+      cudaMemcpyAsync(gpu.dx.data, ddx.ptr, small * 2, cudaMemcpyDeviceToHost, stream);
+      cudaMemcpyAsync(gpu.dy.data, ddy.ptr, small * 2, cudaMemcpyDeviceToHost, stream);
+      cudaMemcpyAsync(gpu.edges.data, dedges.ptr, small, cudaMemcpyDeviceToHost, stream);
+    });
+    std::printf("    per kernel, us: upload %.1f, downscale %.1f, blur %.1f, sobel+histogram %.1f, thresholds %.1f, "
+                "canny (nms+hysteresis+region) %.1f, results down %.1f\n",
+                up, down_scale, blur, sobel, thresholds, canny, down);
+    cudaStreamDestroy(stream);
   }
   return 0;
 }
