@@ -480,18 +480,35 @@ std::vector<cv::Rect> enclosed_pockets(const cv::Mat& mask, int min_side, int ma
                     [&](int y, std::vector<uint64_t>& bits) { row_bits(mask.ptr<uint8_t>(y), mask.cols, bits); });
 }
 
-void EllipseFinder::add_small_rings(const cv::Mat& gray, std::vector<Ellipse>& rings) const {
+bool EllipseFinder::small_ring_limits(int& min_side, int& max_side, float& max_radius) const {
   const EllipseParams& p = params_;
-  const float max_r = p.max_radius > 0.f ? std::min(p.max_radius, p.small_ring_radius) : p.small_ring_radius;
-  if (max_r < p.min_radius || int(rings.size()) >= p.max_ellipses) return;
-  const int block = std::max(3, p.small_ring_block | 1);
+  max_radius = p.max_radius > 0.f ? std::min(p.max_radius, p.small_ring_radius) : p.small_ring_radius;
+  // A small ring's inside, from the smallest ring seen edge-on to the largest.
+  min_side = std::max(4, int(std::floor(1.4f * kRingRatio * p.min_radius)));
+  max_side = int(std::ceil(2.f * kRingRatio * max_radius)) + 1;
+  return p.small_ring_radius > 0.f && max_radius >= p.min_radius;
+}
+
+int EllipseFinder::small_ring_offset(int median_deviation) const {
+  const EllipseParams& p = params_;
+  return std::min(255, int(std::ceil(std::max(double(p.small_ring_min_offset),
+                                              double(p.small_ring_noise_factor) * median_deviation))));
+}
+
+SmallRingPockets EllipseFinder::small_ring_pockets(const cv::Mat& gray) const {
+  SmallRingPockets out;
+  int min_side, max_side;
+  float max_r;
+  if (!small_ring_limits(min_side, max_side, max_r)) return out;
+  const int block = small_ring_block();
   // Kept between calls, as binarize keeps its buffers: a fresh frame-sized
   // Mat is a fresh mapping, paid for in page faults every frame.
   thread_local cv::Mat tls_mean;
   cv::Mat& mean = tls_mean;
   cv::boxFilter(gray, mean, CV_8U, {block, block}, {-1, -1}, true, cv::BORDER_REPLICATE);
   // The fine offset follows the ground's grain, as binarize's does: the
-  // median |pixel - local mean| over a sparse sample.
+  // median |pixel - local mean| over a sparse sample (every fourth pixel of
+  // every fourth row).
   int hist[256] = {0}, samples = 0;
   for (int y = 0; y < gray.rows; y += 4) {
     const uint8_t* g = gray.ptr<uint8_t>(y);
@@ -500,36 +517,60 @@ void EllipseFinder::add_small_rings(const cv::Mat& gray, std::vector<Ellipse>& r
   }
   int median = 0;
   for (int acc = 0; median < 255 && (acc += hist[median]) * 2 < samples;) ++median;
-  const int offset = std::min(255, int(std::ceil(std::max(double(p.small_ring_min_offset),
-                                                          double(p.small_ring_noise_factor) * median))));
+  out.offset = small_ring_offset(median);
+  out.pockets = pockets_in(gray.cols, gray.rows, min_side, max_side, [&](int y, std::vector<uint64_t>& bits) {
+    dark_bits(gray.ptr<uint8_t>(y), mean.ptr<uint8_t>(y), out.offset, gray.cols, bits);
+  });
+  return out;
+}
 
-  // A small ring's inside, from the smallest ring seen edge-on to the largest.
-  const int min_side = std::max(4, int(std::floor(1.4f * kRingRatio * p.min_radius)));
-  const int max_side = int(std::ceil(2.f * kRingRatio * max_r)) + 1;
-  const std::vector<cv::Rect> pockets =
-      pockets_in(gray.cols, gray.rows, min_side, max_side, [&](int y, std::vector<uint64_t>& bits) {
-        dark_bits(gray.ptr<uint8_t>(y), mean.ptr<uint8_t>(y), offset, gray.cols, bits);
-      });
+void EllipseFinder::add_small_rings(const cv::Mat& gray, std::vector<Ellipse>& rings) const {
+  if (int(rings.size()) >= params_.max_ellipses) return;
+  rings_from_pockets(gray, small_ring_pockets(gray), rings);
+}
+
+void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPockets& found,
+                                       std::vector<Ellipse>& rings) const {
+  int min_side, max_side;
+  float max_r;
+  if (!small_ring_limits(min_side, max_side, max_r) || int(rings.size()) >= params_.max_ellipses) return;
+  const int block = small_ring_block();
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
-  cv::Mat fine;
-  for (const cv::Rect& pocket : pockets) {
+  cv::Mat mean, fine;
+  for (const cv::Rect& pocket : found.pockets) {
     const cv::Point2f c(float(pocket.x) + 0.5f * float(pocket.width - 1), float(pocket.y) + 0.5f * float(pocket.height - 1));
     const int s = int(0.8f * float(std::max(pocket.width, pocket.height))) + 3;
     const cv::Rect window = cv::Rect(int(c.x) - s, int(c.y) - s, 2 * s + 1, 2 * s + 1) & frame;
-    // The fine mask, made only here.
-    cv::subtract(mean(window), cv::Scalar(offset), fine);
+    // The fine mask, made only here: the local mean from the window and a
+    // margin of half a block (the frame's own border replicated, as the
+    // whole frame's mean has it), so it is the whole frame's there.
+    const int r = block / 2;
+    const cv::Rect padded = cv::Rect(window.x - r, window.y - r, window.width + 2 * r, window.height + 2 * r) & frame;
+    cv::boxFilter(gray(padded), mean, CV_8U, {block, block}, {-1, -1}, true, cv::BORDER_REPLICATE);
+    cv::subtract(mean(window - padded.tl()), cv::Scalar(found.offset), fine);
     cv::compare(gray(window), fine, fine, cv::CMP_LT);
     for (Ellipse e : rings_in(fine, max_r)) {
       e.center += cv::Point2f(float(window.x), float(window.y));
       if (cv::norm(e.center - c) > 0.3f * e.mean_radius() + 1.5f) continue;  // not this pocket's ring
-      const bool known = std::any_of(rings.begin(), rings.end(), [&](const Ellipse& r) {
-        return cv::norm(r.center - e.center) < 0.3f * r.mean_radius() + 1.f;
+      const bool known = std::any_of(rings.begin(), rings.end(), [&](const Ellipse& q) {
+        return cv::norm(q.center - e.center) < 0.3f * q.mean_radius() + 1.f;
       });
       if (known) continue;
       rings.push_back(e);
-      if (int(rings.size()) >= p.max_ellipses) return;
+      if (int(rings.size()) >= params_.max_ellipses) return;
     }
   }
+}
+
+std::vector<Ellipse> EllipseFinder::run_with_pockets(const cv::Mat& mask, const cv::Mat& gray,
+                                                     const SmallRingPockets& pockets) const {
+  CV_Assert(mask.type() == CV_8UC1 && gray.type() == CV_8UC1 && gray.size() == mask.size());
+  const float max_radius = params_.max_radius > 0.f
+                               ? params_.max_radius
+                               : 0.5f * float(std::hypot(mask.cols, mask.rows));
+  std::vector<Ellipse> rings = rings_in(mask, max_radius);
+  rings_from_pockets(gray, pockets, rings);
+  return rings;
 }
 
 std::optional<Ellipse> EllipseFinder::refit(const cv::Mat& mask, const Ellipse& predicted) const {

@@ -4,6 +4,8 @@
 
 #include "types.h"
 
+#include <algorithm>
+
 namespace vg {
 
 struct EllipseParams {
@@ -33,6 +35,14 @@ struct EllipseParams {
 // row joined by union-find: one pass, no contour tracing.
 std::vector<cv::Rect> enclosed_pockets(const cv::Mat& mask, int min_side, int max_side);
 
+// The small-ring search's first half: the fine mask's offset below the local
+// mean and the enclosed paper pockets of a small ring's inside size (in the
+// frame's pixels, in the order enclosed_pockets gives them).
+struct SmallRingPockets {
+  int offset = 0;
+  std::vector<cv::Rect> pockets;
+};
+
 class EllipseFinder {
  public:
   explicit EllipseFinder(EllipseParams params = {}) : params_(params) {}
@@ -48,9 +58,19 @@ class EllipseFinder {
   // expects it.
   std::optional<Ellipse> refit(const cv::Mat& mask, const Ellipse& predicted) const;
 
+  // The small-ring search in two halves, so another device can do the first
+  // (cuda/cuda_pockets.h): run(mask, gray) is run_with_pockets(mask, gray,
+  // small_ring_pockets(gray)).
+  bool small_ring_limits(int& min_side, int& max_side, float& max_radius) const;  // false: the search is off
+  int small_ring_block() const { return std::max(3, params_.small_ring_block | 1); }
+  int small_ring_offset(int median_deviation) const;  // from the median |pixel - local mean|
+  SmallRingPockets small_ring_pockets(const cv::Mat& gray) const;
+  std::vector<Ellipse> run_with_pockets(const cv::Mat& mask, const cv::Mat& gray, const SmallRingPockets& pockets) const;
+
  private:
   std::vector<Ellipse> rings_in(const cv::Mat& mask, float max_radius) const;
   void add_small_rings(const cv::Mat& gray, std::vector<Ellipse>& rings) const;
+  void rings_from_pockets(const cv::Mat& gray, const SmallRingPockets& pockets, std::vector<Ellipse>& rings) const;
 
   EllipseParams params_;
 };
