@@ -20,6 +20,8 @@ if add_languages('cuda', required : cuda_opt, native : false)
       'cuda_binarize.cu',
       'cuda_lanes.cu',
       'cuda_edges.cu',
+      'cuda_pockets.cu',
+      'kernels/pocket_kernels.cu',
       'kernels/edge_kernels.cu',
       'kernels/binarize_kernels.cu',
       'kernels/label_kernels.cu',

@@ -395,6 +395,7 @@ std::vector<cv::Rect> pockets_in(int w, int h, int min_side, int max_side, RowBi
     int x0, y0, x1, y1;  // inclusive box
     int area;
     bool open;
+    long first;  // the component's first pixel in scan order (y * w + x): the output's order
   };
   // Kept between calls (one set a thread): a grainy frame has tens of
   // thousands of runs, and growing these every frame costs as much as the scan.
@@ -420,6 +421,7 @@ std::vector<cv::Rect> pockets_in(int w, int h, int min_side, int max_side, RowBi
     ra.x1 = std::max(ra.x1, rb.x1);
     ra.y1 = std::max(ra.y1, rb.y1);
     ra.area += rb.area;
+    ra.first = std::min(ra.first, rb.first);
     ra.open = ra.open || rb.open || ra.x1 - ra.x0 >= max_side || ra.y1 - ra.y0 >= max_side;
   };
   // Runs of zeros, row by row; each run is a region until joined to the
@@ -452,14 +454,14 @@ std::vector<cv::Rect> pockets_in(int w, int h, int min_side, int max_side, RowBi
         return;
       }
       int id = int(regions.size());
-      regions.push_back({id, x0, y, x1 - 1, y, x1 - x0, false});
+      regions.push_back({id, x0, y, x1 - 1, y, x1 - x0, false, long(y) * w + x0});
       for (size_t k = q; k < end; ++k) unite(prev[k].id, id);
       if (regions[size_t(root(id))].open) id = -1;
       cur.push_back({x0, x1, id});
     });
     std::swap(prev, cur);
   }
-  std::vector<cv::Rect> pockets;
+  std::vector<std::pair<long, cv::Rect>> found;
   for (size_t i = 0; i < regions.size(); ++i) {
     const Region& r = regions[i];
     if (r.parent != int(i) || r.open) continue;
@@ -468,8 +470,14 @@ std::vector<cv::Rect> pockets_in(int w, int h, int min_side, int max_side, RowBi
     if (std::max(bw, bh) > 4 * std::min(bw, bh)) continue;
     const float fill = float(r.area) / float(bw * bh);
     if (fill < 0.25f || fill > 0.85f) continue;
-    pockets.emplace_back(r.x0, r.y0, bw, bh);
+    found.emplace_back(r.first, cv::Rect(r.x0, r.y0, bw, bh));
   }
+  // In the order of their first pixels, as a labelling by smallest index
+  // (cuda/kernels/label_ops.h) lists them.
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<cv::Rect> pockets;
+  pockets.reserve(found.size());
+  for (const auto& f : found) pockets.push_back(f.second);
   return pockets;
 }
 }  // namespace

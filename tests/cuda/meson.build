@@ -17,6 +17,10 @@ test('cuda-edges-grid', executable('test_cuda_edges_grid', 'test_edges_grid.cpp'
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 120)
 
+test('cuda-pockets-grid', executable('test_cuda_pockets_grid', 'test_pockets_grid.cpp',
+    dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'cuda', env : test_env, timeout : 120)
+
 if have_vgcuda
   test('cuda-binarize-device', executable('test_cuda_binarize_device', 'test_binarize_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),

@@ -1,0 +1,94 @@
+#include "cuda_pockets.h"
+
+#include <algorithm>
+#include <array>
+
+#include "device_buffer.cuh"
+#include "kernels/binarize_kernels.cuh"
+#include "kernels/label_kernels.cuh"
+#include "kernels/pocket_kernels.cuh"
+
+namespace vg::cuda {
+
+namespace {
+constexpr int kCapacity = 4096;
+}
+
+struct CudaPockets::DeviceState {
+  cudaStream_t stream = nullptr;
+  DeviceBuffer frame, rows, mean, dark, labels, boxes, hist, offset, pockets, count;
+  ~DeviceState() {
+    if (stream) cudaStreamDestroy(stream);
+  }
+};
+
+CudaPockets::CudaPockets() = default;
+CudaPockets::~CudaPockets() = default;
+
+bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, const PocketParams& params, int& offset,
+                      std::vector<Pocket>& pockets, std::string& error) {
+  if (!gray || width <= 0 || height <= 0) {
+    error = "empty frame";
+    return false;
+  }
+  if (!state_) {
+    const std::string missing = device_missing();
+    if (!missing.empty()) {
+      error = "no CUDA device (" + missing + "): use vgellipsefinder";
+      return false;
+    }
+    auto state = std::make_unique<DeviceState>();
+    if (cudaError_t err = cudaStreamCreateWithFlags(&state->stream, cudaStreamNonBlocking); err != cudaSuccess) {
+      error = cuda_error("cudaStreamCreate", err);
+      return false;
+    }
+    state_ = std::move(state);
+  }
+  DeviceState& s = *state_;
+  const size_t pixels = static_cast<size_t>(width) * height;
+  for (auto [buffer, bytes] :
+       {std::pair{&s.frame, pixels}, std::pair{&s.rows, pixels * sizeof(int)}, std::pair{&s.mean, pixels},
+        std::pair{&s.dark, pixels}, std::pair{&s.labels, pixels * sizeof(int)},
+        std::pair{&s.boxes, pixels * sizeof(cuda_ops::PocketBox)}, std::pair{&s.hist, 256 * sizeof(unsigned int)},
+        std::pair{&s.offset, sizeof(int)}, std::pair{&s.pockets, kCapacity * 5 * sizeof(int)},
+        std::pair{&s.count, sizeof(int)}})
+    if (cudaError_t err = buffer->reserve(bytes); err != cudaSuccess) {
+      error = cuda_error("cudaMalloc", err);
+      return false;
+    }
+  const int count = static_cast<int>(pixels);
+  cudaMemcpy2DAsync(s.frame.ptr, width, gray, stride, width, height, cudaMemcpyHostToDevice, s.stream);
+  // The local mean: binarize's box mean, OpenCV's rounding and replicated borders.
+  cuda_kernels::launch_box_mean(s.frame.as<uint8_t>(), s.rows.as<int>(), s.mean.as<uint8_t>(), width, height,
+                                params.block | 1, s.stream);
+  cudaMemsetAsync(s.hist.ptr, 0, 256 * sizeof(unsigned int), s.stream);
+  cuda_kernels::launch_pocket_histogram(s.frame.as<uint8_t>(), s.mean.as<uint8_t>(), width, height,
+                                        s.hist.as<unsigned int>(), s.stream);
+  cuda_kernels::launch_pocket_offset(s.hist.as<unsigned int>(), cuda_ops::pocket_sample_count(width, height),
+                                     params.min_offset, params.noise_factor, s.offset.as<int>(), s.stream);
+  cuda_kernels::launch_fine_dark(s.frame.as<uint8_t>(), s.mean.as<uint8_t>(), count, s.offset.as<int>(),
+                                 s.dark.as<uint8_t>(), s.stream);
+  cuda_kernels::launch_label(s.dark.as<uint8_t>(), s.labels.as<int>(), width, height, false, s.stream);
+  cuda_kernels::launch_pockets(s.labels.as<int>(), width, height, s.boxes.as<cuda_ops::PocketBox>(), params.min_side,
+                               params.max_side, s.pockets.as<int>(), kCapacity, s.count.as<int>(), s.stream);
+  int found = 0;
+  cudaMemcpyAsync(&offset, s.offset.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
+  cudaMemcpyAsync(&found, s.count.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
+  if (!finish(s.stream, "pocket kernels", error)) return false;
+  if (found > kCapacity) {
+    error = std::to_string(found) + " pockets in one frame, more than " + std::to_string(kCapacity);
+    return false;
+  }
+  std::vector<std::array<int, 5>> raw(static_cast<size_t>(found));
+  if (found > 0) {
+    cudaMemcpyAsync(raw.data(), s.pockets.ptr, sizeof(int) * 5 * found, cudaMemcpyDeviceToHost, s.stream);
+    if (!finish(s.stream, "pocket download", error)) return false;
+  }
+  // The threads appended them in any order: their roots (first pixels) give the CPU's.
+  std::sort(raw.begin(), raw.end(), [](const auto& a, const auto& b) { return a[4] < b[4]; });
+  pockets.clear();
+  for (const auto& p : raw) pockets.push_back({p[0], p[1], p[2], p[3]});
+  return true;
+}
+
+}  // namespace vg::cuda

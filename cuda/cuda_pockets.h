@@ -1,0 +1,49 @@
+// The small-ring search's first half on the GPU
+// (vg::EllipseFinder::small_ring_pockets): the gray frame uploaded once, its
+// local mean, the offset from the sampled |pixel - mean| histogram, the fine
+// mask, the paper labelled by union-find (4-connected), each component's box
+// and area, and the pockets among them, on one CUDA stream; the offset and
+// the few pockets (a handful of ints each) are the one copy back. The rings
+// are then fitted around each pocket on the CPU
+// (EllipseFinder::run_with_pockets). Plain C++ to use.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cuda_binarize.h"  // device_missing
+
+namespace vg::cuda {
+
+struct PocketParams {
+  int block = 7;             // the local mean's side (odd)
+  double min_offset = 8;     // the fine offset: at least this...
+  double noise_factor = 2;   // ...or this times the median |pixel - mean|
+  int min_side = 5, max_side = 28;
+};
+
+struct Pocket {
+  int x, y, width, height;
+};
+
+class CudaPockets {
+ public:
+  CudaPockets();
+  ~CudaPockets();
+  CudaPockets(const CudaPockets&) = delete;
+  CudaPockets& operator=(const CudaPockets&) = delete;
+
+  // One gray frame -> the offset and the pockets, in the order of their
+  // first pixels (as the CPU lists them). At most 4096 pockets are kept;
+  // more is an error (a frame that is all pockets is no frame to search).
+  bool run(const uint8_t* gray, int stride, int width, int height, const PocketParams& params, int& offset,
+           std::vector<Pocket>& pockets, std::string& error);
+
+ private:
+  struct DeviceState;
+  std::unique_ptr<DeviceState> state_;
+};
+
+}  // namespace vg::cuda

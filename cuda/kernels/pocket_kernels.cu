@@ -1,0 +1,101 @@
+#include "launch.cuh"
+#include "pocket_kernels.cuh"
+
+namespace vg::cuda_kernels {
+namespace {
+
+#define VG_POCKET_LOOP(i, count)                                                         \
+  for (long i = blockIdx.x * static_cast<long>(blockDim.x) + threadIdx.x; i < (count); \
+       i += static_cast<long>(gridDim.x) * blockDim.x)
+
+__global__ void histogram_kernel(const uint8_t* gray, const uint8_t* mean, int width, int height, unsigned int* hist) {
+  __shared__ unsigned int local[256];
+  for (int b = threadIdx.x; b < 256; b += blockDim.x) local[b] = 0;
+  __syncthreads();
+  const int sw = (width + cuda_ops::kPocketSampleStep - 1) / cuda_ops::kPocketSampleStep;
+  const long count = cuda_ops::pocket_sample_count(width, height);
+  VG_POCKET_LOOP(k, count) {
+    const long x = (k % sw) * cuda_ops::kPocketSampleStep, y = (k / sw) * cuda_ops::kPocketSampleStep;
+    const int d = static_cast<int>(gray[y * width + x]) - static_cast<int>(mean[y * width + x]);
+    atomicAdd(&local[d < 0 ? -d : d], 1u);
+  }
+  __syncthreads();
+  for (int b = threadIdx.x; b < 256; b += blockDim.x)
+    if (local[b]) atomicAdd(&hist[b], local[b]);
+}
+
+__global__ void offset_kernel(const unsigned int* hist, int samples, double min_offset, double factor, int* offset) {
+  if (blockIdx.x == 0 && threadIdx.x == 0) *offset = cuda_ops::pocket_offset(hist, samples, min_offset, factor);
+}
+
+__global__ void dark_kernel(const uint8_t* gray, const uint8_t* mean, long count, const int* offset, uint8_t* dark) {
+  const int o = *offset;
+  VG_POCKET_LOOP(i, count) dark[i] = cuda_ops::fine_dark_at(gray[i], mean[i], o);
+}
+
+__global__ void reset_kernel(cuda_ops::PocketBox* boxes, long count, int* found) {
+  if (blockIdx.x == 0 && threadIdx.x == 0) *found = 0;
+  VG_POCKET_LOOP(i, count) boxes[i] = cuda_ops::empty_pocket_box();
+}
+
+__global__ void box_kernel(const int* labels, int width, int height, cuda_ops::PocketBox* boxes) {
+  const long count = static_cast<long>(width) * height;
+  VG_POCKET_LOOP(i, count) {
+    const int root = labels[i];
+    if (root == cuda_ops::kNoLabel) continue;
+    const int x = static_cast<int>(i % width), y = static_cast<int>(i / width);
+    cuda_ops::PocketBox& b = boxes[root];
+    atomicMin(&b.min_x, x);
+    atomicMin(&b.min_y, y);
+    atomicMax(&b.max_x, x);
+    atomicMax(&b.max_y, y);
+    atomicAdd(&b.area, 1);
+    if (cuda_ops::on_edge(x, y, width, height)) b.touches_edge = 1;
+  }
+}
+
+__global__ void compact_kernel(const int* labels, long count, const cuda_ops::PocketBox* boxes, int min_side,
+                               int max_side, int* pockets, int capacity, int* found) {
+  VG_POCKET_LOOP(i, count) {
+    if (labels[i] != static_cast<int>(i)) continue;  // roots only
+    const cuda_ops::PocketBox b = boxes[i];
+    if (!cuda_ops::is_pocket(b, min_side, max_side)) continue;
+    const int slot = atomicAdd(found, 1);
+    if (slot >= capacity) continue;
+    int* p = pockets + 5 * slot;
+    p[0] = b.min_x;
+    p[1] = b.min_y;
+    p[2] = b.max_x - b.min_x + 1;
+    p[3] = b.max_y - b.min_y + 1;
+    p[4] = static_cast<int>(i);
+  }
+}
+
+}  // namespace
+
+void launch_pocket_histogram(const uint8_t* gray, const uint8_t* mean, int width, int height, unsigned int* hist,
+                             cudaStream_t stream) {
+  const long count = cuda_ops::pocket_sample_count(width, height);
+  const int grid = grid_for(count) < 64 ? grid_for(count) : 64;
+  histogram_kernel<<<grid, kBlock, 0, stream>>>(gray, mean, width, height, hist);
+}
+
+void launch_pocket_offset(const unsigned int* hist, int samples, double min_offset, double factor, int* offset,
+                          cudaStream_t stream) {
+  offset_kernel<<<1, 1, 0, stream>>>(hist, samples, min_offset, factor, offset);
+}
+
+void launch_fine_dark(const uint8_t* gray, const uint8_t* mean, int count, const int* offset, uint8_t* dark,
+                      cudaStream_t stream) {
+  dark_kernel<<<grid_for(count), kBlock, 0, stream>>>(gray, mean, count, offset, dark);
+}
+
+void launch_pockets(const int* labels, int width, int height, cuda_ops::PocketBox* boxes, int min_side,
+                    int max_side, int* pockets, int capacity, int* count, cudaStream_t stream) {
+  const long n = static_cast<long>(width) * height;
+  reset_kernel<<<grid_for(n), kBlock, 0, stream>>>(boxes, n, count);
+  box_kernel<<<grid_for(n), kBlock, 0, stream>>>(labels, width, height, boxes);
+  compact_kernel<<<grid_for(n), kBlock, 0, stream>>>(labels, n, boxes, min_side, max_side, pockets, capacity, count);
+}
+
+}  // namespace vg::cuda_kernels

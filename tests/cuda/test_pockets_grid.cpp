@@ -1,0 +1,116 @@
+// The small-ring search's kernels (cuda/kernels/pocket_ops.h, with the
+// labelling of label_ops.h) over whole frames on the CPU against
+// vg::EllipseFinder::small_ring_pockets: the same offset and the same pockets
+// in the same order, then the same rings from them.
+#include "kernels/label_ops.h"
+#include "kernels/pocket_ops.h"
+#include "scene/scene.h"
+#include "vision/landing_detector.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <array>
+#include <vector>
+
+namespace ops = vg::cuda_ops;
+
+namespace {
+
+int host_exchange_min(int* p, int v) {
+  const int old = *p;
+  if (v < old) *p = v;
+  return old;
+}
+
+vg::SmallRingPockets grid_pockets(const vg::EllipseFinder& finder, const cv::Mat& gray) {
+  vg::SmallRingPockets out;
+  int min_side, max_side;
+  float max_r;
+  if (!finder.small_ring_limits(min_side, max_side, max_r)) return out;
+  const int w = gray.cols, h = gray.rows, n = w * h, block = finder.small_ring_block();
+  cv::Mat mean;  // binarize's box-mean kernel (its grid test: OpenCV's exactly)
+  cv::boxFilter(gray, mean, CV_8U, {block, block}, {-1, -1}, true, cv::BORDER_REPLICATE);
+  unsigned int hist[256] = {0};
+  const int sw = (w + ops::kPocketSampleStep - 1) / ops::kPocketSampleStep;
+  for (int k = 0; k < ops::pocket_sample_count(w, h); ++k) {
+    const int x = (k % sw) * ops::kPocketSampleStep, y = (k / sw) * ops::kPocketSampleStep;
+    ++hist[std::abs(int(gray.at<uint8_t>(y, x)) - int(mean.at<uint8_t>(y, x)))];
+  }
+  const vg::EllipseParams& p = finder.params();
+  out.offset = ops::pocket_offset(hist, ops::pocket_sample_count(w, h), p.small_ring_min_offset, p.small_ring_noise_factor);
+  cv::Mat dark(h, w, CV_8U);
+  for (int i = 0; i < n; ++i) dark.data[i] = ops::fine_dark_at(gray.data[i], mean.data[i], out.offset);
+  std::vector<int> labels(static_cast<size_t>(n)), flat(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) labels[size_t(i)] = ops::label_init(dark.data, i, false);
+  for (int i = 0; i < n; ++i) ops::label_merge_at(labels.data(), dark.data, w, h, i % w, i / w, false, host_exchange_min);
+  for (int i = 0; i < n; ++i) flat[size_t(i)] = ops::label_flatten_at(labels.data(), i);
+  std::vector<ops::PocketBox> boxes(static_cast<size_t>(n), ops::empty_pocket_box());
+  for (int i = 0; i < n; ++i) {
+    const int r = flat[size_t(i)];
+    if (r == ops::kNoLabel) continue;
+    ops::PocketBox& b = boxes[size_t(r)];
+    const int x = i % w, y = i / w;
+    b.min_x = std::min(b.min_x, x), b.min_y = std::min(b.min_y, y);
+    b.max_x = std::max(b.max_x, x), b.max_y = std::max(b.max_y, y);
+    ++b.area;
+    if (ops::on_edge(x, y, w, h)) b.touches_edge = 1;
+  }
+  for (int i = 0; i < n; ++i)  // roots in index order: the kernels' sorted list
+    if (flat[size_t(i)] == i && ops::is_pocket(boxes[size_t(i)], min_side, max_side)) {
+      const ops::PocketBox& b = boxes[size_t(i)];
+      out.pockets.emplace_back(b.min_x, b.min_y, b.max_x - b.min_x + 1, b.max_y - b.min_y + 1);
+    }
+  return out;
+}
+
+cv::Mat scene_gray(uint32_t seed, bool pad) {
+  vg::media::SceneParams p;
+  p.pattern = pad ? std::optional<vg::Pattern>(seed % 2 ? vg::Pattern::Cross : vg::Pattern::Triangles) : std::nullopt;
+  p.diameter_px = 14.f + 2.f * float(seed);
+  p.center = {200.f + 30.f * float(seed), 150.f + 20.f * float(seed)};
+  p.rotation_deg = 33.f * float(seed);
+  p.tilt_deg = 10.f;
+  p.noise_sigma = 2.f + float(seed % 3);
+  p.distractors = 6;
+  p.background = vg::media::Background(seed % 4);
+  p.seed = seed;
+  cv::Mat g;
+  cv::cvtColor(vg::media::render_scene(p).image, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+}  // namespace
+
+TEST(PocketsGrid, OffsetAndPocketsAreTheEllipseFindersInItsOrder) {
+  const vg::EllipseFinder finder;
+  int with_pockets = 0;
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    const cv::Mat gray = scene_gray(seed, seed != 8);
+    const vg::SmallRingPockets cpu = finder.small_ring_pockets(gray);
+    const vg::SmallRingPockets grid = grid_pockets(finder, gray);
+    EXPECT_EQ(grid.offset, cpu.offset) << "seed " << seed;
+    ASSERT_EQ(grid.pockets.size(), cpu.pockets.size()) << "seed " << seed;
+    for (size_t i = 0; i < cpu.pockets.size(); ++i) EXPECT_EQ(grid.pockets[i], cpu.pockets[i]) << "seed " << seed;
+    with_pockets += !cpu.pockets.empty();
+  }
+  EXPECT_GE(with_pockets, 5);  // the far pads' insides were there to find
+}
+
+TEST(PocketsGrid, RingsFromTheGridPocketsAreRunsRings) {
+  const vg::EllipseFinder finder;
+  const vg::Binarizer binarizer;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    const cv::Mat gray = scene_gray(seed, true);
+    vg::BinarizeResult b;
+    binarizer.run(gray, b);
+    const auto a = finder.run(b.mask, gray);
+    const auto c = finder.run_with_pockets(b.mask, gray, grid_pockets(finder, gray));
+    ASSERT_EQ(a.size(), c.size()) << "seed " << seed;
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].center, c[i].center) << "seed " << seed;
+      EXPECT_EQ(a[i].axes, c[i].axes) << "seed " << seed;
+    }
+  }
+}
