@@ -21,6 +21,7 @@ GST_ELEMENT_REGISTER_DECLARE (vgundistort);
 GST_ELEMENT_REGISTER_DECLARE (vgcudabinarize);
 GST_ELEMENT_REGISTER_DECLARE (vgcudalanefinder);
 GST_ELEMENT_REGISTER_DECLARE (vgcudasegmentfinder);
+GST_ELEMENT_REGISTER_DECLARE (vgcudaellipsefinder);
 #endif
 
 /* Enum and flags types the elements share (the bin proxies them). */

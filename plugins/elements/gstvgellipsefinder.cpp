@@ -1,17 +1,13 @@
 // vgellipsefinder: stage 2. Rings in the mask vgbinarize put on the meta
 // (and far, thin rings in a fine mask of the frame: small-ring-radius).
 #include "elements.h"
-#include "gstvganalyzer.h"
+#include "gstvgellipsefinder.h"
 #include "vgcommon.h"
 
 #include "vision/ellipse_finder.h"
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_ellipse_finder_debug);
 #define GST_CAT_DEFAULT gst_vg_ellipse_finder_debug
-
-#define GST_TYPE_VG_ELLIPSE_FINDER (gst_vg_ellipse_finder_get_type ())
-G_DECLARE_FINAL_TYPE (GstVgEllipseFinder, gst_vg_ellipse_finder, GST, VG_ELLIPSE_FINDER,
-    GstVgAnalyzer)
 
 static constexpr vg::EllipseParams kDefaults{};
 #define DEFAULT_MIN_RADIUS kDefaults.min_radius
@@ -37,11 +33,11 @@ enum {
   PROP_SMALL_RING_MIN_OFFSET,
 };
 
-struct _GstVgEllipseFinder {
-  GstVgAnalyzer parent;
-
-  vg::EllipseParams settings;  /* under the object lock */
-};
+void
+gst_vg_ellipse_finder_set_pockets_func (GstVgEllipseFinder * self, GstVgPocketsFunc func)
+{
+  self->pockets_func = func;
+}
 
 G_DEFINE_TYPE_WITH_CODE (GstVgEllipseFinder, gst_vg_ellipse_finder, GST_TYPE_VG_ANALYZER,
     GST_DEBUG_CATEGORY_INIT (gst_vg_ellipse_finder_debug, "vgellipsefinder", 0,
@@ -169,7 +165,20 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
      * unblurred frame, not the mask). */
     const cv::Mat gray = finder.params ().small_ring_radius > 0.f
         ? gst_vg_analyzer_gray (analyzer, frame) : cv::Mat ();
-    ellipses = finder.run (mask.mat ()(region), gray.empty () ? gray : gray (region));
+    if (self->pockets_func && !gray.empty ()) {
+      /* The small-ring search's first half on another device. */
+      vg::SmallRingPockets pockets;
+      std::string error;
+      const cv::Mat g = gray (region);
+      if (!self->pockets_func (self, finder, g, pockets, error)) {
+        GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("%s: %s", GST_ELEMENT_NAME (self), error.c_str ()),
+            (nullptr));
+        return GST_FLOW_ERROR;
+      }
+      ellipses = finder.run_with_pockets (mask.mat ()(region), g, pockets);
+    } else {
+      ellipses = finder.run (mask.mat ()(region), gray.empty () ? gray : gray (region));
+    }
     for (vg::Ellipse & e : ellipses)
       e.center += cv::Point2f (float (region.x), float (region.y));
   }
@@ -242,4 +251,5 @@ static void
 gst_vg_ellipse_finder_init (GstVgEllipseFinder * self)
 {
   self->settings = kDefaults;
+  self->pockets_func = nullptr;
 }

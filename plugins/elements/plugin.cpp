@@ -25,6 +25,7 @@ plugin_init (GstPlugin * plugin)
   ok |= GST_ELEMENT_REGISTER (vgcudabinarize, plugin);
   ok |= GST_ELEMENT_REGISTER (vgcudalanefinder, plugin);
   ok |= GST_ELEMENT_REGISTER (vgcudasegmentfinder, plugin);
+  ok |= GST_ELEMENT_REGISTER (vgcudaellipsefinder, plugin);
 #endif
   /* Last: its class looks the stages up by name. */
   ok |= GST_ELEMENT_REGISTER (vglandingdetector, plugin);

@@ -513,7 +513,8 @@ SmallRingPockets EllipseFinder::small_ring_pockets(const cv::Mat& gray) const {
   // Mat is a fresh mapping, paid for in page faults every frame.
   thread_local cv::Mat tls_mean;
   cv::Mat& mean = tls_mean;
-  cv::boxFilter(gray, mean, CV_8U, {block, block}, {-1, -1}, true, cv::BORDER_REPLICATE);
+  // ISOLATED: a search region's view is searched as an image of its own.
+  cv::boxFilter(gray, mean, CV_8U, {block, block}, {-1, -1}, true, cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
   // The fine offset follows the ground's grain, as binarize's does: the
   // median |pixel - local mean| over a sparse sample (every fourth pixel of
   // every fourth row).
@@ -550,11 +551,12 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
     const int s = int(0.8f * float(std::max(pocket.width, pocket.height))) + 3;
     const cv::Rect window = cv::Rect(int(c.x) - s, int(c.y) - s, 2 * s + 1, 2 * s + 1) & frame;
     // The fine mask, made only here: the local mean from the window and a
-    // margin of half a block (the frame's own border replicated, as the
-    // whole frame's mean has it), so it is the whole frame's there.
+    // margin of half a block (`gray`'s own border replicated, as the whole
+    // image's mean has it), so it is the whole image's there.
     const int r = block / 2;
     const cv::Rect padded = cv::Rect(window.x - r, window.y - r, window.width + 2 * r, window.height + 2 * r) & frame;
-    cv::boxFilter(gray(padded), mean, CV_8U, {block, block}, {-1, -1}, true, cv::BORDER_REPLICATE);
+    cv::boxFilter(gray(padded), mean, CV_8U, {block, block}, {-1, -1}, true,
+                  cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
     cv::subtract(mean(window - padded.tl()), cv::Scalar(found.offset), fine);
     cv::compare(gray(window), fine, fine, cv::CMP_LT);
     for (Ellipse e : rings_in(fine, max_r)) {

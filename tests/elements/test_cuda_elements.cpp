@@ -282,3 +282,37 @@ TEST(CudaSegmentFinder, GpuAndCpuChainsFindTheSamePads) {
     }
   }
 }
+
+// ---- vgcudaellipsefinder ---------------------------------------------------
+
+TEST(CudaEllipseFinder, HasEveryVgellipsefinderPropertyWithItsDefault) {
+  EXPECT_GE(expect_twin_properties("vgellipsefinder", "vgcudaellipsefinder"), 9u);
+}
+
+TEST(CudaEllipseFinder, WithoutADeviceStartingFailsPointingToVgellipsefinder) {
+  if (have_device()) GTEST_SKIP() << "a CUDA device answers: the error path is not reachable here";
+  std::string error;
+  run_pipeline("videotestsrc num-buffers=2 ! vgbinarize ! vgcudaellipsefinder ! appsink name=out", error);
+  EXPECT_NE(error.find("no CUDA"), std::string::npos) << error;
+  EXPECT_NE(error.find("use vgellipsefinder"), std::string::npos) << error;
+}
+
+TEST(CudaEllipseFinder, GpuAndCpuChainsFindTheSamePads) {
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  auto chain = [](const char* rings) {
+    return std::string("vgbinarize ! ") + rings + " ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher";
+  };
+  std::string error;
+  const auto cpu = run_pipeline(clip_into(chain("vgellipsefinder")), error);
+  ASSERT_EQ(error, "");
+  const auto gpu = run_pipeline(clip_into(chain("vgcudaellipsefinder")), error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(cpu.size(), gpu.size());
+  for (size_t i = 0; i < cpu.size(); ++i) {
+    ASSERT_EQ(cpu[i].size(), gpu[i].size()) << "frame " << i;
+    for (size_t k = 0; k < cpu[i].size(); ++k) {
+      EXPECT_NEAR(cpu[i][k].x, gpu[i][k].x, 0.25) << "frame " << i;
+      EXPECT_NEAR(cpu[i][k].y, gpu[i][k].y, 0.25) << "frame " << i;
+    }
+  }
+}

@@ -1,0 +1,107 @@
+// vgcudaellipsefinder: vgellipsefinder with the small-ring search's first
+// half on the GPU (a drop-in: it derives from vgellipsefinder, so it has the
+// same properties, defaults and meta). That half is the stage's largest cost
+// on a grainy ground: the frame's local mean, the fine offset, the fine mask,
+// the paper labelled by union-find and its pockets run on the element's own
+// CUDA stream (cuda/cuda_pockets.h), in the GstCudaContext shared through
+// "gst.cuda.context"; the offset and the few pockets come back, and the rings
+// are fitted around them on the CPU, with the coarse mask's contours, as in
+// vgellipsefinder: the same rings (tests/cuda/test_pockets_device.cpp).
+//
+// Registered whenever the plugin was built with CUDA. Without a driver or a
+// device, starting it fails with a message that says so and points to
+// vgellipsefinder.
+#include "elements.h"
+#include "gstvgellipsefinder.h"
+#include "vgcommon.h"
+#include "vgcudacommon.h"
+
+#include "cuda_pockets.h"
+
+GST_DEBUG_CATEGORY_STATIC (gst_vg_cuda_ellipse_finder_debug);
+#define GST_CAT_DEFAULT gst_vg_cuda_ellipse_finder_debug
+
+#define GST_TYPE_VG_CUDA_ELLIPSE_FINDER (gst_vg_cuda_ellipse_finder_get_type ())
+G_DECLARE_FINAL_TYPE (GstVgCudaEllipseFinder, gst_vg_cuda_ellipse_finder, GST, VG_CUDA_ELLIPSE_FINDER,
+    GstVgEllipseFinder)
+
+enum {
+  PROP_0,
+  PROP_DEVICE_ID = 1000,  /* after vgellipsefinder's */
+};
+
+struct CudaEllipseState {
+  vg::cuda::CudaPockets pockets;
+  std::vector<vg::cuda::Pocket> found;
+};
+
+struct _GstVgCudaEllipseFinder {
+  GstVgEllipseFinder parent;
+
+  gint device_id;
+  GstCudaContext *context;
+  CudaEllipseState *cuda;  /* from start to stop */
+};
+
+G_DEFINE_TYPE (GstVgCudaEllipseFinder, gst_vg_cuda_ellipse_finder, GST_TYPE_VG_ELLIPSE_FINDER);
+GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudaellipsefinder, "vgcudaellipsefinder", GST_RANK_NONE,
+    GST_TYPE_VG_CUDA_ELLIPSE_FINDER,
+    GST_DEBUG_CATEGORY_INIT (gst_vg_cuda_ellipse_finder_debug, "vgcudaellipsefinder", 0,
+        "vguide ellipse stage on the GPU"));
+
+VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_ellipse_finder, GST_VG_CUDA_ELLIPSE_FINDER, CudaEllipseState,
+    "vgellipsefinder");
+
+/* vgellipsefinder's hook: this frame's pockets on the GPU. */
+static gboolean
+cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finder, const cv::Mat & gray,
+    vg::SmallRingPockets & out, std::string & error)
+{
+  auto *self = GST_VG_CUDA_ELLIPSE_FINDER (finder_element);
+  int min_side, max_side;
+  float max_radius;
+  out = {};
+  if (!finder.small_ring_limits (min_side, max_side, max_radius))
+    return TRUE;  /* the search is off */
+  vg::cuda::PocketParams params;
+  params.block = finder.small_ring_block ();
+  params.min_offset = finder.params ().small_ring_min_offset;
+  params.noise_factor = finder.params ().small_ring_noise_factor;
+  params.min_side = min_side;
+  params.max_side = max_side;
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  /* A view of a search region has the frame's stride: pass it. */
+  const bool ok = self->cuda->pockets.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.offset,
+      self->cuda->found, error);
+  gst_cuda_context_pop (nullptr);
+  if (!ok)
+    return FALSE;
+  for (const vg::cuda::Pocket & p : self->cuda->found)
+    out.pockets.emplace_back (p.x, p.y, p.width, p.height);
+  return TRUE;
+}
+
+static void
+gst_vg_cuda_ellipse_finder_class_init (GstVgCudaEllipseFinderClass * klass)
+{
+  auto *gobject_class = G_OBJECT_CLASS (klass);
+  auto *element_class = GST_ELEMENT_CLASS (klass);
+
+  gst_vg_cuda_ellipse_finder_install_plumbing (gobject_class);
+  gst_element_class_set_static_metadata (element_class, "vguide ellipse finder (CUDA)",
+      "Filter/Analyzer/Video",
+      "vgellipsefinder with the small-ring search's local mean, fine mask, paper labelling and "
+      "pockets on the GPU: the same properties, the same rings on the analysis meta", "vguide");
+}
+
+static void
+gst_vg_cuda_ellipse_finder_init (GstVgCudaEllipseFinder * self)
+{
+  self->device_id = -1;
+  self->context = nullptr;
+  self->cuda = nullptr;
+  gst_vg_ellipse_finder_set_pockets_func (GST_VG_ELLIPSE_FINDER (self), cuda_pockets);
+}

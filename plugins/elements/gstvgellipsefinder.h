@@ -1,0 +1,33 @@
+/* vgellipsefinder's type, for its CUDA twin (gstvgcudaellipsefinder.cpp),
+ * which derives from it: the same properties and meta, with the small-ring
+ * search's first half (the offset and the pockets) made by a hook. */
+#pragma once
+
+#include "gstvganalyzer.h"
+
+#include "vision/ellipse_finder.h"
+
+#include <string>
+
+G_BEGIN_DECLS
+
+#define GST_TYPE_VG_ELLIPSE_FINDER (gst_vg_ellipse_finder_get_type ())
+G_DECLARE_FINAL_TYPE (GstVgEllipseFinder, gst_vg_ellipse_finder, GST, VG_ELLIPSE_FINDER,
+    GstVgAnalyzer)
+
+/* Makes finder.small_ring_pockets (gray) elsewhere. False with `error` set:
+ * the frame fails with it. */
+typedef gboolean (*GstVgPocketsFunc) (GstVgEllipseFinder * self, const vg::EllipseFinder & finder,
+    const cv::Mat & gray, vg::SmallRingPockets & pockets, std::string & error);
+
+struct _GstVgEllipseFinder {
+  GstVgAnalyzer parent;
+
+  vg::EllipseParams settings;  /* under the object lock */
+  GstVgPocketsFunc pockets_func;  /* NULL: the CPU */
+};
+
+/* Set by a subclass's instance init; NULL: the CPU. */
+void gst_vg_ellipse_finder_set_pockets_func (GstVgEllipseFinder * self, GstVgPocketsFunc func);
+
+G_END_DECLS

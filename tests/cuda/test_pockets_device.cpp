@@ -1,0 +1,65 @@
+// The small-ring search's first half on a GPU: the kernels' offset and
+// pockets against vg::EllipseFinder::small_ring_pockets, the same in the same
+// order, and the same rings from them. Skips, saying so, without a device.
+#include "cuda_pockets.h"
+#include "scene/scene.h"
+#include "vision/landing_detector.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+TEST(CudaPockets, OffsetPocketsAndRingsAreTheCpus) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  const vg::EllipseFinder finder;
+  int min_side, max_side;
+  float max_r;
+  ASSERT_TRUE(finder.small_ring_limits(min_side, max_side, max_r));
+  vg::cuda::PocketParams params;
+  params.block = finder.small_ring_block();
+  params.min_offset = finder.params().small_ring_min_offset;
+  params.noise_factor = finder.params().small_ring_noise_factor;
+  params.min_side = min_side;
+  params.max_side = max_side;
+  vg::cuda::CudaPockets gpu;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    vg::media::SceneParams p;
+    p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
+    p.pattern = vg::Pattern::Cross;
+    p.diameter_px = 16.f;
+    p.center = {0.4f * p.frame.width, 0.6f * p.frame.height};
+    p.noise_sigma = 3.f;
+    p.distractors = 6;
+    p.background = vg::media::Background(seed % 4);
+    p.seed = seed;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    const vg::SmallRingPockets cpu = finder.small_ring_pockets(gray);
+    int offset = -1;
+    std::vector<vg::cuda::Pocket> found;
+    std::string error;
+    ASSERT_TRUE(gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, params, offset, found, error)) << error;
+    EXPECT_EQ(offset, cpu.offset) << "seed " << seed;
+    ASSERT_EQ(found.size(), cpu.pockets.size()) << "seed " << seed;
+    vg::SmallRingPockets mine{offset, {}};
+    for (size_t i = 0; i < found.size(); ++i) {
+      mine.pockets.emplace_back(found[i].x, found[i].y, found[i].width, found[i].height);
+      EXPECT_EQ(mine.pockets.back(), cpu.pockets[i]) << "seed " << seed;
+    }
+    vg::BinarizeResult b;
+    vg::Binarizer().run(gray, b);
+    EXPECT_EQ(finder.run(b.mask, gray).size(), finder.run_with_pockets(b.mask, gray, mine).size()) << "seed " << seed;
+  }
+}
+
+TEST(CudaPockets, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
+  if (vg::cuda::device_missing().empty()) GTEST_SKIP() << "a CUDA device answers: the no-device message is not reachable";
+  vg::cuda::CudaPockets gpu;
+  const cv::Mat gray(48, 64, CV_8U, cv::Scalar(100));
+  int offset = 0;
+  std::vector<vg::cuda::Pocket> found;
+  std::string error;
+  EXPECT_FALSE(gpu.run(gray.data, 64, 64, 48, {}, offset, found, error));
+  EXPECT_NE(error.find("no CUDA device"), std::string::npos) << error;
+  EXPECT_NE(error.find("vgellipsefinder"), std::string::npos) << error;
+}
