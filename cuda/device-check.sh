@@ -14,15 +14,16 @@ fi
 ninja -C "$build"
 # --verbose: a skip ("no CUDA device: skipped") shows here, so a run that checked nothing is plain.
 # The suite holds the grid tests, the kernels against vg::Binarizer and
-# vg::LaneFinder's masks and vg::SegmentFinder's frame edges, and the
-# elements (vgcudabinarize, vglandingdetector device=cuda against device=cpu,
-# vgcudasegmentfinder against vgsegmentfinder, vgcudalanefinder against
-# vglanefinder).
+# vg::LaneFinder's masks, vg::SegmentFinder's frame edges and
+# vg::EllipseFinder's pockets, and the elements (vgcudabinarize,
+# vglandingdetector device=cuda against device=cpu, each CUDA twin against
+# its CPU element).
 meson test -C "$build" --suite cuda --print-errorlogs --verbose || status=$?
 # The benchmarks: CPU beside GPU, binarize at 720p, 1080p and 4K, the
-# segment finder's frame search at 480p, 720p and 1080p, lanes at 540p, 720p
-# and 1080p.
+# ellipse stage's small-ring search and the segment finder's frame search at
+# 480p, 720p and 1080p, lanes at 540p, 720p and 1080p.
 "$build/tests/bench/bench-cuda-binarize" --reps 30
+"$build/tests/bench/bench-cuda-ellipses" --reps 30
 "$build/tests/bench/bench-cuda-segments" --reps 30
 "$build/tests/bench/bench-cuda-lanes" --reps 30
 exit ${status:-0}

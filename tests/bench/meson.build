@@ -30,6 +30,8 @@ executable('bench-lanes-speed', 'lanes_speed.cpp',
 if have_vgcuda
   executable('bench-cuda-binarize', 'cuda_binarize.cpp',
     dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep])
+  executable('bench-cuda-ellipses', 'cuda_ellipses.cpp',
+    dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep])
   executable('bench-cuda-segments', 'cuda_segments.cpp',
     dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep])
   executable('bench-cuda-lanes', 'cuda_lanes.cpp',

@@ -1,0 +1,88 @@
+// The ellipse stage's small-ring search, CPU beside GPU in one run: per frame
+// at 640x480, 1280x720 and 1920x1080 on a grainy ground, the first half alone
+// (EllipseFinder::small_ring_pockets on one thread against CudaPockets, the
+// gray frame's upload and the pockets' download counted) and the whole stage
+// (run against the GPU pockets + run_with_pockets), and whether both give the
+// same rings.
+//
+//   ninja -C build tests/bench/bench-cuda-ellipses && build/tests/bench/bench-cuda-ellipses [--reps 50]
+//
+// Without a CUDA device it says so and exits 0 (there is nothing to measure).
+#include "bench_util.h"
+#include "cuda_pockets.h"
+#include "scene/scene.h"
+#include "vision/binarize.h"
+#include "vision/ellipse_finder.h"
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+using vgbench::median_us;
+
+int main(int argc, char** argv) {
+  int reps = 50;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (!std::strcmp(argv[i], "--reps")) reps = std::max(3, std::atoi(argv[i + 1]));
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty()) {
+    std::printf("bench-cuda-ellipses: no CUDA device (%s); nothing measured\n", missing.c_str());
+    return 0;
+  }
+  cv::setNumThreads(1);
+  std::printf("ellipse stage, median of %d runs, microseconds per frame (CPU: one thread)\n", reps);
+  std::printf("  size        pockets CPU   pockets GPU (up+down)   ratio   stage CPU   stage GPU+CPU   ratio   same\n");
+  const vg::EllipseFinder finder;
+  int min_side, max_side;
+  float max_r;
+  finder.small_ring_limits(min_side, max_side, max_r);
+  vg::cuda::PocketParams params;
+  params.block = finder.small_ring_block();
+  params.min_offset = finder.params().small_ring_min_offset;
+  params.noise_factor = finder.params().small_ring_noise_factor;
+  params.min_side = min_side;
+  params.max_side = max_side;
+  for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
+    vg::media::SceneParams p;
+    p.frame = size;
+    p.pattern = vg::Pattern::Cross;
+    p.diameter_px = 18.f;
+    p.center = {0.4f * size.width, 0.6f * size.height};
+    p.noise_sigma = 3;
+    p.distractors = 6;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    vg::BinarizeResult b;
+    vg::Binarizer().run(gray, b);
+    vg::cuda::CudaPockets gpu;
+    std::vector<vg::cuda::Pocket> found;
+    vg::SmallRingPockets pockets;
+    std::string error;
+    bool ok = true;
+    auto gpu_pockets = [&] {
+      ok = gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, params, pockets.offset, found, error) && ok;
+      pockets.pockets.clear();
+      for (const auto& q : found) pockets.pockets.emplace_back(q.x, q.y, q.width, q.height);
+    };
+    gpu_pockets();  // warm-up: the device buffers
+    const double cpu_pockets_us = median_us(reps, [&] { (void)finder.small_ring_pockets(gray); });
+    const double gpu_pockets_us = median_us(reps, gpu_pockets);
+    const double cpu_stage = median_us(reps, [&] { (void)finder.run(b.mask, gray); });
+    const double gpu_stage = median_us(reps, [&] {
+      gpu_pockets();
+      (void)finder.run_with_pockets(b.mask, gray, pockets);
+    });
+    if (!ok) {
+      std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
+      return 1;
+    }
+    gpu_pockets();
+    const bool same = finder.run(b.mask, gray).size() == finder.run_with_pockets(b.mask, gray, pockets).size();
+    std::printf("  %4dx%-5d %12.0f %20.0f %11.1fx %10.0f %14.0f %10.1fx   %s\n", size.width, size.height,
+                cpu_pockets_us, gpu_pockets_us, cpu_pockets_us / gpu_pockets_us, cpu_stage, gpu_stage,
+                cpu_stage / gpu_stage, same ? "yes" : "NO");
+  }
+  return 0;
+}
