@@ -1,9 +1,21 @@
 #include "cuda_lanes.h"
 
+#include <cstddef>
+#include <vector>
+
 #include "device_buffer.cuh"
 #include "kernels/lane_kernels.cuh"
 
 namespace vg::cuda {
+namespace {
+// The device copy of the HSV tables: its arrays' addresses, without touching it.
+const int* hsv_sdiv(const DeviceBuffer& b) {
+  return reinterpret_cast<const int*>(static_cast<const char*>(b.ptr) + offsetof(cuda_ops::HsvTables, sdiv));
+}
+const int* hsv_hdiv(const DeviceBuffer& b) {
+  return reinterpret_cast<const int*>(static_cast<const char*>(b.ptr) + offsetof(cuda_ops::HsvTables, hdiv));
+}
+}  // namespace
 
 struct CudaLaneMasks::DeviceState {
   cudaStream_t stream = nullptr;
@@ -58,10 +70,11 @@ bool CudaLaneMasks::frame_mask(const HostFrame& frame, const cuda_ops::LaneMaskP
       error = cuda_error("cudaMalloc", err);
       return false;
     }
-  const cuda_ops::HsvTables* hsv = s.hsv.as<cuda_ops::HsvTables>();
+  const int* sdiv = hsv_sdiv(s.hsv);
+  const int* hdiv = hsv_hdiv(s.hsv);
   cudaMemcpy2DAsync(s.frame.ptr, row_bytes, frame.data, frame.stride, row_bytes, frame.height, cudaMemcpyHostToDevice,
                     s.stream);
-  cuda_kernels::launch_lane_colour(s.frame.as<uint8_t>(), layout, frame.width, frame.height, hsv->sdiv, hsv->hdiv,
+  cuda_kernels::launch_lane_colour(s.frame.as<uint8_t>(), layout, frame.width, frame.height, sdiv, hdiv,
                                    params, s.view_value.as<uint8_t>(), s.view_mask.as<uint8_t>(), s.stream);
   cuda_kernels::launch_lane_ridge_gradient(s.view_value.as<uint8_t>(), frame.width, frame.height, params, nullptr,
                                            true, s.view_mask.as<uint8_t>(), s.stream);
@@ -79,10 +92,15 @@ bool CudaLaneMasks::set_plan(const LanePlan& plan, std::string& error) {
   DeviceState& s = *state_;
   const size_t view_pixels = static_cast<size_t>(plan.view_width) * plan.view_height;
   const size_t near_pixels = static_cast<size_t>(plan.near_width) * plan.near_height;
-  static int32_t table[cuda_ops::kRemapTableEntries];
-  cuda_ops::make_bilinear_table(table);
+  // Built once (a function-local static is initialised once, thread-safely).
+  static const std::vector<int32_t> table = [] {
+    std::vector<int32_t> t(cuda_ops::kRemapTableEntries);
+    cuda_ops::make_bilinear_table(t.data());
+    return t;
+  }();
+  const size_t table_bytes = table.size() * sizeof(int32_t);
   for (auto [buffer, bytes] : {std::pair{&s.map1, view_pixels * 2 * sizeof(int16_t)},
-                               std::pair{&s.map2, view_pixels * sizeof(uint16_t)}, std::pair{&s.table, sizeof(table)},
+                               std::pair{&s.map2, view_pixels * sizeof(uint16_t)}, std::pair{&s.table, table_bytes},
                                std::pair{&s.region, near_pixels + 1}})
     if (cudaError_t err = buffer->reserve(bytes); err != cudaSuccess) {
       error = cuda_error("cudaMalloc", err);
@@ -91,7 +109,7 @@ bool CudaLaneMasks::set_plan(const LanePlan& plan, std::string& error) {
   // Synchronous copies: once per warp, not per frame.
   cudaError_t err = cudaMemcpy(s.map1.ptr, plan.map1, view_pixels * 2 * sizeof(int16_t), cudaMemcpyHostToDevice);
   if (err == cudaSuccess) err = cudaMemcpy(s.map2.ptr, plan.map2, view_pixels * sizeof(uint16_t), cudaMemcpyHostToDevice);
-  if (err == cudaSuccess) err = cudaMemcpy(s.table.ptr, table, sizeof(table), cudaMemcpyHostToDevice);
+  if (err == cudaSuccess) err = cudaMemcpy(s.table.ptr, table.data(), table_bytes, cudaMemcpyHostToDevice);
   if (err == cudaSuccess && near_pixels && plan.near_region)
     err = cudaMemcpy(s.region.ptr, plan.near_region, near_pixels, cudaMemcpyHostToDevice);
   if (err != cudaSuccess) {
@@ -130,8 +148,8 @@ bool CudaLaneMasks::run(const HostFrame& frame, uint8_t* view_mask, uint8_t* nea
       error = cuda_error("cudaMalloc", err);
       return false;
     }
-  const int* sdiv = s.hsv.as<cuda_ops::HsvTables>()->sdiv;
-  const int* hdiv = s.hsv.as<cuda_ops::HsvTables>()->hdiv;
+  const int* sdiv = hsv_sdiv(s.hsv);
+  const int* hdiv = hsv_hdiv(s.hsv);
   const cuda_ops::PackedLayout dense{channels, layout.red_index};
   cudaMemcpy2DAsync(s.frame.ptr, row_bytes, frame.data, frame.stride, row_bytes, frame.height, cudaMemcpyHostToDevice,
                     s.stream);

@@ -27,6 +27,7 @@ CudaPockets::~CudaPockets() = default;
 
 bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, const PocketParams& params, int& offset,
                       std::vector<Pocket>& pockets, std::string& error) {
+  overflowed_ = false;
   if (!gray || width <= 0 || height <= 0) {
     error = "empty frame";
     return false;
@@ -76,7 +77,9 @@ bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, co
   cudaMemcpyAsync(&found, s.count.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
   if (!finish(s.stream, "pocket kernels", error)) return false;
   if (found > kCapacity) {
-    error = std::to_string(found) + " pockets in one frame, more than " + std::to_string(kCapacity);
+    overflowed_ = true;
+    error = std::to_string(found) + " pockets in one frame, more than the device keeps (" +
+            std::to_string(kCapacity) + ")";
     return false;
   }
   std::vector<std::array<int, 5>> raw(static_cast<size_t>(found));

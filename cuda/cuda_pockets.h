@@ -36,14 +36,17 @@ class CudaPockets {
   CudaPockets& operator=(const CudaPockets&) = delete;
 
   // One gray frame -> the offset and the pockets, in the order of their
-  // first pixels (as the CPU lists them). At most 4096 pockets are kept;
-  // more is an error (a frame that is all pockets is no frame to search).
+  // first pixels (as the CPU lists them). The device keeps at most 4096;
+  // with more, run returns false and overflowed() says so: the caller
+  // searches that frame on the CPU (which has no such bound).
   bool run(const uint8_t* gray, int stride, int width, int height, const PocketParams& params, int& offset,
            std::vector<Pocket>& pockets, std::string& error);
+  bool overflowed() const { return overflowed_; }
 
  private:
   struct DeviceState;
   std::unique_ptr<DeviceState> state_;
+  bool overflowed_ = false;
 };
 
 }  // namespace vg::cuda

@@ -18,8 +18,7 @@ namespace vg::cuda_ops {
 // OpenCV's BORDER_REFLECT_101: -1 -> 1, n -> n - 2 (one pixel wide is itself).
 VG_HD inline int reflect_101(int i, int n) {
   if (n == 1) return 0;
-  if (i < 0) i = -i;
-  if (i >= n) i = 2 * n - 2 - i;
+  while (i < 0 || i >= n) i = i < 0 ? -i : 2 * n - 2 - i;  // as cv::borderInterpolate, for any reach
   return i;
 }
 
@@ -90,6 +89,11 @@ VG_HD inline void frame_canny_thresholds(const unsigned int* hist, int count, do
     if (hi < 30.0) hi = 30.0;
     if (hi < frame_min_edge) hi = frame_min_edge;
     lo = 0.4 * hi;
+  }
+  if (lo > hi) {  // as cv::Canny: the thresholds in either order
+    const double t = lo;
+    lo = hi;
+    hi = t;
   }
   low = static_cast<int>(floor(lo));
   high = static_cast<int>(floor(hi));

@@ -139,8 +139,7 @@ VG_HD inline uint8_t ridge_bit(const uint8_t* value_row, int x, int width, const
 // OpenCV's BORDER_REFLECT_101 (Sobel's default): -1 -> 1, n -> n - 2.
 VG_HD inline int reflect101(int i, int n) {
   if (n == 1) return 0;
-  if (i < 0) return -i;
-  if (i >= n) return 2 * n - 2 - i;
+  while (i < 0 || i >= n) i = i < 0 ? -i : 2 * n - 2 - i;  // as cv::borderInterpolate
   return i;
 }
 

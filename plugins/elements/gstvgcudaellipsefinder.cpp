@@ -77,6 +77,12 @@ cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & fin
   const bool ok = self->cuda->pockets.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.offset,
       self->cuda->found, error);
   gst_cuda_context_pop (nullptr);
+  if (!ok && self->cuda->pockets.overflowed ()) {
+    /* More pockets than the device keeps: this frame on the CPU. */
+    GST_DEBUG_OBJECT (self, "%s: searching this frame on the CPU", error.c_str ());
+    out = finder.small_ring_pockets (gray);
+    return TRUE;
+  }
   if (!ok)
     return FALSE;
   for (const vg::cuda::Pocket & p : self->cuda->found)

@@ -67,6 +67,13 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
   out.factor = finder.frame_factor (gray.size ());
   int w, h;
   vg::cuda::CudaFrameEdges::edges_size (gray.cols, gray.rows, out.factor, w, h);
+  if (w * out.factor > gray.cols || h * out.factor > gray.rows) {
+    /* The scaled size rounds up past the frame (1024x768 by 5): the last
+     * block is partial, which OpenCV averages its own way. The CPU's search
+     * is the reference; these few frame sizes use it. */
+    out = finder.frame_edges (gray);
+    return TRUE;
+  }
   out.dx.create (h, w, CV_16S);
   out.dy.create (h, w, CV_16S);
   out.edges.create (h, w, CV_8U);
@@ -86,7 +93,8 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
           && cv::countNonZero (cuda.region != region) == 0);
   if (!same_region) {
     ok = cuda.edges.set_region (region.empty () ? nullptr : region.data, w, h, error);
-    cuda.region = region.clone ();
+    if (ok)
+      cuda.region = region.clone ();
   }
   if (ok)
     ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.dx.ptr < int16_t > (),

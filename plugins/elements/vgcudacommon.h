@@ -81,9 +81,14 @@ bool cuda_host_frame (GstVideoFrame * frame, bool luma_only, vg::cuda::HostFrame
     GST_OBJECT_UNLOCK (self);                                                                  \
     if (!vgst::cuda_start (GST_ELEMENT (self), device_id, &self->context, cpu_twin))           \
       return FALSE;                                                                            \
-    self->cuda = new State ();                                                                 \
     auto *parent = GST_BASE_TRANSFORM_CLASS (prefix##_parent_class);                           \
-    return parent->start ? parent->start (trans) : TRUE;                                       \
+    if (parent->start && !parent->start (trans)) {  /* no stop follows a failed start */      \
+      gst_clear_object (&self->context);                                                       \
+      return FALSE;                                                                            \
+    }                                                                                          \
+    delete self->cuda;                                                                         \
+    self->cuda = new State ();                                                                 \
+    return TRUE;                                                                               \
   }                                                                                            \
   static gboolean prefix##_stop (GstBaseTransform * trans)                                      \
   {                                                                                            \

@@ -334,14 +334,15 @@ std::vector<Ellipse> EllipseFinder::rings_in(const cv::Mat& mask, float max_radi
 }
 
 namespace {
-// A row of a 0/255 mask as bits (1 = ink), 64 pixels a word, the bits past
+// A row of a mask as bits (1 = ink: nonzero), 64 pixels a word, the bits past
 // the row's end set (ink). Sixteen bytes at a time where SIMD is there.
 void row_bits(const uint8_t* row, int w, std::vector<uint64_t>& bits) {
   bits.assign(size_t((w + 64) / 64), ~0ull);
   int x = 0;
 #if CV_SIMD128
   for (; x + 16 <= w; x += 16) {
-    const uint64_t m = uint64_t(uint16_t(cv::v_signmask(cv::v_load(row + x))));
+    // Any nonzero byte is ink, as in the scalar tail.
+    const uint64_t m = uint64_t(uint16_t(cv::v_signmask(cv::v_load(row + x) != cv::v_setzero_u8())));
     uint64_t& word = bits[size_t(x >> 6)];
     word = (word & ~(0xffffull << (x & 63))) | (m << (x & 63));
   }

@@ -69,3 +69,28 @@ TEST(EdgesGrid, TheSameSegmentsFromEitherEdges) {
     EXPECT_EQ(a[i].b, b[i].b);
   }
 }
+
+TEST(EdgesGrid, TinyFramesAndThresholdsGivenInEitherOrder) {
+  // Borders reach two pixels past a frame of two (cv::borderInterpolate's
+  // reflection, repeated); Canny takes its thresholds in either order.
+  cv::Mat noise(97, 131, CV_8U);
+  cv::randu(noise, 0, 256);
+  for (cv::Size size : {cv::Size(2, 3), cv::Size(3, 2), cv::Size(4, 4), cv::Size(5, 2)}) {
+    const vg::SegmentFinder finder;
+    const cv::Mat gray = noise(cv::Rect({0, 0}, size)).clone();
+    const auto cpu = finder.frame_edges(gray);
+    const auto grid = vgtest::grid_frame_edges(finder, gray);
+    EXPECT_EQ(differing(grid.dx, cpu.dx), 0) << size;
+    EXPECT_EQ(differing(grid.dy, cpu.dy), 0) << size;
+    EXPECT_EQ(differing(grid.edges, cpu.edges), 0) << size;
+  }
+  vg::SegmentParams reversed;
+  reversed.canny_low = 200;
+  reversed.canny_high = 80;
+  const vg::SegmentFinder finder(reversed);
+  const cv::Mat gray = scene_gray(4, {640, 480}, true);
+  const auto cpu = finder.frame_edges(gray);
+  const auto grid = vgtest::grid_frame_edges(finder, gray);
+  EXPECT_GT(cv::countNonZero(cpu.edges), 50);
+  EXPECT_EQ(differing(grid.edges, cpu.edges), 0);
+}

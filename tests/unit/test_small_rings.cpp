@@ -197,3 +197,17 @@ TEST(SmallRings, BlurredFarTrianglesWinByTheirMarginOverTheCross) {
   EXPECT_GE(found_default, 7);
   EXPECT_LT(found_strict, found_default);
 }
+
+TEST(EnclosedPockets, AnyNonzeroByteIsInk) {
+  // The 16-byte fast path and the byte-by-byte tail read a mask alike.
+  cv::Mat m = blank(150, 60);
+  cv::circle(m, {40, 30}, 9, cv::Scalar(1), 1, cv::LINE_8);     // ink of value 1, in the fast path
+  cv::circle(m, {130, 30}, 8, cv::Scalar(100), 1, cv::LINE_8);  // value 100, reaching the tail (150 = 9 x 16 + 6)
+  cv::Mat full;
+  cv::compare(m, 0, full, cv::CMP_NE);  // the same mask as 0/255
+  const auto a = enclosed_pockets(m, 4, 30), b = enclosed_pockets(full, 4, 30);
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(a[0], b[0]);
+  EXPECT_EQ(a[1], b[1]);
+}
