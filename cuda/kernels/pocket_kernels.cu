@@ -42,7 +42,7 @@ __global__ void box_kernel(const int* labels, int width, int height, cuda_ops::P
   const long count = static_cast<long>(width) * height;
   VG_POCKET_LOOP(i, count) {
     const int root = labels[i];
-    if (root == cuda_ops::kNoLabel) continue;
+    if (root == cuda_ops::kNoLabel || !cuda_ops::may_be_pocket(root, width)) continue;
     const int x = static_cast<int>(i % width), y = static_cast<int>(i / width);
     cuda_ops::PocketBox& b = boxes[root];
     atomicMin(&b.min_x, x);
@@ -57,7 +57,8 @@ __global__ void box_kernel(const int* labels, int width, int height, cuda_ops::P
 __global__ void compact_kernel(const int* labels, long count, const cuda_ops::PocketBox* boxes, int min_side,
                                int max_side, int* pockets, int capacity, int* found) {
   VG_POCKET_LOOP(i, count) {
-    if (labels[i] != static_cast<int>(i)) continue;  // roots only
+    // Roots only; those skipped by the box kernel keep an empty box (no pocket).
+    if (labels[i] != static_cast<int>(i)) continue;
     const cuda_ops::PocketBox b = boxes[i];
     if (!cuda_ops::is_pocket(b, min_side, max_side)) continue;
     const int slot = atomicAdd(found, 1);

@@ -42,6 +42,12 @@ struct PocketBox {
 };
 VG_HD inline PocketBox empty_pocket_box() { return {1 << 30, 1 << 30, -1, -1, 0, 0}; }
 
+// A component whose first pixel (its root) lies on the top row or the left
+// column touches the frame's edge: no pocket, so its pixels need no box.
+// The open ground is such a component, and most of the frame: this spares
+// the atomics that would all hit its one box.
+VG_HD inline bool may_be_pocket(int root, int width) { return root >= width && root % width != 0; }
+
 // Whether a component is a pocket: off the frame's edge, both sides of its
 // box in [min_side, max_side], sides within 4:1, filling 25-85% of the box
 // (vg::enclosed_pockets).

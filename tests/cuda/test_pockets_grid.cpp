@@ -49,7 +49,7 @@ vg::SmallRingPockets grid_pockets(const vg::EllipseFinder& finder, const cv::Mat
   std::vector<ops::PocketBox> boxes(static_cast<size_t>(n), ops::empty_pocket_box());
   for (int i = 0; i < n; ++i) {
     const int r = flat[size_t(i)];
-    if (r == ops::kNoLabel) continue;
+    if (r == ops::kNoLabel || !ops::may_be_pocket(r, w)) continue;  // as the box kernel
     ops::PocketBox& b = boxes[size_t(r)];
     const int x = i % w, y = i / w;
     b.min_x = std::min(b.min_x, x), b.min_y = std::min(b.min_y, y);
