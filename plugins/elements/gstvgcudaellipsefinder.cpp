@@ -16,7 +16,7 @@
 #include "vgcommon.h"
 #include "vgcudacommon.h"
 
-#include "cuda_pockets.h"
+#include "pocket_plan.h"
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_cuda_ellipse_finder_debug);
 #define GST_CAT_DEFAULT gst_vg_cuda_ellipse_finder_debug
@@ -58,17 +58,10 @@ cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & fin
     vg::SmallRingPockets & out, std::string & error)
 {
   auto *self = GST_VG_CUDA_ELLIPSE_FINDER (finder_element);
-  int min_side, max_side;
-  float max_radius;
   out = {};
-  if (!finder.small_ring_limits (min_side, max_side, max_radius))
-    return TRUE;  /* the search is off */
   vg::cuda::PocketParams params;
-  params.block = finder.small_ring_block ();
-  params.min_offset = finder.params ().small_ring_min_offset;
-  params.noise_factor = finder.params ().small_ring_noise_factor;
-  params.min_side = min_side;
-  params.max_side = max_side;
+  if (!vg::cuda::pocket_params (finder, params))
+    return TRUE;  /* the search is off */
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
     return FALSE;

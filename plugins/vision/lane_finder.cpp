@@ -269,7 +269,7 @@ std::optional<Lanes> LaneFinder::find(const cv::Mat& frame) {
 
 std::optional<Lanes> LaneFinder::find_in_masks(const cv::Mat& birds_eye_mask, const cv::Mat& near_mask) {
   CV_Assert(birds_eye_mask.type() == CV_8UC1 && birds_eye_mask.size() == plan_.birds_eye_size);
-  if (birds_eye_mask.data != birds_eye_mask_.data) birds_eye_mask.copyTo(birds_eye_mask_);
+  birds_eye_mask_ = birds_eye_mask;  // a header: the search reads it, no copy
   Lanes lanes;
   find_near_field(near_mask, lanes);
 

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
 #include <vector>
 
 namespace vgbench {
@@ -18,6 +20,13 @@ double median_us(int reps, F&& f) {
   }
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
+}
+
+// The benchmarks' one option: --reps N (at least 3; `fallback` without it).
+inline int reps_from(int argc, char** argv, int fallback = 50) {
+  for (int i = 1; i + 1 < argc; ++i)
+    if (!std::strcmp(argv[i], "--reps")) return std::max(3, std::atoi(argv[i + 1]));
+  return fallback;
 }
 
 }  // namespace vgbench

@@ -29,9 +29,7 @@
 using vgbench::median_us;
 
 int main(int argc, char** argv) {
-  int reps = 50;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (!std::strcmp(argv[i], "--reps")) reps = std::max(3, std::atoi(argv[i + 1]));
+  const int reps = vgbench::reps_from(argc, argv);
   if (const std::string problem = vg::cuda::device_problem(); !problem.empty()) {
     std::printf("bench-cuda-binarize: %s; nothing measured\n", problem.c_str());
     return 0;

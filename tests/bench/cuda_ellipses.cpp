@@ -9,7 +9,7 @@
 //
 // Without a CUDA device it says so and exits 0 (there is nothing to measure).
 #include "bench_util.h"
-#include "cuda_pockets.h"
+#include "pocket_plan.h"
 #include "scene/scene.h"
 #include "vision/binarize.h"
 #include "vision/ellipse_finder.h"
@@ -24,9 +24,7 @@
 using vgbench::median_us;
 
 int main(int argc, char** argv) {
-  int reps = 50;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (!std::strcmp(argv[i], "--reps")) reps = std::max(3, std::atoi(argv[i + 1]));
+  const int reps = vgbench::reps_from(argc, argv);
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty()) {
     std::printf("bench-cuda-ellipses: no CUDA device (%s); nothing measured\n", missing.c_str());
     return 0;
@@ -35,15 +33,8 @@ int main(int argc, char** argv) {
   std::printf("ellipse stage, median of %d runs, microseconds per frame (CPU: one thread)\n", reps);
   std::printf("  size        pockets CPU   pockets GPU (up+down)   ratio   stage CPU   stage GPU+CPU   ratio   same\n");
   const vg::EllipseFinder finder;
-  int min_side, max_side;
-  float max_r;
-  finder.small_ring_limits(min_side, max_side, max_r);
   vg::cuda::PocketParams params;
-  params.block = finder.small_ring_block();
-  params.min_offset = finder.params().small_ring_min_offset;
-  params.noise_factor = finder.params().small_ring_noise_factor;
-  params.min_side = min_side;
-  params.max_side = max_side;
+  vg::cuda::pocket_params(finder, params);
   for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
     vg::media::SceneParams p;
     p.frame = size;

@@ -1,7 +1,7 @@
 // The small-ring search's first half on a GPU: the kernels' offset and
 // pockets against vg::EllipseFinder::small_ring_pockets, the same in the same
 // order, and the same rings from them. Skips, saying so, without a device.
-#include "cuda_pockets.h"
+#include "pocket_plan.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
 
@@ -12,15 +12,8 @@ TEST(CudaPockets, OffsetPocketsAndRingsAreTheCpus) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
   const vg::EllipseFinder finder;
-  int min_side, max_side;
-  float max_r;
-  ASSERT_TRUE(finder.small_ring_limits(min_side, max_side, max_r));
   vg::cuda::PocketParams params;
-  params.block = finder.small_ring_block();
-  params.min_offset = finder.params().small_ring_min_offset;
-  params.noise_factor = finder.params().small_ring_noise_factor;
-  params.min_side = min_side;
-  params.max_side = max_side;
+  ASSERT_TRUE(vg::cuda::pocket_params(finder, params));
   vg::cuda::CudaPockets gpu;
   for (uint32_t seed = 1; seed <= 6; ++seed) {
     vg::media::SceneParams p;

@@ -78,6 +78,24 @@ std::string clip_into(const std::string& detector) {
          " ! appsink name=out sync=false";
 }
 
+// The bundled clip through both chains: the same pads, frame by frame
+// (centre within 0.25 px).
+void expect_same_pads(const std::string& cpu_chain, const std::string& gpu_chain) {
+  std::string error;
+  const auto cpu = run_pipeline(clip_into(cpu_chain), error);
+  ASSERT_EQ(error, "");
+  const auto gpu = run_pipeline(clip_into(gpu_chain), error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(cpu.size(), gpu.size());
+  for (size_t i = 0; i < cpu.size(); ++i) {
+    ASSERT_EQ(cpu[i].size(), gpu[i].size()) << "frame " << i;
+    for (size_t k = 0; k < cpu[i].size(); ++k) {
+      EXPECT_NEAR(cpu[i][k].x, gpu[i][k].x, 0.25) << "frame " << i;
+      EXPECT_NEAR(cpu[i][k].y, gpu[i][k].y, 0.25) << "frame " << i;
+    }
+  }
+}
+
 // Every property of the CPU element is on its CUDA twin, with the same type
 // and default; returns how many there are.
 guint expect_twin_properties(const char* cpu_name, const char* gpu_name) {
@@ -268,19 +286,7 @@ TEST(CudaSegmentFinder, GpuAndCpuChainsFindTheSamePads) {
   auto chain = [](const char* segments) {
     return std::string("vgbinarize ! vgellipsefinder ! ") + segments + " ! vglinejoiner ! vgpatternmatcher";
   };
-  std::string error;
-  const auto cpu = run_pipeline(clip_into(chain("vgsegmentfinder")), error);
-  ASSERT_EQ(error, "");
-  const auto gpu = run_pipeline(clip_into(chain("vgcudasegmentfinder")), error);
-  ASSERT_EQ(error, "");
-  ASSERT_EQ(cpu.size(), gpu.size());
-  for (size_t i = 0; i < cpu.size(); ++i) {
-    ASSERT_EQ(cpu[i].size(), gpu[i].size()) << "frame " << i;
-    for (size_t k = 0; k < cpu[i].size(); ++k) {
-      EXPECT_NEAR(cpu[i][k].x, gpu[i][k].x, 0.25) << "frame " << i;
-      EXPECT_NEAR(cpu[i][k].y, gpu[i][k].y, 0.25) << "frame " << i;
-    }
-  }
+  expect_same_pads(chain("vgsegmentfinder"), chain("vgcudasegmentfinder"));
 }
 
 // ---- vgcudaellipsefinder ---------------------------------------------------
@@ -302,17 +308,5 @@ TEST(CudaEllipseFinder, GpuAndCpuChainsFindTheSamePads) {
   auto chain = [](const char* rings) {
     return std::string("vgbinarize ! ") + rings + " ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher";
   };
-  std::string error;
-  const auto cpu = run_pipeline(clip_into(chain("vgellipsefinder")), error);
-  ASSERT_EQ(error, "");
-  const auto gpu = run_pipeline(clip_into(chain("vgcudaellipsefinder")), error);
-  ASSERT_EQ(error, "");
-  ASSERT_EQ(cpu.size(), gpu.size());
-  for (size_t i = 0; i < cpu.size(); ++i) {
-    ASSERT_EQ(cpu[i].size(), gpu[i].size()) << "frame " << i;
-    for (size_t k = 0; k < cpu[i].size(); ++k) {
-      EXPECT_NEAR(cpu[i][k].x, gpu[i][k].x, 0.25) << "frame " << i;
-      EXPECT_NEAR(cpu[i][k].y, gpu[i][k].y, 0.25) << "frame " << i;
-    }
-  }
+  expect_same_pads(chain("vgellipsefinder"), chain("vgcudaellipsefinder"));
 }
