@@ -40,7 +40,6 @@ bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, co
         std::pair{&s.boxes, pixels * sizeof(cuda_ops::PocketBox)}, std::pair{&s.hist, 256 * sizeof(unsigned int)},
         std::pair{&s.offset, sizeof(int)}, std::pair{&s.pockets, kCapacity * 5 * sizeof(int)},
         std::pair{&s.count, sizeof(int)}}, error)) return false;
-  const int count = static_cast<int>(pixels);
   const uint8_t* frame = device_frame(device_gray, gray, stride, width, height, s.frame, s.stream);
   // The local mean: binarize's box mean, OpenCV's rounding and replicated borders.
   cuda_kernels::launch_box_mean(frame, s.rows.as<int>(), s.mean.as<uint8_t>(), width, height,
@@ -50,7 +49,7 @@ bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, co
                                         s.hist.as<unsigned int>(), s.stream);
   cuda_kernels::launch_pocket_offset(s.hist.as<unsigned int>(), cuda_ops::pocket_sample_count(width, height),
                                      params.min_offset, params.noise_factor, s.offset.as<int>(), s.stream);
-  cuda_kernels::launch_fine_dark(frame, s.mean.as<uint8_t>(), count, s.offset.as<int>(),
+  cuda_kernels::launch_fine_dark(frame, s.mean.as<uint8_t>(), width, height, s.offset.as<int>(),
                                  s.dark.as<uint8_t>(), s.stream);
   cuda_kernels::launch_label(s.dark.as<uint8_t>(), s.labels.as<int>(), width, height, false, s.stream);
   cuda_kernels::launch_pockets(s.labels.as<int>(), width, height, s.boxes.as<cuda_ops::PocketBox>(), params.min_side,

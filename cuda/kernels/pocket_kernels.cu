@@ -28,9 +28,13 @@ __global__ void offset_kernel(const unsigned int* hist, int samples, double min_
   if (blockIdx.x == 0 && threadIdx.x == 0) *offset = cuda_ops::pocket_offset(hist, samples, min_offset, factor);
 }
 
-__global__ void dark_kernel(const uint8_t* gray, const uint8_t* mean, long count, const int* offset, uint8_t* dark) {
+__global__ void dark_kernel(const uint8_t* gray, const uint8_t* mean, int width, int height, const int* offset,
+                            uint8_t* dark) {
   const int o = *offset;
-  VG_POCKET_LOOP(i, count) dark[i] = cuda_ops::fine_dark_at(gray[i], mean[i], o);
+  const long count = static_cast<long>(width) * height;
+  VG_POCKET_LOOP(i, count)
+  dark[i] = cuda_ops::fine_bridged_at(gray, mean, width, height, static_cast<int>(i % width),
+                                      static_cast<int>(i / width), o);
 }
 
 __global__ void reset_kernel(cuda_ops::PocketBox* boxes, long count, int* found) {
@@ -86,9 +90,10 @@ void launch_pocket_offset(const unsigned int* hist, int samples, double min_offs
   offset_kernel<<<1, 1, 0, stream>>>(hist, samples, min_offset, factor, offset);
 }
 
-void launch_fine_dark(const uint8_t* gray, const uint8_t* mean, int count, const int* offset, uint8_t* dark,
-                      cudaStream_t stream) {
-  dark_kernel<<<grid_for(count), kBlock, 0, stream>>>(gray, mean, count, offset, dark);
+void launch_fine_dark(const uint8_t* gray, const uint8_t* mean, int width, int height, const int* offset,
+                      uint8_t* dark, cudaStream_t stream) {
+  const long count = static_cast<long>(width) * height;
+  dark_kernel<<<grid_for(count), kBlock, 0, stream>>>(gray, mean, width, height, offset, dark);
 }
 
 void launch_pockets(const int* labels, int width, int height, cuda_ops::PocketBox* boxes, int min_side,

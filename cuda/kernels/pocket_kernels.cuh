@@ -14,9 +14,10 @@ void launch_pocket_histogram(const uint8_t* gray, const uint8_t* mean, int width
 // One thread: the offset into *offset.
 void launch_pocket_offset(const unsigned int* hist, int samples, double min_offset, double factor, int* offset,
                           cudaStream_t stream);
-// dark = the fine mask (255 = ink) for the offset in *offset.
-void launch_fine_dark(const uint8_t* gray, const uint8_t* mean, int count, const int* offset, uint8_t* dark,
-                      cudaStream_t stream);
+// dark = the fine mask with its one-pixel gaps bridged (255 = ink,
+// cuda_ops::fine_bridged_at) for the offset in *offset.
+void launch_fine_dark(const uint8_t* gray, const uint8_t* mean, int width, int height, const int* offset,
+                      uint8_t* dark, cudaStream_t stream);
 // boxes[root] for every paper pixel (boxes of width*height entries, reset
 // here first), then each root that is a pocket appended to `pockets` (x, y,
 // w, h, root; at most `capacity`) with *count its number (zeroed here; it

@@ -21,6 +21,27 @@ VG_HD inline uint8_t fine_dark_at(uint8_t gray, uint8_t mean, int offset) {
   return gray < (t > 0 ? t : 0) ? 255 : 0;
 }
 
+// The fine mask as the pockets see it (vg::EllipseFinder's bridged_bits):
+// ink, or a darkish pixel (below the local mean plus the offset, 8-bit
+// saturating) with ink on both sides of it a pixel away, along the row, the
+// column or a diagonal; off the frame is paper. One thread a pixel, reading
+// its 3x3 neighbourhood of `gray` and `mean` (width x height, row-major).
+VG_HD inline uint8_t fine_bridged_at(const uint8_t* gray, const uint8_t* mean, int width, int height, int x, int y,
+                                     int offset) {
+  auto ink = [&](int xx, int yy) {
+    if (xx < 0 || yy < 0 || xx >= width || yy >= height) return false;
+    const long i = static_cast<long>(yy) * width + xx;
+    return fine_dark_at(gray[i], mean[i], offset) != 0;
+  };
+  if (ink(x, y)) return 255;
+  const long i = static_cast<long>(y) * width + x;
+  const int up = mean[i] + offset;
+  if (!(gray[i] < (up < 255 ? up : 255))) return 0;
+  const bool across = (ink(x - 1, y) && ink(x + 1, y)) || (ink(x, y - 1) && ink(x, y + 1)) ||
+                      (ink(x - 1, y - 1) && ink(x + 1, y + 1)) || (ink(x + 1, y - 1) && ink(x - 1, y + 1));
+  return across ? 255 : 0;
+}
+
 // The sample grid of the offset's histogram: every fourth pixel of every fourth row.
 constexpr int kPocketSampleStep = 4;
 VG_HD inline int pocket_sample_count(int width, int height) {

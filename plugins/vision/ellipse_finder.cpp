@@ -1,5 +1,7 @@
 #include "ellipse_finder.h"
 
+#include "ring_valleys.h"
+
 #include "edges.h"
 
 #include <opencv2/core/hal/intrin.hpp>
@@ -353,22 +355,71 @@ void row_bits(const uint8_t* row, int w, std::vector<uint64_t>& bits) {
     if (!row[x]) bits[size_t(x >> 6)] &= ~(1ull << (x & 63));
 }
 
-// The same for the fine mask, never stored: ink where gray < mean - offset.
-void dark_bits(const uint8_t* gray, const uint8_t* mean, int offset, int w, std::vector<uint64_t>& bits) {
-  bits.assign(size_t((w + 64) / 64), ~0ull);
-  int x = 0;
+// One row of the small-ring search's fine mask, as bits: `ink` where gray <
+// mean - offset, `weak` where gray < mean + offset (8-bit saturating, as
+// dark_bits), both with the bits past the row's end clear; `left` and
+// `right` the ink moved so that bit x holds pixel x - 1's and x + 1's (off
+// the row: paper).
+struct FineRow {
+  std::vector<uint64_t> ink, weak, left, right;
+
+  void make(const uint8_t* gray, const uint8_t* mean, int offset, int w) {
+    const size_t n = size_t((w + 64) / 64);
+    ink.assign(n, 0ull);
+    weak.assign(n, 0ull);
+    int x = 0;
 #if CV_SIMD128
-  const cv::v_uint8x16 off = cv::v_setall_u8(uint8_t(offset));
-  for (; x + 16 <= w; x += 16) {
-    // 8-bit subtraction saturates: where mean < offset nothing is darker.
-    const cv::v_uint8x16 dark = cv::v_load(gray + x) < (cv::v_load(mean + x) - off);
-    const uint64_t m = uint64_t(uint16_t(cv::v_signmask(dark)));
-    uint64_t& word = bits[size_t(x >> 6)];
-    word = (word & ~(0xffffull << (x & 63))) | (m << (x & 63));
-  }
+    const cv::v_uint8x16 off = cv::v_setall_u8(uint8_t(offset));
+    for (; x + 16 <= w; x += 16) {
+      const cv::v_uint8x16 g = cv::v_load(gray + x), m = cv::v_load(mean + x);
+      ink[size_t(x >> 6)] |= uint64_t(uint16_t(cv::v_signmask(g < (m - off)))) << (x & 63);
+      weak[size_t(x >> 6)] |= uint64_t(uint16_t(cv::v_signmask(g < (m + off)))) << (x & 63);
+    }
 #endif
-  for (; x < w; ++x)
-    if (int(gray[x]) >= int(mean[x]) - offset) bits[size_t(x >> 6)] &= ~(1ull << (x & 63));
+    for (; x < w; ++x) {
+      if (int(gray[x]) < std::max(0, int(mean[x]) - offset)) ink[size_t(x >> 6)] |= 1ull << (x & 63);
+      if (int(gray[x]) < std::min(255, int(mean[x]) + offset)) weak[size_t(x >> 6)] |= 1ull << (x & 63);
+    }
+    shift();
+  }
+  void clear(int w) {
+    const size_t n = size_t((w + 64) / 64);
+    ink.assign(n, 0ull);
+    weak.assign(n, 0ull);
+    shift();
+  }
+
+ private:
+  void shift() {
+    const size_t n = ink.size();
+    left.resize(n);
+    right.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      left[i] = (ink[i] << 1) | (i > 0 ? ink[i - 1] >> 63 : 0ull);
+      right[i] = (ink[i] >> 1) | (i + 1 < n ? ink[i + 1] << 63 : 0ull);
+    }
+  }
+};
+
+// The fine mask's row y with its one-pixel gaps bridged, from rows y - 1, y
+// and y + 1 (off the frame: a cleared row): a pixel where the frame is
+// darkish (`weak`) becomes ink when ink lies on both sides of it, a pixel
+// away along the row, the column or a diagonal. The stroke of a blurred,
+// smeared or JPEG-damaged small ring breaks into dashes a pixel apart, where
+// the frame is still darker than the paper around it, and the ring's inside
+// then leaks out through the gaps; the paper between a clean ring and its
+// figure is as light as paper, and stays paper. The bits past the row's end
+// are set (ink), as row_bits sets them.
+void bridged_bits(const FineRow& up, const FineRow& mid, const FineRow& down, int w, std::vector<uint64_t>& out) {
+  const size_t n = mid.ink.size();
+  out.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const uint64_t across = (mid.left[i] & mid.right[i]) | (up.ink[i] & down.ink[i]) | (up.left[i] & down.right[i]) |
+                            (up.right[i] & down.left[i]);
+    out[i] = mid.ink[i] | (mid.weak[i] & across);
+  }
+  out[size_t(w >> 6)] |= ~0ull << (w & 63);
+  for (size_t i = size_t(w >> 6) + 1; i < n; ++i) out[i] = ~0ull;
 }
 
 // Calls emit(x0, x1) for each run of paper (zero bits), x1 exclusive: one
@@ -532,8 +583,10 @@ std::vector<cv::Rect> enclosed_pockets(const cv::Mat& mask, int min_side, int ma
 bool EllipseFinder::small_ring_limits(int& min_side, int& max_side, float& max_radius) const {
   const EllipseParams& p = params_;
   max_radius = p.max_radius > 0.f ? std::min(p.max_radius, p.small_ring_radius) : p.small_ring_radius;
-  // A small ring's inside, from the smallest ring seen edge-on to the largest.
-  min_side = std::max(4, int(std::floor(1.4f * kRingRatio * p.min_radius)));
+  // A small ring's inside, from the smallest ring seen edge-on to the
+  // largest, or a part of it: a figure blurred into its ring splits the
+  // inside into pockets a few pixels across (ring_from_valleys fits those).
+  min_side = std::max(3, int(std::floor(0.6f * kRingRatio * p.min_radius)));
   max_side = int(std::ceil(2.f * kRingRatio * max_radius)) + 1;
   return p.small_ring_radius > 0.f && max_radius >= p.min_radius;
 }
@@ -568,8 +621,24 @@ SmallRingPockets EllipseFinder::small_ring_pockets(const cv::Mat& gray) const {
   int median = 0;
   for (int acc = 0; median < 255 && (acc += hist[median]) * 2 < samples;) ++median;
   out.offset = small_ring_offset(median);
-  out.pockets = pockets_in(gray.cols, gray.rows, min_side, max_side, [&](int y, std::vector<uint64_t>& bits) {
-    dark_bits(gray.ptr<uint8_t>(y), mean.ptr<uint8_t>(y), out.offset, gray.cols, bits);
+  // The fine mask with its one-pixel gaps bridged (bridged_bits), each row
+  // made once, three kept.
+  const int w = gray.cols, h = gray.rows;
+  thread_local FineRow tls_rows[3];
+  FineRow* rows[3] = {&tls_rows[0], &tls_rows[1], &tls_rows[2]};
+  auto make_row = [&](int y, FineRow& row) {
+    if (y < 0 || y >= h)
+      row.clear(w);
+    else
+      row.make(gray.ptr<uint8_t>(y), mean.ptr<uint8_t>(y), out.offset, w);
+  };
+  make_row(-1, *rows[0]);
+  make_row(0, *rows[1]);
+  out.pockets = pockets_in(w, h, min_side, max_side, [&](int y, std::vector<uint64_t>& bits) {
+    // rows hold y - 1, y and y + 1.
+    make_row(y + 1, *rows[2]);
+    bridged_bits(*rows[0], *rows[1], *rows[2], w, bits);
+    std::rotate(rows, rows + 1, rows + 3);
   });
   return out;
 }
@@ -586,29 +655,103 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   if (!small_ring_limits(min_side, max_side, max_r) || int(rings.size()) >= params_.max_ellipses) return;
   const int block = small_ring_block();
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
-  cv::Mat mean, fine;
-  for (const cv::Rect& pocket : found.pockets) {
-    const cv::Point2f c(float(pocket.x) + 0.5f * float(pocket.width - 1), float(pocket.y) + 0.5f * float(pocket.height - 1));
-    const int s = int(0.8f * float(std::max(pocket.width, pocket.height))) + 3;
-    const cv::Rect window = cv::Rect(int(c.x) - s, int(c.y) - s, 2 * s + 1, 2 * s + 1) & frame;
-    // The fine mask, made only here: the local mean from the window and a
-    // margin of half a block (`gray`'s own border replicated, as the whole
-    // image's mean has it), so it is the whole image's there.
-    const int r = block / 2;
-    const cv::Rect padded = cv::Rect(window.x - r, window.y - r, window.width + 2 * r, window.height + 2 * r) & frame;
-    box_mean(gray(padded), block, mean);
-    cv::subtract(mean(window - padded.tl()), cv::Scalar(found.offset), fine);
-    cv::compare(gray(window), fine, fine, cv::CMP_LT);
-    for (Ellipse e : rings_in(fine, max_r)) {
-      e.center += cv::Point2f(float(window.x), float(window.y));
-      if (cv::norm(e.center - c) > 0.3f * e.mean_radius() + 1.5f) continue;  // not this pocket's ring
-      const bool known = std::any_of(rings.begin(), rings.end(), [&](const Ellipse& q) {
-        return cv::norm(q.center - e.center) < 0.3f * q.mean_radius() + 1.f;
-      });
-      if (known) continue;
-      rings.push_back(e);
-      if (int(rings.size()) >= params_.max_ellipses) return;
+  // A pocket this large can be a whole ring's inside, and its ring is traced
+  // in the fine mask; a smaller one (a part of an inside) only seeds the
+  // valley search.
+  const int contour_side = std::max(4, int(std::floor(1.4f * kRingRatio * params_.min_radius)));
+  auto known_at = [&](cv::Point2f p, float slack) {
+    return std::any_of(rings.begin(), rings.end(),
+                       [&](const Ellipse& q) { return cv::norm(q.center - p) < 0.3f * q.mean_radius() + slack; });
+  };
+  auto centre_of = [](const cv::Rect& b) {
+    return cv::Point2f(float(b.x) + 0.5f * float(b.width - 1), float(b.y) + 0.5f * float(b.height - 1));
+  };
+  // The ring around a pocket (or two) from the frame's valleys, when the
+  // fine mask's stroke is broken (ring_from_valleys). At most kMaxValleySeeds
+  // a frame: a grainy ground has a dozen small pockets, a pathological one
+  // could have thousands.
+  constexpr int kMaxValleySeeds = 64;
+  const ValleyRingParams valley;
+  int seeds = 0;
+  // A valley ring is new unless a ring found before this search (the coarse
+  // mask's) or another valley ring is there, or a ring traced here agrees
+  // with it closely: a ring traced from a part of an inside (a quadrant of a
+  // cross's) is smaller and off centre, and the matcher is left to choose.
+  const size_t before = rings.size();
+  std::vector<size_t> from_rays;
+  auto valley_known = [&](cv::Point2f p, float r) {
+    for (size_t k = 0; k < rings.size(); ++k) {
+      const Ellipse& q = rings[k];
+      const float d = float(cv::norm(q.center - p));
+      const bool settled = k < before || std::find(from_rays.begin(), from_rays.end(), k) != from_rays.end();
+      if (settled ? d < 0.3f * q.mean_radius() + 1.5f
+                  : r > 0.f && d < 1.f && std::abs(q.mean_radius() - r) < 0.1f * r + 0.5f)
+        return true;
     }
+    return false;
+  };
+  auto from_valleys = [&](const cv::Rect& box) {
+    const cv::Point2f c = centre_of(box);
+    if (seeds >= kMaxValleySeeds || valley_known(c, 0.f)) return;
+    ++seeds;
+    // The stroke's middle if the box were the ring's whole inside; a part of
+    // it is smaller, so the search reaches farther out than in.
+    const float mid = 0.5f * float(std::max(box.width, box.height)) / kRingRatio * valley.stroke_ratio;
+    const auto e = ring_from_valleys(gray, c, std::max(3.f, 0.7f * mid),
+                                     std::min(valley.stroke_ratio * max_r + 1.f, 1.6f * mid + 1.f), valley);
+    if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > max_r) return;
+    if (cv::norm(e->center - c) > 0.5f * e->mean_radius() + 1.5f || valley_known(e->center, e->mean_radius())) return;
+    from_rays.push_back(rings.size());
+    rings.push_back(*e);
+  };
+  // Pockets a pixel or two apart are taken as one inside: a small figure's
+  // strokes, blurred into the ring's or bridged to it, cut a ring's inside
+  // into parts (a cross's four quadrants). Their box is the whole inside's.
+  std::vector<cv::Rect> insides;
+  for (const cv::Rect& pocket : found.pockets) {
+    bool joined = false;
+    for (cv::Rect& in : insides) {
+      const int gap_x = std::max(in.x, pocket.x) - std::min(in.x + in.width, pocket.x + pocket.width);
+      const int gap_y = std::max(in.y, pocket.y) - std::min(in.y + in.height, pocket.y + pocket.height);
+      const cv::Rect both = in | pocket;
+      if (gap_x <= 4 && gap_y <= 4 && both.width <= max_side && both.height <= max_side) {
+        in = both;
+        joined = true;
+        break;
+      }
+    }
+    if (!joined) insides.push_back(pocket);
+  }
+  cv::Mat mean, fine;
+  std::vector<cv::Rect> untraced;
+  for (const cv::Rect& inside : insides) {
+    const cv::Point2f c = centre_of(inside);
+    bool traced = false;
+    if (inside.width >= contour_side && inside.height >= contour_side) {
+      const int s = int(0.8f * float(std::max(inside.width, inside.height))) + 3;
+      const cv::Rect window = cv::Rect(int(c.x) - s, int(c.y) - s, 2 * s + 1, 2 * s + 1) & frame;
+      // The fine mask, made only here: the local mean from the window and a
+      // margin of half a block (`gray`'s own border replicated, as the whole
+      // image's mean has it), so it is the whole image's there.
+      const int r = block / 2;
+      const cv::Rect padded = cv::Rect(window.x - r, window.y - r, window.width + 2 * r, window.height + 2 * r) & frame;
+      box_mean(gray(padded), block, mean);
+      cv::subtract(mean(window - padded.tl()), cv::Scalar(found.offset), fine);
+      cv::compare(gray(window), fine, fine, cv::CMP_LT);
+      for (Ellipse e : rings_in(fine, max_r)) {
+        e.center += cv::Point2f(float(window.x), float(window.y));
+        if (cv::norm(e.center - c) > 0.3f * e.mean_radius() + 1.5f) continue;  // not this inside's ring
+        traced = true;
+        if (known_at(e.center, 1.f)) continue;
+        rings.push_back(e);
+        if (int(rings.size()) >= params_.max_ellipses) return;
+      }
+    }
+    if (!traced) untraced.push_back(inside);
+  }
+  for (const cv::Rect& inside : untraced) {
+    from_valleys(inside);
+    if (int(rings.size()) >= params_.max_ellipses) return;
   }
 }
 

@@ -4,6 +4,7 @@ vgvision_sources = files(
   'geometry.cpp',
   'binarize.cpp',
   'ellipse_finder.cpp',
+  'ring_valleys.cpp',
   'segment_finder.cpp',
   'edges.cpp',
   'line_joiner.cpp',

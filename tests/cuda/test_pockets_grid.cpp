@@ -41,7 +41,8 @@ vg::SmallRingPockets grid_pockets(const vg::EllipseFinder& finder, const cv::Mat
   const vg::EllipseParams& p = finder.params();
   out.offset = ops::pocket_offset(hist, ops::pocket_sample_count(w, h), p.small_ring_min_offset, p.small_ring_noise_factor);
   cv::Mat dark(h, w, CV_8U);
-  for (int i = 0; i < n; ++i) dark.data[i] = ops::fine_dark_at(gray.data[i], mean.data[i], out.offset);
+  for (int i = 0; i < n; ++i)
+    dark.data[i] = ops::fine_bridged_at(gray.data, mean.data, w, h, i % w, i / w, out.offset);
   std::vector<int> labels(static_cast<size_t>(n)), flat(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) labels[size_t(i)] = ops::label_init(dark.data, i, false);
   for (int i = 0; i < n; ++i) ops::label_merge_at(labels.data(), dark.data, w, h, i % w, i / w, false, host_exchange_min);

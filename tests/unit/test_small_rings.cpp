@@ -1,8 +1,11 @@
 // Far rings: the small-ring search of the ellipse finder (a fine mask of the
-// unblurred frame, its enclosed paper pockets, a ring fitted in each), on
-// drawn masks and on rendered pads 15-18 px across on a grainy ground.
+// unblurred frame with its one-pixel gaps bridged, its enclosed paper
+// pockets, a ring traced around each, or found from the frame's valleys
+// when its stroke is broken), on drawn masks and images and on rendered pads
+// 14-20 px across on a grainy ground, sharp and damaged.
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
+#include "vision/ring_valleys.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -210,4 +213,113 @@ TEST(EnclosedPockets, AnyNonzeroByteIsInk) {
   ASSERT_EQ(b.size(), 2u);
   EXPECT_EQ(a[0], b[0]);
   EXPECT_EQ(a[1], b[1]);
+}
+
+namespace {
+
+// A drawn far pad on mid-grey ground: white paper, a ring of stroke `stroke`
+// px, a dark disc as its figure (or none), optionally blurred.
+cv::Mat drawn_ring(cv::Point2f c, float radius, float minor_ratio, float angle, bool figure, float blur) {
+  cv::Mat g(120, 160, CV_8U, cv::Scalar(120));
+  const int S = 16;  // drawn at 16x sub-pixel precision
+  const cv::Point cc(int(std::lround(c.x * S)), int(std::lround(c.y * S)));
+  auto axes = [&](float r) { return cv::Size(int(r * S), int(r * minor_ratio * S)); };
+  cv::ellipse(g, cc, axes(1.2f * radius), angle, 0, 360, cv::Scalar(235), -1, cv::LINE_AA, 4);
+  cv::ellipse(g, cc, axes(radius), angle, 0, 360, cv::Scalar(25), -1, cv::LINE_AA, 4);
+  cv::ellipse(g, cc, axes(0.84f * radius), angle, 0, 360, cv::Scalar(235), -1, cv::LINE_AA, 4);
+  if (figure) cv::ellipse(g, cc, axes(0.3f * radius), angle, 0, 360, cv::Scalar(25), -1, cv::LINE_AA, 4);
+  if (blur > 0.f) cv::GaussianBlur(g, g, {0, 0}, blur);
+  return g;
+}
+
+}  // namespace
+
+TEST(RingFromValleys, ABlurredThinRingIsFoundFromASeedOffItsCentre) {
+  // Outer radius 8 px, stroke 1.3 px (1 px across the tilted ring's minor
+  // axis), blurred: the stroke is a shallow valley between the paper and the
+  // grey ground beyond a quiet zone of 1.6 px. Seeds up to 2 px off the
+  // centre. The blur pulls the valley's floor outwards, towards the darker
+  // ground: the radius comes out up to 10% long.
+  for (auto [ratio, blur] : {std::pair{1.f, 1.f}, std::pair{0.75f, 0.8f}})
+    for (cv::Point2f off : {cv::Point2f(0, 0), cv::Point2f(2, 0), cv::Point2f(-1.5f, 1.5f)}) {
+      const cv::Point2f c(80.3f, 60.6f);
+      const cv::Mat g = drawn_ring(c, 8.f, ratio, 30.f, true, blur);
+      const auto e = ring_from_valleys(g, c + off, 3.f, 15.f);
+      ASSERT_TRUE(e) << "ratio " << ratio << " seed offset " << off;
+      EXPECT_LT(cv::norm(e->center - c), 0.3) << "ratio " << ratio << " seed offset " << off;
+      const float major = 0.5f * std::max(e->axes.width, e->axes.height), minor = 0.5f * std::min(e->axes.width, e->axes.height);
+      EXPECT_NEAR(major, 8.f, 0.8f) << "ratio " << ratio;
+      EXPECT_NEAR(minor, 8.f * ratio, 0.8f) << "ratio " << ratio;
+      EXPECT_NEAR(e->inner_radius, 0.84f * e->mean_radius(), 0.01f);
+    }
+}
+
+TEST(RingFromValleys, NothingOnGroundAnEmptyRingOrTheFramesEdge) {
+  cv::Mat ground(120, 160, CV_8U);
+  cv::RNG rng(3);
+  rng.fill(ground, cv::RNG::NORMAL, 120, 25);
+  cv::GaussianBlur(ground, ground, {0, 0}, 1.5);
+  for (int y = 20; y < 100; y += 10)
+    for (int x = 20; x < 140; x += 10) EXPECT_FALSE(ring_from_valleys(ground, cv::Point2f(float(x), float(y)), 3.f, 15.f)) << x << "," << y;
+  // An empty ring is left out, unless asked for.
+  const cv::Mat empty = drawn_ring({80.f, 60.f}, 8.f, 1.f, 0.f, false, 1.f);
+  EXPECT_FALSE(ring_from_valleys(empty, {80.f, 60.f}, 3.f, 15.f));
+  ValleyRingParams any;
+  any.min_figure_contrast = 0.f;
+  EXPECT_TRUE(ring_from_valleys(empty, {80.f, 60.f}, 3.f, 15.f, any));
+  // Rays that would leave the frame: nothing, rather than a guess.
+  const cv::Mat edge = drawn_ring({12.f, 60.f}, 8.f, 1.f, 0.f, true, 1.f);
+  EXPECT_FALSE(ring_from_valleys(edge, {12.f, 60.f}, 3.f, 15.f));
+  EXPECT_FALSE(ring_from_valleys(edge, {80.f, 60.f}, 0.f, 15.f));  // no radius range
+}
+
+TEST(SmallRingPockets, OnePixelGapsInADarkishStrokeAreBridged) {
+  // A ring drawn with its stroke broken by one-pixel gaps: where the gap is
+  // darkish (a blurred stroke), the inside is a pocket; where it is as light
+  // as paper (the gap between a clean ring and its figure), it leaks out.
+  const EllipseFinder finder;
+  for (int gap_level : {150, 235}) {
+    cv::Mat g(120, 160, CV_8U, cv::Scalar(235));
+    cv::circle(g, {80, 60}, 8, cv::Scalar(25), 1, cv::LINE_8);
+    for (cv::Point p : {cv::Point(88, 60), cv::Point(72, 60), cv::Point(80, 52), cv::Point(80, 68)}) g.at<uint8_t>(p) = uint8_t(gap_level);
+    const auto found = finder.small_ring_pockets(g);
+    const bool pocket = std::any_of(found.pockets.begin(), found.pockets.end(), [](const cv::Rect& r) {
+      return std::abs(r.x + 0.5 * (r.width - 1) - 80.0) < 1.0 && std::abs(r.y + 0.5 * (r.height - 1) - 60.0) < 1.0;
+    });
+    EXPECT_EQ(pocket, gap_level < 235) << "gap grey level " << gap_level << ", offset " << found.offset;
+  }
+}
+
+TEST(SmallRings, DamagedFarPadsAreFoundAndNothingElse) {
+  // Far pads whose ring stroke blur, motion blur or JPEG breaks in every
+  // mask: found from the bridged pockets and the frame's valleys. The same
+  // damage on frames without a pad finds nothing.
+  const LandingDetector detector;
+  int frames = 0, hits = 0;
+  for (uint32_t seed = 1; seed <= 12; ++seed) {
+    media::SceneParams p;
+    p.pattern = seed % 2 ? Pattern::Cross : Pattern::Triangles;
+    p.diameter_px = 15.f + float(seed % 5);
+    p.center = {150.f + 25.f * float(seed), 120.f + 15.f * float(seed)};
+    p.rotation_deg = 29.f * float(seed);
+    p.tilt_deg = 5.f + 2.f * float(seed);
+    if (seed % 3 == 0) p.blur_sigma = 1.1f;
+    if (seed % 3 == 1) p.motion_blur_px = 3.5f, p.motion_angle_deg = 20.f * float(seed);
+    if (seed % 3 == 2) p.jpeg_quality = 45, p.blur_sigma = 0.8f;
+    p.noise_sigma = 2.f;
+    p.distractors = 3;
+    p.background = media::Background(seed % 4);
+    p.seed = seed;
+    const media::Scene scene = media::render_scene(p);
+    LandingResult r;
+    detector.run(gray_of(scene), r);
+    ++frames;
+    hits += found(r.detections, scene.truth);
+    EXPECT_LE(r.detections.size(), 1u) << "seed " << seed;
+    p.pattern = std::nullopt;
+    LandingResult none;
+    detector.run(gray_of(media::render_scene(p)), none);
+    EXPECT_TRUE(none.detections.empty()) << "seed " << seed << " without a pad";
+  }
+  EXPECT_GE(hits, 9) << "of " << frames;
 }

@@ -1,0 +1,182 @@
+#include "ring_valleys.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace vg {
+namespace {
+
+constexpr float kStep = 0.5f;     // px between a profile's samples
+constexpr int kMaxSamples = 128;  // a profile's samples at most (max_r is a small ring's)
+constexpr int kMaxValleys = 8;
+constexpr int kMaxRays = 36;    // kept a ray (the deepest rarely matter: the ring's is chosen by agreement)
+
+// Bilinear grey level; the caller keeps p at least one pixel inside.
+inline float sample(const cv::Mat& gray, float x, float y) {
+  const int x0 = int(x), y0 = int(y);
+  const float fx = x - float(x0), fy = y - float(y0);
+  const uint8_t* r0 = gray.ptr<uint8_t>(y0) + x0;
+  const uint8_t* r1 = r0 + gray.step[0];
+  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+}
+
+struct Ray {
+  cv::Point2f dir;
+  int count = 0;
+  std::array<float, kMaxValleys> radius{};  // the valleys' radii, inner first
+};
+
+// One pass: the valleys on `rays` rays from c; those near the prior ellipse
+// (within tolerance x its radius + 0.5 px), or without one near the radius
+// most rays agree on (within tolerance x R + 0.5 px); the ellipse through
+// them, refitted `refits` times on each ray's valley within 1 px of it.
+std::optional<cv::RotatedRect> valley_pass(const cv::Mat& gray, cv::Point2f c, float min_r, float max_r, int rays,
+                                           bool average, const cv::RotatedRect* prior, float tolerance, int refits,
+                                           const ValleyRingParams& p) {
+  const int reach = std::max(1, int(std::lround(p.side_reach / kStep)));
+  const float r0 = std::max(kStep, min_r - float(reach) * kStep);
+  const int n = std::min(kMaxSamples, int((max_r + float(reach) * kStep - r0) / kStep) + 1);
+  // Every sample (and the parallel lines' one pixel aside) inside the frame.
+  const float out = r0 + float(n) * kStep + 1.5f;
+  if (!(c.x - out >= 0.f && c.y - out >= 0.f && c.x + out < float(gray.cols - 1) && c.y + out < float(gray.rows - 1)))
+    return std::nullopt;
+  CV_Assert(rays <= kMaxRays);
+  const int need = int(std::ceil(p.min_ray_share * float(rays)));
+  std::array<Ray, kMaxRays> all;
+  struct {
+    Ray* first;
+    Ray* last;
+    Ray* begin() const { return first; }
+    Ray* end() const { return last; }
+  } found{all.data(), all.data() + rays};
+  std::array<float, kMaxSamples> prof{};
+  for (int k = 0; k < rays; ++k) {
+    const float t = 2.f * float(CV_PI) * float(k) / float(rays);
+    Ray& ray = all[size_t(k)];
+    ray.dir = {std::cos(t), std::sin(t)};
+    const cv::Point2f side(-ray.dir.y * 0.7f, ray.dir.x * 0.7f);
+    for (int i = 0; i < n; ++i) {
+      const cv::Point2f q = c + (r0 + float(i) * kStep) * ray.dir;
+      prof[size_t(i)] = average ? (sample(gray, q.x - side.x, q.y - side.y) + sample(gray, q.x, q.y) +
+                                   sample(gray, q.x + side.x, q.y + side.y)) / 3.f
+                                : sample(gray, q.x, q.y);
+    }
+    for (int i = reach; i + reach < n && ray.count < kMaxValleys; ++i) {
+      const float r = r0 + float(i) * kStep, v = prof[size_t(i)];
+      if (r < min_r || r > max_r || v > prof[size_t(i - 1)] || v > prof[size_t(i + 1)]) continue;
+      float inner = 0.f, outer = 0.f;
+      for (int j = 1; j <= reach; ++j) {
+        inner = std::max(inner, prof[size_t(i - j)]);
+        outer = std::max(outer, prof[size_t(i + j)]);
+      }
+      if (std::min(inner, outer) - v >= p.min_depth) ray.radius[size_t(ray.count++)] = r;
+    }
+  }
+  // Each ray's valley nearest an ellipse (by radial distance, at most `gap`).
+  std::vector<cv::Point2f> points;
+  points.reserve(size_t(rays));
+  auto near = [&](const cv::RotatedRect& e, float gap) {
+    points.clear();
+    const float a = 0.5f * e.size.width, b = 0.5f * e.size.height;
+    if (!(a > 1.f && b > 1.f)) return false;
+    const float th = e.angle * float(CV_PI) / 180.f, cs = std::cos(th), sn = std::sin(th);
+    for (const Ray& ray : found) {
+      float pick = -1.f, best = gap;
+      for (int i = 0; i < ray.count; ++i) {
+        const cv::Point2f v = c + ray.radius[size_t(i)] * ray.dir - e.center;
+        const float u = v.x * cs + v.y * sn, w = -v.x * sn + v.y * cs;
+        const float rho = std::sqrt(u * u / (a * a) + w * w / (b * b)), len = std::hypot(u, w);
+        // The radial distance from the ellipse, along the line to its centre.
+        const float d = rho > 0.f ? std::abs(len - len / rho) : len;
+        if (d <= best) best = d, pick = ray.radius[size_t(i)];
+      }
+      if (pick > 0.f) points.push_back(c + pick * ray.dir);
+    }
+    return int(points.size()) >= std::max(need, 5);
+  };
+  if (prior) {
+    const float r = 0.25f * (prior->size.width + prior->size.height);
+    if (!near(*prior, tolerance * r + 0.5f)) return std::nullopt;
+  } else {
+    // The radius most rays agree on.
+    float best_r = 0.f;
+    int best = 0;
+    for (float R = min_r; R <= max_r; R += kStep) {
+      const float tol = tolerance * R + 0.5f;
+      int agree = 0;
+      for (const Ray& ray : found)
+        agree += std::any_of(ray.radius.begin(), ray.radius.begin() + ray.count,
+                             [&](float r) { return std::abs(r - R) <= tol; });
+      if (agree > best) best = agree, best_r = R;
+    }
+    if (best < std::max(need, 5)) return std::nullopt;
+    if (!near(cv::RotatedRect(c, cv::Size2f(2.f * best_r, 2.f * best_r), 0.f), tolerance * best_r + 0.5f))
+      return std::nullopt;
+  }
+  cv::RotatedRect e = cv::fitEllipse(points);
+  for (int round = 0; round < refits; ++round) {
+    if (!near(e, 1.f)) return std::nullopt;
+    e = cv::fitEllipse(points);
+  }
+  return e;
+}
+
+// The figure's contrast inside a ring: the mean of the darkest 4 of 17
+// samples of the disc's middle (the centre, and 16 at 0.2 outer radii) below
+// the mean of the brightest 8 of 16 at 0.37 (the paper inside the ring).
+float figure_contrast(const cv::Mat& gray, const Ellipse& ring) {
+  const float th = ring.angle_deg * float(CV_PI) / 180.f, cs = std::cos(th), sn = std::sin(th);
+  const float a = 0.5f * ring.axes.width, b = 0.5f * ring.axes.height;
+  auto at = [&](float r, float t) {
+    const float u = a * r * std::cos(t), v = b * r * std::sin(t);
+    return sample(gray, ring.center.x + u * cs - v * sn, ring.center.y + u * sn + v * cs);
+  };
+  std::array<float, 17> middle{};
+  std::array<float, 16> paper{};
+  for (int k = 0; k < 16; ++k) {
+    const float t = 2.f * float(CV_PI) * float(k) / 16.f;
+    middle[size_t(k)] = at(0.2f, t);
+    paper[size_t(k)] = at(0.37f, t);
+  }
+  middle[16] = at(0.f, 0.f);
+  std::sort(middle.begin(), middle.end());
+  std::sort(paper.begin(), paper.end());
+  float dark = 0.f, light = 0.f;
+  for (int k = 0; k < 4; ++k) dark += middle[size_t(k)];
+  for (int k = 8; k < 16; ++k) light += paper[size_t(k)];
+  return light / 8.f - dark / 4.f;
+}
+
+}  // namespace
+
+std::optional<Ellipse> ring_from_valleys(const cv::Mat& gray, cv::Point2f seed, float min_r, float max_r,
+                                         const ValleyRingParams& params) {
+  CV_Assert(gray.type() == CV_8UC1);
+  if (!(min_r > 0.f && max_r >= min_r)) return std::nullopt;
+  const auto first = valley_pass(gray, seed, min_r, max_r, 16, false, nullptr, 0.35f, 0, params);
+  if (!first) return std::nullopt;
+  const float r = 0.25f * (first->size.width + first->size.height);
+  const auto e = valley_pass(gray, first->center, std::max(min_r, 0.5f * r), std::min(max_r, 1.5f * r), 36, true,
+                             &*first, 0.15f, 1, params);
+  if (!e) return std::nullopt;
+  const float a = 0.5f * e->size.width, b = 0.5f * e->size.height;
+  // A ring's stroke is a closed convex curve about the seed: an ellipse no
+  // flatter than tilt allows, whose centre is near where the rays started.
+  if (!(std::min(a, b) >= 0.45f * std::max(a, b)) || cv::norm(e->center - first->center) > 0.3f * r + 1.f)
+    return std::nullopt;
+  Ellipse ring;
+  ring.center = e->center;
+  ring.axes = e->size * (1.f / params.stroke_ratio);
+  ring.angle_deg = e->angle;
+  const float mid = 0.25f * (e->size.width + e->size.height);
+  ring.inner_radius = mid * (2.f * params.stroke_ratio - 1.f) / params.stroke_ratio;
+  ring.area_error = 0.f;
+  // Inside the stroke's middle, which the rays kept inside the frame.
+  if (params.min_figure_contrast > 0.f && figure_contrast(gray, ring) < params.min_figure_contrast) return std::nullopt;
+  return ring;
+}
+
+}  // namespace vg

@@ -1,0 +1,41 @@
+// Part of stage 2 (rings): a small ring found from the grey frame alone, for
+// the rings that no threshold keeps closed. A ring of 14-24 px is drawn about
+// a pixel wide; blur, motion blur or JPEG break its stroke in any mask, and
+// the paper inside then leaks out through the gaps. Its stroke still darkens
+// the frame along a closed curve: on rays from a point near its centre, each
+// profile has a valley (darker than both sides) where the ray crosses it.
+#pragma once
+
+#include "types.h"
+
+#include <optional>
+
+namespace vg {
+
+struct ValleyRingParams {
+  float min_depth = 6.f;        // grey levels: a valley's floor below the lower of its two sides
+  float side_reach = 2.f;       // px: how far each side of a valley is looked at
+  float min_ray_share = 0.6f;   // of the rays: this many must cross the ring's stroke
+  float stroke_ratio = 0.92f;   // the stroke's middle, in outer radii (PATTERNS.md: 0.42..0.50)
+  // A pad's ring holds a figure: the darkest of the disc's middle (within
+  // 0.2 outer radii) this much darker than the paper between the figure and
+  // the ring (at 0.37). An empty ring (a distractor, a pothole's rim) is
+  // left out here, before any later stage spends time on it (0 = off).
+  float min_figure_contrast = 20.f;
+};
+
+// The ring whose stroke's middle has a radius in [min_r, max_r] px around
+// `seed`, as its outer ellipse (the stroke's middle scaled by 1 /
+// stroke_ratio; inner_radius the stroke's inner edge; area_error 0: there is
+// no contour to compare). Two passes: 16 rays from the seed find the radius
+// most rays agree on (within 35%) and a first ellipse through those valleys;
+// 36 rays from that ellipse's centre, each profile averaged over three
+// parallel lines, take the valleys near it (within 15% of its radius), and
+// the ellipse through them is refitted once on each ray's valley within 1 px
+// of it. Nothing when
+// fewer than min_ray_share of the rays see the stroke, a ray leaves the
+// frame, or the ring is empty (min_figure_contrast).
+std::optional<Ellipse> ring_from_valleys(const cv::Mat& gray, cv::Point2f seed, float min_r, float max_r,
+                                         const ValleyRingParams& params = {});
+
+}  // namespace vg
