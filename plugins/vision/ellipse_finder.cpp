@@ -707,47 +707,67 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   // Pockets a pixel or two apart are taken as one inside: a small figure's
   // strokes, blurred into the ring's or bridged to it, cut a ring's inside
   // into parts (a cross's four quadrants). Their box is the whole inside's.
-  std::vector<cv::Rect> insides;
-  for (const cv::Rect& pocket : found.pockets) {
+  struct Inside {
+    cv::Rect box;
+    std::vector<size_t> members;  // indices into found.pockets
+  };
+  std::vector<Inside> insides;
+  for (size_t k = 0; k < found.pockets.size(); ++k) {
+    const cv::Rect& pocket = found.pockets[k];
     bool joined = false;
-    for (cv::Rect& in : insides) {
-      const int gap_x = std::max(in.x, pocket.x) - std::min(in.x + in.width, pocket.x + pocket.width);
-      const int gap_y = std::max(in.y, pocket.y) - std::min(in.y + in.height, pocket.y + pocket.height);
-      const cv::Rect both = in | pocket;
+    for (Inside& in : insides) {
+      const int gap_x = std::max(in.box.x, pocket.x) - std::min(in.box.x + in.box.width, pocket.x + pocket.width);
+      const int gap_y = std::max(in.box.y, pocket.y) - std::min(in.box.y + in.box.height, pocket.y + pocket.height);
+      const cv::Rect both = in.box | pocket;
       if (gap_x <= 4 && gap_y <= 4 && both.width <= max_side && both.height <= max_side) {
-        in = both;
+        in.box = both;
+        in.members.push_back(k);
         joined = true;
         break;
       }
     }
-    if (!joined) insides.push_back(pocket);
+    if (!joined) insides.push_back({pocket, {k}});
   }
+  // The ring around a box traced in the fine mask, as rings_in sees it there;
+  // true when a ring round the box's centre was there (new or known).
   cv::Mat mean, fine;
-  std::vector<cv::Rect> untraced;
-  for (const cv::Rect& inside : insides) {
-    const cv::Point2f c = centre_of(inside);
+  bool full = false;
+  auto trace = [&](const cv::Rect& box) {
+    if (box.width < contour_side || box.height < contour_side) return false;
+    const cv::Point2f c = centre_of(box);
+    const int s = int(0.8f * float(std::max(box.width, box.height))) + 3;
+    const cv::Rect window = cv::Rect(int(c.x) - s, int(c.y) - s, 2 * s + 1, 2 * s + 1) & frame;
+    // The fine mask, made only here: the local mean from the window and a
+    // margin of half a block (`gray`'s own border replicated, as the whole
+    // image's mean has it), so it is the whole image's there.
+    const int r = block / 2;
+    const cv::Rect padded = cv::Rect(window.x - r, window.y - r, window.width + 2 * r, window.height + 2 * r) & frame;
+    box_mean(gray(padded), block, mean);
+    cv::subtract(mean(window - padded.tl()), cv::Scalar(found.offset), fine);
+    cv::compare(gray(window), fine, fine, cv::CMP_LT);
     bool traced = false;
-    if (inside.width >= contour_side && inside.height >= contour_side) {
-      const int s = int(0.8f * float(std::max(inside.width, inside.height))) + 3;
-      const cv::Rect window = cv::Rect(int(c.x) - s, int(c.y) - s, 2 * s + 1, 2 * s + 1) & frame;
-      // The fine mask, made only here: the local mean from the window and a
-      // margin of half a block (`gray`'s own border replicated, as the whole
-      // image's mean has it), so it is the whole image's there.
-      const int r = block / 2;
-      const cv::Rect padded = cv::Rect(window.x - r, window.y - r, window.width + 2 * r, window.height + 2 * r) & frame;
-      box_mean(gray(padded), block, mean);
-      cv::subtract(mean(window - padded.tl()), cv::Scalar(found.offset), fine);
-      cv::compare(gray(window), fine, fine, cv::CMP_LT);
-      for (Ellipse e : rings_in(fine, max_r)) {
-        e.center += cv::Point2f(float(window.x), float(window.y));
-        if (cv::norm(e.center - c) > 0.3f * e.mean_radius() + 1.5f) continue;  // not this inside's ring
-        traced = true;
-        if (known_at(e.center, 1.f)) continue;
-        rings.push_back(e);
-        if (int(rings.size()) >= params_.max_ellipses) return;
+    for (Ellipse e : rings_in(fine, max_r)) {
+      e.center += cv::Point2f(float(window.x), float(window.y));
+      if (cv::norm(e.center - c) > 0.3f * e.mean_radius() + 1.5f) continue;  // not this box's ring
+      traced = true;
+      if (known_at(e.center, 1.f)) continue;
+      rings.push_back(e);
+      if (int(rings.size()) >= params_.max_ellipses) {
+        full = true;
+        return true;
       }
     }
-    if (!traced) untraced.push_back(inside);
+    return traced;
+  };
+  std::vector<cv::Rect> untraced;
+  for (const Inside& inside : insides) {
+    bool traced = trace(inside.box);
+    // A grain pocket beside a whole inside moves the box off the ring's
+    // centre: each member alone, as a lone pocket is traced.
+    for (size_t k = 0; !traced && !full && inside.members.size() > 1 && k < inside.members.size(); ++k)
+      traced = trace(found.pockets[inside.members[k]]);
+    if (full) return;
+    if (!traced) untraced.push_back(inside.box);
   }
   for (const cv::Rect& inside : untraced) {
     from_valleys(inside);

@@ -36,6 +36,8 @@ struct Ray {
 std::optional<cv::RotatedRect> valley_pass(const cv::Mat& gray, cv::Point2f c, float min_r, float max_r, int rays,
                                            bool average, const cv::RotatedRect* prior, float tolerance, int refits,
                                            const ValleyRingParams& p) {
+  if (!(min_r > 0.f && max_r >= min_r && max_r < 1e4f) || !std::isfinite(c.x) || !std::isfinite(c.y))
+    return std::nullopt;
   const int reach = std::max(1, int(std::lround(p.side_reach / kStep)));
   const float r0 = std::max(kStep, min_r - float(reach) * kStep);
   const int n = std::min(kMaxSamples, int((max_r + float(reach) * kStep - r0) / kStep) + 1);
@@ -116,23 +118,35 @@ std::optional<cv::RotatedRect> valley_pass(const cv::Mat& gray, cv::Point2f c, f
     if (!near(cv::RotatedRect(c, cv::Size2f(2.f * best_r, 2.f * best_r), 0.f), tolerance * best_r + 0.5f))
       return std::nullopt;
   }
+  auto finite = [](const cv::RotatedRect& r) {
+    return std::isfinite(r.center.x) && std::isfinite(r.center.y) && std::isfinite(r.size.width) &&
+           std::isfinite(r.size.height) && std::isfinite(r.angle);
+  };
   cv::RotatedRect e = cv::fitEllipse(points);
-  for (int round = 0; round < refits; ++round) {
+  for (int round = 0; round < refits && finite(e); ++round) {
     if (!near(e, 1.f)) return std::nullopt;
     e = cv::fitEllipse(points);
   }
+  if (!finite(e)) return std::nullopt;
   return e;
 }
 
 // The figure's contrast inside a ring: the mean of the darkest 4 of 17
 // samples of the disc's middle (the centre, and 16 at 0.2 outer radii) below
-// the mean of the brightest 8 of 16 at 0.37 (the paper inside the ring).
+// the mean of the brightest 8 of 16 at 0.37 (the paper inside the ring); 0
+// when a sample falls off the frame.
 float figure_contrast(const cv::Mat& gray, const Ellipse& ring) {
   const float th = ring.angle_deg * float(CV_PI) / 180.f, cs = std::cos(th), sn = std::sin(th);
   const float a = 0.5f * ring.axes.width, b = 0.5f * ring.axes.height;
+  bool inside = true;
   auto at = [&](float r, float t) {
     const float u = a * r * std::cos(t), v = b * r * std::sin(t);
-    return sample(gray, ring.center.x + u * cs - v * sn, ring.center.y + u * sn + v * cs);
+    const float x = ring.center.x + u * cs - v * sn, y = ring.center.y + u * sn + v * cs;
+    if (!(x >= 0.f && y >= 0.f && x < float(gray.cols - 1) && y < float(gray.rows - 1))) {
+      inside = false;
+      return 0.f;
+    }
+    return sample(gray, x, y);
   };
   std::array<float, 17> middle{};
   std::array<float, 16> paper{};
@@ -147,7 +161,7 @@ float figure_contrast(const cv::Mat& gray, const Ellipse& ring) {
   float dark = 0.f, light = 0.f;
   for (int k = 0; k < 4; ++k) dark += middle[size_t(k)];
   for (int k = 8; k < 16; ++k) light += paper[size_t(k)];
-  return light / 8.f - dark / 4.f;
+  return inside ? light / 8.f - dark / 4.f : 0.f;
 }
 
 }  // namespace

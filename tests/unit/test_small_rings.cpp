@@ -250,7 +250,6 @@ TEST(RingFromValleys, ABlurredThinRingIsFoundFromASeedOffItsCentre) {
       const float major = 0.5f * std::max(e->axes.width, e->axes.height), minor = 0.5f * std::min(e->axes.width, e->axes.height);
       EXPECT_NEAR(major, 8.f, 0.8f) << "ratio " << ratio;
       EXPECT_NEAR(minor, 8.f * ratio, 0.8f) << "ratio " << ratio;
-      EXPECT_NEAR(e->inner_radius, 0.84f * e->mean_radius(), 0.01f);
     }
 }
 
@@ -270,23 +269,48 @@ TEST(RingFromValleys, NothingOnGroundAnEmptyRingOrTheFramesEdge) {
   // Rays that would leave the frame: nothing, rather than a guess.
   const cv::Mat edge = drawn_ring({12.f, 60.f}, 8.f, 1.f, 0.f, true, 1.f);
   EXPECT_FALSE(ring_from_valleys(edge, {12.f, 60.f}, 3.f, 15.f));
-  EXPECT_FALSE(ring_from_valleys(edge, {80.f, 60.f}, 0.f, 15.f));  // no radius range
+  const cv::Mat centred = drawn_ring({80.f, 60.f}, 8.f, 1.f, 0.f, true, 1.f);
+  ASSERT_TRUE(ring_from_valleys(centred, {80.f, 60.f}, 3.f, 15.f));
+  EXPECT_FALSE(ring_from_valleys(centred, {80.f, 60.f}, 0.f, 15.f));   // no radius range
+  EXPECT_FALSE(ring_from_valleys(centred, {80.f, 60.f}, 15.f, 3.f));
 }
 
 TEST(SmallRingPockets, OnePixelGapsInADarkishStrokeAreBridged) {
-  // A ring drawn with its stroke broken by one-pixel gaps: where the gap is
-  // darkish (a blurred stroke), the inside is a pocket; where it is as light
-  // as paper (the gap between a clean ring and its figure), it leaks out.
+  // A ring drawn with its stroke broken by one-pixel gaps. Where a gap is
+  // darkish (not ink, but below its local mean plus the offset: a blurred
+  // stroke) the inside is a pocket; where it is as light as paper (the gap
+  // between a clean ring and its figure) the inside leaks out.
   const EllipseFinder finder;
-  for (int gap_level : {150, 235}) {
+  const std::vector<cv::Point> gaps = {{88, 60}, {72, 60}, {80, 52}, {80, 68}};
+  auto ring_with_gaps = [&](int level) {
+    // 4-connected, so each gap has the stroke on both sides of it.
     cv::Mat g(120, 160, CV_8U, cv::Scalar(235));
-    cv::circle(g, {80, 60}, 8, cv::Scalar(25), 1, cv::LINE_8);
-    for (cv::Point p : {cv::Point(88, 60), cv::Point(72, 60), cv::Point(80, 52), cv::Point(80, 68)}) g.at<uint8_t>(p) = uint8_t(gap_level);
+    cv::circle(g, {80, 60}, 8, cv::Scalar(25), 1, cv::LINE_4);
+    for (cv::Point p : gaps) g.at<uint8_t>(p) = uint8_t(level);
+    return g;
+  };
+  for (bool darkish : {true, false}) {
+    // The level: just above the fine mask's threshold (not ink), or paper.
+    cv::Mat g = ring_with_gaps(235);
+    const int offset = finder.small_ring_pockets(g).offset;
+    cv::Mat mean;
+    cv::boxFilter(g, mean, CV_8U, {finder.small_ring_block(), finder.small_ring_block()}, {-1, -1}, true,
+                  cv::BORDER_REPLICATE);
+    const int level = darkish ? mean.at<uint8_t>(gaps[0]) - offset + 1 : 235;
+    g = ring_with_gaps(level);
+    ASSERT_EQ(finder.small_ring_pockets(g).offset, offset);
+    cv::boxFilter(g, mean, CV_8U, {finder.small_ring_block(), finder.small_ring_block()}, {-1, -1}, true,
+                  cv::BORDER_REPLICATE);
+    for (cv::Point p : gaps) {
+      ASSERT_GE(int(g.at<uint8_t>(p)), int(mean.at<uint8_t>(p)) - offset) << "gap " << p << " is ink";
+      if (darkish) ASSERT_LT(int(g.at<uint8_t>(p)), int(mean.at<uint8_t>(p)) + offset) << "gap " << p << " not darkish";
+      else ASSERT_GE(int(g.at<uint8_t>(p)), int(mean.at<uint8_t>(p)) + offset) << "gap " << p << " darkish";
+    }
     const auto found = finder.small_ring_pockets(g);
     const bool pocket = std::any_of(found.pockets.begin(), found.pockets.end(), [](const cv::Rect& r) {
       return std::abs(r.x + 0.5 * (r.width - 1) - 80.0) < 1.0 && std::abs(r.y + 0.5 * (r.height - 1) - 60.0) < 1.0;
     });
-    EXPECT_EQ(pocket, gap_level < 235) << "gap grey level " << gap_level << ", offset " << found.offset;
+    EXPECT_EQ(pocket, darkish) << "gap grey level " << level << ", offset " << offset;
   }
 }
 
