@@ -9,6 +9,10 @@ test('cuda-label-grid', executable('test_cuda_label_grid', 'test_label_grid.cpp'
     dependencies : [vgcuda_ops_dep, vgvision_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 120)
 
+test('cuda-rings-grid', executable('test_cuda_rings_grid', 'test_rings_grid.cpp',
+    dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'cuda', env : test_env, timeout : 300)
+
 test('cuda-lanes-grid', executable('test_cuda_lanes_grid', 'test_lanes_grid.cpp',
     dependencies : [vgcuda_ops_dep, vglanes_dep, vgroad_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 120)
