@@ -21,6 +21,7 @@ if add_languages('cuda', required : cuda_opt, native : false)
       'cuda_lanes.cu',
       'cuda_edges.cu',
       'cuda_pockets.cu',
+      'cuda_rings.cu',
       'cuda_figures.cu',
       'cuda_edge_peaks.cu',
       'kernels/join_kernels.cu',
@@ -29,6 +30,7 @@ if add_languages('cuda', required : cuda_opt, native : false)
       'kernels/edge_kernels.cu',
       'kernels/binarize_kernels.cu',
       'kernels/label_kernels.cu',
+      'kernels/ring_kernels.cu',
       'kernels/lane_kernels.cu',
       # --fmad=false: no fused multiply-adds, so each float operation rounds
       # as the CPU's does and the kernels' answers are the CPU's.

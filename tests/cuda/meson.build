@@ -43,6 +43,9 @@ if have_vgcuda
   test('cuda-edges-device', executable('test_cuda_edges_device', 'test_edges_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : 'cuda', env : test_env, timeout : 120)
+  test('cuda-rings-device', executable('test_cuda_rings_device', 'test_rings_device.cpp',
+      dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+    suite : 'cuda', env : test_env, timeout : 120)
   test('cuda-pockets-device', executable('test_cuda_pockets_device', 'test_pockets_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : 'cuda', env : test_env, timeout : 120)

@@ -1,0 +1,90 @@
+// The ring finder without findContours on a GPU (vg::cuda::CudaRings, paired
+// by ring_plan.h) against vg::EllipseFinder's contours: the pad's ring (centre
+// within 0.5 px, radii within 1 px) and the same detections down the chain
+// (centre within 0.25 px), at 640x480 and 1920x1080. Skips, saying so,
+// without a device.
+#include "cuda_rings.h"
+#include "ring_plan.h"
+#include "scene/scene.h"
+#include "vision/landing_detector.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+namespace {
+
+std::vector<vg::Ellipse> gpu_rings(vg::cuda::CudaRings& gpu, const cv::Mat& mask, const vg::EllipseParams& p,
+                                   std::string& error, bool& ok) {
+  std::vector<vg::cuda_ops::RingCandidate> accepted;
+  ok = gpu.run(mask.data, int(mask.step), mask.cols, mask.rows,
+               vg::cuda::ring_candidate_params(p, mask.cols, mask.rows), p.boundary_tolerance, accepted, error);
+  return vg::cuda::rings_from_candidates(accepted, p);
+}
+
+}  // namespace
+
+TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  const vg::Binarizer binarizer;
+  const vg::EllipseFinder finder;
+  const vg::SegmentFinder segments;
+  const vg::LineJoiner joiner;
+  const vg::PatternMatcher matcher;
+  auto detect = [&](const cv::Mat& gray, const std::vector<vg::Ellipse>& rings) {
+    const auto s = vg::find_segments(segments, joiner, matcher, gray, rings);
+    const vg::JoinResult j = joiner.run(s, rings, gray);
+    return matcher.run(j.lines, j.intersections, rings, gray);
+  };
+  vg::cuda::CudaRings gpu;
+  int found = 0;
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    vg::media::SceneParams p;
+    p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
+    p.pattern = seed % 3 ? vg::Pattern::Cross : vg::Pattern::Triangles;
+    p.diameter_px = (0.15f + 0.05f * float(seed % 4)) * float(p.frame.height);
+    p.center = {0.45f * float(p.frame.width), 0.55f * float(p.frame.height)};
+    p.rotation_deg = 33.f * float(seed);
+    p.tilt_deg = 5.f * float(seed);
+    p.noise_sigma = 3.f;
+    p.distractors = 4;
+    p.background = vg::media::Background(seed % 4);
+    p.seed = seed;
+    const vg::media::Scene scene = vg::media::render_scene(p);
+    cv::Mat gray;
+    cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
+    vg::BinarizeResult b;
+    binarizer.run(gray, b);
+    std::string error;
+    bool ok = false;
+    const auto rings = gpu_rings(gpu, b.mask, finder.params(), error, ok);
+    ASSERT_TRUE(ok) << error;
+    const auto cpu_rings = finder.run(b.mask);
+    for (const vg::Ellipse& c : cpu_rings) {
+      if (cv::norm(c.center - scene.truth.center) > 0.2 * scene.truth.radius_px) continue;
+      const auto g = std::min_element(rings.begin(), rings.end(), [&](const vg::Ellipse& a, const vg::Ellipse& e) {
+        return cv::norm(a.center - c.center) < cv::norm(e.center - c.center);
+      });
+      ASSERT_NE(g, rings.end()) << "seed " << seed;
+      EXPECT_LT(cv::norm(g->center - c.center), 0.5) << "seed " << seed;
+      EXPECT_NEAR(g->mean_radius(), c.mean_radius(), 1.f) << "seed " << seed;
+    }
+    const auto cpu = detect(gray, cpu_rings), mine = detect(gray, rings);
+    ASSERT_EQ(mine.size(), cpu.size()) << "seed " << seed;
+    for (size_t i = 0; i < cpu.size(); ++i) EXPECT_LT(cv::norm(mine[i].center - cpu[i].center), 0.25) << "seed " << seed;
+    found += !cpu.empty();
+  }
+  EXPECT_GE(found, 7);
+}
+
+TEST(CudaRings, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
+  if (vg::cuda::device_missing().empty()) GTEST_SKIP() << "a CUDA device answers: the no-device message is not reachable";
+  vg::cuda::CudaRings gpu;
+  const cv::Mat mask(48, 64, CV_8U, cv::Scalar(0));
+  std::vector<vg::cuda_ops::RingCandidate> accepted;
+  std::string error;
+  EXPECT_FALSE(gpu.run(mask.data, 64, 64, 48, vg::cuda::ring_candidate_params(vg::EllipseParams(), 64, 48), 0.08f,
+                       accepted, error));
+  EXPECT_NE(error.find("no CUDA device"), std::string::npos) << error;
+  EXPECT_NE(error.find("vgellipsefinder"), std::string::npos) << error;
+}
