@@ -16,6 +16,9 @@ constexpr int kFirstCopy = 256;  // candidates copied back with the count; more 
 struct CudaRings::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer mask, ink, paper, own, touches, filled, candidate_of, candidates, deviation, count;
+  // The host's side of the copy back, kept: no allocation a frame.
+  std::vector<cuda_ops::RingCandidate> all;
+  std::vector<int> deviation_host;
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
   }
@@ -63,8 +66,10 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
                                        kCapacity, s.count.as<int>(), s.deviation.as<int>(), s.stream);
   // The count and the first candidates in one wait; a second only when there are more.
   int found = 0;
-  std::vector<cuda_ops::RingCandidate> all(kFirstCopy);
-  std::vector<int> deviation(kFirstCopy);
+  std::vector<cuda_ops::RingCandidate>& all = s.all;
+  std::vector<int>& deviation = s.deviation_host;
+  all.resize(kFirstCopy);
+  deviation.resize(kFirstCopy);
   cudaMemcpyAsync(&found, s.count.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
   cudaMemcpyAsync(all.data(), s.candidates.ptr, kFirstCopy * sizeof(cuda_ops::RingCandidate), cudaMemcpyDeviceToHost,
                   s.stream);
