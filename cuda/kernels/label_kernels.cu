@@ -31,13 +31,7 @@ __global__ void moments_kernel(const int* labels, int width, int height, double*
     if (root == cuda_ops::kNoLabel) continue;
     const int x = i % width, y = i / width;
     const cuda_ops::PixelTerms t = cuda_ops::pixel_terms(x, y);
-    double* m = moments + 6L * root;
-    atomicAdd(m + 0, t.m00);
-    atomicAdd(m + 1, t.m10);
-    atomicAdd(m + 2, t.m01);
-    atomicAdd(m + 3, t.m20);
-    atomicAdd(m + 4, t.m11);
-    atomicAdd(m + 5, t.m02);
+    atomic_add_terms(moments + 6L * root, t);
     if (cuda_ops::on_edge(x, y, width, height)) touches_edge[root] = 1;
   }
 }

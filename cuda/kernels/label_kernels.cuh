@@ -8,6 +8,19 @@
 
 namespace vg::cuda_kernels {
 
+#ifdef __CUDACC__
+// One pixel's moment terms added to a component's six (m00, m10, m01, m20,
+// m11, m02), atomically.
+__device__ inline void atomic_add_terms(double* m, const cuda_ops::PixelTerms& t) {
+  atomicAdd(m + 0, t.m00);
+  atomicAdd(m + 1, t.m10);
+  atomicAdd(m + 2, t.m01);
+  atomicAdd(m + 3, t.m20);
+  atomicAdd(m + 4, t.m11);
+  atomicAdd(m + 5, t.m02);
+}
+#endif
+
 // labels (width*height ints, device) = the components of `mask`'s ink
 // (8-connected) or background (4-connected), each pixel its component's root
 // (its first pixel in scan order), kNoLabel off the class.

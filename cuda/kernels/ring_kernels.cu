@@ -1,4 +1,5 @@
 #include "launch.cuh"
+#include "label_kernels.cuh"
 #include "ring_kernels.cuh"
 
 namespace vg::cuda_kernels {
@@ -23,15 +24,8 @@ __global__ void fill_kernel(const uint8_t* mask, const int* ink, const int* pape
   const long count = static_cast<long>(width) * height;
   VG_RING_LOOP(i, count) {
     const cuda_ops::PixelTerms t = cuda_ops::pixel_terms(static_cast<int>(i % width), static_cast<int>(i / width));
-    cuda_ops::fill_walk(mask, ink, paper, touches, width, i, [&](int root) {
-      double* f = filled + 6L * root;
-      atomicAdd(f + 0, t.m00);
-      atomicAdd(f + 1, t.m10);
-      atomicAdd(f + 2, t.m01);
-      atomicAdd(f + 3, t.m20);
-      atomicAdd(f + 4, t.m11);
-      atomicAdd(f + 5, t.m02);
-    });
+    cuda_ops::fill_walk(mask, ink, paper, touches, width, i,
+                        [&](int root) { atomic_add_terms(filled + 6L * root, t); });
   }
 }
 

@@ -677,13 +677,15 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   // mask's) or another valley ring is there, or a ring traced here agrees
   // with it closely: a ring traced from a part of an inside (a quadrant of a
   // cross's) is smaller and off centre, and the matcher is left to choose.
+  // The valley rings come after every traced one: [before, traced_end) are
+  // the traced rings.
   const size_t before = rings.size();
-  std::vector<size_t> from_rays;
+  size_t traced_end = before;
   auto valley_known = [&](cv::Point2f p, float r) {
     for (size_t k = 0; k < rings.size(); ++k) {
       const Ellipse& q = rings[k];
       const float d = float(cv::norm(q.center - p));
-      const bool settled = k < before || std::find(from_rays.begin(), from_rays.end(), k) != from_rays.end();
+      const bool settled = k < before || k >= traced_end;
       if (settled ? d < 0.3f * q.mean_radius() + 1.5f
                   : r > 0.f && d < 1.f && std::abs(q.mean_radius() - r) < 0.1f * r + 0.5f)
         return true;
@@ -701,7 +703,6 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
                                      std::min(valley.stroke_ratio * max_r + 1.f, 1.6f * mid + 1.f), valley);
     if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > max_r) return;
     if (cv::norm(e->center - c) > 0.5f * e->mean_radius() + 1.5f || valley_known(e->center, e->mean_radius())) return;
-    from_rays.push_back(rings.size());
     rings.push_back(*e);
   };
   // Pockets a pixel or two apart are taken as one inside: a small figure's
@@ -769,6 +770,7 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
     if (full) return;
     if (!traced) untraced.push_back(inside.box);
   }
+  traced_end = rings.size();
   for (const cv::Rect& inside : untraced) {
     from_valleys(inside);
     if (int(rings.size()) >= params_.max_ellipses) return;

@@ -4,6 +4,7 @@
 // (centre within 0.25 px), at 640x480 and 1920x1080. Skips, saying so,
 // without a device.
 #include "cuda_rings.h"
+#include "ring_chain.h"
 #include "ring_plan.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
@@ -26,16 +27,7 @@ std::vector<vg::Ellipse> gpu_rings(vg::cuda::CudaRings& gpu, const cv::Mat& mask
 TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
-  const vg::Binarizer binarizer;
   const vg::EllipseFinder finder;
-  const vg::SegmentFinder segments;
-  const vg::LineJoiner joiner;
-  const vg::PatternMatcher matcher;
-  auto detect = [&](const cv::Mat& gray, const std::vector<vg::Ellipse>& rings) {
-    const auto s = vg::find_segments(segments, joiner, matcher, gray, rings);
-    const vg::JoinResult j = joiner.run(s, rings, gray);
-    return matcher.run(j.lines, j.intersections, rings, gray);
-  };
   vg::cuda::CudaRings gpu;
   int found = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
@@ -50,16 +42,13 @@ TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
     p.distractors = 4;
     p.background = vg::media::Background(seed % 4);
     p.seed = seed;
-    const vg::media::Scene scene = vg::media::render_scene(p);
-    cv::Mat gray;
-    cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
-    vg::BinarizeResult b;
-    binarizer.run(gray, b);
+    const ringtest::Binarized f = ringtest::binarized(p);
+    const vg::media::Scene& scene = f.scene;
     std::string error;
     bool ok = false;
-    const auto rings = gpu_rings(gpu, b.mask, finder.params(), error, ok);
+    const auto rings = gpu_rings(gpu, f.mask, finder.params(), error, ok);
     ASSERT_TRUE(ok) << error;
-    const auto cpu_rings = finder.run(b.mask);
+    const auto cpu_rings = finder.run(f.mask);
     for (const vg::Ellipse& c : cpu_rings) {
       if (cv::norm(c.center - scene.truth.center) > 0.2 * scene.truth.radius_px) continue;
       const auto g = std::min_element(rings.begin(), rings.end(), [&](const vg::Ellipse& a, const vg::Ellipse& e) {
@@ -69,7 +58,7 @@ TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
       EXPECT_LT(cv::norm(g->center - c.center), 0.5) << "seed " << seed;
       EXPECT_NEAR(g->mean_radius(), c.mean_radius(), 1.f) << "seed " << seed;
     }
-    const auto cpu = detect(gray, cpu_rings), mine = detect(gray, rings);
+    const auto cpu = ringtest::detections_on(f.gray, cpu_rings), mine = ringtest::detections_on(f.gray, rings);
     ASSERT_EQ(mine.size(), cpu.size()) << "seed " << seed;
     for (size_t i = 0; i < cpu.size(); ++i) EXPECT_LT(cv::norm(mine[i].center - cpu[i].center), 0.25) << "seed " << seed;
     found += !cpu.empty();

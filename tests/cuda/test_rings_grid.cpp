@@ -6,6 +6,7 @@
 // when the rest of the chain takes these rings. Needs no GPU.
 #include "kernels/label_ops.h"
 #include "kernels/ring_ops.h"
+#include "ring_chain.h"
 #include "ring_plan.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
@@ -116,17 +117,13 @@ const vg::Ellipse* nearest(const std::vector<vg::Ellipse>& rings, cv::Point2f c)
 }  // namespace
 
 TEST(CudaRingsGrid, APadsRingIsTheEllipseFindersRing) {
-  const vg::Binarizer binarizer;
   const vg::EllipseFinder finder;
   int compared = 0;
   for (uint32_t seed = 1; seed <= 14; ++seed) {
-    const vg::media::Scene scene = vg::media::render_scene(pad_scene(seed));
-    cv::Mat gray;
-    cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
-    vg::BinarizeResult b;
-    binarizer.run(gray, b);
-    const auto cpu = finder.run(b.mask);  // the contours' rings (no small-ring search)
-    const auto grid = grid_rings(b.mask, finder.params(), seed);
+    const ringtest::Binarized f = ringtest::binarized(pad_scene(seed));
+    const vg::media::Scene& scene = f.scene;
+    const auto cpu = finder.run(f.mask);  // the contours' rings (no small-ring search)
+    const auto grid = grid_rings(f.mask, finder.params(), seed);
     const vg::Ellipse* c = nearest(cpu, scene.truth.center);
     if (!c || cv::norm(c->center - scene.truth.center) > 0.2 * scene.truth.radius_px) continue;
     ++compared;
@@ -140,13 +137,9 @@ TEST(CudaRingsGrid, APadsRingIsTheEllipseFindersRing) {
 }
 
 TEST(CudaRingsGrid, LabelsInAnyOrderGiveTheSameRings) {
-  const vg::media::Scene scene = vg::media::render_scene(pad_scene(3));
-  cv::Mat gray;
-  cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
-  vg::BinarizeResult b;
-  vg::Binarizer().run(gray, b);
+  const cv::Mat mask = ringtest::binarized(pad_scene(3)).mask;
   const vg::EllipseParams p;
-  const auto a = grid_rings(b.mask, p, 1), c = grid_rings(b.mask, p, 99);
+  const auto a = grid_rings(mask, p, 1), c = grid_rings(mask, p, 99);
   ASSERT_EQ(a.size(), c.size());
   ASSERT_FALSE(a.empty());
   for (size_t i = 0; i < a.size(); ++i) {
@@ -174,25 +167,12 @@ TEST(CudaRingsGrid, TheChainOnTheseRingsFindsTheSamePads) {
   // Segments, lines and the pattern rules on the grid's rings instead of the
   // contours': the same detections (centre within 0.25 px, heading within
   // 0.5 degrees).
-  const vg::Binarizer binarizer;
   const vg::EllipseFinder finder;
-  const vg::SegmentFinder segments;
-  const vg::LineJoiner joiner;
-  const vg::PatternMatcher matcher;
-  auto detect = [&](const cv::Mat& gray, const std::vector<vg::Ellipse>& rings) {
-    const auto s = vg::find_segments(segments, joiner, matcher, gray, rings);
-    const vg::JoinResult j = joiner.run(s, rings, gray);
-    return matcher.run(j.lines, j.intersections, rings, gray);
-  };
   int found = 0;
   for (uint32_t seed = 1; seed <= 14; ++seed) {
-    const vg::media::Scene scene = vg::media::render_scene(pad_scene(seed));
-    cv::Mat gray;
-    cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
-    vg::BinarizeResult b;
-    binarizer.run(gray, b);
-    const auto cpu = detect(gray, finder.run(b.mask));
-    const auto grid = detect(gray, grid_rings(b.mask, finder.params(), seed));
+    const ringtest::Binarized f = ringtest::binarized(pad_scene(seed));
+    const auto cpu = ringtest::detections_on(f.gray, finder.run(f.mask));
+    const auto grid = ringtest::detections_on(f.gray, grid_rings(f.mask, finder.params(), seed));
     ASSERT_EQ(grid.size(), cpu.size()) << "seed " << seed;
     for (size_t i = 0; i < cpu.size(); ++i) {
       EXPECT_EQ(grid[i].pattern, cpu[i].pattern) << "seed " << seed;
