@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace vg {
 namespace {
@@ -574,6 +575,82 @@ std::vector<cv::Rect> pockets_in(int w, int h, int min_side, int max_side, RowBi
 }
 }  // namespace
 
+std::vector<cv::Point2f> dark_spots(const cv::Mat& grid, int count, int min_depth9) {
+  CV_Assert(grid.type() == CV_8UC1);
+  std::vector<cv::Point2f> spots;
+  const int w = grid.cols, h = grid.rows;
+  if (count <= 0 || w < 5 || h < 5) return spots;
+  // Depths (whole numbers, exact as floats) of the cells one or more from the
+  // edge, and their largest within 5 x 5 cells.
+  thread_local cv::Mat tls_depth, tls_peak;
+  cv::Mat& depth = tls_depth;
+  cv::Mat& peak = tls_peak;
+  constexpr float kNone = -1e9f;
+  depth.create(h, w, CV_32FC1);
+  depth.setTo(cv::Scalar(kNone));
+  for (int y = 1; y + 1 < h; ++y) {
+    const uint8_t* a = grid.ptr<uint8_t>(y - 1);
+    const uint8_t* b = grid.ptr<uint8_t>(y);
+    const uint8_t* c = grid.ptr<uint8_t>(y + 1);
+    float* d = depth.ptr<float>(y);
+    for (int x = 1; x + 1 < w; ++x)
+      d[x] = float(a[x - 1] + a[x] + a[x + 1] + b[x - 1] + b[x + 1] + c[x - 1] + c[x] + c[x + 1] - 8 * b[x]);
+  }
+  cv::dilate(depth, peak, cv::Mat::ones(5, 5, CV_8U));
+  // 255 where a cell is deep enough and the deepest about it: a few cells in
+  // a thousand, so the scan below rarely stops.
+  thread_local cv::Mat tls_top, tls_deep;
+  cv::Mat& top = tls_top;
+  cv::Mat& deep = tls_deep;
+  cv::compare(depth, peak, top, cv::CMP_EQ);
+  cv::compare(depth, cv::Scalar(double(min_depth9)), deep, cv::CMP_GE);
+  cv::bitwise_and(top, deep, top);
+  struct Spot {
+    float depth;
+    int index;  // y * w + x: the scan order
+  };
+  thread_local std::vector<Spot> tls_found;
+  std::vector<Spot>& found = tls_found;
+  found.clear();
+  for (int y = 2; y + 2 < h; ++y) {
+    const float* d = depth.ptr<float>(y);
+    const uint8_t* t = top.ptr<uint8_t>(y);
+    for (int x = 2; x + 2 < w; ++x) {
+      if (!t[x]) continue;
+      const float v = d[x];
+      // A tie: the first in scan order is the spot.
+      bool first = true;
+      for (int dy = -2; dy <= 0 && first; ++dy)
+        for (int dx = -2; dx <= (dy < 0 ? 2 : -1); ++dx)
+          if (depth.at<float>(y + dy, x + dx) == v) {
+            first = false;
+            break;
+          }
+      if (first) found.push_back({v, y * w + x});
+    }
+  }
+  // Deepest first, ties in scan order: one order whoever lists them.
+  const size_t kept = std::min(found.size(), size_t(count));
+  std::partial_sort(found.begin(), found.begin() + long(kept), found.end(), [](const Spot& a, const Spot& b) {
+    return a.depth > b.depth || (a.depth == b.depth && a.index < b.index);
+  });
+  found.resize(kept);
+  // The vertex of the parabola through three depths, -0.5..0.5 cells from the middle one.
+  auto vertex = [](float before, float middle, float after) {
+    const float curve = before - 2.f * middle + after;  // < 0 at a strict peak
+    return curve < 0.f ? std::clamp(0.5f * (before - after) / curve, -0.5f, 0.5f) : 0.f;
+  };
+  const float half = 0.5f * float(kSpotStep);
+  for (const Spot& spot : found) {
+    const int x = spot.index % w, y = spot.index / w;
+    const float* d = depth.ptr<float>(y);
+    const float ox = vertex(d[x - 1], d[x], d[x + 1]);
+    const float oy = vertex(depth.at<float>(y - 1, x), d[x], depth.at<float>(y + 1, x));
+    spots.emplace_back(float(kSpotStep) * (float(x) + ox) + half, float(kSpotStep) * (float(y) + oy) + half);
+  }
+  return spots;
+}
+
 std::vector<cv::Rect> enclosed_pockets(const cv::Mat& mask, int min_side, int max_side) {
   CV_Assert(mask.type() == CV_8UC1);
   return pockets_in(mask.cols, mask.rows, min_side, max_side,
@@ -640,7 +717,26 @@ SmallRingPockets EllipseFinder::small_ring_pockets(const cv::Mat& gray) const {
     bridged_bits(*rows[0], *rows[1], *rows[2], w, bits);
     std::rotate(rows, rows + 1, rows + 3);
   });
+  if (params_.small_ring_seeds > 0) {
+    const cv::Size grid_size = spot_grid_size(gray.size());
+    thread_local cv::Mat tls_grid;
+    cv::Mat& grid = tls_grid;
+    grid.create(grid_size, CV_8UC1);
+    for (int y = 0; y < grid.rows; ++y) {
+      const uint8_t* m = mean.ptr<uint8_t>(kSpotStep * y + kSpotStep / 2) + kSpotStep / 2;
+      uint8_t* g = grid.ptr<uint8_t>(y);
+      for (int x = 0; x < grid.cols; ++x) g[x] = m[kSpotStep * x];
+    }
+    out.spots = small_ring_spots(grid);
+  }
   return out;
+}
+
+std::vector<cv::Point2f> EllipseFinder::small_ring_spots(const cv::Mat& mean_grid) const {
+  // A figure's middle 10 grey levels darker than the ground about it (its
+  // 3 x 3 cells, 12 px across): below that, grain.
+  constexpr int kMinSpotDepth9 = 9 * 10;
+  return dark_spots(mean_grid, params_.small_ring_seeds, kMinSpotDepth9);
 }
 
 void EllipseFinder::add_small_rings(const cv::Mat& gray, std::vector<Ellipse>& rings) const {
@@ -773,6 +869,21 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   traced_end = rings.size();
   for (const cv::Rect& inside : untraced) {
     from_valleys(inside);
+    if (int(rings.size()) >= params_.max_ellipses) return;
+  }
+  // Dark spots without a pocket: nothing but the valleys says a ring is
+  // there, so more of the rays must see its stroke (0.7, not 0.6) and its
+  // figure must be darker (60 grey levels, not 20). Grain makes rings at
+  // 0.6 and 20 that a figure then passes for a cross.
+  ValleyRingParams spot_valley = valley;
+  spot_valley.min_ray_share = 0.7f;
+  spot_valley.min_figure_contrast = 60.f;
+  for (const cv::Point2f c : found.spots) {
+    if (valley_known(c, 0.f)) continue;
+    const auto e = ring_from_valleys(gray, c, 3.f, valley.stroke_ratio * max_r + 1.f, spot_valley);
+    if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > max_r) continue;
+    if (cv::norm(e->center - c) > 0.5f * e->mean_radius() + 1.5f || valley_known(e->center, e->mean_radius())) continue;
+    rings.push_back(*e);
     if (int(rings.size()) >= params_.max_ellipses) return;
   }
 }

@@ -26,6 +26,13 @@ struct EllipseParams {
   int small_ring_block = 7;              // odd side of the fine mask's local mean
   float small_ring_noise_factor = 2.f;   // fine offset: this times the median |pixel - local mean|...
   float small_ring_min_offset = 8.f;     // ...and at least this many grey levels
+  // Motion blur smears the strokes across its direction into the paper, so a
+  // far ring can leave no pocket at all. Its figure still darkens the disc's
+  // middle: the deepest this many dark spots of the local mean (dark_spots)
+  // also seed a search for a ring's stroke around them (ring_from_valleys,
+  // held to more rays and a darker figure than a pocket's, as nothing else
+  // says a ring is there). 0 = off.
+  int small_ring_seeds = 8;
 };
 
 // Paper pockets: the 4-connected regions of a mask's zeros that ink encloses
@@ -35,12 +42,28 @@ struct EllipseParams {
 // row joined by union-find: one pass, no contour tracing.
 std::vector<cv::Rect> enclosed_pockets(const cv::Mat& mask, int min_side, int max_side);
 
+// Dark spots of a frame's local mean, a small pad's figure among them.
+// `grid` is the mean sampled every kSpotStep px (grid(y, x) = mean(kSpotStep
+// * y + kSpotStep / 2, kSpotStep * x + kSpotStep / 2); spot_grid_size gives
+// its size). A cell's depth is how far it lies below the mean of its 3 x 3
+// cells (sum of the nine minus nine times its own, in ninths of a grey
+// level); a spot is a cell at least two cells from the grid's edge whose
+// depth is at least min_depth9 and the largest within 5 x 5 cells (on a tie,
+// the first in scan order). The `count` deepest spots, deepest first (ties in
+// scan order), each placed to a fraction of a cell by a parabola through its
+// neighbours' depths, in the frame's pixels.
+constexpr int kSpotStep = 4;
+inline cv::Size spot_grid_size(cv::Size frame) { return {frame.width / kSpotStep, frame.height / kSpotStep}; }
+std::vector<cv::Point2f> dark_spots(const cv::Mat& grid, int count, int min_depth9);
+
 // The small-ring search's first half: the fine mask's offset below the local
-// mean and the enclosed paper pockets of a small ring's inside size (in the
-// frame's pixels, in the order enclosed_pockets gives them).
+// mean, the enclosed paper pockets of a small ring's inside size (in the
+// frame's pixels, in the order enclosed_pockets gives them) and the dark
+// spots that seed a search without a pocket (EllipseParams::small_ring_seeds).
 struct SmallRingPockets {
   int offset = 0;
   std::vector<cv::Rect> pockets;
+  std::vector<cv::Point2f> spots;
 };
 
 class EllipseFinder {
@@ -65,6 +88,9 @@ class EllipseFinder {
   int small_ring_block() const { return std::max(3, params_.small_ring_block | 1); }
   int small_ring_offset(int median_deviation) const;  // from the median |pixel - local mean|
   SmallRingPockets small_ring_pockets(const cv::Mat& gray) const;
+  // The seeding dark spots from the local mean's grid (dark_spots with this
+  // finder's count and depth), for a device that made the grid.
+  std::vector<cv::Point2f> small_ring_spots(const cv::Mat& mean_grid) const;
   std::vector<Ellipse> run_with_pockets(const cv::Mat& mask, const cv::Mat& gray, const SmallRingPockets& pockets) const;
 
  private:

@@ -55,18 +55,33 @@ std::optional<cv::RotatedRect> valley_pass(const cv::Mat& gray, cv::Point2f c, f
     Ray* end() const { return last; }
   } found{all.data(), all.data() + rays};
   std::array<float, kMaxSamples> prof{};
+  // With a prior about c, only valleys near it count (within tolerance x its
+  // radius + 0.5 px; the refits' 1 px about an ellipse that moved a little):
+  // each ray samples that stretch of its profile alone, a third of the whole.
+  const bool window = prior && prior->center == c && prior->size.width > 2.f && prior->size.height > 2.f;
+  const float pa = window ? 0.5f * prior->size.width : 0.f, pb = window ? 0.5f * prior->size.height : 0.f;
+  const float pth = window ? prior->angle * float(CV_PI) / 180.f : 0.f;
+  const float reach_out = window ? tolerance * 0.25f * (prior->size.width + prior->size.height) + 0.5f + 1.5f : 0.f;
   for (int k = 0; k < rays; ++k) {
     const float t = 2.f * float(CV_PI) * float(k) / float(rays);
     Ray& ray = all[size_t(k)];
     ray.dir = {std::cos(t), std::sin(t)};
     const cv::Point2f side(-ray.dir.y * 0.7f, ray.dir.x * 0.7f);
-    for (int i = 0; i < n; ++i) {
+    int lo = 0, hi = n - 1;  // the samples this ray needs
+    if (window) {
+      const float u = ray.dir.x * std::cos(pth) + ray.dir.y * std::sin(pth);
+      const float w = -ray.dir.x * std::sin(pth) + ray.dir.y * std::cos(pth);
+      const float rho = 1.f / std::sqrt(u * u / (pa * pa) + w * w / (pb * pb));
+      lo = std::max(0, int(std::floor((rho - reach_out - r0) / kStep)) - reach);
+      hi = std::min(n - 1, int(std::ceil((rho + reach_out - r0) / kStep)) + reach);
+    }
+    for (int i = lo; i <= hi; ++i) {
       const cv::Point2f q = c + (r0 + float(i) * kStep) * ray.dir;
       prof[size_t(i)] = average ? (sample(gray, q.x - side.x, q.y - side.y) + sample(gray, q.x, q.y) +
                                    sample(gray, q.x + side.x, q.y + side.y)) / 3.f
                                 : sample(gray, q.x, q.y);
     }
-    for (int i = reach; i + reach < n && ray.count < kMaxValleys; ++i) {
+    for (int i = std::max(reach, lo + reach); i + reach <= hi && ray.count < kMaxValleys; ++i) {
       const float r = r0 + float(i) * kStep, v = prof[size_t(i)];
       if (r < min_r || r > max_r || v > prof[size_t(i - 1)] || v > prof[size_t(i + 1)]) continue;
       float inner = 0.f, outer = 0.f;
@@ -173,6 +188,21 @@ std::optional<Ellipse> ring_from_valleys(const cv::Mat& gray, cv::Point2f seed, 
   const auto first = valley_pass(gray, seed, min_r, max_r, 16, false, nullptr, 0.35f, 0, params);
   if (!first) return std::nullopt;
   const float r = 0.25f * (first->size.width + first->size.height);
+  auto ring_of = [&](const cv::RotatedRect& stroke) {
+    Ellipse ring;
+    ring.center = stroke.center;
+    ring.axes = stroke.size * (1.f / params.stroke_ratio);
+    ring.angle_deg = stroke.angle;
+    const float mid = 0.25f * (stroke.size.width + stroke.size.height);
+    ring.inner_radius = mid * (2.f * params.stroke_ratio - 1.f) / params.stroke_ratio;
+    ring.area_error = 0.f;
+    return ring;
+  };
+  // An empty ring is left out before the finer pass, which costs several
+  // times the first (most seeds on a grainy ground get this far). The first
+  // ellipse is rougher, so its figure looks fainter: 0.8 of the contrast.
+  if (params.min_figure_contrast > 0.f && figure_contrast(gray, ring_of(*first)) < 0.8f * params.min_figure_contrast)
+    return std::nullopt;
   const auto e = valley_pass(gray, first->center, std::max(min_r, 0.5f * r), std::min(max_r, 1.5f * r), 36, true,
                              &*first, 0.15f, 1, params);
   if (!e) return std::nullopt;
@@ -181,13 +211,7 @@ std::optional<Ellipse> ring_from_valleys(const cv::Mat& gray, cv::Point2f seed, 
   // flatter than tilt allows, whose centre is near where the rays started.
   if (!(std::min(a, b) >= 0.45f * std::max(a, b)) || cv::norm(e->center - first->center) > 0.3f * r + 1.f)
     return std::nullopt;
-  Ellipse ring;
-  ring.center = e->center;
-  ring.axes = e->size * (1.f / params.stroke_ratio);
-  ring.angle_deg = e->angle;
-  const float mid = 0.25f * (e->size.width + e->size.height);
-  ring.inner_radius = mid * (2.f * params.stroke_ratio - 1.f) / params.stroke_ratio;
-  ring.area_error = 0.f;
+  const Ellipse ring = ring_of(*e);
   // Inside the stroke's middle, which the rays kept inside the frame.
   if (params.min_figure_contrast > 0.f && figure_contrast(gray, ring) < params.min_figure_contrast) return std::nullopt;
   return ring;
