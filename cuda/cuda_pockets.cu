@@ -16,7 +16,7 @@ constexpr int kCapacity = 4096;
 
 struct CudaPockets::DeviceState {
   cudaStream_t stream = nullptr;
-  DeviceBuffer frame, rows, mean, dark, labels, boxes, hist, offset, pockets, count;
+  DeviceBuffer frame, rows, mean, dark, labels, boxes, hist, offset, pockets, count, spots;
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
   }
@@ -26,7 +26,8 @@ CudaPockets::CudaPockets() = default;
 CudaPockets::~CudaPockets() = default;
 
 bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, const PocketParams& params, int& offset,
-                      std::vector<Pocket>& pockets, std::string& error, const uint8_t* device_gray) {
+                      std::vector<Pocket>& pockets, std::string& error, const uint8_t* device_gray,
+                      std::vector<uint8_t>* spot_grid) {
   overflowed_ = false;
   if (!gray || width <= 0 || height <= 0) {
     error = "empty frame";
@@ -40,6 +41,9 @@ bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, co
         std::pair{&s.boxes, pixels * sizeof(cuda_ops::PocketBox)}, std::pair{&s.hist, 256 * sizeof(unsigned int)},
         std::pair{&s.offset, sizeof(int)}, std::pair{&s.pockets, kCapacity * 5 * sizeof(int)},
         std::pair{&s.count, sizeof(int)}}, error)) return false;
+  const size_t grid_cells =
+      static_cast<size_t>(cuda_ops::spot_grid_width(width)) * static_cast<size_t>(cuda_ops::spot_grid_height(height));
+  if (spot_grid && !reserve_all({std::pair{&s.spots, grid_cells}}, error)) return false;
   const uint8_t* frame = device_frame(device_gray, gray, stride, width, height, s.frame, s.stream);
   // The local mean: binarize's box mean, OpenCV's rounding and replicated borders.
   cuda_kernels::launch_box_mean(frame, s.rows.as<int>(), s.mean.as<uint8_t>(), width, height,
@@ -54,6 +58,12 @@ bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, co
   cuda_kernels::launch_label(s.dark.as<uint8_t>(), s.labels.as<int>(), width, height, false, s.stream);
   cuda_kernels::launch_pockets(s.labels.as<int>(), width, height, s.boxes.as<cuda_ops::PocketBox>(), params.min_side,
                                params.max_side, s.pockets.as<int>(), kCapacity, s.count.as<int>(), s.stream);
+  if (spot_grid) {
+    cuda_kernels::launch_spot_grid(s.mean.as<uint8_t>(), width, height, s.spots.as<uint8_t>(), s.stream);
+    spot_grid->resize(grid_cells);
+    if (grid_cells)
+      cudaMemcpyAsync(spot_grid->data(), s.spots.ptr, grid_cells, cudaMemcpyDeviceToHost, s.stream);
+  }
   int found = 0;
   cudaMemcpyAsync(&offset, s.offset.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
   cudaMemcpyAsync(&found, s.count.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);

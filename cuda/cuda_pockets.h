@@ -40,9 +40,13 @@ class CudaPockets {
   // with more, run returns false and overflowed() says so: the caller
   // searches that frame on the CPU (which has no such bound). `device_gray`:
   // the frame already on the device (width*height bytes, rows packed), used
-  // where it is instead of uploading `gray`.
+  // where it is instead of uploading `gray`. `spot_grid`, when given: the
+  // local mean at the dark spots' sample points (width / 4 x height / 4,
+  // rows packed; vg::EllipseFinder::small_ring_spots takes it), copied back
+  // with the offset.
   bool run(const uint8_t* gray, int stride, int width, int height, const PocketParams& params, int& offset,
-           std::vector<Pocket>& pockets, std::string& error, const uint8_t* device_gray = nullptr);
+           std::vector<Pocket>& pockets, std::string& error, const uint8_t* device_gray = nullptr,
+           std::vector<uint8_t>* spot_grid = nullptr);
   bool overflowed() const { return overflowed_; }
 
  private:

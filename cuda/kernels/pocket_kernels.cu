@@ -37,6 +37,13 @@ __global__ void dark_kernel(const uint8_t* gray, const uint8_t* mean, int width,
                                       static_cast<int>(i / width), o);
 }
 
+__global__ void spot_grid_kernel(const uint8_t* mean, int width, int height, uint8_t* grid) {
+  const int gw = cuda_ops::spot_grid_width(width);
+  const long count = static_cast<long>(gw) * cuda_ops::spot_grid_height(height);
+  VG_POCKET_LOOP(i, count)
+  grid[i] = cuda_ops::spot_grid_at(mean, width, static_cast<int>(i % gw), static_cast<int>(i / gw));
+}
+
 __global__ void reset_kernel(cuda_ops::PocketBox* boxes, long count, int* found) {
   if (blockIdx.x == 0 && threadIdx.x == 0) *found = 0;
   VG_POCKET_LOOP(i, count) boxes[i] = cuda_ops::empty_pocket_box();
@@ -94,6 +101,11 @@ void launch_fine_dark(const uint8_t* gray, const uint8_t* mean, int width, int h
                       uint8_t* dark, cudaStream_t stream) {
   const long count = static_cast<long>(width) * height;
   dark_kernel<<<grid_for(count), kBlock, 0, stream>>>(gray, mean, width, height, offset, dark);
+}
+
+void launch_spot_grid(const uint8_t* mean, int width, int height, uint8_t* grid, cudaStream_t stream) {
+  const long count = static_cast<long>(cuda_ops::spot_grid_width(width)) * cuda_ops::spot_grid_height(height);
+  if (count > 0) spot_grid_kernel<<<grid_for(count), kBlock, 0, stream>>>(mean, width, height, grid);
 }
 
 void launch_pockets(const int* labels, int width, int height, cuda_ops::PocketBox* boxes, int min_side,

@@ -18,6 +18,9 @@ void launch_pocket_offset(const unsigned int* hist, int samples, double min_offs
 // cuda_ops::fine_bridged_at) for the offset in *offset.
 void launch_fine_dark(const uint8_t* gray, const uint8_t* mean, int width, int height, const int* offset,
                       uint8_t* dark, cudaStream_t stream);
+// grid (spot_grid_width x spot_grid_height, rows packed) = the local mean
+// at the dark spots' sample points (cuda_ops::spot_grid_at).
+void launch_spot_grid(const uint8_t* mean, int width, int height, uint8_t* grid, cudaStream_t stream);
 // boxes[root] for every paper pixel (boxes of width*height entries, reset
 // here first), then each root that is a pocket appended to `pockets` (x, y,
 // w, h, root; at most `capacity`) with *count its number (zeroed here; it

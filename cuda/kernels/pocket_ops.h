@@ -42,6 +42,15 @@ VG_HD inline uint8_t fine_bridged_at(const uint8_t* gray, const uint8_t* mean, i
   return across ? 255 : 0;
 }
 
+// The dark spots' grid (vg::dark_spots, vg::kSpotStep): the local mean
+// every fourth pixel of every fourth row, from the second; one thread a cell.
+constexpr int kSpotStep = 4;
+VG_HD inline int spot_grid_width(int width) { return width / kSpotStep; }
+VG_HD inline int spot_grid_height(int height) { return height / kSpotStep; }
+VG_HD inline uint8_t spot_grid_at(const uint8_t* mean, int width, int gx, int gy) {
+  return mean[static_cast<long>(kSpotStep * gy + kSpotStep / 2) * width + kSpotStep * gx + kSpotStep / 2];
+}
+
 // The sample grid of the offset's histogram: every fourth pixel of every fourth row.
 constexpr int kPocketSampleStep = 4;
 VG_HD inline int pocket_sample_count(int width, int height) {

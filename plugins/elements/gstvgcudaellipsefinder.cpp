@@ -33,6 +33,7 @@ enum {
 struct CudaEllipseState {
   vg::cuda::CudaPockets pockets;
   std::vector<vg::cuda::Pocket> found;
+  std::vector<uint8_t> spot_grid;
 };
 
 struct _GstVgCudaEllipseFinder {
@@ -67,8 +68,10 @@ cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & fin
     return FALSE;
   }
   /* A view of a search region has the frame's stride: pass it. */
+  const bool spots = finder.params ().small_ring_seeds > 0;
   const bool ok = self->cuda->pockets.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.offset,
-      self->cuda->found, error, vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context));
+      self->cuda->found, error, vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context),
+      spots ? &self->cuda->spot_grid : nullptr);
   gst_cuda_context_pop (nullptr);
   if (!ok && self->cuda->pockets.overflowed ()) {
     /* More pockets than the device keeps: this frame on the CPU. */
@@ -80,6 +83,11 @@ cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & fin
     return FALSE;
   for (const vg::cuda::Pocket & p : self->cuda->found)
     out.pockets.emplace_back (p.x, p.y, p.width, p.height);
+  if (spots) {
+    /* The dark spots are picked from the device's grid as the CPU picks them. */
+    const cv::Size grid = vg::spot_grid_size (gray.size ());
+    out.spots = finder.small_ring_spots (cv::Mat (grid, CV_8UC1, self->cuda->spot_grid.data ()));
+  }
   return TRUE;
 }
 

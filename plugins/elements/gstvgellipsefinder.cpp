@@ -19,6 +19,7 @@ static constexpr vg::EllipseParams kDefaults{};
 #define DEFAULT_SMALL_RING_BLOCK kDefaults.small_ring_block
 #define DEFAULT_SMALL_RING_NOISE_FACTOR kDefaults.small_ring_noise_factor
 #define DEFAULT_SMALL_RING_MIN_OFFSET kDefaults.small_ring_min_offset
+#define DEFAULT_SMALL_RING_SEEDS kDefaults.small_ring_seeds
 
 enum {
   PROP_0,
@@ -31,6 +32,7 @@ enum {
   PROP_SMALL_RING_BLOCK,
   PROP_SMALL_RING_NOISE_FACTOR,
   PROP_SMALL_RING_MIN_OFFSET,
+  PROP_SMALL_RING_SEEDS,
 };
 
 void
@@ -79,6 +81,9 @@ gst_vg_ellipse_finder_set_property (GObject * object, guint prop_id,
     case PROP_SMALL_RING_MIN_OFFSET:
       self->settings.small_ring_min_offset = g_value_get_float (value);
       break;
+    case PROP_SMALL_RING_SEEDS:
+      self->settings.small_ring_seeds = g_value_get_int (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -119,6 +124,9 @@ gst_vg_ellipse_finder_get_property (GObject * object, guint prop_id, GValue * va
       break;
     case PROP_SMALL_RING_MIN_OFFSET:
       g_value_set_float (value, self->settings.small_ring_min_offset);
+      break;
+    case PROP_SMALL_RING_SEEDS:
+      g_value_set_int (value, self->settings.small_ring_seeds);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -241,6 +249,13 @@ gst_vg_ellipse_finder_class_init (GstVgEllipseFinderClass * klass)
       vgst::param_float ("small-ring-min-offset", "Small-ring minimum offset",
           "...and at least this many grey levels", 0.f, 255.f,
           DEFAULT_SMALL_RING_MIN_OFFSET));
+  g_object_class_install_property (gobject_class, PROP_SMALL_RING_SEEDS,
+      vgst::param_int ("small-ring-seeds", "Small-ring seeds",
+          "Motion blur can smear a far ring's strokes into its paper so that no "
+          "pocket is left: the deepest this many dark spots of the local mean (a "
+          "far figure's middle) also seed the search for a ring's stroke around "
+          "them, held to more rays and a darker figure than a pocket's. About "
+          "0.05-0.1 ms a 640x480 frame; 0 = off", 0, 64, DEFAULT_SMALL_RING_SEEDS));
 
   gst_element_class_set_static_metadata (element_class, "vguide ellipse finder",
       "Filter/Analyzer/Video",

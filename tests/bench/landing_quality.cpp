@@ -160,6 +160,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--small-ring-factor")) params.ellipses.small_ring_noise_factor = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--small-ring-offset")) params.ellipses.small_ring_min_offset = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--small-ring-block")) params.ellipses.small_ring_block = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--small-ring-seeds")) params.ellipses.small_ring_seeds = std::atoi(next());
     else if (!std::strcmp(argv[i], "--frame-max-side")) params.segments.frame_max_side = std::atoi(next());
     else if (!std::strcmp(argv[i], "--method")) {
       const std::string m = next();

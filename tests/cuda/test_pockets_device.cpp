@@ -31,10 +31,13 @@ TEST(CudaPockets, OffsetPocketsAndRingsAreTheCpus) {
     int offset = -1;
     std::vector<vg::cuda::Pocket> found;
     std::string error;
-    ASSERT_TRUE(gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, params, offset, found, error)) << error;
+    std::vector<uint8_t> grid;
+    ASSERT_TRUE(gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, params, offset, found, error, nullptr, &grid))
+        << error;
     EXPECT_EQ(offset, cpu.offset) << "seed " << seed;
     ASSERT_EQ(found.size(), cpu.pockets.size()) << "seed " << seed;
-    vg::SmallRingPockets mine{offset, {}};
+    vg::SmallRingPockets mine{offset, {}, finder.small_ring_spots(cv::Mat(vg::spot_grid_size(gray.size()), CV_8UC1, grid.data()))};
+    EXPECT_EQ(mine.spots, cpu.spots) << "seed " << seed;
     for (size_t i = 0; i < found.size(); ++i) {
       mine.pockets.emplace_back(found[i].x, found[i].y, found[i].width, found[i].height);
       EXPECT_EQ(mine.pockets.back(), cpu.pockets[i]) << "seed " << seed;

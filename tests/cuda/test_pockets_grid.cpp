@@ -1,7 +1,7 @@
 // The small-ring search's kernels (cuda/kernels/pocket_ops.h, with the
 // labelling of label_ops.h) over whole frames on the CPU against
-// vg::EllipseFinder::small_ring_pockets: the same offset and the same pockets
-// in the same order, then the same rings from them.
+// vg::EllipseFinder::small_ring_pockets: the same offset, the same pockets
+// in the same order and the same dark spots, then the same rings from them.
 #include "kernels/label_ops.h"
 #include "kernels/pocket_ops.h"
 #include "scene/scene.h"
@@ -58,6 +58,12 @@ vg::SmallRingPockets grid_pockets(const vg::EllipseFinder& finder, const cv::Mat
     ++b.area;
     if (ops::on_edge(x, y, w, h)) b.touches_edge = 1;
   }
+  // The dark spots from the grid the spot kernel makes.
+  static_assert(ops::kSpotStep == vg::kSpotStep, "one grid for both");
+  cv::Mat grid(ops::spot_grid_height(h), ops::spot_grid_width(w), CV_8U);
+  for (int gy = 0; gy < grid.rows; ++gy)
+    for (int gx = 0; gx < grid.cols; ++gx) grid.at<uint8_t>(gy, gx) = ops::spot_grid_at(mean.data, w, gx, gy);
+  out.spots = finder.small_ring_spots(grid);
   for (int i = 0; i < n; ++i)  // roots in index order: the kernels' sorted list
     if (flat[size_t(i)] == i && ops::is_pocket(boxes[size_t(i)], min_side, max_side)) {
       const ops::PocketBox& b = boxes[size_t(i)];
@@ -86,7 +92,7 @@ cv::Mat scene_gray(uint32_t seed, bool pad) {
 
 TEST(PocketsGrid, OffsetAndPocketsAreTheEllipseFindersInItsOrder) {
   const vg::EllipseFinder finder;
-  int with_pockets = 0;
+  int with_pockets = 0, with_spots = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     const cv::Mat gray = scene_gray(seed, seed != 8);
     const vg::SmallRingPockets cpu = finder.small_ring_pockets(gray);
@@ -94,9 +100,13 @@ TEST(PocketsGrid, OffsetAndPocketsAreTheEllipseFindersInItsOrder) {
     EXPECT_EQ(grid.offset, cpu.offset) << "seed " << seed;
     ASSERT_EQ(grid.pockets.size(), cpu.pockets.size()) << "seed " << seed;
     for (size_t i = 0; i < cpu.pockets.size(); ++i) EXPECT_EQ(grid.pockets[i], cpu.pockets[i]) << "seed " << seed;
+    ASSERT_EQ(grid.spots.size(), cpu.spots.size()) << "seed " << seed;
+    for (size_t i = 0; i < cpu.spots.size(); ++i) EXPECT_EQ(grid.spots[i], cpu.spots[i]) << "seed " << seed;
     with_pockets += !cpu.pockets.empty();
+    with_spots += !cpu.spots.empty();
   }
   EXPECT_GE(with_pockets, 5);  // the far pads' insides were there to find
+  EXPECT_EQ(with_spots, 8);    // and every ground has dark spots
 }
 
 TEST(PocketsGrid, RingsFromTheGridPocketsAreRunsRings) {

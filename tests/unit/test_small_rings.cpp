@@ -1,8 +1,9 @@
 // Far rings: the small-ring search of the ellipse finder (a fine mask of the
 // unblurred frame with its one-pixel gaps bridged, its enclosed paper
 // pockets, a ring traced around each, or found from the frame's valleys
-// when its stroke is broken), on drawn masks and images and on rendered pads
-// 14-20 px across on a grainy ground, sharp and damaged.
+// when its stroke is broken, or seeded by the dark spot of its figure), on
+// drawn masks and images and on rendered pads 14-23 px across on a grainy
+// ground, sharp and damaged.
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
 #include "vision/ring_valleys.h"
@@ -346,4 +347,88 @@ TEST(SmallRings, DamagedFarPadsAreFoundAndNothingElse) {
     EXPECT_TRUE(none.detections.empty()) << "seed " << seed << " without a pad";
   }
   EXPECT_GE(hits, 9) << "of " << frames;
+}
+
+TEST(DarkSpots, DeepestFirstAtTheirCellsCentresAndShallowOnesLeftOut) {
+  cv::Mat grid(40, 60, CV_8U, cv::Scalar(128));
+  grid.at<uint8_t>(15, 20) = 80;   // depth 8 x 48 = 384 ninths
+  grid.at<uint8_t>(30, 45) = 100;  // 224
+  grid.at<uint8_t>(10, 50) = 120;  // 64: below 90
+  const auto spots = dark_spots(grid, 8, 90);
+  ASSERT_EQ(spots.size(), 2u);
+  // A cell's centre in the frame: kSpotStep * cell + kSpotStep / 2.
+  EXPECT_EQ(spots[0], cv::Point2f(4 * 20 + 2, 4 * 15 + 2));
+  EXPECT_EQ(spots[1], cv::Point2f(4 * 45 + 2, 4 * 30 + 2));
+  const auto one = dark_spots(grid, 1, 90);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0], spots[0]);
+  EXPECT_TRUE(dark_spots(grid, 8, 400).empty());
+  EXPECT_TRUE(dark_spots(grid, 0, 90).empty());
+}
+
+TEST(DarkSpots, ASpotLeansTowardsItsDarkerSideAndATieIsOneSpot) {
+  cv::Mat grid(40, 60, CV_8U, cv::Scalar(128));
+  grid.at<uint8_t>(15, 20) = 80;
+  grid.at<uint8_t>(15, 21) = 110;  // a darker right-hand neighbour
+  auto spots = dark_spots(grid, 8, 90);
+  ASSERT_EQ(spots.size(), 1u);  // the neighbour is no peak of its own
+  EXPECT_GT(spots[0].x, 4.f * 20 + 2);
+  EXPECT_LT(spots[0].x, 4.f * 20 + 4);
+  EXPECT_EQ(spots[0].y, 4.f * 15 + 2);
+  grid.at<uint8_t>(15, 21) = 80;  // two equal cells: one spot, between them
+  spots = dark_spots(grid, 8, 90);
+  ASSERT_EQ(spots.size(), 1u);
+  EXPECT_EQ(spots[0], cv::Point2f(4 * 20.5f + 2, 4 * 15 + 2));
+}
+
+TEST(DarkSpots, NoneWithinTwoCellsOfTheEdgeOrOnAFlatGround) {
+  cv::Mat grid(40, 60, CV_8U, cv::Scalar(128));
+  EXPECT_TRUE(dark_spots(grid, 8, 1).empty());
+  grid.at<uint8_t>(1, 20) = 40;
+  grid.at<uint8_t>(20, 58) = 40;
+  EXPECT_TRUE(dark_spots(grid, 8, 90).empty());
+  grid.at<uint8_t>(1, 20) = 128;
+  grid.at<uint8_t>(2, 20) = 40;  // two cells in: a spot
+  EXPECT_EQ(dark_spots(grid, 8, 90).size(), 1u);
+  EXPECT_TRUE(dark_spots(cv::Mat(4, 4, CV_8U, cv::Scalar(0)), 8, 90).empty());
+}
+
+TEST(SmallRings, MotionBlurredFarCrossesAreFoundFromTheirDarkMiddles) {
+  // Motion blur of 6-7 px smears a 18-23 px ring's strokes across its
+  // direction into the paper: no pocket is left, and the dark spot of the
+  // cross's middle seeds the ring's search. Without the seeds
+  // (small_ring_seeds 0) most are lost; without a pad nothing is found.
+  LandingParams no_seeds;
+  no_seeds.ellipses.small_ring_seeds = 0;
+  const LandingDetector detector, without(no_seeds);
+  int with_spots = 0, without_spots = 0;
+  for (uint32_t seed = 1; seed <= 24; ++seed) {
+    media::SceneParams p;
+    p.pattern = Pattern::Cross;
+    p.diameter_px = 18.f + float(seed % 6);
+    p.center = {140.f + 15.f * float(seed), 110.f + 11.f * float(seed)};
+    p.rotation_deg = 23.f * float(seed);
+    p.tilt_deg = 10.f + 8.f * float(seed % 4);
+    p.tilt_axis_deg = 40.f * float(seed);
+    p.motion_blur_px = 6.f + 0.2f * float(seed % 5);
+    p.motion_angle_deg = 31.f * float(seed);
+    p.noise_sigma = 3.f;
+    p.distractors = 3;
+    p.background = media::Background(seed % 4);
+    p.seed = seed;
+    const media::Scene scene = media::render_scene(p);
+    const cv::Mat gray = gray_of(scene);
+    LandingResult a, b;
+    detector.run(gray, a);
+    without.run(gray, b);
+    with_spots += found(a.detections, scene.truth);
+    without_spots += found(b.detections, scene.truth);
+    EXPECT_LE(a.detections.size(), 1u) << "seed " << seed;
+    p.pattern = std::nullopt;
+    LandingResult none;
+    detector.run(gray_of(media::render_scene(p)), none);
+    EXPECT_TRUE(none.detections.empty()) << "seed " << seed << " without a pad";
+  }
+  EXPECT_GE(with_spots, 15) << "of 24";
+  EXPECT_GE(with_spots - without_spots, 8) << "found with the seeds, not without";
 }
