@@ -580,49 +580,75 @@ std::vector<cv::Point2f> dark_spots(const cv::Mat& grid, int count, int min_dept
   std::vector<cv::Point2f> spots;
   const int w = grid.cols, h = grid.rows;
   if (count <= 0 || w < 5 || h < 5) return spots;
-  // Depths (whole numbers, exact as floats) of the cells one or more from the
-  // edge, and their largest within 5 x 5 cells.
-  thread_local cv::Mat tls_depth, tls_peak;
-  cv::Mat& depth = tls_depth;
-  cv::Mat& peak = tls_peak;
-  constexpr float kNone = -1e9f;
-  depth.create(h, w, CV_32FC1);
-  depth.setTo(cv::Scalar(kNone));
+  // Depths of the cells one or more from the edge (a spot's 5 x 5 need
+  // them; the edge's own cells are never the largest: kNone), then the
+  // largest within 5 cells of each along its row, then within 5 x 5 cells.
+  // Plain loops over short ints, which the compiler vectorises.
+  constexpr int16_t kNone = std::numeric_limits<int16_t>::min();
+  thread_local std::vector<int16_t> tls_depth, tls_row_max, tls_peak;
+  std::vector<int16_t>& depth = tls_depth;
+  std::vector<int16_t>& row_max = tls_row_max;
+  std::vector<int16_t>& peak = tls_peak;
+  const size_t cells = size_t(w) * size_t(h);
+  depth.assign(cells, kNone);
+  row_max.assign(cells, kNone);
+  peak.assign(cells, kNone);
   for (int y = 1; y + 1 < h; ++y) {
     const uint8_t* a = grid.ptr<uint8_t>(y - 1);
     const uint8_t* b = grid.ptr<uint8_t>(y);
     const uint8_t* c = grid.ptr<uint8_t>(y + 1);
-    float* d = depth.ptr<float>(y);
+    int16_t* d = depth.data() + size_t(y) * size_t(w);
     for (int x = 1; x + 1 < w; ++x)
-      d[x] = float(a[x - 1] + a[x] + a[x + 1] + b[x - 1] + b[x + 1] + c[x - 1] + c[x] + c[x + 1] - 8 * b[x]);
+      d[x] = int16_t(a[x - 1] + a[x] + a[x + 1] + b[x - 1] + b[x + 1] + c[x - 1] + c[x] + c[x + 1] - 8 * b[x]);
   }
-  cv::dilate(depth, peak, cv::Mat::ones(5, 5, CV_8U));
-  // 255 where a cell is deep enough and the deepest about it: a few cells in
-  // a thousand, so the scan below rarely stops.
-  thread_local cv::Mat tls_top, tls_deep;
-  cv::Mat& top = tls_top;
-  cv::Mat& deep = tls_deep;
-  cv::compare(depth, peak, top, cv::CMP_EQ);
-  cv::compare(depth, cv::Scalar(double(min_depth9)), deep, cv::CMP_GE);
-  cv::bitwise_and(top, deep, top);
+  for (int y = 1; y + 1 < h; ++y) {
+    const int16_t* d = depth.data() + size_t(y) * size_t(w);
+    int16_t* m = row_max.data() + size_t(y) * size_t(w);
+    for (int x = 2; x + 2 < w; ++x)
+      m[x] = std::max(std::max(std::max(d[x - 2], d[x - 1]), std::max(d[x], d[x + 1])), d[x + 2]);
+  }
+  for (int y = 2; y + 2 < h; ++y) {
+    const int16_t* m0 = row_max.data() + size_t(y - 2) * size_t(w);
+    int16_t* p = peak.data() + size_t(y) * size_t(w);
+    for (int x = 2; x + 2 < w; ++x) {
+      const int16_t* m = m0 + x;
+      p[x] = std::max(std::max(std::max(m[0], m[w]), std::max(m[2 * w], m[3 * w])), m[4 * w]);
+    }
+  }
   struct Spot {
-    float depth;
+    int depth;
     int index;  // y * w + x: the scan order
   };
   thread_local std::vector<Spot> tls_found;
   std::vector<Spot>& found = tls_found;
   found.clear();
+  const int16_t* const cell = depth.data();  // no thread-local lookup a cell
+  auto at = [cell, w](int x, int y) { return cell[size_t(y) * size_t(w) + size_t(x)]; };
+  thread_local std::vector<uint8_t> tls_top;
+  std::vector<uint8_t>& top = tls_top;  // 1 where a cell is deep enough and the deepest about it
+  top.assign(size_t(w) + 8, 0);
+  const int16_t floor_depth = int16_t(std::clamp(min_depth9, -32767, 32767));
   for (int y = 2; y + 2 < h; ++y) {
-    const float* d = depth.ptr<float>(y);
-    const uint8_t* t = top.ptr<uint8_t>(y);
+    const int16_t* d = cell + size_t(y) * size_t(w);
+    const int16_t* p = peak.data() + size_t(y) * size_t(w);
+    uint8_t* t = top.data();
+    for (int x = 2; x + 2 < w; ++x) t[x] = uint8_t((d[x] >= floor_depth) & (d[x] == p[x]));
     for (int x = 2; x + 2 < w; ++x) {
+      if ((x & 7) == 0) {  // eight cells at a time where none is a spot (nearly everywhere)
+        uint64_t word;
+        std::memcpy(&word, t + x, 8);
+        if (!word) {
+          x += 7;
+          continue;
+        }
+      }
       if (!t[x]) continue;
-      const float v = d[x];
+      const int v = d[x];
       // A tie: the first in scan order is the spot.
       bool first = true;
       for (int dy = -2; dy <= 0 && first; ++dy)
         for (int dx = -2; dx <= (dy < 0 ? 2 : -1); ++dx)
-          if (depth.at<float>(y + dy, x + dx) == v) {
+          if (at(x + dx, y + dy) == v) {
             first = false;
             break;
           }
@@ -636,16 +662,15 @@ std::vector<cv::Point2f> dark_spots(const cv::Mat& grid, int count, int min_dept
   });
   found.resize(kept);
   // The vertex of the parabola through three depths, -0.5..0.5 cells from the middle one.
-  auto vertex = [](float before, float middle, float after) {
-    const float curve = before - 2.f * middle + after;  // < 0 at a strict peak
-    return curve < 0.f ? std::clamp(0.5f * (before - after) / curve, -0.5f, 0.5f) : 0.f;
+  auto vertex = [](int before, int middle, int after) {
+    const int curve = before - 2 * middle + after;  // < 0 at a strict peak
+    return curve < 0 ? std::clamp(0.5f * float(before - after) / float(curve), -0.5f, 0.5f) : 0.f;
   };
   const float half = 0.5f * float(kSpotStep);
   for (const Spot& spot : found) {
     const int x = spot.index % w, y = spot.index / w;
-    const float* d = depth.ptr<float>(y);
-    const float ox = vertex(d[x - 1], d[x], d[x + 1]);
-    const float oy = vertex(depth.at<float>(y - 1, x), d[x], depth.at<float>(y + 1, x));
+    const float ox = vertex(at(x - 1, y), spot.depth, at(x + 1, y));
+    const float oy = vertex(at(x, y - 1), spot.depth, at(x, y + 1));
     spots.emplace_back(float(kSpotStep) * (float(x) + ox) + half, float(kSpotStep) * (float(y) + oy) + half);
   }
   return spots;

@@ -32,7 +32,7 @@ struct EllipseParams {
   // also seed a search for a ring's stroke around them (ring_from_valleys,
   // held to more rays and a darker figure than a pocket's, as nothing else
   // says a ring is there). 0 = off.
-  int small_ring_seeds = 8;
+  int small_ring_seeds = 6;
 };
 
 // Paper pockets: the 4-connected regions of a mask's zeros that ink encloses
