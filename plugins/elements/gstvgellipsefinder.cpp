@@ -255,7 +255,7 @@ gst_vg_ellipse_finder_class_init (GstVgEllipseFinderClass * klass)
           "pocket is left: the deepest this many dark spots of the local mean (a "
           "far figure's middle) also seed the search for a ring's stroke around "
           "them, held to more rays and a darker figure than a pocket's. About "
-          "0.05-0.1 ms a 640x480 frame; 0 = off", 0, 64, DEFAULT_SMALL_RING_SEEDS));
+          "0.1 ms a 640x480 frame on one core; 0 = off", 0, 64, DEFAULT_SMALL_RING_SEEDS));
 
   gst_element_class_set_static_metadata (element_class, "vguide ellipse finder",
       "Filter/Analyzer/Video",
