@@ -900,13 +900,17 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   // there, so more of the rays must see its stroke (0.7, not 0.6) and its
   // figure must be darker (60 grey levels, not 20). Grain makes rings at
   // 0.6 and 20 that a figure then passes for a cross.
+  // A spot is a dark middle about 12 px across (its 3 x 3 cells): a far
+  // figure's, in a ring up to 16 px; a larger ring's figure is more than a spot.
+  constexpr float kMaxSpotRingRadius = 16.f;
   ValleyRingParams spot_valley = valley;
   spot_valley.min_ray_share = 0.7f;
   spot_valley.min_figure_contrast = 60.f;
   for (const cv::Point2f c : found.spots) {
     if (valley_known(c, 0.f)) continue;
-    const auto e = ring_from_valleys(gray, c, 3.f, valley.stroke_ratio * max_r + 1.f, spot_valley);
-    if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > max_r) continue;
+    const float spot_r = std::min(max_r, kMaxSpotRingRadius);
+    const auto e = ring_from_valleys(gray, c, 3.f, valley.stroke_ratio * spot_r + 1.f, spot_valley);
+    if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > spot_r) continue;
     if (cv::norm(e->center - c) > 0.5f * e->mean_radius() + 1.5f || valley_known(e->center, e->mean_radius())) continue;
     rings.push_back(*e);
     if (int(rings.size()) >= params_.max_ellipses) return;

@@ -22,7 +22,7 @@ struct EllipseParams {
   // it unblurred against a small local mean, finds the paper pockets enclosed
   // by ink there that are the size of a small ring's inside, and fits each
   // pocket's ring in that fine mask. 0 = off.
-  float small_ring_radius = 16.f;
+  float small_ring_radius = 24.f;
   int small_ring_block = 7;              // odd side of the fine mask's local mean
   float small_ring_noise_factor = 2.f;   // fine offset: this times the median |pixel - local mean|...
   float small_ring_min_offset = 8.f;     // ...and at least this many grey levels
