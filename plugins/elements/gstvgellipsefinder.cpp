@@ -230,11 +230,12 @@ gst_vg_ellipse_finder_class_init (GstVgEllipseFinderClass * klass)
       vgst::param_float ("small-ring-radius", "Small-ring radius",
           "Far rings up to this mean outer radius in px are also searched for in a "
           "fine mask of the unblurred frame (a ring a pixel or two wide, which the "
-          "blurred mask loses on a grainy ground), its one-pixel gaps bridged where "
-          "the frame is darkish: the paper pockets that ink encloses there, a small "
-          "ring's inside or part of it, are traced, or where blur broke the stroke "
-          "the ring is found from the frame's valleys around them. Costs about "
-          "0.6 ms a 640x480 frame on one core; 0 = off", 0.f, 64.f,
+          "blurred mask loses on a grainy ground, or a wider one whose stroke blur "
+          "or motion broke there), its one-pixel gaps bridged where the frame is "
+          "darkish: the paper pockets that ink encloses there, a ring's inside or "
+          "part of it, are traced, or where the stroke is broken the ring is found "
+          "from the frame's valleys around them. Costs about 0.6 ms a 640x480 "
+          "frame on one core; 0 = off", 0.f, 64.f,
           DEFAULT_SMALL_RING_RADIUS));
   g_object_class_install_property (gobject_class, PROP_SMALL_RING_BLOCK,
       vgst::param_int ("small-ring-block", "Small-ring block",

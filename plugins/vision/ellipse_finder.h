@@ -21,8 +21,10 @@ struct EllipseParams {
   // grows with the ground's grain). With the grey frame, run() also thresholds
   // it unblurred against a small local mean, finds the paper pockets enclosed
   // by ink there that are the size of a small ring's inside, and fits each
-  // pocket's ring in that fine mask. 0 = off.
-  float small_ring_radius = 24.f;
+  // pocket's ring in that fine mask. Up to 32 px it also finds the rings of
+  // 24-60 px pads whose stroke blur or motion blur broke in the coarse mask
+  // (their pockets cost little: a grainy ground's are small). 0 = off.
+  float small_ring_radius = 32.f;
   int small_ring_block = 7;              // odd side of the fine mask's local mean
   float small_ring_noise_factor = 2.f;   // fine offset: this times the median |pixel - local mean|...
   float small_ring_min_offset = 8.f;     // ...and at least this many grey levels
