@@ -19,9 +19,38 @@ void downscale_area(const cv::Mat& src, int factor, cv::Mat& dst) {
     return;
   }
   dst.create(h, w, CV_8U);
+  const float scale = 1.f / float(factor * factor);
+  if (factor <= 16) {
+    // A block's sum fits 16 bits (16 x 16 x 255): the column sums in short
+    // lanes, eight or sixteen a step where the compiler vectorises.
+    thread_local std::vector<uint16_t> tls_sums16;
+    std::vector<uint16_t>& sums = tls_sums16;
+    sums.resize(size_t(src.cols));
+    const int n = w * factor;
+    for (int y = 0; y < h; ++y) {
+      uint16_t* __restrict c = sums.data();
+      const uint8_t* __restrict s0 = src.ptr<uint8_t>(y * factor);
+      for (int x = 0; x < n; ++x) c[x] = s0[x];
+      for (int k = 1; k < factor; ++k) {
+        const uint8_t* __restrict s = src.ptr<uint8_t>(y * factor + k);
+        for (int x = 0; x < n; ++x) c[x] = uint16_t(c[x] + s[x]);
+      }
+      uint8_t* d = dst.ptr<uint8_t>(y);
+      if (factor == 3) {  // the frame search's at 640x480
+        for (int x = 0; x < w; ++x)
+          d[x] = cv::saturate_cast<uint8_t>(float(c[3 * x] + c[3 * x + 1] + c[3 * x + 2]) * scale);
+        continue;
+      }
+      for (int x = 0; x < w; ++x) {
+        int sum = 0;
+        for (int k = 0; k < factor; ++k) sum += c[x * factor + k];
+        d[x] = factor == 2 ? uint8_t((sum + 2) >> 2) : cv::saturate_cast<uint8_t>(float(sum) * scale);
+      }
+    }
+    return;
+  }
   thread_local std::vector<int> sums;
   sums.assign(size_t(src.cols), 0);
-  const float scale = 1.f / float(factor * factor);
   for (int y = 0; y < h; ++y) {
     std::fill(sums.begin(), sums.end(), 0);
     for (int k = 0; k < factor; ++k) {
