@@ -33,6 +33,7 @@ enum {
   PROP_MIN_CORRELATION,
   PROP_MIN_RELATIVE_CORRELATION,
   PROP_MIN_CORRELATION_MARGIN,
+  PROP_MARGIN_MIN_CONTRAST,
 };
 
 G_DEFINE_TYPE_WITH_CODE (GstVgPatternMatcher, gst_vg_pattern_matcher, GST_TYPE_VG_ANALYZER,
@@ -92,6 +93,9 @@ gst_vg_pattern_matcher_set_property (GObject * object, guint prop_id,
     case PROP_MIN_CORRELATION_MARGIN:
       self->settings.min_correlation_margin = g_value_get_float (value);
       break;
+    case PROP_MARGIN_MIN_CONTRAST:
+      self->settings.margin_min_contrast = g_value_get_float (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -133,6 +137,9 @@ gst_vg_pattern_matcher_get_property (GObject * object, guint prop_id, GValue * v
       break;
     case PROP_MIN_CORRELATION_MARGIN:
       g_value_set_float (value, self->settings.min_correlation_margin);
+      break;
+    case PROP_MARGIN_MIN_CONTRAST:
+      g_value_set_float (value, self->settings.margin_min_contrast);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -275,6 +282,12 @@ gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
       vgst::param_float ("min-correlation-margin", "Minimum correlation margin",
           "How much better than the other figure a far ring's figure must correlate to "
           "be accepted under min-correlation", 0.f, 2.f, kDefaults.min_correlation_margin));
+  g_object_class_install_property (gobject_class, PROP_MARGIN_MIN_CONTRAST,
+      vgst::param_float ("margin-min-contrast", "Margin minimum contrast",
+          "A far figure accepted by its margin must be there: the disc's middle this "
+          "many grey levels darker than the paper inside the ring (an empty ring on a "
+          "textured ground can correlate by a margin); 0 = off", 0.f, 255.f,
+          kDefaults.margin_min_contrast));
   gst_element_class_set_static_metadata (element_class, "vguide pattern matcher",
       "Filter/Analyzer/Video",
       "Landing stage 5: finds the cross and triangles patterns and their heading",

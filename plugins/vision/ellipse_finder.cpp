@@ -897,14 +897,14 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
     if (int(rings.size()) >= params_.max_ellipses) return;
   }
   // Dark spots without a pocket: nothing but the valleys says a ring is
-  // there, so more of the rays must see its stroke (0.7, not 0.6) and its
+  // there, so more of the rays must see its stroke (0.65, not 0.6) and its
   // figure must be darker (60 grey levels, not 20). Grain makes rings at
   // 0.6 and 20 that a figure then passes for a cross.
   // A spot is a dark middle about 12 px across (its 3 x 3 cells): a far
   // figure's, in a ring up to 16 px; a larger ring's figure is more than a spot.
   constexpr float kMaxSpotRingRadius = 16.f;
   ValleyRingParams spot_valley = valley;
-  spot_valley.min_ray_share = 0.7f;
+  spot_valley.min_ray_share = 0.65f;
   spot_valley.min_figure_contrast = 60.f;
   for (const cv::Point2f c : found.spots) {
     if (valley_known(c, 0.f)) continue;

@@ -2,6 +2,7 @@
 
 #include "figure_template.h"
 #include "geometry.h"
+#include "ring_valleys.h"
 
 #include <algorithm>
 #include <cmath>
@@ -516,6 +517,8 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
         // The other figure's best, for the margin.
         const auto other = compare(ellipses[e], m->pattern == Pattern::Triangles, m->pattern == Pattern::Cross);
         accepted = other && m->correlation - other->correlation >= params_.min_correlation_margin;
+        if (accepted && params_.margin_min_contrast > 0.f)
+          accepted = figure_contrast(gray, ellipses[e]) >= params_.margin_min_contrast;
       }
       if (accepted) {
         Detection d;

@@ -24,6 +24,11 @@ struct MatchParams {
   // lower both figures' scores, the right one stays far ahead (0 = off).
   float min_relative_correlation = 0.4f;
   float min_correlation_margin = 0.3f;
+  // ...and, accepted so, the figure must be there: the disc's middle this
+  // many grey levels darker than the paper inside the ring
+  // (figure_contrast). An empty ring on a textured ground can correlate with
+  // one figure by a margin over the other, its grain for a figure (0 = off).
+  float margin_min_contrast = 15.f;
 };
 
 class PatternMatcher {

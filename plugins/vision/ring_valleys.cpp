@@ -146,6 +146,8 @@ std::optional<cv::RotatedRect> valley_pass(const cv::Mat& gray, cv::Point2f c, f
   return e;
 }
 
+}  // namespace
+
 // The figure's contrast inside a ring: the mean of the darkest 4 of 17
 // samples of the disc's middle (the centre, and 16 at 0.2 outer radii) below
 // the mean of the brightest 8 of 16 at 0.37 (the paper inside the ring); 0
@@ -179,7 +181,6 @@ float figure_contrast(const cv::Mat& gray, const Ellipse& ring) {
   return inside ? light / 8.f - dark / 4.f : 0.f;
 }
 
-}  // namespace
 
 std::optional<Ellipse> ring_from_valleys(const cv::Mat& gray, cv::Point2f seed, float min_r, float max_r,
                                          const ValleyRingParams& params) {

@@ -35,6 +35,12 @@ struct ValleyRingParams {
 // of it. Nothing when
 // fewer than min_ray_share of the rays see the stroke, a ray leaves the
 // frame, or the ring is empty (min_figure_contrast).
+// The figure's contrast inside a ring: the mean of the darkest 4 of 17
+// samples of the disc's middle (the centre, and 16 at 0.2 outer radii) below
+// the mean of the brightest 8 of 16 at 0.37 (the paper between a figure and
+// its ring); 0 when a sample falls off the frame. An empty ring's is near 0.
+float figure_contrast(const cv::Mat& gray, const Ellipse& ring);
+
 std::optional<Ellipse> ring_from_valleys(const cv::Mat& gray, cv::Point2f seed, float min_r, float max_r,
                                          const ValleyRingParams& params = {});
 

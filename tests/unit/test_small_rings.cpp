@@ -432,3 +432,25 @@ TEST(SmallRings, MotionBlurredFarCrossesAreFoundFromTheirDarkMiddles) {
   EXPECT_GE(with_spots, 15) << "of 24";
   EXPECT_GE(with_spots - without_spots, 8) << "found with the seeds, not without";
 }
+
+TEST(SmallRings, AnEmptyFarRingOnTexturedGroundIsNoPatternByMargin) {
+  // Frame 951 of the benchmark's fourth set: a distractor ring 12 px across,
+  // empty, on a dark grainy ground. Its grain correlates with the triangles
+  // at 0.46 and with the cross at 0.11: by the margin rule alone, a false
+  // pad. Its middle is no darker than its inside (margin_min_contrast).
+  const auto set = media::make_benchmark_set(4, 1000, {640, 480});
+  const media::Scene scene = media::render_scene(set[951]);
+  const cv::Mat gray = gray_of(scene);
+  const cv::Point2f ring(99.5f, 224.2f);
+  auto near_ring = [&](const std::vector<Detection>& found) {
+    return std::count_if(found.begin(), found.end(), [&](const Detection& d) { return cv::norm(d.center - ring) < 3.0; });
+  };
+  LandingParams off;
+  off.match.margin_min_contrast = 0.f;
+  LandingResult with, without;
+  LandingDetector().run(gray, with);
+  LandingDetector(off).run(gray, without);
+  EXPECT_EQ(near_ring(without.detections), 1) << "the margin rule alone takes the empty ring";
+  EXPECT_EQ(near_ring(with.detections), 0);
+  EXPECT_TRUE(found(with.detections, scene.truth)) << "the real pad in the frame is still found";
+}
