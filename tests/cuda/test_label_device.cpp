@@ -4,6 +4,7 @@
 // CUDA device.
 #include "cuda_binarize.h"
 #include "kernels/label_kernels.cuh"
+#include "label_grid.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -41,15 +42,7 @@ TEST(CudaLabel, KernelsGiveTheHostFunctionsLabelsAndMoments) {
     cudaMemcpy(moments.data(), d_moments, 6L * n * sizeof(double), cudaMemcpyDeviceToHost);
 
     // The host functions in scan order.
-    std::vector<int> host(n);
-    for (int i = 0; i < n; ++i) host[size_t(i)] = ops::label_init(mask.data, i, ink);
-    auto exchange_min = [](int* p, int v) {
-      const int old = *p;
-      if (v < old) *p = v;
-      return old;
-    };
-    for (int i = 0; i < n; ++i) ops::label_merge_at(host.data(), mask.data, w, h, i % w, i / w, ink, exchange_min);
-    for (int i = 0; i < n; ++i) host[size_t(i)] = ops::label_flatten_at(host.data(), i);
+    const std::vector<int> host = vg::test::grid_labels(mask, ink, vg::test::thread_order(n, 0));
     EXPECT_EQ(labels, host) << (ink ? "ink" : "background");
     double area = 0;
     for (int i = 0; i < n; ++i) area += moments[6L * i];

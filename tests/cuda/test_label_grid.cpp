@@ -3,6 +3,7 @@
 // run them), against OpenCV's connected components and vg::EllipseFinder.
 // Needs no GPU.
 #include "kernels/label_ops.h"
+#include "label_grid.h"
 
 #include "vision/binarize.h"
 #include "vision/ellipse_finder.h"
@@ -20,24 +21,9 @@ namespace ops = vg::cuda_ops;
 
 namespace {
 
-int host_exchange_min(int* p, int v) {
-  const int old = *p;
-  if (v < old) *p = v;
-  return old;
-}
-
 // The three labelling kernels, one call a thread, threads in a random order.
 std::vector<int> grid_labels(const cv::Mat& mask, bool ink, uint32_t seed) {
-  const int w = mask.cols, h = mask.rows, n = w * h;
-  std::vector<int> labels(n);
-  for (int i = 0; i < n; ++i) labels[i] = ops::label_init(mask.data, i, ink);
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::shuffle(order.begin(), order.end(), std::mt19937(seed));
-  for (int i : order) ops::label_merge_at(labels.data(), mask.data, w, h, i % w, i / w, ink, host_exchange_min);
-  std::vector<int> flat(n);
-  for (int i : order) flat[i] = ops::label_flatten_at(labels.data(), i);
-  return flat;
+  return vg::test::grid_labels(mask, ink, vg::test::thread_order(mask.cols * mask.rows, seed));
 }
 
 // A textured mask with rings, blobs and speckle.

@@ -3,6 +3,7 @@
 // vg::EllipseFinder::small_ring_pockets: the same offset, the same pockets
 // in the same order and the same dark spots, then the same rings from them.
 #include "kernels/label_ops.h"
+#include "label_grid.h"
 #include "kernels/pocket_ops.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
@@ -17,12 +18,6 @@
 namespace ops = vg::cuda_ops;
 
 namespace {
-
-int host_exchange_min(int* p, int v) {
-  const int old = *p;
-  if (v < old) *p = v;
-  return old;
-}
 
 vg::SmallRingPockets grid_pockets(const vg::EllipseFinder& finder, const cv::Mat& gray) {
   vg::SmallRingPockets out;
@@ -43,10 +38,7 @@ vg::SmallRingPockets grid_pockets(const vg::EllipseFinder& finder, const cv::Mat
   cv::Mat dark(h, w, CV_8U);
   for (int i = 0; i < n; ++i)
     dark.data[i] = ops::fine_bridged_at(gray.data, mean.data, w, h, i % w, i / w, out.offset);
-  std::vector<int> labels(static_cast<size_t>(n)), flat(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) labels[size_t(i)] = ops::label_init(dark.data, i, false);
-  for (int i = 0; i < n; ++i) ops::label_merge_at(labels.data(), dark.data, w, h, i % w, i / w, false, host_exchange_min);
-  for (int i = 0; i < n; ++i) flat[size_t(i)] = ops::label_flatten_at(labels.data(), i);
+  const std::vector<int> flat = vg::test::grid_labels(dark, false, vg::test::thread_order(n, 0));
   std::vector<ops::PocketBox> boxes(static_cast<size_t>(n), ops::empty_pocket_box());
   for (int i = 0; i < n; ++i) {
     const int r = flat[size_t(i)];

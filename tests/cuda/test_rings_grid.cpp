@@ -5,6 +5,7 @@
 // rendered pads, nothing on solid or ragged shapes, and the same detections
 // when the rest of the chain takes these rings. Needs no GPU.
 #include "kernels/label_ops.h"
+#include "label_grid.h"
 #include "kernels/ring_ops.h"
 #include "ring_chain.h"
 #include "ring_plan.h"
@@ -23,32 +24,12 @@ namespace ops = vg::cuda_ops;
 
 namespace {
 
-int host_exchange_min(int* p, int v) {
-  const int old = *p;
-  if (v < old) *p = v;
-  return old;
-}
-
-std::vector<int> shuffled(int n, uint32_t seed) {
-  std::vector<int> order(static_cast<size_t>(n));
-  std::iota(order.begin(), order.end(), 0);
-  std::shuffle(order.begin(), order.end(), std::mt19937(seed));
-  return order;
-}
-
-std::vector<int> grid_labels(const cv::Mat& mask, bool ink, const std::vector<int>& order) {
-  const int w = mask.cols, h = mask.rows, n = w * h;
-  std::vector<int> labels(static_cast<size_t>(n)), flat(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) labels[size_t(i)] = ops::label_init(mask.data, i, ink);
-  for (int i : order) ops::label_merge_at(labels.data(), mask.data, w, h, i % w, i / w, ink, host_exchange_min);
-  for (int i : order) flat[size_t(i)] = ops::label_flatten_at(labels.data(), i);
-  return flat;
-}
+using vg::test::grid_labels;
 
 // Every kernel's per-thread function over the grid, in the kernels' order.
 std::vector<vg::Ellipse> grid_rings(const cv::Mat& mask, const vg::EllipseParams& p, uint32_t seed = 1) {
   const int w = mask.cols, h = mask.rows, n = w * h;
-  const std::vector<int> order = shuffled(n, seed);
+  const std::vector<int> order = vg::test::thread_order(n, seed);
   const std::vector<int> ink = grid_labels(mask, true, order), paper = grid_labels(mask, false, order);
   const uint8_t* m = mask.data;
   std::vector<int> touches(static_cast<size_t>(n), 0);
