@@ -24,6 +24,7 @@ static constexpr vg::SegmentParams kDefaults{};
 #define DEFAULT_NORMALIZED_RADIUS kDefaults.normalized_radius
 #define DEFAULT_FRAME_MAX_SIDE kDefaults.frame_max_side
 #define DEFAULT_FRAME_MAX_SEGMENTS kDefaults.frame_max_segments
+#define DEFAULT_FRAME_MIN_EXTENT kDefaults.frame_min_extent
 
 enum {
   PROP_0,
@@ -37,6 +38,7 @@ enum {
   PROP_NORMALIZED_RADIUS,
   PROP_FRAME_MAX_SIDE,
   PROP_FRAME_MAX_SEGMENTS,
+  PROP_FRAME_MIN_EXTENT,
   PROP_FRAME_MIN_EDGE,
   PROP_OUTLINE_SEGMENTS,
   PROP_HOUGH_ANGLE_STEP,
@@ -114,6 +116,9 @@ gst_vg_segment_finder_set_property (GObject * object, guint prop_id,
       break;
     case PROP_FRAME_MAX_SEGMENTS:
       self->settings.frame_max_segments = g_value_get_int (value);
+      break;
+    case PROP_FRAME_MIN_EXTENT:
+      self->settings.frame_min_extent = g_value_get_float (value);
       break;
     case PROP_FRAME_MIN_EDGE:
       self->settings.frame_min_edge = g_value_get_int (value);
@@ -199,6 +204,9 @@ gst_vg_segment_finder_get_property (GObject * object, guint prop_id, GValue * va
       break;
     case PROP_FRAME_MAX_SEGMENTS:
       g_value_set_int (value, self->settings.frame_max_segments);
+      break;
+    case PROP_FRAME_MIN_EXTENT:
+      g_value_set_float (value, self->settings.frame_min_extent);
       break;
     case PROP_FRAME_MIN_EDGE:
       g_value_set_int (value, self->settings.frame_min_edge);
@@ -302,7 +310,12 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         if (!matcher.run (joined.lines, joined.intersections, upstream.ellipses, gray).empty ())
           break;
       }
-      segments = vg::find_segments (finder, joiner, matcher, gray, upstream.ellipses, frame_search);
+      /* The mask says whether the frame fallback is worth its time
+       * (frame-min-extent); without one the frame is searched. */
+      vgst::MaskView mask;
+      const bool have_mask = params.frame_min_extent > 0.f && mask.load (meta, size);
+      segments = vg::find_segments (finder, joiner, matcher, gray,
+          have_mask ? mask.mat () : cv::Mat (), upstream.ellipses, frame_search);
       break;
     }
   }
@@ -370,6 +383,12 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
       vgst::param_int ("frame-max-segments", "Frame maximum segments",
           "The whole-frame search keeps this many of its longest segments "
           "(bounds the work on textured ground)", 4, 4096, DEFAULT_FRAME_MAX_SEGMENTS));
+  g_object_class_install_property (gobject_class, PROP_FRAME_MIN_EXTENT,
+      vgst::param_float ("frame-min-extent", "Frame minimum extent",
+          "With scope=ellipses-then-frame, the whole frame is searched only when "
+          "an ink region of vgbinarize's mask spans at least this fraction of the "
+          "frame's smaller side, as a pattern larger than the frame does (0 = "
+          "always)", 0.f, 1.f, DEFAULT_FRAME_MIN_EXTENT));
 
   g_object_class_install_property (gobject_class, PROP_FRAME_MIN_EDGE,
       vgst::param_int ("frame-min-edge", "Frame minimum edge",

@@ -3,7 +3,7 @@
 namespace vg {
 
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
-                                   const PatternMatcher& matcher, const cv::Mat& gray,
+                                   const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
                                    const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search) {
   const SegmentScope scope = finder.params().scope;
   auto in_frame = [&] { return frame_search ? frame_search(gray) : finder.in_frame(gray); };
@@ -14,6 +14,7 @@ std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner
     const JoinResult joined = joiner.run(segments, ellipses, gray);
     if (!matcher.run(joined.lines, joined.intersections, ellipses, gray).empty()) return segments;
   }
+  if (!finder.frame_search_wanted(mask)) return segments;
   std::vector<Segment> frame = in_frame();
   segments.insert(segments.end(), frame.begin(), frame.end());
   return segments;
@@ -43,7 +44,9 @@ void LandingDetector::run(const cv::Mat& gray, LandingResult& out) const {
   out.detections = matcher_.run(out.joined.lines, out.joined.intersections, out.ellipses, gray);
   // The frame fallback (find_segments' rule); the rings' own join and match
   // above are its decision, so they are not run twice.
-  if (scope != SegmentScope::EllipsesThenFrame || !out.detections.empty()) return;
+  if (scope != SegmentScope::EllipsesThenFrame || !out.detections.empty() ||
+      !segments_.frame_search_wanted(out.binary.mask))
+    return;
   const std::vector<Segment> frame = segments_.in_frame(gray);
   out.segments.insert(out.segments.end(), frame.begin(), frame.end());
   out.joined = joiner_.run(out.segments, out.ellipses, gray);

@@ -14,11 +14,13 @@ namespace vg {
 
 // Segments for the finder's scope. With EllipsesThenFrame the whole frame is
 // searched too when there is no ellipse, or when the ellipses' segments match
-// no pattern (that needs the joiner and the matcher, which are cheap).
+// no pattern (that needs the joiner and the matcher, which are cheap), and
+// the binary mask holds an ink region as large as a close-range figure's
+// (SegmentFinder::frame_search_wanted; an empty mask: always).
 // `frame_search`, when given, stands in for finder.in_frame (another device's edges).
 using FrameSearch = std::function<std::vector<Segment>(const cv::Mat& gray)>;
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
-                                   const PatternMatcher& matcher, const cv::Mat& gray,
+                                   const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
                                    const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search = {});
 
 struct LandingParams {

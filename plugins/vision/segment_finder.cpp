@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <vector>
 
 namespace vg {
 namespace {
@@ -229,6 +231,106 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
     }
   }
   return segments;
+}
+
+int ink_extent(const cv::Mat& mask, int enough) {
+  CV_Assert(mask.type() == CV_8UC1);
+  constexpr int kCell = 4;
+  const int w = mask.cols, h = mask.rows;
+  const int cw = (w + kCell - 1) / kCell, ch = (h + kCell - 1) / kCell;
+  // Kept between calls, as the stages keep theirs.
+  thread_local std::vector<uint64_t> tls_row;
+  thread_local std::vector<uint8_t> tls_cells;
+  std::vector<uint64_t>& row = tls_row;      // the OR of a cell row's pixel rows, 8 bytes a word
+  std::vector<uint8_t>& cells = tls_cells;   // one cell row, 1 = ink
+  const size_t words = size_t((cw * kCell + 7) / 8);
+  row.resize(words);
+  cells.resize(size_t(cw));
+  struct Region {
+    int parent, x0, y0, x1, y1;  // cells, inclusive
+  };
+  struct Run {
+    int x0, x1, id;  // cells [x0, x1)
+  };
+  thread_local std::vector<Region> tls_regions;
+  thread_local std::vector<Run> tls_runs;
+  std::vector<Region>& regions = tls_regions;
+  std::vector<Run>& runs = tls_runs;
+  regions.clear();
+  const size_t max_runs = size_t(cw / 2 + 1);
+  runs.resize(2 * max_runs);
+  Run* prev = runs.data();
+  Run* cur = runs.data() + max_runs;
+  size_t n_prev = 0;
+  auto root = [&](int i) {
+    while (regions[size_t(i)].parent != i) {
+      regions[size_t(i)].parent = regions[size_t(regions[size_t(i)].parent)].parent;
+      i = regions[size_t(i)].parent;
+    }
+    return i;
+  };
+  // A region's extent in px: its cells' span, cut at the frame's edge.
+  auto extent = [&](const Region& r) {
+    return std::max(std::min(w, (r.x1 + 1) * kCell) - r.x0 * kCell, std::min(h, (r.y1 + 1) * kCell) - r.y0 * kCell);
+  };
+  int best = 0;
+  for (int cy = 0; cy < ch; ++cy) {
+    std::fill(row.begin(), row.end(), 0ull);
+    for (int y = cy * kCell; y < std::min(h, (cy + 1) * kCell); ++y) {
+      const uint8_t* m = mask.ptr<uint8_t>(y);
+      int x = 0;
+      for (; x + 8 <= w; x += 8) {
+        uint64_t v;
+        std::memcpy(&v, m + x, 8);
+        row[size_t(x / 8)] |= v;
+      }
+      for (; x < w; ++x) row[size_t(x / 8)] |= uint64_t(m[x]) << (8 * (x % 8));
+    }
+    for (int cx = 0; cx < cw; ++cx) {
+      uint32_t v;
+      std::memcpy(&v, reinterpret_cast<const uint8_t*>(row.data()) + size_t(cx * kCell), 4);
+      cells[size_t(cx)] = v != 0;
+    }
+    size_t n_cur = 0, q = 0;
+    for (int cx = 0; cx < cw;) {
+      if (!cells[size_t(cx)]) {
+        ++cx;
+        continue;
+      }
+      const int x0 = cx;
+      while (cx < cw && cells[size_t(cx)]) ++cx;
+      const int x1 = cx;
+      const int id = int(regions.size());
+      regions.push_back({id, x0, cy, x1 - 1, cy});
+      // The runs above that touch this one, diagonally included (8-connected).
+      while (q < n_prev && prev[q].x1 < x0) ++q;
+      int r = id;
+      for (size_t k = q; k < n_prev && prev[k].x0 <= x1; ++k) {
+        const int a = root(prev[k].id), b = root(r);
+        if (a == b) continue;
+        Region& ra = regions[size_t(a)];
+        const Region& rb = regions[size_t(b)];
+        ra.x0 = std::min(ra.x0, rb.x0);
+        ra.y0 = std::min(ra.y0, rb.y0);
+        ra.x1 = std::max(ra.x1, rb.x1);
+        ra.y1 = std::max(ra.y1, rb.y1);
+        regions[size_t(b)].parent = a;
+        r = a;
+      }
+      best = std::max(best, extent(regions[size_t(root(r))]));
+      if (best >= enough) return best;
+      cur[n_cur++] = {x0, x1, id};
+    }
+    std::swap(prev, cur);
+    n_prev = n_cur;
+  }
+  return best;
+}
+
+bool SegmentFinder::frame_search_wanted(const cv::Mat& mask) const {
+  if (params_.frame_min_extent <= 0.f || mask.empty()) return true;
+  const int need = int(std::ceil(params_.frame_min_extent * float(std::min(mask.cols, mask.rows))));
+  return ink_extent(mask, need) >= need;
 }
 
 int SegmentFinder::frame_factor(cv::Size frame) const {

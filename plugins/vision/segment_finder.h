@@ -5,6 +5,7 @@
 
 #include "types.h"
 
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -33,6 +34,11 @@ struct SegmentParams {
   int frame_min_edge = 150;      // frame fallback: Canny's high threshold at least this (ink-on-paper edges)
   int frame_max_segments = 48;   // the frame fallback keeps its longest segments
   int frame_max_side = 240;      // px, the frame fallback works on the frame scaled to this
+  // The frame fallback runs only when an ink region of the binary mask spans
+  // at least this fraction of the frame's shorter side (ink_extent): a
+  // pattern larger than the frame always does, a textured ground with small
+  // distractors rarely. 0 = always.
+  float frame_min_extent = 0.5f;
 };
 
 // A region of interest: a polygon in fractions of the frame's width and height
@@ -50,6 +56,13 @@ RegionPolygon road_trapezoid(cv::Point2f vanishing_point, float bottom_width, fl
 // and `error` says what is wrong.
 std::optional<RegionPolygon> parse_region(const std::string& text, std::string& error);
 
+// The longest side of the bounding box of any 8-connected ink region of
+// `mask` (non-zero = ink), in px, measured on the mask pooled into 4 x 4
+// cells (a cell is ink when any of its pixels is): at least the exact
+// extent, at most 6 px more where regions stay apart in the cells. Counting
+// stops once a region reaches `enough`.
+int ink_extent(const cv::Mat& mask, int enough = std::numeric_limits<int>::max());
+
 class SegmentFinder {
  public:
   explicit SegmentFinder(SegmentParams params = {}, RegionPolygon region = {})
@@ -63,6 +76,9 @@ class SegmentFinder {
   // Segments over the whole frame, tagged kFrameRegion: frame_edges, then
   // segments_from_edges.
   std::vector<Segment> in_frame(const cv::Mat& gray) const;
+  // Whether the frame fallback is worth running on a frame with this binary
+  // mask (frame_min_extent); true without a mask.
+  bool frame_search_wanted(const cv::Mat& mask) const;
 
   // The frame search's per-pixel work, which another device may do instead:
   // the frame scaled down by a whole factor (to frame_max_side), a 5x5

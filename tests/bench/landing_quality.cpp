@@ -4,6 +4,7 @@
 //   build/tests/bench/bench-landing-quality [--count 600] [--seed 1] [--width 640 --height 480]
 //                                           [--method otsu|otsu3|adaptive|fixed] [--adaptive-c C] [--noise-factor F]
 //                                           [--angle-step DEG] [--no-thicken] [--rn PX] [--blur K] [--block B] [--failures DIR]
+//                                           [--scope ellipses|frame|ellipses-then-frame] [--frame-min-extent F]
 //
 // Prints recall by diameter and by tilt, false positives per frame, centre and
 // heading error (median and p95). A detection is correct when it names the right
@@ -164,6 +165,13 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--min-relative-correlation")) params.match.min_relative_correlation = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--min-correlation-margin")) params.match.min_correlation_margin = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--frame-max-side")) params.segments.frame_max_side = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--frame-min-extent")) params.segments.frame_min_extent = float(std::atof(next()));
+    else if (!std::strcmp(argv[i], "--scope")) {
+      const std::string m = next();
+      params.segments.scope = m == "ellipses" ? vg::SegmentScope::Ellipses
+                              : m == "frame"  ? vg::SegmentScope::Frame
+                                              : vg::SegmentScope::EllipsesThenFrame;
+    }
     else if (!std::strcmp(argv[i], "--method")) {
       const std::string m = next();
       params.binarize.method = m == "adaptive" ? vg::ThresholdMethod::Adaptive

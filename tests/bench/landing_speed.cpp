@@ -99,7 +99,7 @@ Row measure(const cv::Mat& gray, int reps) {
     ours[Binarize].push_back(time_us([&] { binarizer.run(gray, binary); }));
     ours[Ellipses].push_back(time_us([&] { (void)ellipse_finder.run(chain.binary.mask, gray); }));
     ours[Segments].push_back(
-        time_us([&] { (void)vg::find_segments(segment_finder, joiner, matcher, gray, chain.ellipses); }));
+        time_us([&] { (void)vg::find_segments(segment_finder, joiner, matcher, gray, chain.binary.mask, chain.ellipses); }));
     ours[Join].push_back(time_us([&] { (void)joiner.run(chain.segments, chain.ellipses, gray); }));
     ours[Match].push_back(time_us([&] {
       (void)matcher.run(chain.joined.lines, chain.joined.intersections, chain.ellipses, gray);

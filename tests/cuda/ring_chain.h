@@ -31,7 +31,8 @@ inline std::vector<vg::Detection> detections_on(const cv::Mat& gray, const std::
   const vg::SegmentFinder segments;
   const vg::LineJoiner joiner;
   const vg::PatternMatcher matcher;
-  const auto s = vg::find_segments(segments, joiner, matcher, gray, rings);
+  // No mask: the frame fallback whenever the rings match nothing, whatever the ink.
+  const auto s = vg::find_segments(segments, joiner, matcher, gray, cv::Mat(), rings);
   const vg::JoinResult j = joiner.run(s, rings, gray);
   return matcher.run(j.lines, j.intersections, rings, gray);
 }

@@ -9,6 +9,8 @@
 #include "vision/pattern_matcher.h"
 #include "vision/segment_finder.h"
 
+#include <opencv2/imgproc.hpp>
+
 #include <cmath>
 
 using namespace vgtest;
@@ -119,6 +121,26 @@ TEST(SegmentFinder, WithFrameScopeNeedsNoRingAndTagsSegmentsWithTheFrame) {
   ASSERT_GT(vg_analysis_meta_n_segments(meta), 0u);
   for (guint i = 0; i < vg_analysis_meta_n_segments(meta); ++i)
     EXPECT_EQ(vg_analysis_meta_get_segment(meta, i)->parent, VG_ID_NONE);
+}
+
+TEST(SegmentFinder, SearchesTheFrameOnlyWhenTheMaskHasARegionAsLargeAsACloseFigure) {
+  // No ring, a plus sign a third of the frame's height: the frame fallback
+  // finds its sides when told to search always (frame-min-extent=0), and is
+  // not run by default (the largest ink region is under half the height).
+  cv::Mat frame(240, 320, CV_8UC1, cv::Scalar(235));
+  cv::rectangle(frame, cv::Rect(120, 113, 80, 14), cv::Scalar(20), cv::FILLED);
+  cv::rectangle(frame, cv::Rect(153, 80, 14, 80), cv::Scalar(20), cv::FILLED);
+  auto segments_with = [&](const char* line) {
+    auto h = harness(line);
+    BufferPtr out = run_one(h.get(), frame, GST_VIDEO_FORMAT_GRAY8);
+    EXPECT_NE(meta_of(out), nullptr);
+    return meta_of(out) ? vg_analysis_meta_n_segments(meta_of(out)) : 0u;
+  };
+  EXPECT_GT(segments_with("vgbinarize ! vgellipsefinder ! vgsegmentfinder frame-min-extent=0"), 0u);
+  EXPECT_EQ(segments_with("vgbinarize ! vgellipsefinder ! vgsegmentfinder"), 0u);
+  // A plus sign across the frame is searched by default.
+  cv::rectangle(frame, cv::Rect(20, 100, 280, 30), cv::Scalar(20), cv::FILLED);
+  EXPECT_GT(segments_with("vgbinarize ! vgellipsefinder ! vgsegmentfinder"), 0u);
 }
 
 TEST(SegmentFinder, SegmentsKnowTheRingTheyWereFoundIn) {

@@ -411,6 +411,76 @@ TEST(SegmentFinder, FrameScopeTagsTheFrameRegion) {
   for (const Segment& s : segments) EXPECT_EQ(s.region, kFrameRegion);
 }
 
+// The exact extent: the largest bounding-box side of the 8-connected ink regions.
+int exact_extent(const cv::Mat& mask) {
+  std::vector<std::vector<cv::Point>> outlines;
+  cv::findContours(mask.clone(), outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  int best = 0;
+  for (const auto& o : outlines) {
+    const cv::Rect box = cv::boundingRect(o);
+    best = std::max({best, box.width, box.height});
+  }
+  return best;
+}
+
+TEST(InkExtent, IsTheLargestRegionsSideWithinTheCellsPixels) {
+  cv::Mat mask = cv::Mat::zeros(241, 322, CV_8UC1);  // sizes not a multiple of the 4 px cells
+  EXPECT_EQ(ink_extent(mask), 0);
+  // A thin diagonal bar 150 px across, and specks more than a cell apart.
+  cv::line(mask, {30, 200}, {180, 80}, cv::Scalar(255), 1);
+  for (int k = 0; k < 8; ++k) cv::circle(mask, {220 + 12 * k, 30 + 9 * k}, 2, cv::Scalar(255), cv::FILLED);
+  const int exact = exact_extent(mask);
+  ASSERT_EQ(exact, 151);
+  EXPECT_GE(ink_extent(mask), exact);
+  EXPECT_LE(ink_extent(mask), exact + 6);
+  // Ink in the last, partial cells counts to the frame's edge, not past it.
+  cv::line(mask, {0, 240}, {321, 240}, cv::Scalar(255), 1);
+  EXPECT_EQ(ink_extent(mask), 322);
+  // Counting stops at `enough`: a region that reaches it is enough.
+  EXPECT_GE(ink_extent(mask, 100), 100);
+  // Random blobs: never under the exact extent.
+  cv::RNG rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    cv::Mat blobs = cv::Mat::zeros(120 + trial, 160 + 3 * trial, CV_8UC1);
+    for (int k = 0; k < 40; ++k)
+      cv::ellipse(blobs, {rng.uniform(0, blobs.cols), rng.uniform(0, blobs.rows)},
+                  {rng.uniform(1, 12), rng.uniform(1, 5)}, rng.uniform(0., 180.), 0, 360, cv::Scalar(255), cv::FILLED);
+    EXPECT_GE(ink_extent(blobs), exact_extent(blobs)) << "trial " << trial;
+  }
+}
+
+TEST(SegmentFinder, TheFrameFallbackWaitsForInkAsLargeAsACloseRangeFigure) {
+  // Ground and distractors, no pad: every ink region is small, so the frame
+  // is not searched; told to search always, it finds the distractors' sides.
+  SceneParams empty;
+  empty.pattern = std::nullopt;
+  empty.distractors = 8;
+  empty.noise_sigma = 3;
+  empty.seed = 4;
+  const cv::Mat gray = gray_of(empty);
+  LandingResult gated, always;
+  LandingDetector().run(gray, gated);
+  LandingParams search_always;
+  search_always.segments.frame_min_extent = 0.f;
+  LandingDetector(search_always).run(gray, always);
+  auto from_frame = [](const LandingResult& r) {
+    return std::count_if(r.segments.begin(), r.segments.end(), [](const Segment& s) { return s.region == kFrameRegion; });
+  };
+  EXPECT_LT(ink_extent(gated.binary.mask), 240);
+  EXPECT_EQ(from_frame(gated), 0);
+  EXPECT_GT(from_frame(always), 0);
+  EXPECT_TRUE(gated.detections.empty());
+  EXPECT_TRUE(always.detections.empty());
+  // A cross larger than the frame: its ink spans the frame, and it is found.
+  const cv::Mat close = gray_of(clean_scene(Pattern::Cross, 1.3f * 480, 15));
+  LandingResult near;
+  LandingDetector().run(close, near);
+  EXPECT_GE(ink_extent(near.binary.mask), 240);
+  EXPECT_EQ(near.detections.size(), 1u);
+  EXPECT_TRUE(SegmentFinder().frame_search_wanted(near.binary.mask));
+  EXPECT_TRUE(SegmentFinder().frame_search_wanted(cv::Mat())) << "no mask: the frame is searched";
+}
+
 TEST(SegmentFinder, RegionPolygonsParseAndRejectWhatIsMalformed) {
   std::string error;
   const auto ok = parse_region("0.1,1 0.45,0.6  0.55,0.6 0.9,1", error);
