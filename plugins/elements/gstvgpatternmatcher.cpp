@@ -276,7 +276,9 @@ gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
       vgst::param_float ("min-relative-correlation", "Minimum relative correlation",
           "...or at least this, when both patterns are searched and the other figure "
           "correlates worse by min-correlation-margin (blur, noise and JPEG lower both "
-          "scores; the right figure stays ahead); 0 = min-correlation alone", 0.f, 1.f,
+          "scores; the right figure stays ahead); also the least correlation at which "
+          "the drawing overrules a far ring's heading from lines; 0 = min-correlation "
+          "alone", 0.f, 1.f,
           kDefaults.min_relative_correlation));
   g_object_class_install_property (gobject_class, PROP_MIN_CORRELATION_MARGIN,
       vgst::param_float ("min-correlation-margin", "Minimum correlation margin",

@@ -533,14 +533,28 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
     if (!here.empty() && ellipses[e].mean_radius() < params_.far_ring_radius) {
       // A far ring's heading from lines rests on triangles a few pixels long:
       // a small triangle can pass for the heading one. The drawing compared at
-      // every rotation must agree, or the heading is not reported.
+      // every rotation is a second opinion when it correlates at least
+      // min_relative_correlation (0 = min_correlation). When the two disagree
+      // by more than 30 degrees, the drawing's heading is reported if it
+      // correlates better than the lines scored; else, if it is sure
+      // (min_correlation), no heading is reported, and below that the lines'
+      // stands.
+      const float second_opinion =
+          params_.min_relative_correlation > 0.f ? std::min(params_.min_relative_correlation, params_.min_correlation)
+                                                 : params_.min_correlation;
       for (size_t k = 0; k < here.size(); ++k) {
         if (here[k].pattern != Pattern::Triangles || !here[k].heading_deg) continue;
         const auto m = compare(ellipses[e], false, true);
-        if (!m || m->correlation < params_.min_correlation) continue;  // no second opinion
+        if (!m || m->correlation < second_opinion) continue;
         float diff = std::abs(m->heading_deg - *here[k].heading_deg);
         diff = std::min(diff, 360.f - diff);
-        if (diff > 30.f) here.erase(here.begin() + long(k--));
+        if (diff <= 30.f) continue;
+        if (m->correlation > here[k].score) {
+          here[k].heading_deg = m->heading_deg;
+          here[k].score = m->correlation;
+        } else if (m->correlation >= params_.min_correlation) {
+          here.erase(here.begin() + long(k--));
+        }
       }
     }
     for (Detection& d : here) {

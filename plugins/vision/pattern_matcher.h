@@ -22,6 +22,8 @@ struct MatchParams {
   // ...or at least this, when both figures are searched and the other one
   // correlates worse by at least min_correlation_margin: blur, noise and JPEG
   // lower both figures' scores, the right one stays far ahead (0 = off).
+  // It is also the least correlation at which the drawing is a second
+  // opinion on a far ring's heading from lines (PatternMatcher::run).
   float min_relative_correlation = 0.4f;
   float min_correlation_margin = 0.3f;
   // ...and, accepted so, the figure must be there: the disc's middle this

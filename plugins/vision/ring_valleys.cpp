@@ -204,8 +204,20 @@ std::optional<Ellipse> ring_from_valleys(const cv::Mat& gray, cv::Point2f seed, 
   // ellipse is rougher, so its figure looks fainter: 0.8 of the contrast.
   if (params.min_figure_contrast > 0.f && figure_contrast(gray, ring_of(*first)) < 0.8f * params.min_figure_contrast)
     return std::nullopt;
-  const auto e = valley_pass(gray, first->center, std::max(min_r, 0.5f * r), std::min(max_r, 1.5f * r), 36, true,
-                             &*first, 0.15f, 1, params);
+  auto fine_pass = [&](const cv::RotatedRect& prior) {
+    const float pr = 0.25f * (prior.size.width + prior.size.height);
+    return valley_pass(gray, prior.center, std::max(min_r, 0.5f * pr), std::min(max_r, 1.5f * pr), 36, true, &prior,
+                       0.15f, 1, params);
+  };
+  auto e = fine_pass(*first);
+  if (!e) {
+    // The first ellipse went through the valleys near one radius: a ring
+    // flattened by tilt and motion blur is longer than that, and the fine
+    // pass keeps too few of its valleys. The 16 rays again, now near that
+    // ellipse (and from its centre), then the fine pass once more.
+    if (const auto again = valley_pass(gray, first->center, min_r, max_r, 16, false, &*first, 0.35f, 0, params))
+      e = fine_pass(*again);
+  }
   if (!e) return std::nullopt;
   const float a = 0.5f * e->size.width, b = 0.5f * e->size.height;
   // A ring's stroke is a closed convex curve about the seed: an ellipse no

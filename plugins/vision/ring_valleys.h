@@ -32,7 +32,10 @@ struct ValleyRingParams {
 // 36 rays from that ellipse's centre, each profile averaged over three
 // parallel lines, take the valleys near it (within 15% of its radius), and
 // the ellipse through them is refitted once on each ray's valley within 1 px
-// of it. Nothing when
+// of it. When that finds too few, the 16 rays are cast again from the first
+// ellipse's centre, keeping the valleys near it (within 35%), and the fine
+// pass is tried once more from that ellipse (a ring flattened by tilt and
+// motion blur is longer than the radius the first rays agreed on). Nothing when
 // fewer than min_ray_share of the rays see the stroke, a ray leaves the
 // frame, or the ring is empty (min_figure_contrast).
 // The figure's contrast inside a ring: the mean of the darkest 4 of 17

@@ -454,3 +454,52 @@ TEST(SmallRings, AnEmptyFarRingOnTexturedGroundIsNoPatternByMargin) {
   EXPECT_EQ(near_ring(with.detections), 0);
   EXPECT_TRUE(found(with.detections, scene.truth)) << "the real pad in the frame is still found";
 }
+
+TEST(SmallRings, AFlattenedMotionBlurredRingIsFittedFromAnOffCentreSpot) {
+  // Frame 712 of the fourth set: a cross 28 px across, tilted 40 degrees and
+  // smeared 6.4 px, its ring 16 x 30 px. Its dark-spot seed lies 1.8 px off
+  // the centre; the first rays agree on a radius near the ring's minor axis
+  // and their ellipse is too round for the fine pass, which keeps too few of
+  // the long axis' valleys. Cast again near that ellipse, the rays find the
+  // ring, and the cross is found.
+  const auto set = media::make_benchmark_set(4, 1000, {640, 480});
+  const media::Scene scene = media::render_scene(set[712]);
+  const cv::Mat gray = gray_of(scene);
+  ValleyRingParams spot;
+  spot.min_ray_share = 0.65f;
+  spot.min_figure_contrast = 60.f;
+  const auto ring = ring_from_valleys(gray, {134.6f, 285.0f}, 3.f, 15.7f, spot);
+  ASSERT_TRUE(ring.has_value());
+  EXPECT_LT(cv::norm(ring->center - scene.truth.center), 1.0) << ring->center << " truth " << scene.truth.center;
+  // The smear lengthens the ring's image: its long axis is the ring's
+  // diameter and at most the smear more.
+  const float major = std::max(ring->axes.width, ring->axes.height);
+  EXPECT_GE(major, 2.f * scene.truth.radius_px - 1.f);
+  EXPECT_LE(major, 2.f * scene.truth.radius_px + set[712].motion_blur_px + 1.f);
+  LandingResult result;
+  LandingDetector().run(gray, result);
+  EXPECT_TRUE(found(result.detections, scene.truth));
+  EXPECT_EQ(result.detections.size(), 1u);
+}
+
+TEST(SmallRings, TheDrawingOverrulesAFarRingsHeadingFromLinesWhenItFitsBetter) {
+  // Frame 543 of the fourth set: triangles 27 px across, blurred (sigma 1.3):
+  // the lines take a small triangle for the heading one (336 degrees, score
+  // 0.59); the drawing at every rotation correlates 0.68 at 192, the truth.
+  const auto set = media::make_benchmark_set(4, 1000, {640, 480});
+  const media::Scene scene = media::render_scene(set[543]);
+  const cv::Mat gray = gray_of(scene);
+  ASSERT_TRUE(scene.truth.heading_deg.has_value());
+  LandingResult result;
+  LandingDetector().run(gray, result);
+  float error = 180.f;
+  ASSERT_TRUE(found(result.detections, scene.truth, &error));
+  EXPECT_LT(error, 5.f);
+  // A second opinion only at min_correlation (0.7), as before: the lines' heading stands.
+  LandingParams sure_only;
+  sure_only.match.min_relative_correlation = 0.f;
+  LandingDetector(sure_only).run(gray, result);
+  float old_error = 0.f;
+  ASSERT_TRUE(found(result.detections, scene.truth, &old_error));
+  EXPECT_GT(old_error, 90.f);
+}
