@@ -23,8 +23,10 @@ void downscale_area(const cv::Mat& src, int factor, cv::Mat& dst);
 // edge rows and columns repeated beyond it, rounded to the nearest level (k *
 // k is odd: there is no tie). Up to k = 15 (sums within 16 bits) the column
 // sums run down the image and the windows are added along each row, 8 or 16
-// pixels at a time, about twice OpenCV's speed at k = 7; wider, this is
-// OpenCV's. `dst` must not be `src`.
+// pixels at a time, about twice OpenCV's speed at k = 7; up to k = 31 the
+// column sums stay 16-bit and each window's sum slides along the row in
+// 32-bit lanes (binarize's 31 x 31: about 25% faster than OpenCV's); wider,
+// this is OpenCV's. `dst` must not be `src`.
 void box_mean(const cv::Mat& src, int k, cv::Mat& dst);
 
 // cv::GaussianBlur(src, dst, {3, 3}, 0, 0, BORDER_REPLICATE), byte for byte

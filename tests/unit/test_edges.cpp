@@ -49,7 +49,8 @@ TEST(Edges, DownscaleAreaIsInterAreas) {
 }
 
 TEST(Edges, BoxMeanIsBoxFilter) {
-  // Every window up to 15 (ours) and two wider (OpenCV's), on rendered scenes,
+  // Every window up to 31 (ours: 16-bit sums to 15, 32-bit windows of
+  // 16-bit sums to 31) and one wider (OpenCV's), on rendered scenes,
   // on noise, on white and black (the largest and smallest sums), on odd
   // sizes from one pixel up, and on views into a larger image (isolated: the
   // view's own edges are repeated, not the pixels around it).
