@@ -284,7 +284,11 @@ std::vector<Ellipse> EllipseFinder::rings_in(const cv::Mat& mask, float max_radi
 
   std::vector<Candidate> candidates;
   std::vector<int> candidate_of(contours.size(), -1);
+  // Shorter than the smallest ring's circumference: neither fit nor fit_cut
+  // (whose arcs are parts of it) takes it. Most of a grainy ground's contours.
+  const float min_points = std::max(6.f, 2.f * float(CV_PI) * params_.min_radius * 0.6f);
   for (size_t i = 0; i < contours.size(); ++i) {
+    if (float(contours[i].size()) < min_points) continue;
     const cv::Rect box = cv::boundingRect(contours[i]);
     const bool cut = box.x <= 0 || box.y <= 0 || box.x + box.width >= mask.cols || box.y + box.height >= mask.rows;
     const bool hole = hierarchy[i][3] >= 0;
