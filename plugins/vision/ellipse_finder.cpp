@@ -3,6 +3,7 @@
 #include "ring_valleys.h"
 
 #include "edges.h"
+#include "figure_template.h"
 
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
@@ -797,6 +798,28 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   // could have thousands.
   constexpr int kMaxValleySeeds = 64;
   const ValleyRingParams valley;
+  // Where a seed's ring needs more of the rays than a blurred, smeared far
+  // ring shows (its stroke fades along the smear, and merges with the
+  // figure's ends), a ring seen by half the rays, whose figure is 30 grey
+  // levels dark, is kept only when its inside matches a pattern's drawing
+  // outright (the pattern matcher's min-correlation default, 0.7, with its
+  // min-contrast default, 40): grain makes such rings, and passes for a
+  // figure only by the matcher's looser margin rule.
+  ValleyRingParams loose = valley;
+  loose.min_ray_share = 0.5f;
+  loose.min_figure_contrast = 30.f;
+  auto drawn = [&](const Ellipse& ring) {
+    const auto m = match_figure(gray, ring, true, true, 40.f);
+    return m && m->correlation >= 0.7f;
+  };
+  auto valley_ring = [&](cv::Point2f c, float lo, float hi, const ValleyRingParams& strict) {
+    auto e = ring_from_valleys(gray, c, lo, hi, strict);
+    if (!e) {
+      e = ring_from_valleys(gray, c, lo, hi, loose);
+      if (e && !drawn(*e)) e.reset();
+    }
+    return e;
+  };
   int seeds = 0;
   // A valley ring is new unless a ring found before this search (the coarse
   // mask's) or another valley ring is there, or a ring traced here agrees
@@ -824,8 +847,8 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
     // The stroke's middle if the box were the ring's whole inside; a part of
     // it is smaller, so the search reaches farther out than in.
     const float mid = 0.5f * float(std::max(box.width, box.height)) / kRingRatio * valley.stroke_ratio;
-    const auto e = ring_from_valleys(gray, c, std::max(3.f, 0.7f * mid),
-                                     std::min(valley.stroke_ratio * max_r + 1.f, 1.6f * mid + 1.f), valley);
+    const auto e =
+        valley_ring(c, std::max(3.f, 0.7f * mid), std::min(valley.stroke_ratio * max_r + 1.f, 1.6f * mid + 1.f), valley);
     if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > max_r) return;
     if (cv::norm(e->center - c) > 0.5f * e->mean_radius() + 1.5f || valley_known(e->center, e->mean_radius())) return;
     rings.push_back(*e);
@@ -902,7 +925,8 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   }
   // Dark spots without a pocket: nothing but the valleys says a ring is
   // there, so more of the rays must see its stroke (0.65, not 0.6) and its
-  // figure must be darker (60 grey levels, not 20). Grain makes rings at
+  // figure must be darker (60 grey levels, not 20), or the figure must be a
+  // drawing's (the loose ring above). Grain makes rings at
   // 0.6 and 20 that a figure then passes for a cross.
   // A spot is a dark middle about 12 px across (its 3 x 3 cells): a far
   // figure's, in a ring up to 16 px; a larger ring's figure is more than a spot.
@@ -913,7 +937,7 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   for (const cv::Point2f c : found.spots) {
     if (valley_known(c, 0.f)) continue;
     const float spot_r = std::min(max_r, kMaxSpotRingRadius);
-    const auto e = ring_from_valleys(gray, c, 3.f, valley.stroke_ratio * spot_r + 1.f, spot_valley);
+    const auto e = valley_ring(c, 3.f, valley.stroke_ratio * spot_r + 1.f, spot_valley);
     if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > spot_r) continue;
     if (cv::norm(e->center - c) > 0.5f * e->mean_radius() + 1.5f || valley_known(e->center, e->mean_radius())) continue;
     rings.push_back(*e);

@@ -6,6 +6,7 @@
 // ground, sharp and damaged.
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
+#include "vision/figure_template.h"
 #include "vision/ring_valleys.h"
 
 #include <gtest/gtest.h>
@@ -502,4 +503,32 @@ TEST(SmallRings, TheDrawingOverrulesAFarRingsHeadingFromLinesWhenItFitsBetter) {
   float old_error = 0.f;
   ASSERT_TRUE(found(result.detections, scene.truth, &old_error));
   EXPECT_GT(old_error, 90.f);
+}
+
+TEST(SmallRings, ASmearedFarCrossSeenByHalfTheRaysIsKeptForItsDrawing) {
+  // Frame 340 of the first set: a cross 17 px across smeared 6.5 px. From
+  // its dark-spot seed the ring's stroke shows on too few rays for a spot's
+  // ring (0.65 of them, a figure 60 levels dark), so nothing but a ring seen
+  // by half the rays is there; its inside matches the cross's drawing at
+  // 0.7 or better, and the pad is found. No false one on the frame.
+  const auto set = media::make_benchmark_set(1, 600, {640, 480});
+  const media::Scene scene = media::render_scene(set[340]);
+  const cv::Mat gray = gray_of(scene);
+  ValleyRingParams strict;
+  strict.min_ray_share = 0.65f;
+  strict.min_figure_contrast = 60.f;
+  EXPECT_FALSE(ring_from_valleys(gray, {261.3f, 183.1f}, 3.f, 15.7f, strict).has_value());
+  ValleyRingParams half = strict;
+  half.min_ray_share = 0.5f;
+  half.min_figure_contrast = 30.f;
+  const auto ring = ring_from_valleys(gray, {261.3f, 183.1f}, 3.f, 15.7f, half);
+  ASSERT_TRUE(ring.has_value());
+  const auto figure = match_figure(gray, *ring, true, true, 40.f);
+  ASSERT_TRUE(figure.has_value());
+  EXPECT_EQ(figure->pattern, Pattern::Cross);
+  EXPECT_GE(figure->correlation, 0.7f);
+  LandingResult result;
+  LandingDetector().run(gray, result);
+  EXPECT_TRUE(found(result.detections, scene.truth));
+  EXPECT_EQ(result.detections.size(), 1u);
 }
