@@ -808,6 +808,7 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   ValleyRingParams loose = valley;
   loose.min_ray_share = 0.5f;
   loose.min_figure_contrast = 30.f;
+  loose.recast = false;  // grain's rings fail here, and a second cast doubles their cost, for no pad more
   auto drawn = [&](const Ellipse& ring) {
     const auto m = match_figure(gray, ring, true, true, 40.f);
     return m && m->correlation >= 0.7f;

@@ -210,7 +210,7 @@ std::optional<Ellipse> ring_from_valleys(const cv::Mat& gray, cv::Point2f seed, 
                        0.15f, 1, params);
   };
   auto e = fine_pass(*first);
-  if (!e) {
+  if (!e && params.recast) {
     // The first ellipse went through the valleys near one radius: a ring
     // flattened by tilt and motion blur is longer than that, and the fine
     // pass keeps too few of its valleys. The 16 rays again, now near that

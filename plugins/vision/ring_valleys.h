@@ -22,6 +22,9 @@ struct ValleyRingParams {
   // the ring (at 0.37). An empty ring (a distractor, a pothole's rim) is
   // left out here, before any later stage spends time on it (0 = off).
   float min_figure_contrast = 20.f;
+  // When the fine pass finds too few valleys, cast the 16 rays again near
+  // the first ellipse and try once more (see ring_from_valleys).
+  bool recast = true;
 };
 
 // The ring whose stroke's middle has a radius in [min_r, max_r] px around
