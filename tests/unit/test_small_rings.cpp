@@ -52,6 +52,30 @@ bool found(const std::vector<Detection>& detections, const media::SceneTruth& tr
   return false;
 }
 
+// Frame `index` of a quality benchmark set (bench-landing-quality --seed S
+// --count N at 640x480), as the benchmark renders it.
+struct BenchmarkFrame {
+  media::SceneParams params;
+  media::Scene scene;
+  cv::Mat gray;
+};
+BenchmarkFrame benchmark_frame(uint32_t seed, int count, size_t index) {
+  BenchmarkFrame f;
+  f.params = media::make_benchmark_set(seed, count, {640, 480}).at(index);
+  f.scene = media::render_scene(f.params);
+  f.gray = gray_of(f.scene);
+  return f;
+}
+
+// The ray shares and figure contrasts a dark spot's ring needs
+// (EllipseFinder::rings_from_pockets): its own, and the loose ring's.
+ValleyRingParams spot_ring(float share, float contrast) {
+  ValleyRingParams p;
+  p.min_ray_share = share;
+  p.min_figure_contrast = contrast;
+  return p;
+}
+
 }  // namespace
 
 TEST(EnclosedPockets, AClosedRingEnclosesOnePocketOfItsInsideSize) {
@@ -439,9 +463,9 @@ TEST(SmallRings, AnEmptyFarRingOnTexturedGroundIsNoPatternByMargin) {
   // empty, on a dark grainy ground. Its grain correlates with the triangles
   // at 0.46 and with the cross at 0.11: by the margin rule alone, a false
   // pad. Its middle is no darker than its inside (margin_min_contrast).
-  const auto set = media::make_benchmark_set(4, 1000, {640, 480});
-  const media::Scene scene = media::render_scene(set[951]);
-  const cv::Mat gray = gray_of(scene);
+  const BenchmarkFrame frame = benchmark_frame(4, 1000, 951);
+  const media::Scene& scene = frame.scene;
+  const cv::Mat& gray = frame.gray;
   const cv::Point2f ring(99.5f, 224.2f);
   auto near_ring = [&](const std::vector<Detection>& found) {
     return std::count_if(found.begin(), found.end(), [&](const Detection& d) { return cv::norm(d.center - ring) < 3.0; });
@@ -463,20 +487,17 @@ TEST(SmallRings, AFlattenedMotionBlurredRingIsFittedFromAnOffCentreSpot) {
   // and their ellipse is too round for the fine pass, which keeps too few of
   // the long axis' valleys. Cast again near that ellipse, the rays find the
   // ring, and the cross is found.
-  const auto set = media::make_benchmark_set(4, 1000, {640, 480});
-  const media::Scene scene = media::render_scene(set[712]);
-  const cv::Mat gray = gray_of(scene);
-  ValleyRingParams spot;
-  spot.min_ray_share = 0.65f;
-  spot.min_figure_contrast = 60.f;
-  const auto ring = ring_from_valleys(gray, {134.6f, 285.0f}, 3.f, 15.7f, spot);
+  const BenchmarkFrame frame = benchmark_frame(4, 1000, 712);
+  const media::Scene& scene = frame.scene;
+  const cv::Mat& gray = frame.gray;
+  const auto ring = ring_from_valleys(gray, {134.6f, 285.0f}, 3.f, 15.7f, spot_ring(0.65f, 60.f));
   ASSERT_TRUE(ring.has_value());
   EXPECT_LT(cv::norm(ring->center - scene.truth.center), 1.0) << ring->center << " truth " << scene.truth.center;
   // The smear lengthens the ring's image: its long axis is the ring's
   // diameter and at most the smear more.
   const float major = std::max(ring->axes.width, ring->axes.height);
   EXPECT_GE(major, 2.f * scene.truth.radius_px - 1.f);
-  EXPECT_LE(major, 2.f * scene.truth.radius_px + set[712].motion_blur_px + 1.f);
+  EXPECT_LE(major, 2.f * scene.truth.radius_px + frame.params.motion_blur_px + 1.f);
   LandingResult result;
   LandingDetector().run(gray, result);
   EXPECT_TRUE(found(result.detections, scene.truth));
@@ -487,9 +508,9 @@ TEST(SmallRings, TheDrawingOverrulesAFarRingsHeadingFromLinesWhenItFitsBetter) {
   // Frame 543 of the fourth set: triangles 27 px across, blurred (sigma 1.3):
   // the lines take a small triangle for the heading one (336 degrees, score
   // 0.59); the drawing at every rotation correlates 0.68 at 192, the truth.
-  const auto set = media::make_benchmark_set(4, 1000, {640, 480});
-  const media::Scene scene = media::render_scene(set[543]);
-  const cv::Mat gray = gray_of(scene);
+  const BenchmarkFrame frame = benchmark_frame(4, 1000, 543);
+  const media::Scene& scene = frame.scene;
+  const cv::Mat& gray = frame.gray;
   ASSERT_TRUE(scene.truth.heading_deg.has_value());
   LandingResult result;
   LandingDetector().run(gray, result);
@@ -511,16 +532,12 @@ TEST(SmallRings, ASmearedFarCrossSeenByHalfTheRaysIsKeptForItsDrawing) {
   // ring (0.65 of them, a figure 60 levels dark), so nothing but a ring seen
   // by half the rays is there; its inside matches the cross's drawing at
   // 0.7 or better, and the pad is found. No false one on the frame.
-  const auto set = media::make_benchmark_set(1, 600, {640, 480});
-  const media::Scene scene = media::render_scene(set[340]);
-  const cv::Mat gray = gray_of(scene);
-  ValleyRingParams strict;
-  strict.min_ray_share = 0.65f;
-  strict.min_figure_contrast = 60.f;
-  EXPECT_FALSE(ring_from_valleys(gray, {261.3f, 183.1f}, 3.f, 15.7f, strict).has_value());
-  ValleyRingParams half = strict;
-  half.min_ray_share = 0.5f;
-  half.min_figure_contrast = 30.f;
+  const BenchmarkFrame frame = benchmark_frame(1, 600, 340);
+  const media::Scene& scene = frame.scene;
+  const cv::Mat& gray = frame.gray;
+  EXPECT_FALSE(ring_from_valleys(gray, {261.3f, 183.1f}, 3.f, 15.7f, spot_ring(0.65f, 60.f)).has_value());
+  ValleyRingParams half = spot_ring(0.5f, 30.f);
+  half.recast = false;
   const auto ring = ring_from_valleys(gray, {261.3f, 183.1f}, 3.f, 15.7f, half);
   ASSERT_TRUE(ring.has_value());
   const auto figure = match_figure(gray, *ring, true, true, 40.f);
