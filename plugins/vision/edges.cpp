@@ -151,6 +151,15 @@ void normalise(const uint16_t* sums, int w, int k, uint8_t* dst) {
   for (; x < w; ++x) dst[x] = uint8_t((uint32_t(sums[x]) + uint32_t(half)) / uint32_t(area));
 }
 
+// col[x] = the sum of rows -r .. r of column x (the edge rows repeated), for
+// a zeroed col: the column sums of row 0's window.
+void first_column_sums(const cv::Mat& src, int r, uint16_t* col) {
+  for (int i = -r; i <= r; ++i) {
+    const uint8_t* row = src.ptr<uint8_t>(clamp_row(i, src.rows));
+    for (int x = 0; x < src.cols; ++x) col[x] = uint16_t(col[x] + row[x]);
+  }
+}
+
 void box_mean_16(const cv::Mat& src, int k, cv::Mat& dst) {
   const int w = src.cols, h = src.rows, r = k / 2;
   // Kept between calls, as the stages keep theirs.
@@ -160,10 +169,7 @@ void box_mean_16(const cv::Mat& src, int k, cv::Mat& dst) {
   padded.assign(size_t(w + 2 * r), 0);
   sums.resize(size_t(w));
   uint16_t* col = padded.data() + r;  // the column sums of the window's rows, in place
-  for (int i = -r; i <= r; ++i) {
-    const uint8_t* row = src.ptr<uint8_t>(clamp_row(i, h));
-    for (int x = 0; x < w; ++x) col[x] = uint16_t(col[x] + row[x]);
-  }
+  first_column_sums(src, r, col);
   for (int y = 0; y < h; ++y) {
     for (int j = 0; j < r; ++j) padded[size_t(j)] = col[0], col[w + j] = col[w - 1];
     window_sums(padded.data(), k, w, sums.data());
@@ -189,10 +195,7 @@ void box_mean_wide(const cv::Mat& src, int k, cv::Mat& dst) {
   padded.assign(size_t(n8 + 16), 0);
   eights.resize(size_t(n8 + 16));
   uint16_t* col = padded.data() + r;  // col[x] = padded[x + r]
-  for (int i = -r; i <= r; ++i) {
-    const uint8_t* row = src.ptr<uint8_t>(clamp_row(i, h));
-    for (int x = 0; x < w; ++x) col[x] = uint16_t(col[x] + row[x]);
-  }
+  first_column_sums(src, r, col);
   const cv::v_float32x4 scale = cv::v_setall_f32(float(1.0 / (k * k)));
   const double scale_d = 1.0 / (k * k);
   for (int y = 0; y < h; ++y) {

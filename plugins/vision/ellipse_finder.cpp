@@ -3,7 +3,7 @@
 #include "ring_valleys.h"
 
 #include "edges.h"
-#include "figure_template.h"
+#include "pattern_matcher.h"
 
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
@@ -809,9 +809,10 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   loose.min_ray_share = 0.5f;
   loose.min_figure_contrast = 30.f;
   loose.recast = false;  // grain's rings fail here, and a second cast doubles their cost, for no pad more
+  const MatchParams matcher_defaults;
   auto drawn = [&](const Ellipse& ring) {
-    const auto m = match_figure(gray, ring, true, true, 40.f);
-    return m && m->correlation >= 0.7f;
+    const auto m = match_figure(gray, ring, true, true, matcher_defaults.min_contrast);
+    return m && m->correlation >= matcher_defaults.min_correlation;
   };
   auto valley_ring = [&](cv::Point2f c, float lo, float hi, const ValleyRingParams& strict) {
     auto e = ring_from_valleys(gray, c, lo, hi, strict);
