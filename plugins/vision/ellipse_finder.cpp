@@ -3,6 +3,7 @@
 #include "ring_valleys.h"
 
 #include "edges.h"
+#include "geometry.h"
 #include "pattern_matcher.h"
 
 #include <opencv2/core/hal/intrin.hpp>
@@ -133,7 +134,7 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
     rough.angle_deg = float(0.25 * std::atan2(2 * cxy, cxx - cyy) * 360.0 / CV_PI);
     if (mostly_ink_inside(mask, rough)) return std::nullopt;
   }
-  const cv::RotatedRect r = cv::fitEllipseDirect(contour);
+  const cv::RotatedRect r = fit_ellipse_direct(contour);
   const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
   if (!size_ok(a, b, p, max_radius)) return std::nullopt;
   const double ellipse_area = CV_PI * a * b;
@@ -1008,7 +1009,7 @@ std::optional<Ellipse> EllipseFinder::refit(const cv::Mat& mask, const Ellipse& 
     if (inner_r > 0.f) inner_f.push_back(predicted.center + inner_r * dir);
   }
   if (outer_f.size() < size_t(0.6 * kRays) || outer_f.size() < 6) return std::nullopt;
-  const cv::RotatedRect r = cv::fitEllipseDirect(outer_f);
+  const cv::RotatedRect r = fit_ellipse_direct(outer_f);
   const float fa = 0.5f * r.size.width, fb = 0.5f * r.size.height;
   const float mean = 0.5f * (fa + fb), predicted_mean = 0.5f * (a + b);
   if (!(mean > 0.75f * predicted_mean && mean < 1.25f * predicted_mean)) return std::nullopt;
@@ -1023,7 +1024,7 @@ std::optional<Ellipse> EllipseFinder::refit(const cv::Mat& mask, const Ellipse& 
   e.angle_deg = r.angle;
   e.area_error = float(std::sqrt(squared / double(outer_f.size())));
   if (inner_f.size() >= size_t(0.6 * kRays)) {
-    const cv::RotatedRect in = cv::fitEllipseDirect(inner_f);
+    const cv::RotatedRect in = fit_ellipse_direct(inner_f);
     const float inner = 0.25f * (in.size.width + in.size.height);
     if (inner > 0.55f * mean && inner < 0.97f * mean && cv::norm(in.center - r.center) < 0.15f * mean)
       e.inner_radius = inner;

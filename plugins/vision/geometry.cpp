@@ -87,4 +87,95 @@ float ring_interior_roughness(const cv::Mat& gray, const Ellipse& ring) {
   return std::max(0.f, band.step - 3.f) / contrast;
 }
 
+namespace {
+
+// Fitzgibbon's direct fit (A x^2 + B xy + C y^2 + D x + E y + F = 0 with
+// 4AC - B^2 = 1), split as Halir and Flusser split it: the linear part
+// (D, E, F) is eliminated, which leaves a 3 x 3 eigenproblem whose one
+// eigenvector with 4AC - B^2 > 0 is the ellipse. The points are centred and
+// scaled first, so the sums stay well conditioned.
+template <class P>
+cv::RotatedRect direct_fit(const std::vector<P>& points) {
+  const size_t n = points.size();
+  if (n < 5) return {};
+  double mx = 0, my = 0;
+  for (const P& p : points) mx += double(p.x), my += double(p.y);
+  mx /= double(n), my /= double(n);
+  double spread = 0;
+  for (const P& p : points) spread += std::abs(double(p.x) - mx) + std::abs(double(p.y) - my);
+  const double scale = spread > 0 ? 0.5 * spread / double(n) : 1.0;
+  // Sums of x^i y^j, i + j <= 4, of the normalised points.
+  double s[5][5] = {};
+  for (const P& p : points) {
+    const double x = (double(p.x) - mx) / scale, y = (double(p.y) - my) / scale;
+    const double xx = x * x, yy = y * y;
+    s[0][0] += 1, s[1][0] += x, s[0][1] += y;
+    s[2][0] += xx, s[1][1] += x * y, s[0][2] += yy;
+    s[3][0] += xx * x, s[2][1] += xx * y, s[1][2] += x * yy, s[0][3] += yy * y;
+    s[4][0] += xx * xx, s[3][1] += xx * x * y, s[2][2] += xx * yy, s[1][3] += x * yy * y, s[0][4] += yy * yy;
+  }
+  // Quadratic terms q = (x^2, xy, y^2), linear terms l = (x, y, 1).
+  const int qi[3][2] = {{2, 0}, {1, 1}, {0, 2}}, li[3][2] = {{1, 0}, {0, 1}, {0, 0}};
+  cv::Matx33d s1, s2, s3;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) {
+      s1(r, k) = s[qi[r][0] + qi[k][0]][qi[r][1] + qi[k][1]];
+      s2(r, k) = s[qi[r][0] + li[k][0]][qi[r][1] + li[k][1]];
+      s3(r, k) = s[li[r][0] + li[k][0]][li[r][1] + li[k][1]];
+    }
+  bool invertible = true;
+  const cv::Matx33d s3_inv = s3.inv(cv::DECOMP_LU, &invertible);
+  if (!invertible) return {};
+  const cv::Matx33d t = -(s3_inv * s2.t());
+  const cv::Matx33d m = s1 + s2 * t;
+  // The constraint's inverse applied: rows (m2 / 2, -m1, m0 / 2).
+  cv::Matx33d e;
+  for (int k = 0; k < 3; ++k) e(0, k) = 0.5 * m(2, k), e(1, k) = -m(1, k), e(2, k) = 0.5 * m(0, k);
+  // Its eigenvalues: the real roots of the characteristic cubic.
+  const double tr = e(0, 0) + e(1, 1) + e(2, 2);
+  const double minors = e(0, 0) * e(1, 1) - e(0, 1) * e(1, 0) + e(0, 0) * e(2, 2) - e(0, 2) * e(2, 0) +
+                        e(1, 1) * e(2, 2) - e(1, 2) * e(2, 1);
+  const double det = cv::determinant(e);
+  cv::Vec3d roots;
+  const int count = cv::solveCubic(cv::Vec4d(1.0, -tr, minors, -det), roots);
+  cv::Vec3d best;
+  double best_c = 0;
+  for (int k = 0; k < count; ++k) {
+    const cv::Matx33d a = e - roots[k] * cv::Matx33d::eye();
+    const cv::Vec3d r0(a(0, 0), a(0, 1), a(0, 2)), r1(a(1, 0), a(1, 1), a(1, 2)), r2(a(2, 0), a(2, 1), a(2, 2));
+    // The null vector: the longest cross product of two rows.
+    cv::Vec3d v = r0.cross(r1);
+    for (const cv::Vec3d& w : {r0.cross(r2), r1.cross(r2)})
+      if (w.dot(w) > v.dot(v)) v = w;
+    const double len = std::sqrt(v.dot(v));
+    if (!(len > 0)) continue;
+    v *= 1.0 / len;
+    const double c = 4 * v[0] * v[2] - v[1] * v[1];
+    if (c > best_c) best_c = c, best = v;
+  }
+  if (!(best_c > 0)) return {};
+  const cv::Vec3d lin = t * best;
+  const double A = best[0], B = best[1], C = best[2], D = lin[0], E = lin[1], F = lin[2];
+  // The centre, and the conic's value there.
+  const double den = 4 * A * C - B * B;
+  const double x0 = (B * E - 2 * C * D) / den, y0 = (B * D - 2 * A * E) / den;
+  const double f0 = A * x0 * x0 + B * x0 * y0 + C * y0 * y0 + D * x0 + E * y0 + F;
+  // The quadratic form's eigenvalues and the first one's direction.
+  const double half = 0.5 * (A + C), root = std::sqrt(0.25 * (A - C) * (A - C) + 0.25 * B * B);
+  const double l1 = half - root, l2 = half + root;  // l1 <= l2: the first axis is the longer
+  if (!(-f0 / l1 > 0) || !(-f0 / l2 > 0)) return {};
+  // As cv::fitEllipseDirect gives it: the width is the shorter axis, its
+  // direction (l2's eigenvector) the angle, in [0, 180).
+  const double theta = 0.5 * std::atan2(B, A - C);
+  const double angle = std::fmod(theta * 180.0 / CV_PI + 360.0, 180.0);
+  const double a1 = std::sqrt(-f0 / l1) * scale, a2 = std::sqrt(-f0 / l2) * scale;
+  return {cv::Point2f(float(x0 * scale + mx), float(y0 * scale + my)), cv::Size2f(float(2 * a2), float(2 * a1)),
+          float(angle)};
+}
+
+}  // namespace
+
+cv::RotatedRect fit_ellipse_direct(const std::vector<cv::Point>& points) { return direct_fit(points); }
+cv::RotatedRect fit_ellipse_direct(const std::vector<cv::Point2f>& points) { return direct_fit(points); }
+
 }  // namespace vg

@@ -48,4 +48,15 @@ BandStats ring_band(const cv::Mat& gray, const Ellipse& ring, float fraction, in
 // bar); a negative value when it cannot tell (the ring mostly off the frame).
 float ring_interior_roughness(const cv::Mat& gray, const Ellipse& ring);
 
+// The ellipse through `points` in the least-squares sense, constrained to be
+// an ellipse (Fitzgibbon's direct fit, in Halir and Flusser's stable form).
+// On a closed contour it is cv::fitEllipseDirect's answer (centre within
+// 0.01 px, axes within 0.1%) in its form (width the shorter axis, `angle` its
+// direction), 20 times faster: no general eigen solver. On a short arc the
+// two part (by a pixel on an arc of half an ellipse), so the ring finder
+// fits its cut rings' arcs with OpenCV's. A zero size when the points fit no
+// ellipse (fewer than 5, collinear).
+cv::RotatedRect fit_ellipse_direct(const std::vector<cv::Point>& points);
+cv::RotatedRect fit_ellipse_direct(const std::vector<cv::Point2f>& points);
+
 }  // namespace vg

@@ -423,6 +423,51 @@ int exact_extent(const cv::Mat& mask) {
   return best;
 }
 
+// The ring finder fits its closed contours with vg::fit_ellipse_direct, for
+// speed; it must give OpenCV's direct fit, in OpenCV's form (width the shorter
+// axis, angle its direction), on contours of every size and eccentricity.
+TEST(FitEllipseDirect, GivesOpenCVsDirectFitOnClosedContours) {
+  cv::RNG rng(11);
+  int compared = 0;
+  for (int i = 0; i < 300; ++i) {
+    const float a = rng.uniform(3.f, 150.f), b = a * rng.uniform(0.3f, 1.f);
+    const cv::RotatedRect truth(cv::Point2f(rng.uniform(160.f, 480.f), rng.uniform(160.f, 320.f)),
+                                cv::Size2f(2 * a, 2 * b), rng.uniform(0.f, 180.f));
+    cv::Mat mask = cv::Mat::zeros(480, 640, CV_8U);
+    cv::ellipse(mask, truth, 255, -1);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    ASSERT_EQ(contours.size(), 1u);
+    if (contours[0].size() < 5) continue;
+    const cv::RotatedRect want = cv::fitEllipseDirect(contours[0]);
+    const cv::RotatedRect got = vg::fit_ellipse_direct(contours[0]);
+    ++compared;
+    EXPECT_LT(cv::norm(got.center - want.center), 0.01) << "ellipse " << i;
+    EXPECT_NEAR(got.size.width, want.size.width, 1e-3 * want.size.height) << "ellipse " << i;
+    EXPECT_NEAR(got.size.height, want.size.height, 1e-3 * want.size.height) << "ellipse " << i;
+    EXPECT_LE(got.size.width, got.size.height);
+    if (want.size.width < 0.95f * want.size.height) {
+      float diff = std::abs(got.angle - want.angle);
+      diff = std::min(diff, 180.f - diff);
+      EXPECT_LT(diff, 0.05f) << "ellipse " << i;
+    }
+    // The points, not only the mask, as the valley rings pass them.
+    std::vector<cv::Point2f> points;
+    for (const cv::Point& q : contours[0]) points.emplace_back(float(q.x) + 0.25f, float(q.y) - 0.5f);
+    const cv::RotatedRect shifted = vg::fit_ellipse_direct(points);
+    EXPECT_LT(cv::norm(shifted.center - (want.center + cv::Point2f(0.25f, -0.5f))), 0.01) << "ellipse " << i;
+  }
+  EXPECT_GT(compared, 250);
+}
+
+TEST(FitEllipseDirect, FitsNothingToTooFewOrCollinearPoints) {
+  const std::vector<cv::Point> four{{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+  EXPECT_EQ(vg::fit_ellipse_direct(four).size.area(), 0.f);
+  std::vector<cv::Point2f> line;
+  for (int i = 0; i < 20; ++i) line.emplace_back(float(i), 2.f * float(i) + 1.f);
+  EXPECT_EQ(vg::fit_ellipse_direct(line).size.area(), 0.f);
+}
+
 TEST(InkExtent, IsTheLargestRegionsSideWithinTheCellsPixels) {
   cv::Mat mask = cv::Mat::zeros(241, 322, CV_8UC1);  // sizes not a multiple of the 4 px cells
   EXPECT_EQ(ink_extent(mask), 0);
