@@ -34,6 +34,7 @@ enum {
   PROP_MIN_RELATIVE_CORRELATION,
   PROP_MIN_CORRELATION_MARGIN,
   PROP_MARGIN_MIN_CONTRAST,
+  PROP_BLURRED_MIN_CORRELATION,
 };
 
 G_DEFINE_TYPE_WITH_CODE (GstVgPatternMatcher, gst_vg_pattern_matcher, GST_TYPE_VG_ANALYZER,
@@ -96,6 +97,9 @@ gst_vg_pattern_matcher_set_property (GObject * object, guint prop_id,
     case PROP_MARGIN_MIN_CONTRAST:
       self->settings.margin_min_contrast = g_value_get_float (value);
       break;
+    case PROP_BLURRED_MIN_CORRELATION:
+      self->settings.blurred_min_correlation = g_value_get_float (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -140,6 +144,9 @@ gst_vg_pattern_matcher_get_property (GObject * object, guint prop_id, GValue * v
       break;
     case PROP_MARGIN_MIN_CONTRAST:
       g_value_set_float (value, self->settings.margin_min_contrast);
+      break;
+    case PROP_BLURRED_MIN_CORRELATION:
+      g_value_set_float (value, self->settings.blurred_min_correlation);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -290,6 +297,12 @@ gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
           "many grey levels darker than the paper inside the ring (an empty ring on a "
           "textured ground can correlate by a margin); 0 = off", 0.f, 255.f,
           kDefaults.margin_min_contrast));
+  g_object_class_install_property (gobject_class, PROP_BLURRED_MIN_CORRELATION,
+      vgst::param_float ("blurred-min-correlation", "Blurred minimum correlation",
+          "A far ring whose figure no other rule accepts is compared with the drawing "
+          "seen through blur (0.12-0.28 ring radii; only what is not radially symmetric, "
+          "so no ring or round blob counts) and accepted at this correlation or more; "
+          "grain matches smooth drawings at up to 0.89; 0 = off", 0.f, 1.f, kDefaults.blurred_min_correlation));
   gst_element_class_set_static_metadata (element_class, "vguide pattern matcher",
       "Filter/Analyzer/Video",
       "Landing stage 5: finds the cross and triangles patterns and their heading",

@@ -804,8 +804,10 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   // figure's ends), a ring seen by half the rays, whose figure is 30 grey
   // levels dark, is kept only when its inside matches a pattern's drawing
   // outright (the pattern matcher's min-correlation default, 0.7, with its
-  // min-contrast default, 40): grain makes such rings, and passes for a
-  // figure only by the matcher's looser margin rule.
+  // min-contrast default, 40), or its drawing seen through blur by the
+  // matcher's higher bar for that (blurred-min-correlation, 0.9): grain
+  // makes such rings, and passes for a figure only by the matcher's looser
+  // margin rule.
   ValleyRingParams loose = valley;
   loose.min_ray_share = 0.5f;
   loose.min_figure_contrast = 30.f;
@@ -813,7 +815,11 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   const MatchParams matcher_defaults;
   auto drawn = [&](const Ellipse& ring) {
     const auto m = match_figure(gray, ring, true, true, matcher_defaults.min_contrast);
-    return m && m->correlation >= matcher_defaults.min_correlation;
+    if (m && m->correlation >= matcher_defaults.min_correlation) return true;
+    // ...or the drawing seen through blur, by the matcher's higher bar for it.
+    if (matcher_defaults.blurred_min_correlation <= 0.f) return false;
+    const auto b = match_blurred_figure(gray, ring, true, true, matcher_defaults.min_contrast);
+    return b && b->correlation >= matcher_defaults.blurred_min_correlation;
   };
   auto valley_ring = [&](cv::Point2f c, float lo, float hi, const ValleyRingParams& strict) {
     auto e = ring_from_valleys(gray, c, lo, hi, strict);

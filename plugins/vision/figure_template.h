@@ -16,6 +16,7 @@ struct FigureMatch {
   Pattern pattern = Pattern::Cross;
   float correlation = 0.f;  // normalised cross-correlation in [-1, 1]
   float heading_deg = 0.f;  // triangles: clockwise from image up, [0, 360)
+  float blur = 0.f;         // match_blurred_figure: the blur of the best template, in ring radii
 };
 
 // The best-matching figure inside `ring` (a ring's outer ellipse) in `gray`,
@@ -46,6 +47,30 @@ struct FigureCorrelations {
 // figure compared (refined between steps), the better figure, its heading.
 std::optional<FigureMatch> figure_from_correlations(const Ellipse& ring, const FigureCorrelations& correlations,
                                                     bool cross, bool triangles);
+
+// A small ring's figure seen through blur: a 14 px pad blurred by a pixel
+// (defocus, or a smear of a few pixels) keeps a third of its strokes'
+// contrast, and its ring darkens the disc's rim, so it correlates with the
+// sharp drawing at 0.3-0.6. Here the templates are the whole pattern, ring
+// included, seen through Gaussian blurs of 0.12, 0.2 and 0.28 ring radii,
+// and only their part that is not radially symmetric is compared, with the
+// patch's (on each radial band its mean and its slope across the band are
+// taken out): every ring, whatever its width, blur and fit, and a round
+// speck or blob in its middle, are symmetric and explain none of it; a
+// figure's arms and points are what is left, and must spread at least an
+// eighth of `min_contrast` (RMS). The best over blurs and rotations;
+// `blur` says which blur. Blurred templates are smoother, so grain matches
+// them better than the sharp ones: the pattern matcher asks more of this
+// correlation (MatchParams::blurred_min_correlation).
+struct BlurredFigureBank {
+  std::vector<float> blurs;                                  // Gaussian sigmas, in ring radii
+  std::vector<std::vector<std::vector<float>>> cross;        // per blur, per rotation (< 90 degrees)
+  std::vector<std::vector<std::vector<float>>> triangles;    // per blur, per rotation (< 360 degrees)
+  float step_deg = 0.f;
+};
+const BlurredFigureBank& blurred_figure_bank();
+std::optional<FigureMatch> match_blurred_figure(const cv::Mat& gray, const Ellipse& ring, bool cross, bool triangles,
+                                                float min_contrast);
 
 // Stands in for match_figure(gray, ring, cross, triangles, min_contrast),
 // for a matcher whose figures are compared elsewhere (another device).

@@ -491,6 +491,11 @@ cv::Point2f fuse_with_ring_center(const Detection& d, const Ellipse& ring, cv::S
 
 }  // namespace
 
+PatternMatcher::PatternMatcher(MatchParams params) : params_(params) {
+  if (params_.far_ring_radius > 0.f) figure_bank();
+  if (params_.far_ring_radius > 0.f && params_.blurred_min_correlation > 0.f) blurred_figure_bank();
+}
+
 std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
                                            const std::vector<Intersection>& intersections,
                                            const std::vector<Ellipse>& ellipses, const cv::Mat& gray,
@@ -500,6 +505,7 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
     return figure ? figure(ring, cross, triangles) : match_figure(gray, ring, cross, triangles, params_.min_contrast);
   };
   std::vector<Detection> found;
+  std::vector<int> seen_through_blur;  // the regions whose figure only match_blurred_figure accepted
   const cv::Size frame = gray.size();
   for (size_t e = 0; e < ellipses.size(); ++e) {
     RegionMatcher m(params_, int(e), Normalizer::for_ellipse(ellipses[e]), gray, lines, intersections, frame);
@@ -520,13 +526,23 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
         if (accepted && params_.margin_min_contrast > 0.f)
           accepted = figure_contrast(gray, ellipses[e]) >= params_.margin_min_contrast;
       }
-      if (accepted) {
+      std::optional<FigureMatch> found_by = accepted ? m : std::nullopt;
+      if (!accepted && params_.blurred_min_correlation > 0.f) {
+        // The drawing seen through blur: a blurred far figure (the sharp
+        // drawing's comparison, above, runs on the CPU whichever device).
+        const auto b = match_blurred_figure(gray, ellipses[e], params_.cross, params_.triangles, params_.min_contrast);
+        if (b && b->correlation >= params_.blurred_min_correlation) {
+          found_by = b;
+          seen_through_blur.push_back(int(e));
+        }
+      }
+      if (found_by) {
         Detection d;
-        d.pattern = m->pattern;
+        d.pattern = found_by->pattern;
         d.center = ellipses[e].center;
-        if (m->pattern == Pattern::Triangles) d.heading_deg = m->heading_deg;
+        if (found_by->pattern == Pattern::Triangles) d.heading_deg = found_by->heading_deg;
         d.region = int(e);
-        d.score = m->correlation;
+        d.score = found_by->correlation;
         here.push_back(d);
       }
     }
@@ -579,7 +595,21 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
     for (const Detection& k : kept) duplicate = duplicate || cv::norm(k.center - d.center) < near;
     if (!duplicate) kept.push_back(d);
   }
-  return kept;
+  // A blurred pad's ring, fitted to a part of its ring and figure, is a
+  // smaller ring inside it, off its centre, whose blurred inside can pass for
+  // a figure: a figure seen through blur inside another pad's ring is a part
+  // of that pad.
+  auto part_of_another = [&](const Detection& d) {
+    if (std::find(seen_through_blur.begin(), seen_through_blur.end(), d.region) == seen_through_blur.end()) return false;
+    return std::any_of(kept.begin(), kept.end(), [&](const Detection& k) {
+      return &k != &d && k.radius_px && d.radius_px && *k.radius_px > *d.radius_px &&
+             cv::norm(k.center - d.center) < *k.radius_px;
+    });
+  };
+  std::vector<Detection> out;
+  for (const Detection& d : kept)
+    if (!part_of_another(d)) out.push_back(d);
+  return out;
 }
 
 }  // namespace vg

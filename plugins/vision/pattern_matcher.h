@@ -31,11 +31,21 @@ struct MatchParams {
   // (figure_contrast). An empty ring on a textured ground can correlate with
   // one figure by a margin over the other, its grain for a figure (0 = off).
   float margin_min_contrast = 15.f;
+  // A far ring whose figure none of those rules accepts is compared once more
+  // with the drawing seen through blur (match_blurred_figure) and accepted
+  // when it correlates at least this. Blurred drawings are smooth, and grain
+  // matches them at up to 0.89 (the four benchmark sets), so the bar is high
+  // (0 = off). A ring so found inside a larger pad found in the frame is a
+  // part of that pad, and dropped.
+  float blurred_min_correlation = 0.9f;
 };
 
 class PatternMatcher {
  public:
-  explicit PatternMatcher(MatchParams params = {}) : params_(params) {}
+  // Builds the drawing banks it will compare far rings with (tens of
+  // milliseconds, once a process), so that the first far ring does not stall
+  // a frame.
+  explicit PatternMatcher(MatchParams params = {});
   const MatchParams& params() const { return params_; }
   // `gray` is the frame's grey image: each candidate is checked against it
   // (ink where the figure has ink, paper around it). `figure`, when given,

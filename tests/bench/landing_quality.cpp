@@ -5,6 +5,7 @@
 //                                           [--method otsu|otsu3|adaptive|fixed] [--adaptive-c C] [--noise-factor F]
 //                                           [--angle-step DEG] [--no-thicken] [--rn PX] [--blur K] [--block B] [--failures DIR]
 //                                           [--scope ellipses|frame|ellipses-then-frame] [--frame-min-extent F]
+//                                           [--blurred-min-correlation C]
 //
 // Prints recall by diameter and by tilt, false positives per frame, centre and
 // heading error (median and p95). A detection is correct when it names the right
@@ -164,6 +165,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--small-ring-seeds")) params.ellipses.small_ring_seeds = std::atoi(next());
     else if (!std::strcmp(argv[i], "--min-relative-correlation")) params.match.min_relative_correlation = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--min-correlation-margin")) params.match.min_correlation_margin = float(std::atof(next()));
+    else if (!std::strcmp(argv[i], "--blurred-min-correlation")) params.match.blurred_min_correlation = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--frame-max-side")) params.segments.frame_max_side = std::atoi(next());
     else if (!std::strcmp(argv[i], "--frame-min-extent")) params.segments.frame_min_extent = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--scope")) {

@@ -92,4 +92,64 @@ TEST(FarRings, APlusSignInARingIsNoTrianglesPattern) {
   EXPECT_TRUE(!as_triangles || as_triangles->correlation < vg::MatchParams{}.min_correlation);
 }
 
+SceneParams blurred_far_scene(Pattern pattern, float rotation, float blur) {
+  SceneParams p = far_scene(pattern, 18.f, rotation, 0.f);
+  p.blur_sigma = blur;
+  return p;
+}
+
+// The ring of an untilted scene: a circle round the pattern's centre.
+vg::Ellipse true_ring(const SceneParams& p) {
+  const vg::media::SceneTruth truth = vg::media::scene_truth(p);
+  vg::Ellipse ring;
+  ring.center = truth.center;
+  ring.axes = {2.f * truth.radius_px, 2.f * truth.radius_px};
+  return ring;
+}
+
+TEST(BlurredFigures, ABlurredFarPadIsItsDrawingSeenThroughBlur) {
+  // An 18 px pad blurred by 1.2-1.6 px: the sharp drawing's correlation
+  // falls (the triangles' to 0.3-0.5), the drawing seen through blur keeps
+  // it above the matcher's bar for it, with the right figure and heading.
+  const float bar = vg::MatchParams{}.blurred_min_correlation;
+  for (Pattern pattern : {Pattern::Cross, Pattern::Triangles})
+    for (float blur : {1.2f, 1.6f})
+      for (float rotation : {0.f, 75.f, 160.f, 290.f}) {
+        const SceneParams p = blurred_far_scene(pattern, rotation, blur);
+        const cv::Mat gray = gray_of(p);
+        const vg::Ellipse ring = true_ring(p);
+        const auto sharp = vg::match_figure(gray, ring, true, true, 40.f);
+        const auto m = vg::match_blurred_figure(gray, ring, true, true, 40.f);
+        ASSERT_TRUE(m.has_value()) << "blur " << blur << " rotation " << rotation;
+        EXPECT_EQ(m->pattern, pattern) << "blur " << blur << " rotation " << rotation;
+        EXPECT_GE(m->correlation, bar) << "blur " << blur << " rotation " << rotation;
+        ASSERT_TRUE(sharp.has_value());
+        EXPECT_GT(m->correlation, sharp->correlation + 0.1f) << "blur " << blur << " rotation " << rotation;
+        if (pattern == Pattern::Triangles) {
+          const auto truth = vg::media::scene_truth(p);
+          EXPECT_LE(heading_error(m->heading_deg, *truth.heading_deg), 3.f) << "blur " << blur << " rotation " << rotation;
+          if (blur >= 1.6f) {
+            EXPECT_LT(sharp->correlation, vg::MatchParams{}.min_relative_correlation);
+          }
+        }
+      }
+}
+
+TEST(BlurredFigures, RingsAndRoundSpecksAreSymmetricAndNoFigure) {
+  // A ring of another width, alone or round a dark speck, sharp or blurred:
+  // all radially symmetric, none of it is compared.
+  for (int speck : {0, 2, 4})
+    for (float blur : {0.f, 1.f, 1.5f}) {
+      cv::Mat gray(120, 120, CV_8U, cv::Scalar(220));
+      cv::circle(gray, {60, 60}, 8, cv::Scalar(30), 2, cv::LINE_AA);
+      if (speck > 0) cv::circle(gray, {60, 60}, speck, cv::Scalar(30), cv::FILLED, cv::LINE_AA);
+      if (blur > 0.f) cv::GaussianBlur(gray, gray, {0, 0}, blur);
+      vg::Ellipse ring;
+      ring.center = {60.f, 60.f};
+      ring.axes = {18.f, 18.f};
+      const auto m = vg::match_blurred_figure(gray, ring, true, true, 40.f);
+      EXPECT_TRUE(!m || m->correlation < 0.5f) << "speck " << speck << " blur " << blur << ": " << (m ? m->correlation : 0.f);
+    }
+}
+
 }  // namespace

@@ -199,6 +199,7 @@ TEST(SmallRings, BlurredFarTrianglesWinByTheirMarginOverTheCross) {
   // min-correlation; the triangles still beat the cross by far.
   LandingParams strict;
   strict.match.min_relative_correlation = 0.f;
+  strict.match.blurred_min_correlation = 0.f;  // the drawing seen through blur finds them too
   const LandingDetector detector, strict_detector(strict);
   int found_default = 0, found_strict = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
@@ -547,5 +548,33 @@ TEST(SmallRings, ASmearedFarCrossSeenByHalfTheRaysIsKeptForItsDrawing) {
   LandingResult result;
   LandingDetector().run(gray, result);
   EXPECT_TRUE(found(result.detections, scene.truth));
+  EXPECT_EQ(result.detections.size(), 1u);
+}
+
+TEST(SmallRings, ABlurredFarCrossIsFoundByItsDrawingSeenThroughBlur) {
+  // Frame 557 of the first set: a cross 18.5 px across, blurred by 1.4 px.
+  // Its figure matches the sharp drawing by no rule; seen through blur it
+  // correlates at 0.96, and it is found (blurred-min-correlation, 0.9).
+  const BenchmarkFrame frame = benchmark_frame(1, 600, 557);
+  LandingParams off;
+  off.match.blurred_min_correlation = 0.f;
+  LandingResult with, without;
+  LandingDetector().run(frame.gray, with);
+  LandingDetector(off).run(frame.gray, without);
+  EXPECT_FALSE(found(without.detections, frame.scene.truth));
+  EXPECT_TRUE(found(with.detections, frame.scene.truth));
+  EXPECT_EQ(with.detections.size(), 1u);
+}
+
+TEST(SmallRings, ARingInsideABlurredPadIsPartOfIt) {
+  // Frame 290 of the third set: a cross 40 px across, blurred by 1.2 px and
+  // smeared 2.6 px. Two rings of 13 px radius are fitted to parts of its
+  // ring and arms, 8-10 px off its centre, and their blurred insides
+  // correlate with the triangles seen through blur at 0.9: inside the
+  // found cross's ring, they are parts of it, not pads.
+  const BenchmarkFrame frame = benchmark_frame(3, 1000, 290);
+  LandingResult result;
+  LandingDetector().run(frame.gray, result);
+  EXPECT_TRUE(found(result.detections, frame.scene.truth));
   EXPECT_EQ(result.detections.size(), 1u);
 }
