@@ -157,6 +157,7 @@ struct RadialBands {
   std::vector<float> offset;   // per point: radius - the band's mean radius
   std::vector<double> spread;  // per band: the sum of offset^2 (0: one radius)
   int count = 0;
+  double plane_norm = 0;       // the sum of x^2 over the points (the same as of y^2)
 };
 const RadialBands& radial_bands() {
   static const RadialBands bands = [] {
@@ -164,6 +165,7 @@ const RadialBands& radial_bands() {
     RadialBands b;
     std::vector<float> radius;
     for (const cv::Point2f& p : disc_points()) {
+      b.plane_norm += double(p.x) * p.x;
       radius.push_back(std::sqrt(p.dot(p)));
       b.band.push_back(int(radius.back() / cell + 0.5f));
       b.count = std::max(b.count, b.band.back() + 1);
@@ -181,12 +183,12 @@ const RadialBands& radial_bands() {
   return bands;
 }
 
-// `t` less its radially symmetric part, of unit norm; returns the norm of
-// what was left (for a unit `t`, its share), 0 when nothing is (`t` was
-// symmetric). The symmetric part is, on each band, `t`'s mean and its slope
-// across the band: any ring, whatever its width, blur and steepness, and a
-// round speck or blob in its middle, are that part; what is left is a
-// figure's arms and points.
+// `t` less its radially symmetric part and its plane, of unit norm; returns
+// the norm of what was left (for a unit `t`, its share), 0 when nothing is.
+// The symmetric part is, on each band, `t`'s mean and its slope across the
+// band: any ring, whatever its width, blur and steepness, and a round speck
+// or blob in its middle, are that part. The plane is a lighting gradient
+// across the pad. What is left is a figure's arms and points.
 float without_symmetric(std::vector<float>& t) {
   const RadialBands& b = radial_bands();
   thread_local std::vector<double> sum, slope;
@@ -207,8 +209,15 @@ float without_symmetric(std::vector<float>& t) {
   for (size_t i = 0; i < t.size(); ++i) {
     const size_t k = size_t(b.band[i]);
     t[i] -= float(sum[k] + slope[k] * b.offset[i]);
-    norm += double(t[i]) * t[i];
   }
+  // ...and its plane: x and y are orthogonal to every band's mean and
+  // slope (the disc's points are symmetric), and to each other.
+  const auto& points = disc_points();
+  double tx = 0, ty = 0;
+  for (size_t i = 0; i < t.size(); ++i) tx += double(t[i]) * points[i].x, ty += double(t[i]) * points[i].y;
+  for (size_t i = 0; i < t.size(); ++i)
+    t[i] -= float(tx / b.plane_norm * points[i].x + ty / b.plane_norm * points[i].y);
+  for (size_t i = 0; i < t.size(); ++i) norm += double(t[i]) * t[i];
   if (norm < 1e-12) return 0.f;
   const float inv = float(1.0 / std::sqrt(norm));
   for (float& v : t) v *= inv;

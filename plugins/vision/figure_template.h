@@ -56,7 +56,8 @@ std::optional<FigureMatch> figure_from_correlations(const Ellipse& ring, const F
 // and only their part that is not radially symmetric is compared, with the
 // patch's (on each radial band its mean and its slope across the band are
 // taken out): every ring, whatever its width, blur and fit, and a round
-// speck or blob in its middle, are symmetric and explain none of it; a
+// speck or blob in its middle, are symmetric and explain none of it; nor
+// does a lighting gradient across the pad (the plane is taken out too); a
 // figure's arms and points are what is left, and must spread at least an
 // eighth of `min_contrast` (RMS). The best over blurs and rotations;
 // `blur` says which blur. Blurred templates are smoother, so grain matches

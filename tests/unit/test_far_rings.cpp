@@ -135,6 +135,30 @@ TEST(BlurredFigures, ABlurredFarPadIsItsDrawingSeenThroughBlur) {
       }
 }
 
+TEST(BlurredFigures, ALightingGradientAcrossThePadChangesNothing) {
+  // Sunlight falling off across a blurred 18 px pad, 50 grey levels over the
+  // ring's diameter: only what the gradient adds to the figure's own part is
+  // compared, and the plane is not a figure.
+  for (Pattern pattern : {Pattern::Cross, Pattern::Triangles})
+    for (float rotation : {0.f, 160.f}) {
+      const SceneParams p = blurred_far_scene(pattern, rotation, 1.4f);
+      const cv::Mat gray = gray_of(p);
+      const vg::Ellipse ring = true_ring(p);
+      cv::Mat lit;
+      gray.convertTo(lit, CV_32F);
+      for (int y = 0; y < lit.rows; ++y)
+        for (int x = 0; x < lit.cols; ++x)
+          lit.at<float>(y, x) *= 1.f - 0.2f * (float(x) - ring.center.x + 0.6f * (float(y) - ring.center.y)) / ring.axes.width;
+      lit.convertTo(lit, CV_8U);
+      const auto flat = vg::match_blurred_figure(gray, ring, true, true, 40.f);
+      const auto sloped = vg::match_blurred_figure(lit, ring, true, true, 40.f);
+      ASSERT_TRUE(flat && sloped) << "rotation " << rotation;
+      EXPECT_EQ(sloped->pattern, pattern);
+      EXPECT_GE(sloped->correlation, vg::MatchParams{}.blurred_min_correlation) << "rotation " << rotation;
+      EXPECT_NEAR(sloped->correlation, flat->correlation, 0.03f) << "rotation " << rotation;
+    }
+}
+
 TEST(BlurredFigures, RingsAndRoundSpecksAreSymmetricAndNoFigure) {
   // A ring of another width, alone or round a dark speck, sharp or blurred:
   // all radially symmetric, none of it is compared.
