@@ -12,6 +12,8 @@ namespace vg {
 namespace {
 
 constexpr float kDeg = float(CV_PI) / 180.f;
+// A line ending this close to the frame's border (px) runs off it.
+constexpr float kCutMargin = 3.f;
 
 float cross2(cv::Point2f a, cv::Point2f b) { return a.x * b.y - a.y * b.x; }
 cv::Point2f unit(cv::Point2f v) {
@@ -101,6 +103,7 @@ class RegionMatcher {
     cv::Point2f apex, base1, base2;  // normalised
     int ix_apex, ix_b1, ix_b2;        // intersection indices
     float leg, base;
+    bool cut = false;  // by its legs: a leg runs to the frame's edge, so `leg` is what is seen of it
     cv::Point2f axis() const { return unit(0.5f * (base1 + base2) - apex); }
   };
 
@@ -338,6 +341,7 @@ std::vector<RegionMatcher::Triangle> RegionMatcher::two_leg_triangles() const {
       const cv::Point2f apex = norm_point(ij);
       cv::Point2f dir[2];
       float length[2];
+      bool cut[2];
       bool ok = true;
       for (int k = 0; k < 2; ++k) {
         const NormLine& l = lines_[k ? j : i];
@@ -348,12 +352,26 @@ std::vector<RegionMatcher::Triangle> RegionMatcher::two_leg_triangles() const {
         dir[k] = far_t > ta ? l.d : -l.d;
         // The leg starts at the apex.
         ok = ok && std::abs(near_t - ta) <= 0.15f * length[k];
+        // ...and ends at the base, or where the frame cuts it.
+        const cv::Point2f end = norm_.to_image(apex + length[k] * dir[k]);
+        cut[k] = std::min({end.x, end.y, float(frame_.width - 1) - end.x, float(frame_.height - 1) - end.y}) <
+                 kCutMargin;
       }
-      if (!ok || std::max(length[0], length[1]) > 1.3f * std::min(length[0], length[1])) continue;
-      if (dir[0].dot(dir[1]) <= 0.f) continue;  // the legs leave the apex the same way
-      const float leg = std::min(length[0], length[1]);
+      if (!ok || dir[0].dot(dir[1]) <= 0.f) continue;  // the legs leave the apex the same way
+      // Legs of one length, or a cut one no longer than the other; both cut,
+      // the shorter's length is what is known of both.
+      float leg = std::min(length[0], length[1]);
+      if (cut[0] != cut[1]) {
+        const int whole = cut[0] ? 1 : 0;
+        if (length[1 - whole] > 1.3f * length[whole]) continue;
+        leg = length[whole];
+      } else if (!cut[0] && std::max(length[0], length[1]) > 1.3f * leg) {
+        continue;
+      }
       const cv::Point2f b1 = apex + leg * dir[0], b2 = apex + leg * dir[1];
-      out.push_back({apex, b1, b2, ij, -1, -1, leg, float(cv::norm(b2 - b1))});
+      Triangle t{apex, b1, b2, ij, -1, -1, leg, float(cv::norm(b2 - b1))};
+      t.cut = cut[0] && cut[1];
+      out.push_back(t);
     }
   return out;
 }
@@ -366,9 +384,11 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     const float margin = 0.25f * t.base;
     std::vector<std::pair<cv::Point2f, bool>> samples{
         {centroid, true}, {t.apex + 0.45f * (mid - t.apex), true}, {t.apex + 0.8f * (mid - t.apex), true}};
-    // Paper just outside each side, at three places along it.
+    // Paper just outside each side, at three places along it; not along
+    // the base of a triangle whose legs the frame cuts (it is not seen).
     const cv::Point2f corners[3] = {t.apex, t.base1, t.base2};
     for (int k = 0; k < 3; ++k) {
+      if (t.cut && k == 1) continue;
       const cv::Point2f a = corners[k], b = corners[(k + 1) % 3];
       for (float f : {0.3f, 0.55f, 0.8f}) {
         const cv::Point2f on = a + f * (b - a);
@@ -458,7 +478,9 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     // No whole heading triangle: one by its legs, confirmed by a small one.
     for (const Triangle& t : legs()) {
       const float offset = float(cv::norm(t.apex));
-      if (offset > p_.center_tolerance || t.leg < 0.55f || t.leg > 1.1f) continue;
+      // Both legs cut by the frame's edge: what is seen of them is shorter
+      // (the pad fills the view), a third of the heading triangle's at least.
+      if (offset > p_.center_tolerance || t.leg < (t.cut ? 0.25f : 0.55f) || t.leg > 1.1f) continue;
       if (norm_.a * norm_.b < 20.f * 20.f) continue;  // legs of a few pixels say too little
       const float ev = evidence(t);
       if (ev < 0.85f || companions(t) < 1) continue;

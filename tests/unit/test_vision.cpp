@@ -703,6 +703,27 @@ TEST(LandingDetector, FindsCloseRangeCrossWithoutItsRing) {
   EXPECT_LE(cv::norm(found[0].center - truth.center), 0.5) << found[0].center << " truth " << truth.center;
 }
 
+TEST(LandingDetector, FindsCloseRangeTrianglesWhoseHeadingTriangleRunsOffTheFrame) {
+  // Frames 477, 973 and 991 of the benchmark's second set: triangles pads
+  // 530-590 px across in a 640x480 frame, two of them half in a cast shadow.
+  // The heading triangle's base is out of view, so it is seen by its legs
+  // alone, both cut by the frame's edge: shorter than a whole leg, and no
+  // base to check the paper along. Its heading is the legs' bisector.
+  const auto set = media::make_benchmark_set(2, 1000, {640, 480});
+  for (size_t index : {477u, 973u, 991u}) {
+    const media::Scene scene = media::render_scene(set.at(index));
+    cv::Mat gray;
+    cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
+    const std::vector<Detection> found = detect(gray);
+    ASSERT_EQ(found.size(), 1u) << "frame " << index;
+    EXPECT_EQ(found[0].pattern, Pattern::Triangles) << "frame " << index;
+    EXPECT_LE(cv::norm(found[0].center - scene.truth.center), 1.0) << "frame " << index;
+    ASSERT_TRUE(found[0].heading_deg.has_value());
+    const float d = std::abs(*found[0].heading_deg - *scene.truth.heading_deg);
+    EXPECT_LE(std::min(d, 360.f - d), 1.f) << "frame " << index;
+  }
+}
+
 TEST(LandingDetector, NothingInAFrameWithOnlyDistractors) {
   for (uint32_t seed : {1u, 2u, 3u}) {
     SceneParams p;
