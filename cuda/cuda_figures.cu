@@ -9,6 +9,8 @@ struct CudaFigures::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer frame, rings, xy, bank, patches, valid, correlations;
   int bank_points = 0, bank_count = 0;  // what `bank` holds
+  DeviceBuffer blurred_xy, blurred_bank, band, offset, spread, rms;
+  int blurred_points = 0, blurred_count = 0;  // what `blurred_bank` holds
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
   }
@@ -63,6 +65,74 @@ bool CudaFigures::run(const uint8_t* gray, int stride, int width, int height,
                   cudaMemcpyDeviceToHost, s.stream);
   if (!finish(s.stream, "figure kernels", error)) {
     s.bank_points = s.bank_count = 0;  // upload the bank again next time
+    return false;
+  }
+  return true;
+}
+
+bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int height,
+                              const std::vector<cuda_ops::FigureRing>& rings, float min_contrast,
+                              const FlatBlurredBank& bank, std::vector<int>& valid, std::vector<float>& correlations,
+                              std::string& error, const uint8_t* device_gray) {
+  if (!gray || width <= 0 || height <= 0) {
+    error = "empty frame";
+    return false;
+  }
+  if (bank.points <= 0 || bank.count <= 0 || bank.xy.size() != size_t(2 * bank.points) ||
+      bank.templates.size() != size_t(bank.points) * bank.count || bank.band.size() != size_t(bank.points) ||
+      bank.offset.size() != size_t(bank.points) || bank.spread.empty() ||
+      bank.spread.size() > size_t(cuda_ops::kMaxFigureBands) || !(bank.plane_norm > 0)) {
+    error = "malformed blurred figure bank";
+    return false;
+  }
+  const int n = static_cast<int>(rings.size());
+  valid.assign(size_t(n), 0);
+  correlations.assign(size_t(n) * bank.count, 0.f);
+  if (n == 0) return true;
+  if (!start_state(state_, "vgpatternmatcher", error)) return false;
+  DeviceState& s = *state_;
+  const size_t pixels = static_cast<size_t>(width) * height;
+  if (!reserve_all({std::pair{&s.frame, device_gray ? 0 : pixels}, std::pair{&s.rings, n * sizeof(cuda_ops::FigureRing)},
+                    std::pair{&s.blurred_xy, bank.xy.size() * sizeof(float)},
+                    std::pair{&s.blurred_bank, bank.templates.size() * sizeof(float)},
+                    std::pair{&s.band, bank.band.size() * sizeof(int)},
+                    std::pair{&s.offset, bank.offset.size() * sizeof(float)},
+                    std::pair{&s.spread, bank.spread.size() * sizeof(double)},
+                    std::pair{&s.rms, n * sizeof(float)},
+                    std::pair{&s.patches, size_t(n) * bank.points * sizeof(float)},
+                    std::pair{&s.valid, n * sizeof(int)},
+                    std::pair{&s.correlations, size_t(n) * bank.count * sizeof(float)}}, error)) return false;
+  if (s.blurred_points != bank.points || s.blurred_count != bank.count) {
+    cudaMemcpyAsync(s.blurred_xy.ptr, bank.xy.data(), bank.xy.size() * sizeof(float), cudaMemcpyHostToDevice,
+                    s.stream);
+    cudaMemcpyAsync(s.blurred_bank.ptr, bank.templates.data(), bank.templates.size() * sizeof(float),
+                    cudaMemcpyHostToDevice, s.stream);
+    cudaMemcpyAsync(s.band.ptr, bank.band.data(), bank.band.size() * sizeof(int), cudaMemcpyHostToDevice, s.stream);
+    cudaMemcpyAsync(s.offset.ptr, bank.offset.data(), bank.offset.size() * sizeof(float), cudaMemcpyHostToDevice,
+                    s.stream);
+    cudaMemcpyAsync(s.spread.ptr, bank.spread.data(), bank.spread.size() * sizeof(double), cudaMemcpyHostToDevice,
+                    s.stream);
+    s.blurred_points = bank.points;
+    s.blurred_count = bank.count;
+  }
+  const uint8_t* frame = device_frame(device_gray, gray, stride, width, height, s.frame, s.stream);
+  cudaMemcpyAsync(s.rings.ptr, rings.data(), n * sizeof(cuda_ops::FigureRing), cudaMemcpyHostToDevice, s.stream);
+  cuda_kernels::launch_figure_samples(frame, width, width, height, s.rings.as<cuda_ops::FigureRing>(), n,
+                                      s.blurred_xy.as<float>(), bank.points, s.patches.as<float>(), s.stream);
+  cuda_kernels::launch_figure_normalise(s.patches.as<float>(), n, bank.points, min_contrast, s.valid.as<int>(),
+                                        s.stream, s.rms.as<float>());
+  const cuda_kernels::FigureBands bands{s.band.as<int>(), s.offset.as<float>(), s.spread.as<double>(),
+                                        int(bank.spread.size()), bank.plane_norm, bank.min_share};
+  cuda_kernels::launch_figure_unsymmetric(s.patches.as<float>(), n, bank.points, s.blurred_xy.as<float>(), bands,
+                                          s.rms.as<float>(), min_contrast, s.valid.as<int>(), s.stream);
+  cuda_kernels::launch_figure_correlations4(s.patches.as<float>(), s.valid.as<int>(), n, bank.points,
+                                            s.blurred_bank.as<float>(), bank.count, s.correlations.as<float>(),
+                                            s.stream);
+  cudaMemcpyAsync(valid.data(), s.valid.ptr, n * sizeof(int), cudaMemcpyDeviceToHost, s.stream);
+  cudaMemcpyAsync(correlations.data(), s.correlations.ptr, correlations.size() * sizeof(float),
+                  cudaMemcpyDeviceToHost, s.stream);
+  if (!finish(s.stream, "blurred figure kernels", error)) {
+    s.blurred_points = s.blurred_count = 0;  // upload the bank again next time
     return false;
   }
   return true;

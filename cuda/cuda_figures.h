@@ -6,6 +6,8 @@
 // on one CUDA stream; the correlations (113 floats a ring) are the one copy
 // back, and the best rotation, the figure and its heading are picked from
 // them on the CPU (vg::figure_from_correlations), as the CPU picks them.
+// And the same for the drawing seen through blur (run_blurred: the blurred
+// bank's 339 templates, vg::blurred_figure_from_correlations).
 // Plain C++ to use; figure_plan.h makes the inputs from vision's types.
 #pragma once
 
@@ -26,6 +28,19 @@ struct FlatFigureBank {
   int points = 0, count = 0;
 };
 
+// The blurred bank flattened (vg::blurred_figure_bank): its templates blur
+// by blur, the cross's rotations then the triangles', and its bands.
+struct FlatBlurredBank {
+  std::vector<float> xy;
+  std::vector<float> templates;
+  std::vector<int> band;
+  std::vector<float> offset;
+  std::vector<double> spread;
+  double plane_norm = 0;
+  float min_share = 0.f;
+  int points = 0, count = 0, blurs = 0, cross = 0, triangles = 0;  // cross, triangles: rotations a blur
+};
+
 class CudaFigures {
  public:
   CudaFigures();
@@ -41,6 +56,13 @@ class CudaFigures {
   bool run(const uint8_t* gray, int stride, int width, int height, const std::vector<cuda_ops::FigureRing>& rings,
            float min_contrast, const FlatFigureBank& bank, std::vector<int>& valid,
            std::vector<float>& correlations, std::string& error, const uint8_t* device_gray = nullptr);
+  // The same with the blurred bank (vg::match_blurred_figure): each valid
+  // ring's normalised samples less their symmetric part and their plane,
+  // valid[r] where enough is left, and correlations[r * bank.count + k].
+  bool run_blurred(const uint8_t* gray, int stride, int width, int height,
+                   const std::vector<cuda_ops::FigureRing>& rings, float min_contrast, const FlatBlurredBank& bank,
+                   std::vector<int>& valid, std::vector<float>& correlations, std::string& error,
+                   const uint8_t* device_gray = nullptr);
 
  private:
   struct DeviceState;

@@ -43,4 +43,44 @@ inline std::optional<FigureMatch> figure_from_row(const Ellipse& ring, bool vali
   return figure_from_correlations(ring, c, cross, triangles);
 }
 
+// vg::blurred_figure_bank() flattened (cuda_figures.h's FlatBlurredBank, or
+// a test's twin): blur by blur, the cross's rotations then the triangles'.
+template <class Flat>
+void flatten_blurred_bank(Flat& out) {
+  const FigureBank& sharp = figure_bank();
+  const BlurredFigureBank& bank = blurred_figure_bank();
+  out.points = int(sharp.points.size());
+  out.blurs = int(bank.blurs.size());
+  out.cross = int(bank.cross.at(0).size());
+  out.triangles = int(bank.triangles.at(0).size());
+  out.count = out.blurs * (out.cross + out.triangles);
+  out.xy.clear();
+  for (const cv::Point2f& p : sharp.points) out.xy.push_back(p.x), out.xy.push_back(p.y);
+  out.templates.clear();
+  for (size_t l = 0; l < bank.blurs.size(); ++l)
+    for (const auto* set : {&bank.cross[l], &bank.triangles[l]})
+      for (const std::vector<float>& t : *set) out.templates.insert(out.templates.end(), t.begin(), t.end());
+  out.band = bank.band;
+  out.offset = bank.offset;
+  out.spread = bank.spread;
+  out.plane_norm = bank.plane_norm;
+  out.min_share = bank.min_unsymmetric_share;
+}
+
+// One ring's blurred answer from its row of correlations (the layout above),
+// for vg::blurred_figure_from_correlations.
+template <class Flat>
+std::optional<FigureMatch> blurred_figure_from_row(const Ellipse& ring, bool valid, const float* row,
+                                                   const Flat& bank, bool cross, bool triangles) {
+  if (!valid || (!cross && !triangles)) return std::nullopt;
+  BlurredFigureCorrelations c;
+  const int per_blur = bank.cross + bank.triangles;
+  for (int l = 0; l < bank.blurs; ++l) {
+    const float* at = row + l * per_blur;
+    if (cross) c.cross.emplace_back(at, at + bank.cross);
+    if (triangles) c.triangles.emplace_back(at + bank.cross, at + per_blur);
+  }
+  return blurred_figure_from_correlations(ring, c, cross, triangles);
+}
+
 }  // namespace vg::cuda

@@ -16,8 +16,29 @@ __global__ void samples_kernel(const uint8_t* gray, int stride, int width, int h
   }
 }
 
-__global__ void normalise_kernel(float* patches, int count, int points, float min_contrast, int* valid) {
-  VG_FIGURE_LOOP(r, count) valid[r] = cuda_ops::figure_normalise(patches + r * points, points, min_contrast) ? 1 : 0;
+__global__ void normalise_kernel(float* patches, int count, int points, float min_contrast, int* valid, float* rms) {
+  VG_FIGURE_LOOP(r, count) {
+    valid[r] = cuda_ops::figure_normalise(patches + r * points, points, min_contrast, rms ? rms + r : nullptr) ? 1 : 0;
+  }
+}
+
+__global__ void unsymmetric_kernel(float* patches, int count, int points, const float* xy, FigureBands b,
+                                   const float* rms, float min_contrast, int* valid) {
+  VG_FIGURE_LOOP(r, count) {
+    if (!valid[r]) continue;
+    valid[r] = cuda_ops::figure_unsymmetric(patches + r * points, points, b.band, b.offset, b.spread, b.bands, xy,
+                                            b.plane_norm, rms[r], b.min_share, min_contrast)
+                   ? 1
+                   : 0;
+  }
+}
+
+__global__ void correlations4_kernel(const float* patches, const int* valid, int count, int points, const float* bank,
+                                     int templates, float* correlations) {
+  VG_FIGURE_LOOP(k, static_cast<long>(count) * templates) {
+    const long r = k / templates, t = k % templates;
+    correlations[k] = valid[r] ? cuda_ops::figure_correlation4(patches + r * points, bank + t * points, points) : 0.f;
+  }
 }
 
 __global__ void correlations_kernel(const float* patches, const int* valid, int count, int points, const float* bank,
@@ -37,8 +58,20 @@ void launch_figure_samples(const uint8_t* gray, int stride, int width, int heigh
 }
 
 void launch_figure_normalise(float* patches, int count, int points, float min_contrast, int* valid,
-                             cudaStream_t stream) {
-  normalise_kernel<<<grid_for(count), kBlock, 0, stream>>>(patches, count, points, min_contrast, valid);
+                             cudaStream_t stream, float* rms) {
+  normalise_kernel<<<grid_for(count), kBlock, 0, stream>>>(patches, count, points, min_contrast, valid, rms);
+}
+
+void launch_figure_unsymmetric(float* patches, int count, int points, const float* xy, FigureBands bands,
+                               const float* rms, float min_contrast, int* valid, cudaStream_t stream) {
+  unsymmetric_kernel<<<grid_for(count), kBlock, 0, stream>>>(patches, count, points, xy, bands, rms, min_contrast,
+                                                              valid);
+}
+
+void launch_figure_correlations4(const float* patches, const int* valid, int count, int points, const float* bank,
+                                 int templates, float* correlations, cudaStream_t stream) {
+  correlations4_kernel<<<grid_for(static_cast<long>(count) * templates), kBlock, 0, stream>>>(
+      patches, valid, count, points, bank, templates, correlations);
 }
 
 void launch_figure_correlations(const float* patches, const int* valid, int count, int points, const float* bank,

@@ -41,7 +41,8 @@ VG_HD inline float figure_sample(const uint8_t* gray, int stride, int width, int
 // One ring's `count` samples, in place: less their mean, over their norm.
 // False (the samples left as they are) when one is off the image (the ring
 // runs off the frame) or their spread is under `min_contrast`.
-VG_HD inline bool figure_normalise(float* patch, int count, float min_contrast) {
+// `rms`: where given, the samples' spread (RMS grey levels about their mean).
+VG_HD inline bool figure_normalise(float* patch, int count, float min_contrast, float* rms = nullptr) {
   float lo = 255.f, hi = 0.f;
   double sum = 0;
   for (int i = 0; i < count; ++i) {
@@ -60,7 +61,60 @@ VG_HD inline bool figure_normalise(float* patch, int count, float min_contrast) 
   }
   const float scale = static_cast<float>(1.0 / sqrt(norm));
   for (int i = 0; i < count; ++i) patch[i] *= scale;
+  if (rms) *rms = static_cast<float>(sqrt(norm / static_cast<double>(count)));
   return true;
+}
+
+// The most radial bands a blurred bank may have (the disc is 12 samples in
+// radius: 13).
+constexpr int kMaxFigureBands = 16;
+
+// A normalised patch less its radially symmetric part (on each band its mean
+// and its slope across the band) and its plane, of unit norm again, as
+// vg::match_blurred_figure takes them out (figure_template.cpp's
+// without_symmetric); false when what is left spreads less than
+// `min_share * min_contrast` grey levels (RMS; `rms`: the patch's own).
+// `band`, `offset`: per point; `spread`: per band; `xy`: the points.
+VG_HD inline bool figure_unsymmetric(float* t, int count, const int* band, const float* offset, const double* spread,
+                                     int bands, const float* xy, double plane_norm, float rms, float min_share,
+                                     float min_contrast) {
+  double sum[kMaxFigureBands], slope[kMaxFigureBands];
+  int n[kMaxFigureBands];
+  if (bands > kMaxFigureBands) return false;
+  for (int k = 0; k < bands; ++k) sum[k] = 0.0, slope[k] = 0.0, n[k] = 0;
+  for (int i = 0; i < count; ++i) {
+    const int k = band[i];
+    sum[k] += t[i], slope[k] += static_cast<double>(t[i]) * offset[i], ++n[k];
+  }
+  for (int k = 0; k < bands; ++k) {
+    sum[k] /= n[k] > 1 ? n[k] : 1;
+    slope[k] = spread[k] > 1e-9 ? slope[k] / spread[k] : 0.0;
+  }
+  for (int i = 0; i < count; ++i) {
+    const int k = band[i];
+    t[i] -= static_cast<float>(sum[k] + slope[k] * offset[i]);
+  }
+  double tx = 0, ty = 0;
+  for (int i = 0; i < count; ++i) tx += static_cast<double>(t[i]) * xy[2 * i], ty += static_cast<double>(t[i]) * xy[2 * i + 1];
+  for (int i = 0; i < count; ++i)
+    t[i] -= static_cast<float>(tx / plane_norm * xy[2 * i] + ty / plane_norm * xy[2 * i + 1]);
+  double norm = 0;
+  for (int i = 0; i < count; ++i) norm += static_cast<double>(t[i]) * t[i];
+  if (norm < 1e-12) return false;
+  const float inv = static_cast<float>(1.0 / sqrt(norm));
+  for (int i = 0; i < count; ++i) t[i] *= inv;
+  return static_cast<float>(sqrt(norm)) * rms >= min_share * min_contrast;
+}
+
+// The blurred bank's correlation: four lanes, added as figure_template.cpp's
+// dot adds them.
+VG_HD inline float figure_correlation4(const float* a, const float* b, int count) {
+  float l0 = 0, l1 = 0, l2 = 0, l3 = 0;
+  int i = 0;
+  for (; i + 4 <= count; i += 4)
+    l0 += a[i] * b[i], l1 += a[i + 1] * b[i + 1], l2 += a[i + 2] * b[i + 2], l3 += a[i + 3] * b[i + 3];
+  for (; i < count; ++i) l0 += a[i] * b[i];
+  return (l0 + l1) + (l2 + l3);
 }
 
 // The correlation of a normalised patch with one template, summed in order.

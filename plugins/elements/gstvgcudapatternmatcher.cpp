@@ -45,6 +45,9 @@ struct CudaFigureState {
   std::vector<int> row_of;  /* ellipse index -> its row, or -1: not a far ring */
   std::vector<int> valid;
   std::vector<float> correlations;
+  vg::cuda::FlatBlurredBank blurred_bank;  /* flattened on the first frame that compares through blur */
+  std::vector<int> blurred_valid;
+  std::vector<float> blurred_correlations;
 };
 
 struct _GstVgCudaPatternMatcher {
@@ -68,12 +71,16 @@ VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_pattern_matcher, GST_VG_CUDA_PATTERN_MATCHER,
  * the matcher's questions answered from them. */
 static gboolean
 cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, const cv::Mat & gray,
-    const std::vector<vg::Ellipse> & ellipses, vg::FigureFunc & figure, std::string & error)
+    const std::vector<vg::Ellipse> & ellipses, vg::FigureFunc & figure, vg::FigureFunc & blurred,
+    std::string & error)
 {
   auto *self = GST_VG_CUDA_PATTERN_MATCHER (matcher);
   CudaFigureState & cuda = *self->cuda;
   if (cuda.bank.count == 0)
     vg::cuda::flatten_figure_bank (cuda.bank);
+  const bool with_blurred = params.blurred_min_correlation > 0.f;
+  if (with_blurred && cuda.blurred_bank.count == 0)
+    vg::cuda::flatten_blurred_bank (cuda.blurred_bank);
   /* The rings the matcher compares: those under far-ring-radius. */
   cuda.rings.clear ();
   cuda.row_of.assign (ellipses.size (), -1);
@@ -87,9 +94,16 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
       error = "could not make the CUDA context current";
       return FALSE;
     }
-    const bool ok = cuda.figures.run (gray.data, int (gray.step), gray.cols, gray.rows, cuda.rings,
-        params.min_contrast, cuda.bank, cuda.valid, cuda.correlations, error,
-        vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context));
+    const uint8_t *device_gray = vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context);
+    bool ok = cuda.figures.run (gray.data, int (gray.step), gray.cols, gray.rows, cuda.rings,
+        params.min_contrast, cuda.bank, cuda.valid, cuda.correlations, error, device_gray);
+    /* The blurred comparison for every far ring at once: the matcher asks
+     * only for those no other rule accepts, but one launch is cheaper than
+     * a launch a ring. */
+    if (ok && with_blurred)
+      ok = cuda.figures.run_blurred (gray.data, int (gray.step), gray.cols, gray.rows, cuda.rings,
+          params.min_contrast, cuda.blurred_bank, cuda.blurred_valid, cuda.blurred_correlations, error,
+          device_gray);
     gst_cuda_context_pop (nullptr);
     if (!ok)
       return FALSE;
@@ -107,6 +121,20 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
     return vg::cuda::figure_from_row (ring, cuda.valid[size_t (row)] != 0,
         cuda.correlations.data () + size_t (row) * size_t (cuda.bank.count), cross, triangles);
   };
+  if (!with_blurred)
+    return TRUE;
+  blurred = [self, &cuda, rings] (const vg::Ellipse & ring, bool cross, bool triangles)
+      -> std::optional<vg::FigureMatch> {
+    const long e = long (&ring - rings->data ());
+    const int row = e >= 0 && size_t (e) < cuda.row_of.size ()? cuda.row_of[size_t (e)] : -1;
+    if (row < 0) {
+      GST_ERROR_OBJECT (self, "asked for a ring that is not a far ring: no blurred figure");
+      return std::nullopt;
+    }
+    return vg::cuda::blurred_figure_from_row (ring, cuda.blurred_valid[size_t (row)] != 0,
+        cuda.blurred_correlations.data () + size_t (row) * size_t (cuda.blurred_bank.count), cuda.blurred_bank,
+        cross, triangles);
+  };
   return TRUE;
 }
 
@@ -119,8 +147,9 @@ gst_vg_cuda_pattern_matcher_class_init (GstVgCudaPatternMatcherClass * klass)
   gst_vg_cuda_pattern_matcher_install_plumbing (gobject_class);
   gst_element_class_set_static_metadata (element_class, "vguide pattern matcher (CUDA)",
       "Filter/Analyzer/Video",
-      "vgpatternmatcher with the far rings' figure comparison (every rotation of both drawings) "
-      "on the GPU: the same properties, the same detections on the analysis meta", "vguide");
+      "vgpatternmatcher with the far rings' figure comparisons (every rotation of both drawings, "
+      "sharp and seen through blur) on the GPU: the same properties, the same detections on the "
+      "analysis meta", "vguide");
 }
 
 static void

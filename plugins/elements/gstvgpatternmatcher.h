@@ -16,12 +16,13 @@ G_BEGIN_DECLS
 G_DECLARE_FINAL_TYPE (GstVgPatternMatcher, gst_vg_pattern_matcher, GST, VG_PATTERN_MATCHER,
     GstVgAnalyzer)
 
-/* Prepares, for this frame's `gray` and `ellipses`, the function that stands
- * in for vg::match_figure (`figure`). False with `error` set: the frame
+/* Prepares, for this frame's `gray` and `ellipses`, the functions that stand
+ * in for vg::match_figure (`figure`) and vg::match_blurred_figure
+ * (`blurred`; left empty: the CPU's). False with `error` set: the frame
  * fails with it. */
 typedef gboolean (*GstVgFigureFunc) (GstVgPatternMatcher * self, const vg::MatchParams & params,
     const cv::Mat & gray, const std::vector<vg::Ellipse> & ellipses, vg::FigureFunc & figure,
-    std::string & error);
+    vg::FigureFunc & blurred, std::string & error);
 
 struct _GstVgPatternMatcher {
   GstVgAnalyzer parent;

@@ -254,6 +254,11 @@ const BlurredFigureBank& blurred_figure_bank() {
     };
     for (float r = 0.f; r < 90.f; r += kStepDeg) add(Pattern::Cross, r, k.cross);
     for (float r = 0.f; r < 360.f; r += kStepDeg) add(Pattern::Triangles, r, k.triangles);
+    const RadialBands& bands = radial_bands();
+    k.band = bands.band;
+    k.offset = bands.offset;
+    k.spread = bands.spread;
+    k.plane_norm = bands.plane_norm;
     return k;
   }();
   return b;
@@ -374,35 +379,51 @@ std::optional<FigureMatch> match_blurred_figure(const cv::Mat& gray, const Ellip
   float rms = 0.f;
   if (!disc_patch(gray, ring, min_contrast, patch, &rms)) return std::nullopt;
   const BlurredFigureBank& bank = blurred_figure_bank();
-  const size_t n = patch.size();
-  FigureMatch best;
-  best.correlation = -2.f;
-  size_t best_level = 0, best_at = 0;
   // Only the figure's unsymmetric part is compared (the templates' too).
   // A symmetric inside leaves grey levels' rounding and the drawing's
   // antialiasing, which correlate with anything once scaled up: what is left
   // must spread an eighth of min_contrast (RMS; a figure's leaves a quarter
   // to a third of its contrast).
-  if (without_symmetric(patch) * rms < 0.125f * min_contrast) return std::nullopt;
+  if (without_symmetric(patch) * rms < bank.min_unsymmetric_share * min_contrast) return std::nullopt;
+  const size_t n = patch.size();
+  thread_local BlurredFigureCorrelations c;
+  auto correlate = [&](const std::vector<std::vector<std::vector<float>>>& sets, std::vector<std::vector<float>>& out,
+                       bool wanted) {
+    out.resize(wanted ? sets.size() : 0);
+    for (size_t l = 0; l < out.size(); ++l) {
+      out[l].resize(sets[l].size());
+      for (size_t k = 0; k < sets[l].size(); ++k) out[l][k] = dot(patch.data(), sets[l][k].data(), n);
+    }
+  };
+  correlate(bank.cross, c.cross, cross);
+  correlate(bank.triangles, c.triangles, triangles);
+  return blurred_figure_from_correlations(ring, c, cross, triangles);
+}
+
+std::optional<FigureMatch> blurred_figure_from_correlations(const Ellipse& ring, const BlurredFigureCorrelations& c,
+                                                            bool cross, bool triangles) {
+  const BlurredFigureBank& bank = blurred_figure_bank();
+  cross = cross && !c.cross.empty();
+  triangles = triangles && !c.triangles.empty();
+  if (!cross && !triangles) return std::nullopt;
+  FigureMatch best;
+  best.correlation = -2.f;
+  size_t best_level = 0, best_at = 0;
   for (size_t l = 0; l < bank.blurs.size(); ++l) {
-    auto scan = [&](const std::vector<std::vector<float>>& set, Pattern pattern) {
-      for (size_t k = 0; k < set.size(); ++k) {
-        const float c = dot(patch.data(), set[k].data(), n);
-        if (c > best.correlation) best.correlation = c, best.pattern = pattern, best_level = l, best_at = k;
-      }
+    auto scan = [&](const std::vector<float>& row, Pattern pattern) {
+      for (size_t k = 0; k < row.size(); ++k)
+        if (row[k] > best.correlation) best.correlation = row[k], best.pattern = pattern, best_level = l, best_at = k;
     };
-    if (cross) scan(bank.cross[l], Pattern::Cross);
-    if (triangles) scan(bank.triangles[l], Pattern::Triangles);
+    if (cross) scan(c.cross[l], Pattern::Cross);
+    if (triangles) scan(c.triangles[l], Pattern::Triangles);
   }
   best.blur = bank.blurs[best_level];
   if (best.pattern == Pattern::Triangles) {
     // Refined between steps by a parabola through the best and its
     // neighbours at the same blur, as figure_from_correlations refines.
-    const auto& set = bank.triangles[best_level];
-    const size_t count = set.size();
-    const float l = dot(patch.data(), set[(best_at + count - 1) % count].data(), n);
-    const float r = dot(patch.data(), set[(best_at + 1) % count].data(), n);
-    const float m = dot(patch.data(), set[best_at].data(), n);
+    const std::vector<float>& row = c.triangles[best_level];
+    const size_t count = row.size();
+    const float l = row[(best_at + count - 1) % count], r = row[(best_at + 1) % count], m = row[best_at];
     const float den = l - 2.f * m + r;
     const float off = den < 0.f ? 0.5f * (l - r) / den : 0.f;
     best.heading_deg = image_heading(ring, (float(best_at) + off) * bank.step_deg);

@@ -68,10 +68,30 @@ struct BlurredFigureBank {
   std::vector<std::vector<std::vector<float>>> cross;        // per blur, per rotation (< 90 degrees)
   std::vector<std::vector<std::vector<float>>> triangles;    // per blur, per rotation (< 360 degrees)
   float step_deg = 0.f;
+  // The symmetric part's bands, for another device to take it out as here:
+  // per disc point (FigureBank::points' order) its band and its radius less
+  // the band's mean radius; per band the sum of those offsets squared; the
+  // sum of x^2 over the points (that of y^2 is the same).
+  std::vector<int> band;
+  std::vector<float> offset;
+  std::vector<double> spread;
+  double plane_norm = 0;
+  // What is left of a unit patch must spread this fraction of min_contrast
+  // (RMS grey levels).
+  float min_unsymmetric_share = 0.125f;
 };
 const BlurredFigureBank& blurred_figure_bank();
 std::optional<FigureMatch> match_blurred_figure(const cv::Mat& gray, const Ellipse& ring, bool cross, bool triangles,
                                                 float min_contrast);
+
+// One ring's correlations with the blurred bank, per blur (as
+// BlurredFigureBank holds them; a figure not compared: empty), and the
+// answer match_blurred_figure gives from them.
+struct BlurredFigureCorrelations {
+  std::vector<std::vector<float>> cross, triangles;
+};
+std::optional<FigureMatch> blurred_figure_from_correlations(const Ellipse& ring, const BlurredFigureCorrelations& c,
+                                                            bool cross, bool triangles);
 
 // Stands in for match_figure(gray, ring, cross, triangles, min_contrast),
 // for a matcher whose figures are compared elsewhere (another device).

@@ -521,7 +521,7 @@ PatternMatcher::PatternMatcher(MatchParams params) : params_(params) {
 std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
                                            const std::vector<Intersection>& intersections,
                                            const std::vector<Ellipse>& ellipses, const cv::Mat& gray,
-                                           const FigureFunc& figure) const {
+                                           const FigureFunc& figure, const FigureFunc& blurred) const {
   CV_Assert(gray.type() == CV_8UC1);
   auto compare = [&](const Ellipse& ring, bool cross, bool triangles) {
     return figure ? figure(ring, cross, triangles) : match_figure(gray, ring, cross, triangles, params_.min_contrast);
@@ -550,9 +550,10 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
       }
       std::optional<FigureMatch> found_by = accepted ? m : std::nullopt;
       if (!accepted && params_.blurred_min_correlation > 0.f) {
-        // The drawing seen through blur: a blurred far figure (the sharp
-        // drawing's comparison, above, runs on the CPU whichever device).
-        const auto b = match_blurred_figure(gray, ellipses[e], params_.cross, params_.triangles, params_.min_contrast);
+        // The drawing seen through blur: a blurred far figure.
+        const auto b = blurred ? blurred(ellipses[e], params_.cross, params_.triangles)
+                               : match_blurred_figure(gray, ellipses[e], params_.cross, params_.triangles,
+                                                      params_.min_contrast);
         if (b && b->correlation >= params_.blurred_min_correlation) {
           found_by = b;
           seen_through_blur.push_back(int(e));

@@ -50,11 +50,11 @@ class PatternMatcher {
   // `gray` is the frame's grey image: each candidate is checked against it
   // (ink where the figure has ink, paper around it). `figure`, when given,
   // stands in for match_figure on `gray` (a far ring's figure compared on
-  // another device).
+  // another device), `blurred` for match_blurred_figure.
   std::vector<Detection> run(const std::vector<JoinedLine>& lines,
                              const std::vector<Intersection>& intersections,
                              const std::vector<Ellipse>& ellipses, const cv::Mat& gray,
-                             const FigureFunc& figure = {}) const;
+                             const FigureFunc& figure = {}, const FigureFunc& blurred = {}) const;
 
  private:
   MatchParams params_;

@@ -1,5 +1,5 @@
-// The far-ring figure comparison on a GPU (cuda/cuda_figures.h) against
-// vg::match_figure on rendered far pads: the same rings turned down, and
+// The far-ring figure comparisons on a GPU (cuda/cuda_figures.h) against
+// vg::match_figure and vg::match_blurred_figure on rendered far pads: the same rings turned down, and
 // the same figure with its correlation within 1e-4 and its heading within
 // 0.5 degrees (the device's fused multiply-adds round differently from the
 // CPU's separate ones). Skips, saying so, without a device.
@@ -61,6 +61,55 @@ TEST(CudaFigures, SameFiguresAsMatchFigure) {
   EXPECT_GE(answered, 6);
 }
 
+TEST(CudaFigures, SameBlurredFiguresAsMatchBlurredFigure) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  vg::cuda::FlatBlurredBank bank;
+  vg::cuda::flatten_blurred_bank(bank);
+  vg::cuda::CudaFigures gpu;
+  const float min_contrast = vg::MatchParams{}.min_contrast;
+  int answered = 0;
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    vg::media::SceneParams p;
+    p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
+    p.pattern = seed % 3 ? vg::Pattern::Triangles : vg::Pattern::Cross;
+    p.diameter_px = 15.f + 2.f * float(seed);
+    p.center = {0.4f * p.frame.width, 0.6f * p.frame.height};
+    p.rotation_deg = 41.f * float(seed);
+    p.blur_sigma = 1.2f;
+    p.noise_sigma = 3.f;
+    p.distractors = 4;
+    p.seed = seed;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    vg::LandingResult r;
+    vg::LandingDetector().run(gray, r);
+    std::vector<vg::cuda_ops::FigureRing> rings;
+    for (const vg::Ellipse& e : r.ellipses) rings.push_back(vg::cuda::figure_ring(e));
+    std::vector<int> valid;
+    std::vector<float> correlations;
+    std::string error;
+    ASSERT_TRUE(gpu.run_blurred(gray.data, int(gray.step), gray.cols, gray.rows, rings, min_contrast, bank, valid,
+                                correlations, error))
+        << error;
+    for (size_t i = 0; i < r.ellipses.size(); ++i) {
+      const auto cpu = vg::match_blurred_figure(gray, r.ellipses[i], true, true, min_contrast);
+      const auto dev = vg::cuda::blurred_figure_from_row(r.ellipses[i], valid[i] != 0,
+                                                         correlations.data() + i * size_t(bank.count), bank, true, true);
+      ASSERT_EQ(cpu.has_value(), dev.has_value()) << "seed " << seed << " ring " << i;
+      if (!cpu) continue;
+      ++answered;
+      EXPECT_EQ(cpu->pattern, dev->pattern) << "seed " << seed;
+      EXPECT_NEAR(cpu->correlation, dev->correlation, 1e-4) << "seed " << seed;
+      if (cpu->pattern == vg::Pattern::Triangles) {
+        float d = std::abs(cpu->heading_deg - dev->heading_deg);
+        EXPECT_LE(std::min(d, 360.f - d), 0.5f) << "seed " << seed;
+      }
+    }
+  }
+  EXPECT_GE(answered, 6);
+}
+
 TEST(CudaFigures, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
   if (vg::cuda::device_missing().empty()) GTEST_SKIP() << "a CUDA device answers: the no-device message is not reachable";
   vg::cuda::FlatFigureBank bank;
@@ -74,4 +123,10 @@ TEST(CudaFigures, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
                        bank, valid, correlations, error));
   EXPECT_NE(error.find("no CUDA device"), std::string::npos) << error;
   EXPECT_NE(error.find("vgpatternmatcher"), std::string::npos) << error;
+  vg::cuda::FlatBlurredBank blurred;
+  vg::cuda::flatten_blurred_bank(blurred);
+  error.clear();
+  EXPECT_FALSE(gpu.run_blurred(gray.data, int(gray.step), 64, 64, {vg::cuda_ops::FigureRing{32, 32, 10, 10, 1, 0}},
+                               40.f, blurred, valid, correlations, error));
+  EXPECT_NE(error.find("no CUDA device"), std::string::npos) << error;
 }

@@ -47,6 +47,48 @@ void grid_correlations(const cv::Mat& gray, const std::vector<vg::Ellipse>& ring
   }
 }
 
+// The blurred bank as flatten_blurred_bank makes it (cuda_figures.h's
+// FlatBlurredBank, which only a CUDA build has).
+struct FlatBlurred {
+  std::vector<float> xy, templates, offset;
+  std::vector<int> band;
+  std::vector<double> spread;
+  double plane_norm = 0;
+  float min_share = 0.f;
+  int points = 0, count = 0, blurs = 0, cross = 0, triangles = 0;
+};
+
+// The blurred comparison's four kernels' grids, thread by thread, as
+// CudaFigures::run_blurred runs them.
+void grid_blurred(const cv::Mat& gray, const std::vector<vg::Ellipse>& rings, float min_contrast,
+                  const FlatBlurred& bank, std::vector<int>& valid, std::vector<float>& correlations) {
+  const int n = int(rings.size());
+  std::vector<float> patches(size_t(n) * bank.points), rms(size_t(n), 0.f);
+  for (long k = 0; k < long(n) * bank.points; ++k) {
+    const long r = k / bank.points, i = k % bank.points;
+    patches[size_t(k)] = ops::figure_sample(gray.data, int(gray.step), gray.cols, gray.rows,
+                                            vg::cuda::figure_ring(rings[size_t(r)]), bank.xy[size_t(2 * i)],
+                                            bank.xy[size_t(2 * i + 1)]);
+  }
+  valid.assign(size_t(n), 0);
+  for (int r = 0; r < n; ++r)
+    valid[size_t(r)] = ops::figure_normalise(patches.data() + long(r) * bank.points, bank.points, min_contrast,
+                                             &rms[size_t(r)]);
+  for (int r = 0; r < n; ++r)
+    if (valid[size_t(r)])
+      valid[size_t(r)] = ops::figure_unsymmetric(patches.data() + long(r) * bank.points, bank.points,
+                                                 bank.band.data(), bank.offset.data(), bank.spread.data(),
+                                                 int(bank.spread.size()), bank.xy.data(), bank.plane_norm,
+                                                 rms[size_t(r)], bank.min_share, min_contrast);
+  correlations.assign(size_t(n) * bank.count, 0.f);
+  for (long k = 0; k < long(n) * bank.count; ++k) {
+    const long r = k / bank.count, t = k % bank.count;
+    if (valid[size_t(r)])
+      correlations[size_t(k)] = ops::figure_correlation4(patches.data() + r * bank.points,
+                                                         bank.templates.data() + t * bank.points, bank.points);
+  }
+}
+
 cv::Mat far_scene(vg::Pattern pattern, float diameter, float rotation, uint32_t seed, float tilt = 0.f) {
   vg::media::SceneParams p;
   p.pattern = pattern;
@@ -145,4 +187,110 @@ TEST(CudaFigureGrid, MatcherFedTheGridFindsTheSame) {
     detections += int(own.size());
   }
   EXPECT_GE(detections, 5) << "far pads found: the comparison was exercised";
+}
+
+TEST(CudaFigureGrid, BlurredSameAnswersAsMatchBlurredFigure) {
+  // Blurred far pads (and what else the finder rings): the grid's blurred
+  // answers are match_blurred_figure's, exactly, for each choice of figures.
+  FlatBlurred bank;
+  vg::cuda::flatten_blurred_bank(bank);
+  ASSERT_EQ(size_t(bank.count), bank.templates.size() / size_t(bank.points));
+  ASSERT_LE(bank.spread.size(), size_t(ops::kMaxFigureBands));
+  const float min_contrast = vg::MatchParams{}.min_contrast;
+  int answered = 0, refused = 0;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    vg::media::SceneParams p;
+    p.pattern = seed % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
+    p.diameter_px = 15.f + 2.f * float(seed);
+    p.center = {250.3f, 190.7f};
+    p.rotation_deg = 41.f * float(seed);
+    p.tilt_deg = 8.f * float(seed % 3);
+    p.noise_sigma = 2.f;
+    p.blur_sigma = 1.0f + 0.1f * float(seed);
+    p.distractors = 3;
+    p.seed = seed;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    vg::LandingResult found;
+    vg::LandingDetector().run(gray, found);
+    std::vector<vg::Ellipse> rings = found.ellipses;
+    vg::Ellipse off;
+    off.center = {2.f, 3.f};
+    off.axes = {30.f, 26.f};
+    rings.push_back(off);  // off the frame
+    std::vector<int> valid;
+    std::vector<float> correlations;
+    grid_blurred(gray, rings, min_contrast, bank, valid, correlations);
+    for (size_t r = 0; r < rings.size(); ++r)
+      for (int choice = 1; choice <= 3; ++choice) {
+        const bool cross = choice & 1, triangles = choice & 2;
+        const auto cpu = vg::match_blurred_figure(gray, rings[r], cross, triangles, min_contrast);
+        const auto grid = vg::cuda::blurred_figure_from_row(rings[r], valid[r], correlations.data() + r * bank.count,
+                                                            bank, cross, triangles);
+        ASSERT_EQ(cpu.has_value(), grid.has_value()) << "seed " << seed << " ring " << r;
+        if (!cpu) {
+          ++refused;
+          continue;
+        }
+        ++answered;
+        EXPECT_EQ(cpu->pattern, grid->pattern);
+        EXPECT_EQ(cpu->correlation, grid->correlation) << "seed " << seed << " ring " << r;
+        EXPECT_EQ(cpu->heading_deg, grid->heading_deg) << "seed " << seed << " ring " << r;
+        EXPECT_EQ(cpu->blur, grid->blur);
+      }
+    EXPECT_FALSE(valid[rings.size() - 1]) << "a ring off the frame";
+  }
+  EXPECT_GT(answered, 12) << "the scenes' rings must have figures to compare";
+  EXPECT_GT(refused, 0);
+}
+
+TEST(CudaFigureGrid, MatcherFedBothGridsFindsTheSame) {
+  // Frames of the quality benchmark's sets whose blurred far pads the
+  // matcher finds only through blur: its detections with both grids'
+  // answers standing in are its own.
+  Flat sharp;
+  vg::cuda::flatten_figure_bank(sharp);
+  FlatBlurred bank;
+  vg::cuda::flatten_blurred_bank(bank);
+  const vg::LandingParams params;
+  const vg::LandingDetector detector(params);
+  const vg::PatternMatcher matcher(params.match);
+  vg::MatchParams sharp_only = params.match;
+  sharp_only.blurred_min_correlation = 0.f;
+  const vg::PatternMatcher without_blur(sharp_only);
+  int detections = 0, detections_without_blur = 0;
+  const struct { uint32_t seed; int count; size_t index; } frames[] = {
+      {1, 600, 179}, {1, 600, 557}, {2, 1000, 849}, {2, 1000, 911}, {4, 1000, 155}, {4, 1000, 341}};
+  for (const auto& f : frames) {
+    const vg::media::Scene scene = vg::media::render_scene(vg::media::make_benchmark_set(f.seed, f.count, {640, 480}).at(f.index));
+    cv::Mat gray;
+    cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
+    vg::LandingResult r;
+    detector.run(gray, r);
+    std::vector<int> valid, blurred_valid;
+    std::vector<float> correlations, blurred_correlations;
+    grid_correlations(gray, r.ellipses, params.match.min_contrast, sharp, valid, correlations);
+    grid_blurred(gray, r.ellipses, params.match.min_contrast, bank, blurred_valid, blurred_correlations);
+    const vg::FigureFunc figure = [&](const vg::Ellipse& ring, bool cross, bool triangles) {
+      const size_t i = size_t(&ring - r.ellipses.data());
+      return vg::cuda::figure_from_row(ring, valid[i], correlations.data() + i * sharp.count, cross, triangles);
+    };
+    const vg::FigureFunc blurred = [&](const vg::Ellipse& ring, bool cross, bool triangles) {
+      const size_t i = size_t(&ring - r.ellipses.data());
+      return vg::cuda::blurred_figure_from_row(ring, blurred_valid[i], blurred_correlations.data() + i * bank.count,
+                                               bank, cross, triangles);
+    };
+    const auto own = matcher.run(r.joined.lines, r.joined.intersections, r.ellipses, gray);
+    const auto fed = matcher.run(r.joined.lines, r.joined.intersections, r.ellipses, gray, figure, blurred);
+    ASSERT_EQ(own.size(), fed.size()) << "seed " << f.seed << " frame " << f.index;
+    for (size_t k = 0; k < own.size(); ++k) {
+      EXPECT_EQ(own[k].pattern, fed[k].pattern);
+      EXPECT_EQ(own[k].center, fed[k].center);
+      EXPECT_EQ(own[k].score, fed[k].score);
+      EXPECT_EQ(own[k].heading_deg, fed[k].heading_deg);
+    }
+    detections += int(own.size());
+    detections_without_blur += int(without_blur.run(r.joined.lines, r.joined.intersections, r.ellipses, gray).size());
+  }
+  EXPECT_GT(detections, detections_without_blur) << "some pads are found only through blur: that path was exercised";
 }
