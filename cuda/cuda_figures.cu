@@ -19,23 +19,40 @@ struct CudaFigures::DeviceState {
 CudaFigures::CudaFigures() = default;
 CudaFigures::~CudaFigures() = default;
 
-bool CudaFigures::run(const uint8_t* gray, int stride, int width, int height,
-                      const std::vector<cuda_ops::FigureRing>& rings, float min_contrast, const FlatFigureBank& bank,
-                      std::vector<int>& valid, std::vector<float>& correlations, std::string& error,
-                      const uint8_t* device_gray) {
+namespace {
+
+// What both runs check and clear first; false with `error` set, or with
+// `done` when there is no ring (nothing to launch).
+bool begin_run(const uint8_t* gray, int width, int height, bool bank_ok, const char* bank_name, int rings, int count,
+               std::vector<int>& valid, std::vector<float>& correlations, bool& done, std::string& error) {
+  done = false;
   if (!gray || width <= 0 || height <= 0) {
     error = "empty frame";
     return false;
   }
-  if (bank.points <= 0 || bank.count <= 0 || bank.xy.size() != size_t(2 * bank.points) ||
-      bank.templates.size() != size_t(bank.points) * bank.count) {
-    error = "malformed figure bank";
+  if (!bank_ok) {
+    error = std::string("malformed ") + bank_name;
     return false;
   }
+  valid.assign(size_t(rings), 0);
+  correlations.assign(size_t(rings) * count, 0.f);
+  done = rings == 0;
+  return true;
+}
+
+}  // namespace
+
+bool CudaFigures::run(const uint8_t* gray, int stride, int width, int height,
+                      const std::vector<cuda_ops::FigureRing>& rings, float min_contrast, const FlatFigureBank& bank,
+                      std::vector<int>& valid, std::vector<float>& correlations, std::string& error,
+                      const uint8_t* device_gray) {
   const int n = static_cast<int>(rings.size());
-  valid.assign(size_t(n), 0);
-  correlations.assign(size_t(n) * bank.count, 0.f);
-  if (n == 0) return true;
+  const bool bank_ok = bank.points > 0 && bank.count > 0 && bank.xy.size() == size_t(2 * bank.points) &&
+                       bank.templates.size() == size_t(bank.points) * bank.count;
+  bool done = false;
+  if (!begin_run(gray, width, height, bank_ok, "figure bank", n, bank.count, valid, correlations, done, error))
+    return false;
+  if (done) return true;
   if (!start_state(state_, "vgpatternmatcher", error)) return false;
   DeviceState& s = *state_;
   const size_t pixels = static_cast<size_t>(width) * height;
@@ -74,21 +91,17 @@ bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int he
                               const std::vector<cuda_ops::FigureRing>& rings, float min_contrast,
                               const FlatBlurredBank& bank, std::vector<int>& valid, std::vector<float>& correlations,
                               std::string& error, const uint8_t* device_gray) {
-  if (!gray || width <= 0 || height <= 0) {
-    error = "empty frame";
-    return false;
-  }
-  if (bank.points <= 0 || bank.count <= 0 || bank.xy.size() != size_t(2 * bank.points) ||
-      bank.templates.size() != size_t(bank.points) * bank.count || bank.band.size() != size_t(bank.points) ||
-      bank.offset.size() != size_t(bank.points) || bank.spread.empty() ||
-      bank.spread.size() > size_t(cuda_ops::kMaxFigureBands) || !(bank.plane_norm > 0)) {
-    error = "malformed blurred figure bank";
-    return false;
-  }
   const int n = static_cast<int>(rings.size());
-  valid.assign(size_t(n), 0);
-  correlations.assign(size_t(n) * bank.count, 0.f);
-  if (n == 0) return true;
+  const bool bank_ok = bank.points > 0 && bank.count > 0 && bank.xy.size() == size_t(2 * bank.points) &&
+                       bank.templates.size() == size_t(bank.points) * bank.count &&
+                       bank.band.size() == size_t(bank.points) && bank.offset.size() == size_t(bank.points) &&
+                       !bank.spread.empty() && bank.spread.size() <= size_t(cuda_ops::kMaxFigureBands) &&
+                       bank.plane_norm > 0;
+  bool done = false;
+  if (!begin_run(gray, width, height, bank_ok, "blurred figure bank", n, bank.count, valid, correlations, done,
+                 error))
+    return false;
+  if (done) return true;
   if (!start_state(state_, "vgpatternmatcher", error)) return false;
   DeviceState& s = *state_;
   const size_t pixels = static_cast<size_t>(width) * height;

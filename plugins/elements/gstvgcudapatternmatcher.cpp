@@ -108,29 +108,31 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
     if (!ok)
       return FALSE;
   }
+  /* The matcher's ring -> its row of correlations; -1 (and an error) for a
+   * ring that is not a far ring: vg::PatternMatcher compares only those. */
   const std::vector<vg::Ellipse> *rings = &ellipses;
-  figure = [self, &cuda, rings] (const vg::Ellipse & ring, bool cross, bool triangles)
-      -> std::optional<vg::FigureMatch> {
+  auto row_of = [self, &cuda, rings] (const vg::Ellipse & ring) {
     const long e = long (&ring - rings->data ());
     const int row = e >= 0 && size_t (e) < cuda.row_of.size ()? cuda.row_of[size_t (e)] : -1;
-    if (row < 0) {
-      /* vg::PatternMatcher compares only the rings under far-ring-radius. */
+    if (row < 0)
       GST_ERROR_OBJECT (self, "asked for a ring that is not a far ring: no figure");
+    return row;
+  };
+  figure = [&cuda, row_of] (const vg::Ellipse & ring, bool cross, bool triangles)
+      -> std::optional<vg::FigureMatch> {
+    const int row = row_of (ring);
+    if (row < 0)
       return std::nullopt;
-    }
     return vg::cuda::figure_from_row (ring, cuda.valid[size_t (row)] != 0,
         cuda.correlations.data () + size_t (row) * size_t (cuda.bank.count), cross, triangles);
   };
   if (!with_blurred)
     return TRUE;
-  blurred = [self, &cuda, rings] (const vg::Ellipse & ring, bool cross, bool triangles)
+  blurred = [&cuda, row_of] (const vg::Ellipse & ring, bool cross, bool triangles)
       -> std::optional<vg::FigureMatch> {
-    const long e = long (&ring - rings->data ());
-    const int row = e >= 0 && size_t (e) < cuda.row_of.size ()? cuda.row_of[size_t (e)] : -1;
-    if (row < 0) {
-      GST_ERROR_OBJECT (self, "asked for a ring that is not a far ring: no blurred figure");
+    const int row = row_of (ring);
+    if (row < 0)
       return std::nullopt;
-    }
     return vg::cuda::blurred_figure_from_row (ring, cuda.blurred_valid[size_t (row)] != 0,
         cuda.blurred_correlations.data () + size_t (row) * size_t (cuda.blurred_bank.count), cuda.blurred_bank,
         cross, triangles);

@@ -23,18 +23,26 @@ struct Flat {
   int points = 0, count = 0;
 };
 
+// The samples kernel's grid: every ring's disc samples.
+std::vector<float> grid_samples(const cv::Mat& gray, const std::vector<vg::Ellipse>& rings,
+                                const std::vector<float>& xy, int points) {
+  const int n = int(rings.size());
+  std::vector<ops::FigureRing> frames;
+  for (const vg::Ellipse& e : rings) frames.push_back(vg::cuda::figure_ring(e));
+  std::vector<float> patches(size_t(n) * points);
+  for (long k = 0; k < long(n) * points; ++k) {
+    const long r = k / points, i = k % points;
+    patches[size_t(k)] = ops::figure_sample(gray.data, int(gray.step), gray.cols, gray.rows, frames[size_t(r)],
+                                            xy[size_t(2 * i)], xy[size_t(2 * i + 1)]);
+  }
+  return patches;
+}
+
 // The three kernels' grids, thread by thread, as figure_kernels.cu runs them.
 void grid_correlations(const cv::Mat& gray, const std::vector<vg::Ellipse>& rings, float min_contrast,
                        const Flat& bank, std::vector<int>& valid, std::vector<float>& correlations) {
   const int n = int(rings.size());
-  std::vector<ops::FigureRing> frames;
-  for (const vg::Ellipse& e : rings) frames.push_back(vg::cuda::figure_ring(e));
-  std::vector<float> patches(size_t(n) * bank.points);
-  for (long k = 0; k < long(n) * bank.points; ++k) {
-    const long r = k / bank.points, i = k % bank.points;
-    patches[size_t(k)] = ops::figure_sample(gray.data, int(gray.step), gray.cols, gray.rows, frames[size_t(r)],
-                                            bank.xy[size_t(2 * i)], bank.xy[size_t(2 * i + 1)]);
-  }
+  std::vector<float> patches = grid_samples(gray, rings, bank.xy, bank.points);
   valid.assign(size_t(n), 0);
   for (int r = 0; r < n; ++r)
     valid[size_t(r)] = ops::figure_normalise(patches.data() + long(r) * bank.points, bank.points, min_contrast);
@@ -63,13 +71,7 @@ struct FlatBlurred {
 void grid_blurred(const cv::Mat& gray, const std::vector<vg::Ellipse>& rings, float min_contrast,
                   const FlatBlurred& bank, std::vector<int>& valid, std::vector<float>& correlations) {
   const int n = int(rings.size());
-  std::vector<float> patches(size_t(n) * bank.points), rms(size_t(n), 0.f);
-  for (long k = 0; k < long(n) * bank.points; ++k) {
-    const long r = k / bank.points, i = k % bank.points;
-    patches[size_t(k)] = ops::figure_sample(gray.data, int(gray.step), gray.cols, gray.rows,
-                                            vg::cuda::figure_ring(rings[size_t(r)]), bank.xy[size_t(2 * i)],
-                                            bank.xy[size_t(2 * i + 1)]);
-  }
+  std::vector<float> patches = grid_samples(gray, rings, bank.xy, bank.points), rms(size_t(n), 0.f);
   valid.assign(size_t(n), 0);
   for (int r = 0; r < n; ++r)
     valid[size_t(r)] = ops::figure_normalise(patches.data() + long(r) * bank.points, bank.points, min_contrast,
