@@ -314,10 +314,10 @@ gst_vg_landing_detector_class_init (GstVgLandingDetectorClass * klass)
 
   g_object_class_install_property (gobject_class, PROP_DEVICE,
       g_param_spec_enum ("device", "Device",
-          "Where the stages run: cpu, cuda (the binarize stage on the GPU, the others on the CPU; "
-          "an error at start without a CUDA device), or auto (CUDA when a device answers, else "
-          "the CPU, saying which in the log). Default cpu: the CUDA stage has not yet been "
-          "checked on a GPU", gst_vg_device_get_type (), GST_VG_DEVICE_CPU,
+          "Where the stages run: cpu, cuda (the five stages' CUDA twins, each with its part on "
+          "the GPU; an error at start without a CUDA device), or auto (CUDA when a device "
+          "answers, else the CPU, saying which in the log). Default cpu: the CUDA stages have "
+          "not yet been checked on a GPU", gst_vg_device_get_type (), GST_VG_DEVICE_CPU,
           GParamFlags (G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   gst_type_mark_as_plugin_api (gst_vg_device_get_type (), GstPluginAPIFlags (0));
   element_class->change_state = GST_DEBUG_FUNCPTR (gst_vg_landing_detector_change_state);
