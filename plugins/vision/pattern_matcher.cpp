@@ -12,8 +12,9 @@ namespace vg {
 namespace {
 
 constexpr float kDeg = float(CV_PI) / 180.f;
-// A line ending this close to the frame's border (px) runs off it.
-constexpr float kCutMargin = 3.f;
+// A line ending this close to the frame's border (px) runs off it (the
+// segment search leaves a few pixels at the border).
+constexpr float kCutMargin = 8.f;
 
 float cross2(cv::Point2f a, cv::Point2f b) { return a.x * b.y - a.y * b.x; }
 cv::Point2f unit(cv::Point2f v) {
@@ -422,7 +423,10 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
       const float dist = float(cv::norm(s.apex - h.apex)) / h.leg;
       const float turn = std::acos(std::clamp(s.axis().dot(h.axis()), -1.f, 1.f)) / kDeg;
       const bool outward = s.axis().dot(unit(s.apex - h.apex)) > 0.8f;
-      if (size > 0.45f && size < 0.85f && dist > 0.1f && dist < 0.45f && turn > 105.f && turn < 165.f &&
+      // A heading triangle cut by the frame's edge is longer than seen: the
+      // small one may look as large, and as far, as it is.
+      const float size_hi = h.cut ? 1.6f : 0.85f, dist_hi = h.cut ? 0.8f : 0.45f;
+      if (size > 0.45f && size < size_hi && dist > 0.1f && dist < dist_hi && turn > 105.f && turn < 165.f &&
           outward && evidence(s) >= 0.8f)
         counted.push_back(s.apex);
     }
@@ -485,6 +489,18 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
       const float ev = evidence(t);
       if (ev < 0.85f || companions(t) < 1) continue;
       const float score = ev * (0.55f * 0.8f + 0.3f) * (1.f - 0.2f * offset / p_.center_tolerance);
+      if (score <= best.score || score < p_.min_score) continue;
+      take(t, score);
+    }
+  }
+  if (best.score < p_.min_score && !in_ellipse()) {
+    // Close range without a ring: a heading triangle the frame cuts, by its
+    // legs, confirmed by both small ones.
+    for (const Triangle& t : legs()) {
+      if (!t.cut || t.leg * norm_.a < min_leg_px) continue;
+      const float ev = evidence(t);
+      if (ev < 0.85f || companions(t) < 1) continue;
+      const float score = ev * (0.55f * 0.8f + 0.3f);
       if (score <= best.score || score < p_.min_score) continue;
       take(t, score);
     }

@@ -724,6 +724,24 @@ TEST(LandingDetector, FindsCloseRangeTrianglesWhoseHeadingTriangleRunsOffTheFram
   }
 }
 
+TEST(LandingDetector, FindsCloseRangeTrianglesWithoutTheirRingByTheCutHeadingTriangle) {
+  // Frame 569 of the benchmark's fourth set: a triangles pad 583 px across,
+  // its ring's arcs too short to fit, its heading triangle cut by the
+  // frame's left edge. Without a ring the frame's figure search takes the
+  // heading triangle by its two cut legs, confirmed by a small triangle.
+  const media::Scene scene = media::render_scene(media::make_benchmark_set(4, 1000, {640, 480}).at(569));
+  cv::Mat gray;
+  cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
+  const std::vector<Detection> found = detect(gray);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].pattern, Pattern::Triangles);
+  EXPECT_FALSE(found[0].radius_px.has_value()) << "found without a ring";
+  EXPECT_LE(cv::norm(found[0].center - scene.truth.center), 1.0);
+  ASSERT_TRUE(found[0].heading_deg.has_value());
+  const float d = std::abs(*found[0].heading_deg - *scene.truth.heading_deg);
+  EXPECT_LE(std::min(d, 360.f - d), 1.f);
+}
+
 TEST(LandingDetector, NothingInAFrameWithOnlyDistractors) {
   for (uint32_t seed : {1u, 2u, 3u}) {
     SceneParams p;
