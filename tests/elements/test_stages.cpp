@@ -1,6 +1,7 @@
 // Each landing stage under GstHarness: pixels pass unchanged, the analysis
 // grows, a missing upstream stage is named, caps and sizes are checked.
 #include "element_test.h"
+#include "scene/scene.h"
 
 #include "vision/binarize.h"
 #include "vision/landing_detector.h"
@@ -466,6 +467,21 @@ TEST(Properties, OutOfRangeValuesAreRejectedAndTheOldValueKept) {
     gst_object_unref(el);
   }
   g_log_remove_handler("GLib-GObject", handler);
+}
+
+TEST(Properties, BlurredMinCorrelationTurnsTheBlurredComparisonOnAndOff) {
+  // Frame 557 of the quality benchmark's first set: a cross 18.5 px across,
+  // blurred by 1.4 px, that only the drawing seen through blur finds.
+  const vg::media::Scene scene = vg::media::render_scene(vg::media::make_benchmark_set(1, 600, {640, 480}).at(557));
+  cv::Mat gray;
+  cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
+  const char* chain = "vgbinarize ! vgellipsefinder ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher";
+  auto on = harness(chain);
+  BufferPtr found = run_one(on.get(), gray, GST_VIDEO_FORMAT_GRAY8);
+  ASSERT_EQ(vg_analysis_meta_n_detections(meta_of(found)), 1u);
+  auto off = harness((std::string(chain) + " blurred-min-correlation=0").c_str());
+  found = run_one(off.get(), gray, GST_VIDEO_FORMAT_GRAY8);
+  EXPECT_EQ(vg_analysis_meta_n_detections(meta_of(found)), 0u);
 }
 
 TEST(Properties, ChangeWhatTheStageDoes) {
