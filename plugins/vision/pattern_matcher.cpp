@@ -15,6 +15,9 @@ constexpr float kDeg = float(CV_PI) / 180.f;
 // A line ending this close to the frame's border (px) runs off it (the
 // segment search leaves a few pixels at the border).
 constexpr float kCutMargin = 8.f;
+// Rings larger than this (px, the geometric mean of the semi-axes) are close
+// enough for the perspective to distort their figure in the ring's frame.
+constexpr float kCloseRingRadius = 100.f;
 
 float cross2(cv::Point2f a, cv::Point2f b) { return a.x * b.y - a.y * b.x; }
 cv::Point2f unit(cv::Point2f v) {
@@ -426,7 +429,10 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
       // A heading triangle cut by the frame's edge is longer than seen: the
       // small one may look as large, and as far, as it is.
       const float size_hi = h.cut ? 1.6f : 0.85f, dist_hi = h.cut ? 0.8f : 0.45f;
-      if (size > 0.45f && size < size_hi && dist > 0.1f && dist < dist_hi && turn > 105.f && turn < 165.f &&
+      // At close range and a steep tilt the perspective shrinks a small
+      // triangle on the pad's far side in the ring's affine frame.
+      const float size_lo = norm_.a * norm_.b > kCloseRingRadius * kCloseRingRadius ? 0.38f : 0.45f;
+      if (size > size_lo && size < size_hi && dist > 0.1f && dist < dist_hi && turn > 105.f && turn < 165.f &&
           outward && evidence(s) >= 0.8f)
         counted.push_back(s.apex);
     }

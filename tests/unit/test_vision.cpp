@@ -742,6 +742,22 @@ TEST(LandingDetector, FindsCloseRangeTrianglesWithoutTheirRingByTheCutHeadingTri
   EXPECT_LE(std::min(d, 360.f - d), 1.f);
 }
 
+TEST(LandingDetector, FindsACloseSteeplyTiltedTrianglesPadWhoseSmallTrianglesThePerspectiveShrinks) {
+  // Frame 585 of the benchmark's second set: a triangles pad 583 px across
+  // at 48 degrees of tilt. In the ring's affine frame the small triangle on
+  // the far side looks 0.44 of the heading triangle (0.65 on the pad).
+  const media::Scene scene = media::render_scene(media::make_benchmark_set(2, 1000, {640, 480}).at(585));
+  cv::Mat gray;
+  cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
+  const std::vector<Detection> found = detect(gray);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].pattern, Pattern::Triangles);
+  EXPECT_LE(cv::norm(found[0].center - scene.truth.center), 1.0);
+  ASSERT_TRUE(found[0].heading_deg.has_value());
+  const float d = std::abs(*found[0].heading_deg - *scene.truth.heading_deg);
+  EXPECT_LE(std::min(d, 360.f - d), 1.f);
+}
+
 TEST(LandingDetector, NothingInAFrameWithOnlyDistractors) {
   for (uint32_t seed : {1u, 2u, 3u}) {
     SceneParams p;
