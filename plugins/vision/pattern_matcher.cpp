@@ -71,6 +71,15 @@ class RegionMatcher {
       const bool cut = norm.center.x - reach < 0.f || norm.center.y - reach < 0.f ||
                        norm.center.x + reach > float(frame.width - 1) || norm.center.y + reach > float(frame.height - 1);
       if (cut) cut_ = true;
+      // The ring's centre is off the pattern's by the perspective shift of a
+      // circle's centre, about r sin(t) cos(t) / f of its radius r at tilt t
+      // (f taken as the frame's width, as fuse_with_ring_center takes it):
+      // nothing on a far ring, a fifth of the radius on a close one at 50
+      // degrees.
+      const float minor = std::min(norm.a, norm.b), major = std::max(norm.a, norm.b);
+      const float cos_tilt = major > 0.f ? minor / major : 1.f;
+      const float sin_tilt = std::sqrt(std::max(0.f, 1.f - cos_tilt * cos_tilt));
+      tolerance_ += 0.5f * (norm.a + norm.b) * sin_tilt * cos_tilt / float(frame.width);
     }
     for (size_t i = 0; i < lines.size(); ++i) {
       const JoinedLine& l = lines[i];
@@ -164,6 +173,7 @@ class RegionMatcher {
   const cv::Mat& gray_;
   const std::vector<Intersection>& intersections_;
   cv::Size frame_;
+  float tolerance_ = p_.center_tolerance;  // center_tolerance, and the perspective's shift on a close ring
   bool cut_ = false;        // a ring the frame's edge cuts
   std::vector<NormLine> lines_;
   std::unordered_map<long long, int> pair_;
@@ -219,7 +229,7 @@ void RegionMatcher::match_cross(std::vector<Detection>& out) const {
       center_img /= float(corners.size());
       const cv::Point2f c = norm_.to_norm(center_img);
       const float offset = float(cv::norm(c));
-      if (in_ellipse() && offset > p_.center_tolerance) continue;
+      if (in_ellipse() && offset > tolerance_) continue;
 
       // Every edge runs on both sides of the centre: a cross, not a corner or a T.
       const float arm_min = in_ellipse() ? 0.25f : 1.0f * std::max(u.width, v.width);
@@ -264,7 +274,7 @@ void RegionMatcher::match_cross(std::vector<Detection>& out) const {
       const float evidence = verify(samples, cut_);
       if (evidence < 0.85f) continue;
       float score = evidence * (0.6f + 0.4f * sn);
-      if (in_ellipse()) score *= 1.f - 0.25f * offset / p_.center_tolerance;
+      if (in_ellipse()) score *= 1.f - 0.25f * offset / tolerance_;
       if (score <= best.score) continue;
       best.pattern = Pattern::Cross;
       best.center = center_img;
@@ -464,7 +474,7 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     if (in_ellipse()) {
       // The heading triangle's legs are 0.68 of the radius, the small ones' 0.44:
       // the line between keeps a small triangle from passing for the heading one.
-      if (offset > p_.center_tolerance || t.leg < 0.55f || t.leg > 1.1f) continue;
+      if (offset > tolerance_ || t.leg < 0.55f || t.leg > 1.1f) continue;
     } else if (t.leg * norm_.a < min_leg_px) {
       continue;
     }
@@ -477,7 +487,7 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
     if (in_ellipse() && norm_.a * norm_.b < 12.f * 12.f && partners < 1) continue;
     const float shape = 1.f - std::min(1.f, std::abs(t.base / t.leg - 0.5f) / 0.28f) * 0.5f;
     float score = ev * (0.55f * shape + 0.15f + 0.15f * float(partners));
-    if (in_ellipse()) score *= 1.f - 0.2f * offset / p_.center_tolerance;
+    if (in_ellipse()) score *= 1.f - 0.2f * offset / tolerance_;
     // Alone, a heading triangle must be clearly one: random texture inside a
     // ring can pass the ink test just above the bar.
     if (partners == 0 && score < p_.min_score + 0.05f) continue;
@@ -490,11 +500,11 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
       const float offset = float(cv::norm(t.apex));
       // Both legs cut by the frame's edge: what is seen of them is shorter
       // (the pad fills the view), a third of the heading triangle's at least.
-      if (offset > p_.center_tolerance || t.leg < (t.cut ? 0.25f : 0.55f) || t.leg > 1.1f) continue;
+      if (offset > tolerance_ || t.leg < (t.cut ? 0.25f : 0.55f) || t.leg > 1.1f) continue;
       if (norm_.a * norm_.b < 20.f * 20.f) continue;  // legs of a few pixels say too little
       const float ev = evidence(t);
       if (ev < 0.85f || companions(t) < 1) continue;
-      const float score = ev * (0.55f * 0.8f + 0.3f) * (1.f - 0.2f * offset / p_.center_tolerance);
+      const float score = ev * (0.55f * 0.8f + 0.3f) * (1.f - 0.2f * offset / tolerance_);
       if (score <= best.score || score < p_.min_score) continue;
       take(t, score);
     }

@@ -758,6 +758,28 @@ TEST(LandingDetector, FindsACloseSteeplyTiltedTrianglesPadWhoseSmallTrianglesThe
   EXPECT_LE(std::min(d, 360.f - d), 1.f);
 }
 
+TEST(LandingDetector, ACloseRingAtASteepTiltIsOffThePatternsCentreByThePerspective) {
+  // Pads 470-560 px across at 51-57 degrees of tilt (frames of the
+  // benchmark's second and third sets): the ring's ellipse centre lies 0.35-0.45
+  // of its radius from the pattern's, past center-tolerance (0.35); the
+  // tolerance grows by the perspective's shift, r sin(t) cos(t) / f.
+  struct Frame { uint32_t seed; size_t index; };
+  for (const Frame f : {Frame{2, 507}, Frame{3, 246}, Frame{3, 315}}) {
+    const media::Scene scene = media::render_scene(media::make_benchmark_set(f.seed, 1000, {640, 480}).at(f.index));
+    cv::Mat gray;
+    cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
+    const std::vector<Detection> found = detect(gray);
+    ASSERT_EQ(found.size(), 1u) << "seed " << f.seed << " frame " << f.index;
+    EXPECT_EQ(found[0].pattern, scene.truth.pattern);
+    EXPECT_LE(cv::norm(found[0].center - scene.truth.center), 2.0) << "seed " << f.seed << " frame " << f.index;
+    if (scene.truth.heading_deg) {
+      ASSERT_TRUE(found[0].heading_deg.has_value());
+      const float d = std::abs(*found[0].heading_deg - *scene.truth.heading_deg);
+      EXPECT_LE(std::min(d, 360.f - d), 1.f) << "seed " << f.seed << " frame " << f.index;
+    }
+  }
+}
+
 TEST(LandingDetector, NothingInAFrameWithOnlyDistractors) {
   for (uint32_t seed : {1u, 2u, 3u}) {
     SceneParams p;
