@@ -4,7 +4,8 @@
 //   with the refinement on the GPU (the frame's upload and the peaks'
 //   download counted), on a pad of 0.4 x the height at 640x480, 1280x720 and
 //   1920x1080, and whether both give the same lines (within 0.02 px);
-// - figures: 1, 8 and 32 far rings compared with every template
+// - figures: 1, 8 and 32 far rings compared with every template, sharp and
+//   seen through blur
 //   (vg::match_figure on one thread against CudaFigures, the frame's upload
 //   and the correlations' download counted) at 1920x1080, and whether both
 //   give the same figures.
@@ -143,6 +144,48 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::printf("  %5d %20.0f %15.0f %7.1fx   %s\n", n, cpu_us, gpu_us, cpu_us / gpu_us, same ? "yes" : "NO");
+  }
+
+  // The drawing seen through blur, on the same rings.
+  std::printf("blurred far-ring figures at 1920x1080, median of %d runs, microseconds per frame (CPU: one thread)\n",
+              reps);
+  std::printf("  rings   CPU (match_blurred_figure)   GPU (up+down)   ratio   same\n");
+  vg::cuda::FlatBlurredBank blurred;
+  vg::cuda::flatten_blurred_bank(blurred);
+  for (int n : {1, 8, 32}) {
+    std::vector<vg::Ellipse> rings;
+    for (int i = 0; i < n; ++i) {
+      vg::Ellipse e = r.ellipses.front();
+      e.center += cv::Point2f(float(53 * i % 1100), float(31 * i % 500));
+      rings.push_back(e);
+    }
+    std::vector<vg::cuda_ops::FigureRing> frames;
+    for (const vg::Ellipse& e : rings) frames.push_back(vg::cuda::figure_ring(e));
+    std::vector<int> valid;
+    std::vector<float> correlations;
+    auto gpu_run = [&] {
+      ok = figures.run_blurred(gray.data, int(gray.step), gray.cols, gray.rows, frames, params.match.min_contrast,
+                               blurred, valid, correlations, error) && ok;
+    };
+    gpu_run();
+    const double cpu_us = median_us(reps, [&] {
+      for (const vg::Ellipse& e : rings) (void)vg::match_blurred_figure(gray, e, true, true, params.match.min_contrast);
+    });
+    const double gpu_us = median_us(reps, gpu_run);
+    bool same = ok;
+    for (size_t i = 0; same && i < rings.size(); ++i) {
+      const auto c = vg::match_blurred_figure(gray, rings[i], true, true, params.match.min_contrast);
+      const auto g = vg::cuda::blurred_figure_from_row(rings[i], valid[i] != 0,
+                                                       correlations.data() + i * size_t(blurred.count), blurred, true,
+                                                       true);
+      same = c.has_value() == g.has_value() && (!c || (c->pattern == g->pattern &&
+                                                        std::abs(c->correlation - g->correlation) < 1e-4f));
+    }
+    if (!ok) {
+      std::printf("  %d rings: %s\n", n, error.c_str());
+      return 1;
+    }
+    std::printf("  %5d %28.0f %15.0f %7.1fx   %s\n", n, cpu_us, gpu_us, cpu_us / gpu_us, same ? "yes" : "NO");
   }
   return 0;
 }
