@@ -11,6 +11,8 @@ struct CudaFigures::DeviceState {
   int bank_points = 0, bank_count = 0;  // what `bank` holds
   DeviceBuffer blurred_xy, blurred_bank, band, offset, spread, rms;
   int blurred_points = 0, blurred_count = 0;  // what `blurred_bank` holds
+  const uint8_t* uploaded = nullptr;          // the host frame run() last uploaded into `frame`
+  int uploaded_width = 0, uploaded_height = 0;
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
   }
@@ -70,6 +72,8 @@ bool CudaFigures::run(const uint8_t* gray, int stride, int width, int height,
     s.bank_count = bank.count;
   }
   const uint8_t* frame = device_frame(device_gray, gray, stride, width, height, s.frame, s.stream);
+  s.uploaded = device_gray ? nullptr : gray;
+  s.uploaded_width = width, s.uploaded_height = height;
   cudaMemcpyAsync(s.rings.ptr, rings.data(), n * sizeof(cuda_ops::FigureRing), cudaMemcpyHostToDevice, s.stream);
   cuda_kernels::launch_figure_samples(frame, width, width, height, s.rings.as<cuda_ops::FigureRing>(),
                                       n, s.xy.as<float>(), bank.points, s.patches.as<float>(), s.stream);
@@ -82,6 +86,7 @@ bool CudaFigures::run(const uint8_t* gray, int stride, int width, int height,
                   cudaMemcpyDeviceToHost, s.stream);
   if (!finish(s.stream, "figure kernels", error)) {
     s.bank_points = s.bank_count = 0;  // upload the bank again next time
+    s.uploaded = nullptr;
     return false;
   }
   return true;
@@ -90,7 +95,7 @@ bool CudaFigures::run(const uint8_t* gray, int stride, int width, int height,
 bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int height,
                               const std::vector<cuda_ops::FigureRing>& rings, float min_contrast,
                               const FlatBlurredBank& bank, std::vector<int>& valid, std::vector<float>& correlations,
-                              std::string& error, const uint8_t* device_gray) {
+                              std::string& error, const uint8_t* device_gray, bool same_frame_as_run) {
   const int n = static_cast<int>(rings.size());
   const bool bank_ok = bank.points > 0 && bank.count > 0 && bank.xy.size() == size_t(2 * bank.points) &&
                        bank.templates.size() == size_t(bank.points) * bank.count &&
@@ -128,7 +133,12 @@ bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int he
     s.blurred_points = bank.points;
     s.blurred_count = bank.count;
   }
-  const uint8_t* frame = device_frame(device_gray, gray, stride, width, height, s.frame, s.stream);
+  const bool uploaded = same_frame_as_run && !device_gray && s.uploaded == gray && s.uploaded_width == width &&
+                        s.uploaded_height == height;
+  const uint8_t* frame =
+      uploaded ? s.frame.as<uint8_t>() : device_frame(device_gray, gray, stride, width, height, s.frame, s.stream);
+  s.uploaded = device_gray ? nullptr : gray;
+  s.uploaded_width = width, s.uploaded_height = height;
   cudaMemcpyAsync(s.rings.ptr, rings.data(), n * sizeof(cuda_ops::FigureRing), cudaMemcpyHostToDevice, s.stream);
   cuda_kernels::launch_figure_samples(frame, width, width, height, s.rings.as<cuda_ops::FigureRing>(), n,
                                       s.blurred_xy.as<float>(), bank.points, s.patches.as<float>(), s.stream);
@@ -146,6 +156,7 @@ bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int he
                   cudaMemcpyDeviceToHost, s.stream);
   if (!finish(s.stream, "blurred figure kernels", error)) {
     s.blurred_points = s.blurred_count = 0;  // upload the bank again next time
+    s.uploaded = nullptr;
     return false;
   }
   return true;

@@ -59,10 +59,12 @@ class CudaFigures {
   // The same with the blurred bank (vg::match_blurred_figure): each valid
   // ring's normalised samples less their symmetric part and their plane,
   // valid[r] where enough is left, and correlations[r * bank.count + k].
+  // `same_frame_as_run`: `gray` is the frame the last run() uploaded, its
+  // pixels unchanged since; it is not uploaded again.
   bool run_blurred(const uint8_t* gray, int stride, int width, int height,
                    const std::vector<cuda_ops::FigureRing>& rings, float min_contrast, const FlatBlurredBank& bank,
                    std::vector<int>& valid, std::vector<float>& correlations, std::string& error,
-                   const uint8_t* device_gray = nullptr);
+                   const uint8_t* device_gray = nullptr, bool same_frame_as_run = false);
 
  private:
   struct DeviceState;

@@ -103,7 +103,7 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
     if (ok && with_blurred)
       ok = cuda.figures.run_blurred (gray.data, int (gray.step), gray.cols, gray.rows, cuda.rings,
           params.min_contrast, cuda.blurred_bank, cuda.blurred_valid, cuda.blurred_correlations, error,
-          device_gray);
+          device_gray, true);
     gst_cuda_context_pop (nullptr);
     if (!ok)
       return FALSE;

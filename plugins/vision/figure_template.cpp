@@ -104,12 +104,11 @@ std::vector<float> render(Pattern pattern, float rotation_deg) {
 
 // The blurred bank's drawings: the pattern, ring included, as paper coverage
 // on a grid of the disc's spacing reaching 1.5 ring radii (past the ring and
-// its blur), each cell the coverage of a 3 x 3 grid within it. Without a
-// figure, the ring alone.
+// its blur), each cell the coverage of a 3 x 3 grid within it.
 constexpr float kRingInner = 0.84f;   // the ring's inner radius, in ring radii (PATTERNS.md)
 constexpr float kRasterReach = 1.5f;  // ring radii
 constexpr int kRasterHalf = (kSide - 1) / 2 + 11;  // cells: (1.5 - 0.8) / (1.6 / 24) rounded up
-cv::Mat pattern_raster(const Drawing* drawing) {
+cv::Mat pattern_raster(const Drawing& drawing) {
   const float cell = 2.f * kReach / (kSide - 1);
   static_assert(float(kRasterHalf) * (2.f * kReach / (kSide - 1)) >= kRasterReach, "the raster reaches past the ring");
   const int side = 2 * kRasterHalf + 1;
@@ -122,7 +121,7 @@ cv::Mat pattern_raster(const Drawing* drawing) {
         for (int dx = -1; dx <= 1; ++dx) {
           const cv::Point2f p = at + cv::Point2f(dx * cell / 3.f, dy * cell / 3.f);
           const float r2 = p.dot(p);
-          paper += !((r2 >= kRingInner * kRingInner && r2 <= 1.f) || (drawing && drawing->ink(p)));
+          paper += !((r2 >= kRingInner * kRingInner && r2 <= 1.f) || drawing.ink(p));
         }
       raster.at<float>(y, x) = float(paper) / 9.f;
     }
@@ -245,7 +244,7 @@ const BlurredFigureBank& blurred_figure_bank() {
     k.triangles.resize(k.blurs.size());
     auto add = [&](Pattern pattern, float rotation, std::vector<std::vector<std::vector<float>>>& out) {
       const Drawing drawing(pattern, rotation);
-      const cv::Mat raster = pattern_raster(&drawing);
+      const cv::Mat raster = pattern_raster(drawing);
       for (size_t l = 0; l < k.blurs.size(); ++l) {
         std::vector<float> t = blurred_template(raster, k.blurs[l]);
         CV_Assert(without_symmetric(t) > 0.f);
@@ -384,7 +383,8 @@ std::optional<FigureMatch> match_blurred_figure(const cv::Mat& gray, const Ellip
   // antialiasing, which correlate with anything once scaled up: what is left
   // must spread an eighth of min_contrast (RMS; a figure's leaves a quarter
   // to a third of its contrast).
-  if (without_symmetric(patch) * rms < bank.min_unsymmetric_share * min_contrast) return std::nullopt;
+  const float left = without_symmetric(patch);
+  if (left <= 0.f || left * rms < bank.min_unsymmetric_share * min_contrast) return std::nullopt;
   const size_t n = patch.size();
   thread_local BlurredFigureCorrelations c;
   auto correlate = [&](const std::vector<std::vector<std::vector<float>>>& sets, std::vector<std::vector<float>>& out,

@@ -116,7 +116,7 @@ class RegionMatcher {
     cv::Point2f apex, base1, base2;  // normalised
     int ix_apex, ix_b1, ix_b2;        // intersection indices
     float leg, base;
-    bool cut = false;  // by its legs: a leg runs to the frame's edge, so `leg` is what is seen of it
+    bool cut = false;  // by its legs: both run to the frame's edge, so `leg` is what is seen of them
     cv::Point2f axis() const { return unit(0.5f * (base1 + base2) - apex); }
   };
 
@@ -372,8 +372,9 @@ std::vector<RegionMatcher::Triangle> RegionMatcher::two_leg_triangles() const {
                  kCutMargin;
       }
       if (!ok || dir[0].dot(dir[1]) <= 0.f) continue;  // the legs leave the apex the same way
-      // Legs of one length, or a cut one no longer than the other; both cut,
-      // the shorter's length is what is known of both.
+      // Legs of one length (within 1.3), or a cut one at most 1.3 of the
+      // whole one (whose length is the leg's); both cut, the shorter's length
+      // is what is known of both.
       float leg = std::min(length[0], length[1]);
       if (cut[0] != cut[1]) {
         const int whole = cut[0] ? 1 : 0;
@@ -439,9 +440,10 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
       // A heading triangle cut by the frame's edge is longer than seen: the
       // small one may look as large, and as far, as it is.
       const float size_hi = h.cut ? 1.6f : 0.85f, dist_hi = h.cut ? 0.8f : 0.45f;
-      // At close range and a steep tilt the perspective shrinks a small
-      // triangle on the pad's far side in the ring's affine frame.
-      const float size_lo = norm_.a * norm_.b > kCloseRingRadius * kCloseRingRadius ? 0.38f : 0.45f;
+      // On a close ring the perspective shrinks a small triangle on the
+      // pad's far side in the ring's affine frame (seen at steep tilts).
+      const float size_lo =
+          in_ellipse() && norm_.a * norm_.b > kCloseRingRadius * kCloseRingRadius ? 0.38f : 0.45f;
       if (size > size_lo && size < size_hi && dist > 0.1f && dist < dist_hi && turn > 105.f && turn < 165.f &&
           outward && evidence(s) >= 0.8f)
         counted.push_back(s.apex);
@@ -511,7 +513,7 @@ void RegionMatcher::match_triangles(std::vector<Detection>& out) const {
   }
   if (best.score < p_.min_score && !in_ellipse()) {
     // Close range without a ring: a heading triangle the frame cuts, by its
-    // legs, confirmed by both small ones.
+    // legs, confirmed by a small one.
     for (const Triangle& t : legs()) {
       if (!t.cut || t.leg * norm_.a < min_leg_px) continue;
       const float ev = evidence(t);

@@ -1,8 +1,9 @@
 // The far-ring figure comparisons on a GPU (cuda/cuda_figures.h) against
 // vg::match_figure and vg::match_blurred_figure on rendered far pads: the same rings turned down, and
 // the same figure with its correlation within 1e-4 and its heading within
-// 0.5 degrees (the device's fused multiply-adds round differently from the
-// CPU's separate ones). Skips, saying so, without a device.
+// 0.5 degrees (a margin: with --fmad=false the kernels round as the CPU
+// does, and the grid tests find the answers equal). Skips, saying so,
+// without a device.
 #include "cuda_figures.h"
 #include "figure_plan.h"
 #include "scene/scene.h"
