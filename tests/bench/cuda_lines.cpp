@@ -109,17 +109,23 @@ int main(int argc, char** argv) {
     std::printf("  the far pad's ring was not found: nothing to compare\n");
     return 1;
   }
-  for (int n : {1, 8, 32}) {
-    // The pad's ring, and copies of it moved over the frame (the ground's
-    // texture inside them: most are turned down, as off-pad rings are).
-    std::vector<vg::Ellipse> rings;
+  // The pad's ring, and n - 1 copies of it moved over the frame (the
+  // ground's texture inside them: most are turned down, as off-pad rings
+  // are), and their frames for the GPU.
+  auto rings_of = [&](int n, std::vector<vg::Ellipse>& rings, std::vector<vg::cuda_ops::FigureRing>& frames) {
+    rings.clear();
+    frames.clear();
     for (int i = 0; i < n; ++i) {
       vg::Ellipse e = r.ellipses.front();
       e.center += cv::Point2f(float(53 * i % 1100), float(31 * i % 500));
       rings.push_back(e);
+      frames.push_back(vg::cuda::figure_ring(e));
     }
+  };
+  for (int n : {1, 8, 32}) {
+    std::vector<vg::Ellipse> rings;
     std::vector<vg::cuda_ops::FigureRing> frames;
-    for (const vg::Ellipse& e : rings) frames.push_back(vg::cuda::figure_ring(e));
+    rings_of(n, rings, frames);
     std::vector<int> valid;
     std::vector<float> correlations;
     auto gpu_run = [&] {
@@ -154,13 +160,8 @@ int main(int argc, char** argv) {
   vg::cuda::flatten_blurred_bank(blurred);
   for (int n : {1, 8, 32}) {
     std::vector<vg::Ellipse> rings;
-    for (int i = 0; i < n; ++i) {
-      vg::Ellipse e = r.ellipses.front();
-      e.center += cv::Point2f(float(53 * i % 1100), float(31 * i % 500));
-      rings.push_back(e);
-    }
     std::vector<vg::cuda_ops::FigureRing> frames;
-    for (const vg::Ellipse& e : rings) frames.push_back(vg::cuda::figure_ring(e));
+    rings_of(n, rings, frames);
     std::vector<int> valid;
     std::vector<float> correlations;
     auto gpu_run = [&] {

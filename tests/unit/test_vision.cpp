@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <string>
 #include <cmath>
 #include <vector>
 
@@ -703,25 +704,34 @@ TEST(LandingDetector, FindsCloseRangeCrossWithoutItsRing) {
   EXPECT_LE(cv::norm(found[0].center - truth.center), 0.5) << found[0].center << " truth " << truth.center;
 }
 
+// Frame `index` of the quality benchmark's set `seed` (1000 frames at
+// 640x480): one detection, the truth's pattern, its centre within
+// `centre_px` and (triangles) its heading within a degree; `found` is it.
+static void expect_the_benchmark_pad(uint32_t seed, size_t index, double centre_px, Detection* found = nullptr) {
+  SCOPED_TRACE("seed " + std::to_string(seed) + " frame " + std::to_string(index));
+  const media::Scene scene = media::render_scene(media::make_benchmark_set(seed, 1000, {640, 480}).at(index));
+  cv::Mat gray;
+  cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
+  const std::vector<Detection> detections = detect(gray);
+  ASSERT_EQ(detections.size(), 1u);
+  const Detection& d = detections[0];
+  EXPECT_EQ(d.pattern, scene.truth.pattern);
+  EXPECT_LE(cv::norm(d.center - scene.truth.center), centre_px);
+  if (scene.truth.heading_deg) {
+    ASSERT_TRUE(d.heading_deg.has_value());
+    const float e = std::abs(*d.heading_deg - *scene.truth.heading_deg);
+    EXPECT_LE(std::min(e, 360.f - e), 1.f);
+  }
+  if (found) *found = d;
+}
+
 TEST(LandingDetector, FindsCloseRangeTrianglesWhoseHeadingTriangleRunsOffTheFrame) {
   // Frames 477, 973 and 991 of the benchmark's second set: triangles pads
   // 530-590 px across in a 640x480 frame, two of them half in a cast shadow.
   // The heading triangle's base is out of view, so it is seen by its legs
   // alone, both cut by the frame's edge: shorter than a whole leg, and no
   // base to check the paper along. Its heading is the legs' bisector.
-  const auto set = media::make_benchmark_set(2, 1000, {640, 480});
-  for (size_t index : {477u, 973u, 991u}) {
-    const media::Scene scene = media::render_scene(set.at(index));
-    cv::Mat gray;
-    cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
-    const std::vector<Detection> found = detect(gray);
-    ASSERT_EQ(found.size(), 1u) << "frame " << index;
-    EXPECT_EQ(found[0].pattern, Pattern::Triangles) << "frame " << index;
-    EXPECT_LE(cv::norm(found[0].center - scene.truth.center), 1.0) << "frame " << index;
-    ASSERT_TRUE(found[0].heading_deg.has_value());
-    const float d = std::abs(*found[0].heading_deg - *scene.truth.heading_deg);
-    EXPECT_LE(std::min(d, 360.f - d), 1.f) << "frame " << index;
-  }
+  for (size_t index : {477u, 973u, 991u}) expect_the_benchmark_pad(2, index, 1.0);
 }
 
 TEST(LandingDetector, FindsCloseRangeTrianglesWithoutTheirRingByTheCutHeadingTriangle) {
@@ -729,33 +739,16 @@ TEST(LandingDetector, FindsCloseRangeTrianglesWithoutTheirRingByTheCutHeadingTri
   // its ring's arcs too short to fit, its heading triangle cut by the
   // frame's left edge. Without a ring the frame's figure search takes the
   // heading triangle by its two cut legs, confirmed by a small triangle.
-  const media::Scene scene = media::render_scene(media::make_benchmark_set(4, 1000, {640, 480}).at(569));
-  cv::Mat gray;
-  cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
-  const std::vector<Detection> found = detect(gray);
-  ASSERT_EQ(found.size(), 1u);
-  EXPECT_EQ(found[0].pattern, Pattern::Triangles);
-  EXPECT_FALSE(found[0].radius_px.has_value()) << "found without a ring";
-  EXPECT_LE(cv::norm(found[0].center - scene.truth.center), 1.0);
-  ASSERT_TRUE(found[0].heading_deg.has_value());
-  const float d = std::abs(*found[0].heading_deg - *scene.truth.heading_deg);
-  EXPECT_LE(std::min(d, 360.f - d), 1.f);
+  Detection found;
+  expect_the_benchmark_pad(4, 569, 1.0, &found);
+  EXPECT_FALSE(found.radius_px.has_value()) << "found without a ring";
 }
 
 TEST(LandingDetector, FindsACloseSteeplyTiltedTrianglesPadWhoseSmallTrianglesThePerspectiveShrinks) {
   // Frame 585 of the benchmark's second set: a triangles pad 583 px across
   // at 48 degrees of tilt. In the ring's affine frame the small triangle on
   // the far side looks 0.44 of the heading triangle (0.65 on the pad).
-  const media::Scene scene = media::render_scene(media::make_benchmark_set(2, 1000, {640, 480}).at(585));
-  cv::Mat gray;
-  cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
-  const std::vector<Detection> found = detect(gray);
-  ASSERT_EQ(found.size(), 1u);
-  EXPECT_EQ(found[0].pattern, Pattern::Triangles);
-  EXPECT_LE(cv::norm(found[0].center - scene.truth.center), 1.0);
-  ASSERT_TRUE(found[0].heading_deg.has_value());
-  const float d = std::abs(*found[0].heading_deg - *scene.truth.heading_deg);
-  EXPECT_LE(std::min(d, 360.f - d), 1.f);
+  expect_the_benchmark_pad(2, 585, 1.0);
 }
 
 TEST(LandingDetector, ACloseRingAtASteepTiltIsOffThePatternsCentreByThePerspective) {
@@ -763,21 +756,9 @@ TEST(LandingDetector, ACloseRingAtASteepTiltIsOffThePatternsCentreByThePerspecti
   // benchmark's second and third sets): the ring's ellipse centre lies 0.35-0.45
   // of its radius from the pattern's, past center-tolerance (0.35); the
   // tolerance grows by the perspective's shift, r sin(t) cos(t) / f.
-  struct Frame { uint32_t seed; size_t index; };
-  for (const Frame f : {Frame{2, 507}, Frame{3, 246}, Frame{3, 315}}) {
-    const media::Scene scene = media::render_scene(media::make_benchmark_set(f.seed, 1000, {640, 480}).at(f.index));
-    cv::Mat gray;
-    cv::cvtColor(scene.image, gray, cv::COLOR_BGR2GRAY);
-    const std::vector<Detection> found = detect(gray);
-    ASSERT_EQ(found.size(), 1u) << "seed " << f.seed << " frame " << f.index;
-    EXPECT_EQ(found[0].pattern, scene.truth.pattern);
-    EXPECT_LE(cv::norm(found[0].center - scene.truth.center), 2.0) << "seed " << f.seed << " frame " << f.index;
-    if (scene.truth.heading_deg) {
-      ASSERT_TRUE(found[0].heading_deg.has_value());
-      const float d = std::abs(*found[0].heading_deg - *scene.truth.heading_deg);
-      EXPECT_LE(std::min(d, 360.f - d), 1.f) << "seed " << f.seed << " frame " << f.index;
-    }
-  }
+  expect_the_benchmark_pad(2, 507, 2.0);
+  expect_the_benchmark_pad(3, 246, 2.0);
+  expect_the_benchmark_pad(3, 315, 2.0);
 }
 
 TEST(LandingDetector, NothingInAFrameWithOnlyDistractors) {
