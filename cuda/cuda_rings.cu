@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "device_buffer.cuh"
+#include "kernels/arc_kernels.cuh"
 #include "kernels/label_kernels.cuh"
 #include "kernels/ring_kernels.cuh"
 
@@ -11,11 +12,15 @@ namespace vg::cuda {
 namespace {
 constexpr int kCapacity = 4096;
 constexpr int kFirstCopy = 256;  // candidates copied back with the count; more need a second copy
+constexpr int kArcComponents = 512;  // components on the frame's edge with arcs
+constexpr int kArcGroups = kArcComponents * cuda_ops::kArcsPerComponent;
+constexpr int kFirstArcs = 32;  // fitted arcs copied back with the counts
 }
 
 struct CudaRings::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer mask, ink, paper, own, touches, filled, candidate_of, candidates, deviation, count;
+  DeviceBuffer arc_slot, arc_roots, arc_keys, arc_groups, arc_fitted, arc_counts;
   // The host's side of the copy back, kept: no allocation a frame.
   std::vector<cuda_ops::RingCandidate> all;
   std::vector<int> deviation_host;
@@ -29,9 +34,11 @@ CudaRings::~CudaRings() = default;
 
 bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, const cuda_ops::RingCandidateParams& params,
                     float boundary_tolerance, std::vector<cuda_ops::RingCandidate>& accepted, std::string& error,
-                    const uint8_t* device_mask) {
+                    const uint8_t* device_mask, std::vector<cuda_ops::ArcGroup>* arcs,
+                    const cuda_ops::ArcParams& arc_params) {
   overflowed_ = false;
   accepted.clear();
+  if (arcs) arcs->clear();
   if ((!mask && !device_mask) || width <= 0 || height <= 0) {
     error = "empty mask";
     return false;
@@ -46,6 +53,14 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
                     std::pair{&s.candidates, kCapacity * sizeof(cuda_ops::RingCandidate)},
                     std::pair{&s.deviation, kCapacity * sizeof(int)}, std::pair{&s.count, sizeof(int)}},
                    error))
+    return false;
+  if (arcs && !reserve_all({std::pair{&s.arc_slot, pixels * sizeof(int)},
+                            std::pair{&s.arc_roots, kArcComponents * sizeof(int)},
+                            std::pair{&s.arc_keys, kArcGroups * sizeof(int)},
+                            std::pair{&s.arc_groups, kArcGroups * sizeof(cuda_ops::ArcGroup)},
+                            std::pair{&s.arc_fitted, kArcGroups * sizeof(cuda_ops::ArcGroup)},
+                            std::pair{&s.arc_counts, 3 * sizeof(int)}},
+                           error))
     return false;
   const uint8_t* m = device_frame(device_mask, mask, stride, width, height, s.mask, s.stream);
   cudaMemsetAsync(s.own.ptr, 0, pixels * sizeof(int), s.stream);
@@ -64,7 +79,23 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
                                        s.filled.as<double>(), width, height, params,
                                        s.candidates.as<cuda_ops::RingCandidate>(), s.candidate_of.as<int>(),
                                        kCapacity, s.count.as<int>(), s.deviation.as<int>(), s.stream);
-  // The count and the first candidates in one wait; a second only when there are more.
+  int arc_counts[3] = {0, 0, 0};
+  if (arcs) {
+    cudaMemsetAsync(s.arc_slot.ptr, 0xff, pixels * sizeof(int), s.stream);  // -1
+    cudaMemsetAsync(s.arc_keys.ptr, 0xff, kArcGroups * sizeof(int), s.stream);  // kNoKey
+    cudaMemsetAsync(s.arc_counts.ptr, 0, 3 * sizeof(int), s.stream);
+    const cuda_kernels::ArcBuffers b{s.arc_slot.as<int>(),   s.arc_roots.as<int>(),
+                                     s.arc_keys.as<int>(),   s.arc_groups.as<cuda_ops::ArcGroup>(),
+                                     s.arc_fitted.as<cuda_ops::ArcGroup>(), s.arc_counts.as<int>(),
+                                     kArcComponents};
+    cuda_kernels::launch_cut_arcs(m, s.ink.as<int>(), s.paper.as<int>(), s.own.as<int>(), s.touches.as<int>(), width,
+                                  height, arc_params, b, s.stream);
+    arcs->resize(kFirstArcs);
+    cudaMemcpyAsync(arc_counts, s.arc_counts.ptr, 3 * sizeof(int), cudaMemcpyDeviceToHost, s.stream);
+    cudaMemcpyAsync(arcs->data(), s.arc_fitted.ptr, kFirstArcs * sizeof(cuda_ops::ArcGroup), cudaMemcpyDeviceToHost,
+                    s.stream);
+  }
+  // The count and the first candidates (and arcs) in one wait; a second only when there are more.
   int found = 0;
   std::vector<cuda_ops::RingCandidate>& all = s.all;
   std::vector<int>& deviation = s.deviation_host;
@@ -80,6 +111,21 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
     error = std::to_string(found) + " ring candidates in one frame, more than the device keeps (" +
             std::to_string(kCapacity) + ")";
     return false;
+  }
+  if (arcs && arc_counts[0] > kArcComponents) {
+    overflowed_ = true;
+    error = std::to_string(arc_counts[0]) + " components on the frame's edge in one frame, more than the device " +
+            "follows (" + std::to_string(kArcComponents) + ")";
+    return false;
+  }
+  if (arcs) {
+    arcs->resize(static_cast<size_t>(arc_counts[1]));
+    if (arc_counts[1] > kFirstArcs) {
+      cudaMemcpyAsync(arcs->data() + kFirstArcs, s.arc_fitted.as<cuda_ops::ArcGroup>() + kFirstArcs,
+                      static_cast<size_t>(arc_counts[1] - kFirstArcs) * sizeof(cuda_ops::ArcGroup),
+                      cudaMemcpyDeviceToHost, s.stream);
+      if (!finish(s.stream, "arc download", error)) return false;
+    }
   }
   all.resize(static_cast<size_t>(found));
   deviation.resize(static_cast<size_t>(found));

@@ -5,8 +5,11 @@
 // the area check and the outline's deviation per component; the candidates
 // that pass (tens of 40-byte records) are the one copy back. The host pairs
 // them into rings (ring_plan.h: rings_from_candidates), as vg::EllipseFinder
-// pairs its contours. Rings cut by the frame's edge are not found here (the
-// CPU fits their arcs). Plain C++ to use.
+// pairs its contours. With `arcs`, also the arcs of the rings cut by the
+// frame's edge (kernels/arc_ops.h: each ink component on the edge, its
+// outline along each paper component on the edge summed, fitted and
+// measured), which ring_plan.h's cut_rings_from_arcs makes into rings as
+// vg::EllipseFinder makes them from its contours' runs. Plain C++ to use.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +18,7 @@
 #include <vector>
 
 #include "cuda_binarize.h"  // device_missing
+#include "kernels/arc_ops.h"
 #include "kernels/ring_ops.h"
 
 namespace vg::cuda {
@@ -29,12 +33,16 @@ class CudaRings {
   // One mask (nonzero = ink; rows `stride` bytes apart) -> the candidates
   // whose outline lies within `boundary_tolerance` (ring_limit) of their
   // ellipse, in the order of their roots. `device_mask`: the mask already on
-  // the device (width*height bytes, rows packed), read where it is. False
-  // with `error` without a device, on a CUDA error, or when more than 4096
-  // components are candidates (overflowed(): the caller uses the CPU).
+  // the device (width*height bytes, rows packed), read where it is.
+  // `arcs` (when not null): the fitted arcs of the components on the frame's
+  // edge, in any order, with `arc_params`. False with `error` without a
+  // device, on a CUDA error, or when more than 4096 components are
+  // candidates or more than 512 components on the edge have arcs
+  // (overflowed(): the caller uses the CPU).
   bool run(const uint8_t* mask, int stride, int width, int height, const cuda_ops::RingCandidateParams& params,
            float boundary_tolerance, std::vector<cuda_ops::RingCandidate>& accepted, std::string& error,
-           const uint8_t* device_mask = nullptr);
+           const uint8_t* device_mask = nullptr, std::vector<cuda_ops::ArcGroup>* arcs = nullptr,
+           const cuda_ops::ArcParams& arc_params = {});
   bool overflowed() const { return overflowed_; }
 
  private:

@@ -31,6 +31,7 @@ if add_languages('cuda', required : cuda_opt, native : false)
       'kernels/binarize_kernels.cu',
       'kernels/label_kernels.cu',
       'kernels/ring_kernels.cu',
+      'kernels/arc_kernels.cu',
       'kernels/lane_kernels.cu',
       # --fmad=false: no fused multiply-adds, so each float operation rounds
       # as the CPU's does and the kernels' answers are the CPU's.

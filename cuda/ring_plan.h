@@ -6,8 +6,11 @@
 // Header only, for the host class, the tests and the benchmark.
 #pragma once
 
+#include "kernels/arc_ops.h"
 #include "kernels/ring_ops.h"
 #include "vision/ellipse_finder.h"
+
+#include <opencv2/core.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -20,11 +23,54 @@ inline cuda_ops::RingCandidateParams ring_candidate_params(const EllipseParams& 
   return {p.min_radius, max_radius, p.max_axis_ratio, p.area_tolerance};
 }
 
+inline cuda_ops::ArcParams arc_params(const EllipseParams& p) {
+  return {2.f * 3.14159265358979323846f * p.min_radius * 0.6f, 4.f * p.min_radius};
+}
+
+// A ring cut by the frame's edge, made from the arcs of the ink component
+// `root`.
+struct CutRing {
+  int root;
+  Ellipse ring;
+};
+
+// The cut rings from the fitted arcs (in any order): each component's arcs
+// that pass fit_arc's tests (accept_arc), made into its ring as
+// vg::EllipseFinder makes it (cut_ring_from_arcs); in the order of their roots.
+inline std::vector<CutRing> cut_rings_from_arcs(std::vector<cuda_ops::ArcGroup> fitted, const EllipseParams& p,
+                                                float max_radius) {
+  std::sort(fitted.begin(), fitted.end(), [](const cuda_ops::ArcGroup& a, const cuda_ops::ArcGroup& b) {
+    return a.root != b.root ? a.root < b.root : a.paper < b.paper;
+  });
+  std::vector<CutRing> out;
+  for (size_t first = 0; first < fitted.size();) {
+    size_t last = first;
+    while (last < fitted.size() && fitted[last].root == fitted[first].root) ++last;
+    std::vector<CutArc> arcs;
+    std::vector<bool> ink_outside;
+    for (size_t k = first; k < last; ++k) {
+      const cuda_ops::ArcGroup& g = fitted[k];
+      const cv::RotatedRect fit({g.cx, g.cy}, {g.width, g.height}, g.angle_deg);
+      int sectors = 0;
+      for (int bit = 0; bit < 12; ++bit) sectors += (g.sectors >> bit) & 1;
+      if (auto arc = accept_arc(fit, float(g.max_deviation) / cuda_ops::kArcDeviationScale, sectors,
+                                double(g.squared) / cuda_ops::kArcSquaredScale, g.count, p, max_radius)) {
+        arcs.push_back(*arc);
+        ink_outside.push_back(g.ink_outside != 0);
+      }
+    }
+    if (auto ring = cut_ring_from_arcs(arcs, [&](size_t k) { return bool(ink_outside[k]); }))
+      out.push_back({fitted[first].root, *ring});
+    first = last;
+  }
+  return out;
+}
+
 // `accepted`: the candidates whose outline passed ring_limit, in the order of
-// their roots.
+// their roots; `cut`: the rings cut by the frame's edge (cut_rings_from_arcs),
+// which a hole inside them pairs with as with a whole ring's outer edge.
 inline std::vector<Ellipse> rings_from_candidates(const std::vector<cuda_ops::RingCandidate>& accepted,
-                                                  const EllipseParams& p) {
-  constexpr float kRingRatio = 0.84f;  // inner / outer radius (PATTERNS.md)
+                                                  const EllipseParams& p, const std::vector<CutRing>& cut = {}) {
   auto ellipse_of = [](const cuda_ops::RingCandidate& c) {
     Ellipse e;
     e.center = {c.cx, c.cy};
@@ -33,18 +79,29 @@ inline std::vector<Ellipse> rings_from_candidates(const std::vector<cuda_ops::Ri
     e.area_error = c.area_error;
     return e;
   };
-  std::vector<bool> used(accepted.size(), false);
+  std::vector<bool> used(accepted.size() + cut.size(), false);
   std::vector<Ellipse> rings;
-  std::vector<size_t> ring_of(accepted.size(), size_t(-1));
+  std::vector<size_t> ring_of(accepted.size() + cut.size(), size_t(-1));
   for (size_t i = 0; i < accepted.size(); ++i) {
     const cuda_ops::RingCandidate& hole = accepted[i];
     if (!hole.is_hole) continue;
+    // Its outer edge: a whole ring's (entries 0..), or a cut one's (after them).
+    size_t o = size_t(-1);
+    Ellipse ring;
     const auto outer = std::find_if(accepted.begin(), accepted.end(), [&](const cuda_ops::RingCandidate& c) {
       return !c.is_hole && c.root == hole.around;
     });
-    if (outer == accepted.end()) continue;
-    const size_t o = size_t(outer - accepted.begin());
-    Ellipse ring = ellipse_of(*outer);
+    const auto cut_outer =
+        std::find_if(cut.begin(), cut.end(), [&](const CutRing& c) { return c.root == hole.around; });
+    if (outer != accepted.end()) {
+      o = size_t(outer - accepted.begin());
+      ring = ellipse_of(*outer);
+    } else if (cut_outer != cut.end()) {
+      o = accepted.size() + size_t(cut_outer - cut.begin());
+      ring = cut_outer->ring;
+    } else {
+      continue;
+    }
     const float inner = 0.25f * (hole.width + hole.height);
     const float ratio = inner / ring.mean_radius();
     const float offset = std::hypot(hole.cx - ring.center.x, hole.cy - ring.center.y);
@@ -69,6 +126,8 @@ inline std::vector<Ellipse> rings_from_candidates(const std::vector<cuda_ops::Ri
     }
     rings.push_back(e);
   }
+  for (size_t i = 0; i < cut.size(); ++i)
+    if (!used[accepted.size() + i]) rings.push_back(cut[i].ring);
   std::stable_sort(rings.begin() + long(paired), rings.end(),
                    [](const Ellipse& a, const Ellipse& b) { return a.area_error < b.area_error; });
   if (int(rings.size()) > p.max_ellipses) rings.resize(size_t(p.max_ellipses));

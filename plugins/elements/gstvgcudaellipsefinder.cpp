@@ -1,12 +1,21 @@
-// vgcudaellipsefinder: vgellipsefinder with the small-ring search's first
-// half on the GPU (a drop-in: it derives from vgellipsefinder, so it has the
-// same properties, defaults and meta). That half is the stage's largest cost
-// on a grainy ground: the frame's local mean, the fine offset, the fine mask,
-// the paper labelled by union-find and its pockets run on the element's own
-// CUDA stream (cuda/cuda_pockets.h), in the GstCudaContext shared through
-// "gst.cuda.context"; the offset and the few pockets come back, and the rings
-// are fitted around them on the CPU, with the coarse mask's contours, as in
-// vgellipsefinder: the same rings (tests/cuda/test_pockets_device.cpp).
+// vgcudaellipsefinder: vgellipsefinder with the mask's rings and the
+// small-ring search's first half on the GPU (a drop-in: it derives from
+// vgellipsefinder, so it has the same properties, defaults and meta), on the
+// element's own CUDA streams, in the GstCudaContext shared through
+// "gst.cuda.context".
+// - The mask's rings without findContours (cuda/cuda_rings.h): the mask read
+//   where it lies (on the device when vgcudabinarize left it there: nothing
+//   copied down; else uploaded), labelled by union-find, each component's
+//   filled moments, area check and outline deviation, and the arcs of the
+//   rings cut by the frame's edge; the candidates and arcs (tens of records)
+//   come back and are paired into rings on the host as vgellipsefinder pairs
+//   its contours (cuda/ring_plan.h). A tracked frame's refit and a search
+//   region's rings read the mask on the CPU.
+// - The small-ring search's first half, its largest cost on a grainy ground:
+//   the frame's local mean, the fine offset, the fine mask, the paper
+//   labelled by union-find and its pockets (cuda/cuda_pockets.h); the offset
+//   and the few pockets come back, and the rings are fitted around them on
+//   the CPU (tests/cuda/test_pockets_device.cpp).
 //
 // Registered whenever the plugin was built with CUDA. Without a driver or a
 // device, starting it fails with a message that says so and points to
@@ -16,7 +25,11 @@
 #include "vgcommon.h"
 #include "vgcudacommon.h"
 
+#include "vgdevicememory.h"
+
 #include "pocket_plan.h"
+#include "cuda_rings.h"
+#include "ring_plan.h"
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_cuda_ellipse_finder_debug);
 #define GST_CAT_DEFAULT gst_vg_cuda_ellipse_finder_debug
@@ -34,6 +47,9 @@ struct CudaEllipseState {
   vg::cuda::CudaPockets pockets;
   std::vector<vg::cuda::Pocket> found;
   std::vector<uint8_t> spot_grid;
+  vg::cuda::CudaRings rings;
+  std::vector<vg::cuda_ops::RingCandidate> candidates;
+  std::vector<vg::cuda_ops::ArcGroup> arcs;
 };
 
 struct _GstVgCudaEllipseFinder {
@@ -91,6 +107,55 @@ cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & fin
   return TRUE;
 }
 
+/* vgellipsefinder's hook: the mask's rings on the GPU. */
+static gboolean
+cuda_rings (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finder, VgAnalysisMeta * meta,
+    cv::Size frame, vgst::MaskView & mask, std::vector<vg::Ellipse> & rings, std::string & error)
+{
+  auto *self = GST_VG_CUDA_ELLIPSE_FINDER (finder_element);
+  rings.clear ();
+  GstBuffer *buffer = nullptr;
+  gint width = 0, height = 0, stride = 0;
+  vg_analysis_meta_get_mask (meta, &buffer, &width, &height, &stride, nullptr, nullptr);
+  /* The mask on the device, in this element's context, the frame's size and
+   * packed: read where it is. Else the host's copy (a CPU binarize's mask,
+   * or one to rescale) goes up. */
+  const uint8_t *device = nullptr;
+  if (buffer && width == frame.width && height == frame.height && stride == width
+      && gst_buffer_n_memory (buffer) == 1)
+    device = static_cast<const uint8_t *> (vgst::device_memory_pointer_in (gst_buffer_peek_memory (buffer, 0),
+            self->context));
+  if (!device && mask.mat ().empty () && !mask.load (meta, frame)) {
+    error = "the mask could not be read";
+    return FALSE;
+  }
+  const vg::EllipseParams & p = finder.params ();
+  const cv::Mat & host = mask.mat ();
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  const bool ok = self->cuda->rings.run (device ? nullptr : host.data, device ? frame.width : int (host.step),
+      frame.width, frame.height, vg::cuda::ring_candidate_params (p, frame.width, frame.height),
+      p.boundary_tolerance, self->cuda->candidates, error, device, &self->cuda->arcs, vg::cuda::arc_params (p));
+  gst_cuda_context_pop (nullptr);
+  if (!ok && self->cuda->rings.overflowed ()) {
+    /* More components than the device keeps: this frame's rings on the CPU. */
+    GST_DEBUG_OBJECT (self, "%s: the mask's rings on the CPU this frame", error.c_str ());
+    if (mask.mat ().empty () && !mask.load (meta, frame)) {
+      error = "the mask could not be read";
+      return FALSE;
+    }
+    rings = finder.mask_rings (mask.mat ());
+    return TRUE;
+  }
+  if (!ok)
+    return FALSE;
+  rings = vg::cuda::rings_from_candidates (self->cuda->candidates, p,
+      vg::cuda::cut_rings_from_arcs (self->cuda->arcs, p, finder.max_radius_for (frame)));
+  return TRUE;
+}
+
 static void
 gst_vg_cuda_ellipse_finder_class_init (GstVgCudaEllipseFinderClass * klass)
 {
@@ -100,8 +165,10 @@ gst_vg_cuda_ellipse_finder_class_init (GstVgCudaEllipseFinderClass * klass)
   gst_vg_cuda_ellipse_finder_install_plumbing (gobject_class);
   gst_element_class_set_static_metadata (element_class, "vguide ellipse finder (CUDA)",
       "Filter/Analyzer/Video",
-      "vgellipsefinder with the small-ring search's local mean, fine mask, paper labelling and "
-      "pockets on the GPU: the same properties, the same rings on the analysis meta", "vguide");
+      "vgellipsefinder with the mask's rings (union-find labelling, filled moments, the area and "
+      "outline checks, cut rings' arcs; no findContours) and the small-ring search's local mean, fine "
+      "mask, paper labelling and pockets on the GPU: the same properties, the same rings on the "
+      "analysis meta", "vguide");
 }
 
 static void
@@ -111,4 +178,5 @@ gst_vg_cuda_ellipse_finder_init (GstVgCudaEllipseFinder * self)
   self->context = nullptr;
   self->cuda = nullptr;
   gst_vg_ellipse_finder_set_pockets_func (GST_VG_ELLIPSE_FINDER (self), cuda_pockets);
+  gst_vg_ellipse_finder_set_rings_func (GST_VG_ELLIPSE_FINDER (self), cuda_rings);
 }

@@ -41,6 +41,12 @@ gst_vg_ellipse_finder_set_pockets_func (GstVgEllipseFinder * self, GstVgPocketsF
   self->pockets_func = func;
 }
 
+void
+gst_vg_ellipse_finder_set_rings_func (GstVgEllipseFinder * self, GstVgRingsFunc func)
+{
+  self->rings_func = func;
+}
+
 G_DEFINE_TYPE_WITH_CODE (GstVgEllipseFinder, gst_vg_ellipse_finder, GST_TYPE_VG_ANALYZER,
     GST_DEBUG_CATEGORY_INIT (gst_vg_ellipse_finder_debug, "vgellipsefinder", 0,
         "vguide ellipse stage"));
@@ -145,14 +151,27 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   const vg::EllipseFinder finder (self->settings);
   GST_OBJECT_UNLOCK (self);
 
-  vgst::MaskView mask;
-  if (!mask.load (meta, cv::Size (GST_VIDEO_FRAME_WIDTH (frame),
-              GST_VIDEO_FRAME_HEIGHT (frame)))) {
+  const cv::Size size (GST_VIDEO_FRAME_WIDTH (frame), GST_VIDEO_FRAME_HEIGHT (frame));
+  if (!vg_analysis_meta_get_mask (meta, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr)) {
     GST_ELEMENT_ERROR (self, CORE, FAILED,
         ("%s needs the binary mask: add vgbinarize upstream", GST_ELEMENT_NAME (self)),
         ("the frame's analysis meta has no mask"));
     return GST_FLOW_ERROR;
   }
+  /* The mask's host copy, made when a step needs it (a CUDA twin's rings
+   * read it where it lies). */
+  vgst::MaskView mask;
+  auto host_mask = [&] () -> bool {
+    if (!mask.mat ().empty () || mask.load (meta, size))
+      return true;
+    GST_ELEMENT_ERROR (self, RESOURCE, READ, ("%s: the mask could not be read", GST_ELEMENT_NAME (self)),
+        (nullptr));
+    return false;
+  };
+  auto fail = [&] (const std::string & error) {
+    GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("%s: %s", GST_ELEMENT_NAME (self), error.c_str ()), (nullptr));
+    return GST_FLOW_ERROR;
+  };
   /* A tracked frame: the ring refitted where the tracker expects it; else
    * (or when that fails) the rings in the tracker's search region, or in the
    * whole frame. */
@@ -164,28 +183,47 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     p.axes = {predicted.width, predicted.height};
     p.angle_deg = predicted.angle_deg;
     p.inner_radius = predicted.inner_radius;
+    if (!host_mask ())
+      return GST_FLOW_ERROR;
     if (auto e = finder.refit (mask.mat (), p))
       ellipses.push_back (*e);
   }
   if (ellipses.empty ()) {
-    const cv::Rect region = gst_vg_analyzer_search_region (meta, mask.mat ().size ());
+    const cv::Rect region = gst_vg_analyzer_search_region (meta, size);
     /* The frame's grey image feeds the small-ring search (it reads the
      * unblurred frame, not the mask). */
     const cv::Mat gray = finder.params ().small_ring_radius > 0.f
         ? gst_vg_analyzer_gray (analyzer, frame) : cv::Mat ();
-    if (self->pockets_func && !gray.empty ()) {
-      /* The small-ring search's first half on another device. */
+    const cv::Mat g = gray.empty () ? gray : gray (region);
+    std::string error;
+    /* The small-ring search's first half, on another device when there is a hook. */
+    auto pockets_of = [&] (vg::SmallRingPockets & pockets) -> bool {
+      if (!self->pockets_func)
+        pockets = finder.small_ring_pockets (g);
+      else if (!self->pockets_func (self, finder, g, pockets, error))
+        return false;
+      return true;
+    };
+    if (self->rings_func && region == cv::Rect (cv::Point (), size)) {
+      /* The mask's rings on another device, then the small rings. */
+      std::vector<vg::Ellipse> rings;
+      if (!self->rings_func (self, finder, meta, size, mask, rings, error))
+        return fail (error);
       vg::SmallRingPockets pockets;
-      std::string error;
-      const cv::Mat g = gray (region);
-      if (!self->pockets_func (self, finder, g, pockets, error)) {
-        GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("%s: %s", GST_ELEMENT_NAME (self), error.c_str ()),
-            (nullptr));
-        return GST_FLOW_ERROR;
-      }
-      ellipses = finder.run_with_pockets (mask.mat ()(region), g, pockets);
+      if (!g.empty () && int (rings.size ()) < finder.params ().max_ellipses && !pockets_of (pockets))
+        return fail (error);
+      ellipses = finder.run_with_rings (std::move (rings), g, pockets);
     } else {
-      ellipses = finder.run (mask.mat ()(region), gray.empty () ? gray : gray (region));
+      if (!host_mask ())
+        return GST_FLOW_ERROR;
+      if (self->pockets_func && !g.empty ()) {
+        vg::SmallRingPockets pockets;
+        if (!pockets_of (pockets))
+          return fail (error);
+        ellipses = finder.run_with_pockets (mask.mat ()(region), g, pockets);
+      } else {
+        ellipses = finder.run (mask.mat ()(region), g);
+      }
     }
     for (vg::Ellipse & e : ellipses)
       e.center += cv::Point2f (float (region.x), float (region.y));
@@ -270,4 +308,5 @@ gst_vg_ellipse_finder_init (GstVgEllipseFinder * self)
 {
   self->settings = kDefaults;
   self->pockets_func = nullptr;
+  self->rings_func = nullptr;
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "gstvganalyzer.h"
+#include "vgcommon.h"
 
 #include "vision/ellipse_finder.h"
 
@@ -20,14 +21,25 @@ G_DECLARE_FINAL_TYPE (GstVgEllipseFinder, gst_vg_ellipse_finder, GST, VG_ELLIPSE
 typedef gboolean (*GstVgPocketsFunc) (GstVgEllipseFinder * self, const vg::EllipseFinder & finder,
     const cv::Mat & gray, vg::SmallRingPockets & pockets, std::string & error);
 
+/* Makes finder.mask_rings (mask) elsewhere, for the whole frame (`frame`:
+ * its size): from the meta's mask where it lies (on the device, when a CUDA
+ * stage left it there), or from `mask` (not loaded yet: the hook loads it
+ * when it needs the host's copy). False with `error` set: the frame fails
+ * with it. */
+typedef gboolean (*GstVgRingsFunc) (GstVgEllipseFinder * self, const vg::EllipseFinder & finder,
+    VgAnalysisMeta * meta, cv::Size frame, vgst::MaskView & mask, std::vector<vg::Ellipse> & rings,
+    std::string & error);
+
 struct _GstVgEllipseFinder {
   GstVgAnalyzer parent;
 
   vg::EllipseParams settings;  /* under the object lock */
   GstVgPocketsFunc pockets_func;  /* NULL: the CPU */
+  GstVgRingsFunc rings_func;  /* NULL: the CPU */
 };
 
 /* Set by a subclass's instance init; NULL: the CPU. */
 void gst_vg_ellipse_finder_set_pockets_func (GstVgEllipseFinder * self, GstVgPocketsFunc func);
+void gst_vg_ellipse_finder_set_rings_func (GstVgEllipseFinder * self, GstVgRingsFunc func);
 
 G_END_DECLS

@@ -93,6 +93,8 @@ class CudaBackend : public DeviceBackend {
     return true;
   }
 
+  gconstpointer owner () const override { return context_; }
+
  private:
   GstCudaContext *context_;
 };

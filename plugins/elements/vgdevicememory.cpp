@@ -222,6 +222,15 @@ device_memory_pointer (GstMemory * memory)
   return reinterpret_cast<DeviceMemory *> (memory)->device;
 }
 
+void *
+device_memory_pointer_in (GstMemory * memory, gconstpointer owner)
+{
+  void *device = device_memory_pointer (memory);
+  if (!device || !owner || state_of (memory->allocator).backend->owner () != owner)
+    return nullptr;
+  return device;
+}
+
 DeviceAllocatorStats
 device_allocator_stats (GstAllocator * allocator)
 {

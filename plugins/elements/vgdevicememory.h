@@ -27,6 +27,8 @@ class DeviceBackend {
   virtual void free (void *device) = 0;
   /* Copies `bytes` from `device` to `host`, done when it returns. */
   virtual bool download (void *host, const void *device, size_t bytes, std::string & error) = 0;
+  /* What the device pointers are valid in (the GstCudaContext), or nullptr. */
+  virtual gconstpointer owner () const { return nullptr; }
 };
 
 /* An allocator (a GstAllocator: transfer full) whose memories live on
@@ -40,6 +42,9 @@ GstMemory *device_memory_acquire (GstAllocator * allocator, gsize size, std::str
 
 /* The device pointer of a device memory; nullptr for any other memory. */
 void *device_memory_pointer (GstMemory * memory);
+/* The same when the memory's backend is `owner`'s (a pointer is usable only
+ * in the context it was allocated in), else nullptr. */
+void *device_memory_pointer_in (GstMemory * memory, gconstpointer owner);
 
 /* How often this allocator allocated on the device and copied down (for tests
  * and the log). */

@@ -17,13 +17,6 @@
 namespace vg {
 namespace {
 
-// The pattern's ring: inner radius / outer radius (PATTERNS.md: 0.42 / 0.50).
-constexpr float kRingRatio = 0.84f;
-// A ring cut by the frame's edge: twelfths of the way round its arc must
-// cover, with its inner edge seen too; or more, alone.
-constexpr int kMinArcSectors = 6;
-constexpr int kMinLoneArcSectors = 7;
-
 struct Candidate {
   Ellipse ellipse;
   bool is_hole = false;
@@ -152,22 +145,15 @@ std::optional<Ellipse> fit(const std::vector<cv::Point>& contour, const EllipseP
 
 // A ring cut by the frame's edge (the pad leaving the view): its contour runs
 // round the outer edge, along the frame, round the inner edge and back. Each
-// run off the frame's edge is fitted alone; a run must lie on its ellipse and
-// go at least 200 degrees round (the area test cannot apply). The largest is
-// the ring's outer edge, a smaller one round the same centre its inner edge.
-std::optional<Ellipse> fit_arc(const std::vector<cv::Point>& arc, const EllipseParams& p, float max_radius,
-                               int* sectors_out) {
-  const float min_points = 2.f * float(CV_PI) * p.min_radius * 0.6f;
-  if (arc.size() < 12 || float(arc.size()) < min_points) return std::nullopt;
-  // Specks along the edge are common; a ring worth fitting spans a few radii.
-  const cv::Rect box = cv::boundingRect(arc);
-  if (std::max(box.width, box.height) < 4.f * p.min_radius || float(arc.size()) > 2.5f * float(box.width + box.height))
-    return std::nullopt;
-  const cv::RotatedRect r = cv::fitEllipseDirect(arc);
+// run off the frame's edge is fitted alone (cut_ring_from_arcs says which
+// make the ring).
+std::optional<CutArc> fit_arc(const std::vector<cv::Point>& arc, const EllipseParams& p, float max_radius) {
+  if (!arc_points_ok(int(arc.size()), cv::boundingRect(arc).size(), p)) return std::nullopt;
+  const cv::RotatedRect r = fit_ellipse_direct(arc);
   const float a = 0.5f * r.size.width, b = 0.5f * r.size.height;
   if (!size_ok(a, b, p, max_radius)) return std::nullopt;
   const float th = r.angle * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
-  const float limit = p.boundary_tolerance + 1.0f / std::min(a, b);
+  const float limit = arc_limit(r, p);
   bool sector[12] = {false};
   double squared = 0;
   for (const cv::Point& q : arc) {
@@ -178,15 +164,7 @@ std::optional<Ellipse> fit_arc(const std::vector<cv::Point>& arc, const EllipseP
     squared += double(dev) * dev;
     sector[int((std::atan2(v, u) + CV_PI) / (2 * CV_PI) * 12) % 12] = true;
   }
-  const int sectors = int(std::count(sector, sector + 12, true));
-  if (sectors < kMinArcSectors) return std::nullopt;
-  *sectors_out = sectors;
-  Ellipse e;
-  e.center = r.center;
-  e.axes = r.size;
-  e.angle_deg = r.angle;
-  e.area_error = float(std::sqrt(squared / double(arc.size())));
-  return e;
+  return accept_arc(r, 0.f, int(std::count(sector, sector + 12, true)), squared, int(arc.size()), p, max_radius);
 }
 
 // Whether the ink lies outside `e` (its contour was a ring's inner edge)
@@ -226,12 +204,40 @@ std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const Elli
       runs.emplace_back();
     }
   }
-  std::vector<Ellipse> fits;
-  std::vector<int> sectors;
-  for (const auto& run : runs) {
-    int n = 0;
-    if (auto e = fit_arc(run, p, max_radius, &n)) fits.push_back(*e), sectors.push_back(n);
-  }
+  std::vector<CutArc> fits;
+  for (const auto& run : runs)
+    if (auto e = fit_arc(run, p, max_radius)) fits.push_back(*e);
+  return cut_ring_from_arcs(fits, [&](size_t k) { return ink_outside(mask, fits[k].ellipse); });
+}
+
+}  // namespace
+
+bool arc_points_ok(int count, cv::Size box, const EllipseParams& p) {
+  const float min_points = 2.f * float(CV_PI) * p.min_radius * 0.6f;
+  if (count < 12 || float(count) < min_points) return false;
+  // Specks along the edge are common; a ring worth fitting spans a few radii.
+  return !(std::max(box.width, box.height) < 4.f * p.min_radius || float(count) > 2.5f * float(box.width + box.height));
+}
+
+float arc_limit(const cv::RotatedRect& fit, const EllipseParams& p) {
+  return p.boundary_tolerance + 1.0f / std::min(0.5f * fit.size.width, 0.5f * fit.size.height);
+}
+
+std::optional<CutArc> accept_arc(const cv::RotatedRect& fit, float max_deviation, int sectors, double squared,
+                                 int count, const EllipseParams& p, float max_radius) {
+  if (!size_ok(0.5f * fit.size.width, 0.5f * fit.size.height, p, max_radius)) return std::nullopt;
+  if (max_deviation > arc_limit(fit, p) || sectors < kMinArcSectors || count <= 0) return std::nullopt;
+  CutArc arc;
+  arc.ellipse.center = fit.center;
+  arc.ellipse.axes = fit.size;
+  arc.ellipse.angle_deg = fit.angle;
+  arc.ellipse.area_error = float(std::sqrt(squared / double(count)));
+  arc.sectors = sectors;
+  return arc;
+}
+
+std::optional<Ellipse> cut_ring_from_arcs(const std::vector<CutArc>& fits,
+                                          const std::function<bool(size_t)>& ink_outside) {
   // The largest arc is the outer edge, a smaller one round the same centre the
   // inner edge. Half a ring or a little more (a pad leaving the view) is a
   // ring only with both its edges: an arc alone that short may be the inner
@@ -239,22 +245,26 @@ std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const Elli
   // either goes far enough round or has its inner edge.
   std::vector<size_t> order(fits.size());
   for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return fits[a].mean_radius() > fits[b].mean_radius(); });
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return fits[a].ellipse.mean_radius() > fits[b].ellipse.mean_radius(); });
   std::optional<Ellipse> outer;
+  size_t chosen = 0;
   for (size_t k : order) {
-    Ellipse candidate = fits[k];
-    for (const Ellipse& e : fits) {
+    Ellipse candidate = fits[k].ellipse;
+    for (const CutArc& arc : fits) {
+      const Ellipse& e = arc.ellipse;
       const float ratio = e.mean_radius() / candidate.mean_radius();
       if (ratio > 0.55f && ratio < 0.97f && cv::norm(e.center - candidate.center) < 0.15f * candidate.mean_radius())
         candidate.inner_radius = std::max(candidate.inner_radius, e.mean_radius());
     }
-    if (sectors[k] >= kMinLoneArcSectors || candidate.inner_radius > 0.f) {
+    if (fits[k].sectors >= kMinLoneArcSectors || candidate.inner_radius > 0.f) {
       outer = candidate;
+      chosen = k;
       break;
     }
   }
   if (!outer) return std::nullopt;
-  if (!(outer->inner_radius > 0.f) && ink_outside(mask, *outer)) {
+  if (!(outer->inner_radius > 0.f) && ink_outside(chosen)) {
     // The inner edge alone (the outer one off the frame): the ring's outer
     // edge follows from its proportions, as for a lone hole.
     outer->inner_radius = outer->mean_radius();
@@ -262,8 +272,6 @@ std::optional<Ellipse> fit_cut(const std::vector<cv::Point>& contour, const Elli
   }
   return outer;
 }
-
-}  // namespace
 
 std::vector<Ellipse> EllipseFinder::run(const cv::Mat& mask, const cv::Mat& gray) const {
   CV_Assert(mask.type() == CV_8UC1);
@@ -962,6 +970,15 @@ std::vector<Ellipse> EllipseFinder::run_with_pockets(const cv::Mat& mask, const 
                                : 0.5f * float(std::hypot(mask.cols, mask.rows));
   std::vector<Ellipse> rings = rings_in(mask, max_radius);
   rings_from_pockets(gray, pockets, rings);
+  return rings;
+}
+
+std::vector<Ellipse> EllipseFinder::run_with_rings(std::vector<Ellipse> rings, const cv::Mat& gray,
+                                                   const SmallRingPockets& pockets) const {
+  if (!gray.empty()) {
+    CV_Assert(gray.type() == CV_8UC1);
+    rings_from_pockets(gray, pockets, rings);
+  }
   return rings;
 }
 

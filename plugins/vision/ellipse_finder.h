@@ -5,6 +5,9 @@
 #include "types.h"
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
+#include <optional>
 
 namespace vg {
 
@@ -36,6 +39,41 @@ struct EllipseParams {
   // says a ring is there). 0 = off.
   int small_ring_seeds = 6;
 };
+
+// The pattern's ring: inner radius / outer radius (PATTERNS.md: 0.42 / 0.50).
+constexpr float kRingRatio = 0.84f;
+
+// Rings cut by the frame's edge (the pad leaving the view). The outline of a
+// cut ring's ink runs round its outer edge, along the frame, round its inner
+// edge and back; each run off the frame's edge (an arc) is fitted alone (the
+// area test cannot apply). These are the steps after the fit, shared with the
+// GPU's arcs (cuda/kernels/arc_ops.h).
+// A ring cut by the frame's edge: twelfths of the way round its arc must
+// cover, with its inner edge seen too; or more, alone.
+constexpr int kMinArcSectors = 6;
+constexpr int kMinLoneArcSectors = 7;
+struct CutArc {
+  Ellipse ellipse;  // area_error: the rms deviation of its points, in radii
+  int sectors = 0;  // twelfths of the way round it covers
+};
+// Whether `count` points in a box `box` may be a ring's arc: at least 12 and
+// 0.6 of the smallest ring's circumference, spanning 4 min-radius, and not a
+// ragged speck (more points than 2.5 times the box's sides).
+bool arc_points_ok(int count, cv::Size box, const EllipseParams& p);
+// The largest deviation (in radii) an arc's points may have from its fit.
+float arc_limit(const cv::RotatedRect& fit, const EllipseParams& p);
+// An arc from its fit (cv::RotatedRect, as cv::fitEllipseDirect gives it) and
+// its points' largest deviation, sectors and summed squared deviation: none
+// when the fit is not a ring's size, a point lies off it or it covers too
+// little of the way round.
+std::optional<CutArc> accept_arc(const cv::RotatedRect& fit, float max_deviation, int sectors, double squared,
+                                 int count, const EllipseParams& p, float max_radius);
+// The ring from one outline's arcs: the largest that goes far enough round
+// alone or has a smaller one round the same centre (its inner edge); when it
+// has none and `ink_outside(k)` says the ink lies outside arc k, it was the
+// ring's inner edge, and the outer follows from the ring's proportions.
+std::optional<Ellipse> cut_ring_from_arcs(const std::vector<CutArc>& arcs,
+                                          const std::function<bool(size_t)>& ink_outside);
 
 // Paper pockets: the 4-connected regions of a mask's zeros that ink encloses
 // (they touch neither the border nor a run longer than max_side), with both
@@ -94,6 +132,19 @@ class EllipseFinder {
   // finder's count and depth), for a device that made the grid.
   std::vector<cv::Point2f> small_ring_spots(const cv::Mat& mean_grid) const;
   std::vector<Ellipse> run_with_pockets(const cv::Mat& mask, const cv::Mat& gray, const SmallRingPockets& pockets) const;
+  // The rings run() finds in the mask alone (the contours' rings and the cut
+  // rings' arcs), before the small-ring search.
+  std::vector<Ellipse> mask_rings(const cv::Mat& mask) const { return rings_in(mask, max_radius_for(mask.size())); }
+  // The same with the mask's rings made elsewhere (cuda/cuda_rings.h: what
+  // run() finds in the mask before the small-ring search): the small rings
+  // added to `mask_rings`.
+  std::vector<Ellipse> run_with_rings(std::vector<Ellipse> mask_rings, const cv::Mat& gray,
+                                      const SmallRingPockets& pockets) const;
+  // The largest ring this finder keeps in a frame of `size` (max-radius, or
+  // half the frame's diagonal).
+  float max_radius_for(cv::Size size) const {
+    return params_.max_radius > 0.f ? params_.max_radius : 0.5f * float(std::hypot(size.width, size.height));
+  }
 
  private:
   std::vector<Ellipse> rings_in(const cv::Mat& mask, float max_radius) const;

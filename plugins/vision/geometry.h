@@ -52,10 +52,13 @@ float ring_interior_roughness(const cv::Mat& gray, const Ellipse& ring);
 // an ellipse (Fitzgibbon's direct fit, in Halir and Flusser's stable form).
 // On a closed contour it is cv::fitEllipseDirect's answer (centre within
 // 0.01 px, axes within 0.1%) in its form (width the shorter axis, `angle` its
-// direction), 20 times faster: no general eigen solver. On a short arc the
-// two part (by a pixel on an arc of half an ellipse), so the ring finder
-// fits its cut rings' arcs with OpenCV's. A zero size when the points fit no
-// ellipse (fewer than 5, collinear).
+// direction), 20 times faster: no general eigen solver. On an arc of many
+// points the two part: OpenCV's scaling makes its matrix's determinant fall
+// under its 1e-10 limit, and it refits points jittered by the global RNG,
+// then falls back to cv::fitEllipse. This one is the direct fit whatever the
+// count (the ring finder fits its cut rings' arcs with it, and the GPU's arcs
+// are the same fit from the points' sums: cuda/kernels/arc_ops.h). A zero
+// size when the points fit no ellipse (fewer than 5, collinear).
 cv::RotatedRect fit_ellipse_direct(const std::vector<cv::Point>& points);
 cv::RotatedRect fit_ellipse_direct(const std::vector<cv::Point2f>& points);
 

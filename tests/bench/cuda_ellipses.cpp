@@ -4,9 +4,11 @@
 // gray frame's upload and the pockets' download counted) and the whole stage
 // (run against the GPU pockets + run_with_pockets), and whether both give the
 // same rings; then the rings of the coarse mask, findContours and its fits
-// (EllipseFinder::run without the frame) against CudaRings (the mask
-// uploaded, the candidates downloaded and paired), and whether the pad's ring
-// is there in both.
+// (EllipseFinder::run without the frame) against CudaRings with the cut
+// rings' arcs (the mask uploaded, the candidates and arcs downloaded and
+// paired), on a far pad and on a close one whose ring the frame cuts, and
+// whether the CPU's ring at the pad is the GPU's (centre and radius within a
+// pixel).
 //
 //   ninja -C build tests/bench/bench-cuda-ellipses && build/tests/bench/bench-cuda-ellipses [--reps 50]
 //
@@ -82,13 +84,14 @@ int main(int argc, char** argv) {
                 cpu_stage / gpu_stage, same ? "yes" : "NO");
   }
   std::printf("\nrings of the coarse mask (no small-ring search), microseconds per frame\n");
-  std::printf("  size        contours CPU   rings GPU (up+down)   ratio   rings CPU  rings GPU  pad ring in both\n");
-  for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
+  std::printf("  size       pad     contours CPU   rings GPU (up+down)   ratio   rings CPU  rings GPU  same pad ring\n");
+  for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)})
+  for (bool cut : {false, true}) {
     vg::media::SceneParams p;
     p.frame = size;
     p.pattern = vg::Pattern::Cross;
-    p.diameter_px = 0.25f * size.height;
-    p.center = {0.55f * size.width, 0.45f * size.height};
+    p.diameter_px = (cut ? 1.15f : 0.25f) * size.height;
+    p.center = {cut ? 0.45f * p.diameter_px : 0.55f * size.width, 0.45f * size.height};
     p.noise_sigma = 3;
     p.distractors = 6;
     const vg::media::Scene scene = vg::media::render_scene(p);
@@ -98,14 +101,17 @@ int main(int argc, char** argv) {
     vg::Binarizer().run(gray, b);
     vg::cuda::CudaRings gpu;
     std::vector<vg::cuda_ops::RingCandidate> accepted;
+    std::vector<vg::cuda_ops::ArcGroup> arcs;
     std::vector<vg::Ellipse> rings;
     std::string error;
     bool ok = true;
     const auto params = vg::cuda::ring_candidate_params(finder.params(), size.width, size.height);
     auto gpu_rings = [&] {
       ok = gpu.run(b.mask.data, int(b.mask.step), size.width, size.height, params, finder.params().boundary_tolerance,
-                   accepted, error) && ok;
-      rings = vg::cuda::rings_from_candidates(accepted, finder.params());
+                   accepted, error, nullptr, &arcs, vg::cuda::arc_params(finder.params())) && ok;
+      rings = vg::cuda::rings_from_candidates(
+          accepted, finder.params(),
+          vg::cuda::cut_rings_from_arcs(arcs, finder.params(), finder.max_radius_for(size)));
     };
     gpu_rings();  // warm-up
     const double cpu_us = median_us(reps, [&] { (void)finder.run(b.mask); });
@@ -115,13 +121,20 @@ int main(int argc, char** argv) {
       return 1;
     }
     const auto cpu = finder.run(b.mask);
-    auto has_pad = [&](const std::vector<vg::Ellipse>& r) {
-      return std::any_of(r.begin(), r.end(), [&](const vg::Ellipse& e) {
-        return cv::norm(e.center - scene.truth.center) < 2.0 && std::abs(e.mean_radius() - scene.truth.radius_px) < 3.f;
-      });
+    // The CPU's ring at the pad (within a tenth of its radius of the pattern's
+    // centre), and the GPU's nearest it within a pixel.
+    auto same_pad_ring = [&] {
+      for (const vg::Ellipse& c : cpu) {
+        if (cv::norm(c.center - scene.truth.center) > 0.1 * scene.truth.radius_px) continue;
+        for (const vg::Ellipse& g : rings)
+          if (cv::norm(g.center - c.center) < 1.0 && std::abs(g.mean_radius() - c.mean_radius()) < 1.f) return true;
+        return false;
+      }
+      return false;
     };
-    std::printf("  %4dx%-5d %13.0f %21.0f %7.1fx %10zu %10zu   %s\n", size.width, size.height, cpu_us, gpu_us,
-                cpu_us / gpu_us, cpu.size(), rings.size(), has_pad(cpu) && has_pad(rings) ? "yes" : "NO");
+    std::printf("  %4dx%-5d %-5s %13.0f %21.0f %7.1fx %10zu %10zu   %s\n", size.width, size.height,
+                cut ? "cut" : "far", cpu_us, gpu_us, cpu_us / gpu_us, cpu.size(), rings.size(),
+                same_pad_ring() ? "yes" : "NO");
   }
   return 0;
 }

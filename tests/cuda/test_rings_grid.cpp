@@ -4,9 +4,11 @@
 // contours: the same rings (centre within 0.5 px, radii within 1 px) on
 // rendered pads, nothing on solid or ragged shapes, and the same detections
 // when the rest of the chain takes these rings. Needs no GPU.
+#include "kernels/arc_ops.h"
 #include "kernels/label_ops.h"
 #include "label_grid.h"
 #include "kernels/ring_ops.h"
+#include "vision/geometry.h"
 #include "ring_chain.h"
 #include "ring_plan.h"
 #include "scene/scene.h"
@@ -26,17 +28,90 @@ namespace {
 
 using vg::test::grid_labels;
 
-// Every kernel's per-thread function over the grid, in the kernels' order.
-std::vector<vg::Ellipse> grid_rings(const cv::Mat& mask, const vg::EllipseParams& p, uint32_t seed = 1) {
+int host_compare_exchange(int* address, int expected, int desired) {
+  const int old = *address;
+  if (old == expected) *address = desired;
+  return old;
+}
+
+// The arc kernels' per-thread functions over the grid (kernels/arc_kernels.cu),
+// the threads in `order`; the fitted arcs in the order the compaction's
+// threads (shuffled too) append them.
+std::vector<ops::ArcGroup> grid_arcs(const cv::Mat& mask, const std::vector<int>& ink, const std::vector<int>& paper,
+                                     const std::vector<int>& own, const std::vector<int>& touches,
+                                     const std::vector<int>& order, const ops::ArcParams& params, uint32_t seed) {
+  const int w = mask.cols, h = mask.rows, n = w * h;
+  const uint8_t* m = mask.data;
+  constexpr int K = ops::kArcsPerComponent;
+  std::vector<int> slot_of(size_t(n), -1), roots;
+  for (int r : order) {  // the slots kernel, one thread a root
+    if (!m[r] || ink[size_t(r)] != r || !ops::arc_component(m, r, own[size_t(r)], touches[size_t(r)], params.min_points))
+      continue;
+    slot_of[size_t(r)] = int(roots.size());
+    roots.push_back(r);
+  }
+  std::vector<ops::ArcGroup> groups(roots.size() * K);
+  for (ops::ArcGroup& g : groups) ops::arc_reset(g);
+  std::vector<int> keys(groups.size(), ops::kNoKey);
+  for (int i : order) {  // the sums kernel
+    if (!m[i] || slot_of[size_t(ink[size_t(i)])] < 0) continue;
+    const int root = ink[size_t(i)], slot = slot_of[size_t(root)], x = i % w, y = i / w;
+    int papers[4];
+    const int count = ops::outline_papers(m, paper.data(), touches.data(), w, h, x, y, papers);
+    long long terms[ops::kArcSums];
+    ops::arc_terms(x, y, root % w, root / w, terms);
+    for (int q = 0; q < count; ++q) {
+      const int k = ops::arc_of(keys.data(), slot, papers[q], host_compare_exchange);
+      if (k < 0) continue;
+      ops::ArcGroup& g = groups[size_t(k)];
+      ++g.count;
+      g.min_x = std::min(g.min_x, x), g.min_y = std::min(g.min_y, y);
+      g.max_x = std::max(g.max_x, x), g.max_y = std::max(g.max_y, y);
+      for (int t = 0; t < ops::kArcSums; ++t) g.sums[t] += terms[t];
+    }
+  }
+  for (size_t k = 0; k < groups.size(); ++k) {  // the fit kernel
+    groups[k].paper = keys[k];
+    groups[k].root = roots[k / K];
+    ops::arc_fit(groups[k], m, w, h, params);
+  }
+  for (int i : order) {  // the points kernel
+    if (!m[i] || slot_of[size_t(ink[size_t(i)])] < 0) continue;
+    const int slot = slot_of[size_t(ink[size_t(i)])], x = i % w, y = i / w;
+    int papers[4];
+    const int count = ops::outline_papers(m, paper.data(), touches.data(), w, h, x, y, papers);
+    for (int q = 0; q < count; ++q)
+      for (int k = slot * K; k < (slot + 1) * K; ++k) {
+        ops::ArcGroup& g = groups[size_t(k)];
+        if (g.paper != papers[q]) continue;
+        if (g.valid) {
+          const ops::ArcPoint p = ops::arc_point(g, x, y);
+          g.max_deviation = std::max(g.max_deviation, p.deviation);
+          g.sectors |= 1 << p.sector;
+          g.squared += p.squared;
+        }
+        break;
+      }
+  }
+  std::vector<ops::ArcGroup> fitted;  // the compaction kernel
+  for (int k : vg::test::thread_order(int(groups.size()), seed + 7))
+    if (groups[size_t(k)].valid) fitted.push_back(groups[size_t(k)]);
+  return fitted;
+}
+
+// Every kernel's per-thread function over the grid, in the kernels' order;
+// with `cut`, the rings cut by the frame's edge too (the arc kernels).
+std::vector<vg::Ellipse> grid_rings(const cv::Mat& mask, const vg::EllipseParams& p, uint32_t seed = 1,
+                                    bool cut = true) {
   const int w = mask.cols, h = mask.rows, n = w * h;
   const std::vector<int> order = vg::test::thread_order(n, seed);
   const std::vector<int> ink = grid_labels(mask, true, order), paper = grid_labels(mask, false, order);
   const uint8_t* m = mask.data;
-  std::vector<int> touches(static_cast<size_t>(n), 0);
-  std::vector<double> own(static_cast<size_t>(n), 0.0), filled(static_cast<size_t>(n) * 6, 0.0);
+  std::vector<int> touches(static_cast<size_t>(n), 0), own(static_cast<size_t>(n), 0);
+  std::vector<double> filled(static_cast<size_t>(n) * 6, 0.0);
   for (int i : order) {  // the moments kernel: own area and edge flags
     const int c = ops::component_at(m, ink.data(), paper.data(), i);
-    own[size_t(c)] += 1.0;
+    own[size_t(c)] += 1;
     if (ops::on_edge(i % w, i / w, w, h)) touches[size_t(c)] = 1;
   }
   for (int i : order) {  // the fill kernel
@@ -70,7 +145,14 @@ std::vector<vg::Ellipse> grid_rings(const cv::Mat& mask, const vg::EllipseParams
   std::vector<ops::RingCandidate> accepted;
   for (size_t k = 0; k < candidates.size(); ++k)
     if (deviation[k] <= ops::ring_limit(candidates[k], p.boundary_tolerance)) accepted.push_back(candidates[k]);
-  return vg::cuda::rings_from_candidates(accepted, p);
+  std::vector<vg::cuda::CutRing> cut_rings;
+  if (cut) {
+    const vg::EllipseFinder finder(p);
+    cut_rings = vg::cuda::cut_rings_from_arcs(
+        grid_arcs(mask, ink, paper, own, touches, order, vg::cuda::arc_params(p), seed), p,
+        finder.max_radius_for(mask.size()));
+  }
+  return vg::cuda::rings_from_candidates(accepted, p, cut_rings);
 }
 
 vg::media::SceneParams pad_scene(uint32_t seed) {
@@ -135,8 +217,8 @@ TEST(CudaRingsGrid, DrawnShapes) {
   cv::ellipse(m, {{80, 100}, {90, 60}, 25}, cv::Scalar(255), 6);   // a ring, tilted
   cv::circle(m, {200, 60}, 25, cv::Scalar(255), cv::FILLED);         // a disc: no ring
   cv::rectangle(m, {170, 120}, {240, 180}, cv::Scalar(255), 5);      // a square outline: no ring
-  cv::circle(m, {0, 190}, 30, cv::Scalar(255), 5);                    // cut by the frame: left to the CPU
-  const auto rings = grid_rings(m, p);
+  cv::circle(m, {0, 190}, 30, cv::Scalar(255), 5);                    // cut by the frame: the arcs' part
+  const auto rings = grid_rings(m, p, 1, false);
   ASSERT_EQ(rings.size(), 1u);
   EXPECT_LT(cv::norm(rings[0].center - cv::Point2f(80, 100)), 0.3);
   // The stroke's outer and inner edges: 45 + 3 and 45 - 3 px on the major axis.
@@ -166,4 +248,148 @@ TEST(CudaRingsGrid, TheChainOnTheseRingsFindsTheSamePads) {
     found += !cpu.empty();
   }
   EXPECT_GE(found, 12);
+}
+
+namespace {
+
+// The sums the arc kernels add for `points`, about (rx, ry).
+std::vector<long long> sums_of(const std::vector<cv::Point>& points, int rx, int ry) {
+  std::vector<long long> sums(ops::kArcSums, 0);
+  long long terms[ops::kArcSums];
+  for (const cv::Point& q : points) {
+    ops::arc_terms(q.x, q.y, rx, ry, terms);
+    for (int t = 0; t < ops::kArcSums; ++t) sums[size_t(t)] += terms[t];
+  }
+  return sums;
+}
+
+cv::RotatedRect fit_of_sums(const std::vector<cv::Point>& points, int rx, int ry) {
+  const std::vector<long long> sums = sums_of(points, rx, ry);
+  cv::RotatedRect r;
+  if (!ops::direct_fit_sums(sums.data(), int(points.size()), rx, ry, r.center.x, r.center.y, r.size.width,
+                            r.size.height, r.angle))
+    return {};
+  return r;
+}
+
+// A pad larger than the frame or leaving it: its ring cut by the frame's edge.
+vg::media::SceneParams close_scene(uint32_t seed) {
+  vg::media::SceneParams p = pad_scene(seed);
+  p.diameter_px = 380.f + 60.f * float(seed % 6);
+  const float r = 0.5f * p.diameter_px;
+  // The centre inside the frame, the ring reaching past one or two of its edges.
+  const cv::Point2f centres[4] = {{r - 60.f, 240.f}, {640.f - r + 50.f, 200.f}, {320.f, r - 70.f}, {300.f, 260.f}};
+  p.center = centres[seed % 4];
+  p.tilt_deg = 5.f * float(seed % 7);
+  return p;
+}
+
+bool off_the_frame(const vg::Ellipse& e, cv::Size frame) {
+  const float r = 0.5f * std::max(e.axes.width, e.axes.height);
+  return e.center.x - r < 0.f || e.center.y - r < 0.f || e.center.x + r > float(frame.width) ||
+         e.center.y + r > float(frame.height);
+}
+
+}  // namespace
+
+TEST(CudaRingsGrid, TheDirectFitFromSumsIsTheDirectFit) {
+  // vg::fit_ellipse_direct's answer (the same fit, scaled otherwise) on
+  // closed outlines and on arcs of a half and a third of the way round,
+  // which the ring finder fits for its cut rings.
+  for (int k = 0; k < 8; ++k) {
+    cv::Mat m = cv::Mat::zeros(480, 640, CV_8U);
+    const cv::RotatedRect truth({320.f + 7.3f * float(k), 240.f - 3.1f * float(k)},
+                                {60.f + 25.f * float(k), 40.f + 20.f * float(k)}, 13.f * float(k));
+    cv::ellipse(m, truth, cv::Scalar(255), cv::FILLED);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    ASSERT_EQ(contours.size(), 1u);
+    const std::vector<cv::Point>& c = contours[0];
+    for (size_t part : {1u, 2u, 3u}) {
+      const std::vector<cv::Point> points(c.begin(), c.begin() + long(c.size() / part));
+      const cv::RotatedRect ours = vg::fit_ellipse_direct(points);
+      const cv::RotatedRect sums = fit_of_sums(points, points[0].x, points[0].y);
+      ASSERT_GT(ours.size.width, 0.f);
+      EXPECT_LT(cv::norm(ours.center - sums.center), 1e-3) << k << " 1/" << part;
+      EXPECT_NEAR(sums.size.width, ours.size.width, 1e-4f * ours.size.width) << k << " 1/" << part;
+      EXPECT_NEAR(sums.size.height, ours.size.height, 1e-4f * ours.size.height) << k << " 1/" << part;
+      const float d = std::fmod(std::abs(sums.angle - ours.angle), 180.f);
+      if (std::abs(ours.size.width - ours.size.height) > 2.f) {
+        EXPECT_LT(std::min(d, 180.f - d), 0.01f) << k << " 1/" << part;
+      }
+    }
+  }
+  // Collinear points fit no ellipse.
+  std::vector<cv::Point> line;
+  for (int x = 0; x < 40; ++x) line.emplace_back(x, 2 * x + 1);
+  EXPECT_EQ(fit_of_sums(line, 0, 1).size.width, 0.f);
+}
+
+TEST(CudaRingsGrid, RingsCutByTheFrameAreTheEllipseFindersCutRings) {
+  // A pad larger than the frame or leaving it: the ring the CPU fits from
+  // its contour's runs off the frame's edge, fitted here from the outline
+  // along each paper component on the edge: the same rings off the frame,
+  // centre and outer radius within a pixel. Their inner radius too, but
+  // where the CPU pairs the ring with a hole whose contour runs along the
+  // frame's edge (it fits that hole's runs as arcs; here it is a whole hole
+  // or none): at most one such in these scenes.
+  const vg::EllipseFinder finder;
+  int compared = 0, other_inner = 0;
+  for (uint32_t seed = 1; seed <= 16; ++seed) {
+    const ringtest::Binarized f = ringtest::binarized(close_scene(seed));
+    const auto cpu = finder.run(f.mask), grid = grid_rings(f.mask, finder.params(), seed);
+    int cpu_cut = 0, grid_cut = 0;
+    for (const vg::Ellipse& g : grid) grid_cut += off_the_frame(g, f.mask.size());
+    for (const vg::Ellipse& c : cpu) {
+      if (!off_the_frame(c, f.mask.size())) continue;
+      ++cpu_cut;
+      ++compared;
+      const vg::Ellipse* g = nearest(grid, c.center);
+      ASSERT_TRUE(g) << "seed " << seed;
+      EXPECT_LT(cv::norm(g->center - c.center), 1.0) << "seed " << seed;
+      EXPECT_NEAR(g->mean_radius(), c.mean_radius(), 1.f) << "seed " << seed;
+      other_inner += std::abs(g->inner_radius - c.inner_radius) > 1.f;
+    }
+    EXPECT_EQ(grid_cut, cpu_cut) << "seed " << seed;
+  }
+  EXPECT_GE(compared, 10);
+  EXPECT_LE(other_inner, 1);
+}
+
+TEST(CudaRingsGrid, TheChainOnCutRingsFindsTheSamePads) {
+  const vg::EllipseFinder finder;
+  int found = 0;
+  for (uint32_t seed = 1; seed <= 16; ++seed) {
+    const ringtest::Binarized f = ringtest::binarized(close_scene(seed));
+    const auto cpu = ringtest::detections_on(f.gray, finder.run(f.mask));
+    const auto grid = ringtest::detections_on(f.gray, grid_rings(f.mask, finder.params(), seed));
+    ASSERT_EQ(grid.size(), cpu.size()) << "seed " << seed;
+    for (size_t i = 0; i < cpu.size(); ++i) {
+      EXPECT_EQ(grid[i].pattern, cpu[i].pattern) << "seed " << seed;
+      EXPECT_LT(cv::norm(grid[i].center - cpu[i].center), 0.25) << "seed " << seed;
+      if (cpu[i].heading_deg && grid[i].heading_deg) {
+        const float d = std::fmod(std::abs(*grid[i].heading_deg - *cpu[i].heading_deg), 360.f);
+        EXPECT_LT(std::min(d, 360.f - d), 0.5f) << "seed " << seed;
+      }
+    }
+    found += !cpu.empty();
+  }
+  EXPECT_GE(found, 12);
+}
+
+TEST(CudaRingsGrid, ADrawnRingCutByTheFrameIsTheCpusRing) {
+  const vg::EllipseParams p;
+  cv::Mat m = cv::Mat::zeros(200, 300, CV_8U);
+  cv::circle(m, {0, 100}, 60, cv::Scalar(255), 6);     // half a ring
+  cv::circle(m, {280, 20}, 45, cv::Scalar(255), 5);    // a corner's quarter
+  cv::circle(m, {150, 199}, 40, cv::Scalar(255), 12);  // half a thick ring
+  const auto cpu = vg::EllipseFinder(p).run(m), grid = grid_rings(m, p);
+  ASSERT_EQ(grid.size(), cpu.size());
+  ASSERT_FALSE(cpu.empty());
+  for (const vg::Ellipse& c : cpu) {
+    const vg::Ellipse* g = nearest(grid, c.center);
+    EXPECT_LT(cv::norm(g->center - c.center), 1.0);
+    EXPECT_NEAR(g->mean_radius(), c.mean_radius(), 1.f);
+    EXPECT_NEAR(g->inner_radius, c.inner_radius, 1.f);
+  }
 }

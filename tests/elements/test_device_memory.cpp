@@ -25,6 +25,8 @@ struct FakeDevice : vgst::DeviceBackend {
   int allocs = 0, frees = 0, downloads = 0;
   bool fail_download = false;
   std::set<void*> live;
+  gconstpointer context = nullptr;  // what its pointers are valid in
+  gconstpointer owner() const override { return context; }
   void* alloc(size_t bytes, std::string& error) override {
     if (bytes > (1u << 26)) {
       error = "out of device memory";
@@ -127,6 +129,22 @@ TEST_F(DeviceMemoryTest, ThePoolIsBoundedAndEverythingIsFreedAtTheEnd) {
   allocator = vgst::device_allocator_new(device, 4);
   EXPECT_EQ(device->frees, 10);
   EXPECT_TRUE(device->live.empty());
+}
+
+TEST_F(DeviceMemoryTest, ADevicePointerIsGivenOnlyInItsOwnContext) {
+  // A CUDA stage reads the mask where it lies only when it lives in its own
+  // GstCudaContext (vgcudaellipsefinder); another context's gets its copy down.
+  static const int here = 0, elsewhere = 0;
+  device->context = &here;
+  GstMemory* m = result(1000, 3);
+  EXPECT_EQ(vgst::device_memory_pointer_in(m, &here), vgst::device_memory_pointer(m));
+  EXPECT_NE(vgst::device_memory_pointer_in(m, &here), nullptr);
+  EXPECT_EQ(vgst::device_memory_pointer_in(m, &elsewhere), nullptr);
+  EXPECT_EQ(vgst::device_memory_pointer_in(m, nullptr), nullptr);
+  GstMemory* plain = gst_allocator_alloc(nullptr, 64, nullptr);
+  EXPECT_EQ(vgst::device_memory_pointer_in(plain, &here), nullptr) << "system memory has no device pointer";
+  gst_memory_unref(plain);
+  gst_memory_unref(m);
 }
 
 TEST_F(DeviceMemoryTest, OtherSizesAndOtherMemoriesAreTold) {
