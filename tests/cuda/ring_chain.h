@@ -6,8 +6,11 @@
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
 
+#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace ringtest {
@@ -35,6 +38,44 @@ inline std::vector<vg::Detection> detections_on(const cv::Mat& gray, const std::
   const auto s = vg::find_segments(segments, joiner, matcher, gray, cv::Mat(), rings);
   const vg::JoinResult j = joiner.run(s, rings, gray);
   return matcher.run(j.lines, j.intersections, rings, gray);
+}
+
+// Whether a ring reaches past the frame's edge (a ring cut by it).
+inline bool off_the_frame(const vg::Ellipse& e, cv::Size frame) {
+  const float r = 0.5f * std::max(e.axes.width, e.axes.height);
+  return e.center.x - r < 0.f || e.center.y - r < 0.f || e.center.x + r > float(frame.width) ||
+         e.center.y + r > float(frame.height);
+}
+
+inline const vg::Ellipse* nearest(const std::vector<vg::Ellipse>& rings, cv::Point2f c) {
+  const vg::Ellipse* best = nullptr;
+  for (const vg::Ellipse& e : rings)
+    if (!best || cv::norm(e.center - c) < cv::norm(best->center - c)) best = &e;
+  return best;
+}
+
+// The ring nearest `cpu` in `rings` is it: centre within `centre_px`, mean
+// radius within 1 px.
+inline void expect_the_ring(const std::vector<vg::Ellipse>& rings, const vg::Ellipse& cpu, double centre_px,
+                            uint32_t seed) {
+  const vg::Ellipse* g = nearest(rings, cpu.center);
+  ASSERT_TRUE(g) << "seed " << seed;
+  EXPECT_LT(cv::norm(g->center - cpu.center), centre_px) << "seed " << seed;
+  EXPECT_NEAR(g->mean_radius(), cpu.mean_radius(), 1.f) << "seed " << seed;
+}
+
+// The same detections: pattern, centre within 0.25 px, heading within 0.5 degrees.
+inline void expect_the_same_detections(const std::vector<vg::Detection>& mine, const std::vector<vg::Detection>& cpu,
+                                       uint32_t seed) {
+  ASSERT_EQ(mine.size(), cpu.size()) << "seed " << seed;
+  for (size_t i = 0; i < cpu.size(); ++i) {
+    EXPECT_EQ(mine[i].pattern, cpu[i].pattern) << "seed " << seed;
+    EXPECT_LT(cv::norm(mine[i].center - cpu[i].center), 0.25) << "seed " << seed;
+    if (cpu[i].heading_deg && mine[i].heading_deg) {
+      const float d = std::fmod(std::abs(*mine[i].heading_deg - *cpu[i].heading_deg), 360.f);
+      EXPECT_LT(std::min(d, 360.f - d), 0.5f) << "seed " << seed;
+    }
+  }
 }
 
 }  // namespace ringtest

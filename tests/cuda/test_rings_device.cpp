@@ -26,10 +26,30 @@ std::vector<vg::Ellipse> gpu_rings(vg::cuda::CudaRings& gpu, const cv::Mat& mask
       accepted, p, vg::cuda::cut_rings_from_arcs(arcs, p, vg::EllipseFinder(p).max_radius_for(mask.size())));
 }
 
-bool off_the_frame(const vg::Ellipse& e, cv::Size frame) {
-  const float r = 0.5f * std::max(e.axes.width, e.axes.height);
-  return e.center.x - r < 0.f || e.center.y - r < 0.f || e.center.x + r > float(frame.width) ||
-         e.center.y + r > float(frame.height);
+// One frame through the GPU's rings and the CPU's: the CPU's rings that
+// `compare` picks are the GPU's (centre within `centre_px`, radius within
+// 1 px), and the chain finds the same pads on either. Returns how many rings
+// it compared; `found`: whether the CPU found a pad.
+template <class Pick>
+int expect_the_cpus_rings(vg::cuda::CudaRings& gpu, const vg::media::SceneParams& p, uint32_t seed, Pick compare,
+                          double centre_px, bool& found) {
+  const vg::EllipseFinder finder;
+  const ringtest::Binarized f = ringtest::binarized(p);
+  std::string error;
+  bool ok = false;
+  const auto rings = gpu_rings(gpu, f.mask, finder.params(), error, ok);
+  EXPECT_TRUE(ok) << error;
+  const auto cpu_rings = finder.run(f.mask);
+  int compared = 0;
+  for (const vg::Ellipse& c : cpu_rings) {
+    if (!compare(f, c)) continue;
+    ++compared;
+    ringtest::expect_the_ring(rings, c, centre_px, seed);
+  }
+  const auto cpu = ringtest::detections_on(f.gray, cpu_rings);
+  ringtest::expect_the_same_detections(ringtest::detections_on(f.gray, rings), cpu, seed);
+  found = !cpu.empty();
+  return compared;
 }
 
 }  // namespace
@@ -37,7 +57,6 @@ bool off_the_frame(const vg::Ellipse& e, cv::Size frame) {
 TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
-  const vg::EllipseFinder finder;
   vg::cuda::CudaRings gpu;
   int found = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
@@ -52,26 +71,14 @@ TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
     p.distractors = 4;
     p.background = vg::media::Background(seed % 4);
     p.seed = seed;
-    const ringtest::Binarized f = ringtest::binarized(p);
-    const vg::media::Scene& scene = f.scene;
-    std::string error;
-    bool ok = false;
-    const auto rings = gpu_rings(gpu, f.mask, finder.params(), error, ok);
-    ASSERT_TRUE(ok) << error;
-    const auto cpu_rings = finder.run(f.mask);
-    for (const vg::Ellipse& c : cpu_rings) {
-      if (cv::norm(c.center - scene.truth.center) > 0.2 * scene.truth.radius_px) continue;
-      const auto g = std::min_element(rings.begin(), rings.end(), [&](const vg::Ellipse& a, const vg::Ellipse& e) {
-        return cv::norm(a.center - c.center) < cv::norm(e.center - c.center);
-      });
-      ASSERT_NE(g, rings.end()) << "seed " << seed;
-      EXPECT_LT(cv::norm(g->center - c.center), 0.5) << "seed " << seed;
-      EXPECT_NEAR(g->mean_radius(), c.mean_radius(), 1.f) << "seed " << seed;
-    }
-    const auto cpu = ringtest::detections_on(f.gray, cpu_rings), mine = ringtest::detections_on(f.gray, rings);
-    ASSERT_EQ(mine.size(), cpu.size()) << "seed " << seed;
-    for (size_t i = 0; i < cpu.size(); ++i) EXPECT_LT(cv::norm(mine[i].center - cpu[i].center), 0.25) << "seed " << seed;
-    found += !cpu.empty();
+    bool pad = false;
+    expect_the_cpus_rings(
+        gpu, p, seed,
+        [](const ringtest::Binarized& f, const vg::Ellipse& c) {
+          return cv::norm(c.center - f.scene.truth.center) <= 0.2 * f.scene.truth.radius_px;
+        },
+        0.5, pad);
+    found += pad;
   }
   EXPECT_GE(found, 7);
 }
@@ -79,7 +86,6 @@ TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
 TEST(CudaRings, RingsCutByTheFrameAndTheirDetectionsAreTheCpus) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
-  const vg::EllipseFinder finder;
   vg::cuda::CudaRings gpu;
   int compared = 0, found = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
@@ -99,26 +105,12 @@ TEST(CudaRings, RingsCutByTheFrameAndTheirDetectionsAreTheCpus) {
     p.noise_sigma = 3.f;
     p.background = vg::media::Background(seed % 4);
     p.seed = seed;
-    const ringtest::Binarized f = ringtest::binarized(p);
-    std::string error;
-    bool ok = false;
-    const auto rings = gpu_rings(gpu, f.mask, finder.params(), error, ok);
-    ASSERT_TRUE(ok) << error;
-    const auto cpu_rings = finder.run(f.mask);
-    for (const vg::Ellipse& c : cpu_rings) {
-      if (!off_the_frame(c, f.mask.size())) continue;
-      ++compared;
-      const auto g = std::min_element(rings.begin(), rings.end(), [&](const vg::Ellipse& a, const vg::Ellipse& e) {
-        return cv::norm(a.center - c.center) < cv::norm(e.center - c.center);
-      });
-      ASSERT_NE(g, rings.end()) << "seed " << seed;
-      EXPECT_LT(cv::norm(g->center - c.center), 1.0) << "seed " << seed;
-      EXPECT_NEAR(g->mean_radius(), c.mean_radius(), 1.f) << "seed " << seed;
-    }
-    const auto cpu = ringtest::detections_on(f.gray, cpu_rings), mine = ringtest::detections_on(f.gray, rings);
-    ASSERT_EQ(mine.size(), cpu.size()) << "seed " << seed;
-    for (size_t i = 0; i < cpu.size(); ++i) EXPECT_LT(cv::norm(mine[i].center - cpu[i].center), 0.25) << "seed " << seed;
-    found += !cpu.empty();
+    bool pad = false;
+    compared += expect_the_cpus_rings(
+        gpu, p, seed,
+        [](const ringtest::Binarized& f, const vg::Ellipse& c) { return ringtest::off_the_frame(c, f.mask.size()); },
+        1.0, pad);
+    found += pad;
   }
   EXPECT_GE(compared, 10);  // the CPU: 12 cut rings, a pad in all 8 frames
   EXPECT_GE(found, 7);

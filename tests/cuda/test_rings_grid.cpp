@@ -26,6 +26,8 @@ namespace ops = vg::cuda_ops;
 
 namespace {
 
+using ringtest::nearest;
+using ringtest::off_the_frame;
 using vg::test::grid_labels;
 
 int host_compare_exchange(int* address, int expected, int desired) {
@@ -170,12 +172,6 @@ vg::media::SceneParams pad_scene(uint32_t seed) {
   return p;
 }
 
-const vg::Ellipse* nearest(const std::vector<vg::Ellipse>& rings, cv::Point2f c) {
-  const vg::Ellipse* best = nullptr;
-  for (const vg::Ellipse& e : rings)
-    if (!best || cv::norm(e.center - c) < cv::norm(best->center - c)) best = &e;
-  return best;
-}
 
 }  // namespace
 
@@ -226,29 +222,23 @@ TEST(CudaRingsGrid, DrawnShapes) {
   EXPECT_NEAR(rings[0].inner_radius, 0.5f * (42.f + 27.f), 1.5f);
 }
 
-TEST(CudaRingsGrid, TheChainOnTheseRingsFindsTheSamePads) {
-  // Segments, lines and the pattern rules on the grid's rings instead of the
-  // contours': the same detections (centre within 0.25 px, heading within
-  // 0.5 degrees).
+// Segments, lines and the pattern rules on the grid's rings instead of the
+// contours': the same detections (centre within 0.25 px, heading within 0.5
+// degrees) on `seeds` scenes, a pad on at least `min_found`.
+static void expect_the_chain_finds_the_same_pads(vg::media::SceneParams (*scene)(uint32_t), uint32_t seeds, int min_found) {
   const vg::EllipseFinder finder;
   int found = 0;
-  for (uint32_t seed = 1; seed <= 14; ++seed) {
-    const ringtest::Binarized f = ringtest::binarized(pad_scene(seed));
+  for (uint32_t seed = 1; seed <= seeds; ++seed) {
+    const ringtest::Binarized f = ringtest::binarized(scene(seed));
     const auto cpu = ringtest::detections_on(f.gray, finder.run(f.mask));
-    const auto grid = ringtest::detections_on(f.gray, grid_rings(f.mask, finder.params(), seed));
-    ASSERT_EQ(grid.size(), cpu.size()) << "seed " << seed;
-    for (size_t i = 0; i < cpu.size(); ++i) {
-      EXPECT_EQ(grid[i].pattern, cpu[i].pattern) << "seed " << seed;
-      EXPECT_LT(cv::norm(grid[i].center - cpu[i].center), 0.25) << "seed " << seed;
-      if (cpu[i].heading_deg && grid[i].heading_deg) {
-        const float d = std::fmod(std::abs(*grid[i].heading_deg - *cpu[i].heading_deg), 360.f);
-        EXPECT_LT(std::min(d, 360.f - d), 0.5f) << "seed " << seed;
-      }
-    }
+    ringtest::expect_the_same_detections(ringtest::detections_on(f.gray, grid_rings(f.mask, finder.params(), seed)),
+                                         cpu, seed);
     found += !cpu.empty();
   }
-  EXPECT_GE(found, 12);
+  EXPECT_GE(found, min_found);
 }
+
+TEST(CudaRingsGrid, TheChainOnTheseRingsFindsTheSamePads) { expect_the_chain_finds_the_same_pads(pad_scene, 14, 12); }
 
 namespace {
 
@@ -284,11 +274,6 @@ vg::media::SceneParams close_scene(uint32_t seed) {
   return p;
 }
 
-bool off_the_frame(const vg::Ellipse& e, cv::Size frame) {
-  const float r = 0.5f * std::max(e.axes.width, e.axes.height);
-  return e.center.x - r < 0.f || e.center.y - r < 0.f || e.center.x + r > float(frame.width) ||
-         e.center.y + r > float(frame.height);
-}
 
 }  // namespace
 
@@ -356,26 +341,7 @@ TEST(CudaRingsGrid, RingsCutByTheFrameAreTheEllipseFindersCutRings) {
   EXPECT_LE(other_inner, 1);
 }
 
-TEST(CudaRingsGrid, TheChainOnCutRingsFindsTheSamePads) {
-  const vg::EllipseFinder finder;
-  int found = 0;
-  for (uint32_t seed = 1; seed <= 16; ++seed) {
-    const ringtest::Binarized f = ringtest::binarized(close_scene(seed));
-    const auto cpu = ringtest::detections_on(f.gray, finder.run(f.mask));
-    const auto grid = ringtest::detections_on(f.gray, grid_rings(f.mask, finder.params(), seed));
-    ASSERT_EQ(grid.size(), cpu.size()) << "seed " << seed;
-    for (size_t i = 0; i < cpu.size(); ++i) {
-      EXPECT_EQ(grid[i].pattern, cpu[i].pattern) << "seed " << seed;
-      EXPECT_LT(cv::norm(grid[i].center - cpu[i].center), 0.25) << "seed " << seed;
-      if (cpu[i].heading_deg && grid[i].heading_deg) {
-        const float d = std::fmod(std::abs(*grid[i].heading_deg - *cpu[i].heading_deg), 360.f);
-        EXPECT_LT(std::min(d, 360.f - d), 0.5f) << "seed " << seed;
-      }
-    }
-    found += !cpu.empty();
-  }
-  EXPECT_GE(found, 12);
-}
+TEST(CudaRingsGrid, TheChainOnCutRingsFindsTheSamePads) { expect_the_chain_finds_the_same_pads(close_scene, 16, 12); }
 
 TEST(CudaRingsGrid, ADrawnRingCutByTheFrameIsTheCpusRing) {
   const vg::EllipseParams p;
