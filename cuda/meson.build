@@ -22,6 +22,8 @@ if add_languages('cuda', required : cuda_opt, native : false)
       'cuda_edges.cu',
       'cuda_pockets.cu',
       'cuda_rings.cu',
+      'cuda_extent.cu',
+      'kernels/extent_kernels.cu',
       'cuda_figures.cu',
       'cuda_edge_peaks.cu',
       'kernels/join_kernels.cu',

@@ -114,17 +114,8 @@ cuda_rings (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
 {
   auto *self = GST_VG_CUDA_ELLIPSE_FINDER (finder_element);
   rings.clear ();
-  GstBuffer *buffer = nullptr;
-  gint width = 0, height = 0, stride = 0;
-  vg_analysis_meta_get_mask (meta, &buffer, &width, &height, &stride, nullptr, nullptr);
-  /* The mask on the device, in this element's context, the frame's size and
-   * packed: read where it is. Else the host's copy (a CPU binarize's mask,
-   * or one to rescale) goes up. */
-  const uint8_t *device = nullptr;
-  if (buffer && width == frame.width && height == frame.height && stride == width
-      && gst_buffer_n_memory (buffer) == 1)
-    device = static_cast<const uint8_t *> (vgst::device_memory_pointer_in (gst_buffer_peek_memory (buffer, 0),
-            self->context));
+  /* The mask read where it lies; else the host's copy goes up. */
+  const uint8_t *device = vgst::device_mask_of (meta, frame, self->context);
   if (!device && mask.mat ().empty () && !mask.load (meta, frame)) {
     error = "the mask could not be read";
     return FALSE;

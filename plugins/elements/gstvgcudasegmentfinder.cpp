@@ -7,7 +7,11 @@
 // GstCudaContext shared through "gst.cuda.context"; the small gradients and
 // edges come back, and Hough and the refinement run on the CPU, as in
 // vgsegmentfinder: the same segments (tests/cuda/test_edges_device.cpp). The
-// rings' own search (small resampled regions) stays on the CPU.
+// frame gate (frame-min-extent: the largest ink region of the mask) runs on
+// the GPU too, on the mask where it lies (cuda/cuda_extent.h: nothing copied
+// down when vgcudabinarize left it on the device), and only when the rings
+// matched nothing. The rings' own search (small resampled regions) stays on
+// the CPU.
 //
 // Registered whenever the plugin was built with CUDA. Without a driver or a
 // device, starting it fails with a message that says so and points to
@@ -18,6 +22,7 @@
 #include "vgcudacommon.h"
 
 #include "cuda_edges.h"
+#include "cuda_extent.h"
 
 #include <gst/cuda/gstcudautils.h>
 
@@ -37,6 +42,7 @@ enum {
 
 struct CudaSegmentState {
   vg::cuda::CudaFrameEdges edges;
+  vg::cuda::CudaInkExtent extent;
   cv::Mat region;  /* the region of interest uploaded, to tell when it changes */
   cv::Size region_size;
 };
@@ -56,6 +62,29 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudasegmentfinder, "vgcudasegmentfinder
         "vguide segment stage on the GPU"));
 
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_segment_finder, GST_VG_CUDA_SEGMENT_FINDER, CudaSegmentState, "vgsegmentfinder");
+
+/* vgsegmentfinder's hook: the frame gate's ink extent on the GPU. */
+static gboolean
+cuda_ink_extent (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv::Size frame, int & extent,
+    std::string & error)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  const uint8_t *device = vgst::device_mask_of (meta, frame, self->context);
+  vgst::MaskView mask;
+  if (!device && !mask.load (meta, frame)) {
+    error = "the mask could not be read";
+    return FALSE;
+  }
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  const cv::Mat & host = mask.mat ();
+  const bool ok = self->cuda->extent.run (device ? nullptr : host.data, device ? frame.width : int (host.step),
+      frame.width, frame.height, extent, error, device);
+  gst_cuda_context_pop (nullptr);
+  return ok;
+}
 
 /* vgsegmentfinder's hook: this frame's edges on the GPU. */
 static gboolean
@@ -113,7 +142,8 @@ gst_vg_cuda_segment_finder_class_init (GstVgCudaSegmentFinderClass * klass)
   gst_element_class_set_static_metadata (element_class, "vguide segment finder (CUDA)",
       "Filter/Analyzer/Video",
       "vgsegmentfinder with the frame search's downscale, blur, gradients, Canny and region of "
-      "interest on the GPU: the same properties, the same segments on the analysis meta", "vguide");
+      "interest, and its gate (the mask's largest ink region), on the GPU: the same properties, the "
+      "same segments on the analysis meta", "vguide");
 }
 
 static void
@@ -123,4 +153,5 @@ gst_vg_cuda_segment_finder_init (GstVgCudaSegmentFinder * self)
   self->context = nullptr;
   self->cuda = nullptr;
   gst_vg_segment_finder_set_frame_edges_func (GST_VG_SEGMENT_FINDER (self), cuda_frame_edges);
+  gst_vg_segment_finder_set_ink_extent_func (GST_VG_SEGMENT_FINDER (self), cuda_ink_extent);
 }

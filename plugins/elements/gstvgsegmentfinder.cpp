@@ -8,6 +8,7 @@
 #include "vision/segment_finder.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_segment_finder_debug);
@@ -55,6 +56,12 @@ void
 gst_vg_segment_finder_set_frame_edges_func (GstVgSegmentFinder * self, GstVgFrameEdgesFunc func)
 {
   self->frame_edges_func = func;
+}
+
+void
+gst_vg_segment_finder_set_ink_extent_func (GstVgSegmentFinder * self, GstVgInkExtentFunc func)
+{
+  self->ink_extent_func = func;
 }
 
 G_DEFINE_TYPE_WITH_CODE (GstVgSegmentFinder, gst_vg_segment_finder, GST_TYPE_VG_ANALYZER,
@@ -311,11 +318,24 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
           break;
       }
       /* The mask says whether the frame fallback is worth its time
-       * (frame-min-extent); without one the frame is searched. */
-      vgst::MaskView mask;
-      const bool have_mask = params.frame_min_extent > 0.f && mask.load (meta, size);
-      segments = vg::find_segments (finder, joiner, matcher, gray,
-          have_mask ? mask.mat () : cv::Mat (), upstream.ellipses, frame_search);
+       * (frame-min-extent): asked only when the rings matched nothing, here
+       * or on another device where the mask lies; without a mask the frame
+       * is searched. */
+      auto frame_gate = [&] () -> bool {
+        if (params.frame_min_extent <= 0.f
+            || !vg_analysis_meta_get_mask (meta, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr))
+          return true;
+        if (self->ink_extent_func) {
+          int extent = 0;
+          if (!frame_error.empty () || !self->ink_extent_func (self, meta, size, extent, frame_error))
+            return false;
+          return extent >= int (std::ceil (params.frame_min_extent * float (std::min (size.width, size.height))));
+        }
+        vgst::MaskView mask;
+        return !mask.load (meta, size) || finder.frame_search_wanted (mask.mat ());
+      };
+      segments = vg::find_segments (finder, joiner, matcher, gray, cv::Mat (), upstream.ellipses, frame_search,
+          frame_gate);
       break;
     }
   }
@@ -458,6 +478,7 @@ gst_vg_segment_finder_init (GstVgSegmentFinder * self)
   self->settings = kDefaults;
   self->region = new RegionSettings ();
   self->frame_edges_func = nullptr;
+  self->ink_extent_func = nullptr;
 }
 
 static void

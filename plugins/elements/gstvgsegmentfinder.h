@@ -21,6 +21,12 @@ G_DECLARE_FINAL_TYPE (GstVgSegmentFinder, gst_vg_segment_finder, GST, VG_SEGMENT
 typedef gboolean (*GstVgFrameEdgesFunc) (GstVgSegmentFinder * self, const vg::SegmentFinder & finder,
     const cv::Mat & gray, vg::SegmentFinder::FrameEdges & edges, std::string & error);
 
+/* Makes vg::ink_extent of the meta's mask elsewhere (the frame gate,
+ * frame-min-extent), reading the mask where it lies; `frame`: the frame's
+ * size. False with `error` set: the frame fails with it. */
+typedef gboolean (*GstVgInkExtentFunc) (GstVgSegmentFinder * self, VgAnalysisMeta * meta, cv::Size frame,
+    int & extent, std::string & error);
+
 /* The region of interest: a polygon (roi), else a trapezoid towards a
  * vanishing point when vanishing-point-x is set, else the whole frame. */
 struct RegionSettings {
@@ -41,9 +47,11 @@ struct _GstVgSegmentFinder {
   vg::SegmentParams settings;  /* under the object lock */
   RegionSettings *region;      /* under the object lock; C++ state, so on the heap */
   GstVgFrameEdgesFunc frame_edges_func;  /* NULL: the CPU */
+  GstVgInkExtentFunc ink_extent_func;    /* NULL: the CPU */
 };
 
 /* Set by a subclass's instance init; NULL: the CPU (SegmentFinder::in_frame). */
 void gst_vg_segment_finder_set_frame_edges_func (GstVgSegmentFinder * self, GstVgFrameEdgesFunc func);
+void gst_vg_segment_finder_set_ink_extent_func (GstVgSegmentFinder * self, GstVgInkExtentFunc func);
 
 G_END_DECLS

@@ -38,6 +38,11 @@ std::shared_ptr<DeviceBackend> cuda_device_backend (GstCudaContext * context);
  * before). */
 const uint8_t *device_gray_of (GstVgAnalyzer * analyzer, const cv::Mat & gray, GstCudaContext * context);
 
+/* The meta's mask on the device, when a CUDA stage left it there in
+ * `context`, the frame's size (`frame`) and packed; else nullptr (the stage
+ * uploads the host's copy: a CPU binarize's mask, or one to rescale). */
+const uint8_t *device_mask_of (const VgAnalysisMeta * meta, cv::Size frame, GstCudaContext * context);
+
 }  // namespace vgst
 
 /* The plumbing of a CUDA twin that derives from its CPU element, for an

@@ -4,7 +4,8 @@ namespace vg {
 
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
                                    const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
-                                   const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search) {
+                                   const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search,
+                                   const FrameGate& frame_gate) {
   const SegmentScope scope = finder.params().scope;
   auto in_frame = [&] { return frame_search ? frame_search(gray) : finder.in_frame(gray); };
   if (scope == SegmentScope::Frame) return in_frame();
@@ -14,7 +15,7 @@ std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner
     const JoinResult joined = joiner.run(segments, ellipses, gray);
     if (!matcher.run(joined.lines, joined.intersections, ellipses, gray).empty()) return segments;
   }
-  if (!finder.frame_search_wanted(mask)) return segments;
+  if (!(frame_gate ? frame_gate() : finder.frame_search_wanted(mask))) return segments;
   std::vector<Segment> frame = in_frame();
   segments.insert(segments.end(), frame.begin(), frame.end());
   return segments;

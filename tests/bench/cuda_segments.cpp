@@ -3,12 +3,16 @@
 // (SegmentFinder::frame_edges on one thread against CudaFrameEdges, the
 // gray frame's upload and the small results' download counted) and the whole
 // frame search (in_frame against the GPU edges + segments_from_edges), and
-// whether both give the same segments.
+// whether both give the same segments; then the frame gate (vg::ink_extent
+// of binarize's mask against CudaInkExtent, the mask's upload counted) and
+// whether both give the same extent.
 //
 //   ninja -C build tests/bench/bench-cuda-segments && build/tests/bench/bench-cuda-segments [--reps 50]
 //
 // Without a CUDA device it says so and exits 0 (there is nothing to measure).
 #include "cuda_edges.h"
+#include "cuda_extent.h"
+#include "vision/binarize.h"
 #include "cuda_timing.h"
 #include "kernels/edge_kernels.cuh"
 #include "scene/scene.h"
@@ -121,6 +125,35 @@ int main(int argc, char** argv) {
                 "canny (nms+hysteresis+region) %.1f, results down %.1f\n",
                 up, down_scale, blur, sobel, thresholds, canny, down);
     cudaStreamDestroy(stream);
+  }
+  std::printf("\nframe gate (the mask's largest ink region), microseconds per frame\n");
+  std::printf("  size        ink_extent CPU   CudaInkExtent (up+down)   ratio   same\n");
+  for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
+    vg::media::SceneParams p;
+    p.frame = size;
+    p.pattern = vg::Pattern::Cross;
+    p.diameter_px = 0.2f * float(size.height);
+    p.center = {0.4f * float(size.width), 0.6f * float(size.height)};
+    p.noise_sigma = 3;
+    p.distractors = 6;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    vg::BinarizeResult b;
+    vg::Binarizer().run(gray, b);
+    vg::cuda::CudaInkExtent gpu;
+    int extent = 0;
+    std::string error;
+    bool ok = gpu.run(b.mask.data, int(b.mask.step), size.width, size.height, extent, error);  // warm-up
+    const double cpu_us = median_us(reps, [&] { (void)vg::ink_extent(b.mask); });
+    const double gpu_us = median_us(reps, [&] {
+      ok = gpu.run(b.mask.data, int(b.mask.step), size.width, size.height, extent, error) && ok;
+    });
+    if (!ok) {
+      std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
+      return 1;
+    }
+    std::printf("  %4dx%-5d %15.0f %25.0f %7.1fx   %s\n", size.width, size.height, cpu_us, gpu_us, cpu_us / gpu_us,
+                extent == vg::ink_extent(b.mask) ? "yes" : "NO");
   }
   return 0;
 }

@@ -29,6 +29,10 @@ test('cuda-figure-grid', executable('test_cuda_figure_grid', 'test_figure_grid.c
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 120)
 
+test('cuda-extent-grid', executable('test_cuda_extent_grid', 'test_extent_grid.cpp',
+    dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'cuda', env : test_env, timeout : 120)
+
 test('cuda-join-grid', executable('test_cuda_join_grid', 'test_join_grid.cpp',
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 120)
@@ -50,6 +54,9 @@ if have_vgcuda
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : 'cuda', env : test_env, timeout : 120)
   test('cuda-figure-device', executable('test_cuda_figure_device', 'test_figure_device.cpp',
+      dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+    suite : 'cuda', env : test_env, timeout : 120)
+  test('cuda-extent-device', executable('test_cuda_extent_device', 'test_extent_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : 'cuda', env : test_env, timeout : 120)
   test('cuda-join-device', executable('test_cuda_join_device', 'test_join_device.cpp',

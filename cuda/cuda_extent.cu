@@ -1,0 +1,47 @@
+#include "cuda_extent.h"
+
+#include "device_buffer.cuh"
+#include "kernels/extent_kernels.cuh"
+#include "kernels/label_kernels.cuh"
+
+namespace vg::cuda {
+
+struct CudaInkExtent::DeviceState {
+  cudaStream_t stream = nullptr;
+  DeviceBuffer mask, cells, labels, boxes, extent;
+  ~DeviceState() {
+    if (stream) cudaStreamDestroy(stream);
+  }
+};
+
+CudaInkExtent::CudaInkExtent() = default;
+CudaInkExtent::~CudaInkExtent() = default;
+
+bool CudaInkExtent::run(const uint8_t* mask, int stride, int width, int height, int& extent, std::string& error,
+                        const uint8_t* device_mask) {
+  extent = 0;
+  if ((!mask && !device_mask) || width <= 0 || height <= 0) {
+    error = "empty mask";
+    return false;
+  }
+  if (!start_state(state_, "vgsegmentfinder", error)) return false;
+  DeviceState& s = *state_;
+  const size_t pixels = static_cast<size_t>(width) * height;
+  const int cw = cuda_ops::extent_cells(width), ch = cuda_ops::extent_cells(height);
+  const size_t cells = static_cast<size_t>(cw) * ch;
+  if (!reserve_all({std::pair{&s.mask, device_mask ? 0 : pixels}, std::pair{&s.cells, cells},
+                    std::pair{&s.labels, cells * sizeof(int)},
+                    std::pair{&s.boxes, cells * sizeof(cuda_ops::ExtentBox)}, std::pair{&s.extent, sizeof(int)}},
+                   error))
+    return false;
+  const uint8_t* m = device_frame(device_mask, mask, stride, width, height, s.mask, s.stream);
+  cudaMemsetAsync(s.extent.ptr, 0, sizeof(int), s.stream);
+  cuda_kernels::launch_extent_cells(m, width, width, height, s.cells.as<uint8_t>(), s.stream);
+  cuda_kernels::launch_label(s.cells.as<uint8_t>(), s.labels.as<int>(), cw, ch, true, s.stream);
+  cuda_kernels::launch_extent(s.labels.as<int>(), width, height, s.boxes.as<cuda_ops::ExtentBox>(),
+                              s.extent.as<int>(), s.stream);
+  cudaMemcpyAsync(&extent, s.extent.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
+  return finish(s.stream, "ink extent kernels", error);
+}
+
+}  // namespace vg::cuda

@@ -1,0 +1,36 @@
+// The segment finder's frame gate on the GPU (vg::ink_extent, which
+// SegmentFinder::frame_search_wanted compares with frame-min-extent): the
+// mask read where it lies (on the device when a CUDA binarize left it there;
+// else uploaded), pooled into 4 x 4 cells, the cells labelled by union-find
+// (8-connected), each region's box and extent (kernels/extent_ops.h); the
+// largest extent, one int, is the one copy back. Plain C++ to use.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "cuda_binarize.h"  // device_missing
+
+namespace vg::cuda {
+
+class CudaInkExtent {
+ public:
+  CudaInkExtent();
+  ~CudaInkExtent();
+  CudaInkExtent(const CudaInkExtent&) = delete;
+  CudaInkExtent& operator=(const CudaInkExtent&) = delete;
+
+  // `extent`: vg::ink_extent(mask) (no early stop). `device_mask`: the mask
+  // already on the device (width*height bytes, rows packed), read where it
+  // is instead of uploading `mask` (rows `stride` bytes apart). False with
+  // `error` without a device (naming vgsegmentfinder) or on a CUDA error.
+  bool run(const uint8_t* mask, int stride, int width, int height, int& extent, std::string& error,
+           const uint8_t* device_mask = nullptr);
+
+ private:
+  struct DeviceState;
+  std::unique_ptr<DeviceState> state_;
+};
+
+}  // namespace vg::cuda
