@@ -806,6 +806,11 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   // a frame: a grainy ground has a dozen small pockets, a pathological one
   // could have thousands.
   constexpr int kMaxValleySeeds = 64;
+  // Of them, at most this many from the fine mask's outlines (a grainy
+  // ground's pockets and spots each give some, and each costs a window's
+  // fine mask, its contours and a valley search).
+  constexpr int kMaxOutlineSeeds = 16, kMaxOutlineWindows = 32;
+  int outline_seeds_tried = 0, outline_windows = 0;
   const ValleyRingParams valley;
   // Where a seed's ring needs more of the rays than a blurred, smeared far
   // ring shows (its stroke fades along the smear, and merges with the
@@ -857,19 +862,6 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
     }
     return false;
   };
-  auto from_valleys = [&](const cv::Rect& box) {
-    const cv::Point2f c = centre_of(box);
-    if (seeds >= kMaxValleySeeds || valley_known(c, 0.f)) return;
-    ++seeds;
-    // The stroke's middle if the box were the ring's whole inside; a part of
-    // it is smaller, so the search reaches farther out than in.
-    const float mid = 0.5f * float(std::max(box.width, box.height)) / kRingRatio * valley.stroke_ratio;
-    const auto e =
-        valley_ring(c, std::max(3.f, 0.7f * mid), std::min(valley.stroke_ratio * max_r + 1.f, 1.6f * mid + 1.f), valley);
-    if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > max_r) return;
-    if (cv::norm(e->center - c) > 0.5f * e->mean_radius() + 1.5f || valley_known(e->center, e->mean_radius())) return;
-    rings.push_back(*e);
-  };
   // Pockets a pixel or two apart are taken as one inside: a small figure's
   // strokes, blurred into the ring's or bridged to it, cut a ring's inside
   // into parts (a cross's four quadrants). Their box is the whole inside's.
@@ -898,19 +890,23 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   // true when a ring round the box's centre was there (new or known).
   cv::Mat mean, fine;
   bool full = false;
-  auto trace = [&](const cv::Rect& box) {
-    if (box.width < contour_side || box.height < contour_side) return false;
-    const cv::Point2f c = centre_of(box);
-    const int s = int(0.8f * float(std::max(box.width, box.height))) + 3;
+  // The fine mask in a window `s` px either side of `c`, made only there:
+  // the local mean from the window and a margin of half a block (`gray`'s
+  // own border replicated, as the whole image's mean has it), so it is the
+  // whole image's there.
+  auto fine_window = [&](cv::Point2f c, int s) {
     const cv::Rect window = cv::Rect(int(c.x) - s, int(c.y) - s, 2 * s + 1, 2 * s + 1) & frame;
-    // The fine mask, made only here: the local mean from the window and a
-    // margin of half a block (`gray`'s own border replicated, as the whole
-    // image's mean has it), so it is the whole image's there.
     const int r = block / 2;
     const cv::Rect padded = cv::Rect(window.x - r, window.y - r, window.width + 2 * r, window.height + 2 * r) & frame;
     box_mean(gray(padded), block, mean);
     cv::subtract(mean(window - padded.tl()), cv::Scalar(found.offset), fine);
     cv::compare(gray(window), fine, fine, cv::CMP_LT);
+    return window;
+  };
+  auto trace = [&](const cv::Rect& box) {
+    if (box.width < contour_side || box.height < contour_side) return false;
+    const cv::Point2f c = centre_of(box);
+    const cv::Rect window = fine_window(c, int(0.8f * float(std::max(box.width, box.height))) + 3);
     bool traced = false;
     for (Ellipse e : rings_in(fine, max_r)) {
       e.center += cv::Point2f(float(window.x), float(window.y));
@@ -924,6 +920,86 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
       }
     }
     return traced;
+  };
+  // Where a ring's centre may be for a box whose own centre gave none: the
+  // fine mask's ink outlines round it (a small ring's stroke, broken by
+  // blur and joined to its figure, is no closed contour, but the ellipse
+  // through its outline is centred on the ring), when the box lies inside
+  // that ellipse, off its centre (a cross's quadrant), and the ellipse is a
+  // small ring's size. Each as a centre and the stroke's radius there.
+  struct Seed {
+    cv::Point2f centre;
+    float radius;
+    size_t points;  // the outline's
+  };
+  auto outline_seeds = [&](const cv::Rect& box) {
+    std::vector<Seed> out;
+    const int side = std::max(box.width, box.height);
+    // Only while the frame's budget lasts.
+    if (outline_seeds_tried >= kMaxOutlineSeeds || outline_windows >= kMaxOutlineWindows) return out;
+    ++outline_windows;
+    // Far enough to hold the ring round a quadrant (twice the box) or round
+    // a whole inside (the box and a stroke).
+    const cv::Rect window = fine_window(centre_of(box), std::min(2 * side + 3, side + 12));
+    std::vector<std::vector<cv::Point>> outlines;
+    cv::findContours(fine, outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    for (const auto& outline : outlines) {
+      if (outline.size() < 12) continue;
+      const cv::RotatedRect r = fit_ellipse_direct(outline);
+      const float a = 0.5f * r.size.width, b = 0.5f * r.size.height, m = 0.5f * (a + b);
+      if (!(b > 0.f && a > 0.f) || m < valley.stroke_ratio * params_.min_radius || m > valley.stroke_ratio * max_r ||
+          std::max(a, b) > params_.max_axis_ratio * std::min(a, b) || m > 2.5f * float(side))
+        continue;
+      const cv::Point2f centre = r.center + cv::Point2f(float(window.x), float(window.y));
+      const float th = r.angle * float(CV_PI) / 180.f, cs = std::cos(th), sn = std::sin(th);
+      const cv::Point2f q = centre_of(box) - centre;
+      const float u = (q.x * cs + q.y * sn) / a, v = (-q.x * sn + q.y * cs) / b;
+      if (u * u + v * v > 0.9f * 0.9f) continue;
+      // A pad's figure darkens the middle of the disc: an outline round
+      // plain paper or grain is no seed (figure_contrast, on the ring the
+      // outline would be the stroke of).
+      Ellipse ring;
+      ring.center = centre;
+      ring.axes = r.size * (1.f / valley.stroke_ratio);
+      ring.angle_deg = r.angle;
+      (void)ring;
+      out.push_back({centre, m, outline.size()});
+    }
+    // The longest outlines first (a ring's stroke with its figure), two at most.
+    std::sort(out.begin(), out.end(), [](const Seed& x, const Seed& y) { return x.points > y.points; });
+
+    return out;
+  };
+  auto from_valleys = [&](const cv::Rect& box) {
+    const cv::Point2f c = centre_of(box);
+    if (seeds >= kMaxValleySeeds || valley_known(c, 0.f)) return;
+    ++seeds;
+    // The stroke's middle if the box were the ring's whole inside; a part of
+    // it is smaller, so the search reaches farther out than in.
+    const float mid = 0.5f * float(std::max(box.width, box.height)) / kRingRatio * valley.stroke_ratio;
+    auto accept = [&](const std::optional<Ellipse>& e, cv::Point2f from) {
+      if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > max_r) return false;
+      if (cv::norm(e->center - from) > 0.5f * e->mean_radius() + 1.5f || valley_known(e->center, e->mean_radius()))
+        return false;
+      rings.push_back(*e);
+      return true;
+    };
+    if (accept(valley_ring(c, std::max(3.f, 0.7f * mid), std::min(valley.stroke_ratio * max_r + 1.f, 1.6f * mid + 1.f),
+                           valley),
+               c))
+      return;
+    // Off the box's centre: from the centres its outlines give. Grain's
+    // outlines give centres too, and grain's valleys rings: a ring from one
+    // is kept only when its figure is a drawing's (the loose rings' test).
+    for (const Seed& seed : outline_seeds(box)) {
+      if (seeds >= kMaxValleySeeds || outline_seeds_tried >= kMaxOutlineSeeds || valley_known(seed.centre, 0.f))
+        continue;
+      ++seeds;
+      ++outline_seeds_tried;
+      auto e = valley_ring(seed.centre, std::max(3.f, 0.7f * seed.radius), 1.3f * seed.radius + 1.f, valley);
+      if (e && !drawn(*e)) e.reset();
+      if (accept(e, seed.centre)) return;
+    }
   };
   std::vector<cv::Rect> untraced;
   for (const Inside& inside : insides) {

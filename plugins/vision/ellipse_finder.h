@@ -36,7 +36,10 @@ struct EllipseParams {
   // middle: the deepest this many dark spots of the local mean (dark_spots)
   // also seed a search for a ring's stroke around them (ring_from_valleys,
   // held to more rays and a darker figure than a pocket's, as nothing else
-  // says a ring is there). 0 = off.
+  // says a ring is there). 0 = off. (A pocket whose own centre gives no ring,
+  // a cross's quadrant off the ring's centre, also seeds the search from the
+  // centres of the fine mask's outlines round it, a ring kept from there
+  // only when its figure is a drawing's: at most 16 such seeds a frame.)
   int small_ring_seeds = 6;
 };
 

@@ -578,3 +578,30 @@ TEST(SmallRings, ARingInsideABlurredPadIsPartOfIt) {
   EXPECT_TRUE(found(result.detections, frame.scene.truth));
   EXPECT_EQ(result.detections.size(), 1u);
 }
+
+TEST(SmallRings, AFarCrossWhosePocketIsAQuadrantIsFoundFromTheFineMasksOutline) {
+  // Frame 244 of the third set: a cross 14 px across at 35 degrees of tilt,
+  // sharp. The fine mask breaks its ring, and its one pocket is a quadrant
+  // of the cross, 4.5 px off the centre: the valley search from there finds
+  // no ring. The outline of the broken ring and its cross fits an ellipse
+  // centred on the pad; from that centre the valleys give the ring, and its
+  // figure is the drawing's.
+  const BenchmarkFrame frame = benchmark_frame(3, 1000, 244);
+  LandingResult result;
+  LandingDetector().run(frame.gray, result);
+  EXPECT_TRUE(found(result.detections, frame.scene.truth));
+  EXPECT_EQ(result.detections.size(), 1u);
+}
+
+TEST(SmallRings, GrainsOutlinesGiveNoRingWithoutADrawingsFigure) {
+  // Frame 845 of the third set: a triangles pad 43 px across on gravel. A
+  // grain pocket's outline seed there gives a valley ring whose figure
+  // passes the valley rules (58 grey levels) but is no drawing's (0.49
+  // against the sharp templates, 0.54 blurred): it is not kept, and the pad
+  // is the one detection.
+  const BenchmarkFrame frame = benchmark_frame(3, 1000, 845);
+  LandingResult result;
+  LandingDetector().run(frame.gray, result);
+  EXPECT_TRUE(found(result.detections, frame.scene.truth));
+  EXPECT_EQ(result.detections.size(), 1u);
+}
