@@ -955,19 +955,10 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
       const cv::Point2f q = centre_of(box) - centre;
       const float u = (q.x * cs + q.y * sn) / a, v = (-q.x * sn + q.y * cs) / b;
       if (u * u + v * v > 0.9f * 0.9f) continue;
-      // A pad's figure darkens the middle of the disc: an outline round
-      // plain paper or grain is no seed (figure_contrast, on the ring the
-      // outline would be the stroke of).
-      Ellipse ring;
-      ring.center = centre;
-      ring.axes = r.size * (1.f / valley.stroke_ratio);
-      ring.angle_deg = r.angle;
-      (void)ring;
       out.push_back({centre, m, outline.size()});
     }
-    // The longest outlines first (a ring's stroke with its figure), two at most.
+    // The longest outlines first (a ring's stroke with its figure).
     std::sort(out.begin(), out.end(), [](const Seed& x, const Seed& y) { return x.points > y.points; });
-
     return out;
   };
   auto from_valleys = [&](const cv::Rect& box) {
