@@ -95,7 +95,9 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
     cudaMemcpyAsync(arcs->data(), s.arc_fitted.ptr, kFirstArcs * sizeof(cuda_ops::ArcGroup), cudaMemcpyDeviceToHost,
                     s.stream);
   }
-  // The count and the first candidates (and arcs) in one wait; a second only when there are more.
+  // The count and the first candidates (and arcs) copied back together; more
+  // only when there are more. (Into pageable memory, so each copy waits for
+  // the stream: pinned host buffers would make it one wait.)
   int found = 0;
   std::vector<cuda_ops::RingCandidate>& all = s.all;
   std::vector<int>& deviation = s.deviation_host;
@@ -116,6 +118,14 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
     overflowed_ = true;
     error = std::to_string(arc_counts[0]) + " components on the frame's edge in one frame, more than the device " +
             "follows (" + std::to_string(kArcComponents) + ")";
+    return false;
+  }
+  if (arcs && arc_counts[2] > 0) {
+    // A component bordered more papers on the edge than it has arcs for;
+    // which it kept depends on the threads' order, so the CPU does this frame.
+    overflowed_ = true;
+    error = "an ink component on the frame's edge borders more than " +
+            std::to_string(cuda_ops::kArcsPerComponent) + " paper components on it";
     return false;
   }
   if (arcs) {

@@ -37,7 +37,8 @@ class CudaRings {
   // `arcs` (when not null): the fitted arcs of the components on the frame's
   // edge, in any order, with `arc_params`. False with `error` without a
   // device, on a CUDA error, or when more than 4096 components are
-  // candidates or more than 512 components on the edge have arcs
+  // candidates, more than 512 components on the edge have arcs or one of
+  // them borders more than kArcsPerComponent papers on the edge
   // (overflowed(): the caller uses the CPU).
   bool run(const uint8_t* mask, int stride, int width, int height, const cuda_ops::RingCandidateParams& params,
            float boundary_tolerance, std::vector<cuda_ops::RingCandidate>& accepted, std::string& error,

@@ -15,7 +15,7 @@
 // way round it covers and its squared deviations. The host then applies
 // fit_arc's tests and fit_cut's choice (vg::cut_ring_from_arcs).
 //
-// For the device and the host: tests/cuda/test_arcs_grid.cpp runs these over
+// For the device and the host: tests/cuda/test_rings_grid.cpp runs these over
 // whole masks on the CPU against vg::EllipseFinder.
 #pragma once
 
@@ -29,7 +29,8 @@ namespace vg::cuda_ops {
 // At most this many paper components that reach the frame's edge an ink
 // component's arcs follow (a cut ring borders two: its outside and its
 // inside; three when the frame cuts it twice; five when its figure touches
-// it and splits its inside, as on the MBZIRC pad); more are not followed.
+// it and splits its inside, as on the MBZIRC pad); with more, the frame is
+// the CPU's (CudaRings::overflowed).
 constexpr int kArcsPerComponent = 8;
 constexpr int kArcSums = 15;  // x^i y^j, i + j <= 4
 constexpr int kNoKey = -1;
@@ -293,7 +294,7 @@ VG_HD inline void arc_fit(ArcGroup& g, const uint8_t* mask, int width, int heigh
   if (!direct_fit_sums(g.sums, g.count, rx, ry, g.cx, g.cy, g.width, g.height, g.angle_deg)) return;
   if (!(g.width > 0.f && g.height > 0.f && g.width + g.height < 3.0e38f)) return;  // not NaN or infinite
   g.valid = 1;
-  const float th = g.angle_deg * 0.017453292519943295f, c = cosf(th), s = sinf(th);
+  const float th = g.angle_deg * 3.14159265358979323846f / 180.f, c = cosf(th), s = sinf(th);  // as the CPU's
   int inside = 0, outside = 0;
   for (int k = 0; k < 48; ++k) {
     const float t = float(k) * 3.14159265358979323846f / 24.f;

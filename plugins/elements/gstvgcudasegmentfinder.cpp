@@ -72,8 +72,9 @@ cuda_ink_extent (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv:
   const uint8_t *device = vgst::device_mask_of (meta, frame, self->context);
   vgst::MaskView mask;
   if (!device && !mask.load (meta, frame)) {
-    error = "the mask could not be read";
-    return FALSE;
+    /* As vgsegmentfinder: a mask it cannot read does not stop the search. */
+    extent = G_MAXINT;
+    return TRUE;
   }
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";

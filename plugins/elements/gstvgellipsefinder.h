@@ -23,8 +23,8 @@ typedef gboolean (*GstVgPocketsFunc) (GstVgEllipseFinder * self, const vg::Ellip
 
 /* Makes finder.mask_rings (mask) elsewhere, for the whole frame (`frame`:
  * its size): from the meta's mask where it lies (on the device, when a CUDA
- * stage left it there), or from `mask` (not loaded yet: the hook loads it
- * when it needs the host's copy). False with `error` set: the frame fails
+ * stage left it there), or from `mask` (loaded, or not yet: the hook loads
+ * it when it needs the host's copy and it is empty). False with `error` set: the frame fails
  * with it. */
 typedef gboolean (*GstVgRingsFunc) (GstVgEllipseFinder * self, const vg::EllipseFinder & finder,
     VgAnalysisMeta * meta, cv::Size frame, vgst::MaskView & mask, std::vector<vg::Ellipse> & rings,

@@ -121,7 +121,8 @@ device_mask_of (const VgAnalysisMeta * meta, cv::Size frame, GstCudaContext * co
   GstBuffer *buffer = nullptr;
   gint width = 0, height = 0, stride = 0;
   if (!vg_analysis_meta_get_mask (meta, &buffer, &width, &height, &stride, nullptr, nullptr) || !buffer
-      || width != frame.width || height != frame.height || stride != width || gst_buffer_n_memory (buffer) != 1)
+      || width != frame.width || height != frame.height || stride != width || gst_buffer_n_memory (buffer) != 1
+      || gst_buffer_get_size (buffer) < gsize (width) * gsize (height))
     return nullptr;
   return static_cast<const uint8_t *> (device_memory_pointer_in (gst_buffer_peek_memory (buffer, 0), context));
 }

@@ -938,8 +938,8 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
     // Only while the frame's budget lasts.
     if (outline_seeds_tried >= kMaxOutlineSeeds || outline_windows >= kMaxOutlineWindows) return out;
     ++outline_windows;
-    // Far enough to hold the ring round a quadrant (twice the box) or round
-    // a whole inside (the box and a stroke).
+    // Twice the box either side for a small box (the ring round a quadrant),
+    // the box and 12 px for a larger one (round a whole inside).
     const cv::Rect window = fine_window(centre_of(box), std::min(2 * side + 3, side + 12));
     std::vector<std::vector<cv::Point>> outlines;
     cv::findContours(fine, outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);

@@ -69,7 +69,6 @@ TEST(CudaExtentGrid, TheGateSaysWhatTheCpusSays) {
   const vg::SegmentFinder finder;
   int searched = 0, skipped = 0;
   for (const extenttest::Case& c : extenttest::cases()) {
-    if (cv::countNonZero(c.mask) == 0) continue;  // frame_search_wanted: an empty mask is "no mask"
     const int need = int(std::ceil(finder.params().frame_min_extent * float(std::min(c.mask.cols, c.mask.rows))));
     const bool wanted = grid_extent(c.mask, 9) >= need;
     EXPECT_EQ(wanted, finder.frame_search_wanted(c.mask)) << c.name;
