@@ -579,6 +579,15 @@ TEST(SmallRings, ARingInsideABlurredPadIsPartOfIt) {
   EXPECT_EQ(result.detections.size(), 1u);
 }
 
+// Frame `index` of benchmark set `seed`: its pad found, and nothing else.
+static void expect_only_its_pad(uint32_t seed, size_t index) {
+  const BenchmarkFrame frame = benchmark_frame(seed, 1000, index);
+  LandingResult result;
+  LandingDetector().run(frame.gray, result);
+  EXPECT_TRUE(found(result.detections, frame.scene.truth));
+  EXPECT_EQ(result.detections.size(), 1u);
+}
+
 TEST(SmallRings, AFarCrossWhosePocketIsAQuadrantIsFoundFromTheFineMasksOutline) {
   // Frame 244 of the third set: a cross 14 px across at 35 degrees of tilt,
   // sharp. The fine mask breaks its ring, and its one pocket is a quadrant
@@ -586,11 +595,7 @@ TEST(SmallRings, AFarCrossWhosePocketIsAQuadrantIsFoundFromTheFineMasksOutline) 
   // no ring. The outline of the broken ring and its cross fits an ellipse
   // centred on the pad; from that centre the valleys give the ring, and its
   // figure is the drawing's.
-  const BenchmarkFrame frame = benchmark_frame(3, 1000, 244);
-  LandingResult result;
-  LandingDetector().run(frame.gray, result);
-  EXPECT_TRUE(found(result.detections, frame.scene.truth));
-  EXPECT_EQ(result.detections.size(), 1u);
+  expect_only_its_pad(3, 244);
 }
 
 TEST(SmallRings, GrainsOutlinesGiveNoRingWithoutADrawingsFigure) {
@@ -599,9 +604,5 @@ TEST(SmallRings, GrainsOutlinesGiveNoRingWithoutADrawingsFigure) {
   // passes the valley rules (58 grey levels) but is no drawing's (0.49
   // against the sharp templates, 0.54 blurred): it is not kept, and the pad
   // is the one detection.
-  const BenchmarkFrame frame = benchmark_frame(3, 1000, 845);
-  LandingResult result;
-  LandingDetector().run(frame.gray, result);
-  EXPECT_TRUE(found(result.detections, frame.scene.truth));
-  EXPECT_EQ(result.detections.size(), 1u);
+  expect_only_its_pad(3, 845);
 }
