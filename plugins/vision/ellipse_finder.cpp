@@ -1021,7 +1021,12 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   for (const cv::Point2f c : found.spots) {
     if (valley_known(c, 0.f)) continue;
     const float spot_r = std::min(max_r, kMaxSpotRingRadius);
-    const auto e = valley_ring(c, 3.f, valley.stroke_ratio * spot_r + 1.f, spot_valley);
+    const float hi = valley.stroke_ratio * spot_r + 1.f;
+    auto e = valley_ring(c, 3.f, hi, spot_valley);
+    // The rays' first radius is the one most of them agree on: round a small
+    // pad that can be its paper's edge, and the fine pass then finds no
+    // ring. The inner part of the range alone, once.
+    if (!e) e = valley_ring(c, 3.f, 0.6f * hi, spot_valley);
     if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > spot_r) continue;
     if (cv::norm(e->center - c) > 0.5f * e->mean_radius() + 1.5f || valley_known(e->center, e->mean_radius())) continue;
     rings.push_back(*e);

@@ -606,3 +606,12 @@ TEST(SmallRings, GrainsOutlinesGiveNoRingWithoutADrawingsFigure) {
   // is the one detection.
   expect_only_its_pad(3, 845);
 }
+
+TEST(SmallRings, ADarkSpotsRingIsSoughtInTheInnerRadiiWhenTheWholeRangeFindsNone) {
+  // Frame 318 of the third set: a cross 22 px across at 41 degrees of tilt,
+  // smeared 6.6 px nearly along its long axis; its dark spot lies on the
+  // centre (0.4 px off). Over the spot's whole range of radii (3-16 px) the
+  // valley search finds no ring; over the inner part alone it does, and the
+  // cross is found.
+  expect_only_its_pad(3, 318);
+}
