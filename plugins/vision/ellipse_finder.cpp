@@ -834,12 +834,16 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
     const auto b = match_blurred_figure(gray, ring, true, true, matcher_defaults.min_contrast);
     return b && b->correlation >= matcher_defaults.blurred_min_correlation;
   };
-  auto valley_ring = [&](cv::Point2f c, float lo, float hi, const ValleyRingParams& strict) {
+  // The ring by the strict rules, else by the loose ones with a drawing's
+  // figure; with `drawing`, the strict ring's figure must be a drawing's too.
+  auto valley_ring = [&](cv::Point2f c, float lo, float hi, const ValleyRingParams& strict, bool drawing = false) {
     auto e = ring_from_valleys(gray, c, lo, hi, strict);
-    if (!e) {
-      e = ring_from_valleys(gray, c, lo, hi, loose);
-      if (e && !drawn(*e)) e.reset();
+    if (e) {
+      if (drawing && !drawn(*e)) e.reset();
+      return e;
     }
+    e = ring_from_valleys(gray, c, lo, hi, loose);
+    if (e && !drawn(*e)) e.reset();
     return e;
   };
   int seeds = 0;
@@ -987,9 +991,9 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
         continue;
       ++seeds;
       ++outline_seeds_tried;
-      auto e = valley_ring(seed.centre, std::max(3.f, 0.7f * seed.radius), 1.3f * seed.radius + 1.f, valley);
-      if (e && !drawn(*e)) e.reset();
-      if (accept(e, seed.centre)) return;
+      if (accept(valley_ring(seed.centre, std::max(3.f, 0.7f * seed.radius), 1.3f * seed.radius + 1.f, valley, true),
+                 seed.centre))
+        return;
     }
   };
   std::vector<cv::Rect> untraced;
