@@ -1,16 +1,23 @@
-// The line joiner's refinement kernel (cuda/kernels/join_ops.h) over its
-// whole grid on the CPU, standing in for vg::refine_on_image through the
-// joiner's hook (cuda/join_plan.h): the same lines, to the bit, and the same
-// intersections, on rendered pads near and far, tilted, with distractors;
-// and the pattern matcher finds the same pads from them.
+// The line joiner's kernels over their whole grids on the CPU: the
+// refinement alone (cuda/kernels/join_ops.h) standing in for
+// vg::refine_on_image through the joiner's hook (cuda/join_plan.h), and the
+// whole joiner (cuda/kernels/line_ops.h: grouping, merges, refinement,
+// intersections; the threads of each kernel in a shuffled order) against
+// vg::LineJoiner: the same lines, to the bit, with the same segments, and
+// the same intersections, on rendered pads near and far, tilted, with
+// distractors, and on whole-frame searches; and the pattern matcher finds
+// the same pads from them.
+#include "join_grid.h"
 #include "join_plan.h"
 #include "kernels/join_ops.h"
+#include "line_plan.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <random>
 #include <vector>
 
 namespace ops = vg::cuda_ops;
@@ -86,4 +93,117 @@ TEST(CudaJoinGrid, ProfilesOffTheImageFindNothing) {
   EXPECT_EQ(ops::edge_peak_at(gray.data, 40, 40, 40, line, 0.f).found, 0);
   const ops::EdgeLine inside{20.f, 20.f, 0.f, 1.f, -1.f, 0.f, 6};  // plain paper: no step
   EXPECT_EQ(ops::edge_peak_at(gray.data, 40, 40, 40, inside, 0.f).found, 0);
+}
+
+namespace {
+
+vg::media::SceneParams join_scene(uint32_t seed) {
+  vg::media::SceneParams p;
+  p.pattern = seed % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
+  p.diameter_px = seed >= 10 ? 500.f + 100.f * float(seed % 3) : 30.f + 28.f * float(seed);  // 10-12 larger than the frame
+  p.center = {300.4f + 3.f * float(seed), 230.6f};
+  p.rotation_deg = 33.f * float(seed);
+  p.tilt_deg = 6.f * float(seed % 6);
+  p.tilt_axis_deg = 25.f;
+  p.noise_sigma = 3.f;
+  p.blur_sigma = 0.4f * float(seed % 3);
+  p.distractors = 4;
+  p.seed = seed;
+  return p;
+}
+
+void expect_same_join(const vg::JoinResult& cpu, const vg::JoinResult& grid, const std::string& where) {
+  ASSERT_EQ(cpu.lines.size(), grid.lines.size()) << where;
+  for (size_t i = 0; i < cpu.lines.size(); ++i) {
+    EXPECT_EQ(cpu.lines[i].point, grid.lines[i].point) << where << " line " << i;
+    EXPECT_EQ(cpu.lines[i].dir, grid.lines[i].dir) << where << " line " << i;
+    EXPECT_EQ(cpu.lines[i].t0, grid.lines[i].t0) << where << " line " << i;
+    EXPECT_EQ(cpu.lines[i].t1, grid.lines[i].t1) << where << " line " << i;
+    EXPECT_EQ(cpu.lines[i].region, grid.lines[i].region) << where << " line " << i;
+    EXPECT_EQ(cpu.lines[i].segments, grid.lines[i].segments) << where << " line " << i;
+  }
+  ASSERT_EQ(cpu.intersections.size(), grid.intersections.size()) << where;
+  for (size_t i = 0; i < cpu.intersections.size(); ++i) {
+    const vg::Intersection &a = cpu.intersections[i], &b = grid.intersections[i];
+    EXPECT_EQ(a.point, b.point) << where << " intersection " << i;
+    EXPECT_EQ(a.line_a, b.line_a) << where << " intersection " << i;
+    EXPECT_EQ(a.line_b, b.line_b) << where << " intersection " << i;
+    EXPECT_EQ(a.region, b.region) << where << " intersection " << i;
+    EXPECT_EQ(a.angle_deg, b.angle_deg) << where << " intersection " << i;
+  }
+}
+
+}  // namespace
+
+TEST(CudaJoinGrid, TheWholeJoinerOnTheGridIsTheCpus) {
+  const vg::LandingParams params;
+  const vg::LandingDetector detector(params);
+  const vg::SegmentFinder finder(params.segments);
+  const vg::PatternMatcher matcher(params.match);
+  std::mt19937 rng(7);
+  int lines = 0, crossings = 0, merged = 0, pads = 0, frame_searches = 0;
+  for (uint32_t seed = 1; seed <= 12; ++seed) {
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(join_scene(seed)).image, gray, cv::COLOR_BGR2GRAY);
+    vg::LandingResult r;
+    detector.run(gray, r);
+    // The rings' segments, and the whole frame's (the close-range search).
+    const std::vector<vg::Segment> frame = finder.in_frame(gray);
+    frame_searches += frame.empty() ? 0 : 1;
+    const std::vector<vg::Segment>* searches[] = {&r.segments, &frame};
+    for (const std::vector<vg::Segment>* segments : searches) {
+      const std::string where = "seed " + std::to_string(seed) + (segments == &frame ? " (frame)" : " (rings)");
+      for (bool refine : {true, false}) {
+        vg::JoinParams jp = params.join;
+        jp.refine = refine;
+        const vg::JoinResult cpu = vg::LineJoiner(jp).run(*segments, r.ellipses, gray);
+        vg::cuda::JoinPack pack;
+        std::string why;
+        ASSERT_TRUE(vg::cuda::pack_join(*segments, r.ellipses, gray.size(), jp, refine, pack, why)) << why;
+        vg::JoinResult grid;
+        ASSERT_TRUE(vg::cuda::join_on_grid(pack, gray, rng, grid)) << where;
+        expect_same_join(cpu, grid, where + (refine ? "" : " unrefined"));
+        if (!refine) continue;
+        lines += int(cpu.lines.size());
+        crossings += int(cpu.intersections.size());
+        for (const vg::JoinedLine& l : cpu.lines) merged += l.segments.size() > 1 ? 1 : 0;
+        const auto own = matcher.run(cpu.lines, cpu.intersections, r.ellipses, gray);
+        const auto fed = matcher.run(grid.lines, grid.intersections, r.ellipses, gray);
+        ASSERT_EQ(own.size(), fed.size()) << where;
+        for (size_t k = 0; k < own.size(); ++k) EXPECT_EQ(own[k].center, fed[k].center) << where;
+        if (segments == &r.segments) pads += int(own.size());
+      }
+    }
+  }
+  EXPECT_GT(lines, 100);
+  EXPECT_GT(crossings, 200);
+  EXPECT_GT(merged, 20) << "lines of several segments, the grouping's and merges' work";
+  EXPECT_GE(frame_searches, 3);
+  EXPECT_GE(pads, 10);
+}
+
+TEST(CudaJoinGrid, TheDeviceRefusesWhatItCannotJoin) {
+  std::vector<vg::Segment> segments(2);
+  segments[0] = {{0.f, 0.f}, {10.f, 0.f}, 3};  // region 3 of two ellipses
+  const std::vector<vg::Ellipse> ellipses(2);
+  vg::cuda::JoinPack pack;
+  std::string why;
+  EXPECT_FALSE(vg::cuda::pack_join(segments, ellipses, {64, 48}, {}, true, pack, why));
+  EXPECT_NE(why.find("region 3"), std::string::npos) << why;
+  segments.assign(size_t(vg::cuda_ops::kMaxJoinSegments) + 1, vg::Segment{{0.f, 0.f}, {10.f, 0.f}, vg::kFrameRegion});
+  EXPECT_FALSE(vg::cuda::pack_join(segments, ellipses, {64, 48}, {}, true, pack, why));
+  EXPECT_NE(why.find("more than the device joins"), std::string::npos) << why;
+}
+
+TEST(CudaJoinGrid, AnEmptyFrameJoinsToNothing) {
+  const cv::Mat gray(48, 64, CV_8U, cv::Scalar(200));
+  vg::cuda::JoinPack pack;
+  std::string why;
+  ASSERT_TRUE(vg::cuda::pack_join({}, {}, gray.size(), {}, true, pack, why)) << why;
+  std::mt19937 rng(1);
+  vg::JoinResult grid;
+  grid.lines.resize(3);  // cleared by the join
+  ASSERT_TRUE(vg::cuda::join_on_grid(pack, gray, rng, grid));
+  EXPECT_TRUE(grid.lines.empty());
+  EXPECT_TRUE(grid.intersections.empty());
 }

@@ -1,0 +1,66 @@
+// The whole line joiner's kernels (cuda/kernels/line_ops.h) run on the CPU
+// over their whole grids, in the order cuda_join.cu launches them, the
+// threads of each kernel in a shuffled order (they must not depend on it),
+// then unpacked as the device's copy back is (cuda/line_plan.h).
+#pragma once
+
+#include "kernels/line_ops.h"
+#include "line_plan.h"
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+#include <vector>
+
+namespace vg::cuda {
+
+inline bool join_on_grid(const JoinPack& pack, const cv::Mat& gray, std::mt19937& rng, JoinResult& out) {
+  namespace ops = cuda_ops;
+  const int n = pack.settings.segments, regions = pack.settings.regions;
+  const size_t ns = static_cast<size_t>(n), nr = static_cast<size_t>(regions);
+  const size_t nk = ns * static_cast<size_t>(ops::kMaxLineSamples);
+  std::vector<float> length(ns);
+  std::vector<int> rank(ns), order(ns), seg_next(ns, -7), region_head(nr),
+      sample_count(ns), index(ns);
+  std::vector<ops::JoinLine> lines(ns), out_lines(ns);
+  for (ops::JoinLine& l : lines) l.alive = 1;  // stale slots: kernel 1 clears them
+  std::vector<ops::EdgeLine> edge(ns);
+  std::vector<float> ts(nk);
+  std::vector<ops::EdgePeak> peaks(nk);
+  std::vector<ops::JoinCrossing> crossings(static_cast<size_t>(ops::kMaxJoinCrossings));
+  ops::JoinHeader header{};
+  ops::JoinWork w{pack.segments.data(), pack.regions.data(), pack.settings, length.data(), rank.data(),
+                  order.data(), lines.data(), seg_next.data(), region_head.data(), edge.data(),
+                  sample_count.data(), ts.data(), peaks.data(), index.data(), out_lines.data(),
+                  crossings.data(), &header, gray.data, int(gray.step)};
+  auto shuffled = [&](long count) {
+    std::vector<long> ids(static_cast<size_t>(count));
+    std::iota(ids.begin(), ids.end(), 0L);
+    std::shuffle(ids.begin(), ids.end(), rng);
+    return ids;
+  };
+  auto add = [](int* p, int v) {
+    const int old = *p;
+    *p += v;
+    return old;
+  };
+  for (long i : shuffled(n)) ops::join_length_at(w, int(i));
+  for (long i : shuffled(n)) ops::join_rank_at(w, int(i));
+  for (long r : shuffled(regions)) ops::join_group_region(w, int(r));
+  if (pack.settings.refine && !gray.empty()) {
+    for (int pass = 0; pass < 2; ++pass) {
+      if (pass == 1)
+        for (long r : shuffled(regions)) ops::join_merge_region(w, int(r), true);
+      for (long i : shuffled(n)) ops::join_edge_setup_at(w, int(i), pass);
+      for (long k : shuffled(long(n) * ops::kMaxLineSamples)) ops::join_edge_peak_at(w, k);
+      for (long i : shuffled(n)) ops::join_refit_at(w, int(i));
+    }
+  }
+  for (long i : shuffled(n)) ops::join_index_at(w, int(i), add);
+  for (long k : shuffled(long(n) * n)) ops::join_crossing_at(w, k, add);
+  return unpack_join(pack, header, seg_next.data(), out_lines.data(), crossings.data(), out);
+}
+
+}  // namespace vg::cuda
