@@ -39,6 +39,29 @@ struct DeviceBuffer {
   T* as() const { return static_cast<T*>(ptr); }
 };
 
+// Page-locked host memory, for a stage's copies back: a copy into it runs on
+// the stream (a copy into pageable memory waits for it), so a stage's copies
+// are one wait. Grows only, as DeviceBuffer.
+struct HostBuffer {
+  void* ptr = nullptr;
+  size_t bytes = 0;
+  HostBuffer() = default;
+  HostBuffer(const HostBuffer&) = delete;
+  HostBuffer& operator=(const HostBuffer&) = delete;
+  ~HostBuffer() { cudaFreeHost(ptr); }
+  cudaError_t reserve(size_t wanted) {
+    if (wanted <= bytes) return cudaSuccess;
+    cudaFreeHost(ptr);
+    ptr = nullptr;
+    bytes = 0;
+    const cudaError_t err = cudaMallocHost(&ptr, wanted);
+    if (err == cudaSuccess) bytes = wanted;
+    return err;
+  }
+  template <typename T>
+  T* as() const { return static_cast<T*>(ptr); }
+};
+
 // Every buffer grown to at least its bytes; false with `error` at the first
 // that cannot be.
 inline bool reserve_all(std::initializer_list<std::pair<DeviceBuffer*, size_t>> wanted, std::string& error) {

@@ -9,17 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "kernels/line_ops.h"
+#include "join_pack.h"
 #include "vision/line_joiner.h"
 
 namespace vg::cuda {
-
-struct JoinPack {
-  std::vector<cuda_ops::JoinSegment> segments;
-  std::vector<cuda_ops::JoinRegion> regions;  // ellipse k in slot k, the frame last
-  cuda_ops::JoinSettings settings{};
-  int frame_slot = 0;
-};
 
 // False (with `why`) when the device does not take these segments: more
 // than it keeps, or one of a region that is no ellipse's nor the frame's.
@@ -68,8 +61,11 @@ inline bool pack_join(const std::vector<Segment>& segments, const std::vector<El
 // its segments in order, and the intersections in the CPU's pairwise order.
 // False when the device kept less than it found (more intersections than it
 // keeps, or a line with more samples than it takes): that frame is the CPU's.
-inline bool unpack_join(const JoinPack& pack, const cuda_ops::JoinHeader& header, const int* seg_next,
-                        const cuda_ops::JoinLine* lines, const cuda_ops::JoinCrossing* crossings, JoinResult& out) {
+inline bool unpack_join(const JoinPack& pack, const JoinBack& back, JoinResult& out) {
+  const cuda_ops::JoinHeader& header = back.header;
+  const int* seg_next = back.seg_next;
+  const cuda_ops::JoinLine* lines = back.lines;
+  const cuda_ops::JoinCrossing* crossings = back.crossings;
   out.lines.clear();
   out.intersections.clear();
   if (header.overflow || header.crossings > cuda_ops::kMaxJoinCrossings || header.lines > pack.settings.segments)

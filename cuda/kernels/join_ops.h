@@ -1,9 +1,9 @@
-// One thread's work for the line joiner's refinement kernel
-// (join_kernels.cu), for the device and the host: one sample's edge across a
-// joined line -- the profile across it, its strongest step and that step's
-// sub-pixel place -- as vg::edge_peak makes it (line_joiner.cpp), operation
-// for operation. The grid tests (tests/cuda/test_join_grid.cpp) run it on
-// the CPU against vg::refine_on_image.
+// One thread's work for the line joiner's refinement profiles (a kernel of
+// the whole joiner, line_ops.h), for the device and the host: one sample's
+// edge across a joined line -- the profile across it, its strongest step and
+// that step's sub-pixel place -- as vg::edge_peak makes it
+// (line_joiner.cpp), operation for operation. The grid tests
+// (tests/cuda/test_join_grid.cpp) run it on the CPU.
 #pragma once
 
 #include <cmath>
@@ -22,12 +22,6 @@ struct EdgeLine {
   float dx, dy;  // its direction (unit)
   float nx, ny;  // across it (vg::EdgeSearch::normal)
   int half;      // the profile's reach each side, in steps (at most kMaxEdgeHalf)
-};
-
-// One sample: where, on which line.
-struct EdgeSample {
-  int line;
-  float t;
 };
 
 // The sample's peak: found (1) or not (0), where, and the step's sign.

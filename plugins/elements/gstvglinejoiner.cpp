@@ -100,7 +100,7 @@ gst_vg_line_joiner_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   auto *self = GST_VG_LINE_JOINER (analyzer);
 
   GST_OBJECT_LOCK (self);
-  const vg::LineJoiner joiner (self->settings);
+  const vg::JoinParams settings = self->settings;
   GST_OBJECT_UNLOCK (self);
 
   if (!vg_analysis_meta_has_stage (meta, VG_STAGE_SEGMENTS)) {
@@ -112,14 +112,10 @@ gst_vg_line_joiner_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   std::string error;
-  vg::RefineFunc refine;
-  if (self->refine_func && !self->refine_func (self, gray, refine, error)) {
-    GST_ELEMENT_ERROR (self, STREAM, FAILED, ("%s: %s", GST_ELEMENT_NAME (self), error.c_str ()),
-        (nullptr));
-    return GST_FLOW_ERROR;
-  }
-  const vg::JoinResult joined = joiner.run (upstream.segments, upstream.ellipses, gray, refine);
-  if (!error.empty ()) {
+  vg::JoinResult joined;
+  if (!self->join_func) {
+    joined = vg::LineJoiner (settings).run (upstream.segments, upstream.ellipses, gray);
+  } else if (!self->join_func (self, settings, upstream.segments, upstream.ellipses, gray, joined, error)) {
     GST_ELEMENT_ERROR (self, STREAM, FAILED, ("%s: %s", GST_ELEMENT_NAME (self), error.c_str ()),
         (nullptr));
     return GST_FLOW_ERROR;
@@ -178,11 +174,11 @@ static void
 gst_vg_line_joiner_init (GstVgLineJoiner * self)
 {
   self->settings = kDefaults;
-  self->refine_func = nullptr;
+  self->join_func = nullptr;
 }
 
 void
-gst_vg_line_joiner_set_refine_func (GstVgLineJoiner * self, GstVgRefineFunc func)
+gst_vg_line_joiner_set_join_func (GstVgLineJoiner * self, GstVgJoinFunc func)
 {
-  self->refine_func = func;
+  self->join_func = func;
 }

@@ -1,6 +1,6 @@
 /* vglinejoiner's type, for its CUDA twin (gstvgcudalinejoiner.cpp), which
- * derives from it: the same properties and meta, with the lines' refinement
- * on the frame's edges made by a hook. */
+ * derives from it: the same properties and meta, with the join made by a
+ * hook. */
 #pragma once
 
 #include "gstvganalyzer.h"
@@ -8,27 +8,28 @@
 #include "vision/line_joiner.h"
 
 #include <string>
+#include <vector>
 
 G_BEGIN_DECLS
 
 #define GST_TYPE_VG_LINE_JOINER (gst_vg_line_joiner_get_type ())
 G_DECLARE_FINAL_TYPE (GstVgLineJoiner, gst_vg_line_joiner, GST, VG_LINE_JOINER, GstVgAnalyzer)
 
-/* Prepares, for this frame's `gray`, the function that stands in for
- * vg::refine_on_image (`refine`). False with `error` set: the frame fails
- * with it. `error` lives while the frame is joined: `refine` sets it when a
- * batch fails there (the frame then fails with it). */
-typedef gboolean (*GstVgRefineFunc) (GstVgLineJoiner * self, const cv::Mat & gray, vg::RefineFunc & refine,
-    std::string & error);
+/* Stands in for vg::LineJoiner(params).run (segments, ellipses, gray):
+ * this frame's lines and intersections into `out`. False with `error` set:
+ * the frame fails with it. */
+typedef gboolean (*GstVgJoinFunc) (GstVgLineJoiner * self, const vg::JoinParams & params,
+    const std::vector<vg::Segment> & segments, const std::vector<vg::Ellipse> & ellipses, const cv::Mat & gray,
+    vg::JoinResult & out, std::string & error);
 
 struct _GstVgLineJoiner {
   GstVgAnalyzer parent;
 
   vg::JoinParams settings;  /* under the object lock */
-  GstVgRefineFunc refine_func;  /* NULL: the CPU (vg::refine_on_image) */
+  GstVgJoinFunc join_func;  /* NULL: the CPU (vg::LineJoiner) */
 };
 
 /* Set by a subclass's instance init. */
-void gst_vg_line_joiner_set_refine_func (GstVgLineJoiner * self, GstVgRefineFunc func);
+void gst_vg_line_joiner_set_join_func (GstVgLineJoiner * self, GstVgJoinFunc func);
 
 G_END_DECLS

@@ -136,7 +136,7 @@ void refine_on_image(const cv::Mat& gray, float search, JoinedLine& line) {
 
 
 JoinResult LineJoiner::run(const std::vector<Segment>& segments, const std::vector<Ellipse>& ellipses,
-                           const cv::Mat& gray, const RefineFunc& refine) const {
+                           const cv::Mat& gray) const {
   const cv::Size frame = gray.size();
   JoinResult out;
   const float cos_tol = std::cos(params_.angle_tolerance_deg * float(CV_PI) / 180.f);
@@ -214,10 +214,6 @@ JoinResult LineJoiner::run(const std::vector<Segment>& segments, const std::vect
       std::vector<float> searches;
       for (JoinedLine* l : batch)
         searches.push_back(std::min(std::max(1.5f, 2.5f * region_scale(l->region, ellipses, frame) / 48.f), 6.f));
-      if (refine) {
-        refine(batch, searches);
-        return;
-      }
       for (size_t i = 0; i < batch.size(); ++i) refine_on_image(gray, searches[i], *batch[i]);
     };
     std::vector<JoinedLine*> batch;

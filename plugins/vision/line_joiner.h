@@ -4,7 +4,6 @@
 
 #include "types.h"
 
-#include <functional>
 #include <vector>
 
 namespace vg {
@@ -24,20 +23,15 @@ struct JoinResult {
   std::vector<Intersection> intersections;
 };
 
-// Refines each of `lines` on the frame's edge, searching `searches[i]` px
-// either side of line i (refine_on_image), for a joiner whose refinement runs
-// elsewhere (another device).
-using RefineFunc = std::function<void(std::vector<JoinedLine*>& lines, const std::vector<float>& searches)>;
-
 class LineJoiner {
  public:
   explicit LineJoiner(JoinParams params = {}) : params_(params) {}
   const JoinParams& params() const { return params_; }
   // Tolerances scale with each region's radius (an ellipse's, or half the
   // frame's smaller side). `gray` (the blurred frame) is where lines are refined.
-  // `refine`, when given, stands in for refine_on_image on `gray`.
+  // (cuda/kernels/line_ops.h does the same on the device.)
   JoinResult run(const std::vector<Segment>& segments, const std::vector<Ellipse>& ellipses,
-                 const cv::Mat& gray, const RefineFunc& refine = {}) const;
+                 const cv::Mat& gray) const;
 
  private:
   JoinParams params_;

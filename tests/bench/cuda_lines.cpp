@@ -1,9 +1,12 @@
-// The line joiner's refinement and the pattern matcher's far-ring figure
-// comparison, CPU beside GPU in one run, microseconds per frame:
-// - refinement: vg::LineJoiner::run on its own (one thread) against the same
-//   with the refinement on the GPU (the frame's upload and the peaks'
-//   download counted), on a pad of 0.4 x the height at 640x480, 1280x720 and
-//   1920x1080, and whether both give the same lines (within 0.02 px);
+// The line joiner and the pattern matcher's far-ring figure comparison, CPU
+// beside GPU in one run, microseconds per frame:
+// - joiner: vg::LineJoiner::run on its own (one thread) against the whole
+//   join on the GPU (CudaLineJoiner: the inputs made and uploaded, the
+//   frame's upload, the kernels, the one copy back and the answer made into
+//   a JoinResult, all counted), on a pad of 0.4 x the height (the rings'
+//   segments) and on one larger than the frame (the whole frame's) at
+//   640x480, 1280x720 and 1920x1080, and whether both give the same lines
+//   (within 0.02 px) and intersections (within 0.05 px);
 // - figures: 1, 8 and 32 far rings compared with every template, sharp and
 //   seen through blur
 //   (vg::match_figure on one thread against CudaFigures, the frame's upload
@@ -14,10 +17,10 @@
 //
 // Without a CUDA device it says so and exits 0 (there is nothing to measure).
 #include "bench_util.h"
-#include "cuda_edge_peaks.h"
+#include "cuda_join.h"
 #include "cuda_figures.h"
 #include "figure_plan.h"
-#include "join_plan.h"
+#include "line_plan.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
 
@@ -43,51 +46,55 @@ int main(int argc, char** argv) {
   bool ok = true;
 
   std::printf("line joiner, median of %d runs, microseconds per frame (CPU: one thread)\n", reps);
-  std::printf("  size        lines  samples   join CPU   join GPU refine (up+down)   ratio   same\n");
-  vg::cuda::CudaEdgePeaks peaks;
+  std::printf("  size       search  segments lines crossings   join CPU   join GPU (all counted)   ratio   same\n");
+  const vg::SegmentFinder finder(params.segments);
+  vg::cuda::CudaLineJoiner gpu;
+  vg::cuda::JoinPack pack;
   for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
-    vg::media::SceneParams p;
-    p.frame = size;
-    p.pattern = vg::Pattern::Triangles;
-    p.diameter_px = 0.4f * float(size.height);
-    p.center = {0.5f * size.width, 0.5f * size.height};
-    p.rotation_deg = 25.f;
-    p.noise_sigma = 3.f;
-    p.distractors = 4;
-    cv::Mat gray;
-    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
-    vg::LandingResult r;
-    detector.run(gray, r);
-    size_t samples = 0;
-    const vg::RefineFunc refine = [&](std::vector<vg::JoinedLine*>& batch, const std::vector<float>& searches) {
-      std::vector<vg::cuda_ops::EdgeLine> lines;
-      std::vector<vg::cuda_ops::EdgeSample> s;
-      std::vector<vg::cuda_ops::EdgePeak> found;
-      vg::cuda::edge_batch(batch, searches, lines, s);
-      ok = peaks.run(lines, s, found, error) && ok;
-      samples += s.size();
-      vg::cuda::refit_batch(batch, s, found);
-    };
-    auto gpu_join = [&] {
-      ok = peaks.set_frame(gray.data, int(gray.step), gray.cols, gray.rows, error) && ok;
-      return joiner.run(r.segments, r.ellipses, gray, refine);
-    };
-    (void)gpu_join();  // warm-up: the device buffers
-    const double cpu_us = median_us(reps, [&] { (void)joiner.run(r.segments, r.ellipses, gray); });
-    const double gpu_us = median_us(reps, [&] { (void)gpu_join(); });
-    samples = 0;
-    const vg::JoinResult a = joiner.run(r.segments, r.ellipses, gray), b = gpu_join();
-    bool same = a.lines.size() == b.lines.size();
-    for (size_t i = 0; same && i < a.lines.size(); ++i) {
-      const cv::Point2f d = b.lines[i].point - a.lines[i].point;
-      same = std::abs(d.x * a.lines[i].dir.y - d.y * a.lines[i].dir.x) <= 0.02f;
+    for (bool close : {false, true}) {
+      vg::media::SceneParams p;
+      p.frame = size;
+      p.pattern = vg::Pattern::Triangles;
+      p.diameter_px = (close ? 1.5f : 0.4f) * float(size.height);
+      p.center = {0.5f * size.width, 0.5f * size.height};
+      p.rotation_deg = 25.f;
+      p.noise_sigma = 3.f;
+      p.distractors = 4;
+      cv::Mat gray;
+      cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+      vg::LandingResult r;
+      detector.run(gray, r);
+      const std::vector<vg::Segment> segments = close ? finder.in_frame(gray) : r.segments;
+      auto gpu_join = [&] {
+        vg::JoinResult out;
+        std::string why;
+        vg::cuda::JoinBack back;
+        ok = ok && vg::cuda::pack_join(segments, r.ellipses, gray.size(), params.join, true, pack, why);
+        if (!why.empty()) error = why;
+        ok = ok && gpu.run(pack, gray.data, int(gray.step), nullptr, back, error);
+        ok = ok && vg::cuda::unpack_join(pack, back, out);
+        return out;
+      };
+      (void)gpu_join();  // warm-up: the device buffers
+      const double cpu_us = median_us(reps, [&] { (void)joiner.run(segments, r.ellipses, gray); });
+      const double gpu_us = median_us(reps, [&] { (void)gpu_join(); });
+      const vg::JoinResult a = joiner.run(segments, r.ellipses, gray), b = gpu_join();
+      if (!ok) {
+        std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
+        return 1;
+      }
+      bool same = a.lines.size() == b.lines.size() && a.intersections.size() == b.intersections.size();
+      for (size_t i = 0; same && i < a.lines.size(); ++i) {
+        const cv::Point2f d = b.lines[i].point - a.lines[i].point;
+        same = std::abs(d.x * a.lines[i].dir.y - d.y * a.lines[i].dir.x) <= 0.02f &&
+               a.lines[i].segments == b.lines[i].segments;
+      }
+      for (size_t i = 0; same && i < a.intersections.size(); ++i)
+        same = cv::norm(a.intersections[i].point - b.intersections[i].point) <= 0.05;
+      std::printf("  %4dx%-5d %-7s %9zu %5zu %9zu %10.0f %23.0f %7.1fx   %s\n", size.width, size.height,
+                  close ? "frame" : "rings", segments.size(), a.lines.size(), a.intersections.size(), cpu_us, gpu_us,
+                  cpu_us / gpu_us, same ? "yes" : "NO");
     }
-    if (!ok) {
-      std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
-      return 1;
-    }
-    std::printf("  %4dx%-5d %6zu %8zu %10.0f %27.0f %7.1fx   %s\n", size.width, size.height, a.lines.size(), samples,
-                cpu_us, gpu_us, cpu_us / gpu_us, same ? "yes" : "NO");
   }
 
   std::printf("far-ring figures at 1920x1080, median of %d runs, microseconds per frame (CPU: one thread)\n", reps);

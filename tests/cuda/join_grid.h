@@ -60,7 +60,7 @@ inline bool join_on_grid(const JoinPack& pack, const cv::Mat& gray, std::mt19937
   }
   for (long i : shuffled(n)) ops::join_index_at(w, int(i), add);
   for (long k : shuffled(long(n) * n)) ops::join_crossing_at(w, k, add);
-  return unpack_join(pack, header, seg_next.data(), out_lines.data(), crossings.data(), out);
+  return unpack_join(pack, JoinBack{header, seg_next.data(), out_lines.data(), crossings.data()}, out);
 }
 
 }  // namespace vg::cuda
