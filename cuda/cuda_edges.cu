@@ -10,6 +10,7 @@ namespace vg::cuda {
 struct CudaFrameEdges::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer frame, small, rows, blurred, dx, dy, hist, thresholds, map, edges, region;
+  HostBuffer back;  // the copies back, page-locked
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
   }
@@ -83,10 +84,11 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
                                         params.frame_min_edge, s.thresholds.as<int>(), s.stream);
   cuda_kernels::launch_canny(s.dx.as<int16_t>(), s.dy.as<int16_t>(), w, h, s.thresholds.as<int>(), s.map.as<uint8_t>(),
                              region ? s.region.as<uint8_t>() : nullptr, s.edges.as<uint8_t>(), s.stream);
-  cudaMemcpyAsync(dx, s.dx.ptr, small * sizeof(int16_t), cudaMemcpyDeviceToHost, s.stream);
-  cudaMemcpyAsync(dy, s.dy.ptr, small * sizeof(int16_t), cudaMemcpyDeviceToHost, s.stream);
-  cudaMemcpyAsync(edges, s.edges.ptr, small, cudaMemcpyDeviceToHost, s.stream);
-  return finish(s.stream, "frame edge kernels", error);
+  Downloads down(s.back);
+  down.add(dx, s.dx.ptr, small * sizeof(int16_t));
+  down.add(dy, s.dy.ptr, small * sizeof(int16_t));
+  down.add(edges, s.edges.ptr, small);
+  return down.wait(s.stream, "frame edge kernels", error);
 }
 
 }  // namespace vg::cuda

@@ -10,6 +10,7 @@ struct CudaFigures::DeviceState {
   DeviceBuffer frame, rings, xy, bank, patches, valid, correlations;
   int bank_points = 0, bank_count = 0;  // what `bank` holds
   DeviceBuffer blurred_xy, blurred_bank, band, offset, spread, rms;
+  HostBuffer back;  // the copies back, page-locked
   int blurred_points = 0, blurred_count = 0;  // what `blurred_bank` holds
   const uint8_t* uploaded = nullptr;          // the host frame run() last uploaded into `frame`
   int uploaded_width = 0, uploaded_height = 0;
@@ -81,10 +82,10 @@ bool CudaFigures::run(const uint8_t* gray, int stride, int width, int height,
                                         s.stream);
   cuda_kernels::launch_figure_correlations(s.patches.as<float>(), s.valid.as<int>(), n, bank.points,
                                            s.bank.as<float>(), bank.count, s.correlations.as<float>(), s.stream);
-  cudaMemcpyAsync(valid.data(), s.valid.ptr, n * sizeof(int), cudaMemcpyDeviceToHost, s.stream);
-  cudaMemcpyAsync(correlations.data(), s.correlations.ptr, correlations.size() * sizeof(float),
-                  cudaMemcpyDeviceToHost, s.stream);
-  if (!finish(s.stream, "figure kernels", error)) {
+  Downloads down(s.back);
+  down.add(valid.data(), s.valid.ptr, n * sizeof(int));
+  down.add(correlations.data(), s.correlations.ptr, correlations.size() * sizeof(float));
+  if (!down.wait(s.stream, "figure kernels", error)) {
     s.bank_points = s.bank_count = 0;  // upload the bank again next time
     s.uploaded = nullptr;
     return false;
@@ -151,10 +152,10 @@ bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int he
   cuda_kernels::launch_figure_correlations4(s.patches.as<float>(), s.valid.as<int>(), n, bank.points,
                                             s.blurred_bank.as<float>(), bank.count, s.correlations.as<float>(),
                                             s.stream);
-  cudaMemcpyAsync(valid.data(), s.valid.ptr, n * sizeof(int), cudaMemcpyDeviceToHost, s.stream);
-  cudaMemcpyAsync(correlations.data(), s.correlations.ptr, correlations.size() * sizeof(float),
-                  cudaMemcpyDeviceToHost, s.stream);
-  if (!finish(s.stream, "blurred figure kernels", error)) {
+  Downloads down(s.back);
+  down.add(valid.data(), s.valid.ptr, n * sizeof(int));
+  down.add(correlations.data(), s.correlations.ptr, correlations.size() * sizeof(float));
+  if (!down.wait(s.stream, "blurred figure kernels", error)) {
     s.blurred_points = s.blurred_count = 0;  // upload the bank again next time
     s.uploaded = nullptr;
     return false;

@@ -21,6 +21,7 @@ struct CudaLaneMasks::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer map1, map2, table, hsv, region;  // per plan
   DeviceBuffer frame, view, view_value, view_mask, near, near_value, near_mask;  // per frame, reused
+  HostBuffer back;  // the copies back, page-locked
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
   }
@@ -160,7 +161,8 @@ bool CudaLaneMasks::run(const HostFrame& frame, uint8_t* view_mask, uint8_t* nea
                                    plan_.view_params, s.view_value.as<uint8_t>(), s.view_mask.as<uint8_t>(), s.stream);
   cuda_kernels::launch_lane_ridge_gradient(s.view_value.as<uint8_t>(), plan_.view_width, plan_.view_height,
                                            plan_.view_params, nullptr, false, s.view_mask.as<uint8_t>(), s.stream);
-  cudaMemcpyAsync(view_mask, s.view_mask.ptr, view_pixels, cudaMemcpyDeviceToHost, s.stream);
+  Downloads down(s.back);
+  down.add(view_mask, s.view_mask.ptr, view_pixels);
   if (near_pixels) {
     cuda_kernels::launch_lane_near(s.frame.as<uint8_t>(), static_cast<int>(row_bytes), channels, plan_.box_x,
                                    plan_.box_y, plan_.box_width, plan_.box_height, s.near.as<uint8_t>(),
@@ -171,10 +173,10 @@ bool CudaLaneMasks::run(const HostFrame& frame, uint8_t* view_mask, uint8_t* nea
     cuda_kernels::launch_lane_ridge_gradient(s.near_value.as<uint8_t>(), plan_.near_width, plan_.near_height,
                                              plan_.near_params, s.region.as<uint8_t>(), false, s.near_mask.as<uint8_t>(),
                                              s.stream);
-    cudaMemcpyAsync(near_mask, s.near_mask.ptr, near_pixels, cudaMemcpyDeviceToHost, s.stream);
+    down.add(near_mask, s.near_mask.ptr, near_pixels);
   }
   // The frame's one wait: the masks are needed on the host now.
-  return finish(s.stream, "lane kernels", error);
+  return down.wait(s.stream, "lane kernels", error);
 }
 
 }  // namespace vg::cuda

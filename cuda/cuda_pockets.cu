@@ -12,11 +12,13 @@ namespace vg::cuda {
 
 namespace {
 constexpr int kCapacity = 4096;
+constexpr int kFirstPockets = 64;  // the pockets in the first copy back (about one a frame)
 }
 
 struct CudaPockets::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer frame, rows, mean, dark, labels, boxes, hist, offset, pockets, count, spots;
+  HostBuffer back;  // the copies back, page-locked
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
   }
@@ -58,26 +60,31 @@ bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, co
   cuda_kernels::launch_label(s.dark.as<uint8_t>(), s.labels.as<int>(), width, height, false, s.stream);
   cuda_kernels::launch_pockets(s.labels.as<int>(), width, height, s.boxes.as<cuda_ops::PocketBox>(), params.min_side,
                                params.max_side, s.pockets.as<int>(), kCapacity, s.count.as<int>(), s.stream);
+  Downloads down(s.back);
   if (spot_grid) {
     cuda_kernels::launch_spot_grid(s.mean.as<uint8_t>(), width, height, s.spots.as<uint8_t>(), s.stream);
     spot_grid->resize(grid_cells);
-    if (grid_cells)
-      cudaMemcpyAsync(spot_grid->data(), s.spots.ptr, grid_cells, cudaMemcpyDeviceToHost, s.stream);
+    down.add(spot_grid->data(), s.spots.ptr, grid_cells);
   }
+  // The offset, the count and the first pockets in one wait (through
+  // page-locked memory); the rest only when there are more.
   int found = 0;
-  cudaMemcpyAsync(&offset, s.offset.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
-  cudaMemcpyAsync(&found, s.count.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
-  if (!finish(s.stream, "pocket kernels", error)) return false;
+  std::vector<std::array<int, 5>> raw(static_cast<size_t>(kFirstPockets));
+  down.add(&offset, s.offset.ptr, sizeof(int));
+  down.add(&found, s.count.ptr, sizeof(int));
+  down.add(raw.data(), s.pockets.ptr, sizeof(int) * 5 * kFirstPockets);
+  if (!down.wait(s.stream, "pocket kernels", error)) return false;
   if (found > kCapacity) {
     overflowed_ = true;
     error = std::to_string(found) + " pockets in one frame, more than the device keeps (" +
             std::to_string(kCapacity) + ")";
     return false;
   }
-  std::vector<std::array<int, 5>> raw(static_cast<size_t>(found));
-  if (found > 0) {
-    cudaMemcpyAsync(raw.data(), s.pockets.ptr, sizeof(int) * 5 * found, cudaMemcpyDeviceToHost, s.stream);
-    if (!finish(s.stream, "pocket download", error)) return false;
+  raw.resize(static_cast<size_t>(found));
+  if (found > kFirstPockets) {
+    down.add(raw.data() + kFirstPockets, s.pockets.as<int>() + 5 * kFirstPockets,
+             sizeof(int) * 5 * static_cast<size_t>(found - kFirstPockets));
+    if (!down.wait(s.stream, "pocket download", error)) return false;
   }
   // The threads appended them in any order: their roots (first pixels) give the CPU's.
   std::sort(raw.begin(), raw.end(), [](const auto& a, const auto& b) { return a[4] < b[4]; });

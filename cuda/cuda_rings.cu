@@ -21,6 +21,7 @@ struct CudaRings::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer mask, ink, paper, own, touches, filled, candidate_of, candidates, deviation, count;
   DeviceBuffer arc_slot, arc_roots, arc_keys, arc_groups, arc_fitted, arc_counts;
+  HostBuffer back;  // the copies back, page-locked
   // The host's side of the copy back, kept: no allocation a frame.
   std::vector<cuda_ops::RingCandidate> all;
   std::vector<int> deviation_host;
@@ -80,6 +81,7 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
                                        s.candidates.as<cuda_ops::RingCandidate>(), s.candidate_of.as<int>(),
                                        kCapacity, s.count.as<int>(), s.deviation.as<int>(), s.stream);
   int arc_counts[3] = {0, 0, 0};
+  Downloads down(s.back);
   if (arcs) {
     cudaMemsetAsync(s.arc_slot.ptr, 0xff, pixels * sizeof(int), s.stream);  // -1
     cudaMemsetAsync(s.arc_keys.ptr, 0xff, kArcGroups * sizeof(int), s.stream);  // kNoKey
@@ -91,23 +93,20 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
     cuda_kernels::launch_cut_arcs(m, s.ink.as<int>(), s.paper.as<int>(), s.own.as<int>(), s.touches.as<int>(), width,
                                   height, arc_params, b, s.stream);
     arcs->resize(kFirstArcs);
-    cudaMemcpyAsync(arc_counts, s.arc_counts.ptr, 3 * sizeof(int), cudaMemcpyDeviceToHost, s.stream);
-    cudaMemcpyAsync(arcs->data(), s.arc_fitted.ptr, kFirstArcs * sizeof(cuda_ops::ArcGroup), cudaMemcpyDeviceToHost,
-                    s.stream);
+    down.add(arc_counts, s.arc_counts.ptr, 3 * sizeof(int));
+    down.add(arcs->data(), s.arc_fitted.ptr, kFirstArcs * sizeof(cuda_ops::ArcGroup));
   }
-  // The count and the first candidates (and arcs) copied back together; more
-  // only when there are more. (Into pageable memory, so each copy waits for
-  // the stream: pinned host buffers would make it one wait.)
+  // The count and the first candidates (and arcs) copied back together, one
+  // wait (through page-locked memory); more only when there are more.
   int found = 0;
   std::vector<cuda_ops::RingCandidate>& all = s.all;
   std::vector<int>& deviation = s.deviation_host;
   all.resize(kFirstCopy);
   deviation.resize(kFirstCopy);
-  cudaMemcpyAsync(&found, s.count.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
-  cudaMemcpyAsync(all.data(), s.candidates.ptr, kFirstCopy * sizeof(cuda_ops::RingCandidate), cudaMemcpyDeviceToHost,
-                  s.stream);
-  cudaMemcpyAsync(deviation.data(), s.deviation.ptr, kFirstCopy * sizeof(int), cudaMemcpyDeviceToHost, s.stream);
-  if (!finish(s.stream, "ring kernels", error)) return false;
+  down.add(&found, s.count.ptr, sizeof(int));
+  down.add(all.data(), s.candidates.ptr, kFirstCopy * sizeof(cuda_ops::RingCandidate));
+  down.add(deviation.data(), s.deviation.ptr, kFirstCopy * sizeof(int));
+  if (!down.wait(s.stream, "ring kernels", error)) return false;
   if (found > kCapacity) {
     overflowed_ = true;
     error = std::to_string(found) + " ring candidates in one frame, more than the device keeps (" +

@@ -4,6 +4,7 @@
 
 #include <cuda_runtime.h>
 
+#include <cstring>
 #include <initializer_list>
 #include <memory>
 #include <string>
@@ -60,6 +61,56 @@ struct HostBuffer {
   }
   template <typename T>
   T* as() const { return static_cast<T*>(ptr); }
+};
+
+// The frame's one wait: the stream's work done (and no launch failed), or
+// `error` says what went wrong in `what`.
+inline bool finish(cudaStream_t stream, const char* what, std::string& error);
+
+// A stage's copies back, through page-locked memory: the copies are queued on
+// the stream into one staging block and the stream is waited for once, then
+// each is delivered where it belongs (cudaMemcpyAsync into pageable memory
+// returns only when that copy is done, a wait of its own). Up to kMax copies.
+class Downloads {
+ public:
+  static constexpr int kMax = 8;
+  explicit Downloads(HostBuffer& staging) : staging_(staging) {}
+  void add(void* dst, const void* src, size_t bytes) {
+    if (count_ < kMax && bytes > 0) items_[count_++] = {dst, src, bytes};
+  }
+  // Queues the copies on `stream`, waits for it and delivers them; false
+  // with `error` when the staging block cannot be had or the stream failed.
+  bool wait(cudaStream_t stream, const char* what, std::string& error) {
+    size_t total = 0;
+    for (int i = 0; i < count_; ++i) total += (items_[i].bytes + 15) / 16 * 16;
+    if (cudaError_t err = staging_.reserve(total); err != cudaSuccess) {
+      error = cuda_error("cudaMallocHost", err);
+      return false;
+    }
+    size_t offset = 0;
+    for (int i = 0; i < count_; ++i) {
+      cudaMemcpyAsync(staging_.as<char>() + offset, items_[i].src, items_[i].bytes, cudaMemcpyDeviceToHost, stream);
+      offset += (items_[i].bytes + 15) / 16 * 16;
+    }
+    if (!finish(stream, what, error)) return false;
+    offset = 0;
+    for (int i = 0; i < count_; ++i) {
+      std::memcpy(items_[i].dst, staging_.as<char>() + offset, items_[i].bytes);
+      offset += (items_[i].bytes + 15) / 16 * 16;
+    }
+    count_ = 0;
+    return true;
+  }
+
+ private:
+  struct Item {
+    void* dst;
+    const void* src;
+    size_t bytes;
+  };
+  HostBuffer& staging_;
+  Item items_[kMax]{};
+  int count_ = 0;
 };
 
 // Every buffer grown to at least its bytes; false with `error` at the first
