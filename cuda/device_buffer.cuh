@@ -70,17 +70,26 @@ inline bool finish(cudaStream_t stream, const char* what, std::string& error);
 // A stage's copies back, through page-locked memory: the copies are queued on
 // the stream into one staging block and the stream is waited for once, then
 // each is delivered where it belongs (cudaMemcpyAsync into pageable memory
-// returns only when that copy is done, a wait of its own). Up to kMax copies.
+// returns only when that copy is done, a wait of its own). Up to kMax copies
+// (one more is an error at the wait).
 class Downloads {
  public:
   static constexpr int kMax = 8;
   explicit Downloads(HostBuffer& staging) : staging_(staging) {}
   void add(void* dst, const void* src, size_t bytes) {
-    if (count_ < kMax && bytes > 0) items_[count_++] = {dst, src, bytes};
+    if (bytes == 0) return;
+    if (count_ < kMax)
+      items_[count_++] = {dst, src, bytes};
+    else
+      too_many_ = true;
   }
   // Queues the copies on `stream`, waits for it and delivers them; false
   // with `error` when the staging block cannot be had or the stream failed.
   bool wait(cudaStream_t stream, const char* what, std::string& error) {
+    if (too_many_) {
+      error = std::string(what) + ": more than " + std::to_string(kMax) + " copies back queued";
+      return false;
+    }
     size_t total = 0;
     for (int i = 0; i < count_; ++i) total += (items_[i].bytes + 15) / 16 * 16;
     if (cudaError_t err = staging_.reserve(total); err != cudaSuccess) {
@@ -111,6 +120,7 @@ class Downloads {
   HostBuffer& staging_;
   Item items_[kMax]{};
   int count_ = 0;
+  bool too_many_ = false;
 };
 
 // Every buffer grown to at least its bytes; false with `error` at the first

@@ -39,9 +39,12 @@ inline bool pack_join(const std::vector<Segment>& segments, const std::vector<El
     out.segments.push_back({s.a.x, s.a.y, s.b.x, s.b.y, slot});
   }
   out.regions.clear();
-  for (const Ellipse& e : ellipses)
-    out.regions.push_back({e.mean_radius(), e.center.x, e.center.y, e.axes.width, e.axes.height, e.angle_deg, 1});
-  out.regions.push_back({0.5f * float(std::min(frame.width, frame.height)), 0.f, 0.f, 0.f, 0.f, 0.f, 0});
+  for (const Ellipse& e : ellipses) {
+    const float th = e.angle_deg * float(CV_PI) / 180.f;  // as LineJoiner's intersection test
+    out.regions.push_back({e.mean_radius(), e.center.x, e.center.y, e.axes.width, e.axes.height, std::cos(th),
+                           std::sin(th), 1});
+  }
+  out.regions.push_back({0.5f * float(std::min(frame.width, frame.height)), 0.f, 0.f, 0.f, 0.f, 1.f, 0.f, 0});
   cuda_ops::JoinSettings& s = out.settings;
   s.cos_tol = std::cos(p.angle_tolerance_deg * float(CV_PI) / 180.f);
   s.sin_min = std::sin(p.min_intersection_angle_deg * float(CV_PI) / 180.f);
@@ -58,18 +61,33 @@ inline bool pack_join(const std::vector<Segment>& segments, const std::vector<El
 }
 
 // The joiner's answer from the device's: the live lines by index, each with
-// its segments in order, and the intersections in the CPU's pairwise order.
-// False when the device kept less than it found (more intersections than it
-// keeps, or a line with more samples than it takes): that frame is the CPU's.
-inline bool unpack_join(const JoinPack& pack, const JoinBack& back, JoinResult& out) {
+// its segments in order, and the intersections in the CPU's pairwise order
+// (each angle from its |sin| as the CPU takes it). False, with `why`, when the
+// device kept less than it found (more intersections than it keeps, or a
+// line with more samples than it takes) or its answer does not hold
+// together: that frame is the CPU's.
+inline bool unpack_join(const JoinPack& pack, const JoinBack& back, JoinResult& out, std::string* why = nullptr) {
   const cuda_ops::JoinHeader& header = back.header;
   const int* seg_next = back.seg_next;
   const cuda_ops::JoinLine* lines = back.lines;
   const cuda_ops::JoinCrossing* crossings = back.crossings;
   out.lines.clear();
   out.intersections.clear();
-  if (header.overflow || header.crossings > cuda_ops::kMaxJoinCrossings || header.lines > pack.settings.segments)
+  auto refuse = [&](const std::string& reason) {
+    if (why) *why = reason;
+    out.lines.clear();
+    out.intersections.clear();
     return false;
+  };
+  const int n = pack.settings.segments;
+  if (header.overflow)
+    return refuse("a line with more edge samples than the device takes (" +
+                  std::to_string(cuda_ops::kMaxLineSamples) + ")");
+  if (header.crossings > cuda_ops::kMaxJoinCrossings)
+    return refuse(std::to_string(header.crossings) + " intersections, more than the device keeps (" +
+                  std::to_string(cuda_ops::kMaxJoinCrossings) + ")");
+  if (header.lines < 0 || header.lines > n || header.crossings < 0)
+    return refuse(std::to_string(header.lines) + " lines from " + std::to_string(n) + " segments");
   auto region_of = [&](int slot) { return slot == pack.frame_slot ? kFrameRegion : slot; };
   out.lines.resize(size_t(header.lines));
   for (int k = 0; k < header.lines; ++k) {
@@ -80,15 +98,20 @@ inline bool unpack_join(const JoinPack& pack, const JoinBack& back, JoinResult& 
     j.t0 = l.t0;
     j.t1 = l.t1;
     j.region = region_of(l.region);
-    for (int i = l.head; i != cuda_ops::kNoLine && j.segments.size() <= pack.segments.size(); i = seg_next[i])
-      j.segments.push_back(i);
+    int i = l.head;
+    for (; i >= 0 && i < n && j.segments.size() < size_t(n); i = seg_next[i]) j.segments.push_back(i);
+    if (i != cuda_ops::kNoLine || j.segments.empty()) return refuse("a line's segment list does not hold together");
+    if (l.region < 0 || l.region >= pack.settings.regions) return refuse("a line of no region");
   }
   std::vector<cuda_ops::JoinCrossing> sorted(crossings, crossings + header.crossings);
   std::sort(sorted.begin(), sorted.end(), [](const cuda_ops::JoinCrossing& x, const cuda_ops::JoinCrossing& y) {
     return x.a != y.a ? x.a < y.a : x.b < y.b;
   });
-  for (const cuda_ops::JoinCrossing& c : sorted)
-    out.intersections.push_back({{c.x, c.y}, c.a, c.b, region_of(c.region), c.angle_deg});
+  for (const cuda_ops::JoinCrossing& c : sorted) {
+    if (c.a < 0 || c.b <= c.a || c.b >= header.lines) return refuse("an intersection of lines the device did not give");
+    const float angle = std::asin(std::min(1.f, c.sin_abs)) * 180.f / float(CV_PI);  // LineJoiner's
+    out.intersections.push_back({{c.x, c.y}, c.a, c.b, region_of(c.region), angle});
+  }
   return true;
 }
 

@@ -22,6 +22,8 @@ struct FigureRing {
 
 // vg::bilinear: the grey level at (x, y), -1 where the 2x2 cell leaves the image.
 VG_HD inline float figure_bilinear(const uint8_t* gray, int stride, int width, int height, float x, float y) {
+  // In floats first: a NaN or huge point casts to different ints on the device and the host.
+  if (!(x >= 0.f && y >= 0.f && x < static_cast<float>(width - 1) && y < static_cast<float>(height - 1))) return -1.f;
   const int x0 = static_cast<int>(floorf(x)), y0 = static_cast<int>(floorf(y));
   if (x0 < 0 || y0 < 0 || x0 + 1 >= width || y0 + 1 >= height) return -1.f;
   const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);

@@ -36,7 +36,7 @@ struct JoinSegment {
 struct JoinRegion {
   float scale;                  // vg::LineJoiner's region_scale
   float cx, cy, width, height;  // the ellipse (Ellipse::center, axes)
-  float angle_deg;
+  float cos_t, sin_t;           // of its angle, by the host's cos and sin (the device's may differ in the last bit)
   int ellipse;                  // 1: an ellipse (intersections must fall inside), 0: the frame
 };
 
@@ -62,9 +62,10 @@ struct JoinLine {
 };
 
 struct JoinCrossing {
-  float x, y, angle_deg;
-  int a, b;    // the lines' indices (the CPU's)
-  int region;  // slot
+  float x, y;
+  float sin_abs;  // |sin| of the angle between the lines (the host takes its asin, as the CPU does)
+  int a, b;       // the lines' indices (the CPU's)
+  int region;     // slot
 };
 
 struct JoinHeader {
@@ -97,8 +98,6 @@ struct JoinWork {
   const uint8_t* gray;
   int stride;
 };
-
-VG_HD inline float join_pi() { return static_cast<float>(3.1415926535897932384626433832795); }
 
 // cv::norm of a Point2f (in doubles), as a float.
 VG_HD inline float join_norm(float x, float y) {
@@ -408,17 +407,14 @@ VG_HD inline void join_crossing_at(const JoinWork& w, long pair, Add add) {
   const JoinRegion& r = w.regions[a.region];
   if (r.ellipse) {
     const float qx = x - r.cx, qy = y - r.cy;
-    const float th = r.angle_deg * join_pi() / 180.f;
-    const float u = (qx * cosf(th) + qy * sinf(th)) / (0.5f * r.width);
-    const float v = (-qx * sinf(th) + qy * cosf(th)) / (0.5f * r.height);
+    const float u = (qx * r.cos_t + qy * r.sin_t) / (0.5f * r.width);
+    const float v = (-qx * r.sin_t + qy * r.cos_t) / (0.5f * r.height);
     if (u * u + v * v > 1.f) return;
   } else if (off_frame) {
     return;
   }
-  const float s = fabsf(sn);
-  const float angle = asinf(1.f < s ? 1.f : s) * 180.f / join_pi();
   const int slot = add(&w.header->crossings, 1);
-  if (slot < kMaxJoinCrossings) w.crossings[slot] = JoinCrossing{x, y, angle, w.index[ia], w.index[ib], a.region};
+  if (slot < kMaxJoinCrossings) w.crossings[slot] = JoinCrossing{x, y, fabsf(sn), w.index[ia], w.index[ib], a.region};
 }
 
 }  // namespace vg::cuda_ops

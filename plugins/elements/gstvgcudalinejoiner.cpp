@@ -83,9 +83,8 @@ cuda_join (GstVgLineJoiner * joiner, const vg::JoinParams & params, const std::v
   gst_cuda_context_pop (nullptr);
   if (!ok)
     return FALSE;
-  if (!vg::cuda::unpack_join (cuda.pack, back, out)) {
-    GST_INFO_OBJECT (self, "this frame joined on the CPU: %d intersections, more than the device keeps",
-        back.header.crossings);
+  if (!vg::cuda::unpack_join (cuda.pack, back, out, &why)) {
+    GST_INFO_OBJECT (self, "this frame joined on the CPU: %s", why.c_str ());
     out = vg::LineJoiner (params).run (segments, ellipses, gray);
   }
   return TRUE;

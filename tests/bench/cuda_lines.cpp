@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
         ok = ok && vg::cuda::pack_join(segments, r.ellipses, gray.size(), params.join, true, pack, why);
         if (!why.empty()) error = why;
         ok = ok && gpu.run(pack, gray.data, int(gray.step), nullptr, back, error);
-        ok = ok && vg::cuda::unpack_join(pack, back, out);
+        ok = ok && vg::cuda::unpack_join(pack, back, out, &error);
         return out;
       };
       (void)gpu_join();  // warm-up: the device buffers

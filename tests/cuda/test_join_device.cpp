@@ -59,7 +59,7 @@ TEST(CudaLineJoiner, SameLinesAndIntersectionsAsLineJoiner) {
         ASSERT_TRUE(gpu.run(pack, gray.data, int(gray.step), nullptr, back, error)) << error;
       }
       vg::JoinResult dev;
-      ASSERT_TRUE(vg::cuda::unpack_join(pack, back, dev)) << where;
+      ASSERT_TRUE(vg::cuda::unpack_join(pack, back, dev, &why)) << where << ": " << why;
       ASSERT_EQ(cpu.lines.size(), dev.lines.size()) << where;
       for (size_t i = 0; i < cpu.lines.size(); ++i) {
         const cv::Point2f d = dev.lines[i].point - cpu.lines[i].point;

@@ -139,3 +139,33 @@ TEST(CudaJoinGrid, AnEmptyFrameJoinsToNothing) {
   EXPECT_TRUE(grid.lines.empty());
   EXPECT_TRUE(grid.intersections.empty());
 }
+
+TEST(CudaJoinGrid, AnAnswerThatDoesNotHoldTogetherIsRefused) {
+  // Two segments on one line, as the device would give them back...
+  const std::vector<vg::Segment> segments{{{0.f, 10.f}, {20.f, 10.f}, vg::kFrameRegion},
+                                          {{24.f, 10.f}, {40.f, 10.f}, vg::kFrameRegion}};
+  vg::cuda::JoinPack pack;
+  std::string why;
+  ASSERT_TRUE(vg::cuda::pack_join(segments, {}, {64, 48}, {}, false, pack, why)) << why;
+  std::mt19937 rng(3);
+  vg::JoinResult good;
+  ASSERT_TRUE(vg::cuda::join_on_grid(pack, cv::Mat(), rng, good));
+  ASSERT_EQ(good.lines.size(), 1u);
+  EXPECT_EQ(good.lines[0].segments, (std::vector<int>{0, 1}));
+  vg::cuda_ops::JoinLine line{0.f, 10.f, 1.f, 0.f, 0.f, 40.f, pack.frame_slot, 0, 1, 1, 0, -1, 0};
+  vg::JoinResult out;
+  // ...with a segment list that loops,
+  int looped[2] = {1, 0};
+  EXPECT_FALSE(vg::cuda::unpack_join(pack, {{1, 0, 0, 0}, looped, &line, nullptr}, out, &why));
+  EXPECT_NE(why.find("does not hold together"), std::string::npos) << why;
+  // ...one that runs off the segments,
+  int off[2] = {7, -1};
+  EXPECT_FALSE(vg::cuda::unpack_join(pack, {{1, 0, 0, 0}, off, &line, nullptr}, out, &why));
+  // ...more lines than segments, or a line past its samples: refused, with the reason.
+  int fine[2] = {1, -1};
+  EXPECT_TRUE(vg::cuda::unpack_join(pack, {{1, 0, 0, 0}, fine, &line, nullptr}, out, &why));
+  EXPECT_FALSE(vg::cuda::unpack_join(pack, {{3, 0, 0, 0}, fine, &line, nullptr}, out, &why));
+  EXPECT_FALSE(vg::cuda::unpack_join(pack, {{1, 0, 1, 0}, fine, &line, nullptr}, out, &why));
+  EXPECT_NE(why.find("edge samples"), std::string::npos) << why;
+  EXPECT_TRUE(out.lines.empty());
+}
