@@ -19,6 +19,12 @@ struct CudaPockets::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer frame, rows, mean, dark, labels, boxes, hist, offset, pockets, count, spots;
   HostBuffer back;  // the copies back, page-locked
+  Downloads down{back};
+  // The copies' host ends, kept from launch to collect (and frame to frame).
+  int offset_host = 0, found = 0;
+  std::vector<std::array<int, 5>> raw;
+  std::vector<uint8_t> grid;
+  bool with_grid = false;
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
   }
@@ -30,7 +36,19 @@ CudaPockets::~CudaPockets() = default;
 bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, const PocketParams& params, int& offset,
                       std::vector<Pocket>& pockets, std::string& error, const uint8_t* device_gray,
                       std::vector<uint8_t>* spot_grid) {
+  return launch(gray, stride, width, height, params, error, device_gray, spot_grid != nullptr) &&
+         collect(offset, pockets, error, spot_grid);
+}
+
+bool CudaPockets::launch(const uint8_t* gray, int stride, int width, int height, const PocketParams& params,
+                         std::string& error, const uint8_t* device_gray, bool spot_grid) {
   overflowed_ = false;
+  if (launched_) {  // an earlier launch nobody collected: wait for it, drop it
+    int offset;
+    std::vector<Pocket> dropped;
+    std::string ignored;
+    (void)collect(offset, dropped, ignored);
+  }
   if (!gray || width <= 0 || height <= 0) {
     error = "empty frame";
     return false;
@@ -60,35 +78,55 @@ bool CudaPockets::run(const uint8_t* gray, int stride, int width, int height, co
   cuda_kernels::launch_label(s.dark.as<uint8_t>(), s.labels.as<int>(), width, height, false, s.stream);
   cuda_kernels::launch_pockets(s.labels.as<int>(), width, height, s.boxes.as<cuda_ops::PocketBox>(), params.min_side,
                                params.max_side, s.pockets.as<int>(), kCapacity, s.count.as<int>(), s.stream);
-  Downloads down(s.back);
+  s.with_grid = spot_grid;
   if (spot_grid) {
     cuda_kernels::launch_spot_grid(s.mean.as<uint8_t>(), width, height, s.spots.as<uint8_t>(), s.stream);
-    spot_grid->resize(grid_cells);
-    down.add(spot_grid->data(), s.spots.ptr, grid_cells);
+    s.grid.resize(grid_cells);
+    s.down.add(s.grid.data(), s.spots.ptr, grid_cells);
   }
   // The offset, the count and the first pockets in one wait (through
   // page-locked memory); the rest only when there are more.
-  int found = 0;
-  std::vector<std::array<int, 5>> raw(static_cast<size_t>(kFirstPockets));
-  down.add(&offset, s.offset.ptr, sizeof(int));
-  down.add(&found, s.count.ptr, sizeof(int));
-  down.add(raw.data(), s.pockets.ptr, sizeof(int) * 5 * kFirstPockets);
-  if (!down.wait(s.stream, "pocket kernels", error)) return false;
-  if (found > kCapacity) {
+  s.found = 0;
+  s.raw.resize(static_cast<size_t>(kFirstPockets));
+  s.down.add(&s.offset_host, s.offset.ptr, sizeof(int));
+  s.down.add(&s.found, s.count.ptr, sizeof(int));
+  s.down.add(s.raw.data(), s.pockets.ptr, sizeof(int) * 5 * kFirstPockets);
+  launched_ = true;
+  return true;
+}
+
+bool CudaPockets::collect(int& offset, std::vector<Pocket>& pockets, std::string& error,
+                          std::vector<uint8_t>* spot_grid) {
+  pockets.clear();
+  if (!launched_ || !state_) {
+    error = "no pocket search launched";
+    return false;
+  }
+  launched_ = false;
+  DeviceState& s = *state_;
+  if (!s.down.wait(s.stream, "pocket kernels", error)) return false;
+  offset = s.offset_host;
+  if (s.found > kCapacity) {
     overflowed_ = true;
-    error = std::to_string(found) + " pockets in one frame, more than the device keeps (" +
+    error = std::to_string(s.found) + " pockets in one frame, more than the device keeps (" +
             std::to_string(kCapacity) + ")";
     return false;
   }
-  raw.resize(static_cast<size_t>(found));
-  if (found > kFirstPockets) {
-    down.add(raw.data() + kFirstPockets, s.pockets.as<int>() + 5 * kFirstPockets,
-             sizeof(int) * 5 * static_cast<size_t>(found - kFirstPockets));
-    if (!down.wait(s.stream, "pocket download", error)) return false;
+  std::vector<std::array<int, 5>>& raw = s.raw;
+  raw.resize(static_cast<size_t>(s.found));
+  if (s.found > kFirstPockets) {
+    s.down.add(raw.data() + kFirstPockets, s.pockets.as<int>() + 5 * kFirstPockets,
+               sizeof(int) * 5 * static_cast<size_t>(s.found - kFirstPockets));
+    if (!s.down.wait(s.stream, "pocket download", error)) return false;
+  }
+  if (spot_grid) {
+    if (s.with_grid)
+      spot_grid->assign(s.grid.begin(), s.grid.end());
+    else
+      spot_grid->clear();
   }
   // The threads appended them in any order: their roots (first pixels) give the CPU's.
   std::sort(raw.begin(), raw.end(), [](const auto& a, const auto& b) { return a[4] < b[4]; });
-  pockets.clear();
   for (const auto& p : raw) pockets.push_back({p[0], p[1], p[2], p[3]});
   return true;
 }

@@ -47,12 +47,24 @@ class CudaPockets {
   bool run(const uint8_t* gray, int stride, int width, int height, const PocketParams& params, int& offset,
            std::vector<Pocket>& pockets, std::string& error, const uint8_t* device_gray = nullptr,
            std::vector<uint8_t>* spot_grid = nullptr);
+  // run in two halves, so that a caller's other device work overlaps this:
+  // launch queues the kernels and the copies back on the stream and returns
+  // at once (the frame, when uploaded, is copied before it returns; a
+  // `device_gray` must stay valid until collect); collect waits for them and
+  // gives run's answer. A launch not collected is waited for and dropped by
+  // the next launch.
+  bool launch(const uint8_t* gray, int stride, int width, int height, const PocketParams& params, std::string& error,
+              const uint8_t* device_gray = nullptr, bool spot_grid = false);
+  bool collect(int& offset, std::vector<Pocket>& pockets, std::string& error,
+               std::vector<uint8_t>* spot_grid = nullptr);
+  bool launched() const { return launched_; }
   bool overflowed() const { return overflowed_; }
 
  private:
   struct DeviceState;
   std::unique_ptr<DeviceState> state_;
   bool overflowed_ = false;
+  bool launched_ = false;
 };
 
 }  // namespace vg::cuda

@@ -85,29 +85,33 @@ class Downloads {
   }
   // Queues the copies on `stream`, waits for it and delivers them; false
   // with `error` when the staging block cannot be had or the stream failed.
+  // The queue is empty after, whatever the answer.
   bool wait(cudaStream_t stream, const char* what, std::string& error) {
-    if (too_many_) {
+    const int count = count_;
+    const bool too_many = too_many_;
+    count_ = 0;
+    too_many_ = false;
+    if (too_many) {
       error = std::string(what) + ": more than " + std::to_string(kMax) + " copies back queued";
       return false;
     }
     size_t total = 0;
-    for (int i = 0; i < count_; ++i) total += (items_[i].bytes + 15) / 16 * 16;
+    for (int i = 0; i < count; ++i) total += (items_[i].bytes + 15) / 16 * 16;
     if (cudaError_t err = staging_.reserve(total); err != cudaSuccess) {
       error = cuda_error("cudaMallocHost", err);
       return false;
     }
     size_t offset = 0;
-    for (int i = 0; i < count_; ++i) {
+    for (int i = 0; i < count; ++i) {
       cudaMemcpyAsync(staging_.as<char>() + offset, items_[i].src, items_[i].bytes, cudaMemcpyDeviceToHost, stream);
       offset += (items_[i].bytes + 15) / 16 * 16;
     }
     if (!finish(stream, what, error)) return false;
     offset = 0;
-    for (int i = 0; i < count_; ++i) {
+    for (int i = 0; i < count; ++i) {
       std::memcpy(items_[i].dst, staging_.as<char>() + offset, items_[i].bytes);
       offset += (items_[i].bytes + 15) / 16 * 16;
     }
-    count_ = 0;
     return true;
   }
 

@@ -45,6 +45,9 @@ enum {
 
 struct CudaEllipseState {
   vg::cuda::CudaPockets pockets;
+  const uint8_t *launched_for = nullptr;  /* the gray the pending pocket search was launched on */
+  cv::Size launched_size;
+  bool launched_spots = false;
   std::vector<vg::cuda::Pocket> found;
   std::vector<uint8_t> spot_grid;
   vg::cuda::CudaRings rings;
@@ -69,12 +72,42 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudaellipsefinder, "vgcudaellipsefinder
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_ellipse_finder, GST_VG_CUDA_ELLIPSE_FINDER, CudaEllipseState,
     "vgellipsefinder");
 
-/* vgellipsefinder's hook: this frame's pockets on the GPU. */
+/* vgellipsefinder's hook: the frame's pocket search started on the GPU,
+ * before the mask's rings, so that both run at once (cuda_pockets collects it). */
+static gboolean
+cuda_pockets_launch (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finder, const cv::Mat & gray,
+    std::string & error)
+{
+  auto *self = GST_VG_CUDA_ELLIPSE_FINDER (finder_element);
+  CudaEllipseState & cuda = *self->cuda;
+  cuda.launched_for = nullptr;
+  vg::cuda::PocketParams params;
+  if (!vg::cuda::pocket_params (finder, params))
+    return TRUE;  /* the search is off */
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  const bool spots = finder.params ().small_ring_seeds > 0;
+  const bool ok = cuda.pockets.launch (gray.data, int (gray.step), gray.cols, gray.rows, params, error,
+      vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), spots);
+  gst_cuda_context_pop (nullptr);
+  if (!ok)
+    return FALSE;
+  cuda.launched_for = gray.data;
+  cuda.launched_size = gray.size ();
+  cuda.launched_spots = spots;
+  return TRUE;
+}
+
+/* vgellipsefinder's hook: this frame's pockets on the GPU (the search
+ * cuda_pockets_launch started for this gray, or one now). */
 static gboolean
 cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finder, const cv::Mat & gray,
     vg::SmallRingPockets & out, std::string & error)
 {
   auto *self = GST_VG_CUDA_ELLIPSE_FINDER (finder_element);
+  CudaEllipseState & cuda = *self->cuda;
   out = {};
   vg::cuda::PocketParams params;
   if (!vg::cuda::pocket_params (finder, params))
@@ -83,11 +116,15 @@ cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & fin
     error = "could not make the CUDA context current";
     return FALSE;
   }
-  /* A view of a search region has the frame's stride: pass it. */
   const bool spots = finder.params ().small_ring_seeds > 0;
-  const bool ok = self->cuda->pockets.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.offset,
-      self->cuda->found, error, vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context),
-      spots ? &self->cuda->spot_grid : nullptr);
+  const bool pending = cuda.pockets.launched () && cuda.launched_for == gray.data && cuda.launched_size == gray.size ()
+      && cuda.launched_spots == spots;
+  cuda.launched_for = nullptr;
+  /* A view of a search region has the frame's stride: pass it. */
+  const bool ok = pending
+      ? cuda.pockets.collect (out.offset, cuda.found, error, spots ? &cuda.spot_grid : nullptr)
+      : cuda.pockets.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.offset, cuda.found, error,
+          vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), spots ? &cuda.spot_grid : nullptr);
   gst_cuda_context_pop (nullptr);
   if (!ok && self->cuda->pockets.overflowed ()) {
     /* More pockets than the device keeps: this frame on the CPU. */
@@ -169,5 +206,6 @@ gst_vg_cuda_ellipse_finder_init (GstVgCudaEllipseFinder * self)
   self->context = nullptr;
   self->cuda = nullptr;
   gst_vg_ellipse_finder_set_pockets_func (GST_VG_ELLIPSE_FINDER (self), cuda_pockets);
+  gst_vg_ellipse_finder_set_pockets_launch_func (GST_VG_ELLIPSE_FINDER (self), cuda_pockets_launch);
   gst_vg_ellipse_finder_set_rings_func (GST_VG_ELLIPSE_FINDER (self), cuda_rings);
 }

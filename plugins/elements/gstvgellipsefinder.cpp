@@ -47,6 +47,12 @@ gst_vg_ellipse_finder_set_rings_func (GstVgEllipseFinder * self, GstVgRingsFunc 
   self->rings_func = func;
 }
 
+void
+gst_vg_ellipse_finder_set_pockets_launch_func (GstVgEllipseFinder * self, GstVgPocketsLaunchFunc func)
+{
+  self->pockets_launch_func = func;
+}
+
 G_DEFINE_TYPE_WITH_CODE (GstVgEllipseFinder, gst_vg_ellipse_finder, GST_TYPE_VG_ANALYZER,
     GST_DEBUG_CATEGORY_INIT (gst_vg_ellipse_finder_debug, "vgellipsefinder", 0,
         "vguide ellipse stage"));
@@ -205,13 +211,21 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       return true;
     };
     if (self->rings_func && region == cv::Rect (cv::Point (), size)) {
-      /* The mask's rings on another device, then the small rings. */
+      /* The mask's rings on another device, then the small rings; the
+       * pockets, when the device can, started first and made meanwhile. */
+      const bool launched = !g.empty () && self->pockets_launch_func;
+      if (launched && !self->pockets_launch_func (self, finder, g, error))
+        return fail (error);
       std::vector<vg::Ellipse> rings;
       if (!self->rings_func (self, finder, meta, size, mask, rings, error))
         return fail (error);
+      const bool wanted = int (rings.size ()) < finder.params ().max_ellipses;
       vg::SmallRingPockets pockets;
-      if (!g.empty () && int (rings.size ()) < finder.params ().max_ellipses && !pockets_of (pockets))
+      /* A launched search is collected even when not wanted. */
+      if (!g.empty () && (wanted || launched) && !pockets_of (pockets))
         return fail (error);
+      if (!wanted)
+        pockets = {};
       ellipses = finder.run_with_rings (std::move (rings), g, pockets);
     } else {
       if (!host_mask ())
@@ -308,5 +322,6 @@ gst_vg_ellipse_finder_init (GstVgEllipseFinder * self)
 {
   self->settings = kDefaults;
   self->pockets_func = nullptr;
+  self->pockets_launch_func = nullptr;
   self->rings_func = nullptr;
 }

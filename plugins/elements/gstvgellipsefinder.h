@@ -21,6 +21,13 @@ G_DECLARE_FINAL_TYPE (GstVgEllipseFinder, gst_vg_ellipse_finder, GST, VG_ELLIPSE
 typedef gboolean (*GstVgPocketsFunc) (GstVgEllipseFinder * self, const vg::EllipseFinder & finder,
     const cv::Mat & gray, vg::SmallRingPockets & pockets, std::string & error);
 
+/* Starts finder.small_ring_pockets (gray) elsewhere before the mask's rings
+ * are made (GstVgRingsFunc), so that both run at once; the pockets hook then
+ * collects it for the same `gray`. False with `error` set: the frame fails
+ * with it. */
+typedef gboolean (*GstVgPocketsLaunchFunc) (GstVgEllipseFinder * self, const vg::EllipseFinder & finder,
+    const cv::Mat & gray, std::string & error);
+
 /* Makes finder.mask_rings (mask) elsewhere, for the whole frame (`frame`:
  * its size): from the meta's mask where it lies (on the device, when a CUDA
  * stage left it there), or from `mask` (loaded, or not yet: the hook loads
@@ -35,11 +42,13 @@ struct _GstVgEllipseFinder {
 
   vg::EllipseParams settings;  /* under the object lock */
   GstVgPocketsFunc pockets_func;  /* NULL: the CPU */
+  GstVgPocketsLaunchFunc pockets_launch_func;  /* NULL: the pockets made when asked */
   GstVgRingsFunc rings_func;  /* NULL: the CPU */
 };
 
 /* Set by a subclass's instance init; NULL: the CPU. */
 void gst_vg_ellipse_finder_set_pockets_func (GstVgEllipseFinder * self, GstVgPocketsFunc func);
 void gst_vg_ellipse_finder_set_rings_func (GstVgEllipseFinder * self, GstVgRingsFunc func);
+void gst_vg_ellipse_finder_set_pockets_launch_func (GstVgEllipseFinder * self, GstVgPocketsLaunchFunc func);
 
 G_END_DECLS
