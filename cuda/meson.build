@@ -26,6 +26,8 @@ if add_languages('cuda', required : cuda_opt, native : false)
       'kernels/extent_kernels.cu',
       'cuda_figures.cu',
       'cuda_join.cu',
+      'cuda_match.cu',
+      'kernels/match_kernels.cu',
       'kernels/line_kernels.cu',
       'kernels/figure_kernels.cu',
       'kernels/pocket_kernels.cu',

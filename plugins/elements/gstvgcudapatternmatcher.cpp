@@ -8,8 +8,11 @@
 // GstCudaContext shared through "gst.cuda.context"; the correlations come
 // back, and the best rotation, the figure and its heading are picked from
 // them as the CPU picks them (tests/cuda/test_figure_grid.cpp). The line
-// rules (a few dozen lines and intersections a frame) run on the CPU, as in
-// vgpatternmatcher.
+// rules run on the GPU too (cuda/cuda_match.h: one thread a region, the
+// rings' and the whole frame's, each finding its cross and triangles from
+// its lines and intersections as the CPU does, to the bit on the grid:
+// tests/cuda/test_match_grid.cpp); the far rings' choice, the fusion with
+// the ring's centre and the choice among regions stay on the CPU.
 //
 // Registered whenever the plugin was built with CUDA. Without a driver or a
 // device, starting it fails with a message that says so and points to
@@ -20,7 +23,9 @@
 #include "vgcudacommon.h"
 
 #include "cuda_figures.h"
+#include "cuda_match.h"
 #include "figure_plan.h"
+#include "match_plan.h"
 
 #include <gst/cuda/gstcudautils.h>
 
@@ -39,6 +44,10 @@ enum {
 };
 
 struct CudaFigureState {
+  vg::cuda::CudaLineRules line_rules;
+  vg::cuda::MatchPack pack;  /* kept: its vectors are reused */
+  std::vector<vg::cuda_ops::MatchAnswer> answers;
+  std::vector<std::vector<vg::Detection>> ruled;  /* this frame's line rules, region by region */
   vg::cuda::CudaFigures figures;
   vg::cuda::FlatFigureBank bank;
   std::vector<vg::cuda_ops::FigureRing> rings;
@@ -71,11 +80,27 @@ VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_pattern_matcher, GST_VG_CUDA_PATTERN_MATCHER,
  * the matcher's questions answered from them. */
 static gboolean
 cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, const cv::Mat & gray,
-    const std::vector<vg::Ellipse> & ellipses, vg::FigureFunc & figure, vg::FigureFunc & blurred,
-    std::string & error)
+    const std::vector<vg::Ellipse> & ellipses, const std::vector<vg::JoinedLine> & lines,
+    const std::vector<vg::Intersection> & intersections, vg::FigureFunc & figure, vg::FigureFunc & blurred,
+    vg::RulesFunc & rules, std::string & error)
 {
   auto *self = GST_VG_CUDA_PATTERN_MATCHER (matcher);
   CudaFigureState & cuda = *self->cuda;
+  /* The line rules for every region (the rings' and the whole frame's) in one launch. */
+  vg::cuda::pack_match (lines, intersections, ellipses, gray.size (), params, cuda.pack);
+  {
+    if (!gst_cuda_context_push (self->context)) {
+      error = "could not make the CUDA context current";
+      return FALSE;
+    }
+    const bool ok = cuda.line_rules.run (cuda.pack, gray.data, int (gray.step),
+        vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), cuda.answers, error);
+    gst_cuda_context_pop (nullptr);
+    if (!ok)
+      return FALSE;
+    cuda.ruled = vg::cuda::unpack_match (cuda.pack, cuda.answers.data ());
+    rules = [&cuda] { return cuda.ruled; };
+  }
   if (cuda.bank.count == 0)
     vg::cuda::flatten_figure_bank (cuda.bank);
   const bool with_blurred = params.blurred_min_correlation > 0.f;
@@ -149,9 +174,9 @@ gst_vg_cuda_pattern_matcher_class_init (GstVgCudaPatternMatcherClass * klass)
   gst_vg_cuda_pattern_matcher_install_plumbing (gobject_class);
   gst_element_class_set_static_metadata (element_class, "vguide pattern matcher (CUDA)",
       "Filter/Analyzer/Video",
-      "vgpatternmatcher with the far rings' figure comparisons (every rotation of both drawings, "
-      "sharp and seen through blur) on the GPU: the same properties, the same detections on the "
-      "analysis meta", "vguide");
+      "vgpatternmatcher with the line rules (every region's cross and triangles) and the far rings' "
+      "figure comparisons (every rotation of both drawings, sharp and seen through blur) on the GPU: "
+      "the same properties, the same detections on the analysis meta", "vguide");
 }
 
 static void

@@ -227,14 +227,16 @@ gst_vg_pattern_matcher_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   vg::FigureFunc figure, blurred;
+  vg::RulesFunc rules;
   std::string error;
-  if (self->figure_func && !self->figure_func (self, params, gray, upstream.ellipses, figure, blurred, error)) {
+  if (self->figure_func && !self->figure_func (self, params, gray, upstream.ellipses, upstream.lines,
+          upstream.intersections, figure, blurred, rules, error)) {
     GST_ELEMENT_ERROR (self, STREAM, FAILED, ("%s: %s", GST_ELEMENT_NAME (self), error.c_str ()),
         (nullptr));
     return GST_FLOW_ERROR;
   }
   const std::vector<vg::Detection> detections = matcher.run (upstream.lines,
-      upstream.intersections, upstream.ellipses, gray, figure, blurred);
+      upstream.intersections, upstream.ellipses, gray, figure, blurred, rules);
   for (const vg::Detection & d : detections)
     add_detection (self, frame->buffer, meta, upstream, d, size);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_PATTERNS);

@@ -16,13 +16,15 @@ G_BEGIN_DECLS
 G_DECLARE_FINAL_TYPE (GstVgPatternMatcher, gst_vg_pattern_matcher, GST, VG_PATTERN_MATCHER,
     GstVgAnalyzer)
 
-/* Prepares, for this frame's `gray` and `ellipses`, the functions that stand
- * in for vg::match_figure (`figure`) and vg::match_blurred_figure
- * (`blurred`; left empty: the CPU's). False with `error` set: the frame
- * fails with it. */
+/* Prepares, for this frame's `gray`, `ellipses`, `lines` and
+ * `intersections`, the functions that stand in for vg::match_figure
+ * (`figure`), vg::match_blurred_figure (`blurred`) and
+ * vg::line_rule_detections (`rules`); one left empty: the CPU's. False with
+ * `error` set: the frame fails with it. */
 typedef gboolean (*GstVgFigureFunc) (GstVgPatternMatcher * self, const vg::MatchParams & params,
-    const cv::Mat & gray, const std::vector<vg::Ellipse> & ellipses, vg::FigureFunc & figure,
-    vg::FigureFunc & blurred, std::string & error);
+    const cv::Mat & gray, const std::vector<vg::Ellipse> & ellipses, const std::vector<vg::JoinedLine> & lines,
+    const std::vector<vg::Intersection> & intersections, vg::FigureFunc & figure, vg::FigureFunc & blurred,
+    vg::RulesFunc & rules, std::string & error);
 
 struct _GstVgPatternMatcher {
   GstVgAnalyzer parent;

@@ -93,7 +93,9 @@ class RegionMatcher {
     // bounds the pair and triple searches below on cluttered regions.
     constexpr size_t kMaxLines = 40;
     if (lines_.size() > kMaxLines) {
-      std::sort(lines_.begin(), lines_.end(), [](const NormLine& a, const NormLine& b) { return a.length() > b.length(); });
+      // Stable: ties keep the lines' order (the device's choice, cuda/kernels/match_ops.h, is the same).
+      std::stable_sort(lines_.begin(), lines_.end(),
+                       [](const NormLine& a, const NormLine& b) { return a.length() > b.length(); });
       lines_.resize(kMaxLines);
     }
     for (size_t k = 0; k < intersections.size(); ++k) {
@@ -552,11 +554,34 @@ PatternMatcher::PatternMatcher(MatchParams params) : params_(params) {
   if (params_.far_ring_radius > 0.f && params_.blurred_min_correlation > 0.f) blurred_figure_bank();
 }
 
+std::vector<std::vector<Detection>> line_rule_detections(const MatchParams& params,
+                                                         const std::vector<JoinedLine>& lines,
+                                                         const std::vector<Intersection>& intersections,
+                                                         const std::vector<Ellipse>& ellipses, const cv::Mat& gray) {
+  CV_Assert(gray.type() == CV_8UC1);
+  std::vector<std::vector<Detection>> out(ellipses.size() + 1);
+  for (size_t e = 0; e <= ellipses.size(); ++e) {
+    const bool frame = e == ellipses.size();
+    const RegionMatcher m(params, frame ? kFrameRegion : int(e),
+                          frame ? Normalizer::for_frame(gray.size()) : Normalizer::for_ellipse(ellipses[e]), gray,
+                          lines, intersections, gray.size());
+    if (params.cross) m.match_cross(out[e]);
+    if (params.triangles) m.match_triangles(out[e]);
+  }
+  return out;
+}
+
 std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
                                            const std::vector<Intersection>& intersections,
                                            const std::vector<Ellipse>& ellipses, const cv::Mat& gray,
-                                           const FigureFunc& figure, const FigureFunc& blurred) const {
+                                           const FigureFunc& figure, const FigureFunc& blurred,
+                                           const RulesFunc& rules) const {
   CV_Assert(gray.type() == CV_8UC1);
+  // The line rules from another device, every region's at once; else each
+  // region's here, when it is needed.
+  std::vector<std::vector<Detection>> ruled;
+  if (rules) ruled = rules();
+  const bool from_rules = ruled.size() == ellipses.size() + 1;
   auto compare = [&](const Ellipse& ring, bool cross, bool triangles) {
     return figure ? figure(ring, cross, triangles) : match_figure(gray, ring, cross, triangles, params_.min_contrast);
   };
@@ -564,10 +589,14 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
   std::vector<int> seen_through_blur;  // the regions whose figure only match_blurred_figure accepted
   const cv::Size frame = gray.size();
   for (size_t e = 0; e < ellipses.size(); ++e) {
-    RegionMatcher m(params_, int(e), Normalizer::for_ellipse(ellipses[e]), gray, lines, intersections, frame);
     std::vector<Detection> here;
-    if (params_.cross) m.match_cross(here);
-    if (params_.triangles) m.match_triangles(here);
+    if (from_rules) {
+      here = ruled[e];
+    } else {
+      const RegionMatcher m(params_, int(e), Normalizer::for_ellipse(ellipses[e]), gray, lines, intersections, frame);
+      if (params_.cross) m.match_cross(here);
+      if (params_.triangles) m.match_triangles(here);
+    }
     if (here.empty() && ellipses[e].mean_radius() < params_.far_ring_radius) {
       // A far ring: its figure's edges are too short for lines, so the figure
       // is compared with the drawing; at this size the ring's centre is the
@@ -638,9 +667,13 @@ std::vector<Detection> PatternMatcher::run(const std::vector<JoinedLine>& lines,
   }
   if (found.empty()) {
     // Close range: the ring is cut off or unseen; the figure alone must do.
-    RegionMatcher m(params_, kFrameRegion, Normalizer::for_frame(frame), gray, lines, intersections, frame);
-    if (params_.cross) m.match_cross(found);
-    if (params_.triangles) m.match_triangles(found);
+    if (from_rules) {
+      found = ruled.back();
+    } else {
+      const RegionMatcher m(params_, kFrameRegion, Normalizer::for_frame(frame), gray, lines, intersections, frame);
+      if (params_.cross) m.match_cross(found);
+      if (params_.triangles) m.match_triangles(found);
+    }
   }
 
   // One pattern, one detection: rings seen twice (nested contours) agree.

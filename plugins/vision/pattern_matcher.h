@@ -8,6 +8,9 @@
 #include "figure_template.h"
 #include "types.h"
 
+#include <functional>
+#include <vector>
+
 namespace vg {
 
 struct MatchParams {
@@ -40,6 +43,16 @@ struct MatchParams {
   float blurred_min_correlation = 0.9f;
 };
 
+// The line rules alone, region by region, as PatternMatcher::run applies
+// them: out[e] the cross (then the triangles) found from ellipse e's lines,
+// out[ellipses.size()] those from the whole frame's (close range).
+std::vector<std::vector<Detection>> line_rule_detections(const MatchParams& params,
+                                                         const std::vector<JoinedLine>& lines,
+                                                         const std::vector<Intersection>& intersections,
+                                                         const std::vector<Ellipse>& ellipses, const cv::Mat& gray);
+// Stands in for line_rule_detections (another device's: cuda/kernels/match_ops.h).
+using RulesFunc = std::function<std::vector<std::vector<Detection>>()>;
+
 class PatternMatcher {
  public:
   // Builds the drawing banks it will compare far rings with (tens of
@@ -50,11 +63,13 @@ class PatternMatcher {
   // `gray` is the frame's grey image: each candidate is checked against it
   // (ink where the figure has ink, paper around it). `figure`, when given,
   // stands in for match_figure on `gray` (a far ring's figure compared on
-  // another device), `blurred` for match_blurred_figure.
+  // another device), `blurred` for match_blurred_figure, `rules` for
+  // line_rule_detections.
   std::vector<Detection> run(const std::vector<JoinedLine>& lines,
                              const std::vector<Intersection>& intersections,
                              const std::vector<Ellipse>& ellipses, const cv::Mat& gray,
-                             const FigureFunc& figure = {}, const FigureFunc& blurred = {}) const;
+                             const FigureFunc& figure = {}, const FigureFunc& blurred = {},
+                             const RulesFunc& rules = {}) const;
 
  private:
   MatchParams params_;

@@ -7,6 +7,11 @@
 //   segments) and on one larger than the frame (the whole frame's) at
 //   640x480, 1280x720 and 1920x1080, and whether both give the same lines
 //   (within 0.02 px) and intersections (within 0.05 px);
+// - line rules: vg::line_rule_detections (every region's cross and
+//   triangles, one thread) against CudaLineRules (the inputs made and
+//   uploaded, the frame's upload, the kernel, the copy back and the
+//   detections made, all counted) on the same scenes' joined lines, and
+//   whether both find the same;
 // - figures: 1, 8 and 32 far rings compared with every template, sharp and
 //   seen through blur
 //   (vg::match_figure on one thread against CudaFigures, the frame's upload
@@ -21,6 +26,8 @@
 #include "cuda_figures.h"
 #include "figure_plan.h"
 #include "line_plan.h"
+#include "cuda_match.h"
+#include "match_plan.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
 
@@ -94,6 +101,56 @@ int main(int argc, char** argv) {
       std::printf("  %4dx%-5d %-7s %9zu %5zu %9zu %10.0f %23.0f %7.1fx   %s\n", size.width, size.height,
                   close ? "frame" : "rings", segments.size(), a.lines.size(), a.intersections.size(), cpu_us, gpu_us,
                   cpu_us / gpu_us, same ? "yes" : "NO");
+    }
+  }
+
+  std::printf("line rules, median of %d runs, microseconds per frame (CPU: one thread)\n", reps);
+  std::printf("  size       search  lines regions found   rules CPU   rules GPU (all counted)   ratio   same\n");
+  vg::cuda::CudaLineRules rules_gpu;
+  vg::cuda::MatchPack match_pack;
+  std::vector<vg::cuda_ops::MatchAnswer> answers;
+  for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
+    for (bool close : {false, true}) {
+      vg::media::SceneParams p;
+      p.frame = size;
+      p.pattern = vg::Pattern::Triangles;
+      p.diameter_px = (close ? 1.5f : 0.4f) * float(size.height);
+      p.center = {0.5f * size.width, 0.5f * size.height};
+      p.rotation_deg = 25.f;
+      p.noise_sigma = 3.f;
+      p.distractors = 4;
+      cv::Mat gray;
+      cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+      vg::LandingResult r;
+      detector.run(gray, r);
+      const vg::JoinResult joined = joiner.run(close ? finder.in_frame(gray) : r.segments, r.ellipses, gray);
+      auto gpu_rules = [&] {
+        vg::cuda::pack_match(joined.lines, joined.intersections, r.ellipses, gray.size(), params.match, match_pack);
+        ok = rules_gpu.run(match_pack, gray.data, int(gray.step), nullptr, answers, error) && ok;
+        return vg::cuda::unpack_match(match_pack, answers.data());
+      };
+      auto cpu_rules = [&] {
+        return vg::line_rule_detections(params.match, joined.lines, joined.intersections, r.ellipses, gray);
+      };
+      (void)gpu_rules();  // warm-up: the device buffers
+      const double cpu_us = median_us(reps, [&] { (void)cpu_rules(); });
+      const double gpu_us = median_us(reps, [&] { (void)gpu_rules(); });
+      const auto a = cpu_rules(), b = gpu_rules();
+      if (!ok) {
+        std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
+        return 1;
+      }
+      bool same = a.size() == b.size();
+      size_t found = 0;
+      for (size_t e = 0; same && e < a.size(); ++e) {
+        same = a[e].size() == b[e].size();
+        for (size_t k = 0; same && k < a[e].size(); ++k)
+          same = a[e][k].pattern == b[e][k].pattern && cv::norm(a[e][k].center - b[e][k].center) <= 1e-3;
+        found += a[e].size();
+      }
+      std::printf("  %4dx%-5d %-7s %5zu %7zu %5zu %11.0f %25.0f %7.1fx   %s\n", size.width, size.height,
+                  close ? "frame" : "rings", joined.lines.size(), a.size(), found, cpu_us, gpu_us, cpu_us / gpu_us,
+                  same ? "yes" : "NO");
     }
   }
 

@@ -37,6 +37,10 @@ test('cuda-join-grid', executable('test_cuda_join_grid', 'test_join_grid.cpp',
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 120)
 
+test('cuda-match-grid', executable('test_cuda_match_grid', 'test_match_grid.cpp',
+    dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'cuda', env : test_env, timeout : 300)
+
 if have_vgcuda
   test('cuda-binarize-device', executable('test_cuda_binarize_device', 'test_binarize_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
@@ -57,6 +61,9 @@ if have_vgcuda
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : 'cuda', env : test_env, timeout : 120)
   test('cuda-extent-device', executable('test_cuda_extent_device', 'test_extent_device.cpp',
+      dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+    suite : 'cuda', env : test_env, timeout : 120)
+  test('cuda-match-device', executable('test_cuda_match_device', 'test_match_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : 'cuda', env : test_env, timeout : 120)
   test('cuda-join-device', executable('test_cuda_join_device', 'test_join_device.cpp',

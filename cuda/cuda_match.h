@@ -1,0 +1,42 @@
+// The pattern matcher's line rules on the GPU (vg::line_rule_detections):
+// the lines, intersections and regions go up in one copy, one thread a
+// region finds its cross and triangles as the CPU's RegionMatcher does
+// (kernels/match_ops.h: the bars and their crossings, the triangles whole
+// and by two legs, their ink and paper checked on the gray frame), and the
+// answers (two detections a region at most) come back in one copy into
+// page-locked memory: one wait. match_plan.h makes the inputs from vision's
+// types and the answers into detections, the CPU's to the bit on the grid
+// (tests/cuda/test_match_grid.cpp).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cuda_binarize.h"  // device_missing
+#include "match_pack.h"
+
+namespace vg::cuda {
+
+class CudaLineRules {
+ public:
+  CudaLineRules();
+  ~CudaLineRules();
+  CudaLineRules(const CudaLineRules&) = delete;
+  CudaLineRules& operator=(const CudaLineRules&) = delete;
+
+  // Every region's answer (answers[k] for pack.regions[k]). The figures'
+  // ink is read on the gray frame: `device_gray` when a stage before left it
+  // on the device (width*height bytes, rows packed), else `gray` (rows
+  // `stride` bytes apart) goes up. False with `error` when CUDA fails (no
+  // device: "no CUDA device (...): use vgpatternmatcher").
+  bool run(const MatchPack& pack, const uint8_t* gray, int stride, const uint8_t* device_gray,
+           std::vector<cuda_ops::MatchAnswer>& answers, std::string& error);
+
+ private:
+  struct DeviceState;
+  std::unique_ptr<DeviceState> state_;
+};
+
+}  // namespace vg::cuda
