@@ -17,14 +17,14 @@ ninja -C "$build"
 # vg::LaneFinder's masks, vg::SegmentFinder's frame edges and its gate
 # (vg::ink_extent), vg::EllipseFinder's pockets and rings (whole and cut by
 # the frame's edge), vg::match_figure's far-ring figures, vg::LineJoiner's
-# whole join (CudaLineJoiner), and the elements (vgcudabinarize,
+# whole join (CudaLineJoiner), vg::line_rule_detections (CudaLineRules), and the elements (vgcudabinarize,
 # vglandingdetector device=cuda against device=cpu, each CUDA twin against
 # its CPU element).
 meson test -C "$build" --suite cuda --print-errorlogs --verbose || status=$?
 # The benchmarks: CPU beside GPU, binarize at 720p, 1080p and 4K, the
 # ellipse stage's small-ring search and mask rings and the segment finder's
 # frame search and gate at 480p, 720p and 1080p, the whole joiner (rings' and
-# whole-frame segments) at the same sizes and the far-ring
+# whole-frame segments) and the line rules at the same sizes and the far-ring
 # figures at 1080p, lanes at 540p, 720p and 1080p.
 "$build/tests/bench/bench-cuda-binarize" --reps 30
 "$build/tests/bench/bench-cuda-ellipses" --reps 30
