@@ -20,6 +20,12 @@ thread_dep    = dependency('threads')
 plugins_install_dir = get_option('libdir') / 'gstreamer-1.0'
 
 add_project_arguments('-DGST_USE_UNSTABLE_API', language : ['c', 'cpp'])
+# No fused multiply-adds (GCC fuses by default where the target has them, as
+# aarch64 does): every float operation rounds on its own, as the CUDA
+# kernels' do (--fmad=false), so the CPU stages and the kernels' per-thread
+# code give the same answers on any host.
+add_project_arguments(meson.get_compiler('cpp').get_supported_arguments('-ffp-contract=off'), language : 'cpp')
+add_project_arguments(meson.get_compiler('c').get_supported_arguments('-ffp-contract=off'), language : 'c')
 add_project_arguments('-DVGUIDE_SOURCE_ROOT="@0@"'.format(meson.project_source_root()), language : ['c', 'cpp'])
 
 # cuda first: the plugin registers the CUDA elements when they were built.

@@ -50,23 +50,39 @@ inline void pack_match(const std::vector<JoinedLine>& lines, const std::vector<I
   s.deg = deg;
 }
 
-// Each region's detections from the device's answers (answers[k] for slot k).
-inline std::vector<std::vector<Detection>> unpack_match(const MatchPack& pack,
-                                                        const cuda_ops::MatchAnswer* answers) {
-  std::vector<std::vector<Detection>> out(pack.regions.size());
-  for (size_t r = 0; r < pack.regions.size(); ++r)
-    for (int k = 0; k < std::min(answers[r].count, 2); ++k) {
+// Each region's detections from the device's answers (answers[k] for slot
+// k). False, with `why` (and `out` empty), when an answer does not hold
+// together: a count, pattern or intersection the device cannot have given,
+// or a centre or score that is not a number.
+inline bool unpack_match(const MatchPack& pack, const cuda_ops::MatchAnswer* answers,
+                         std::vector<std::vector<Detection>>& out, std::string* why = nullptr) {
+  out.assign(pack.regions.size(), {});
+  auto refuse = [&](const std::string& reason) {
+    if (why) *why = reason;
+    out.clear();
+    return false;
+  };
+  const int crossings = int(pack.crossings.size());
+  for (size_t r = 0; r < pack.regions.size(); ++r) {
+    if (answers[r].count < 0 || answers[r].count > 2) return refuse("a region with " + std::to_string(answers[r].count) + " answers");
+    for (int k = 0; k < answers[r].count; ++k) {
       const cuda_ops::MatchFound& f = answers[r].found[k];
+      if ((f.pattern != 0 && f.pattern != 1) || f.ix_count < 1 || f.ix_count > 4 || !std::isfinite(f.x) ||
+          !std::isfinite(f.y) || !std::isfinite(f.score) || (f.has_heading && !std::isfinite(f.heading_deg)))
+        return refuse("a detection that does not hold together");
+      for (int i = 0; i < f.ix_count; ++i)
+        if (f.ix[i] < 0 || f.ix[i] >= crossings) return refuse("a detection of an intersection the device was not given");
       Detection d;
       d.pattern = f.pattern == 1 ? Pattern::Triangles : Pattern::Cross;
       d.center = {f.x, f.y};
       if (f.has_heading) d.heading_deg = f.heading_deg;
       d.region = pack.regions[r].region;
       d.score = f.score;
-      d.intersections.assign(f.ix, f.ix + std::clamp(f.ix_count, 0, 4));
+      d.intersections.assign(f.ix, f.ix + f.ix_count);
       out[r].push_back(d);
     }
-  return out;
+  }
+  return true;
 }
 
 }  // namespace vg::cuda

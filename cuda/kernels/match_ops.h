@@ -161,7 +161,7 @@ VG_HD inline void match_setup(const MatchWork& w, int r) {
     const P2 a = to_norm(R, p2(l.px + l.t0 * l.dx, l.py + l.t0 * l.dy));
     const P2 b = to_norm(R, p2(l.px + l.t1 * l.dx, l.py + l.t1 * l.dy));
     const float len = norm2(b - a);
-    if (len <= 1e-6f) continue;
+    if (!(len > 1e-6f)) continue;  // a NaN too
     ++n;
   }
   // Each kept line's place: longer ones first, ties in order.
@@ -173,7 +173,7 @@ VG_HD inline void match_setup(const MatchWork& w, int r) {
     const P2 a = to_norm(R, p2(l.px + l.t0 * l.dx, l.py + l.t0 * l.dy));
     const P2 b = to_norm(R, p2(l.px + l.t1 * l.dx, l.py + l.t1 * l.dy));
     const float len = norm2(b - a);
-    if (len <= 1e-6f) continue;
+    if (!(len > 1e-6f)) continue;  // a NaN too
     const P2 d = (b - a) / len;
     int place = k++;
     if (n > kMatchLines) {
@@ -185,12 +185,12 @@ VG_HD inline void match_setup(const MatchWork& w, int r) {
         const P2 oa = to_norm(R, p2(o.px + o.t0 * o.dx, o.py + o.t0 * o.dy));
         const P2 ob = to_norm(R, p2(o.px + o.t1 * o.dx, o.py + o.t1 * o.dy));
         const float olen = norm2(ob - oa);
-        if (olen <= 1e-6f) continue;
+        if (!(olen > 1e-6f)) continue;
         place += (olen > len || (olen == len && j < k - 1)) ? 1 : 0;
         ++j;
       }
-      if (place >= kMatchLines) continue;
     }
+    if (place >= kMatchLines) continue;
     m.lines[place] = NormLine{i, a.x, a.y, d.x, d.y, 0.f, len};
     ++m.count;
   }

@@ -98,8 +98,11 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
     gst_cuda_context_pop (nullptr);
     if (!ok)
       return FALSE;
-    cuda.ruled = vg::cuda::unpack_match (cuda.pack, cuda.answers.data ());
-    rules = [&cuda] { return cuda.ruled; };
+    std::string why;
+    if (vg::cuda::unpack_match (cuda.pack, cuda.answers.data (), cuda.ruled, &why))
+      rules = [&cuda] { return cuda.ruled; };
+    else  /* left empty: the CPU's rules this frame */
+      GST_WARNING_OBJECT (self, "the line rules on the CPU this frame: the device's answer: %s", why.c_str ());
   }
   if (cuda.bank.count == 0)
     vg::cuda::flatten_figure_bank (cuda.bank);

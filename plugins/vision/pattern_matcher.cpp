@@ -86,7 +86,7 @@ class RegionMatcher {
       if (l.region != region) continue;
       const cv::Point2f a = norm.to_norm(l.end0()), b = norm.to_norm(l.end1());
       const float len = float(cv::norm(b - a));
-      if (len <= 1e-6f) continue;
+      if (!(len > 1e-6f)) continue;  // a NaN too
       lines_.push_back({int(i), a, (b - a) / len, 0.f, len});
     }
     // The figure's edges are a region's longest lines; bounding their number

@@ -127,7 +127,9 @@ int main(int argc, char** argv) {
       auto gpu_rules = [&] {
         vg::cuda::pack_match(joined.lines, joined.intersections, r.ellipses, gray.size(), params.match, match_pack);
         ok = rules_gpu.run(match_pack, gray.data, int(gray.step), nullptr, answers, error) && ok;
-        return vg::cuda::unpack_match(match_pack, answers.data());
+        std::vector<std::vector<vg::Detection>> out;
+        ok = ok && vg::cuda::unpack_match(match_pack, answers.data(), out, &error);
+        return out;
       };
       auto cpu_rules = [&] {
         return vg::line_rule_detections(params.match, joined.lines, joined.intersections, r.ellipses, gray);

@@ -27,7 +27,9 @@ inline std::vector<std::vector<Detection>> match_on_grid(const MatchPack& pack, 
   std::iota(order.begin(), order.end(), 0);
   std::shuffle(order.begin(), order.end(), rng);
   for (int r : order) ops::match_region_at(w, r);
-  return unpack_match(pack, answers.data());
+  std::vector<std::vector<Detection>> out;
+  if (!unpack_match(pack, answers.data(), out)) out.clear();
+  return out;
 }
 
 }  // namespace vg::cuda

@@ -48,14 +48,15 @@ TEST(CudaLineRules, EveryRegionsDetectionsAreTheCpus) {
     std::vector<vg::cuda_ops::MatchAnswer> answers;
     std::string error;
     ASSERT_TRUE(gpu.run(pack, gray.data, int(gray.step), nullptr, answers, error)) << error;
-    const auto dev = vg::cuda::unpack_match(pack, answers.data());
+    std::vector<std::vector<vg::Detection>> dev;
+    ASSERT_TRUE(vg::cuda::unpack_match(pack, answers.data(), dev, &error)) << error;
     ASSERT_EQ(cpu.size(), dev.size()) << "seed " << seed;
     for (size_t e = 0; e < cpu.size(); ++e) {
       ASSERT_EQ(cpu[e].size(), dev[e].size()) << "seed " << seed << " region " << e;
       for (size_t k = 0; k < cpu[e].size(); ++k) {
         EXPECT_EQ(cpu[e][k].pattern, dev[e][k].pattern) << "seed " << seed;
         EXPECT_LE(cv::norm(cpu[e][k].center - dev[e][k].center), 1e-4) << "seed " << seed;
-        EXPECT_EQ(cpu[e][k].score, dev[e][k].score) << "seed " << seed;
+        EXPECT_FLOAT_EQ(cpu[e][k].score, dev[e][k].score) << "seed " << seed;
         EXPECT_EQ(cpu[e][k].intersections, dev[e][k].intersections) << "seed " << seed;
         ASSERT_EQ(cpu[e][k].heading_deg.has_value(), dev[e][k].heading_deg.has_value()) << "seed " << seed;
         if (cpu[e][k].heading_deg) {

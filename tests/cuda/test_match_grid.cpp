@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -101,4 +102,30 @@ TEST(CudaMatchGrid, NoLinesFindNothing) {
   ASSERT_EQ(grid.size(), 2u);
   EXPECT_TRUE(grid[0].empty());
   EXPECT_TRUE(grid[1].empty());
+}
+
+TEST(CudaMatchGrid, AnAnswerThatDoesNotHoldTogetherIsRefused) {
+  const cv::Mat gray(48, 64, CV_8U, cv::Scalar(200));
+  vg::cuda::MatchPack pack;
+  vg::cuda::pack_match({}, {{{20.f, 20.f}, 0, 1, vg::kFrameRegion, 90.f}}, {}, gray.size(), {}, pack);
+  vg::cuda_ops::MatchAnswer answer{};
+  answer.count = 1;
+  answer.found[0] = {1, 20.f, 20.f, 0.8f, 1, 90.f, {0, 0, 0, 0}, 1};
+  std::vector<std::vector<vg::Detection>> out;
+  std::string why;
+  ASSERT_TRUE(vg::cuda::unpack_match(pack, &answer, out, &why)) << why;
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_EQ(out[0].size(), 1u);
+  EXPECT_EQ(out[0][0].pattern, vg::Pattern::Triangles);
+  EXPECT_EQ(*out[0][0].heading_deg, 90.f);
+  answer.found[0].ix[0] = 5;  // no such intersection
+  EXPECT_FALSE(vg::cuda::unpack_match(pack, &answer, out, &why));
+  EXPECT_NE(why.find("intersection"), std::string::npos) << why;
+  EXPECT_TRUE(out.empty());
+  answer.found[0].ix[0] = 0;
+  answer.found[0].x = std::nanf("");
+  EXPECT_FALSE(vg::cuda::unpack_match(pack, &answer, out, &why));
+  answer.found[0].x = 20.f;
+  answer.count = 3;
+  EXPECT_FALSE(vg::cuda::unpack_match(pack, &answer, out, &why));
 }
