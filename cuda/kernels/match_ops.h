@@ -135,6 +135,15 @@ VG_HD inline P2 to_image(const MatchRegion& r, P2 q) {
 }
 VG_HD inline float param(const NormLine& l, P2 q) { return dot(q - p2(l.px, l.py), p2(l.dx, l.dy)); }
 
+// A line in the region's plane: its ends, and its length there (0: no line,
+// shorter than 1e-6 or not a number).
+VG_HD inline float norm_line(const MatchRegion& R, const MatchLine& l, P2& a, P2& b) {
+  a = to_norm(R, p2(l.px + l.t0 * l.dx, l.py + l.t0 * l.dy));
+  b = to_norm(R, p2(l.px + l.t1 * l.dx, l.py + l.t1 * l.dy));
+  const float len = norm2(b - a);
+  return len > 1e-6f ? len : 0.f;
+}
+
 // RegionMatcher's constructor: the region's lines in its plane (the longest
 // kMatchLines, ties in input order), which of them each intersection joins.
 VG_HD inline void match_setup(const MatchWork& w, int r) {
@@ -154,38 +163,25 @@ VG_HD inline void match_setup(const MatchWork& w, int r) {
   }
   // The region's lines, in order; then the longest kMatchLines (a stable
   // choice: the CPU sorts them with std::stable_sort).
+  P2 a, b;
   int n = 0;
-  for (int i = 0; i < w.s.lines; ++i) {
-    const MatchLine& l = w.lines[i];
-    if (l.region != region) continue;
-    const P2 a = to_norm(R, p2(l.px + l.t0 * l.dx, l.py + l.t0 * l.dy));
-    const P2 b = to_norm(R, p2(l.px + l.t1 * l.dx, l.py + l.t1 * l.dy));
-    const float len = norm2(b - a);
-    if (!(len > 1e-6f)) continue;  // a NaN too
-    ++n;
-  }
+  for (int i = 0; i < w.s.lines; ++i) n += w.lines[i].region == region && norm_line(R, w.lines[i], a, b) > 0.f;
   // Each kept line's place: longer ones first, ties in order.
   m.count = 0;
   int k = 0;
   for (int i = 0; i < w.s.lines; ++i) {
-    const MatchLine& l = w.lines[i];
-    if (l.region != region) continue;
-    const P2 a = to_norm(R, p2(l.px + l.t0 * l.dx, l.py + l.t0 * l.dy));
-    const P2 b = to_norm(R, p2(l.px + l.t1 * l.dx, l.py + l.t1 * l.dy));
-    const float len = norm2(b - a);
-    if (!(len > 1e-6f)) continue;  // a NaN too
+    if (w.lines[i].region != region) continue;
+    const float len = norm_line(R, w.lines[i], a, b);
+    if (len == 0.f) continue;
     const P2 d = (b - a) / len;
     int place = k++;
     if (n > kMatchLines) {
       place = 0;
       int j = 0;
       for (int q = 0; q < w.s.lines; ++q) {
-        const MatchLine& o = w.lines[q];
-        if (o.region != region) continue;
-        const P2 oa = to_norm(R, p2(o.px + o.t0 * o.dx, o.py + o.t0 * o.dy));
-        const P2 ob = to_norm(R, p2(o.px + o.t1 * o.dx, o.py + o.t1 * o.dy));
-        const float olen = norm2(ob - oa);
-        if (!(olen > 1e-6f)) continue;
+        P2 oa, ob;
+        const float olen = w.lines[q].region == region ? norm_line(R, w.lines[q], oa, ob) : 0.f;
+        if (olen == 0.f) continue;
         place += (olen > len || (olen == len && j < k - 1)) ? 1 : 0;
         ++j;
       }

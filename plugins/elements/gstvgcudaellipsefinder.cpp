@@ -72,6 +72,21 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudaellipsefinder, "vgcudaellipsefinder
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_ellipse_finder, GST_VG_CUDA_ELLIPSE_FINDER, CudaEllipseState,
     "vgellipsefinder");
 
+/* The pocket search's parameters, and the CUDA context made current for it
+ * (`on`; nothing pushed when the search is off). FALSE with `error` when
+ * the context cannot be made current. */
+static gboolean
+pockets_begin (GstVgCudaEllipseFinder * self, const vg::EllipseFinder & finder, vg::cuda::PocketParams & params,
+    bool & on, std::string & error)
+{
+  on = vg::cuda::pocket_params (finder, params);
+  if (on && !gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  return TRUE;
+}
+
 /* vgellipsefinder's hook: the frame's pocket search started on the GPU,
  * before the mask's rings, so that both run at once (cuda_pockets collects it). */
 static gboolean
@@ -82,12 +97,11 @@ cuda_pockets_launch (GstVgEllipseFinder * finder_element, const vg::EllipseFinde
   CudaEllipseState & cuda = *self->cuda;
   cuda.launched_for = nullptr;
   vg::cuda::PocketParams params;
-  if (!vg::cuda::pocket_params (finder, params))
-    return TRUE;  /* the search is off */
-  if (!gst_cuda_context_push (self->context)) {
-    error = "could not make the CUDA context current";
+  bool on;
+  if (!pockets_begin (self, finder, params, on, error))
     return FALSE;
-  }
+  if (!on)
+    return TRUE;  /* the search is off */
   const bool spots = finder.params ().small_ring_seeds > 0;
   const bool ok = cuda.pockets.launch (gray.data, int (gray.step), gray.cols, gray.rows, params, error,
       vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), spots);
@@ -110,12 +124,11 @@ cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & fin
   CudaEllipseState & cuda = *self->cuda;
   out = {};
   vg::cuda::PocketParams params;
-  if (!vg::cuda::pocket_params (finder, params))
-    return TRUE;  /* the search is off */
-  if (!gst_cuda_context_push (self->context)) {
-    error = "could not make the CUDA context current";
+  bool on;
+  if (!pockets_begin (self, finder, params, on, error))
     return FALSE;
-  }
+  if (!on)
+    return TRUE;  /* the search is off */
   const bool spots = finder.params ().small_ring_seeds > 0;
   const bool pending = cuda.pockets.launched () && cuda.launched_for == gray.data && cuda.launched_size == gray.size ()
       && cuda.launched_spots == spots;

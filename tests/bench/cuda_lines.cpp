@@ -52,6 +52,20 @@ int main(int argc, char** argv) {
   std::string error;
   bool ok = true;
 
+  // A triangles pad of 0.4 x the frame's height, or one larger than the frame (close).
+  auto scene = [](cv::Size size, bool close) {
+    vg::media::SceneParams p;
+    p.frame = size;
+    p.pattern = vg::Pattern::Triangles;
+    p.diameter_px = (close ? 1.5f : 0.4f) * float(size.height);
+    p.center = {0.5f * size.width, 0.5f * size.height};
+    p.rotation_deg = 25.f;
+    p.noise_sigma = 3.f;
+    p.distractors = 4;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    return gray;
+  };
   std::printf("line joiner, median of %d runs, microseconds per frame (CPU: one thread)\n", reps);
   std::printf("  size       search  segments lines crossings   join CPU   join GPU (all counted)   ratio   same\n");
   const vg::SegmentFinder finder(params.segments);
@@ -59,16 +73,7 @@ int main(int argc, char** argv) {
   vg::cuda::JoinPack pack;
   for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
     for (bool close : {false, true}) {
-      vg::media::SceneParams p;
-      p.frame = size;
-      p.pattern = vg::Pattern::Triangles;
-      p.diameter_px = (close ? 1.5f : 0.4f) * float(size.height);
-      p.center = {0.5f * size.width, 0.5f * size.height};
-      p.rotation_deg = 25.f;
-      p.noise_sigma = 3.f;
-      p.distractors = 4;
-      cv::Mat gray;
-      cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+      const cv::Mat gray = scene(size, close);
       vg::LandingResult r;
       detector.run(gray, r);
       const std::vector<vg::Segment> segments = close ? finder.in_frame(gray) : r.segments;
@@ -111,16 +116,7 @@ int main(int argc, char** argv) {
   std::vector<vg::cuda_ops::MatchAnswer> answers;
   for (cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
     for (bool close : {false, true}) {
-      vg::media::SceneParams p;
-      p.frame = size;
-      p.pattern = vg::Pattern::Triangles;
-      p.diameter_px = (close ? 1.5f : 0.4f) * float(size.height);
-      p.center = {0.5f * size.width, 0.5f * size.height};
-      p.rotation_deg = 25.f;
-      p.noise_sigma = 3.f;
-      p.distractors = 4;
-      cv::Mat gray;
-      cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+      const cv::Mat gray = scene(size, close);
       vg::LandingResult r;
       detector.run(gray, r);
       const vg::JoinResult joined = joiner.run(close ? finder.in_frame(gray) : r.segments, r.ellipses, gray);
