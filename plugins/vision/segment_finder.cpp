@@ -171,51 +171,79 @@ std::optional<RegionPolygon> parse_region(const std::string& text, std::string& 
   return out;
 }
 
-std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
-                                                const std::vector<Ellipse>& ellipses) const {
-  CV_Assert(gray.type() == CV_8UC1);
-  std::vector<Segment> segments;
-  const int rn = params_.normalized_radius;
-  const int half = int(std::ceil(rn * params_.region_radius)) + 2;
-  const int side = 2 * half + 1;
-  cv::Mat patch, dx, dy, edges;
-  cv::Mat disc;
-  std::vector<cv::Vec4i> lines;
+int SegmentFinder::patch_half() const {
+  return int(std::ceil(params_.normalized_radius * params_.region_radius)) + 2;
+}
 
+std::vector<SegmentFinder::RingPatch> SegmentFinder::ring_patches(const cv::Mat& gray,
+                                                                  const std::vector<Ellipse>& ellipses) const {
+  CV_Assert(gray.type() == CV_8UC1);
+  std::vector<RingPatch> out;
+  const int rn = params_.normalized_radius;
+  const int half = patch_half();
+  const int side = 2 * half + 1;
   for (size_t i = 0; i < ellipses.size(); ++i) {
     const Ellipse& e = ellipses[i];
     if (!region_.empty() && cv::pointPolygonTest(region_pixels(region_, gray.size()), e.center, false) < 0) continue;
     if (params_.max_interior_roughness > 0.f && ring_interior_roughness(gray, e) > params_.max_interior_roughness)
       continue;
+    RingPatch p;
+    p.ellipse = int(i);
     // Search inside the ring's hole: its edges would give chords, not the figure.
     float reach = params_.region_radius;
     if (e.inner_radius > 0.f) reach = std::min(reach, 0.92f * e.inner_radius / e.mean_radius());
-    disc = cv::Mat::zeros(side, side, CV_8U);
-    cv::circle(disc, {half, half}, int(rn * reach), cv::Scalar(255), cv::FILLED);
+    p.disc = cv::Mat::zeros(side, side, CV_8U);
+    cv::circle(p.disc, {half, half}, int(rn * reach), cv::Scalar(255), cv::FILLED);
     // Affine map from the patch (a circle of radius rn at (half, half)) to the
     // image (the ellipse): the region looks the same at every distance and tilt.
     const double th = e.angle_deg * CV_PI / 180.0;
     const double a = 0.5 * e.axes.width / rn, b = 0.5 * e.axes.height / rn;
     const double c = std::cos(th), s = std::sin(th);
-    cv::Matx23d to_image(c * a, -s * b, 0, s * a, c * b, 0);
-    to_image(0, 2) = e.center.x - (to_image(0, 0) * half + to_image(0, 1) * half);
-    to_image(1, 2) = e.center.y - (to_image(1, 0) * half + to_image(1, 1) * half);
-    cv::warpAffine(gray, patch, cv::Mat(to_image), {side, side}, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                   cv::BORDER_REPLICATE);
-    // Upsampled small rings are soft; a light blur evens out the downsampled ones.
-    cv::GaussianBlur(patch, patch, {5, 5}, 0);
-    cv::Sobel(patch, dx, CV_16S, 1, 0, 3);
-    cv::Sobel(patch, dy, CV_16S, 0, 1, 3);
+    p.to_image = cv::Matx23d(c * a, -s * b, 0, s * a, c * b, 0);
+    p.to_image(0, 2) = e.center.x - (p.to_image(0, 0) * half + p.to_image(0, 1) * half);
+    p.to_image(1, 2) = e.center.y - (p.to_image(1, 0) * half + p.to_image(1, 1) * half);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+void SegmentFinder::ring_thresholds(const cv::Mat& dx, const cv::Mat& dy, const cv::Mat& disc, double& low,
+                                    double& high) const {
+  low = params_.canny_low;
+  high = params_.canny_high;
+  if (low <= 0 || high <= 0) auto_canny(dx, dy, disc, low, high);
+}
+
+void SegmentFinder::make_patch(const cv::Mat& gray, RingPatch& p) const {
+  const int side = 2 * patch_half() + 1;
+  cv::warpAffine(gray, p.blurred, cv::Mat(p.to_image), {side, side}, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_REPLICATE);
+  // Upsampled small rings are soft; a light blur evens out the downsampled ones.
+  cv::GaussianBlur(p.blurred, p.blurred, {5, 5}, 0);
+  cv::Sobel(p.blurred, p.dx, CV_16S, 1, 0, 3);
+  cv::Sobel(p.blurred, p.dy, CV_16S, 0, 1, 3);
+  p.edges.release();
+  if (!params_.ring_hough) return;
+  double low, high;
+  ring_thresholds(p.dx, p.dy, p.disc, low, high);
+  canny_l1(p.dx, p.dy, low, high, p.edges);  // cv::Canny's edges, faster
+  p.edges &= p.disc;
+  // A digital edge wanders by a pixel around its line: thickened, the whole of
+  // it stays inside Hough's one-pixel corridor, so a side comes out in one piece.
+  if (params_.thicken_edges) cv::dilate(p.edges, p.edges, cv::Mat(), {-1, -1}, 1);
+}
+
+std::vector<Segment> SegmentFinder::segments_from_patches(const cv::Mat& gray, std::vector<RingPatch>& patches) const {
+  std::vector<Segment> segments;
+  const int rn = params_.normalized_radius;
+  std::vector<cv::Vec4i> lines;
+  for (RingPatch& p : patches) {
     lines.clear();
-    if (params_.ring_hough) {
-      double low = params_.canny_low, high = params_.canny_high;
-      if (low <= 0 || high <= 0) auto_canny(dx, dy, disc, low, high);
-      canny_l1(dx, dy, low, high, edges);  // cv::Canny's edges, faster
-      edges &= disc;
-      hough(edges, params_.hough_threshold, params_.hough_angle_step, params_.min_length * rn, params_.max_gap * rn,
-            params_.thicken_edges, lines);
-    }
-    if (params_.outline_segments) outline_edges(patch, disc, params_.min_length * rn, lines);
+    if (params_.ring_hough && !p.edges.empty())
+      hough(p.edges, params_.hough_threshold, params_.hough_angle_step, params_.min_length * rn, params_.max_gap * rn,
+            false, lines);  // thickened already (make_patch)
+    if (params_.outline_segments) outline_edges(p.blurred, p.disc, params_.min_length * rn, lines);
+    const cv::Matx23d& to_image = p.to_image;
     auto map = [&](float x, float y) {
       return cv::Point2f(float(to_image(0, 0) * x + to_image(0, 1) * y + to_image(0, 2)),
                          float(to_image(1, 0) * x + to_image(1, 1) * y + to_image(1, 2)));
@@ -225,12 +253,22 @@ std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray,
     const cv::Rect2f inside(-0.5f, -0.5f, float(gray.cols), float(gray.rows));
     for (cv::Vec4i& raw : lines) {
       cv::Vec4f l;
-      if (!refine(dx, dy, raw, l)) continue;
-      const Segment s{map(l[0], l[1]), map(l[2], l[3]), int(i)};
+      if (!refine(p.dx, p.dy, raw, l)) continue;
+      const Segment s{map(l[0], l[1]), map(l[2], l[3]), p.ellipse};
       if (inside.contains(0.5f * (s.a + s.b))) segments.push_back(s);
     }
   }
   return segments;
+}
+
+std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray, const std::vector<Ellipse>& ellipses,
+                                                const PatchFunc& patches_elsewhere) const {
+  std::vector<RingPatch> patches = ring_patches(gray, ellipses);
+  if (patches_elsewhere)
+    patches_elsewhere(patches);
+  else
+    for (RingPatch& p : patches) make_patch(gray, p);
+  return segments_from_patches(gray, patches);
 }
 
 int ink_extent(const cv::Mat& mask, int enough) {

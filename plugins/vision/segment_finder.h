@@ -5,6 +5,7 @@
 
 #include "types.h"
 
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -71,8 +72,34 @@ class SegmentFinder {
   // Only edges inside the region are searched in the frame, and only rings
   // whose centre lies inside it.
   const RegionPolygon& region() const { return region_; }
+  // The rings' search, in three steps so another device can do the
+  // per-pixel one: ring_patches says which rings are searched and how (the
+  // affine map from a patch of patch_side() px, a circle of
+  // normalized_radius, to the ring; the disc searched); make_patch resamples
+  // the ring into its patch, blurs it, makes its Sobel gradients and its
+  // Canny edges inside the disc (thickened when thicken_edges; none without
+  // ring_hough); segments_from_patches finds each patch's segments (Hough,
+  // the ink outlines, each refined on the gradients) in the frame's pixels.
+  struct RingPatch {
+    int ellipse = 0;          // the ring's index
+    cv::Matx23d to_image;     // patch -> frame
+    cv::Mat disc;             // CV_8U, 255 where the patch is searched
+    cv::Mat blurred, dx, dy;  // the resampled patch, blurred (CV_8U); its gradients (CV_16S)
+    cv::Mat edges;            // CV_8U, 255 = edge (empty without ring_hough)
+  };
+  int patch_half() const;
+  int patch_side() const { return 2 * patch_half() + 1; }
+  std::vector<RingPatch> ring_patches(const cv::Mat& gray, const std::vector<Ellipse>& ellipses) const;
+  // Canny's thresholds for a patch (canny-low and canny-high, or from the
+  // gradients inside the disc).
+  void ring_thresholds(const cv::Mat& dx, const cv::Mat& dy, const cv::Mat& disc, double& low, double& high) const;
+  void make_patch(const cv::Mat& gray, RingPatch& patch) const;
+  std::vector<Segment> segments_from_patches(const cv::Mat& gray, std::vector<RingPatch>& patches) const;
+  // Stands in for make_patch on every patch (another device's).
+  using PatchFunc = std::function<void(std::vector<RingPatch>& patches)>;
   // Segments inside each ellipse, tagged with the ellipse's index.
-  std::vector<Segment> in_ellipses(const cv::Mat& gray, const std::vector<Ellipse>& ellipses) const;
+  std::vector<Segment> in_ellipses(const cv::Mat& gray, const std::vector<Ellipse>& ellipses,
+                                   const PatchFunc& patches_elsewhere = {}) const;
   // Segments over the whole frame, tagged kFrameRegion: frame_edges, then
   // segments_from_edges.
   std::vector<Segment> in_frame(const cv::Mat& gray) const;

@@ -1,0 +1,40 @@
+// The segment finder's ring patches on the device (kernels/patch_ops.h,
+// cuda_patches.h): the plans from vision's RingPatch, and the device's
+// flat buffers back into its Mats. Header only: for code that sees both, the
+// element, the tests.
+#pragma once
+
+#include <cstring>
+#include <vector>
+
+#include "kernels/patch_ops.h"
+#include "vision/segment_finder.h"
+
+namespace vg::cuda {
+
+inline cuda_ops::PatchPlan patch_plan(const SegmentFinder::RingPatch& p) {
+  cuda_ops::PatchPlan out{};
+  for (int k = 0; k < 6; ++k) out.m[k] = p.to_image(k / 3, k % 3);
+  out.disc_pixels = cv::countNonZero(p.disc);
+  return out;
+}
+
+// Patch k's images from the flat buffers (patch k at k * side * side).
+inline void fill_patch(SegmentFinder::RingPatch& p, int k, int side, const uint8_t* blurred, const int16_t* dx,
+                       const int16_t* dy, const uint8_t* edges) {
+  const size_t n = static_cast<size_t>(side) * static_cast<size_t>(side), at = n * static_cast<size_t>(k);
+  p.blurred.create(side, side, CV_8U);
+  p.dx.create(side, side, CV_16S);
+  p.dy.create(side, side, CV_16S);
+  std::memcpy(p.blurred.data, blurred + at, n);
+  std::memcpy(p.dx.data, dx + at, n * sizeof(int16_t));
+  std::memcpy(p.dy.data, dy + at, n * sizeof(int16_t));
+  if (edges) {
+    p.edges.create(side, side, CV_8U);
+    std::memcpy(p.edges.data, edges + at, n);
+  } else {
+    p.edges.release();
+  }
+}
+
+}  // namespace vg::cuda
