@@ -27,6 +27,8 @@ if add_languages('cuda', required : cuda_opt, native : false)
       'cuda_figures.cu',
       'cuda_join.cu',
       'cuda_match.cu',
+      'cuda_patches.cu',
+      'kernels/patch_kernels.cu',
       'kernels/match_kernels.cu',
       'kernels/line_kernels.cu',
       'kernels/figure_kernels.cu',

@@ -10,8 +10,11 @@
 // frame gate (frame-min-extent: the largest ink region of the mask) runs on
 // the GPU too, on the mask where it lies (cuda/cuda_extent.h: nothing copied
 // down when vgcudabinarize left it on the device), and only when the rings
-// matched nothing. The rings' own search (small resampled regions) stays on
-// the CPU.
+// matched nothing. The rings' own search makes its patches on the GPU too
+// (cuda/cuda_patches.h: every ring resampled as cv::warpAffine does it,
+// blurred, its gradients and Canny edges inside its disc, one launch a step
+// for all rings, one wait), and Hough, the ink outlines and the refinement
+// on them run on the CPU (tests/cuda/test_patch_grid.cpp).
 //
 // Registered whenever the plugin was built with CUDA. Without a driver or a
 // device, starting it fails with a message that says so and points to
@@ -23,9 +26,12 @@
 
 #include "cuda_edges.h"
 #include "cuda_extent.h"
+#include "cuda_patches.h"
+#include "patch_plan.h"
 
 #include <gst/cuda/gstcudautils.h>
 
+#include <cstring>
 #include <vector>
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_cuda_segment_finder_debug);
@@ -41,6 +47,10 @@ enum {
 };
 
 struct CudaSegmentState {
+  vg::cuda::CudaRingPatches patches;
+  std::vector<vg::cuda_ops::PatchPlan> plans;  /* kept: reused frame to frame */
+  std::vector<uint8_t> discs, blurred, edge_bits;
+  std::vector<int16_t> dx, dy;
   vg::cuda::CudaFrameEdges edges;
   vg::cuda::CudaInkExtent extent;
   cv::Mat region;  /* the region of interest uploaded, to tell when it changes */
@@ -133,6 +143,45 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
   return ok;
 }
 
+/* vgsegmentfinder's hook: every ring's patch made on the GPU. */
+static gboolean
+cuda_ring_patches (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & finder, const cv::Mat & gray,
+    std::vector<vg::SegmentFinder::RingPatch> & patches, std::string & error)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  CudaSegmentState & cuda = *self->cuda;
+  if (patches.empty ())
+    return TRUE;
+  const int side = finder.patch_side ();
+  const size_t n = size_t (side) * size_t (side);
+  cuda.plans.clear ();
+  cuda.discs.resize (patches.size () * n);
+  for (size_t k = 0; k < patches.size (); ++k) {
+    cuda.plans.push_back (vg::cuda::patch_plan (patches[k]));
+    std::memcpy (cuda.discs.data () + k * n, patches[k].disc.data, n);
+  }
+  const vg::SegmentParams & p = finder.params ();
+  vg::cuda::RingPatchParams params;
+  params.canny_low = p.canny_low;
+  params.canny_high = p.canny_high;
+  params.hough = p.ring_hough;
+  params.thicken = p.thicken_edges;
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  const bool ok = cuda.patches.run (gray.data, int (gray.step), gray.cols, gray.rows,
+      vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), cuda.plans, cuda.discs, side, params,
+      cuda.blurred, cuda.dx, cuda.dy, cuda.edge_bits, error);
+  gst_cuda_context_pop (nullptr);
+  if (!ok)
+    return FALSE;
+  for (size_t k = 0; k < patches.size (); ++k)
+    vg::cuda::fill_patch (patches[k], int (k), side, cuda.blurred.data (), cuda.dx.data (), cuda.dy.data (),
+        params.hough ? cuda.edge_bits.data () : nullptr);
+  return TRUE;
+}
+
 static void
 gst_vg_cuda_segment_finder_class_init (GstVgCudaSegmentFinderClass * klass)
 {
@@ -142,9 +191,10 @@ gst_vg_cuda_segment_finder_class_init (GstVgCudaSegmentFinderClass * klass)
   gst_vg_cuda_segment_finder_install_plumbing (gobject_class);
   gst_element_class_set_static_metadata (element_class, "vguide segment finder (CUDA)",
       "Filter/Analyzer/Video",
-      "vgsegmentfinder with the frame search's downscale, blur, gradients, Canny and region of "
-      "interest, and its gate (the mask's largest ink region), on the GPU: the same properties, the "
-      "same segments on the analysis meta", "vguide");
+      "vgsegmentfinder with the rings' patches (resampling, blur, gradients, Canny inside each "
+      "disc), the frame search's downscale, blur, gradients, Canny and region of interest, and its "
+      "gate (the mask's largest ink region) on the GPU: the same properties, the same segments on "
+      "the analysis meta", "vguide");
 }
 
 static void
@@ -155,4 +205,5 @@ gst_vg_cuda_segment_finder_init (GstVgCudaSegmentFinder * self)
   self->cuda = nullptr;
   gst_vg_segment_finder_set_frame_edges_func (GST_VG_SEGMENT_FINDER (self), cuda_frame_edges);
   gst_vg_segment_finder_set_ink_extent_func (GST_VG_SEGMENT_FINDER (self), cuda_ink_extent);
+  gst_vg_segment_finder_set_ring_patches_func (GST_VG_SEGMENT_FINDER (self), cuda_ring_patches);
 }

@@ -64,6 +64,12 @@ gst_vg_segment_finder_set_ink_extent_func (GstVgSegmentFinder * self, GstVgInkEx
   self->ink_extent_func = func;
 }
 
+void
+gst_vg_segment_finder_set_ring_patches_func (GstVgSegmentFinder * self, GstVgRingPatchesFunc func)
+{
+  self->ring_patches_func = func;
+}
+
 G_DEFINE_TYPE_WITH_CODE (GstVgSegmentFinder, gst_vg_segment_finder, GST_TYPE_VG_ANALYZER,
     GST_DEBUG_CATEGORY_INIT (gst_vg_segment_finder_debug, "vgsegmentfinder", 0,
         "vguide segment stage"));
@@ -295,12 +301,21 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         return std::vector < vg::Segment > ();
       return finder.segments_from_edges (edges);
     };
+  /* The rings' patches on another device, when there is a hook. */
+  auto patches_for = [&] (const vg::SegmentFinder & f) -> vg::SegmentFinder::PatchFunc {
+    if (!self->ring_patches_func)
+      return {};
+    return [&, fp = &f] (std::vector<vg::SegmentFinder::RingPatch> & patches) {
+      if (!frame_error.empty () || !self->ring_patches_func (self, *fp, gray, patches, frame_error))
+        patches.clear ();  /* the frame fails with frame_error */
+    };
+  };
   switch (scope) {
     case vg::SegmentScope::Frame:
       segments = frame_search ? frame_search (gray) : finder.in_frame (gray);
       break;
     case vg::SegmentScope::Ellipses:
-      segments = finder.in_ellipses (gray, upstream.ellipses);
+      segments = finder.in_ellipses (gray, upstream.ellipses, patches_for (finder));
       break;
     case vg::SegmentScope::EllipsesThenFrame: {
       /* Whether the rings' segments match a pattern is the downstream
@@ -312,7 +327,8 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       if (vg_analysis_meta_get_predicted_ring (meta, nullptr) && !upstream.ellipses.empty ()) {
         vg::SegmentParams outline = params;
         outline.ring_hough = false;
-        segments = vg::SegmentFinder (outline, region).in_ellipses (gray, upstream.ellipses);
+        const vg::SegmentFinder outline_finder (outline, region);
+        segments = outline_finder.in_ellipses (gray, upstream.ellipses, patches_for (outline_finder));
         const vg::JoinResult joined = joiner.run (segments, upstream.ellipses, gray);
         if (!matcher.run (joined.lines, joined.intersections, upstream.ellipses, gray).empty ())
           break;
@@ -335,7 +351,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         return !mask.load (meta, size) || finder.frame_search_wanted (mask.mat ());
       };
       segments = vg::find_segments (finder, joiner, matcher, gray, cv::Mat (), upstream.ellipses, frame_search,
-          frame_gate);
+          frame_gate, patches_for (finder));
       break;
     }
   }
@@ -479,6 +495,7 @@ gst_vg_segment_finder_init (GstVgSegmentFinder * self)
   self->region = new RegionSettings ();
   self->frame_edges_func = nullptr;
   self->ink_extent_func = nullptr;
+  self->ring_patches_func = nullptr;
 }
 
 static void

@@ -27,6 +27,12 @@ typedef gboolean (*GstVgFrameEdgesFunc) (GstVgSegmentFinder * self, const vg::Se
 typedef gboolean (*GstVgInkExtentFunc) (GstVgSegmentFinder * self, VgAnalysisMeta * meta, cv::Size frame,
     int & extent, std::string & error);
 
+/* Makes finder.make_patch (gray, p) elsewhere for every patch of
+ * `patches` (the rings' search's per-pixel work). False with `error` set:
+ * the frame fails with it. */
+typedef gboolean (*GstVgRingPatchesFunc) (GstVgSegmentFinder * self, const vg::SegmentFinder & finder,
+    const cv::Mat & gray, std::vector<vg::SegmentFinder::RingPatch> & patches, std::string & error);
+
 /* The region of interest: a polygon (roi), else a trapezoid towards a
  * vanishing point when vanishing-point-x is set, else the whole frame. */
 struct RegionSettings {
@@ -48,10 +54,12 @@ struct _GstVgSegmentFinder {
   RegionSettings *region;      /* under the object lock; C++ state, so on the heap */
   GstVgFrameEdgesFunc frame_edges_func;  /* NULL: the CPU */
   GstVgInkExtentFunc ink_extent_func;    /* NULL: the CPU */
+  GstVgRingPatchesFunc ring_patches_func;  /* NULL: the CPU */
 };
 
 /* Set by a subclass's instance init; NULL: the CPU (SegmentFinder::in_frame). */
 void gst_vg_segment_finder_set_frame_edges_func (GstVgSegmentFinder * self, GstVgFrameEdgesFunc func);
 void gst_vg_segment_finder_set_ink_extent_func (GstVgSegmentFinder * self, GstVgInkExtentFunc func);
+void gst_vg_segment_finder_set_ring_patches_func (GstVgSegmentFinder * self, GstVgRingPatchesFunc func);
 
 G_END_DECLS

@@ -5,11 +5,11 @@ namespace vg {
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
                                    const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
                                    const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search,
-                                   const FrameGate& frame_gate) {
+                                   const FrameGate& frame_gate, const SegmentFinder::PatchFunc& patches) {
   const SegmentScope scope = finder.params().scope;
   auto in_frame = [&] { return frame_search ? frame_search(gray) : finder.in_frame(gray); };
   if (scope == SegmentScope::Frame) return in_frame();
-  std::vector<Segment> segments = finder.in_ellipses(gray, ellipses);
+  std::vector<Segment> segments = finder.in_ellipses(gray, ellipses, patches);
   if (scope == SegmentScope::Ellipses) return segments;
   if (!ellipses.empty()) {
     const JoinResult joined = joiner.run(segments, ellipses, gray);

@@ -18,6 +18,7 @@ namespace vg {
 // the binary mask holds an ink region as large as a close-range figure's
 // (SegmentFinder::frame_search_wanted; an empty mask: always).
 // `frame_search`, when given, stands in for finder.in_frame (another device's edges);
+// `patches`, for the rings' search's per-pixel work (SegmentFinder::PatchFunc);
 // `frame_gate`, when given, for finder.frame_search_wanted(mask) (asked only
 // when the rings matched nothing: another device's ink extent, or a mask
 // read only then).
@@ -26,7 +27,7 @@ using FrameGate = std::function<bool()>;
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
                                    const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
                                    const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search = {},
-                                   const FrameGate& frame_gate = {});
+                                   const FrameGate& frame_gate = {}, const SegmentFinder::PatchFunc& patches = {});
 
 struct LandingParams {
   BinarizeParams binarize;

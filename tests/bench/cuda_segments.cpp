@@ -5,13 +5,18 @@
 // frame search (in_frame against the GPU edges + segments_from_edges), and
 // whether both give the same segments; then the frame gate (vg::ink_extent
 // of binarize's mask against CudaInkExtent, the mask's upload counted) and
-// whether both give the same extent.
+// whether both give the same extent; then the rings' search (in_ellipses on
+// one thread against the same with the patches made by CudaRingPatches, the
+// frame's upload and the patches' download counted) on 1, 4 and 12 rings,
+// and whether both give the same segments.
 //
 //   ninja -C build tests/bench/bench-cuda-segments && build/tests/bench/bench-cuda-segments [--reps 50]
 //
 // Without a CUDA device it says so and exits 0 (there is nothing to measure).
 #include "cuda_edges.h"
 #include "cuda_extent.h"
+#include "cuda_patches.h"
+#include "patch_plan.h"
 #include "vision/binarize.h"
 #include "cuda_timing.h"
 #include "kernels/edge_kernels.cuh"
@@ -154,6 +159,62 @@ int main(int argc, char** argv) {
     }
     std::printf("  %4dx%-5d %15.0f %25.0f %7.1fx   %s\n", size.width, size.height, cpu_us, gpu_us, cpu_us / gpu_us,
                 extent == vg::ink_extent(b.mask) ? "yes" : "NO");
+  }
+
+  std::printf("\nrings' search (the patches on the GPU, Hough and the rest on the CPU), microseconds per frame\n");
+  std::printf("  size        rings   in_ellipses CPU   with CudaRingPatches   ratio   same\n");
+  vg::cuda::CudaRingPatches patches_gpu;
+  std::string error;
+  bool ok = true;
+  for (cv::Size size : {cv::Size(640, 480), cv::Size(1920, 1080)}) {
+    vg::media::SceneParams p;
+    p.frame = size;
+    p.pattern = vg::Pattern::Triangles;
+    p.diameter_px = 0.3f * float(size.height);
+    p.center = {0.5f * size.width, 0.5f * size.height};
+    p.noise_sigma = 3.f;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    const vg::SegmentFinder finder;
+    vg::Ellipse ring;
+    ring.center = p.center;
+    ring.axes = {p.diameter_px, p.diameter_px};
+    for (int count : {1, 4, 12}) {
+      // The pad's ring, and copies of it over the frame (most on the ground).
+      std::vector<vg::Ellipse> rings;
+      for (int i = 0; i < count; ++i) {
+        vg::Ellipse e = ring;
+        e.center += cv::Point2f(float(97 * i % (size.width / 2)) - 0.25f * size.width, float(61 * i % (size.height / 2)) - 0.25f * size.height);
+        rings.push_back(e);
+      }
+      const vg::SegmentFinder::PatchFunc on_gpu = [&](std::vector<vg::SegmentFinder::RingPatch>& patches) {
+        const int side = finder.patch_side();
+        const size_t n = size_t(side) * size_t(side);
+        std::vector<vg::cuda_ops::PatchPlan> plans;
+        std::vector<uint8_t> discs(patches.size() * n), blurred, edges;
+        std::vector<int16_t> dx, dy;
+        for (size_t k = 0; k < patches.size(); ++k) {
+          plans.push_back(vg::cuda::patch_plan(patches[k]));
+          std::memcpy(discs.data() + k * n, patches[k].disc.data, n);
+        }
+        ok = patches_gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, nullptr, plans, discs, side, {}, blurred,
+                             dx, dy, edges, error) && ok;
+        for (size_t k = 0; ok && k < patches.size(); ++k)
+          vg::cuda::fill_patch(patches[k], int(k), side, blurred.data(), dx.data(), dy.data(), edges.data());
+      };
+      (void)finder.in_ellipses(gray, rings, on_gpu);  // warm-up: the device buffers
+      const double cpu_us = median_us(reps, [&] { (void)finder.in_ellipses(gray, rings); });
+      const double gpu_us = median_us(reps, [&] { (void)finder.in_ellipses(gray, rings, on_gpu); });
+      const auto a = finder.in_ellipses(gray, rings), c = finder.in_ellipses(gray, rings, on_gpu);
+      if (!ok) {
+        std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
+        return 1;
+      }
+      bool same = a.size() == c.size();
+      for (size_t k = 0; same && k < a.size(); ++k) same = a[k].a == c[k].a && a[k].b == c[k].b;
+      std::printf("  %4dx%-5d %6d %17.0f %22.0f %7.1fx   %s\n", size.width, size.height, count, cpu_us, gpu_us,
+                  cpu_us / gpu_us, same ? "yes" : "NO");
+    }
   }
   return 0;
 }

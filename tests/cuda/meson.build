@@ -70,6 +70,9 @@ if have_vgcuda
   test('cuda-match-device', executable('test_cuda_match_device', 'test_match_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : 'cuda', env : test_env, timeout : 120)
+  test('cuda-patch-device', executable('test_cuda_patch_device', 'test_patch_device.cpp',
+      dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+    suite : 'cuda', env : test_env, timeout : 120)
   test('cuda-join-device', executable('test_cuda_join_device', 'test_join_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : 'cuda', env : test_env, timeout : 120)

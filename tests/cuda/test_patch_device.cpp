@@ -1,0 +1,82 @@
+// The segment finder's ring patches on a GPU (cuda/cuda_patches.h) against
+// vg::SegmentFinder::make_patch: the blurred patches, gradients and edges to
+// the bit (the kernels are fixed-point and double arithmetic without fused
+// multiply-adds), and the same segments, at 640x480 and 1920x1080, with and
+// without thickened edges. Skips, saying so, without a device.
+#include "cuda_patches.h"
+#include "patch_plan.h"
+#include "scene/scene.h"
+#include "vision/landing_detector.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <cstring>
+
+TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  const vg::LandingParams params;
+  const vg::LandingDetector detector(params);
+  vg::cuda::CudaRingPatches gpu;
+  int patches_seen = 0;
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    vg::media::SceneParams p;
+    p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
+    p.pattern = seed % 3 ? vg::Pattern::Triangles : vg::Pattern::Cross;
+    p.diameter_px = 0.15f * float(p.frame.height) * float(1 + seed % 4);
+    p.center = {0.45f * p.frame.width, 0.55f * p.frame.height};
+    p.rotation_deg = 29.f * float(seed);
+    p.tilt_deg = 7.f * float(seed % 6);
+    p.noise_sigma = 3.f;
+    p.distractors = 4;
+    p.seed = seed;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    vg::LandingResult r;
+    detector.run(gray, r);
+    vg::SegmentParams sp = params.segments;
+    sp.thicken_edges = seed % 2 == 1;
+    const vg::SegmentFinder finder(sp);
+    std::vector<vg::SegmentFinder::RingPatch> cpu = finder.ring_patches(gray, r.ellipses), dev = cpu;
+    for (auto& patch : cpu) finder.make_patch(gray, patch);
+    const int side = finder.patch_side();
+    const size_t n = size_t(side) * size_t(side);
+    std::vector<vg::cuda_ops::PatchPlan> plans;
+    std::vector<uint8_t> discs(dev.size() * n), blurred, edges;
+    std::vector<int16_t> dx, dy;
+    for (size_t k = 0; k < dev.size(); ++k) {
+      plans.push_back(vg::cuda::patch_plan(dev[k]));
+      std::memcpy(discs.data() + k * n, dev[k].disc.data, n);
+    }
+    vg::cuda::RingPatchParams rp;
+    rp.thicken = sp.thicken_edges;
+    std::string error;
+    ASSERT_TRUE(gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, nullptr, plans, discs, side, rp, blurred, dx,
+                        dy, edges, error))
+        << error;
+    for (size_t k = 0; k < dev.size(); ++k) {
+      vg::cuda::fill_patch(dev[k], int(k), side, blurred.data(), dx.data(), dy.data(), edges.data());
+      EXPECT_EQ(cv::countNonZero(cpu[k].blurred != dev[k].blurred), 0) << "seed " << seed;
+      EXPECT_EQ(cv::countNonZero(cpu[k].dx != dev[k].dx), 0) << "seed " << seed;
+      EXPECT_EQ(cv::countNonZero(cpu[k].dy != dev[k].dy), 0) << "seed " << seed;
+      EXPECT_EQ(cv::countNonZero(cpu[k].edges != dev[k].edges), 0) << "seed " << seed;
+    }
+    const auto a = finder.segments_from_patches(gray, cpu), b = finder.segments_from_patches(gray, dev);
+    ASSERT_EQ(a.size(), b.size()) << "seed " << seed;
+    patches_seen += int(cpu.size());
+  }
+  EXPECT_GE(patches_seen, 8);
+}
+
+TEST(CudaRingPatches, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
+  if (vg::cuda::device_missing().empty()) GTEST_SKIP() << "a CUDA device answers: the no-device message is not reachable";
+  vg::cuda::CudaRingPatches gpu;
+  const cv::Mat gray(48, 64, CV_8U, cv::Scalar(100));
+  std::vector<uint8_t> blurred, edges;
+  std::vector<int16_t> dx, dy;
+  std::string error;
+  EXPECT_FALSE(gpu.run(gray.data, 64, 64, 48, nullptr, {}, {}, 5, {}, blurred, dx, dy, edges, error));
+  EXPECT_NE(error.find("no CUDA device"), std::string::npos) << error;
+  EXPECT_NE(error.find("vgsegmentfinder"), std::string::npos) << error;
+}
