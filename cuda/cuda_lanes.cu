@@ -113,6 +113,10 @@ bool CudaLaneMasks::set_plan(const LanePlan& plan, std::string& error) {
   if (err == cudaSuccess) err = cudaMemcpy(s.table.ptr, table.data(), table_bytes, cudaMemcpyHostToDevice);
   if (err == cudaSuccess && near_pixels && plan.near_region)
     err = cudaMemcpy(s.region.ptr, plan.near_region, near_pixels, cudaMemcpyHostToDevice);
+  // A copy from pageable memory may return before its DMA lands, and the
+  // kernels run on a non-blocking stream that does not wait for the legacy
+  // one: wait for the copies here.
+  if (err == cudaSuccess) err = cudaStreamSynchronize(nullptr);
   if (err != cudaSuccess) {
     error = cuda_error("cudaMemcpy", err);
     return false;

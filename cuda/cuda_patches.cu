@@ -57,11 +57,14 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     error = cuda_error("cudaMallocHost", err);
     return false;
   }
-  if (!s.table_up) {  // once: the bilinear table, through the staging block
+  if (!s.table_up) {  // once: the bilinear table
     std::vector<int32_t> table(ops::kRemapTableEntries);
     ops::make_bilinear_table(table.data());
-    if (cudaError_t err = cudaMemcpy(s.table.ptr, table.data(), table.size() * sizeof(int32_t), cudaMemcpyHostToDevice);
-        err != cudaSuccess) {
+    cudaError_t err = cudaMemcpy(s.table.ptr, table.data(), table.size() * sizeof(int32_t), cudaMemcpyHostToDevice);
+    // A copy from pageable memory may return before its DMA lands, and the
+    // kernels' non-blocking stream does not wait for the legacy one.
+    if (err == cudaSuccess) err = cudaStreamSynchronize(nullptr);
+    if (err != cudaSuccess) {
       error = cuda_error("cudaMemcpy", err);
       return false;
     }

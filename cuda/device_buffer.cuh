@@ -99,6 +99,7 @@ class Downloads {
     for (int i = 0; i < count; ++i) total += (items_[i].bytes + 15) / 16 * 16;
     if (cudaError_t err = staging_.reserve(total); err != cudaSuccess) {
       error = cuda_error("cudaMallocHost", err);
+      cudaStreamSynchronize(stream);  // nothing left running on buffers the caller reuses
       return false;
     }
     size_t offset = 0;

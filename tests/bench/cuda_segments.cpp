@@ -199,7 +199,8 @@ int main(int argc, char** argv) {
         }
         ok = patches_gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, nullptr, plans, discs, side, {}, blurred,
                              dx, dy, edges, error) && ok;
-        for (size_t k = 0; ok && k < patches.size(); ++k)
+        if (!ok) patches.clear();  // as the element: no patch, no segment
+        for (size_t k = 0; k < patches.size(); ++k)
           vg::cuda::fill_patch(patches[k], int(k), side, blurred.data(), dx.data(), dy.data(), edges.data());
       };
       (void)finder.in_ellipses(gray, rings, on_gpu);  // warm-up: the device buffers

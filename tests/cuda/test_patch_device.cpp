@@ -37,6 +37,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
     detector.run(gray, r);
     vg::SegmentParams sp = params.segments;
     sp.thicken_edges = seed % 2 == 1;
+    sp.ring_hough = seed % 4 != 0;  // without Hough: the ink outlines alone (a tracked frame's search)
     const vg::SegmentFinder finder(sp);
     std::vector<vg::SegmentFinder::RingPatch> cpu = finder.ring_patches(gray, r.ellipses), dev = cpu;
     for (auto& patch : cpu) finder.make_patch(gray, patch);
@@ -51,19 +52,26 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
     }
     vg::cuda::RingPatchParams rp;
     rp.thicken = sp.thicken_edges;
+    rp.hough = sp.ring_hough;
     std::string error;
     ASSERT_TRUE(gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, nullptr, plans, discs, side, rp, blurred, dx,
                         dy, edges, error))
         << error;
     for (size_t k = 0; k < dev.size(); ++k) {
-      vg::cuda::fill_patch(dev[k], int(k), side, blurred.data(), dx.data(), dy.data(), edges.data());
+      vg::cuda::fill_patch(dev[k], int(k), side, blurred.data(), dx.data(), dy.data(),
+                           rp.hough ? edges.data() : nullptr);
       EXPECT_EQ(cv::countNonZero(cpu[k].blurred != dev[k].blurred), 0) << "seed " << seed;
       EXPECT_EQ(cv::countNonZero(cpu[k].dx != dev[k].dx), 0) << "seed " << seed;
       EXPECT_EQ(cv::countNonZero(cpu[k].dy != dev[k].dy), 0) << "seed " << seed;
-      EXPECT_EQ(cv::countNonZero(cpu[k].edges != dev[k].edges), 0) << "seed " << seed;
+      ASSERT_EQ(cpu[k].edges.empty(), dev[k].edges.empty()) << "seed " << seed;
+      if (!cpu[k].edges.empty()) EXPECT_EQ(cv::countNonZero(cpu[k].edges != dev[k].edges), 0) << "seed " << seed;
     }
     const auto a = finder.segments_from_patches(gray, cpu), b = finder.segments_from_patches(gray, dev);
     ASSERT_EQ(a.size(), b.size()) << "seed " << seed;
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].a, b[k].a) << "seed " << seed;
+      EXPECT_EQ(a[k].b, b[k].b) << "seed " << seed;
+    }
     patches_seen += int(cpu.size());
   }
   EXPECT_GE(patches_seen, 8);
