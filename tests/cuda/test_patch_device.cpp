@@ -64,7 +64,9 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
       EXPECT_EQ(cv::countNonZero(cpu[k].dx != dev[k].dx), 0) << "seed " << seed;
       EXPECT_EQ(cv::countNonZero(cpu[k].dy != dev[k].dy), 0) << "seed " << seed;
       ASSERT_EQ(cpu[k].edges.empty(), dev[k].edges.empty()) << "seed " << seed;
-      if (!cpu[k].edges.empty()) EXPECT_EQ(cv::countNonZero(cpu[k].edges != dev[k].edges), 0) << "seed " << seed;
+      if (!cpu[k].edges.empty()) {
+        EXPECT_EQ(cv::countNonZero(cpu[k].edges != dev[k].edges), 0) << "seed " << seed;
+      }
     }
     const auto a = finder.segments_from_patches(gray, cpu), b = finder.segments_from_patches(gray, dev);
     ASSERT_EQ(a.size(), b.size()) << "seed " << seed;
