@@ -171,6 +171,74 @@ std::optional<RegionPolygon> parse_region(const std::string& text, std::string& 
   return out;
 }
 
+std::vector<cv::Vec4i> hough_peak_segments(const cv::Mat& edges, int threshold, double min_length, double max_gap) {
+  CV_Assert(edges.type() == CV_8UC1);
+  constexpr int kAngles = 180;
+  const int w = edges.cols, h = edges.rows;
+  const int numrho = int(std::lrint((w + h) * 2 + 1));
+  const int min_len = int(std::lrint(min_length)), gap_max = int(std::lrint(max_gap));
+  float table[2 * kAngles];
+  for (int n = 0; n < kAngles; ++n) {
+    table[2 * n] = float(std::cos(double(n) * (CV_PI / 180.0)));
+    table[2 * n + 1] = float(std::sin(double(n) * (CV_PI / 180.0)));
+  }
+  std::vector<int> acc(size_t(kAngles) * size_t(numrho), 0);
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* row = edges.ptr<uint8_t>(y);
+    for (int x = 0; x < w; ++x)
+      if (row[x])
+        for (int n = 0; n < kAngles; ++n)
+          ++acc[size_t(n) * size_t(numrho) + size_t(std::lrint(double(float(x) * table[2 * n] + float(y) * table[2 * n + 1])) + (numrho - 1) / 2)];
+  }
+  std::vector<cv::Vec4i> out;
+  for (int n = 0; n < kAngles; ++n)
+    for (int r = 0; r < numrho; ++r) {
+      const int v = acc[size_t(n) * size_t(numrho) + size_t(r)];
+      if (v < threshold) continue;
+      bool peak = true;
+      for (int dn = -kHoughPeakReach; dn <= kHoughPeakReach && peak; ++dn)
+        for (int dr = -kHoughPeakReach; dr <= kHoughPeakReach && peak; ++dr) {
+          if (!dn && !dr) continue;
+          const int nn = (n + dn + kAngles) % kAngles, rr = r + dr;
+          if (rr < 0 || rr >= numrho) continue;
+          const int o = acc[size_t(nn) * size_t(numrho) + size_t(rr)];
+          peak = !(o > v || (o == v && nn * numrho + rr < n * numrho + r));
+        }
+      if (!peak) continue;
+      // Walk the line x cos + y sin = rho along (-sin, cos).
+      const float c = table[2 * n], s = table[2 * n + 1];
+      const float rho = float(r - (numrho - 1) / 2);
+      const float px = rho * c, py = rho * s, dx = -s, dy = c;
+      const int ax = std::abs(c) > 0.3827f ? (c > 0.f ? 1 : -1) : 0, ay = std::abs(s) > 0.3827f ? (s > 0.f ? 1 : -1) : 0;
+      int sx = 0, sy = 0, lx = 0, ly = 0, gap = 0;
+      bool in_run = false;
+      auto close_run = [&] {
+        if (!in_run) return;
+        in_run = false;
+        const int ex = lx - sx, ey = ly - sy;
+        if (ex * ex + ey * ey >= min_len * min_len) out.push_back({sx, sy, lx, ly});
+      };
+      for (int t = -(w + h); t <= w + h; ++t) {
+        const int x = int(std::lrint(double(px + float(t) * dx))), y = int(std::lrint(double(py + float(t) * dy)));
+        bool hit = false;
+        if (x >= 0 && y >= 0 && x < w && y < h)
+          for (int k = -1; k <= 1 && !hit; ++k) {
+            const int xx = x + k * ax, yy = y + k * ay;
+            hit = xx >= 0 && yy >= 0 && xx < w && yy < h && edges.at<uint8_t>(yy, xx);
+          }
+        if (hit) {
+          if (!in_run) in_run = true, sx = x, sy = y;
+          lx = x, ly = y;
+          gap = 0;
+        } else if (in_run && ++gap > gap_max) {
+          close_run();
+        }
+      }
+      close_run();
+    }
+  return out;
+}
+
 int SegmentFinder::patch_half() const {
   return int(std::ceil(params_.normalized_radius * params_.region_radius)) + 2;
 }
@@ -430,7 +498,10 @@ std::vector<Segment> SegmentFinder::segments_from_edges(FrameEdges& frame) const
   const double unit = 0.5 * std::min(small.width, small.height);
   std::vector<cv::Vec4i> lines;
   // One degree here: a close-range figure's few long sides must each come out.
-  hough(edges, params_.hough_threshold * 3, 1.0, params_.min_length * unit, params_.max_gap * unit, false, lines);
+  if (params_.frame_hough == FrameHough::Peaks)
+    lines = hough_peak_segments(edges, params_.hough_threshold * 3, params_.min_length * unit, params_.max_gap * unit);
+  else
+    hough(edges, params_.hough_threshold * 3, 1.0, params_.min_length * unit, params_.max_gap * unit, false, lines);
   std::vector<Segment> segments;
   segments.reserve(lines.size());
   const float inv = float(1.0 / scale);

@@ -13,6 +13,10 @@
 namespace vg {
 
 enum class SegmentScope { Ellipses, Frame, EllipsesThenFrame };
+// The whole-frame search's Hough: OpenCV's probabilistic transform
+// (cv::HoughLinesP), or the deterministic transform of peaks
+// (hough_peak_segments), which a GPU can run too.
+enum class FrameHough { Probabilistic, Peaks };
 
 struct SegmentParams {
   SegmentScope scope = SegmentScope::EllipsesThenFrame;
@@ -34,6 +38,7 @@ struct SegmentParams {
   int normalized_radius = 48;    // px, the radius an ellipse is resampled to
   int frame_min_edge = 150;      // frame fallback: Canny's high threshold at least this (ink-on-paper edges)
   int frame_max_segments = 48;   // the frame fallback keeps its longest segments
+  FrameHough frame_hough = FrameHough::Probabilistic;
   int frame_max_side = 240;      // px, the frame fallback works on the frame scaled to this
   // The frame fallback runs only when an ink region of the binary mask spans
   // at least this fraction of the frame's shorter side (ink_extent): a
@@ -63,6 +68,18 @@ std::optional<RegionPolygon> parse_region(const std::string& text, std::string& 
 // extent, at most 6 px more where regions stay apart in the cells. Counting
 // stops once a region reaches `enough`.
 int ink_extent(const cv::Mat& mask, int enough = std::numeric_limits<int>::max());
+
+// Hough segments by peaks, deterministic in any order of work: every edge
+// pixel of `edges` (CV_8U, nonzero) votes at every angle (rho 1 px, theta 1
+// degree, cv::HoughLinesP's table and rounding); a cell with at least
+// `threshold` votes that is the largest within kHoughPeakReach cells either
+// way (4 degrees, 4 px: an edge's neighbouring cells are that edge again;
+// angles wrap; ties to the first in scan order) is a line; each line is walked across the image a
+// pixel at a time, an edge pixel within a pixel across it counting, and its
+// runs with gaps of at most `max_gap` px and at least `min_length` px long
+// are its segments, lines in scan order. cuda/kernels/hough_ops.h is the same.
+constexpr int kHoughPeakReach = 4;
+std::vector<cv::Vec4i> hough_peak_segments(const cv::Mat& edges, int threshold, double min_length, double max_gap);
 
 class SegmentFinder {
  public:

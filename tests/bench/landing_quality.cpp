@@ -149,6 +149,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--width")) width = std::atoi(next());
     else if (!std::strcmp(argv[i], "--height")) height = std::atoi(next());
     else if (!std::strcmp(argv[i], "--failures")) failures = next();
+    else if (!std::strcmp(argv[i], "--frame-hough-peaks")) params.segments.frame_hough = vg::FrameHough::Peaks;
     else if (!std::strcmp(argv[i], "--adaptive-c")) params.binarize.adaptive_c = std::atof(next());
     else if (!std::strcmp(argv[i], "--blur")) params.binarize.blur_size = std::atoi(next());
     else if (!std::strcmp(argv[i], "--far-ring")) params.match.far_ring_radius = float(std::atof(next()));

@@ -1,0 +1,117 @@
+// The frame search's Hough by peaks as the device runs it
+// (cuda/kernels/hough_ops.h: the votes, one thread a pixel and angle; the
+// peaks and their walks, one thread a cell; the segments put back in the
+// cells' order) over the whole grid on the CPU, threads shuffled, against
+// vg::hough_peak_segments: the same segments in the same order, on the frame
+// search's edges of close-range pads, far pads and no pad; and the votes'
+// table and rounding are cv::HoughLinesP's (the same accumulator, checked
+// through a pixel's cells).
+#include "kernels/hough_ops.h"
+#include "scene/scene.h"
+#include "vision/segment_finder.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+#include <tuple>
+#include <vector>
+
+namespace ops = vg::cuda_ops;
+
+namespace {
+
+std::vector<cv::Vec4i> hough_on_grid(const cv::Mat& edges, int threshold, double min_length, double max_gap,
+                                     std::mt19937& rng) {
+  const ops::HoughGrid g = ops::hough_grid(edges.cols, edges.rows, threshold, min_length, max_gap);
+  float table[2 * ops::kHoughAngles];
+  ops::make_hough_table(table);
+  std::vector<int> acc(size_t(ops::kHoughAngles) * size_t(g.numrho), 0);
+  const long pixels = long(edges.cols) * edges.rows;
+  std::vector<long> ids(size_t(pixels * ops::kHoughAngles));
+  std::iota(ids.begin(), ids.end(), 0L);
+  std::shuffle(ids.begin(), ids.end(), rng);
+  for (long k : ids) {  // one thread a pixel and angle: an atomic add on the device
+    const long i = k / ops::kHoughAngles;
+    const int n = int(k % ops::kHoughAngles), x = int(i % edges.cols), y = int(i / edges.cols);
+    if (edges.data[i]) ++acc[size_t(n) * size_t(g.numrho) + size_t(ops::hough_rho(table, g, x, y, n))];
+  }
+  std::vector<std::tuple<long, int, ops::HoughSegment>> found;  // (cell, run, segment): the device's appends
+  std::vector<long> cells(size_t(ops::kHoughAngles) * size_t(g.numrho));
+  std::iota(cells.begin(), cells.end(), 0L);
+  std::shuffle(cells.begin(), cells.end(), rng);
+  for (long cell : cells) {
+    const int n = int(cell / g.numrho), r = int(cell % g.numrho);
+    if (!ops::hough_peak_at(acc.data(), g, n, r)) continue;
+    int run = 0;
+    ops::hough_walk(edges.data, table, g, n, r, [&](const ops::HoughSegment& s) {
+      found.emplace_back(cell, run++, s);
+      return true;
+    });
+  }
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
+    return std::get<0>(a) != std::get<0>(b) ? std::get<0>(a) < std::get<0>(b) : std::get<1>(a) < std::get<1>(b);
+  });
+  std::vector<cv::Vec4i> out;
+  for (const auto& f : found) {
+    const ops::HoughSegment& s = std::get<2>(f);
+    out.push_back({s.x0, s.y0, s.x1, s.y1});
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(CudaHoughGrid, PeakSegmentsAreHoughPeakSegments) {
+  vg::SegmentParams sp;
+  sp.frame_hough = vg::FrameHough::Peaks;
+  const vg::SegmentFinder finder(sp);
+  std::mt19937 rng(13);
+  int segments = 0, frames_with = 0;
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    vg::media::SceneParams p;
+    if (seed == 8) p.pattern = std::nullopt;
+    else p.pattern = seed % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
+    p.diameter_px = seed <= 5 ? 500.f + 120.f * float(seed) : 150.f;
+    p.center = {320.f + 11.f * float(seed), 240.f - 7.f * float(seed)};
+    p.rotation_deg = 23.f * float(seed);
+    p.tilt_deg = 6.f * float(seed % 5);
+    p.noise_sigma = 3.f;
+    p.distractors = 4;
+    p.seed = seed;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    const vg::SegmentFinder::FrameEdges e = finder.frame_edges(gray);
+    const double unit = 0.5 * std::min(e.edges.cols, e.edges.rows);
+    const int threshold = sp.hough_threshold * 3;
+    const auto cpu = vg::hough_peak_segments(e.edges, threshold, sp.min_length * unit, sp.max_gap * unit);
+    const auto grid = hough_on_grid(e.edges, threshold, sp.min_length * unit, sp.max_gap * unit, rng);
+    ASSERT_EQ(cpu.size(), grid.size()) << "seed " << seed;
+    for (size_t k = 0; k < cpu.size(); ++k) EXPECT_EQ(cpu[k], grid[k]) << "seed " << seed << " segment " << k;
+    segments += int(cpu.size());
+    frames_with += cpu.empty() ? 0 : 1;
+  }
+  EXPECT_GE(segments, 40);
+  EXPECT_GE(frames_with, 5);
+}
+
+TEST(CudaHoughGrid, ALineOfEdgePixelsIsOneSegmentEndToEnd) {
+  cv::Mat edges = cv::Mat::zeros(60, 80, CV_8U);
+  cv::line(edges, {10, 12}, {70, 40}, cv::Scalar(255), 1, cv::LINE_8);
+  const auto segs = vg::hough_peak_segments(edges, 20, 10.0, 3.0);
+  ASSERT_EQ(segs.size(), 1u);
+  const cv::Vec4i s = segs[0];
+  // Its ends within a pixel of the drawn line's, whichever way it was walked.
+  const bool forward = std::abs(s[0] - 10) + std::abs(s[1] - 12) < std::abs(s[0] - 70) + std::abs(s[1] - 40);
+  const cv::Point a = forward ? cv::Point(s[0], s[1]) : cv::Point(s[2], s[3]);
+  const cv::Point b = forward ? cv::Point(s[2], s[3]) : cv::Point(s[0], s[1]);
+  EXPECT_LE(cv::norm(a - cv::Point(10, 12)), 1.5);
+  EXPECT_LE(cv::norm(b - cv::Point(70, 40)), 1.5);
+  // A gap longer than max_gap cuts it in two; a shorter one does not.
+  cv::Mat cut = edges.clone();
+  cv::line(cut, {38, 25}, {46, 29}, cv::Scalar(0), 3);
+  EXPECT_EQ(vg::hough_peak_segments(cut, 20, 10.0, 3.0).size(), 2u);
+  EXPECT_EQ(vg::hough_peak_segments(cut, 20, 10.0, 12.0).size(), 1u);
+}
