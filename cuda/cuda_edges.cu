@@ -4,12 +4,22 @@
 
 #include "device_buffer.cuh"
 #include "kernels/edge_kernels.cuh"
+#include "kernels/hough_kernels.cuh"
+
+#include <algorithm>
 
 namespace vg::cuda {
+
+namespace {
+constexpr int kMaxPeaks = 4096;  // Hough lines a frame the device keeps
+}
 
 struct CudaFrameEdges::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer frame, small, rows, blurred, dx, dy, hist, thresholds, map, edges, region;
+  DeviceBuffer hough_table, acc, peaks, peak_count, owner, segments, segment_count;  // the Hough by peaks
+  bool table_up = false;
+  std::vector<cuda_kernels::KeyedSegment> keyed;
   HostBuffer back;  // the copies back, page-locked
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
@@ -45,7 +55,9 @@ bool CudaFrameEdges::set_region(const uint8_t* region, int width, int height, st
 
 bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height, const FrameEdgesParams& params,
                          int16_t* dx, int16_t* dy, uint8_t* edges, std::string& error,
-                         const uint8_t* device_gray) {
+                         const uint8_t* device_gray, const cuda_ops::HoughGrid* hough,
+                         std::vector<cuda_ops::HoughSegment>* lines) {
+  if (lines) lines->clear();
   if (!gray || width <= 0 || height <= 0 || params.factor < 1) {
     error = "empty frame";
     return false;
@@ -87,7 +99,64 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
   Downloads down(s.back);
   down.add(dx, s.dx.ptr, small * sizeof(int16_t));
   down.add(dy, s.dy.ptr, small * sizeof(int16_t));
-  down.add(edges, s.edges.ptr, small);
+  if (edges) down.add(edges, s.edges.ptr, small);
+  int found = 0;
+  if (hough && lines) {
+    if (hough->width != w || hough->height != h) {
+      error = "the Hough's grid is not the edges' size";
+      return false;
+    }
+    if (!reserve_all({std::pair{&s.hough_table, sizeof(float) * 2 * cuda_ops::kHoughAngles},
+                      std::pair{&s.acc, sizeof(int) * static_cast<size_t>(cuda_ops::kHoughAngles) * hough->numrho},
+                      std::pair{&s.peaks, sizeof(int) * kMaxPeaks}, std::pair{&s.peak_count, sizeof(int)},
+                      std::pair{&s.owner, sizeof(int) * small},
+                      std::pair{&s.segments, sizeof(cuda_kernels::KeyedSegment) * cuda_ops::kMaxHoughSegments},
+                      std::pair{&s.segment_count, sizeof(int)}}, error))
+      return false;
+    if (!s.table_up) {  // once; waited for, as the legacy stream's copy may land after the kernels start
+      float table[2 * cuda_ops::kHoughAngles];
+      cuda_ops::make_hough_table(table);
+      cudaError_t err = cudaMemcpy(s.hough_table.ptr, table, sizeof(table), cudaMemcpyHostToDevice);
+      if (err == cudaSuccess) err = cudaStreamSynchronize(nullptr);
+      if (err != cudaSuccess) {
+        error = cuda_error("cudaMemcpy", err);
+        return false;
+      }
+      s.table_up = true;
+    }
+    cuda_kernels::launch_hough(s.edges.as<uint8_t>(), s.hough_table.as<float>(), *hough, s.acc.as<int>(),
+                               s.peaks.as<int>(), kMaxPeaks, s.peak_count.as<int>(), s.owner.as<int>(),
+                               s.segments.as<cuda_kernels::KeyedSegment>(), cuda_ops::kMaxHoughSegments,
+                               s.segment_count.as<int>(), s.stream);
+    constexpr int kFirstSegments = 256;  // in the first copy back; the rest after
+    s.keyed.resize(kFirstSegments);
+    int peaks_found = 0;
+    down.add(&peaks_found, s.peak_count.ptr, sizeof(int));
+    down.add(&found, s.segment_count.ptr, sizeof(int));
+    down.add(s.keyed.data(), s.segments.ptr, sizeof(cuda_kernels::KeyedSegment) * kFirstSegments);
+    if (!down.wait(s.stream, "frame edge and Hough kernels", error)) return false;
+    if (peaks_found > kMaxPeaks) {
+      error = std::to_string(peaks_found) + " Hough lines, more than the device keeps (" + std::to_string(kMaxPeaks) + ")";
+      return false;
+    }
+    if (found > cuda_ops::kMaxHoughSegments) {
+      error = std::to_string(found) + " Hough segments, more than the device keeps (" +
+              std::to_string(cuda_ops::kMaxHoughSegments) + ")";
+      return false;
+    }
+    s.keyed.resize(static_cast<size_t>(found));
+    if (found > kFirstSegments) {
+      down.add(s.keyed.data() + kFirstSegments, s.segments.as<cuda_kernels::KeyedSegment>() + kFirstSegments,
+               sizeof(cuda_kernels::KeyedSegment) * static_cast<size_t>(found - kFirstSegments));
+      if (!down.wait(s.stream, "Hough download", error)) return false;
+    }
+    // The threads appended them in any order: their lines' cells and places give the CPU's.
+    std::sort(s.keyed.begin(), s.keyed.end(), [](const cuda_kernels::KeyedSegment& a, const cuda_kernels::KeyedSegment& b) {
+      return a.cell != b.cell ? a.cell < b.cell : a.run < b.run;
+    });
+    for (const cuda_kernels::KeyedSegment& k : s.keyed) lines->push_back(k.s);
+    return true;
+  }
   return down.wait(s.stream, "frame edge kernels", error);
 }
 

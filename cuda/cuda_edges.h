@@ -3,16 +3,19 @@
 // by a whole factor, blurred, its Sobel gradients, Canny (its thresholds
 // from the gradients' histogram on the device), the region of interest, on
 // one CUDA stream; the small gradients and edges (at most frame_max_side a
-// side: 213x160 for 640x480) are the one copy back and the one wait. The
-// Hough search and the refinement on the gradients stay on the CPU
-// (SegmentFinder::segments_from_edges). Plain C++ to use.
+// side: 213x160 for 640x480) are the one copy back and the one wait. With
+// frame-hough=peaks the Hough runs here too (kernels/hough_ops.h) and its
+// segments come back instead of the edges; the refinement on the gradients
+// stays on the CPU (SegmentFinder::segments_from_edges). Plain C++ to use.
 #pragma once
 
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cuda_binarize.h"  // device_missing
+#include "kernels/hough_ops.h"
 
 namespace vg::cuda {
 
@@ -36,8 +39,12 @@ class CudaFrameEdges {
   // width/factor x height/factor (rounded), dense. Never throws. `device_gray`:
   // the frame already on the device (width*height bytes, rows packed), used
   // where it is instead of uploading `gray`.
+  // `hough` (when given): the Hough by peaks on the device too
+  // (kernels/hough_ops.h, frame-hough=peaks), its segments into `lines` in
+  // vg::hough_peak_segments' order; `edges` may then be null (not copied back).
   bool run(const uint8_t* gray, int stride, int width, int height, const FrameEdgesParams& params, int16_t* dx,
-           int16_t* dy, uint8_t* edges, std::string& error, const uint8_t* device_gray = nullptr);
+           int16_t* dy, uint8_t* edges, std::string& error, const uint8_t* device_gray = nullptr,
+           const cuda_ops::HoughGrid* hough = nullptr, std::vector<cuda_ops::HoughSegment>* lines = nullptr);
   // The edges' size for a frame.
   static void edges_size(int width, int height, int factor, int& out_width, int& out_height);
 

@@ -28,6 +28,7 @@ if add_languages('cuda', required : cuda_opt, native : false)
       'cuda_join.cu',
       'cuda_match.cu',
       'cuda_patches.cu',
+      'kernels/hough_kernels.cu',
       'kernels/patch_kernels.cu',
       'kernels/match_kernels.cu',
       'kernels/line_kernels.cu',

@@ -73,49 +73,81 @@ struct HoughSegment {
   int x0, y0, x1, y1;
 };
 
-// The segments of line (n, r), appended through `emit` (returns false when
-// full). The line is x cos + y sin = rho; walked along (-sin, cos).
-template <class Emit>
-VG_HD inline void hough_walk(const uint8_t* edges, const float* table, const HoughGrid& g, int n, int r, Emit emit) {
+// The claim of line (n, r) with `votes` on the pixels it walks through: the
+// strongest line, ties to the first cell in scan order (an int: votes *
+// cells + the cells after this one).
+VG_HD inline int hough_key(const HoughGrid& g, int n, int r, int votes) {
+  const int cells = kHoughAngles * g.numrho;
+  return votes * cells + (cells - 1 - (n * g.numrho + r));
+}
+
+// Line (n, r)'s walk across the image: x cos + y sin = rho along (-sin,
+// cos), a pixel at a time; at each step `visit(x, y, pixel)` for each edge
+// pixel within a pixel across the line, then `visit(x, y, -1)`. False from
+// `visit` stops it.
+template <class Visit>
+VG_HD inline void hough_visit(const uint8_t* edges, const float* table, const HoughGrid& g, int n, int r,
+                              Visit visit) {
   const float c = table[2 * n], s = table[2 * n + 1];
   const float rho = static_cast<float>(r - (g.numrho - 1) / 2);
-  const float px = rho * c, py = rho * s;  // the line's point nearest the origin
+  const float px = rho * c, py = rho * s;
   const float dx = -s, dy = c;
   const int reach = g.width + g.height;
-  // Across the line, a pixel either side: the nearest of the 8 directions.
   const int ax = fabsf(c) > 0.3827f ? (c > 0.f ? 1 : -1) : 0, ay = fabsf(s) > 0.3827f ? (s > 0.f ? 1 : -1) : 0;
-  int start_x = 0, start_y = 0, last_x = 0, last_y = 0, gap = 0;
-  bool in_run = false;
-  auto close_run = [&]() {
-    if (!in_run) return true;
-    in_run = false;
-    const int lx = last_x - start_x, ly = last_y - start_y;
-    if (lx * lx + ly * ly >= g.min_length * g.min_length) return emit(HoughSegment{start_x, start_y, last_x, last_y});
-    return true;
-  };
   for (int t = -reach; t <= reach; ++t) {
     const int x = round_to_int(static_cast<double>(px + static_cast<float>(t) * dx));
     const int y = round_to_int(static_cast<double>(py + static_cast<float>(t) * dy));
-    if (x < 0 || y < 0 || x >= g.width || y >= g.height) {
-      if (in_run && ++gap > g.max_gap && !close_run()) return;
-      continue;
-    }
-    bool hit = false;
-    for (int k = -1; k <= 1 && !hit; ++k) {
+    for (int k = -1; k <= 1; ++k) {
       const int xx = x + k * ax, yy = y + k * ay;
-      hit = xx >= 0 && yy >= 0 && xx < g.width && yy < g.height && edges[static_cast<long>(yy) * g.width + xx];
+      if (xx >= 0 && yy >= 0 && xx < g.width && yy < g.height && edges[static_cast<long>(yy) * g.width + xx] &&
+          !visit(x, y, yy * g.width + xx))
+        return;
+    }
+    if (!visit(x, y, -1)) return;
+  }
+}
+
+// The line's claim on its pixels: owner[pixel] raised to its key (an
+// atomic max on the device, a plain one on the host).
+template <class Max>
+VG_HD inline void hough_claim(const uint8_t* edges, const float* table, const HoughGrid& g, int n, int r, int key,
+                              int* owner, Max max) {
+  hough_visit(edges, table, g, n, r, [&](int, int, int pixel) {
+    if (pixel >= 0) max(&owner[pixel], key);
+    return true;
+  });
+}
+
+// The line's segments: its runs of the pixels it owns, gaps of at most
+// max_gap steps, at least min_length long, appended through `emit`
+// (returns false when full).
+template <class Emit>
+VG_HD inline void hough_walk(const uint8_t* edges, const float* table, const HoughGrid& g, int n, int r, int key,
+                             const int* owner, Emit emit) {
+  int start_x = 0, start_y = 0, last_x = 0, last_y = 0, gap = 0;
+  bool in_run = false, hit = false, full = false;
+  auto close_run = [&]() {
+    if (!in_run) return;
+    in_run = false;
+    const int lx = last_x - start_x, ly = last_y - start_y;
+    if (lx * lx + ly * ly >= g.min_length * g.min_length && !emit(HoughSegment{start_x, start_y, last_x, last_y}))
+      full = true;
+  };
+  hough_visit(edges, table, g, n, r, [&](int x, int y, int pixel) {
+    if (pixel >= 0) {
+      hit = hit || owner[pixel] == key;
+      return true;
     }
     if (hit) {
-      if (!in_run) {
-        in_run = true;
-        start_x = x, start_y = y;
-      }
+      if (!in_run) in_run = true, start_x = x, start_y = y;
       last_x = x, last_y = y;
       gap = 0;
     } else if (in_run && ++gap > g.max_gap) {
-      if (!close_run()) return;
+      close_run();
     }
-  }
+    hit = false;
+    return !full;
+  });
   close_run();
 }
 

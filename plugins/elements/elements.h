@@ -33,6 +33,8 @@ GType gst_vg_pattern_flags_get_type (void);
 GType gst_vg_binarize_mode_get_type (void);
 #define GST_TYPE_VG_THRESHOLD_METHOD (gst_vg_threshold_method_get_type ())
 #define GST_TYPE_VG_SEGMENT_SCOPE (gst_vg_segment_scope_get_type ())
+GType gst_vg_frame_hough_get_type (void);
+#define GST_TYPE_VG_FRAME_HOUGH (gst_vg_frame_hough_get_type ())
 #define GST_TYPE_VG_PATTERN_FLAGS (gst_vg_pattern_flags_get_type ())
 #define GST_TYPE_VG_BINARIZE_MODE (gst_vg_binarize_mode_get_type ())
 

@@ -31,6 +31,7 @@
 
 #include <gst/cuda/gstcudautils.h>
 
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -47,6 +48,7 @@ enum {
 };
 
 struct CudaSegmentState {
+  std::vector<vg::cuda_ops::HoughSegment> lines;  /* the frame's Hough segments, frame-hough=peaks */
   vg::cuda::CudaRingPatches patches;
   std::vector<vg::cuda_ops::PatchPlan> plans;  /* kept: reused frame to frame */
   std::vector<uint8_t> discs, blurred, edge_bits;
@@ -136,10 +138,24 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
     if (ok)
       cuda.region = region.clone ();
   }
+  /* frame-hough=peaks: the Hough on the GPU too, its segments back instead of the edges. */
+  const vg::SegmentParams & p = finder.params ();
+  const bool peaks = p.frame_hough == vg::FrameHough::Peaks;
+  const double unit = 0.5 * std::min (w, h);
+  const vg::cuda_ops::HoughGrid grid = vg::cuda_ops::hough_grid (w, h, p.hough_threshold * 3, p.min_length * unit,
+      p.max_gap * unit);
   if (ok)
     ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.dx.ptr < int16_t > (),
-        out.dy.ptr < int16_t > (), out.edges.data, error, vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context));
+        out.dy.ptr < int16_t > (), peaks ? nullptr : out.edges.data, error,
+        vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), peaks ? &grid : nullptr,
+        peaks ? &cuda.lines : nullptr);
   gst_cuda_context_pop (nullptr);
+  if (ok && peaks) {
+    out.edges.release ();
+    out.lines.emplace ();
+    for (const vg::cuda_ops::HoughSegment & s : cuda.lines)
+      out.lines->push_back ({s.x0, s.y0, s.x1, s.y1});
+  }
   return ok;
 }
 

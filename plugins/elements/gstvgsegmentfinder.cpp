@@ -50,6 +50,7 @@ enum {
   PROP_VANISHING_POINT_Y,
   PROP_ROI_BOTTOM_WIDTH,
   PROP_ROI_TOP,
+  PROP_FRAME_HOUGH,
 };
 
 void
@@ -93,6 +94,22 @@ gst_vg_segment_scope_get_type (void)
   return type;
 }
 
+GType
+gst_vg_frame_hough_get_type (void)
+{
+  static gsize type = 0;
+  static const GEnumValue values[] = {
+    {int (vg::FrameHough::Probabilistic), "OpenCV's probabilistic Hough (cv::HoughLinesP)", "probabilistic"},
+    {int (vg::FrameHough::Peaks),
+        "Peaks of the whole transform, each line walked (deterministic; on the GPU in vgcudasegmentfinder)",
+        "peaks"},
+    {0, nullptr, nullptr},
+  };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, g_enum_register_static ("GstVgFrameHough", values));
+  return GType (type);
+}
+
 static void
 gst_vg_segment_finder_set_property (GObject * object, guint prop_id,
     const GValue * value, GParamSpec * pspec)
@@ -100,6 +117,9 @@ gst_vg_segment_finder_set_property (GObject * object, guint prop_id,
   auto *self = GST_VG_SEGMENT_FINDER (object);
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
+    case PROP_FRAME_HOUGH:
+      self->settings.frame_hough = vg::FrameHough (g_value_get_enum (value));
+      break;
     case PROP_SCOPE:
       self->settings.scope = vg::SegmentScope (g_value_get_enum (value));
       break;
@@ -188,6 +208,9 @@ gst_vg_segment_finder_get_property (GObject * object, guint prop_id, GValue * va
   auto *self = GST_VG_SEGMENT_FINDER (object);
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
+    case PROP_FRAME_HOUGH:
+      g_value_set_enum (value, int (self->settings.frame_hough));
+      break;
     case PROP_SCOPE:
       g_value_set_enum (value, int (self->settings.scope));
       break;
@@ -379,6 +402,11 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
   gobject_class->get_property = gst_vg_segment_finder_get_property;
   gobject_class->finalize = gst_vg_segment_finder_finalize;
 
+  g_object_class_install_property (gobject_class, PROP_FRAME_HOUGH,
+      vgst::param_enum ("frame-hough", "Frame Hough",
+          "The whole-frame search's Hough: OpenCV's probabilistic transform, or the peaks of the whole "
+          "transform (the same close-range recall on the benchmark; run on the GPU by vgcudasegmentfinder)",
+          GST_TYPE_VG_FRAME_HOUGH, int (kDefaults.frame_hough)));
   g_object_class_install_property (gobject_class, PROP_SCOPE,
       vgst::param_enum ("scope", "Scope", "Where segments are searched",
           GST_TYPE_VG_SEGMENT_SCOPE, int (DEFAULT_SCOPE)));
@@ -486,6 +514,7 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
   analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_segment_finder_analyze);
 
   gst_type_mark_as_plugin_api (GST_TYPE_VG_SEGMENT_SCOPE, GstPluginAPIFlags (0));
+  gst_type_mark_as_plugin_api (GST_TYPE_VG_FRAME_HOUGH, GstPluginAPIFlags (0));
 }
 
 static void

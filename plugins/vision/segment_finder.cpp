@@ -190,7 +190,11 @@ std::vector<cv::Vec4i> hough_peak_segments(const cv::Mat& edges, int threshold, 
         for (int n = 0; n < kAngles; ++n)
           ++acc[size_t(n) * size_t(numrho) + size_t(std::lrint(double(float(x) * table[2 * n] + float(y) * table[2 * n + 1])) + (numrho - 1) / 2)];
   }
-  std::vector<cv::Vec4i> out;
+  // The lines: cells with enough votes, the largest within kHoughPeakReach.
+  struct Peak {
+    int n, r, votes;
+  };
+  std::vector<Peak> peaks;
   for (int n = 0; n < kAngles; ++n)
     for (int r = 0; r < numrho; ++r) {
       const int v = acc[size_t(n) * size_t(numrho) + size_t(r)];
@@ -204,38 +208,63 @@ std::vector<cv::Vec4i> hough_peak_segments(const cv::Mat& edges, int threshold, 
           const int o = acc[size_t(nn) * size_t(numrho) + size_t(rr)];
           peak = !(o > v || (o == v && nn * numrho + rr < n * numrho + r));
         }
-      if (!peak) continue;
-      // Walk the line x cos + y sin = rho along (-sin, cos).
-      const float c = table[2 * n], s = table[2 * n + 1];
-      const float rho = float(r - (numrho - 1) / 2);
-      const float px = rho * c, py = rho * s, dx = -s, dy = c;
-      const int ax = std::abs(c) > 0.3827f ? (c > 0.f ? 1 : -1) : 0, ay = std::abs(s) > 0.3827f ? (s > 0.f ? 1 : -1) : 0;
-      int sx = 0, sy = 0, lx = 0, ly = 0, gap = 0;
-      bool in_run = false;
-      auto close_run = [&] {
-        if (!in_run) return;
-        in_run = false;
-        const int ex = lx - sx, ey = ly - sy;
-        if (ex * ex + ey * ey >= min_len * min_len) out.push_back({sx, sy, lx, ly});
-      };
-      for (int t = -(w + h); t <= w + h; ++t) {
-        const int x = int(std::lrint(double(px + float(t) * dx))), y = int(std::lrint(double(py + float(t) * dy)));
-        bool hit = false;
-        if (x >= 0 && y >= 0 && x < w && y < h)
-          for (int k = -1; k <= 1 && !hit; ++k) {
-            const int xx = x + k * ax, yy = y + k * ay;
-            hit = xx >= 0 && yy >= 0 && xx < w && yy < h && edges.at<uint8_t>(yy, xx);
-          }
-        if (hit) {
-          if (!in_run) in_run = true, sx = x, sy = y;
-          lx = x, ly = y;
-          gap = 0;
-        } else if (in_run && ++gap > gap_max) {
-          close_run();
-        }
-      }
-      close_run();
+      if (peak) peaks.push_back({n, r, v});
     }
+  // Each line's walk: the edge pixels within a pixel across it, in order
+  // along it (-1: none at that step); `visit(t, pixel)` for each.
+  auto walk = [&](const Peak& pk, auto&& visit) {
+    const float c = table[2 * pk.n], s = table[2 * pk.n + 1];
+    const float rho = float(pk.r - (numrho - 1) / 2);
+    const float px = rho * c, py = rho * s, dx = -s, dy = c;
+    const int ax = std::abs(c) > 0.3827f ? (c > 0.f ? 1 : -1) : 0, ay = std::abs(s) > 0.3827f ? (s > 0.f ? 1 : -1) : 0;
+    for (int t = -(w + h); t <= w + h; ++t) {
+      const int x = int(std::lrint(double(px + float(t) * dx))), y = int(std::lrint(double(py + float(t) * dy)));
+      for (int k = -1; k <= 1; ++k) {
+        const int xx = x + k * ax, yy = y + k * ay;
+        if (xx >= 0 && yy >= 0 && xx < w && yy < h && edges.at<uint8_t>(yy, xx)) visit(t, x, y, yy * w + xx);
+      }
+      visit(t, x, y, -1);  // the step's end
+    }
+  };
+  // An edge pixel belongs to the strongest line through it (ties to the
+  // first in scan order): a weaker line crossing or shadowing it does not
+  // count it, as the probabilistic transform removes a found segment's
+  // pixels from the votes.
+  const long cells = long(kAngles) * numrho;
+  std::vector<long> owner(size_t(w) * size_t(h), -1);
+  for (const Peak& pk : peaks) {
+    const long key = long(pk.votes) * cells + (cells - 1 - (long(pk.n) * numrho + pk.r));
+    walk(pk, [&](int, int, int, int pixel) {
+      if (pixel >= 0 && owner[size_t(pixel)] < key) owner[size_t(pixel)] = key;
+    });
+  }
+  std::vector<cv::Vec4i> out;
+  for (const Peak& pk : peaks) {
+    const long key = long(pk.votes) * cells + (cells - 1 - (long(pk.n) * numrho + pk.r));
+    int sx = 0, sy = 0, lx = 0, ly = 0, gap = 0;
+    bool in_run = false, hit = false;
+    auto close_run = [&] {
+      if (!in_run) return;
+      in_run = false;
+      const int ex = lx - sx, ey = ly - sy;
+      if (ex * ex + ey * ey >= min_len * min_len) out.push_back({sx, sy, lx, ly});
+    };
+    walk(pk, [&](int, int x, int y, int pixel) {
+      if (pixel >= 0) {
+        hit = hit || owner[size_t(pixel)] == key;
+        return;
+      }
+      if (hit) {
+        if (!in_run) in_run = true, sx = x, sy = y;
+        lx = x, ly = y;
+        gap = 0;
+      } else if (in_run && ++gap > gap_max) {
+        close_run();
+      }
+      hit = false;
+    });
+    close_run();
+  }
   return out;
 }
 
@@ -493,12 +522,14 @@ std::vector<Segment> SegmentFinder::segments_from_edges(FrameEdges& frame) const
   const cv::Mat& dx = frame.dx;
   const cv::Mat& dy = frame.dy;
   cv::Mat& edges = frame.edges;
-  const cv::Size small = edges.size();
+  const cv::Size small = frame.dx.size();  // the edges' (which another device's Hough may not have sent)
   const double scale = 1.0 / frame.factor;
   const double unit = 0.5 * std::min(small.width, small.height);
   std::vector<cv::Vec4i> lines;
   // One degree here: a close-range figure's few long sides must each come out.
-  if (params_.frame_hough == FrameHough::Peaks)
+  if (frame.lines)
+    lines = *frame.lines;
+  else if (params_.frame_hough == FrameHough::Peaks)
     lines = hough_peak_segments(edges, params_.hough_threshold * 3, params_.min_length * unit, params_.max_gap * unit);
   else
     hough(edges, params_.hough_threshold * 3, 1.0, params_.min_length * unit, params_.max_gap * unit, false, lines);

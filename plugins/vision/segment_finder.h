@@ -74,9 +74,12 @@ int ink_extent(const cv::Mat& mask, int enough = std::numeric_limits<int>::max()
 // degree, cv::HoughLinesP's table and rounding); a cell with at least
 // `threshold` votes that is the largest within kHoughPeakReach cells either
 // way (4 degrees, 4 px: an edge's neighbouring cells are that edge again;
-// angles wrap; ties to the first in scan order) is a line; each line is walked across the image a
-// pixel at a time, an edge pixel within a pixel across it counting, and its
-// runs with gaps of at most `max_gap` px and at least `min_length` px long
+// angles wrap; ties to the first in scan order) is a line; each edge pixel
+// within a pixel across a line belongs to the strongest such line (ties to
+// the first in scan order: the probabilistic transform removes a found
+// segment's pixels from the votes, this does the like at once); each line is
+// walked across the image a pixel at a time, and its runs of the pixels it
+// owns with gaps of at most `max_gap` px and at least `min_length` px long
 // are its segments, lines in scan order. cuda/kernels/hough_ops.h is the same.
 constexpr int kHoughPeakReach = 4;
 std::vector<cv::Vec4i> hough_peak_segments(const cv::Mat& edges, int threshold, double min_length, double max_gap);
@@ -132,6 +135,9 @@ class SegmentFinder {
     int factor = 1;     // the frame is `factor` times the edges' size
     cv::Mat dx, dy;     // CV_16S Sobel gradients of the blurred, scaled frame
     cv::Mat edges;      // CV_8U, 255 = edge, inside the region
+    // The Hough's segments (edges' pixels), when another device made them
+    // (frame_hough Peaks): segments_from_edges then takes these.
+    std::optional<std::vector<cv::Vec4i>> lines;
   };
   int frame_factor(cv::Size frame) const;
   // The region of interest at the edges' size (CV_8U, 255 inside); empty: none.

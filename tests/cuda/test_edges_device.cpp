@@ -59,6 +59,52 @@ TEST(CudaEdges, FrameEdgesAreTheCpusPixelForPixel) {
   }
 }
 
+// frame-hough=peaks: the Hough on the GPU gives vg::hough_peak_segments'
+// segments, in its order, and the same refined segments.
+TEST(CudaEdges, TheHoughByPeaksIsTheCpus) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  vg::SegmentParams sp;
+  sp.frame_hough = vg::FrameHough::Peaks;
+  const vg::SegmentFinder finder(sp);
+  int lines = 0;
+  for (cv::Size size : {cv::Size(640, 480), cv::Size(1920, 1080)}) {
+    for (uint32_t seed = 1; seed <= 3; ++seed) {
+      const cv::Mat gray = scene_gray(seed, size);
+      auto cpu = finder.frame_edges(gray);
+      const double unit = 0.5 * std::min(cpu.edges.cols, cpu.edges.rows);
+      const auto want = vg::hough_peak_segments(cpu.edges, sp.hough_threshold * 3, sp.min_length * unit,
+                                                sp.max_gap * unit);
+      vg::SegmentFinder::FrameEdges gpu;
+      gpu.factor = cpu.factor;
+      gpu.dx.create(cpu.dx.size(), CV_16S);
+      gpu.dy.create(cpu.dy.size(), CV_16S);
+      vg::cuda::CudaFrameEdges edges;
+      std::string error;
+      vg::cuda::FrameEdgesParams params;
+      params.factor = cpu.factor;
+      const vg::cuda_ops::HoughGrid grid = vg::cuda_ops::hough_grid(cpu.edges.cols, cpu.edges.rows,
+                                                                   sp.hough_threshold * 3, sp.min_length * unit,
+                                                                   sp.max_gap * unit);
+      std::vector<vg::cuda_ops::HoughSegment> got;
+      ASSERT_TRUE(edges.run(gray.data, int(gray.step), gray.cols, gray.rows, params, gpu.dx.ptr<int16_t>(),
+                            gpu.dy.ptr<int16_t>(), nullptr, error, nullptr, &grid, &got))
+          << error;
+      ASSERT_EQ(want.size(), got.size()) << size << " seed " << seed;
+      gpu.lines.emplace();
+      for (size_t k = 0; k < got.size(); ++k) {
+        EXPECT_EQ(want[k], cv::Vec4i(got[k].x0, got[k].y0, got[k].x1, got[k].y1)) << size << " seed " << seed;
+        gpu.lines->push_back({got[k].x0, got[k].y0, got[k].x1, got[k].y1});
+      }
+      const auto a = finder.segments_from_edges(cpu), b = finder.segments_from_edges(gpu);
+      ASSERT_EQ(a.size(), b.size()) << size << " seed " << seed;
+      for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k].a, b[k].a) << size << " seed " << seed;
+      lines += int(want.size());
+    }
+  }
+  EXPECT_GT(lines, 20);
+}
+
 TEST(CudaEdges, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
   if (vg::cuda::device_missing().empty()) GTEST_SKIP() << "a CUDA device answers: the no-device message is not reachable";
   vg::cuda::CudaFrameEdges edges;

@@ -1,7 +1,7 @@
 // The frame search's Hough by peaks as the device runs it
 // (cuda/kernels/hough_ops.h: the votes, one thread a pixel and angle; the
-// peaks and their walks, one thread a cell; the segments put back in the
-// cells' order) over the whole grid on the CPU, threads shuffled, against
+// peaks, one thread a cell; their claims on the pixels and their walks, one
+// thread a peak; the segments put back in the cells' order) over the whole grid on the CPU, threads shuffled, against
 // vg::hough_peak_segments: the same segments in the same order, on the frame
 // search's edges of close-range pads, far pads and no pad; and the votes'
 // table and rounding are cv::HoughLinesP's (the same accumulator, checked
@@ -38,18 +38,32 @@ std::vector<cv::Vec4i> hough_on_grid(const cv::Mat& edges, int threshold, double
     const int n = int(k % ops::kHoughAngles), x = int(i % edges.cols), y = int(i / edges.cols);
     if (edges.data[i]) ++acc[size_t(n) * size_t(g.numrho) + size_t(ops::hough_rho(table, g, x, y, n))];
   }
-  std::vector<std::tuple<long, int, ops::HoughSegment>> found;  // (cell, run, segment): the device's appends
+  // The peaks, one thread a cell (appended in any order).
   std::vector<long> cells(size_t(ops::kHoughAngles) * size_t(g.numrho));
   std::iota(cells.begin(), cells.end(), 0L);
   std::shuffle(cells.begin(), cells.end(), rng);
-  for (long cell : cells) {
+  std::vector<long> peaks;
+  for (long cell : cells)
+    if (ops::hough_peak_at(acc.data(), g, int(cell / g.numrho), int(cell % g.numrho))) peaks.push_back(cell);
+  // Their claims, one thread a peak (an atomic max on the device).
+  std::vector<int> owner(size_t(pixels), -1);
+  std::shuffle(peaks.begin(), peaks.end(), rng);
+  for (long cell : peaks) {
     const int n = int(cell / g.numrho), r = int(cell % g.numrho);
-    if (!ops::hough_peak_at(acc.data(), g, n, r)) continue;
+    ops::hough_claim(edges.data, table, g, n, r, ops::hough_key(g, n, r, acc[size_t(cell)]), owner.data(),
+                     [](int* p, int v) { *p = std::max(*p, v); });
+  }
+  // Their walks, one thread a peak.
+  std::vector<std::tuple<long, int, ops::HoughSegment>> found;  // (cell, run, segment): the device's appends
+  std::shuffle(peaks.begin(), peaks.end(), rng);
+  for (long cell : peaks) {
+    const int n = int(cell / g.numrho), r = int(cell % g.numrho);
     int run = 0;
-    ops::hough_walk(edges.data, table, g, n, r, [&](const ops::HoughSegment& s) {
-      found.emplace_back(cell, run++, s);
-      return true;
-    });
+    ops::hough_walk(edges.data, table, g, n, r, ops::hough_key(g, n, r, acc[size_t(cell)]), owner.data(),
+                    [&](const ops::HoughSegment& s) {
+                      found.emplace_back(cell, run++, s);
+                      return true;
+                    });
   }
   std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
     return std::get<0>(a) != std::get<0>(b) ? std::get<0>(a) < std::get<0>(b) : std::get<1>(a) < std::get<1>(b);

@@ -799,3 +799,26 @@ TEST(PatternMatcher, CrossOnlyParamsIgnoreTriangles) {
   params.match.triangles = false;
   EXPECT_TRUE(detect(gray_of(p), params).empty());
 }
+
+// frame-hough=peaks (the deterministic Hough a GPU runs too) finds the
+// close-range pads the probabilistic one finds, at the same place.
+TEST(LandingDetector, TheHoughByPeaksFindsCloseRangePadsToo) {
+  LandingParams peaks;
+  peaks.segments.frame_hough = FrameHough::Peaks;
+  const LandingDetector with_peaks(peaks), with_default;
+  int found = 0;
+  for (const SceneParams& p : {clean_scene(Pattern::Cross, 1.3f * 480, 15), clean_scene(Pattern::Triangles, 1.25f * 480, 40),
+                               clean_scene(Pattern::Cross, 1.5f * 480, 70)}) {
+    const cv::Mat gray = gray_of(p);
+    LandingResult a, b;
+    with_default.run(gray, a);
+    with_peaks.run(gray, b);
+    ASSERT_EQ(a.detections.size(), b.detections.size());
+    for (size_t k = 0; k < a.detections.size(); ++k) {
+      EXPECT_EQ(a.detections[k].pattern, b.detections[k].pattern);
+      EXPECT_LE(cv::norm(a.detections[k].center - b.detections[k].center), 0.5);
+    }
+    found += int(b.detections.size());
+  }
+  EXPECT_GE(found, 2);
+}
