@@ -58,6 +58,7 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
                          const uint8_t* device_gray, const cuda_ops::HoughGrid* hough,
                          std::vector<cuda_ops::HoughSegment>* lines) {
   if (lines) lines->clear();
+  hough_overflowed_ = false;
   if (!gray || width <= 0 || height <= 0 || params.factor < 1) {
     error = "empty frame";
     return false;
@@ -109,7 +110,7 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
     if (!reserve_all({std::pair{&s.hough_table, sizeof(float) * 2 * cuda_ops::kHoughAngles},
                       std::pair{&s.acc, sizeof(int) * static_cast<size_t>(cuda_ops::kHoughAngles) * hough->numrho},
                       std::pair{&s.peaks, sizeof(int) * kMaxPeaks}, std::pair{&s.peak_count, sizeof(int)},
-                      std::pair{&s.owner, sizeof(int) * small},
+                      std::pair{&s.owner, sizeof(unsigned long long) * small},
                       std::pair{&s.segments, sizeof(cuda_kernels::KeyedSegment) * cuda_ops::kMaxHoughSegments},
                       std::pair{&s.segment_count, sizeof(int)}}, error))
       return false;
@@ -125,7 +126,7 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
       s.table_up = true;
     }
     cuda_kernels::launch_hough(s.edges.as<uint8_t>(), s.hough_table.as<float>(), *hough, s.acc.as<int>(),
-                               s.peaks.as<int>(), kMaxPeaks, s.peak_count.as<int>(), s.owner.as<int>(),
+                               s.peaks.as<int>(), kMaxPeaks, s.peak_count.as<int>(), s.owner.as<unsigned long long>(),
                                s.segments.as<cuda_kernels::KeyedSegment>(), cuda_ops::kMaxHoughSegments,
                                s.segment_count.as<int>(), s.stream);
     constexpr int kFirstSegments = 256;  // in the first copy back; the rest after
@@ -135,12 +136,11 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
     down.add(&found, s.segment_count.ptr, sizeof(int));
     down.add(s.keyed.data(), s.segments.ptr, sizeof(cuda_kernels::KeyedSegment) * kFirstSegments);
     if (!down.wait(s.stream, "frame edge and Hough kernels", error)) return false;
-    if (peaks_found > kMaxPeaks) {
-      error = std::to_string(peaks_found) + " Hough lines, more than the device keeps (" + std::to_string(kMaxPeaks) + ")";
-      return false;
-    }
-    if (found > cuda_ops::kMaxHoughSegments) {
-      error = std::to_string(found) + " Hough segments, more than the device keeps (" +
+    if (peaks_found > kMaxPeaks || found > cuda_ops::kMaxHoughSegments) {
+      // More than the device keeps: the edges come down, and the CPU's Hough takes them.
+      hough_overflowed_ = true;
+      error = std::to_string(peaks_found) + " Hough lines and " + std::to_string(found) +
+              " segments, more than the device keeps (" + std::to_string(kMaxPeaks) + ", " +
               std::to_string(cuda_ops::kMaxHoughSegments) + ")";
       return false;
     }

@@ -45,6 +45,9 @@ class CudaFrameEdges {
   bool run(const uint8_t* gray, int stride, int width, int height, const FrameEdgesParams& params, int16_t* dx,
            int16_t* dy, uint8_t* edges, std::string& error, const uint8_t* device_gray = nullptr,
            const cuda_ops::HoughGrid* hough = nullptr, std::vector<cuda_ops::HoughSegment>* lines = nullptr);
+  // After a run with a Hough that failed: more lines or segments than the
+  // device keeps (run again without the Hough; the CPU's takes the edges).
+  bool hough_overflowed() const { return hough_overflowed_; }
   // The edges' size for a frame.
   static void edges_size(int width, int height, int factor, int& out_width, int& out_height);
 
@@ -53,6 +56,7 @@ class CudaFrameEdges {
   bool ensure_state(std::string& error);
   std::unique_ptr<DeviceState> state_;
   int region_width_ = 0, region_height_ = 0;
+  bool hough_overflowed_ = false;
 };
 
 }  // namespace vg::cuda

@@ -28,17 +28,18 @@ __global__ void peaks_kernel(cuda_ops::HoughGrid g, const int* acc, int* peaks, 
 }
 
 __global__ void claim_kernel(const uint8_t* edges, const float* table, cuda_ops::HoughGrid g, const int* acc,
-                             const int* peaks, const int* count, int capacity, int* owner) {
+                             const int* peaks, const int* count, int capacity, unsigned long long* owner) {
   const int n_peaks = *count < capacity ? *count : capacity;
   for (int k = blockIdx.x * blockDim.x + threadIdx.x; k < n_peaks; k += gridDim.x * blockDim.x) {
     const int cell = peaks[k], n = cell / g.numrho, r = cell % g.numrho;
     cuda_ops::hough_claim(edges, table, g, n, r, cuda_ops::hough_key(g, n, r, acc[cell]), owner,
-                          [](int* p, int v) { atomicMax(p, v); });
+                          [](unsigned long long* p, unsigned long long v) { atomicMax(p, v); });
   }
 }
 
 __global__ void walk_kernel(const uint8_t* edges, const float* table, cuda_ops::HoughGrid g, const int* acc,
-                            const int* peaks, const int* count, int capacity, const int* owner, KeyedSegment* out,
+                            const int* peaks, const int* count, int capacity, const unsigned long long* owner,
+                            KeyedSegment* out,
                             int out_capacity, int* out_count) {
   const int n_peaks = *count < capacity ? *count : capacity;
   for (int k = blockIdx.x * blockDim.x + threadIdx.x; k < n_peaks; k += gridDim.x * blockDim.x) {
@@ -57,10 +58,10 @@ __global__ void walk_kernel(const uint8_t* edges, const float* table, cuda_ops::
 }  // namespace
 
 void launch_hough(const uint8_t* edges, const float* table, const cuda_ops::HoughGrid& g, int* acc, int* peaks,
-                  int peak_capacity, int* peak_count, int* owner, KeyedSegment* out, int capacity, int* count,
-                  cudaStream_t stream) {
+                  int peak_capacity, int* peak_count, unsigned long long* owner, KeyedSegment* out, int capacity,
+                  int* count, cudaStream_t stream) {
   cudaMemsetAsync(acc, 0, sizeof(int) * static_cast<size_t>(cuda_ops::kHoughAngles) * g.numrho, stream);
-  cudaMemsetAsync(owner, 0xff, sizeof(int) * static_cast<size_t>(g.width) * g.height, stream);  // -1
+  cudaMemsetAsync(owner, 0, sizeof(unsigned long long) * static_cast<size_t>(g.width) * g.height, stream);  // no line
   cudaMemsetAsync(peak_count, 0, sizeof(int), stream);
   cudaMemsetAsync(count, 0, sizeof(int), stream);
   const long votes = static_cast<long>(g.width) * g.height * cuda_ops::kHoughAngles;

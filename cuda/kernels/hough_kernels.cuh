@@ -20,7 +20,7 @@ struct KeyedSegment {
 // (`owner`, width*height ints), then every peak's segments appended to
 // `out` (at most `capacity`; `count` counts them all). Counts zeroed here.
 void launch_hough(const uint8_t* edges, const float* table, const cuda_ops::HoughGrid& g, int* acc, int* peaks,
-                  int peak_capacity, int* peak_count, int* owner, KeyedSegment* out, int capacity, int* count,
-                  cudaStream_t stream);
+                  int peak_capacity, int* peak_count, unsigned long long* owner, KeyedSegment* out, int capacity,
+                  int* count, cudaStream_t stream);
 
 }  // namespace vg::cuda_kernels

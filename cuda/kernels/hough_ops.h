@@ -60,7 +60,9 @@ VG_HD inline bool hough_peak_at(const int* acc, const HoughGrid& g, int n, int r
   for (int dn = -kHoughPeakReach; dn <= kHoughPeakReach; ++dn)
     for (int dr = -kHoughPeakReach; dr <= kHoughPeakReach; ++dr) {
       if (!dn && !dr) continue;
-      const int nn = (n + dn + kHoughAngles) % kHoughAngles, rr = r + dr;
+      // Past either end of the angles the line is the other end's, rho negated.
+      int nn = n + dn, rr = r + dr;
+      if (nn < 0 || nn >= kHoughAngles) nn = (nn + kHoughAngles) % kHoughAngles, rr = g.numrho - 1 - rr;
       if (rr < 0 || rr >= g.numrho) continue;
       const int o = acc[nn * g.numrho + rr];
       const bool before = nn * g.numrho + rr < n * g.numrho + r;
@@ -74,11 +76,11 @@ struct HoughSegment {
 };
 
 // The claim of line (n, r) with `votes` on the pixels it walks through: the
-// strongest line, ties to the first cell in scan order (an int: votes *
-// cells + the cells after this one).
-VG_HD inline int hough_key(const HoughGrid& g, int n, int r, int votes) {
-  const int cells = kHoughAngles * g.numrho;
-  return votes * cells + (cells - 1 - (n * g.numrho + r));
+// strongest line, ties to the first cell in scan order (votes * cells + the
+// cells after this one, in 64 bits; 0: no line).
+VG_HD inline unsigned long long hough_key(const HoughGrid& g, int n, int r, int votes) {
+  const unsigned long long cells = static_cast<unsigned long long>(kHoughAngles) * static_cast<unsigned long long>(g.numrho);
+  return static_cast<unsigned long long>(votes) * cells + (cells - 1 - (static_cast<unsigned long long>(n) * g.numrho + r));
 }
 
 // Line (n, r)'s walk across the image: x cos + y sin = rho along (-sin,
@@ -110,8 +112,8 @@ VG_HD inline void hough_visit(const uint8_t* edges, const float* table, const Ho
 // The line's claim on its pixels: owner[pixel] raised to its key (an
 // atomic max on the device, a plain one on the host).
 template <class Max>
-VG_HD inline void hough_claim(const uint8_t* edges, const float* table, const HoughGrid& g, int n, int r, int key,
-                              int* owner, Max max) {
+VG_HD inline void hough_claim(const uint8_t* edges, const float* table, const HoughGrid& g, int n, int r,
+                              unsigned long long key, unsigned long long* owner, Max max) {
   hough_visit(edges, table, g, n, r, [&](int, int, int pixel) {
     if (pixel >= 0) max(&owner[pixel], key);
     return true;
@@ -122,8 +124,8 @@ VG_HD inline void hough_claim(const uint8_t* edges, const float* table, const Ho
 // max_gap steps, at least min_length long, appended through `emit`
 // (returns false when full).
 template <class Emit>
-VG_HD inline void hough_walk(const uint8_t* edges, const float* table, const HoughGrid& g, int n, int r, int key,
-                             const int* owner, Emit emit) {
+VG_HD inline void hough_walk(const uint8_t* edges, const float* table, const HoughGrid& g, int n, int r,
+                             unsigned long long key, const unsigned long long* owner, Emit emit) {
   int start_x = 0, start_y = 0, last_x = 0, last_y = 0, gap = 0;
   bool in_run = false, hit = false, full = false;
   auto close_run = [&]() {

@@ -149,8 +149,18 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
         out.dy.ptr < int16_t > (), peaks ? nullptr : out.edges.data, error,
         vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), peaks ? &grid : nullptr,
         peaks ? &cuda.lines : nullptr);
+  bool hough_here = peaks;
+  if (!ok && peaks && cuda.edges.hough_overflowed ()) {
+    /* More lines than the device keeps: the edges come down, the CPU's Hough takes them. */
+    GST_DEBUG_OBJECT (self, "%s: this frame's Hough on the CPU", error.c_str ());
+    error.clear ();
+    hough_here = false;
+    ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.dx.ptr < int16_t > (),
+        out.dy.ptr < int16_t > (), out.edges.data, error,
+        vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context));
+  }
   gst_cuda_context_pop (nullptr);
-  if (ok && peaks) {
+  if (ok && hough_here) {
     out.edges.release ();
     out.lines.emplace ();
     for (const vg::cuda_ops::HoughSegment & s : cuda.lines)

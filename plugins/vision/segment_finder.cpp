@@ -203,7 +203,9 @@ std::vector<cv::Vec4i> hough_peak_segments(const cv::Mat& edges, int threshold, 
       for (int dn = -kHoughPeakReach; dn <= kHoughPeakReach && peak; ++dn)
         for (int dr = -kHoughPeakReach; dr <= kHoughPeakReach && peak; ++dr) {
           if (!dn && !dr) continue;
-          const int nn = (n + dn + kAngles) % kAngles, rr = r + dr;
+          // Past either end of the angles the line is the other end's, rho negated.
+          int nn = n + dn, rr = r + dr;
+          if (nn < 0 || nn >= kAngles) nn = (nn + kAngles) % kAngles, rr = numrho - 1 - rr;
           if (rr < 0 || rr >= numrho) continue;
           const int o = acc[size_t(nn) * size_t(numrho) + size_t(rr)];
           peak = !(o > v || (o == v && nn * numrho + rr < n * numrho + r));
@@ -230,17 +232,17 @@ std::vector<cv::Vec4i> hough_peak_segments(const cv::Mat& edges, int threshold, 
   // first in scan order): a weaker line crossing or shadowing it does not
   // count it, as the probabilistic transform removes a found segment's
   // pixels from the votes.
-  const long cells = long(kAngles) * numrho;
-  std::vector<long> owner(size_t(w) * size_t(h), -1);
+  const uint64_t cells = uint64_t(kAngles) * uint64_t(numrho);
+  std::vector<uint64_t> owner(size_t(w) * size_t(h), 0);  // 0: no line
   for (const Peak& pk : peaks) {
-    const long key = long(pk.votes) * cells + (cells - 1 - (long(pk.n) * numrho + pk.r));
+    const uint64_t key = uint64_t(pk.votes) * cells + (cells - 1 - (uint64_t(pk.n) * uint64_t(numrho) + uint64_t(pk.r)));
     walk(pk, [&](int, int, int, int pixel) {
       if (pixel >= 0 && owner[size_t(pixel)] < key) owner[size_t(pixel)] = key;
     });
   }
   std::vector<cv::Vec4i> out;
   for (const Peak& pk : peaks) {
-    const long key = long(pk.votes) * cells + (cells - 1 - (long(pk.n) * numrho + pk.r));
+    const uint64_t key = uint64_t(pk.votes) * cells + (cells - 1 - (uint64_t(pk.n) * uint64_t(numrho) + uint64_t(pk.r)));
     int sx = 0, sy = 0, lx = 0, ly = 0, gap = 0;
     bool in_run = false, hit = false;
     auto close_run = [&] {

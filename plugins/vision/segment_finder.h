@@ -74,7 +74,8 @@ int ink_extent(const cv::Mat& mask, int enough = std::numeric_limits<int>::max()
 // degree, cv::HoughLinesP's table and rounding); a cell with at least
 // `threshold` votes that is the largest within kHoughPeakReach cells either
 // way (4 degrees, 4 px: an edge's neighbouring cells are that edge again;
-// angles wrap; ties to the first in scan order) is a line; each edge pixel
+// past either end of the angles, the other end's with rho negated; ties to
+// the first in scan order) is a line; each edge pixel
 // within a pixel across a line belongs to the strongest such line (ties to
 // the first in scan order: the probabilistic transform removes a found
 // segment's pixels from the votes, this does the like at once); each line is

@@ -98,7 +98,10 @@ TEST(CudaEdges, TheHoughByPeaksIsTheCpus) {
       }
       const auto a = finder.segments_from_edges(cpu), b = finder.segments_from_edges(gpu);
       ASSERT_EQ(a.size(), b.size()) << size << " seed " << seed;
-      for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k].a, b[k].a) << size << " seed " << seed;
+      for (size_t k = 0; k < a.size(); ++k) {
+        EXPECT_EQ(a[k].a, b[k].a) << size << " seed " << seed;
+        EXPECT_EQ(a[k].b, b[k].b) << size << " seed " << seed;
+      }
       lines += int(want.size());
     }
   }

@@ -46,12 +46,12 @@ std::vector<cv::Vec4i> hough_on_grid(const cv::Mat& edges, int threshold, double
   for (long cell : cells)
     if (ops::hough_peak_at(acc.data(), g, int(cell / g.numrho), int(cell % g.numrho))) peaks.push_back(cell);
   // Their claims, one thread a peak (an atomic max on the device).
-  std::vector<int> owner(size_t(pixels), -1);
+  std::vector<unsigned long long> owner(size_t(pixels), 0);
   std::shuffle(peaks.begin(), peaks.end(), rng);
   for (long cell : peaks) {
     const int n = int(cell / g.numrho), r = int(cell % g.numrho);
     ops::hough_claim(edges.data, table, g, n, r, ops::hough_key(g, n, r, acc[size_t(cell)]), owner.data(),
-                     [](int* p, int v) { *p = std::max(*p, v); });
+                     [](unsigned long long* p, unsigned long long v) { *p = std::max(*p, v); });
   }
   // Their walks, one thread a peak.
   std::vector<std::tuple<long, int, ops::HoughSegment>> found;  // (cell, run, segment): the device's appends
@@ -128,4 +128,13 @@ TEST(CudaHoughGrid, ALineOfEdgePixelsIsOneSegmentEndToEnd) {
   cv::line(cut, {38, 25}, {46, 29}, cv::Scalar(0), 3);
   EXPECT_EQ(vg::hough_peak_segments(cut, 20, 10.0, 3.0).size(), 2u);
   EXPECT_EQ(vg::hough_peak_segments(cut, 20, 10.0, 12.0).size(), 1u);
+}
+
+TEST(CudaHoughGrid, TheClaimsKeyOrdersLinesByVotesThenCellOnTheLargestGrid) {
+  // frame-max-side's largest (16384): 180 x 65537 cells, up to 32768 votes.
+  const ops::HoughGrid g = ops::hough_grid(16384, 16384, 24, 10.0, 3.0);
+  EXPECT_GT(ops::hough_key(g, 0, 0, 2), ops::hough_key(g, 179, g.numrho - 1, 1));
+  EXPECT_GT(ops::hough_key(g, 0, 0, 32768), ops::hough_key(g, 0, 1, 32768));  // ties: the first cell
+  EXPECT_GT(ops::hough_key(g, 179, g.numrho - 1, 32768), ops::hough_key(g, 0, 0, 32767));
+  EXPECT_GT(ops::hough_key(g, 179, g.numrho - 1, 1), 0ull);  // 0 is no line
 }
