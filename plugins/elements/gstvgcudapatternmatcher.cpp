@@ -100,7 +100,7 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
       return FALSE;
     std::string why;
     if (vg::cuda::unpack_match (cuda.pack, cuda.answers.data (), cuda.ruled, &why))
-      rules = [&cuda] { return cuda.ruled; };
+      rules = [&cuda] { return std::move (cuda.ruled); };  /* asked once a frame */
     else  /* left empty: the CPU's rules this frame */
       GST_WARNING_OBJECT (self, "the line rules on the CPU this frame: the device's answer: %s", why.c_str ());
   }

@@ -90,12 +90,8 @@ bool refine(const cv::Mat& dx, const cv::Mat& dy, cv::Vec4i& seg_in, cv::Vec4f& 
   return true;
 }
 
-void hough(cv::Mat& edges, int threshold, double angle_step_deg, double min_length, double max_gap, bool thicken,
+void hough(const cv::Mat& edges, int threshold, double angle_step_deg, double min_length, double max_gap,
            std::vector<cv::Vec4i>& out) {
-  // A digital edge wanders by a pixel around its line: thickened, the whole of
-  // it stays inside Hough's one-pixel corridor, so a side comes out in one piece.
-  // `refine` puts the segment back on the edge.
-  if (thicken) cv::dilate(edges, edges, cv::Mat(), {-1, -1}, 1);
   cv::HoughLinesP(edges, out, 1.0, angle_step_deg * CV_PI / 180.0, threshold, min_length, max_gap);
 }
 
@@ -306,13 +302,6 @@ std::vector<SegmentFinder::RingPatch> SegmentFinder::ring_patches(const cv::Mat&
   return out;
 }
 
-void SegmentFinder::ring_thresholds(const cv::Mat& dx, const cv::Mat& dy, const cv::Mat& disc, double& low,
-                                    double& high) const {
-  low = params_.canny_low;
-  high = params_.canny_high;
-  if (low <= 0 || high <= 0) auto_canny(dx, dy, disc, low, high);
-}
-
 void SegmentFinder::make_patch(const cv::Mat& gray, RingPatch& p) const {
   const int side = 2 * patch_half() + 1;
   cv::warpAffine(gray, p.blurred, cv::Mat(p.to_image), {side, side}, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
@@ -323,8 +312,8 @@ void SegmentFinder::make_patch(const cv::Mat& gray, RingPatch& p) const {
   cv::Sobel(p.blurred, p.dy, CV_16S, 0, 1, 3);
   p.edges.release();
   if (!params_.ring_hough) return;
-  double low, high;
-  ring_thresholds(p.dx, p.dy, p.disc, low, high);
+  double low = params_.canny_low, high = params_.canny_high;
+  if (low <= 0 || high <= 0) auto_canny(p.dx, p.dy, p.disc, low, high);
   canny_l1(p.dx, p.dy, low, high, p.edges);  // cv::Canny's edges, faster
   p.edges &= p.disc;
   // A digital edge wanders by a pixel around its line: thickened, the whole of
@@ -340,7 +329,7 @@ std::vector<Segment> SegmentFinder::segments_from_patches(const cv::Mat& gray, s
     lines.clear();
     if (params_.ring_hough && !p.edges.empty())
       hough(p.edges, params_.hough_threshold, params_.hough_angle_step, params_.min_length * rn, params_.max_gap * rn,
-            false, lines);  // thickened already (make_patch)
+            lines);  // thickened already (make_patch)
     if (params_.outline_segments) outline_edges(p.blurred, p.disc, params_.min_length * rn, lines);
     const cv::Matx23d& to_image = p.to_image;
     auto map = [&](float x, float y) {
@@ -534,7 +523,7 @@ std::vector<Segment> SegmentFinder::segments_from_edges(FrameEdges& frame) const
   else if (params_.frame_hough == FrameHough::Peaks)
     lines = hough_peak_segments(edges, params_.hough_threshold * 3, params_.min_length * unit, params_.max_gap * unit);
   else
-    hough(edges, params_.hough_threshold * 3, 1.0, params_.min_length * unit, params_.max_gap * unit, false, lines);
+    hough(edges, params_.hough_threshold * 3, 1.0, params_.min_length * unit, params_.max_gap * unit, lines);
   std::vector<Segment> segments;
   segments.reserve(lines.size());
   const float inv = float(1.0 / scale);

@@ -111,9 +111,6 @@ class SegmentFinder {
   int patch_half() const;
   int patch_side() const { return 2 * patch_half() + 1; }
   std::vector<RingPatch> ring_patches(const cv::Mat& gray, const std::vector<Ellipse>& ellipses) const;
-  // Canny's thresholds for a patch (canny-low and canny-high, or from the
-  // gradients inside the disc).
-  void ring_thresholds(const cv::Mat& dx, const cv::Mat& dy, const cv::Mat& disc, double& low, double& high) const;
   void make_patch(const cv::Mat& gray, RingPatch& patch) const;
   std::vector<Segment> segments_from_patches(const cv::Mat& gray, std::vector<RingPatch>& patches) const;
   // Stands in for make_patch on every patch (another device's).
