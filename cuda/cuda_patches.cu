@@ -1,6 +1,7 @@
 #include "cuda_patches.h"
 
 #include "device_buffer.cuh"
+#include "kernels/houghp_kernels.cuh"
 #include "kernels/patch_kernels.cuh"
 
 #include <cstring>
@@ -12,9 +13,11 @@ namespace ops = cuda_ops;
 struct CudaRingPatches::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer frame, table, plans, discs, warped, rows, blurred, dx, dy, hist, thresholds, map, edges, thick;
+  DeviceBuffer hough_table, hough_mask, hough_points, hough_acc, hough_out, hough_counts;
   HostBuffer staging, back;
   Downloads down{back};
   bool table_up = false;
+  double hough_theta = -1.0;  // the angle step hough_table holds
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
   }
@@ -26,12 +29,18 @@ CudaRingPatches::~CudaRingPatches() = default;
 bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height, const uint8_t* device_gray,
                           const std::vector<ops::PatchPlan>& plans, const std::vector<uint8_t>& discs, int side,
                           const RingPatchParams& params, std::vector<uint8_t>& blurred, std::vector<int16_t>& dx,
-                          std::vector<int16_t>& dy, std::vector<uint8_t>& edges, std::string& error) {
+                          std::vector<int16_t>& dy, std::vector<uint8_t>& edges, RingPatchLines* lines,
+                          std::string& error) {
   const size_t patches = plans.size(), n = static_cast<size_t>(side) * static_cast<size_t>(side), all = patches * n;
+  const bool device_hough = params.hough && lines;
   blurred.resize(all);
   dx.resize(all);
   dy.resize(all);
   edges.resize(params.hough ? all : 0);
+  if (lines) {
+    lines->lines.resize(device_hough ? patches * RingPatchLines::capacity : 0);
+    lines->counts.assign(device_hough ? patches : 0, 0);
+  }
   if (discs.size() != all || side <= 0) {
     error = "the discs are not the patches' size";
     return false;
@@ -53,6 +62,17 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
                     std::pair{&s.thresholds, patches * 2 * sizeof(int)}, std::pair{&s.map, all},
                     std::pair{&s.edges, all}, std::pair{&s.thick, all}}, error))
     return false;
+  const ops::HoughPGrid grid = ops::houghp_grid(side, side, params.hough_theta, params.hough_threshold,
+                                                params.min_length, params.max_gap);
+  const size_t cells = static_cast<size_t>(grid.numangle) * static_cast<size_t>(grid.numrho);
+  if (device_hough &&
+      !reserve_all({std::pair{&s.hough_table, sizeof(float) * 2 * static_cast<size_t>(grid.numangle)},
+                    std::pair{&s.hough_mask, all}, std::pair{&s.hough_points, all * sizeof(int)},
+                    std::pair{&s.hough_acc, patches * cells * sizeof(int)},
+                    std::pair{&s.hough_out, patches * RingPatchLines::capacity * sizeof(ops::HoughPSegment)},
+                    std::pair{&s.hough_counts, patches * sizeof(int)}},
+                   error))
+    return false;
   if (cudaError_t err = s.staging.reserve(plan_bytes + all); err != cudaSuccess) {
     error = cuda_error("cudaMallocHost", err);
     return false;
@@ -70,6 +90,17 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     }
     s.table_up = true;
   }
+  if (device_hough && s.hough_theta != params.hough_theta) {  // once an angle step: Hough's table
+    std::vector<float> table(2 * static_cast<size_t>(grid.numangle));
+    ops::make_houghp_table(params.hough_theta, grid.numangle, table.data());
+    cudaError_t err = cudaMemcpy(s.hough_table.ptr, table.data(), table.size() * sizeof(float), cudaMemcpyHostToDevice);
+    if (err == cudaSuccess) err = cudaStreamSynchronize(nullptr);  // as the bilinear table's
+    if (err != cudaSuccess) {
+      error = cuda_error("cudaMemcpy", err);
+      return false;
+    }
+    s.hough_theta = params.hough_theta;
+  }
   std::memcpy(s.staging.ptr, plans.data(), plan_bytes);
   std::memcpy(s.staging.as<char>() + plan_bytes, discs.data(), all);
   cudaMemcpyAsync(s.plans.ptr, s.staging.ptr, plan_bytes, cudaMemcpyHostToDevice, s.stream);
@@ -83,11 +114,31 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
                                      s.thick.as<uint8_t>()};
   cuda_kernels::launch_ring_patches(frame, width, width, height, static_cast<int>(patches), side,
                                     params.canny_low, params.canny_high, params.hough, params.thicken, b, s.stream);
+  const void* edge_ptr = params.thicken ? s.thick.ptr : s.edges.ptr;
+  if (device_hough) {
+    const cuda_kernels::HoughPBuffers hb{s.hough_table.as<float>(), s.hough_mask.as<uint8_t>(),
+                                         s.hough_points.as<int>(),  s.hough_acc.as<int>(),
+                                         s.hough_out.as<ops::HoughPSegment>(), s.hough_counts.as<int>()};
+    cuda_kernels::launch_houghp(static_cast<const uint8_t*>(edge_ptr), static_cast<int>(patches), grid,
+                                RingPatchLines::capacity, hb, s.stream);
+    s.down.add(lines->lines.data(), s.hough_out.ptr, lines->lines.size() * sizeof(ops::HoughPSegment));
+    s.down.add(lines->counts.data(), s.hough_counts.ptr, patches * sizeof(int));
+  }
   s.down.add(blurred.data(), s.blurred.ptr, all);
   s.down.add(dx.data(), s.dx.ptr, all * sizeof(int16_t));
   s.down.add(dy.data(), s.dy.ptr, all * sizeof(int16_t));
-  if (params.hough) s.down.add(edges.data(), params.thicken ? s.thick.ptr : s.edges.ptr, all);
-  return s.down.wait(s.stream, "ring patch kernels", error);
+  if (params.hough && !device_hough) s.down.add(edges.data(), edge_ptr, all);
+  if (!s.down.wait(s.stream, "ring patch kernels", error)) return false;
+  if (!device_hough) return true;
+  bool overflow = false;
+  for (int c : lines->counts) overflow |= c > RingPatchLines::capacity || c < 0;
+  if (!overflow) return true;
+  // Rare: a patch with more lines than room. Its edges come back for the CPU's Hough.
+  if (cudaError_t err = cudaMemcpy(edges.data(), edge_ptr, all, cudaMemcpyDeviceToHost); err != cudaSuccess) {
+    error = cuda_error("cudaMemcpy", err);
+    return false;
+  }
+  return true;
 }
 
 }  // namespace vg::cuda

@@ -4,9 +4,12 @@
 // blurred, its Sobel gradients, its Canny thresholds from the gradients
 // inside its disc, Canny, the disc and the dilation (kernels/patch_ops.h,
 // edge_ops.h); the blurred patches, gradients and edges come back in one
-// wait (page-locked), and Hough, the ink outlines and the refinement run on
-// them on the CPU (SegmentFinder::segments_from_patches). To the bit the
-// CPU's on the grid (tests/cuda/test_patch_grid.cpp).
+// wait (page-locked). Asked for lines, the device runs cv::HoughLinesP on
+// each patch's edges too (kernels/houghp_ops.h, one warp a patch: the same
+// segments in the same order), and the lines come back instead of the
+// edges. The ink outlines and the refinement run on the CPU
+// (SegmentFinder::segments_from_patches). To the bit the CPU's on the grid
+// (tests/cuda/test_patch_grid.cpp, test_houghp_grid.cpp).
 #pragma once
 
 #include <cstdint>
@@ -15,6 +18,7 @@
 #include <vector>
 
 #include "cuda_binarize.h"  // device_missing
+#include "kernels/houghp_ops.h"
 #include "kernels/patch_ops.h"
 
 namespace vg::cuda {
@@ -23,6 +27,21 @@ struct RingPatchParams {
   double canny_low = 0, canny_high = 0;  // <= 0: from the gradients (vg::SegmentParams)
   bool hough = true;                     // Canny's edges (ring_hough)
   bool thicken = true;                   // dilated once (thicken_edges)
+  // cv::HoughLinesP's on each patch, in the patch's pixels (SegmentParams:
+  // hough_angle_step, hough_threshold, min_length and max_gap times
+  // normalized_radius).
+  double hough_theta = 2.0 * 3.14159265358979323846 / 180.0;
+  int hough_threshold = 8;
+  double min_length = 8.64, max_gap = 2.88;
+};
+
+// Each patch's Hough lines: patch k's are lines[k * capacity, + counts[k]).
+// counts[k] > capacity: more than there is room for; that patch's edges
+// came back instead, for the CPU's Hough.
+struct RingPatchLines {
+  static constexpr int capacity = 128;
+  std::vector<cuda_ops::HoughPSegment> lines;
+  std::vector<int> counts;
 };
 
 class CudaRingPatches {
@@ -34,6 +53,8 @@ class CudaRingPatches {
 
   // plans[k] and discs (side * side bytes a patch, packed) -> blurred, dx,
   // dy and edges (side * side a patch, packed; edges empty without hough).
+  // With `lines` (and hough) the device's Hough fills it, and `edges` comes
+  // back only when a patch had more lines than room (then all of them).
   // The frame: `device_gray` when a stage before left it on the device
   // (width*height bytes, rows packed), else `gray` (rows `stride` bytes
   // apart) goes up. False with `error` when CUDA fails (no device: "no CUDA
@@ -41,7 +62,7 @@ class CudaRingPatches {
   bool run(const uint8_t* gray, int stride, int width, int height, const uint8_t* device_gray,
            const std::vector<cuda_ops::PatchPlan>& plans, const std::vector<uint8_t>& discs, int side,
            const RingPatchParams& params, std::vector<uint8_t>& blurred, std::vector<int16_t>& dx,
-           std::vector<int16_t>& dy, std::vector<uint8_t>& edges, std::string& error);
+           std::vector<int16_t>& dy, std::vector<uint8_t>& edges, RingPatchLines* lines, std::string& error);
 
  private:
   struct DeviceState;

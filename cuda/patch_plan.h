@@ -7,6 +7,7 @@
 #include <cstring>
 #include <vector>
 
+#include "kernels/houghp_ops.h"
 #include "kernels/patch_ops.h"
 #include "vision/segment_finder.h"
 
@@ -35,6 +36,31 @@ inline void fill_patch(SegmentFinder::RingPatch& p, int k, int side, const uint8
   } else {
     p.edges.release();
   }
+}
+
+// Patch k's Hough lines from the device's (cuda_patches.h's RingPatchLines
+// layout: `capacity` a patch, counts[k] of them). A count past the capacity
+// leaves the patch to the CPU's Hough on its edges.
+inline void fill_patch_lines(SegmentFinder::RingPatch& p, int k, int capacity, const cuda_ops::HoughPSegment* lines,
+                             const int* counts) {
+  p.lines.clear();
+  p.lines_given = counts[k] >= 0 && counts[k] <= capacity;
+  if (!p.lines_given) return;
+  const cuda_ops::HoughPSegment* s = lines + static_cast<size_t>(k) * static_cast<size_t>(capacity);
+  for (int i = 0; i < counts[k]; ++i) p.lines.emplace_back(s[i].x0, s[i].y0, s[i].x1, s[i].y1);
+}
+
+// The device Hough's settings from the finder's (the CPU's hough() call in
+// segments_from_patches).
+struct PatchHough {
+  double theta;
+  int threshold;
+  double min_length, max_gap;
+};
+inline PatchHough patch_hough(const SegmentParams& p) {
+  const int rn = p.normalized_radius;  // float times int, as the CPU's call
+  return {p.hough_angle_step * 3.14159265358979323846 / 180.0, p.hough_threshold, double(p.min_length * rn),
+          double(p.max_gap * rn)};
 }
 
 }  // namespace vg::cuda

@@ -26,8 +26,7 @@
 
 #include "cuda_edges.h"
 #include "cuda_extent.h"
-#include "cuda_patches.h"
-#include "patch_plan.h"
+#include "patch_run.h"
 
 #include <gst/cuda/gstcudautils.h>
 
@@ -50,9 +49,7 @@ enum {
 struct CudaSegmentState {
   std::vector<vg::cuda_ops::HoughSegment> lines;  /* the frame's Hough segments, frame-hough=peaks */
   vg::cuda::CudaRingPatches patches;
-  std::vector<vg::cuda_ops::PatchPlan> plans;  /* kept: reused frame to frame */
-  std::vector<uint8_t> discs, blurred, edge_bits;
-  std::vector<int16_t> dx, dy;
+  vg::cuda::PatchScratch patch_scratch;  /* kept: reused frame to frame */
   vg::cuda::CudaFrameEdges edges;
   vg::cuda::CudaInkExtent extent;
   cv::Mat region;  /* the region of interest uploaded, to tell when it changes */
@@ -178,34 +175,14 @@ cuda_ring_patches (GstVgSegmentFinder * finder_element, const vg::SegmentFinder 
   CudaSegmentState & cuda = *self->cuda;
   if (patches.empty ())
     return TRUE;
-  const int side = finder.patch_side ();
-  const size_t n = size_t (side) * size_t (side);
-  cuda.plans.clear ();
-  cuda.discs.resize (patches.size () * n);
-  for (size_t k = 0; k < patches.size (); ++k) {
-    cuda.plans.push_back (vg::cuda::patch_plan (patches[k]));
-    std::memcpy (cuda.discs.data () + k * n, patches[k].disc.data, n);
-  }
-  const vg::SegmentParams & p = finder.params ();
-  vg::cuda::RingPatchParams params;
-  params.canny_low = p.canny_low;
-  params.canny_high = p.canny_high;
-  params.hough = p.ring_hough;
-  params.thicken = p.thicken_edges;
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
     return FALSE;
   }
-  const bool ok = cuda.patches.run (gray.data, int (gray.step), gray.cols, gray.rows,
-      vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), cuda.plans, cuda.discs, side, params,
-      cuda.blurred, cuda.dx, cuda.dy, cuda.edge_bits, error);
+  const bool ok = vg::cuda::make_patches_on_device (cuda.patches, finder, gray,
+      vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), patches, cuda.patch_scratch, true, error);
   gst_cuda_context_pop (nullptr);
-  if (!ok)
-    return FALSE;
-  for (size_t k = 0; k < patches.size (); ++k)
-    vg::cuda::fill_patch (patches[k], int (k), side, cuda.blurred.data (), cuda.dx.data (), cuda.dy.data (),
-        params.hough ? cuda.edge_bits.data () : nullptr);
-  return TRUE;
+  return ok ? TRUE : FALSE;
 }
 
 static void

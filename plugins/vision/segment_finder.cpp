@@ -327,7 +327,9 @@ std::vector<Segment> SegmentFinder::segments_from_patches(const cv::Mat& gray, s
   std::vector<cv::Vec4i> lines;
   for (RingPatch& p : patches) {
     lines.clear();
-    if (params_.ring_hough && !p.edges.empty())
+    if (params_.ring_hough && p.lines_given)
+      lines = p.lines;
+    else if (params_.ring_hough && !p.edges.empty())
       hough(p.edges, params_.hough_threshold, params_.hough_angle_step, params_.min_length * rn, params_.max_gap * rn,
             lines);  // thickened already (make_patch)
     if (params_.outline_segments) outline_edges(p.blurred, p.disc, params_.min_length * rn, lines);

@@ -107,6 +107,10 @@ class SegmentFinder {
     cv::Mat disc;             // CV_8U, 255 where the patch is searched
     cv::Mat blurred, dx, dy;  // the resampled patch, blurred (CV_8U); its gradients (CV_16S)
     cv::Mat edges;            // CV_8U, 255 = edge (empty without ring_hough)
+    // Hough's segments on the edges when another device found them
+    // (cv::HoughLinesP's, in its order); segments_from_patches then runs no Hough.
+    std::vector<cv::Vec4i> lines;
+    bool lines_given = false;
   };
   int patch_half() const;
   int patch_side() const { return 2 * patch_half() + 1; }

@@ -15,8 +15,7 @@
 // Without a CUDA device it says so and exits 0 (there is nothing to measure).
 #include "cuda_edges.h"
 #include "cuda_extent.h"
-#include "cuda_patches.h"
-#include "patch_plan.h"
+#include "patch_run.h"
 #include "vision/binarize.h"
 #include "cuda_timing.h"
 #include "kernels/edge_kernels.cuh"
@@ -161,9 +160,11 @@ int main(int argc, char** argv) {
                 extent == vg::ink_extent(b.mask) ? "yes" : "NO");
   }
 
-  std::printf("\nrings' search (the patches on the GPU, Hough and the rest on the CPU), microseconds per frame\n");
-  std::printf("  size        rings   in_ellipses CPU   with CudaRingPatches   ratio   same\n");
+  std::printf("\nrings' search (the patches and Hough on the GPU, the outlines and refinement on the CPU;\n"
+              "Hough on the CPU beside), microseconds per frame\n");
+  std::printf("  size        rings   in_ellipses CPU   with CudaRingPatches   Hough on the CPU   ratio   same\n");
   vg::cuda::CudaRingPatches patches_gpu;
+  vg::cuda::PatchScratch scratch;
   std::string error;
   bool ok = true;
   for (cv::Size size : {cv::Size(640, 480), cv::Size(1920, 1080)}) {
@@ -187,34 +188,30 @@ int main(int argc, char** argv) {
         e.center += cv::Point2f(float(97 * i % (size.width / 2)) - 0.25f * size.width, float(61 * i % (size.height / 2)) - 0.25f * size.height);
         rings.push_back(e);
       }
-      const vg::SegmentFinder::PatchFunc on_gpu = [&](std::vector<vg::SegmentFinder::RingPatch>& patches) {
-        const int side = finder.patch_side();
-        const size_t n = size_t(side) * size_t(side);
-        std::vector<vg::cuda_ops::PatchPlan> plans;
-        std::vector<uint8_t> discs(patches.size() * n), blurred, edges;
-        std::vector<int16_t> dx, dy;
-        for (size_t k = 0; k < patches.size(); ++k) {
-          plans.push_back(vg::cuda::patch_plan(patches[k]));
-          std::memcpy(discs.data() + k * n, patches[k].disc.data, n);
-        }
-        ok = patches_gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, nullptr, plans, discs, side, {}, blurred,
-                             dx, dy, edges, error) && ok;
-        if (!ok) patches.clear();  // as the element: no patch, no segment
-        for (size_t k = 0; k < patches.size(); ++k)
-          vg::cuda::fill_patch(patches[k], int(k), side, blurred.data(), dx.data(), dy.data(), edges.data());
+      const auto on_gpu_with = [&](bool device_hough) {
+        return vg::SegmentFinder::PatchFunc([&, device_hough](std::vector<vg::SegmentFinder::RingPatch>& patches) {
+          ok = vg::cuda::make_patches_on_device(patches_gpu, finder, gray, nullptr, patches, scratch, device_hough,
+                                                error) && ok;
+          if (!ok) patches.clear();  // as the element: no patch, no segment
+        });
       };
+      const vg::SegmentFinder::PatchFunc on_gpu = on_gpu_with(true), hough_on_cpu = on_gpu_with(false);
       (void)finder.in_ellipses(gray, rings, on_gpu);  // warm-up: the device buffers
       const double cpu_us = median_us(reps, [&] { (void)finder.in_ellipses(gray, rings); });
+      (void)finder.in_ellipses(gray, rings, hough_on_cpu);
       const double gpu_us = median_us(reps, [&] { (void)finder.in_ellipses(gray, rings, on_gpu); });
-      const auto a = finder.in_ellipses(gray, rings), c = finder.in_ellipses(gray, rings, on_gpu);
+      const double half_us = median_us(reps, [&] { (void)finder.in_ellipses(gray, rings, hough_on_cpu); });
+      const auto a = finder.in_ellipses(gray, rings), c = finder.in_ellipses(gray, rings, on_gpu),
+                 d = finder.in_ellipses(gray, rings, hough_on_cpu);
       if (!ok) {
         std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
         return 1;
       }
-      bool same = a.size() == c.size();
-      for (size_t k = 0; same && k < a.size(); ++k) same = a[k].a == c[k].a && a[k].b == c[k].b;
-      std::printf("  %4dx%-5d %6d %17.0f %22.0f %7.1fx   %s\n", size.width, size.height, count, cpu_us, gpu_us,
-                  cpu_us / gpu_us, same ? "yes" : "NO");
+      bool same = a.size() == c.size() && a.size() == d.size();
+      for (size_t k = 0; same && k < a.size(); ++k)
+        same = a[k].a == c[k].a && a[k].b == c[k].b && a[k].a == d[k].a && a[k].b == d[k].b;
+      std::printf("  %4dx%-5d %6d %17.0f %22.0f %21.0f %7.1fx   %s\n", size.width, size.height, count, cpu_us, gpu_us,
+                  half_us, cpu_us / gpu_us, same ? "yes" : "NO");
     }
   }
   return 0;

@@ -2,9 +2,11 @@
 // vg::SegmentFinder::make_patch: the blurred patches, gradients and edges to
 // the bit (the kernels are fixed-point and double arithmetic without fused
 // multiply-adds), and the same segments, at 640x480 and 1920x1080, with and
-// without thickened edges. Skips, saying so, without a device.
-#include "cuda_patches.h"
-#include "patch_plan.h"
+// without thickened edges; and with Hough on the device too
+// (kernels/houghp_ops.h), each patch's lines cv::HoughLinesP's on the CPU's
+// edges, in its order, and the same segments. Skips, saying so, without a
+// device.
+#include "patch_run.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
 
@@ -19,7 +21,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
   const vg::LandingParams params;
   const vg::LandingDetector detector(params);
   vg::cuda::CudaRingPatches gpu;
-  int patches_seen = 0;
+  int patches_seen = 0, lines_seen = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     vg::media::SceneParams p;
     p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
@@ -55,7 +57,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
     rp.hough = sp.ring_hough;
     std::string error;
     ASSERT_TRUE(gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, nullptr, plans, discs, side, rp, blurred, dx,
-                        dy, edges, error))
+                        dy, edges, nullptr, error))
         << error;
     for (size_t k = 0; k < dev.size(); ++k) {
       vg::cuda::fill_patch(dev[k], int(k), side, blurred.data(), dx.data(), dy.data(),
@@ -74,9 +76,31 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
       EXPECT_EQ(a[k].a, b[k].a) << "seed " << seed;
       EXPECT_EQ(a[k].b, b[k].b) << "seed " << seed;
     }
+    // Hough on the device too: the lines come back instead of the edges.
+    std::vector<vg::SegmentFinder::RingPatch> with_hough = finder.ring_patches(gray, r.ellipses);
+    vg::cuda::PatchScratch scratch;
+    std::string why;
+    ASSERT_TRUE(vg::cuda::make_patches_on_device(gpu, finder, gray, nullptr, with_hough, scratch, true, why)) << why;
+    ASSERT_EQ(with_hough.size(), cpu.size());
+    const vg::cuda::PatchHough h = vg::cuda::patch_hough(sp);
+    for (size_t k = 0; k < cpu.size(); ++k) {
+      EXPECT_EQ(with_hough[k].lines_given, sp.ring_hough) << "seed " << seed;
+      if (!sp.ring_hough) continue;
+      std::vector<cv::Vec4i> want;
+      cv::HoughLinesP(cpu[k].edges, want, 1.0, h.theta, h.threshold, h.min_length, h.max_gap);
+      EXPECT_EQ(with_hough[k].lines, want) << "seed " << seed << " patch " << k;
+      lines_seen += int(want.size());
+    }
+    const auto c = finder.segments_from_patches(gray, with_hough);
+    ASSERT_EQ(a.size(), c.size()) << "seed " << seed;
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].a, c[k].a) << "seed " << seed;
+      EXPECT_EQ(a[k].b, c[k].b) << "seed " << seed;
+    }
     patches_seen += int(cpu.size());
   }
   EXPECT_GE(patches_seen, 8);
+  EXPECT_GE(lines_seen, 40);
 }
 
 TEST(CudaRingPatches, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
@@ -86,7 +110,7 @@ TEST(CudaRingPatches, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
   std::vector<uint8_t> blurred, edges;
   std::vector<int16_t> dx, dy;
   std::string error;
-  EXPECT_FALSE(gpu.run(gray.data, 64, 64, 48, nullptr, {}, {}, 5, {}, blurred, dx, dy, edges, error));
+  EXPECT_FALSE(gpu.run(gray.data, 64, 64, 48, nullptr, {}, {}, 5, {}, blurred, dx, dy, edges, nullptr, error));
   EXPECT_NE(error.find("no CUDA device"), std::string::npos) << error;
   EXPECT_NE(error.find("vgsegmentfinder"), std::string::npos) << error;
 }

@@ -4,7 +4,9 @@
 // disc, the dilation) run over their whole grids on the CPU, every kernel's
 // threads shuffled, against vg::SegmentFinder::make_patch: the blurred
 // patch, the gradients and the edges to the bit, on rings near, far, tilted,
-// cut by the frame's edge; and the same segments from either.
+// cut by the frame's edge; and the same segments from either, with Hough
+// on the CPU or the device's (houghp_ops.h).
+#include "kernels/houghp_ops.h"
 #include "kernels/patch_ops.h"
 #include "patch_plan.h"
 #include "scene/scene.h"
@@ -76,6 +78,32 @@ void patches_on_grid(const vg::SegmentFinder& finder, const cv::Mat& gray,
   }
 }
 
+// Each patch's Hough lines as the device finds them (houghp_ops.h, one
+// lane), handed over as the device's are (fill_patch_lines), edges dropped.
+void device_hough_lines(const vg::SegmentFinder& finder, std::vector<vg::SegmentFinder::RingPatch>& patches) {
+  const vg::cuda::PatchHough h = vg::cuda::patch_hough(finder.params());
+  const int side = finder.patch_side(), capacity = 128;
+  const ops::HoughPGrid g = ops::houghp_grid(side, side, h.theta, h.threshold, h.min_length, h.max_gap);
+  std::vector<float> table(size_t(2 * g.numangle));
+  ops::make_houghp_table(h.theta, g.numangle, table.data());
+  std::vector<ops::HoughPSegment> lines(patches.size() * capacity);
+  std::vector<int> counts(patches.size());
+  for (size_t k = 0; k < patches.size(); ++k) {
+    const cv::Mat& e = patches[k].edges;
+    std::vector<uint8_t> mask(e.total());
+    std::vector<int> points;
+    for (size_t i = 0; i < e.total(); ++i)
+      if (e.data[i]) mask[i] = 1, points.push_back(int(i));
+    std::vector<int> acc(size_t(g.numangle) * size_t(g.numrho), 0);
+    counts[k] = ops::houghp_lines(g, table.data(), mask.data(), points.data(), int(points.size()), acc.data(),
+                                  lines.data() + k * capacity, capacity, ops::OneLane{});
+  }
+  for (size_t k = 0; k < patches.size(); ++k) {
+    vg::cuda::fill_patch_lines(patches[k], int(k), capacity, lines.data(), counts.data());
+    patches[k].edges.release();
+  }
+}
+
 bool same(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a != b) == 0;
 }
@@ -126,6 +154,14 @@ TEST(CudaPatchGrid, RingPatchesAreMakePatchs) {
       for (size_t k = 0; k < a.size(); ++k) {
         EXPECT_EQ(a[k].a, b[k].a) << "seed " << seed;
         EXPECT_EQ(a[k].b, b[k].b) << "seed " << seed;
+      }
+      // Hough on the device as well: its lines, no edges.
+      device_hough_lines(finder, grid);
+      const auto c = finder.segments_from_patches(gray, grid);
+      ASSERT_EQ(a.size(), c.size()) << "seed " << seed;
+      for (size_t k = 0; k < a.size(); ++k) {
+        EXPECT_EQ(a[k].a, c[k].a) << "seed " << seed;
+        EXPECT_EQ(a[k].b, c[k].b) << "seed " << seed;
       }
       segments_seen += int(a.size());
     }

@@ -1,0 +1,64 @@
+#include "houghp_kernels.cuh"
+
+namespace vg::cuda_kernels {
+namespace {
+
+constexpr unsigned kFullWarp = 0xffffffffu;
+
+// A warp's 32 lanes: each votes every 32nd angle; the butterfly leaves every
+// lane the strongest (the smallest angle among equals, as the CPU's scan).
+struct WarpLanes {
+  int id;
+  __host__ __device__ int lane() const { return id; }
+  __host__ __device__ int lanes() const { return 32; }
+  __host__ __device__ void sync() const {
+#ifdef __CUDA_ARCH__
+    __syncwarp();
+#endif
+  }
+  __host__ __device__ void strongest(int& votes, int& n) const {
+#ifdef __CUDA_ARCH__
+    for (int o = 16; o > 0; o >>= 1) {
+      const int v = __shfl_xor_sync(kFullWarp, votes, o), a = __shfl_xor_sync(kFullWarp, n, o);
+      if (v > votes || (v == votes && a < n)) votes = v, n = a;
+    }
+#else
+    (void)votes;  // the host pass: never run there
+    (void)n;
+#endif
+  }
+};
+
+__global__ void houghp_kernel(const uint8_t* edges, cuda_ops::HoughPGrid g, int capacity, HoughPBuffers b) {
+  const int k = blockIdx.x, lane = threadIdx.x;
+  const long n = static_cast<long>(g.width) * g.height, cells = static_cast<long>(g.numangle) * g.numrho;
+  const uint8_t* e = edges + k * n;
+  uint8_t* mask = b.mask + k * n;
+  int* points = b.points + k * n;
+  int* acc = b.acc + k * cells;
+  for (long i = lane; i < cells; i += 32) acc[i] = 0;
+  // The edge pixels in scan order, 32 at a time.
+  int total = 0;
+  for (long base = 0; base < n; base += 32) {
+    const long i = base + lane;
+    const bool on = i < n && e[i] != 0;
+    if (i < n) mask[i] = on ? 1 : 0;
+    const unsigned ballot = __ballot_sync(kFullWarp, on);
+    if (on) points[total + __popc(ballot & ((1u << lane) - 1u))] = static_cast<int>(i);
+    total += __popc(ballot);
+  }
+  __syncwarp();
+  const int found = cuda_ops::houghp_lines(g, b.table, mask, points, total, acc, b.out + static_cast<long>(k) * capacity,
+                                           capacity, WarpLanes{lane});
+  if (lane == 0) b.counts[k] = found;
+}
+
+}  // namespace
+
+void launch_houghp(const uint8_t* edges, int images, const cuda_ops::HoughPGrid& g, int capacity,
+                   const HoughPBuffers& b, cudaStream_t stream) {
+  if (images <= 0) return;
+  houghp_kernel<<<images, 32, 0, stream>>>(edges, g, capacity, b);
+}
+
+}  // namespace vg::cuda_kernels

@@ -1,0 +1,176 @@
+// cv::HoughLinesP itself (OpenCV 4.6's HoughLinesProbabilistic), for the
+// device and the host: the same segments in the same order, to the pixel.
+// The transform is sequential by nature -- it takes the edge pixels in the
+// order of cv::RNG((uint64)-1), votes each one's angles, walks the line of
+// the strongest cell both ways and takes that line's pixels out of the
+// votes before the next -- so one image is one group of lanes (a warp on
+// the device, one thread on the host): each pixel's angles are shared out
+// among the lanes, which then agree on the strongest (the first on a tie, as
+// the CPU's scan), and every lane walks the line alike. The ring patches'
+// Hough (SegmentFinder::segments_from_patches) on the device is this, one
+// warp a patch (patch_kernels.cu); tests/cuda/test_houghp_grid.cpp checks it
+// against cv::HoughLinesP with one lane and with several (threads on the
+// host, a barrier between the steps).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "patch_ops.h"  // round_to_int, VG_HD
+
+namespace vg::cuda_ops {
+
+// cv::RNG: a multiply-with-carry generator.
+struct CvRng {
+  uint64_t state;
+  VG_HD unsigned next() {
+    state = static_cast<uint64_t>(static_cast<unsigned>(state)) * 4164903690U + static_cast<unsigned>(state >> 32);
+    return static_cast<unsigned>(state);
+  }
+  VG_HD int uniform(int a, int b) {  // [a, b)
+    return a == b ? a : static_cast<int>(next() % static_cast<unsigned>(b - a) + static_cast<unsigned>(a));
+  }
+};
+
+struct HoughPGrid {
+  int width, height;
+  int numangle, numrho;
+  int threshold, line_length, line_gap;  // cv::HoughLinesP's, rounded as it rounds them
+};
+
+// As cv::HoughLinesP(edges, lines, 1, theta, threshold, min_length, max_gap)
+// sizes its accumulator (rho 1 px; theta taken as a float, as it does).
+inline HoughPGrid houghp_grid(int width, int height, double theta, int threshold, double min_length,
+                              double max_gap) {
+  const float t = static_cast<float>(theta);
+  return {width,
+          height,
+          static_cast<int>(std::lrint(3.14159265358979323846 / t)),
+          static_cast<int>(std::lrint(static_cast<float>((width + height) * 2 + 1))),
+          threshold,
+          static_cast<int>(std::lrint(min_length)),
+          static_cast<int>(std::lrint(max_gap))};
+}
+
+// Its table, 2 * numangle floats: (float)(cos(n theta) / rho), (float)(sin(n theta) / rho). Host only.
+inline void make_houghp_table(double theta, int numangle, float* table) {
+  const float t = static_cast<float>(theta);
+  for (int n = 0; n < numangle; ++n) {
+    table[2 * n] = static_cast<float>(std::cos(static_cast<double>(n) * t));
+    table[2 * n + 1] = static_cast<float>(std::sin(static_cast<double>(n) * t));
+  }
+}
+
+VG_HD inline int round_float_to_int(float v) {  // cvRound(float)
+#ifdef __CUDA_ARCH__
+  return __float2int_rn(v);
+#else
+  return static_cast<int>(std::lrintf(v));
+#endif
+}
+
+VG_HD inline int houghp_rho(const float* table, const HoughPGrid& g, int x, int y, int n) {
+  return round_float_to_int(static_cast<float>(x) * table[2 * n] + static_cast<float>(y) * table[2 * n + 1]) +
+         (g.numrho - 1) / 2;
+}
+
+struct HoughPSegment {
+  int x0, y0, x1, y1;
+};
+
+// One lane, nothing to agree on: the host's serial run.
+struct OneLane {
+  VG_HD int lane() const { return 0; }
+  VG_HD int lanes() const { return 1; }
+  VG_HD void sync() const {}
+  VG_HD void strongest(int&, int&) const {}
+};
+
+// The transform on one image: `mask` (width*height, 1 where an edge pixel
+// is, cleared as the lines take them), `points` (the edge pixels as y *
+// width + x in scan order, `count` of them; reordered), `acc` (numangle *
+// numrho, zeroed). Lines go to `out` (at most `capacity`); the return is how
+// many there are, capacity + 1 when there were more (stopped there). Every
+// lane calls it alike; Lanes gives lane(), lanes(), sync() (every lane's
+// memory writes seen by all) and strongest(votes, n) (every lane's the
+// largest votes, the smallest n among equals).
+template <class Lanes>
+VG_HD inline int houghp_lines(const HoughPGrid& g, const float* table, uint8_t* mask, int* points, int count,
+                              int* acc, HoughPSegment* out, int capacity, const Lanes& lanes) {
+  CvRng rng{~0ull};
+  constexpr int shift = 16;
+  const int lane = lanes.lane(), step = lanes.lanes();
+  int found = 0;
+  for (; count > 0; count--) {
+    const int idx = rng.uniform(0, count);
+    const int point = points[idx];
+    lanes.sync();  // every lane has read it
+    if (lane == 0) points[idx] = points[count - 1];
+    lanes.sync();
+    if (!mask[point]) continue;
+    const int i = point / g.width, j = point % g.width;
+    int max_val = g.threshold - 1, max_n = 0;
+    for (int n = lane; n < g.numangle; n += step) {
+      const int val = ++acc[n * g.numrho + houghp_rho(table, g, j, i, n)];
+      if (max_val < val) {
+        max_val = val;
+        max_n = n;
+      }
+    }
+    lanes.strongest(max_val, max_n);
+    if (max_val < g.threshold) continue;
+    const float a = -table[max_n * 2 + 1], b = table[max_n * 2];
+    int x0 = j, y0 = i, dx0, dy0;
+    const bool xflag = fabsf(a) > fabsf(b);
+    if (xflag) {
+      dx0 = a > 0.f ? 1 : -1;
+      dy0 = round_float_to_int(b * static_cast<float>(1 << shift) / fabsf(a));
+      y0 = (y0 << shift) + (1 << (shift - 1));
+    } else {
+      dy0 = b > 0.f ? 1 : -1;
+      dx0 = round_float_to_int(a * static_cast<float>(1 << shift) / fabsf(b));
+      x0 = (x0 << shift) + (1 << (shift - 1));
+    }
+    int end_x[2] = {j, j}, end_y[2] = {i, i};
+    for (int k = 0; k < 2; k++) {
+      int gap = 0, x = x0, y = y0, dx = k ? -dx0 : dx0, dy = k ? -dy0 : dy0;
+      for (;; x += dx, y += dy) {
+        const int j1 = xflag ? x : x >> shift, i1 = xflag ? y >> shift : y;
+        if (j1 < 0 || j1 >= g.width || i1 < 0 || i1 >= g.height) break;
+        if (mask[i1 * g.width + j1]) {
+          gap = 0;
+          end_y[k] = i1;
+          end_x[k] = j1;
+        } else if (++gap > g.line_gap) {
+          break;
+        }
+      }
+    }
+    const int ax = end_x[1] - end_x[0], ay = end_y[1] - end_y[0];
+    const bool good_line = (ax < 0 ? -ax : ax) >= g.line_length || (ay < 0 ? -ay : ay) >= g.line_length;
+    for (int k = 0; k < 2; k++) {
+      int x = x0, y = y0, dx = k ? -dx0 : dx0, dy = k ? -dy0 : dy0;
+      for (;; x += dx, y += dy) {
+        const int j1 = xflag ? x : x >> shift, i1 = xflag ? y >> shift : y;
+        uint8_t* m = mask + i1 * g.width + j1;
+        const bool on = *m != 0;
+        lanes.sync();  // every lane has read it
+        if (on) {
+          if (good_line)
+            for (int n = lane; n < g.numangle; n += step) --acc[n * g.numrho + houghp_rho(table, g, j1, i1, n)];
+          if (lane == 0) *m = 0;
+        }
+        lanes.sync();
+        if (i1 == end_y[k] && j1 == end_x[k]) break;
+      }
+    }
+    if (good_line) {
+      if (found == capacity) return capacity + 1;
+      if (lane == 0) out[found] = HoughPSegment{end_x[0], end_y[0], end_x[1], end_y[1]};
+      ++found;
+    }
+  }
+  return found;
+}
+
+}  // namespace vg::cuda_ops

@@ -1,0 +1,67 @@
+// The rings' patches made on the device for vg::SegmentFinder (its
+// PatchFunc): the plans and discs packed, CudaRingPatches run (Hough too,
+// unless `device_hough` is false), and the answers put back into the
+// patches. Header only, for what links vgcuda and vision: the element, the
+// device tests, the benchmark.
+#pragma once
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "cuda_patches.h"
+#include "patch_plan.h"
+
+namespace vg::cuda {
+
+struct PatchScratch {  // kept from frame to frame
+  std::vector<cuda_ops::PatchPlan> plans;
+  std::vector<uint8_t> discs, blurred, edges;
+  std::vector<int16_t> dx, dy;
+  RingPatchLines lines;
+};
+
+// False with `error` when CUDA fails; the patches are then left as they were.
+inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& finder, const cv::Mat& gray,
+                                   const uint8_t* device_gray, std::vector<SegmentFinder::RingPatch>& patches,
+                                   PatchScratch& s, bool device_hough, std::string& error) {
+  if (patches.empty()) return true;
+  const int side = finder.patch_side();
+  const size_t n = static_cast<size_t>(side) * static_cast<size_t>(side);
+  s.plans.clear();
+  s.discs.resize(patches.size() * n);
+  for (size_t k = 0; k < patches.size(); ++k) {
+    s.plans.push_back(patch_plan(patches[k]));
+    std::memcpy(s.discs.data() + k * n, patches[k].disc.data, n);
+  }
+  const SegmentParams& p = finder.params();
+  RingPatchParams params;
+  params.canny_low = p.canny_low;
+  params.canny_high = p.canny_high;
+  params.hough = p.ring_hough;
+  params.thicken = p.thicken_edges;
+  const PatchHough hough = patch_hough(p);
+  params.hough_theta = hough.theta;
+  params.hough_threshold = hough.threshold;
+  params.min_length = hough.min_length;
+  params.max_gap = hough.max_gap;
+  const bool lines = params.hough && device_hough;
+  if (!gpu.run(gray.data, static_cast<int>(gray.step), gray.cols, gray.rows, device_gray, s.plans, s.discs, side,
+               params, s.blurred, s.dx, s.dy, s.edges, lines ? &s.lines : nullptr, error))
+    return false;
+  // With the device's Hough the edges come back only when a patch had more
+  // lines than room; the CPU's Hough then takes that patch.
+  bool edges_back = params.hough && !lines;
+  if (lines)
+    for (int c : s.lines.counts) edges_back |= c > RingPatchLines::capacity;
+  for (size_t k = 0; k < patches.size(); ++k) {
+    fill_patch(patches[k], static_cast<int>(k), side, s.blurred.data(), s.dx.data(), s.dy.data(),
+               edges_back ? s.edges.data() : nullptr);
+    if (lines)
+      fill_patch_lines(patches[k], static_cast<int>(k), RingPatchLines::capacity, s.lines.lines.data(),
+                       s.lines.counts.data());
+  }
+  return true;
+}
+
+}  // namespace vg::cuda

@@ -1,0 +1,233 @@
+// cv::HoughLinesP as the device runs it (cuda/kernels/houghp_ops.h), on the
+// CPU: with one lane, and with several lanes as threads that meet at each
+// step as a warp's lanes do, against cv::HoughLinesP itself -- the same
+// segments in the same order -- on random edges, drawn lines, and the ring
+// patches' edges that the segment finder hands to Hough.
+#include "kernels/houghp_ops.h"
+#include "scene/scene.h"
+#include "vision/landing_detector.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <condition_variable>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <vector>
+
+namespace ops = vg::cuda_ops;
+
+namespace {
+
+struct Config {
+  double theta_deg;
+  int threshold;
+  double min_length, max_gap;
+};
+
+// The host's preparation, as the kernel's: the mask and the points in scan order.
+void prepare(const cv::Mat& edges, std::vector<uint8_t>& mask, std::vector<int>& points) {
+  mask.assign(edges.total(), 0);
+  points.clear();
+  for (int y = 0; y < edges.rows; ++y)
+    for (int x = 0; x < edges.cols; ++x)
+      if (edges.at<uint8_t>(y, x)) {
+        mask[size_t(y * edges.cols + x)] = 1;
+        points.push_back(y * edges.cols + x);
+      }
+}
+
+std::vector<cv::Vec4i> to_vec4(const std::vector<ops::HoughPSegment>& s, int n) {
+  std::vector<cv::Vec4i> out;
+  for (int k = 0; k < n; ++k) out.emplace_back(s[size_t(k)].x0, s[size_t(k)].y0, s[size_t(k)].x1, s[size_t(k)].y1);
+  return out;
+}
+
+std::vector<cv::Vec4i> one_lane(const cv::Mat& edges, const Config& s, int capacity, int* returned = nullptr) {
+  const ops::HoughPGrid g = ops::houghp_grid(edges.cols, edges.rows, s.theta_deg * CV_PI / 180.0, s.threshold,
+                                             s.min_length, s.max_gap);
+  std::vector<float> table(size_t(2 * g.numangle));
+  ops::make_houghp_table(s.theta_deg * CV_PI / 180.0, g.numangle, table.data());
+  std::vector<uint8_t> mask;
+  std::vector<int> points;
+  prepare(edges, mask, points);
+  std::vector<int> acc(size_t(g.numangle) * size_t(g.numrho), 0);
+  std::vector<ops::HoughPSegment> out(static_cast<size_t>(capacity));
+  const int n = ops::houghp_lines(g, table.data(), mask.data(), points.data(), int(points.size()), acc.data(),
+                                  out.data(), capacity, ops::OneLane{});
+  if (returned) *returned = n;
+  return to_vec4(out, std::min(n, capacity));
+}
+
+// Lanes as threads: a barrier for sync(), and strongest() through a shared
+// table between two barriers.
+class Barrier {
+ public:
+  explicit Barrier(int n) : n_(n) {}
+  void wait() {
+    std::unique_lock<std::mutex> lock(m_);
+    const long gen = gen_;
+    if (++waiting_ == n_) {
+      waiting_ = 0;
+      ++gen_;
+      cv_.notify_all();
+    } else {
+      cv_.wait(lock, [&] { return gen_ != gen; });
+    }
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  int n_, waiting_ = 0;
+  long gen_ = 0;
+};
+
+struct ThreadLanes {
+  int id, count;
+  Barrier* barrier;
+  std::vector<std::pair<int, int>>* table;
+  int lane() const { return id; }
+  int lanes() const { return count; }
+  void sync() const { barrier->wait(); }
+  void strongest(int& votes, int& n) const {
+    (*table)[size_t(id)] = {votes, n};
+    barrier->wait();
+    for (const auto& [v, a] : *table)
+      if (v > votes || (v == votes && a < n)) votes = v, n = a;
+    barrier->wait();  // read before the next step writes
+  }
+};
+
+std::vector<cv::Vec4i> many_lanes(const cv::Mat& edges, const Config& s, int lanes) {
+  const ops::HoughPGrid g = ops::houghp_grid(edges.cols, edges.rows, s.theta_deg * CV_PI / 180.0, s.threshold,
+                                             s.min_length, s.max_gap);
+  std::vector<float> table(size_t(2 * g.numangle));
+  ops::make_houghp_table(s.theta_deg * CV_PI / 180.0, g.numangle, table.data());
+  std::vector<uint8_t> mask;
+  std::vector<int> points;
+  prepare(edges, mask, points);
+  std::vector<int> acc(size_t(g.numangle) * size_t(g.numrho), 0);
+  std::vector<ops::HoughPSegment> out(1024);
+  Barrier barrier(lanes);
+  std::vector<std::pair<int, int>> shared(static_cast<size_t>(lanes));
+  std::vector<int> found(static_cast<size_t>(lanes), -1);
+  std::vector<std::thread> threads;
+  for (int l = 0; l < lanes; ++l)
+    threads.emplace_back([&, l] {
+      found[size_t(l)] = ops::houghp_lines(g, table.data(), mask.data(), points.data(), int(points.size()),
+                                           acc.data(), out.data(), 1024, ThreadLanes{l, lanes, &barrier, &shared});
+    });
+  for (auto& t : threads) t.join();
+  for (int l = 1; l < lanes; ++l) EXPECT_EQ(found[size_t(l)], found[0]) << "lane " << l;
+  return to_vec4(out, std::min(found[0], 1024));
+}
+
+std::vector<cv::Vec4i> opencv(const cv::Mat& edges, const Config& s) {
+  std::vector<cv::Vec4i> lines;
+  cv::HoughLinesP(edges, lines, 1.0, s.theta_deg * CV_PI / 180.0, s.threshold, s.min_length, s.max_gap);
+  return lines;
+}
+
+// Random edge pixels, drawn lines and arcs, as edges look.
+cv::Mat random_edges(cv::Size size, std::mt19937& rng) {
+  cv::Mat e = cv::Mat::zeros(size, CV_8U);
+  std::uniform_int_distribution<int> ux(0, size.width - 1), uy(0, size.height - 1);
+  const int lines = 3 + int(rng() % 10);
+  for (int k = 0; k < lines; ++k)
+    cv::line(e, {ux(rng), uy(rng)}, {ux(rng), uy(rng)}, cv::Scalar(255), 1 + int(rng() % 2));
+  cv::circle(e, {ux(rng), uy(rng)}, 5 + int(rng() % 30), cv::Scalar(255), 1);
+  const int dots = int(e.total() / 60);
+  for (int k = 0; k < dots; ++k) e.at<uint8_t>(uy(rng), ux(rng)) = 255;
+  return e;
+}
+
+}  // namespace
+
+TEST(CudaHoughPGrid, OneLaneIsHoughLinesPOnRandomEdges) {
+  std::mt19937 rng(11);
+  const Config setups[] = {{2.0, 8, 8.64, 2.88}, {1.0, 24, 20.0, 3.0}, {1.0, 10, 5.0, 0.0}, {3.0, 15, 12.4, 6.5}};
+  int compared = 0, lines_seen = 0;
+  for (int t = 0; t < 60; ++t) {
+    const cv::Size size = t % 3 == 0 ? cv::Size(83, 83) : (t % 3 == 1 ? cv::Size(213, 160) : cv::Size(57, 91));
+    const cv::Mat e = random_edges(size, rng);
+    for (const Config& s : setups) {
+      const auto want = opencv(e, s), got = one_lane(e, s, 4096);
+      ASSERT_EQ(got.size(), want.size()) << "image " << t << " theta " << s.theta_deg;
+      for (size_t k = 0; k < want.size(); ++k) EXPECT_EQ(got[k], want[k]) << "image " << t << " line " << k;
+      lines_seen += int(want.size());
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 240);
+  EXPECT_GE(lines_seen, 2000);
+}
+
+TEST(CudaHoughPGrid, OneLaneIsHoughLinesPOnTheRingPatches) {
+  const vg::LandingParams params;
+  const vg::LandingDetector detector(params);
+  const vg::SegmentFinder finder(params.segments);
+  const vg::SegmentParams& sp = params.segments;
+  const int rn = sp.normalized_radius;
+  const Config s{sp.hough_angle_step, sp.hough_threshold, sp.min_length * rn, sp.max_gap * rn};
+  int patches = 0, lines_seen = 0;
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    vg::media::SceneParams p;
+    p.pattern = seed % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
+    p.diameter_px = 30.f + 50.f * float(seed);
+    p.center = cv::Point2f(310.3f + 3.f * float(seed), 235.7f);
+    p.rotation_deg = 37.f * float(seed);
+    p.tilt_deg = 6.f * float(seed % 6);
+    p.noise_sigma = 3.f;
+    p.blur_sigma = 0.4f * float(seed % 3);
+    p.distractors = 3;
+    p.seed = seed;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    vg::LandingResult r;
+    detector.run(gray, r);
+    for (auto& patch : finder.ring_patches(gray, r.ellipses)) {
+      finder.make_patch(gray, patch);
+      const auto want = opencv(patch.edges, s), got = one_lane(patch.edges, s, 4096);
+      ASSERT_EQ(got.size(), want.size()) << "seed " << seed;
+      for (size_t k = 0; k < want.size(); ++k) EXPECT_EQ(got[k], want[k]) << "seed " << seed << " line " << k;
+      lines_seen += int(want.size());
+      ++patches;
+    }
+  }
+  EXPECT_GE(patches, 8);
+  EXPECT_GE(lines_seen, 60);
+}
+
+TEST(CudaHoughPGrid, LanesSharingTheAnglesGiveOneLanesLines) {
+  std::mt19937 rng(3);
+  const Config setups[] = {{2.0, 8, 8.64, 2.88}, {1.0, 12, 10.0, 3.0}};
+  int lines_seen = 0;
+  for (int t = 0; t < 6; ++t) {
+    const cv::Mat e = random_edges(t % 2 ? cv::Size(83, 83) : cv::Size(120, 90), rng);
+    for (const Config& s : setups)
+      for (int lanes : {3, 8}) {
+        const auto want = opencv(e, s), got = many_lanes(e, s, lanes);
+        ASSERT_EQ(got.size(), want.size()) << "image " << t << " lanes " << lanes;
+        for (size_t k = 0; k < want.size(); ++k) EXPECT_EQ(got[k], want[k]) << "image " << t << " line " << k;
+        lines_seen += int(want.size());
+      }
+  }
+  EXPECT_GE(lines_seen, 100);
+}
+
+TEST(CudaHoughPGrid, MoreLinesThanRoomSaysSo) {
+  std::mt19937 rng(8);
+  const cv::Mat e = random_edges({213, 160}, rng);
+  const Config s{1.0, 10, 5.0, 2.0};
+  const auto all = opencv(e, s);
+  ASSERT_GE(all.size(), 6u);
+  int n = 0;
+  const auto first = one_lane(e, s, 5, &n);
+  EXPECT_EQ(n, 6);  // capacity + 1: there were more
+  ASSERT_EQ(first.size(), 5u);
+  for (size_t k = 0; k < 5; ++k) EXPECT_EQ(first[k], all[k]);
+  one_lane(e, s, int(all.size()), &n);
+  EXPECT_EQ(n, int(all.size()));
+}
