@@ -102,7 +102,8 @@ cuda_pockets_launch (GstVgEllipseFinder * finder_element, const vg::EllipseFinde
     return FALSE;
   if (!on)
     return TRUE;  /* the search is off */
-  const bool spots = finder.params ().small_ring_seeds > 0;
+  /* The local mean's grid: for the dark spots and the papers. */
+  const bool spots = finder.params ().small_ring_seeds > 0 || finder.params ().small_ring_papers > 0;
   const bool ok = cuda.pockets.launch (gray.data, int (gray.step), gray.cols, gray.rows, params, error,
       vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), spots);
   gst_cuda_context_pop (nullptr);
@@ -129,7 +130,7 @@ cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & fin
     return FALSE;
   if (!on)
     return TRUE;  /* the search is off */
-  const bool spots = finder.params ().small_ring_seeds > 0;
+  const bool spots = finder.params ().small_ring_seeds > 0 || finder.params ().small_ring_papers > 0;
   const bool pending = cuda.pockets.launched () && cuda.launched_for == gray.data && cuda.launched_size == gray.size ()
       && cuda.launched_spots == spots;
   cuda.launched_for = nullptr;
@@ -150,9 +151,12 @@ cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & fin
   for (const vg::cuda::Pocket & p : self->cuda->found)
     out.pockets.emplace_back (p.x, p.y, p.width, p.height);
   if (spots) {
-    /* The dark spots are picked from the device's grid as the CPU picks them. */
-    const cv::Size grid = vg::spot_grid_size (gray.size ());
-    out.spots = finder.small_ring_spots (cv::Mat (grid, CV_8UC1, self->cuda->spot_grid.data ()));
+    /* The dark spots and the papers are picked from the device's grid as
+     * the CPU picks them. */
+    const cv::Mat grid (vg::spot_grid_size (gray.size ()), CV_8UC1, self->cuda->spot_grid.data ());
+    if (finder.params ().small_ring_seeds > 0)
+      out.spots = finder.small_ring_spots (grid);
+    out.papers = finder.paper_rings (gray, grid);
   }
   return TRUE;
 }

@@ -20,6 +20,7 @@ static constexpr vg::EllipseParams kDefaults{};
 #define DEFAULT_SMALL_RING_NOISE_FACTOR kDefaults.small_ring_noise_factor
 #define DEFAULT_SMALL_RING_MIN_OFFSET kDefaults.small_ring_min_offset
 #define DEFAULT_SMALL_RING_SEEDS kDefaults.small_ring_seeds
+#define DEFAULT_SMALL_RING_PAPERS kDefaults.small_ring_papers
 
 enum {
   PROP_0,
@@ -33,6 +34,7 @@ enum {
   PROP_SMALL_RING_NOISE_FACTOR,
   PROP_SMALL_RING_MIN_OFFSET,
   PROP_SMALL_RING_SEEDS,
+  PROP_SMALL_RING_PAPERS,
 };
 
 void
@@ -96,6 +98,9 @@ gst_vg_ellipse_finder_set_property (GObject * object, guint prop_id,
     case PROP_SMALL_RING_SEEDS:
       self->settings.small_ring_seeds = g_value_get_int (value);
       break;
+    case PROP_SMALL_RING_PAPERS:
+      self->settings.small_ring_papers = g_value_get_int (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -139,6 +144,9 @@ gst_vg_ellipse_finder_get_property (GObject * object, guint prop_id, GValue * va
       break;
     case PROP_SMALL_RING_SEEDS:
       g_value_set_int (value, self->settings.small_ring_seeds);
+      break;
+    case PROP_SMALL_RING_PAPERS:
+      g_value_set_int (value, self->settings.small_ring_papers);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -309,6 +317,14 @@ gst_vg_ellipse_finder_class_init (GstVgEllipseFinderClass * klass)
           "far figure's middle) also seed the search for a ring's stroke around "
           "them, held to more rays and a darker figure than a pocket's. About "
           "0.1 ms a 640x480 frame on one core; 0 = off", 0, 64, DEFAULT_SMALL_RING_SEEDS));
+  g_object_class_install_property (gobject_class, PROP_SMALL_RING_PAPERS,
+      vgst::param_int ("small-ring-papers", "Small-ring papers",
+          "A far pad's white paper square is brighter than the ground about it: up to "
+          "this many such blobs (the size of a small ring's paper, convex) seed the "
+          "search too, and where blur has left the stroke no valley, the ring the "
+          "paper's second moments give is tried, kept only with a drawing's figure "
+          "inside and a stroke no lighter than the paper; 0 = off", 0, 64,
+          DEFAULT_SMALL_RING_PAPERS));
 
   gst_element_class_set_static_metadata (element_class, "vguide ellipse finder",
       "Filter/Analyzer/Video",

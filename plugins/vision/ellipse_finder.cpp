@@ -756,7 +756,7 @@ SmallRingPockets EllipseFinder::small_ring_pockets(const cv::Mat& gray) const {
     bridged_bits(*rows[0], *rows[1], *rows[2], w, bits);
     std::rotate(rows, rows + 1, rows + 3);
   });
-  if (params_.small_ring_seeds > 0) {
+  if (params_.small_ring_seeds > 0 || params_.small_ring_papers > 0) {
     const cv::Size grid_size = spot_grid_size(gray.size());
     thread_local cv::Mat tls_grid;
     cv::Mat& grid = tls_grid;
@@ -766,7 +766,8 @@ SmallRingPockets EllipseFinder::small_ring_pockets(const cv::Mat& gray) const {
       uint8_t* g = grid.ptr<uint8_t>(y);
       for (int x = 0; x < grid.cols; ++x) g[x] = m[kSpotStep * x];
     }
-    out.spots = small_ring_spots(grid);
+    if (params_.small_ring_seeds > 0) out.spots = small_ring_spots(grid);
+    out.papers = paper_rings(gray, grid);
   }
   return out;
 }
@@ -776,6 +777,156 @@ std::vector<cv::Point2f> EllipseFinder::small_ring_spots(const cv::Mat& mean_gri
   // 3 x 3 cells, 12 px across): below that, grain.
   constexpr int kMinSpotDepth9 = 9 * 10;
   return dark_spots(mean_grid, params_.small_ring_seeds, kMinSpotDepth9);
+}
+
+std::vector<Ellipse> EllipseFinder::paper_rings(const cv::Mat& gray, const cv::Mat& mean_grid) const {
+  std::vector<Ellipse> out;
+  int min_side, max_side;
+  float max_r;
+  if (params_.small_ring_papers <= 0 || !small_ring_limits(min_side, max_side, max_r) || mean_grid.empty()) return out;
+  CV_Assert(mean_grid.type() == CV_8UC1);
+  // Papers up to a spot's ring (16 px), 1.2 D a side, brighter than the
+  // ground about them (the grid's mean over 7 x 7 cells, 28 px) by
+  // kMinBrighter, the brightest part of a paper by kMinPaperPeak (on the
+  // benchmark sets a far pad's paper by 38 grey levels and more, the
+  // ground's grain mostly by less than 30).
+  constexpr float kMaxPaperRingRadius = 16.f, kPaperSide = 2.4f;
+  constexpr int kMinBrighter = 12, kMinPaperPeak = 32, kGridBlock = 7;
+  // The brightest this many blobs are looked at closely (each costs a
+  // window's mask and outlines, about 13 us).
+  constexpr int kMaxPaperWindows = 4;
+  const float r_hi = std::min(max_r, kMaxPaperRingRadius);
+  const double face_on = double(kPaperSide * params_.min_radius) * double(kPaperSide * params_.min_radius);
+  const double min_area = 0.5 * face_on;  // seen at 60 degrees
+  const double max_area = double(kPaperSide * r_hi) * double(kPaperSide * r_hi);
+  const int cells_max = int(2.0 * max_area) / (kSpotStep * kSpotStep) + 1;
+  thread_local cv::Mat tls_ground, tls_level, tls_bright_cells, tls_peaks;
+  thread_local std::vector<cv::Point> tls_stack;
+  cv::Mat &ground = tls_ground, &level = tls_level, &bright_cells = tls_bright_cells, &peaks = tls_peaks;
+  cv::boxFilter(mean_grid, ground, CV_8U, {kGridBlock, kGridBlock}, {-1, -1}, true, cv::BORDER_REPLICATE);
+  cv::add(ground, cv::Scalar(kMinBrighter), level);
+  cv::compare(mean_grid, level, bright_cells, cv::CMP_GT);  // 255: bright, then 1: taken
+  cv::add(ground, cv::Scalar(kMinPaperPeak - 1), peaks);
+  cv::compare(mean_grid, peaks, peaks, cv::CMP_GT);
+  const int gw = mean_grid.cols, gh = mean_grid.rows;
+  std::vector<cv::Point>& stack = tls_stack;
+  struct Paper {
+    Ellipse ring;
+    double area;
+  };
+  std::vector<Paper> papers;
+  std::vector<std::vector<cv::Point>> outlines;
+  std::vector<cv::Point> hull;
+  thread_local cv::Mat tls_bright;
+  cv::Mat& bright = tls_bright;
+  const cv::Rect frame(0, 0, gray.cols, gray.rows);
+  // The blobs about the peaks, the brightest first.
+  struct Blob {
+    int peak, x0, y0, x1, y1;
+  };
+  std::vector<Blob> found_blobs;
+  for (int sy = 0; sy < gh; ++sy) {
+    const uint8_t* pk = peaks.ptr<uint8_t>(sy);
+    for (int sx = 0; sx < gw; ++sx) {
+      // Peaks are few: eight cells at a time until one.
+      if ((sx & 7) == 0 && sx + 8 <= gw) {
+        uint64_t eight;
+        std::memcpy(&eight, pk + sx, 8);
+        if (!eight) {
+          sx += 7;
+          continue;
+        }
+      }
+      if (!pk[sx] || bright_cells.at<uint8_t>(sy, sx) != 255) continue;
+      // The blob of bright cells about this peak (8-connected) and its box;
+      // a blob larger than a paper's is left as soon as it is.
+      int x0 = sx, y0 = sy, x1 = sx, y1 = sy, count = 0, peak = 0;
+      stack.assign(1, {sx, sy});
+      bright_cells.at<uint8_t>(sy, sx) = 1;
+      while (!stack.empty() && count <= cells_max) {
+        const cv::Point c = stack.back();
+        stack.pop_back();
+        ++count;
+        peak = std::max(peak, int(mean_grid.at<uint8_t>(c.y, c.x)) - int(ground.at<uint8_t>(c.y, c.x)));
+        x0 = std::min(x0, c.x), y0 = std::min(y0, c.y), x1 = std::max(x1, c.x), y1 = std::max(y1, c.y);
+        for (int ny = std::max(0, c.y - 1); ny <= std::min(gh - 1, c.y + 1); ++ny) {
+          uint8_t* row = bright_cells.ptr<uint8_t>(ny);
+          for (int nx = std::max(0, c.x - 1); nx <= std::min(gw - 1, c.x + 1); ++nx)
+            if (row[nx] == 255) {
+              row[nx] = 1;
+              stack.push_back({nx, ny});
+            }
+        }
+      }
+      // The grid's mean blurs a paper by 7 px and its ink darkens the
+      // middle: a far pad's blob's box holds at least 0.85 of the smallest
+      // paper seen face-on.
+      const int box_cells = (x1 - x0 + 1) * (y1 - y0 + 1);
+      if (double(box_cells * kSpotStep * kSpotStep) < 0.85 * face_on || count > cells_max) continue;
+      found_blobs.push_back({peak, x0, y0, x1, y1});
+    }
+  }
+  std::stable_sort(found_blobs.begin(), found_blobs.end(), [](const Blob& a, const Blob& b) { return a.peak > b.peak; });
+  if (found_blobs.size() > size_t(kMaxPaperWindows)) found_blobs.resize(size_t(kMaxPaperWindows));
+  for (const Blob& blob : found_blobs) {
+    {
+      const int x0 = blob.x0, y0 = blob.y0, x1 = blob.x1, y1 = blob.y1;
+      // Then the paper itself, at full resolution about the blob, against
+      // the same ground (each pixel its cell's).
+      const cv::Rect box(x0 * kSpotStep, y0 * kSpotStep, (x1 - x0 + 1) * kSpotStep, (y1 - y0 + 1) * kSpotStep);
+      const cv::Rect window = cv::Rect(box.x - 6, box.y - 6, box.width + 12, box.height + 12) & frame;
+      if (window.width < 4 || window.height < 4) continue;
+      bright.create(window.size(), CV_8U);
+      for (int y = 0; y < window.height; ++y) {
+        const uint8_t* level = ground.ptr<uint8_t>(std::min(gh - 1, (window.y + y) / kSpotStep));
+        const uint8_t* p = gray.ptr<uint8_t>(window.y + y) + window.x;
+        uint8_t* b = bright.ptr<uint8_t>(y);
+        // Runs of pixels sharing a cell.
+        for (int x = 0; x < window.width;) {
+          const int cell = (window.x + x) / kSpotStep, end = std::min(window.width, (cell + 1) * kSpotStep - window.x);
+          const int t = int(level[std::min(gw - 1, cell)]) + kMinBrighter;
+          for (; x < end; ++x) b[x] = int(p[x]) > t ? 255 : 0;
+        }
+      }
+      outlines.clear();
+      cv::findContours(bright, outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+      for (const auto& outline : outlines) {
+        if (outline.size() < 4) continue;
+        // A paper cut by the window's edge is some other blob's; grain's
+        // specks are smaller than a paper's box.
+        const cv::Rect ob = cv::boundingRect(outline);
+        if (ob.x == 0 || ob.y == 0 || ob.x + ob.width == window.width || ob.y + ob.height == window.height ||
+            double(ob.area()) < min_area)
+          continue;
+        const cv::Moments mo = cv::moments(outline);
+        if (!(mo.m00 >= min_area && mo.m00 <= max_area)) continue;
+        // A square seen at a tilt is a parallelogram: convex.
+        cv::convexHull(outline, hull);
+        if (mo.m00 < 0.8 * cv::contourArea(hull)) continue;
+        const double mu20 = mo.mu20 / mo.m00, mu02 = mo.mu02 / mo.m00, mu11 = mo.mu11 / mo.m00;
+        const double half = 0.5 * (mu20 + mu02);
+        const double spread = std::sqrt(0.25 * (mu20 - mu02) * (mu20 - mu02) + mu11 * mu11);
+        const double l1 = half + spread, l2 = half - spread;
+        if (!(l2 > 0.0) || l1 > double(params_.max_axis_ratio * params_.max_axis_ratio) * l2) continue;
+        constexpr double kRingSigmas = 1.443;  // 0.5 D / (1.2 D / sqrt(12))
+        Ellipse ring;
+        ring.center = cv::Point2f(float(mo.m10 / mo.m00 + window.x), float(mo.m01 / mo.m00 + window.y));
+        ring.axes = cv::Size2f(float(2.0 * kRingSigmas * std::sqrt(l1)), float(2.0 * kRingSigmas * std::sqrt(l2)));
+        ring.angle_deg = float(0.5 * std::atan2(2.0 * mu11, mu20 - mu02) * 180.0 / CV_PI);
+        ring.inner_radius = 0.84f * ring.mean_radius();  // PATTERNS.md: 0.42 / 0.50
+        ring.area_error = 0.f;
+        if (ring.mean_radius() < params_.min_radius || ring.mean_radius() > r_hi) continue;
+        // Two blobs' windows can hold one paper.
+        if (std::any_of(papers.begin(), papers.end(),
+                        [&](const Paper& q) { return cv::norm(q.ring.center - ring.center) < 1.f; }))
+          continue;
+        papers.push_back({ring, mo.m00});
+      }
+    }
+  }
+  std::stable_sort(papers.begin(), papers.end(), [](const Paper& a, const Paper& b) { return a.area > b.area; });
+  for (size_t k = 0; k < papers.size() && int(k) < params_.small_ring_papers; ++k) out.push_back(papers[k].ring);
+  return out;
 }
 
 void EllipseFinder::add_small_rings(const cv::Mat& gray, std::vector<Ellipse>& rings) const {
@@ -1033,6 +1184,30 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
     if (!e) e = valley_ring(c, 3.f, 0.6f * hi, spot_valley);
     if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > spot_r) continue;
     if (cv::norm(e->center - c) > 0.5f * e->mean_radius() + 1.5f || valley_known(e->center, e->mean_radius())) continue;
+    rings.push_back(*e);
+    if (int(rings.size()) >= params_.max_ellipses) return;
+  }
+  // The papers: the ring's stroke from the paper's centre, or, where blur
+  // left it no valley, the ring the paper's moments give; either only with a
+  // drawing's figure inside.
+  for (const Ellipse& paper : found.papers) {
+    if (valley_known(paper.center, 0.f)) continue;
+    const float mid = valley.stroke_ratio * paper.mean_radius();
+    auto e = valley_ring(paper.center, std::max(3.f, 0.7f * mid), 1.3f * mid + 1.f, valley, true);
+    // Without a valley the ring's stroke may be at most 5 grey levels
+    // lighter than the paper either side (ring_stroke_contrast): blur
+    // leaves a far pad's a few levels either way, a dark blob's arms reach
+    // past where its ring would be (-29 on seed 2's plus sign), grain's
+    // are lighter (-7 to -9).
+    constexpr float kMinBlurredStroke = -5.f;
+    if (!e) {
+      const std::optional<float> stroke = ring_stroke_contrast(gray, paper);
+      if (stroke && *stroke >= kMinBlurredStroke && drawn(paper)) e = paper;
+    }
+    if (!e || e->mean_radius() < params_.min_radius || e->mean_radius() > max_r) continue;
+    if (cv::norm(e->center - paper.center) > 0.5f * e->mean_radius() + 1.5f ||
+        valley_known(e->center, e->mean_radius()))
+      continue;
     rings.push_back(*e);
     if (int(rings.size()) >= params_.max_ellipses) return;
   }

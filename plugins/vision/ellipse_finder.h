@@ -41,6 +41,8 @@ struct EllipseParams {
   // centres of the fine mask's outlines round it, a ring kept from there
   // only when its figure is a drawing's: at most 16 such seeds a frame.)
   int small_ring_seeds = 6;
+  // The paper squares that seed a search (paper_rings; 0 = off).
+  int small_ring_papers = 8;
 };
 
 // The pattern's ring: inner radius / outer radius (PATTERNS.md: 0.42 / 0.50).
@@ -107,6 +109,9 @@ struct SmallRingPockets {
   int offset = 0;
   std::vector<cv::Rect> pockets;
   std::vector<cv::Point2f> spots;
+  // Far pads' paper squares (EllipseFinder::paper_rings): each the ring its
+  // outline's second moments give.
+  std::vector<Ellipse> papers;
 };
 
 class EllipseFinder {
@@ -134,6 +139,17 @@ class EllipseFinder {
   // The seeding dark spots from the local mean's grid (dark_spots with this
   // finder's count and depth), for a device that made the grid.
   std::vector<cv::Point2f> small_ring_spots(const cv::Mat& mean_grid) const;
+  // A far pad's paper: the white square round its ring (1.2 D a side, its
+  // figure and ring dark inside it) is brighter than the ground about it, a
+  // blob the size of a small ring's paper with a convex outline. A square's
+  // second moments are a circle's, under any tilt and rotation, so its
+  // filled outline's moments give the ring's centre, axes and angle (the
+  // outer radius 1.443 standard deviations: 0.5 D against 1.2 D / sqrt(12)),
+  // even where blur has left the stroke no valley. At most
+  // small_ring_papers, the largest first. Found first as the bright blobs
+  // of `mean_grid` (the local mean's grid, as small_ring_spots takes it),
+  // then at full resolution about each.
+  std::vector<Ellipse> paper_rings(const cv::Mat& gray, const cv::Mat& mean_grid) const;
   std::vector<Ellipse> run_with_pockets(const cv::Mat& mask, const cv::Mat& gray, const SmallRingPockets& pockets) const;
   // The rings run() finds in the mask alone (the contours' rings and the cut
   // rings' arcs), before the small-ring search.

@@ -62,10 +62,26 @@ std::optional<cv::RotatedRect> valley_pass(const cv::Mat& gray, cv::Point2f c, f
   const float pa = window ? 0.5f * prior->size.width : 0.f, pb = window ? 0.5f * prior->size.height : 0.f;
   const float pth = window ? prior->angle * float(CV_PI) / 180.f : 0.f;
   const float reach_out = window ? tolerance * 0.25f * (prior->size.width + prior->size.height) + 0.5f + 1.5f : 0.f;
+  // The rays' directions, made once for each count (the same floats).
+  struct Directions {
+    int rays = 0;
+    std::array<cv::Point2f, kMaxRays> dir{};
+  };
+  thread_local std::array<Directions, 2> tls_directions;
+  Directions* dirs = nullptr;
+  for (Directions& d : tls_directions)
+    if (d.rays == rays) dirs = &d;
+  if (!dirs) {
+    dirs = tls_directions[0].rays == 0 ? &tls_directions[0] : &tls_directions[1];
+    dirs->rays = rays;
+    for (int k = 0; k < rays; ++k) {
+      const float t = 2.f * float(CV_PI) * float(k) / float(rays);
+      dirs->dir[size_t(k)] = {std::cos(t), std::sin(t)};
+    }
+  }
   for (int k = 0; k < rays; ++k) {
-    const float t = 2.f * float(CV_PI) * float(k) / float(rays);
     Ray& ray = all[size_t(k)];
-    ray.dir = {std::cos(t), std::sin(t)};
+    ray.dir = dirs->dir[size_t(k)];
     const cv::Point2f side(-ray.dir.y * 0.7f, ray.dir.x * 0.7f);
     int lo = 0, hi = n - 1;  // the samples this ray needs
     if (window) {
@@ -181,6 +197,28 @@ float figure_contrast(const cv::Mat& gray, const Ellipse& ring) {
   return inside ? light / 8.f - dark / 4.f : 0.f;
 }
 
+std::optional<float> ring_stroke_contrast(const cv::Mat& gray, const Ellipse& ring) {
+  const float th = ring.angle_deg * float(CV_PI) / 180.f, cs = std::cos(th), sn = std::sin(th);
+  const float a = 0.5f * ring.axes.width, b = 0.5f * ring.axes.height;
+  bool inside = true;
+  auto at = [&](float r, float t) {
+    const float u = a * r * std::cos(t), v = b * r * std::sin(t);
+    const float x = ring.center.x + u * cs - v * sn, y = ring.center.y + u * sn + v * cs;
+    if (!(x >= 0.f && y >= 0.f && x < float(gray.cols - 1) && y < float(gray.rows - 1))) {
+      inside = false;
+      return 0.f;
+    }
+    return sample(gray, x, y);
+  };
+  constexpr int kAngles = 32;
+  float sum = 0.f;
+  for (int k = 0; k < kAngles && inside; ++k) {
+    const float t = 2.f * float(CV_PI) * float(k) / float(kAngles);
+    sum += std::min(at(0.72f, t), at(1.12f, t)) - at(0.92f, t);
+  }
+  if (!inside) return std::nullopt;
+  return sum / float(kAngles);
+}
 
 std::optional<Ellipse> ring_from_valleys(const cv::Mat& gray, cv::Point2f seed, float min_r, float max_r,
                                          const ValleyRingParams& params) {

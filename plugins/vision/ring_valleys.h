@@ -47,6 +47,14 @@ struct ValleyRingParams {
 // its ring); 0 when a sample falls off the frame. An empty ring's is near 0.
 float figure_contrast(const cv::Mat& gray, const Ellipse& ring);
 
+// How much darker a ring's stroke is than the paper either side of it: at
+// 32 angles round the ellipse, the grey level at 0.92 of its radii (the
+// stroke's middle) below the darker of those at 0.72 (the paper between a
+// figure and the ring: PATTERNS.md's figures end by 0.68) and 1.12 (the
+// quiet zone), the mean over the angles; nothing when a sample falls off
+// the frame.
+std::optional<float> ring_stroke_contrast(const cv::Mat& gray, const Ellipse& ring);
+
 std::optional<Ellipse> ring_from_valleys(const cv::Mat& gray, cv::Point2f seed, float min_r, float max_r,
                                          const ValleyRingParams& params = {});
 

@@ -164,6 +164,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--small-ring-offset")) params.ellipses.small_ring_min_offset = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--small-ring-block")) params.ellipses.small_ring_block = std::atoi(next());
     else if (!std::strcmp(argv[i], "--small-ring-seeds")) params.ellipses.small_ring_seeds = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--small-ring-papers")) params.ellipses.small_ring_papers = std::atoi(next());
     else if (!std::strcmp(argv[i], "--min-relative-correlation")) params.match.min_relative_correlation = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--min-correlation-margin")) params.match.min_correlation_margin = float(std::atof(next()));
     else if (!std::strcmp(argv[i], "--blurred-min-correlation")) params.match.blurred_min_correlation = float(std::atof(next()));

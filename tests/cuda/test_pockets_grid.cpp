@@ -56,6 +56,7 @@ vg::SmallRingPockets grid_pockets(const vg::EllipseFinder& finder, const cv::Mat
   for (int gy = 0; gy < grid.rows; ++gy)
     for (int gx = 0; gx < grid.cols; ++gx) grid.at<uint8_t>(gy, gx) = ops::spot_grid_at(mean.data, w, gx, gy);
   out.spots = finder.small_ring_spots(grid);
+  out.papers = finder.paper_rings(gray, grid);
   for (int i = 0; i < n; ++i)  // roots in index order: the kernels' sorted list
     if (flat[size_t(i)] == i && ops::is_pocket(boxes[size_t(i)], min_side, max_side)) {
       const ops::PocketBox& b = boxes[size_t(i)];
@@ -84,7 +85,7 @@ cv::Mat scene_gray(uint32_t seed, bool pad) {
 
 TEST(PocketsGrid, OffsetAndPocketsAreTheEllipseFindersInItsOrder) {
   const vg::EllipseFinder finder;
-  int with_pockets = 0, with_spots = 0;
+  int with_pockets = 0, with_spots = 0, with_papers = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     const cv::Mat gray = scene_gray(seed, seed != 8);
     const vg::SmallRingPockets cpu = finder.small_ring_pockets(gray);
@@ -94,11 +95,18 @@ TEST(PocketsGrid, OffsetAndPocketsAreTheEllipseFindersInItsOrder) {
     for (size_t i = 0; i < cpu.pockets.size(); ++i) EXPECT_EQ(grid.pockets[i], cpu.pockets[i]) << "seed " << seed;
     ASSERT_EQ(grid.spots.size(), cpu.spots.size()) << "seed " << seed;
     for (size_t i = 0; i < cpu.spots.size(); ++i) EXPECT_EQ(grid.spots[i], cpu.spots[i]) << "seed " << seed;
+    ASSERT_EQ(grid.papers.size(), cpu.papers.size()) << "seed " << seed;
+    for (size_t i = 0; i < cpu.papers.size(); ++i) {
+      EXPECT_EQ(grid.papers[i].center, cpu.papers[i].center) << "seed " << seed;
+      EXPECT_EQ(grid.papers[i].axes, cpu.papers[i].axes) << "seed " << seed;
+    }
+    with_papers += !cpu.papers.empty();
     with_pockets += !cpu.pockets.empty();
     with_spots += !cpu.spots.empty();
   }
   EXPECT_GE(with_pockets, 5);  // the far pads' insides were there to find
   EXPECT_EQ(with_spots, 8);    // and every ground has dark spots
+  EXPECT_GE(with_papers, 3);   // and some far pads' papers
 }
 
 TEST(PocketsGrid, RingsFromTheGridPocketsAreRunsRings) {

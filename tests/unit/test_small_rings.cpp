@@ -615,3 +615,102 @@ TEST(SmallRings, ADarkSpotsRingIsSoughtInTheInnerRadiiWhenTheWholeRangeFindsNone
   // cross is found.
   expect_only_its_pad(3, 318);
 }
+
+TEST(PaperRings, AFarPadsPaperGivesItsRingsCentreAndSize) {
+  // Frames 203, 299 and 781 of the third set: pads 14 px across at up to 38
+  // degrees of tilt, sharp on grass, blurred by 1.1-1.2 px on other
+  // grounds. Their white paper is a bright blob; its outline's moments give
+  // the ring to a fraction of a pixel.
+  const EllipseFinder finder;
+  for (size_t index : {size_t(203), size_t(299), size_t(781)}) {
+    const BenchmarkFrame frame = benchmark_frame(3, 1000, index);
+    const SmallRingPockets found = finder.small_ring_pockets(frame.gray);
+    const Ellipse* best = nullptr;
+    for (const Ellipse& e : found.papers)
+      if (!best || cv::norm(e.center - frame.scene.truth.center) < cv::norm(best->center - frame.scene.truth.center))
+        best = &e;
+    ASSERT_NE(best, nullptr) << "frame " << index;
+    EXPECT_LT(cv::norm(best->center - frame.scene.truth.center), 0.5) << "frame " << index;
+    EXPECT_NEAR(best->mean_radius(), frame.scene.truth.radius_px, 0.12 * frame.scene.truth.radius_px) << "frame " << index;
+  }
+}
+
+TEST(PaperRings, NoneOnAPlainGroundOrWithTheSearchOff) {
+  cv::Mat gray(240, 320, CV_8U, cv::Scalar(120));
+  cv::Mat noise(gray.size(), CV_8U);
+  cv::randn(noise, 0, 3);
+  gray += noise;
+  const EllipseFinder finder;
+  EXPECT_TRUE(finder.small_ring_pockets(gray).papers.empty());
+  EllipseParams off;
+  off.small_ring_papers = 0;
+  EXPECT_TRUE(EllipseFinder(off).small_ring_pockets(benchmark_frame(3, 1000, 203).gray).papers.empty());
+}
+
+TEST(SmallRings, ASharpFarPadWithoutAPocketOrASpotIsFoundFromItsPaper) {
+  // Frame 203 of the third set: a triangles pad 14 px across at 36 degrees
+  // of tilt, sharp on grass. The fine mask breaks its ring (no pocket) and
+  // its figure makes no dark spot; the valley search needs its seed within
+  // about half a pixel. Its paper's centre is 0.1 px off, and from there the
+  // valleys give the ring.
+  expect_only_its_pad(3, 203);
+}
+
+TEST(SmallRings, ABlurredFarPadIsFoundFromItsPapersMoments) {
+  // Frame 3 of the third set: a triangles pad 15 px across, blurred by 1.5
+  // px: its stroke leaves no valley on any ray. Its paper's moments give the
+  // ring (0.2 px off), whose figure matches the drawing seen through blur
+  // (0.94) and whose stroke is no lighter than the paper about it.
+  expect_only_its_pad(3, 3);
+  EllipseParams off;
+  off.small_ring_papers = 0;
+  LandingParams params;
+  params.ellipses = off;
+  LandingResult result;
+  const BenchmarkFrame frame = benchmark_frame(3, 1000, 3);
+  LandingDetector(params).run(frame.gray, result);
+  EXPECT_FALSE(found(result.detections, frame.scene.truth)) << "found without the papers: this test shows nothing";
+}
+
+TEST(SmallRings, APlusOnAPaperWithoutARingIsNoPaperRing) {
+  // A far pad's paper and cross without the ring: each paper gives a ring
+  // from its moments and its cross matches the drawing (0.85 sharp, 0.96
+  // through blur), but where the ring's stroke would be is paper (the stroke
+  // 19 grey levels lighter than it): no ring is made there. With the ring
+  // drawn (the same papers, a pad each), each paper gives its ring.
+  for (const bool with_ring : {false, true}) {
+    cv::Mat gray(240, 320, CV_8U, cv::Scalar(110));
+    for (int k = 0; k < 4; ++k) {
+      const cv::Point c(60 + 65 * k, 120);
+      const int half = 10;  // a paper 1.2 D a side for D = 17 px
+      gray(cv::Rect(c.x - half, c.y - half, 2 * half + 1, 2 * half + 1)).setTo(225);
+      cv::rectangle(gray, {c.x - 5, c.y - 1}, {c.x + 5, c.y + 1}, cv::Scalar(30), cv::FILLED);
+      cv::rectangle(gray, {c.x - 1, c.y - 5}, {c.x + 1, c.y + 5}, cv::Scalar(30), cv::FILLED);
+      if (with_ring) cv::circle(gray, c, 8, cv::Scalar(30), 1, cv::LINE_AA);
+    }
+    cv::GaussianBlur(gray, gray, {0, 0}, 1.0);
+    const EllipseFinder finder;
+    SmallRingPockets papers_only;
+    papers_only.papers = finder.small_ring_pockets(gray).papers;
+    ASSERT_EQ(papers_only.papers.size(), 4u) << "with the ring: " << with_ring;  // the papers are seen
+    const std::vector<Ellipse> rings = finder.run_with_rings({}, gray, papers_only);
+    EXPECT_EQ(rings.size(), with_ring ? 4u : 0u);
+  }
+}
+
+TEST(RingStrokeContrast, ADrawnRingsStrokeIsDarkerThanItsPaperAndAPlusIsNot) {
+  cv::Mat gray(100, 100, CV_8U, cv::Scalar(200));
+  Ellipse ring;
+  ring.center = {50.f, 50.f};
+  ring.axes = {40.f, 40.f};
+  cv::circle(gray, {50, 50}, 18, cv::Scalar(40), 2, cv::LINE_AA);  // the stroke's middle at 0.92 of 20 px
+  const auto stroke = ring_stroke_contrast(gray, ring);
+  ASSERT_TRUE(stroke.has_value());
+  EXPECT_GT(*stroke, 100.f);
+  cv::Mat plus(100, 100, CV_8U, cv::Scalar(200));
+  cv::rectangle(plus, {26, 45}, {74, 55}, cv::Scalar(40), cv::FILLED);
+  cv::rectangle(plus, {45, 26}, {55, 74}, cv::Scalar(40), cv::FILLED);
+  EXPECT_LT(*ring_stroke_contrast(plus, ring), -5.f);
+  ring.center = {8.f, 50.f};  // the quiet zone off the frame
+  EXPECT_FALSE(ring_stroke_contrast(gray, ring).has_value());
+}
