@@ -162,17 +162,21 @@ std::optional<cv::RotatedRect> valley_pass(const cv::Mat& gray, cv::Point2f c, f
   return e;
 }
 
-}  // namespace
-
-// The figure's contrast inside a ring: the mean of the darkest 4 of 17
-// samples of the disc's middle (the centre, and 16 at 0.2 outer radii) below
-// the mean of the brightest 8 of 16 at 0.37 (the paper inside the ring); 0
-// when a sample falls off the frame.
-float figure_contrast(const cv::Mat& gray, const Ellipse& ring) {
-  const float th = ring.angle_deg * float(CV_PI) / 180.f, cs = std::cos(th), sn = std::sin(th);
-  const float a = 0.5f * ring.axes.width, b = 0.5f * ring.axes.height;
+// Grey levels on a ring's ellipse scaled by r at parameter angle t;
+// `inside` false once a sample falls off the frame (that sample reads 0).
+struct EllipseSampler {
+  const cv::Mat& gray;
+  const Ellipse& ring;
+  float cs, sn, a, b;
   bool inside = true;
-  auto at = [&](float r, float t) {
+  EllipseSampler(const cv::Mat& g, const Ellipse& e)
+      : gray(g),
+        ring(e),
+        cs(std::cos(e.angle_deg * float(CV_PI) / 180.f)),
+        sn(std::sin(e.angle_deg * float(CV_PI) / 180.f)),
+        a(0.5f * e.axes.width),
+        b(0.5f * e.axes.height) {}
+  float operator()(float r, float t) {
     const float u = a * r * std::cos(t), v = b * r * std::sin(t);
     const float x = ring.center.x + u * cs - v * sn, y = ring.center.y + u * sn + v * cs;
     if (!(x >= 0.f && y >= 0.f && x < float(gray.cols - 1) && y < float(gray.rows - 1))) {
@@ -180,7 +184,17 @@ float figure_contrast(const cv::Mat& gray, const Ellipse& ring) {
       return 0.f;
     }
     return sample(gray, x, y);
-  };
+  }
+};
+
+}  // namespace
+
+// The figure's contrast inside a ring: the mean of the darkest 4 of 17
+// samples of the disc's middle (the centre, and 16 at 0.2 outer radii) below
+// the mean of the brightest 8 of 16 at 0.37 (the paper inside the ring); 0
+// when a sample falls off the frame.
+float figure_contrast(const cv::Mat& gray, const Ellipse& ring) {
+  EllipseSampler at(gray, ring);
   std::array<float, 17> middle{};
   std::array<float, 16> paper{};
   for (int k = 0; k < 16; ++k) {
@@ -194,29 +208,18 @@ float figure_contrast(const cv::Mat& gray, const Ellipse& ring) {
   float dark = 0.f, light = 0.f;
   for (int k = 0; k < 4; ++k) dark += middle[size_t(k)];
   for (int k = 8; k < 16; ++k) light += paper[size_t(k)];
-  return inside ? light / 8.f - dark / 4.f : 0.f;
+  return at.inside ? light / 8.f - dark / 4.f : 0.f;
 }
 
 std::optional<float> ring_stroke_contrast(const cv::Mat& gray, const Ellipse& ring) {
-  const float th = ring.angle_deg * float(CV_PI) / 180.f, cs = std::cos(th), sn = std::sin(th);
-  const float a = 0.5f * ring.axes.width, b = 0.5f * ring.axes.height;
-  bool inside = true;
-  auto at = [&](float r, float t) {
-    const float u = a * r * std::cos(t), v = b * r * std::sin(t);
-    const float x = ring.center.x + u * cs - v * sn, y = ring.center.y + u * sn + v * cs;
-    if (!(x >= 0.f && y >= 0.f && x < float(gray.cols - 1) && y < float(gray.rows - 1))) {
-      inside = false;
-      return 0.f;
-    }
-    return sample(gray, x, y);
-  };
+  EllipseSampler at(gray, ring);
   constexpr int kAngles = 32;
   float sum = 0.f;
-  for (int k = 0; k < kAngles && inside; ++k) {
+  for (int k = 0; k < kAngles && at.inside; ++k) {
     const float t = 2.f * float(CV_PI) * float(k) / float(kAngles);
     sum += std::min(at(0.72f, t), at(1.12f, t)) - at(0.92f, t);
   }
-  if (!inside) return std::nullopt;
+  if (!at.inside) return std::nullopt;
   return sum / float(kAngles);
 }
 

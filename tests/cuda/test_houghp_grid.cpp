@@ -10,9 +10,11 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <condition_variable>
 #include <mutex>
 #include <random>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -44,18 +46,28 @@ std::vector<cv::Vec4i> to_vec4(const std::vector<ops::HoughPSegment>& s, int n) 
   return out;
 }
 
-std::vector<cv::Vec4i> one_lane(const cv::Mat& edges, const Config& s, int capacity, int* returned = nullptr) {
-  const ops::HoughPGrid g = ops::houghp_grid(edges.cols, edges.rows, s.theta_deg * CV_PI / 180.0, s.threshold,
-                                             s.min_length, s.max_gap);
-  std::vector<float> table(size_t(2 * g.numangle));
-  ops::make_houghp_table(s.theta_deg * CV_PI / 180.0, g.numangle, table.data());
+// What the kernel has before the transform: the grid, the table, the
+// mask, the points and a zeroed accumulator.
+struct Setup {
+  ops::HoughPGrid g;
+  std::vector<float> table;
   std::vector<uint8_t> mask;
-  std::vector<int> points;
-  prepare(edges, mask, points);
-  std::vector<int> acc(size_t(g.numangle) * size_t(g.numrho), 0);
+  std::vector<int> points, acc;
+  Setup(const cv::Mat& edges, const Config& s)
+      : g(ops::houghp_grid(edges.cols, edges.rows, s.theta_deg * CV_PI / 180.0, s.threshold, s.min_length,
+                           s.max_gap)),
+        table(size_t(2 * g.numangle)),
+        acc(size_t(g.numangle) * size_t(g.numrho), 0) {
+    ops::make_houghp_table(s.theta_deg * CV_PI / 180.0, g.numangle, table.data());
+    prepare(edges, mask, points);
+  }
+};
+
+std::vector<cv::Vec4i> one_lane(const cv::Mat& edges, const Config& s, int capacity, int* returned = nullptr) {
+  Setup u(edges, s);
   std::vector<ops::HoughPSegment> out(static_cast<size_t>(capacity));
-  const int n = ops::houghp_lines(g, table.data(), mask.data(), points.data(), int(points.size()), acc.data(),
-                                  out.data(), capacity, ops::OneLane{});
+  const int n = ops::houghp_lines(u.g, u.table.data(), u.mask.data(), u.points.data(), int(u.points.size()),
+                                  u.acc.data(), out.data(), capacity, ops::OneLane{});
   if (returned) *returned = n;
   return to_vec4(out, std::min(n, capacity));
 }
@@ -101,14 +113,7 @@ struct ThreadLanes {
 };
 
 std::vector<cv::Vec4i> many_lanes(const cv::Mat& edges, const Config& s, int lanes) {
-  const ops::HoughPGrid g = ops::houghp_grid(edges.cols, edges.rows, s.theta_deg * CV_PI / 180.0, s.threshold,
-                                             s.min_length, s.max_gap);
-  std::vector<float> table(size_t(2 * g.numangle));
-  ops::make_houghp_table(s.theta_deg * CV_PI / 180.0, g.numangle, table.data());
-  std::vector<uint8_t> mask;
-  std::vector<int> points;
-  prepare(edges, mask, points);
-  std::vector<int> acc(size_t(g.numangle) * size_t(g.numrho), 0);
+  Setup u(edges, s);
   std::vector<ops::HoughPSegment> out(1024);
   Barrier barrier(lanes);
   std::vector<std::pair<int, int>> shared(static_cast<size_t>(lanes));
@@ -116,8 +121,9 @@ std::vector<cv::Vec4i> many_lanes(const cv::Mat& edges, const Config& s, int lan
   std::vector<std::thread> threads;
   for (int l = 0; l < lanes; ++l)
     threads.emplace_back([&, l] {
-      found[size_t(l)] = ops::houghp_lines(g, table.data(), mask.data(), points.data(), int(points.size()),
-                                           acc.data(), out.data(), 1024, ThreadLanes{l, lanes, &barrier, &shared});
+      found[size_t(l)] = ops::houghp_lines(u.g, u.table.data(), u.mask.data(), u.points.data(),
+                                           int(u.points.size()), u.acc.data(), out.data(), 1024,
+                                           ThreadLanes{l, lanes, &barrier, &shared});
     });
   for (auto& t : threads) t.join();
   for (int l = 1; l < lanes; ++l) EXPECT_EQ(found[size_t(l)], found[0]) << "lane " << l;
@@ -128,6 +134,13 @@ std::vector<cv::Vec4i> opencv(const cv::Mat& edges, const Config& s) {
   std::vector<cv::Vec4i> lines;
   cv::HoughLinesP(edges, lines, 1.0, s.theta_deg * CV_PI / 180.0, s.threshold, s.min_length, s.max_gap);
   return lines;
+}
+
+// The same lines in the same order; how many.
+int expect_same(const std::vector<cv::Vec4i>& got, const std::vector<cv::Vec4i>& want, const std::string& where) {
+  EXPECT_EQ(got.size(), want.size()) << where;
+  for (size_t k = 0; k < std::min(got.size(), want.size()); ++k) EXPECT_EQ(got[k], want[k]) << where << " line " << k;
+  return int(want.size());
 }
 
 // Random edge pixels, drawn lines and arcs, as edges look.
@@ -153,10 +166,8 @@ TEST(CudaHoughPGrid, OneLaneIsHoughLinesPOnRandomEdges) {
     const cv::Size size = t % 3 == 0 ? cv::Size(83, 83) : (t % 3 == 1 ? cv::Size(213, 160) : cv::Size(57, 91));
     const cv::Mat e = random_edges(size, rng);
     for (const Config& s : setups) {
-      const auto want = opencv(e, s), got = one_lane(e, s, 4096);
-      ASSERT_EQ(got.size(), want.size()) << "image " << t << " theta " << s.theta_deg;
-      for (size_t k = 0; k < want.size(); ++k) EXPECT_EQ(got[k], want[k]) << "image " << t << " line " << k;
-      lines_seen += int(want.size());
+      lines_seen += expect_same(one_lane(e, s, 4096), opencv(e, s),
+                                "image " + std::to_string(t) + " theta " + std::to_string(s.theta_deg));
       ++compared;
     }
   }
@@ -189,10 +200,7 @@ TEST(CudaHoughPGrid, OneLaneIsHoughLinesPOnTheRingPatches) {
     detector.run(gray, r);
     for (auto& patch : finder.ring_patches(gray, r.ellipses)) {
       finder.make_patch(gray, patch);
-      const auto want = opencv(patch.edges, s), got = one_lane(patch.edges, s, 4096);
-      ASSERT_EQ(got.size(), want.size()) << "seed " << seed;
-      for (size_t k = 0; k < want.size(); ++k) EXPECT_EQ(got[k], want[k]) << "seed " << seed << " line " << k;
-      lines_seen += int(want.size());
+      lines_seen += expect_same(one_lane(patch.edges, s, 4096), opencv(patch.edges, s), "seed " + std::to_string(seed));
       ++patches;
     }
   }
@@ -208,10 +216,8 @@ TEST(CudaHoughPGrid, LanesSharingTheAnglesGiveOneLanesLines) {
     const cv::Mat e = random_edges(t % 2 ? cv::Size(83, 83) : cv::Size(120, 90), rng);
     for (const Config& s : setups)
       for (int lanes : {3, 8}) {
-        const auto want = opencv(e, s), got = many_lanes(e, s, lanes);
-        ASSERT_EQ(got.size(), want.size()) << "image " << t << " lanes " << lanes;
-        for (size_t k = 0; k < want.size(); ++k) EXPECT_EQ(got[k], want[k]) << "image " << t << " line " << k;
-        lines_seen += int(want.size());
+        lines_seen += expect_same(many_lanes(e, s, lanes), opencv(e, s),
+                                  "image " + std::to_string(t) + " lanes " + std::to_string(lanes));
       }
   }
   EXPECT_GE(lines_seen, 100);
