@@ -1193,7 +1193,14 @@ void EllipseFinder::rings_from_pockets(const cv::Mat& gray, const SmallRingPocke
   for (const Ellipse& paper : found.papers) {
     if (valley_known(paper.center, 0.f)) continue;
     const float mid = valley.stroke_ratio * paper.mean_radius();
-    auto e = valley_ring(paper.center, std::max(3.f, 0.7f * mid), 1.3f * mid + 1.f, valley, true);
+    const float lo = std::max(3.f, 0.7f * mid), hi = 1.3f * mid + 1.f;
+    // A ring by the strict rules centred in its paper and of its size is
+    // the pad's (grain makes no white square about its rings); else a
+    // drawing's figure must say so, as for the outline seeds.
+    auto e = ring_from_valleys(gray, paper.center, lo, hi, valley);
+    const bool fits_paper = e && cv::norm(e->center - paper.center) <= 0.1f * paper.mean_radius() + 0.5f &&
+                            std::abs(e->mean_radius() - paper.mean_radius()) <= 0.2f * paper.mean_radius();
+    if (!fits_paper) e = valley_ring(paper.center, lo, hi, valley, true);
     // Without a valley the ring's stroke may be at most 5 grey levels
     // lighter than the paper either side (ring_stroke_contrast): blur
     // leaves a far pad's a few levels either way, a dark blob's arms reach
