@@ -38,7 +38,7 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
   dy.resize(all);
   edges.resize(params.hough ? all : 0);
   if (lines) {
-    lines->lines.resize(device_hough ? patches * RingPatchLines::capacity : 0);
+    lines->lines.resize(device_hough ? patches * static_cast<size_t>(lines->capacity) : 0);
     lines->counts.assign(device_hough ? patches : 0, 0);
   }
   if (discs.size() != all || side <= 0) {
@@ -65,14 +65,19 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
   const ops::HoughPGrid grid = ops::houghp_grid(side, side, params.hough_theta, params.hough_threshold,
                                                 params.min_length, params.max_gap);
   const size_t cells = static_cast<size_t>(grid.numangle) * static_cast<size_t>(grid.numrho);
+  // A table buffer made anew holds no table.
+  const void* table_before = s.hough_table.ptr;
   if (device_hough &&
       !reserve_all({std::pair{&s.hough_table, sizeof(float) * 2 * static_cast<size_t>(grid.numangle)},
                     std::pair{&s.hough_mask, all}, std::pair{&s.hough_points, all * sizeof(int)},
                     std::pair{&s.hough_acc, patches * cells * sizeof(int)},
-                    std::pair{&s.hough_out, patches * RingPatchLines::capacity * sizeof(ops::HoughPSegment)},
+                    std::pair{&s.hough_out, patches * static_cast<size_t>(device_hough ? lines->capacity : 0) * sizeof(ops::HoughPSegment)},
                     std::pair{&s.hough_counts, patches * sizeof(int)}},
-                   error))
+                   error)) {
+    s.hough_theta = -1.0;
     return false;
+  }
+  if (s.hough_table.ptr != table_before) s.hough_theta = -1.0;
   if (cudaError_t err = s.staging.reserve(plan_bytes + all); err != cudaSuccess) {
     error = cuda_error("cudaMallocHost", err);
     return false;
@@ -120,7 +125,7 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
                                          s.hough_points.as<int>(),  s.hough_acc.as<int>(),
                                          s.hough_out.as<ops::HoughPSegment>(), s.hough_counts.as<int>()};
     cuda_kernels::launch_houghp(static_cast<const uint8_t*>(edge_ptr), static_cast<int>(patches), grid,
-                                RingPatchLines::capacity, hb, s.stream);
+                                lines->capacity, hb, s.stream);
     s.down.add(lines->lines.data(), s.hough_out.ptr, lines->lines.size() * sizeof(ops::HoughPSegment));
     s.down.add(lines->counts.data(), s.hough_counts.ptr, patches * sizeof(int));
   }
@@ -130,9 +135,7 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
   if (params.hough && !device_hough) s.down.add(edges.data(), edge_ptr, all);
   if (!s.down.wait(s.stream, "ring patch kernels", error)) return false;
   if (!device_hough) return true;
-  bool overflow = false;
-  for (int c : lines->counts) overflow |= c > RingPatchLines::capacity || c < 0;
-  if (!overflow) return true;
+  if (!lines->any_overflowed()) return true;
   // Rare: a patch with more lines than room. Its edges come back for the CPU's Hough.
   if (cudaError_t err = cudaMemcpy(edges.data(), edge_ptr, all, cudaMemcpyDeviceToHost); err != cudaSuccess) {
     error = cuda_error("cudaMemcpy", err);

@@ -39,9 +39,17 @@ struct RingPatchParams {
 // counts[k] > capacity: more than there is room for; that patch's edges
 // came back instead, for the CPU's Hough.
 struct RingPatchLines {
-  static constexpr int capacity = 128;
+  int capacity = 128;  // a patch's lines at most (a test makes it small)
   std::vector<cuda_ops::HoughPSegment> lines;
   std::vector<int> counts;
+  // Patch k's lines did not fit (or the count makes no sense): its edges
+  // came back instead.
+  bool overflowed(size_t k) const { return counts[k] < 0 || counts[k] > capacity; }
+  bool any_overflowed() const {
+    for (size_t k = 0; k < counts.size(); ++k)
+      if (overflowed(k)) return true;
+    return false;
+  }
 };
 
 class CudaRingPatches {

@@ -18,7 +18,8 @@ ninja -C "$build"
 # (vg::ink_extent), vg::EllipseFinder's pockets and rings (whole and cut by
 # the frame's edge), vg::match_figure's far-ring figures, vg::LineJoiner's
 # whole join (CudaLineJoiner), vg::line_rule_detections (CudaLineRules),
-# SegmentFinder::make_patch (CudaRingPatches), the Hough by peaks, and the elements (vgcudabinarize,
+# SegmentFinder::make_patch (CudaRingPatches) and the rings' cv::HoughLinesP on the device, the Hough
+# by peaks, and the elements (vgcudabinarize,
 # vglandingdetector device=cuda against device=cpu, each CUDA twin against
 # its CPU element).
 meson test -C "$build" --suite cuda --print-errorlogs --verbose || status=$?

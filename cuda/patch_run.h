@@ -51,15 +51,12 @@ inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fi
     return false;
   // With the device's Hough the edges come back only when a patch had more
   // lines than room; the CPU's Hough then takes that patch.
-  bool edges_back = params.hough && !lines;
-  if (lines)
-    for (int c : s.lines.counts) edges_back |= c > RingPatchLines::capacity;
+  const bool edges_back = params.hough && (!lines || s.lines.any_overflowed());
   for (size_t k = 0; k < patches.size(); ++k) {
     fill_patch(patches[k], static_cast<int>(k), side, s.blurred.data(), s.dx.data(), s.dy.data(),
                edges_back ? s.edges.data() : nullptr);
     if (lines)
-      fill_patch_lines(patches[k], static_cast<int>(k), RingPatchLines::capacity, s.lines.lines.data(),
-                       s.lines.counts.data());
+      fill_patch_lines(patches[k], static_cast<int>(k), s.lines.capacity, s.lines.lines.data(), s.lines.counts.data());
   }
   return true;
 }

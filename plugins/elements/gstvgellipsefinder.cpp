@@ -319,11 +319,12 @@ gst_vg_ellipse_finder_class_init (GstVgEllipseFinderClass * klass)
           "0.1 ms a 640x480 frame on one core; 0 = off", 0, 64, DEFAULT_SMALL_RING_SEEDS));
   g_object_class_install_property (gobject_class, PROP_SMALL_RING_PAPERS,
       vgst::param_int ("small-ring-papers", "Small-ring papers",
-          "A far pad's white paper square is brighter than the ground about it: up to "
-          "this many such blobs (the size of a small ring's paper, convex) seed the "
-          "search too, and where blur has left the stroke no valley, the ring the "
-          "paper's second moments give is tried, kept only with a drawing's figure "
-          "inside and a stroke no lighter than the paper; 0 = off", 0, 64,
+          "A far pad's white paper square is brighter than the ground about it: the "
+          "brightest this many such blobs are looked at, and their papers (the size of "
+          "a small ring's, convex) seed the search too; where blur has left the stroke "
+          "no valley, the ring the paper's second moments give is tried, kept only with "
+          "a drawing's figure inside and a stroke no lighter than the paper. About 13 us "
+          "a blob on one core; 0 = off", 0, 64,
           DEFAULT_SMALL_RING_PAPERS));
 
   gst_element_class_set_static_metadata (element_class, "vguide ellipse finder",

@@ -784,7 +784,7 @@ std::vector<Ellipse> EllipseFinder::paper_rings(const cv::Mat& gray, const cv::M
   int min_side, max_side;
   float max_r;
   if (params_.small_ring_papers <= 0 || !small_ring_limits(min_side, max_side, max_r) || mean_grid.empty()) return out;
-  CV_Assert(mean_grid.type() == CV_8UC1);
+  CV_Assert(gray.type() == CV_8UC1 && mean_grid.type() == CV_8UC1 && mean_grid.size() == spot_grid_size(gray.size()));
   // Papers up to a spot's ring (16 px), 1.2 D a side, brighter than the
   // ground about them (the grid's mean over 7 x 7 cells, 28 px) by
   // kMinBrighter, the brightest part of a paper by kMinPaperPeak (on the
@@ -792,9 +792,6 @@ std::vector<Ellipse> EllipseFinder::paper_rings(const cv::Mat& gray, const cv::M
   // ground's grain mostly by less than 30).
   constexpr float kMaxPaperRingRadius = 16.f, kPaperSide = 2.4f;
   constexpr int kMinBrighter = 12, kMinPaperPeak = 32, kGridBlock = 7;
-  // The brightest this many blobs are looked at closely (each costs a
-  // window's mask and outlines, about 13 us).
-  constexpr int kMaxPaperWindows = 4;
   const float r_hi = std::min(max_r, kMaxPaperRingRadius);
   const double face_on = double(kPaperSide * params_.min_radius) * double(kPaperSide * params_.min_radius);
   const double min_area = 0.5 * face_on;  // seen at 60 degrees
@@ -838,17 +835,19 @@ std::vector<Ellipse> EllipseFinder::paper_rings(const cv::Mat& gray, const cv::M
         }
       }
       if (!pk[sx] || bright_cells.at<uint8_t>(sy, sx) != 255) continue;
-      // The blob of bright cells about this peak (8-connected) and its box;
-      // a blob larger than a paper's is left as soon as it is.
+      // The blob of bright cells about this peak (8-connected) and its box.
       int x0 = sx, y0 = sy, x1 = sx, y1 = sy, count = 0, peak = 0;
       stack.assign(1, {sx, sy});
       bright_cells.at<uint8_t>(sy, sx) = 1;
-      while (!stack.empty() && count <= cells_max) {
+      // The whole region is taken (a larger one's fragments would pass for
+      // papers), but only a paper-sized one is measured.
+      while (!stack.empty()) {
         const cv::Point c = stack.back();
         stack.pop_back();
-        ++count;
-        peak = std::max(peak, int(mean_grid.at<uint8_t>(c.y, c.x)) - int(ground.at<uint8_t>(c.y, c.x)));
-        x0 = std::min(x0, c.x), y0 = std::min(y0, c.y), x1 = std::max(x1, c.x), y1 = std::max(y1, c.y);
+        if (++count <= cells_max) {
+          peak = std::max(peak, int(mean_grid.at<uint8_t>(c.y, c.x)) - int(ground.at<uint8_t>(c.y, c.x)));
+          x0 = std::min(x0, c.x), y0 = std::min(y0, c.y), x1 = std::max(x1, c.x), y1 = std::max(y1, c.y);
+        }
         for (int ny = std::max(0, c.y - 1); ny <= std::min(gh - 1, c.y + 1); ++ny) {
           uint8_t* row = bright_cells.ptr<uint8_t>(ny);
           for (int nx = std::max(0, c.x - 1); nx <= std::min(gw - 1, c.x + 1); ++nx)
@@ -867,7 +866,9 @@ std::vector<Ellipse> EllipseFinder::paper_rings(const cv::Mat& gray, const cv::M
     }
   }
   std::stable_sort(found_blobs.begin(), found_blobs.end(), [](const Blob& a, const Blob& b) { return a.peak > b.peak; });
-  if (found_blobs.size() > size_t(kMaxPaperWindows)) found_blobs.resize(size_t(kMaxPaperWindows));
+  // The brightest small_ring_papers are looked at closely (each costs a
+  // window's mask and outlines, about 13 us).
+  if (found_blobs.size() > size_t(params_.small_ring_papers)) found_blobs.resize(size_t(params_.small_ring_papers));
   for (const Blob& blob : found_blobs) {
     {
       const int x0 = blob.x0, y0 = blob.y0, x1 = blob.x1, y1 = blob.y1;

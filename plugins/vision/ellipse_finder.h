@@ -41,8 +41,9 @@ struct EllipseParams {
   // centres of the fine mask's outlines round it, a ring kept from there
   // only when its figure is a drawing's: at most 16 such seeds a frame.)
   int small_ring_seeds = 6;
-  // The paper squares that seed a search (paper_rings; 0 = off).
-  int small_ring_papers = 8;
+  // The brightest this many paper-like blobs are looked at, and at most
+  // this many papers seed a search (paper_rings; 0 = off).
+  int small_ring_papers = 4;
 };
 
 // The pattern's ring: inner radius / outer radius (PATTERNS.md: 0.42 / 0.50).
@@ -145,8 +146,9 @@ class EllipseFinder {
   // second moments are a circle's, under any tilt and rotation, so its
   // filled outline's moments give the ring's centre, axes and angle (the
   // outer radius 1.443 standard deviations: 0.5 D against 1.2 D / sqrt(12)),
-  // even where blur has left the stroke no valley. At most
-  // small_ring_papers, the largest first. Found first as the bright blobs
+  // even where blur has left the stroke no valley. The brightest
+  // small_ring_papers blobs are looked at, and at most that many papers
+  // kept, the largest first. Found first as the bright blobs
   // of `mean_grid` (the local mean's grid, as small_ring_spots takes it),
   // then at full resolution about each.
   std::vector<Ellipse> paper_rings(const cv::Mat& gray, const cv::Mat& mean_grid) const;

@@ -161,17 +161,15 @@ cv::Mat random_edges(cv::Size size, std::mt19937& rng) {
 TEST(CudaHoughPGrid, OneLaneIsHoughLinesPOnRandomEdges) {
   std::mt19937 rng(11);
   const Config setups[] = {{2.0, 8, 8.64, 2.88}, {1.0, 24, 20.0, 3.0}, {1.0, 10, 5.0, 0.0}, {3.0, 15, 12.4, 6.5}};
-  int compared = 0, lines_seen = 0;
+  int lines_seen = 0;
   for (int t = 0; t < 60; ++t) {
     const cv::Size size = t % 3 == 0 ? cv::Size(83, 83) : (t % 3 == 1 ? cv::Size(213, 160) : cv::Size(57, 91));
     const cv::Mat e = random_edges(size, rng);
     for (const Config& s : setups) {
       lines_seen += expect_same(one_lane(e, s, 4096), opencv(e, s),
                                 "image " + std::to_string(t) + " theta " + std::to_string(s.theta_deg));
-      ++compared;
     }
   }
-  EXPECT_EQ(compared, 240);
   EXPECT_GE(lines_seen, 2000);
 }
 
@@ -221,6 +219,15 @@ TEST(CudaHoughPGrid, LanesSharingTheAnglesGiveOneLanesLines) {
       }
   }
   EXPECT_GE(lines_seen, 100);
+}
+
+TEST(CudaHoughPGrid, AWarpsThirtyTwoLanesGiveOneLanesLines) {
+  // As the kernel runs it: 32 lanes, most with nothing to vote at 90
+  // angles but two or three each.
+  std::mt19937 rng(17);
+  const cv::Mat e = random_edges({83, 83}, rng);
+  const Config s{2.0, 8, 8.64, 2.88};
+  EXPECT_GE(expect_same(many_lanes(e, s, 32), opencv(e, s), "32 lanes"), 5);
 }
 
 TEST(CudaHoughPGrid, MoreLinesThanRoomSaysSo) {

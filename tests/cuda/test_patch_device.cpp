@@ -21,7 +21,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
   const vg::LandingParams params;
   const vg::LandingDetector detector(params);
   vg::cuda::CudaRingPatches gpu;
-  int patches_seen = 0, lines_seen = 0;
+  int patches_seen = 0, lines_seen = 0, overflowed = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     vg::media::SceneParams p;
     p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
@@ -97,10 +97,29 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
       EXPECT_EQ(a[k].a, c[k].a) << "seed " << seed;
       EXPECT_EQ(a[k].b, c[k].b) << "seed " << seed;
     }
+    // Room for two lines a patch: the others' edges come back and the CPU's
+    // Hough takes them, with the same segments.
+    std::vector<vg::SegmentFinder::RingPatch> tight = finder.ring_patches(gray, r.ellipses);
+    vg::cuda::PatchScratch small;
+    small.lines.capacity = 2;
+    ASSERT_TRUE(vg::cuda::make_patches_on_device(gpu, finder, gray, nullptr, tight, small, true, why)) << why;
+    for (size_t k = 0; k < tight.size() && sp.ring_hough; ++k) {
+      const bool over = small.lines.overflowed(k);
+      EXPECT_EQ(tight[k].lines_given, !over) << "seed " << seed << " patch " << k;
+      EXPECT_EQ(tight[k].edges.empty(), !over) << "seed " << seed << " patch " << k;
+      overflowed += over;
+    }
+    const auto d = finder.segments_from_patches(gray, tight);
+    ASSERT_EQ(a.size(), d.size()) << "seed " << seed;
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].a, d[k].a) << "seed " << seed;
+      EXPECT_EQ(a[k].b, d[k].b) << "seed " << seed;
+    }
     patches_seen += int(cpu.size());
   }
   EXPECT_GE(patches_seen, 8);
   EXPECT_GE(lines_seen, 40);
+  EXPECT_GE(overflowed, 4);
 }
 
 TEST(CudaRingPatches, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {

@@ -40,7 +40,11 @@ TEST(CudaPockets, OffsetPocketsAndRingsAreTheCpus) {
     vg::SmallRingPockets mine{offset, {}, finder.small_ring_spots(grid_mat), finder.paper_rings(gray, grid_mat)};
     EXPECT_EQ(mine.spots, cpu.spots) << "seed " << seed;
     ASSERT_EQ(mine.papers.size(), cpu.papers.size()) << "seed " << seed;
-    for (size_t i = 0; i < mine.papers.size(); ++i) EXPECT_EQ(mine.papers[i].center, cpu.papers[i].center) << "seed " << seed;
+    for (size_t i = 0; i < mine.papers.size(); ++i) {
+      EXPECT_EQ(mine.papers[i].center, cpu.papers[i].center) << "seed " << seed;
+      EXPECT_EQ(mine.papers[i].axes, cpu.papers[i].axes) << "seed " << seed;
+      EXPECT_EQ(mine.papers[i].angle_deg, cpu.papers[i].angle_deg) << "seed " << seed;
+    }
     for (size_t i = 0; i < found.size(); ++i) {
       mine.pockets.emplace_back(found[i].x, found[i].y, found[i].width, found[i].height);
       EXPECT_EQ(mine.pockets.back(), cpu.pockets[i]) << "seed " << seed;

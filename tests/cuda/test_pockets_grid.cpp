@@ -99,6 +99,7 @@ TEST(PocketsGrid, OffsetAndPocketsAreTheEllipseFindersInItsOrder) {
     for (size_t i = 0; i < cpu.papers.size(); ++i) {
       EXPECT_EQ(grid.papers[i].center, cpu.papers[i].center) << "seed " << seed;
       EXPECT_EQ(grid.papers[i].axes, cpu.papers[i].axes) << "seed " << seed;
+      EXPECT_EQ(grid.papers[i].angle_deg, cpu.papers[i].angle_deg) << "seed " << seed;
     }
     with_papers += !cpu.papers.empty();
     with_pockets += !cpu.pockets.empty();

@@ -424,9 +424,13 @@ TEST(SmallRings, MotionBlurredFarCrossesAreFoundFromTheirDarkMiddles) {
   // direction into the paper: no pocket is left, and the dark spot of the
   // cross's middle seeds the ring's search. Without the seeds
   // (small_ring_seeds 0) most are lost; without a pad nothing is found.
-  LandingParams no_seeds;
+  // The papers (small_ring_papers) find some of these too: off in both, so
+  // the seeds' own share is what is counted.
+  LandingParams seeds, no_seeds;
+  seeds.ellipses.small_ring_papers = 0;
+  no_seeds.ellipses.small_ring_papers = 0;
   no_seeds.ellipses.small_ring_seeds = 0;
-  const LandingDetector detector, without(no_seeds);
+  const LandingDetector detector(seeds), without(no_seeds);
   int with_spots = 0, without_spots = 0;
   for (uint32_t seed = 1; seed <= 24; ++seed) {
     media::SceneParams p;
@@ -636,10 +640,12 @@ TEST(PaperRings, AFarPadsPaperGivesItsRingsCentreAndSize) {
 }
 
 TEST(PaperRings, NoneOnAPlainGroundOrWithTheSearchOff) {
-  cv::Mat gray(240, 320, CV_8U, cv::Scalar(120));
-  cv::Mat noise(gray.size(), CV_8U);
-  cv::randn(noise, 0, 3);
-  gray += noise;
+  cv::Mat ground(240, 320, CV_16S);
+  cv::randn(ground, 120, 3);  // grain either way about 120
+  cv::Mat gray;
+  ground.convertTo(gray, CV_8U);
+  // A white region far larger than a paper: not one, nor its fragments.
+  gray(cv::Rect(100, 60, 120, 110)).setTo(235);
   const EllipseFinder finder;
   EXPECT_TRUE(finder.small_ring_pockets(gray).papers.empty());
   EllipseParams off;
@@ -654,6 +660,12 @@ TEST(SmallRings, ASharpFarPadWithoutAPocketOrASpotIsFoundFromItsPaper) {
   // about half a pixel. Its paper's centre is 0.1 px off, and from there the
   // valleys give the ring.
   expect_only_its_pad(3, 203);
+  LandingParams params;
+  params.ellipses.small_ring_papers = 0;
+  LandingResult result;
+  const BenchmarkFrame frame = benchmark_frame(3, 1000, 203);
+  LandingDetector(params).run(frame.gray, result);
+  EXPECT_FALSE(found(result.detections, frame.scene.truth)) << "found without the papers: this test shows nothing";
 }
 
 TEST(SmallRings, ABlurredFarPadIsFoundFromItsPapersMoments) {
@@ -693,6 +705,19 @@ TEST(SmallRings, APlusOnAPaperWithoutARingIsNoPaperRing) {
     SmallRingPockets papers_only;
     papers_only.papers = finder.small_ring_pockets(gray).papers;
     ASSERT_EQ(papers_only.papers.size(), 4u) << "with the ring: " << with_ring;  // the papers are seen
+    for (const Ellipse& paper : papers_only.papers) {
+      // The stroke test decides: the figure alone would pass for a drawing's.
+      const auto stroke = ring_stroke_contrast(gray, paper);
+      ASSERT_TRUE(stroke.has_value());
+      if (with_ring) {
+        EXPECT_GE(*stroke, -5.f);
+      } else {
+        EXPECT_LT(*stroke, -5.f);
+        const auto blurred = match_blurred_figure(gray, paper, true, true, 40.f);
+        ASSERT_TRUE(blurred.has_value());
+        EXPECT_GE(blurred->correlation, 0.9f);
+      }
+    }
     const std::vector<Ellipse> rings = finder.run_with_rings({}, gray, papers_only);
     EXPECT_EQ(rings.size(), with_ring ? 4u : 0u);
   }
@@ -710,7 +735,9 @@ TEST(RingStrokeContrast, ADrawnRingsStrokeIsDarkerThanItsPaperAndAPlusIsNot) {
   cv::Mat plus(100, 100, CV_8U, cv::Scalar(200));
   cv::rectangle(plus, {26, 45}, {74, 55}, cv::Scalar(40), cv::FILLED);
   cv::rectangle(plus, {45, 26}, {55, 74}, cv::Scalar(40), cv::FILLED);
-  EXPECT_LT(*ring_stroke_contrast(plus, ring), -5.f);
+  const auto plus_stroke = ring_stroke_contrast(plus, ring);
+  ASSERT_TRUE(plus_stroke.has_value());
+  EXPECT_LT(*plus_stroke, -5.f);
   ring.center = {8.f, 50.f};  // the quiet zone off the frame
   EXPECT_FALSE(ring_stroke_contrast(gray, ring).has_value());
 }
