@@ -29,13 +29,23 @@ struct WarpLanes {
   }
 };
 
+// kShared: the votes in shared memory, 16 bits a cell (an image of at most
+// 65535 pixels, whose accumulator fits the block's shared memory); else in
+// global memory, an int a cell.
+template <bool kShared>
 __global__ void houghp_kernel(const uint8_t* edges, cuda_ops::HoughPGrid g, int capacity, HoughPBuffers b) {
+  extern __shared__ uint16_t shared_votes[];
   const int k = blockIdx.x, lane = threadIdx.x;
   const long n = static_cast<long>(g.width) * g.height, cells = static_cast<long>(g.numangle) * g.numrho;
   const uint8_t* e = edges + k * n;
   uint8_t* mask = b.mask + k * n;
   int* points = b.points + k * n;
-  int* acc = b.acc + k * cells;
+  auto* acc = [&] {
+    if constexpr (kShared)
+      return shared_votes;
+    else
+      return b.acc + k * cells;
+  }();
   for (long i = lane; i < cells; i += 32) acc[i] = 0;
   // The edge pixels in scan order, 32 at a time.
   int total = 0;
@@ -58,7 +68,21 @@ __global__ void houghp_kernel(const uint8_t* edges, cuda_ops::HoughPGrid g, int 
 void launch_houghp(const uint8_t* edges, int images, const cuda_ops::HoughPGrid& g, int capacity,
                    const HoughPBuffers& b, cudaStream_t stream) {
   if (images <= 0) return;
-  houghp_kernel<<<images, 32, 0, stream>>>(edges, g, capacity, b);
+  // The votes are each pixel's read-modify-writes, one lane after another:
+  // in shared memory where they fit (a ring patch's 90 x 333 cells are 60 KB,
+  // past the 48 KB a block gets without asking, within what sm_75 and later
+  // give when asked).
+  const size_t shared_bytes = static_cast<size_t>(g.numangle) * static_cast<size_t>(g.numrho) * sizeof(uint16_t);
+  int device = 0, optin = 0;
+  const bool fits = static_cast<long>(g.width) * g.height <= 65535 && cudaGetDevice(&device) == cudaSuccess &&
+                    cudaDeviceGetAttribute(&optin, cudaDevAttrMaxSharedMemoryPerBlockOptin, device) == cudaSuccess &&
+                    shared_bytes <= static_cast<size_t>(optin) &&
+                    cudaFuncSetAttribute(houghp_kernel<true>, cudaFuncAttributeMaxDynamicSharedMemorySize,
+                                         static_cast<int>(shared_bytes)) == cudaSuccess;
+  if (fits)
+    houghp_kernel<true><<<images, 32, shared_bytes, stream>>>(edges, g, capacity, b);
+  else
+    houghp_kernel<false><<<images, 32, 0, stream>>>(edges, g, capacity, b);
 }
 
 }  // namespace vg::cuda_kernels

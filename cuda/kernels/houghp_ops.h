@@ -89,14 +89,15 @@ struct OneLane {
 // The transform on one image: `mask` (width*height, 1 where an edge pixel
 // is, cleared as the lines take them), `points` (the edge pixels as y *
 // width + x in scan order, `count` of them; reordered), `acc` (numangle *
-// numrho, zeroed). Lines go to `out` (at most `capacity`); the return is how
+// numrho, zeroed; its cells hold at most `count` votes, so 16 bits do for
+// an image of up to 65535 pixels). Lines go to `out` (at most `capacity`); the return is how
 // many there are, capacity + 1 when there were more (stopped there). Every
 // lane calls it alike; Lanes gives lane(), lanes(), sync() (every lane's
 // memory writes seen by all) and strongest(votes, n) (every lane's the
 // largest votes, the smallest n among equals).
-template <class Lanes>
+template <class Lanes, class Votes>
 VG_HD inline int houghp_lines(const HoughPGrid& g, const float* table, uint8_t* mask, int* points, int count,
-                              int* acc, HoughPSegment* out, int capacity, const Lanes& lanes) {
+                              Votes* acc, HoughPSegment* out, int capacity, const Lanes& lanes) {
   CvRng rng{~0ull};
   constexpr int shift = 16;
   const int lane = lanes.lane(), step = lanes.lanes();

@@ -63,11 +63,14 @@ struct Setup {
   }
 };
 
+// Votes: int (the global-memory kernel's) or uint16_t (the shared-memory one's).
+template <class Votes = int>
 std::vector<cv::Vec4i> one_lane(const cv::Mat& edges, const Config& s, int capacity, int* returned = nullptr) {
   Setup u(edges, s);
   std::vector<ops::HoughPSegment> out(static_cast<size_t>(capacity));
+  std::vector<Votes> acc(u.acc.size(), 0);
   const int n = ops::houghp_lines(u.g, u.table.data(), u.mask.data(), u.points.data(), int(u.points.size()),
-                                  u.acc.data(), out.data(), capacity, ops::OneLane{});
+                                  acc.data(), out.data(), capacity, ops::OneLane{});
   if (returned) *returned = n;
   return to_vec4(out, std::min(n, capacity));
 }
@@ -199,6 +202,8 @@ TEST(CudaHoughPGrid, OneLaneIsHoughLinesPOnTheRingPatches) {
     for (auto& patch : finder.ring_patches(gray, r.ellipses)) {
       finder.make_patch(gray, patch);
       lines_seen += expect_same(one_lane(patch.edges, s, 4096), opencv(patch.edges, s), "seed " + std::to_string(seed));
+      expect_same(one_lane<uint16_t>(patch.edges, s, 4096), opencv(patch.edges, s),
+                  "16-bit votes, seed " + std::to_string(seed));
       ++patches;
     }
   }
