@@ -29,12 +29,12 @@ struct WarpLanes {
   }
 };
 
-// kShared: the votes in shared memory, 16 bits a cell (an image of at most
-// 65535 pixels, whose accumulator fits the block's shared memory); else in
-// global memory, an int a cell.
+// kShared: the votes in shared memory, signed 16 bits a cell (an image of
+// at most 32767 pixels, whose accumulator fits the block's shared memory);
+// else in global memory, an int a cell.
 template <bool kShared>
 __global__ void houghp_kernel(const uint8_t* edges, cuda_ops::HoughPGrid g, int capacity, HoughPBuffers b) {
-  extern __shared__ uint16_t shared_votes[];
+  extern __shared__ int16_t shared_votes[];
   const int k = blockIdx.x, lane = threadIdx.x;
   const long n = static_cast<long>(g.width) * g.height, cells = static_cast<long>(g.numangle) * g.numrho;
   const uint8_t* e = edges + k * n;
@@ -72,9 +72,9 @@ void launch_houghp(const uint8_t* edges, int images, const cuda_ops::HoughPGrid&
   // in shared memory where they fit (a ring patch's 90 x 333 cells are 60 KB,
   // past the 48 KB a block gets without asking, within what sm_75 and later
   // give when asked).
-  const size_t shared_bytes = static_cast<size_t>(g.numangle) * static_cast<size_t>(g.numrho) * sizeof(uint16_t);
+  const size_t shared_bytes = static_cast<size_t>(g.numangle) * static_cast<size_t>(g.numrho) * sizeof(int16_t);
   int device = 0, optin = 0;
-  const bool fits = static_cast<long>(g.width) * g.height <= 65535 && cudaGetDevice(&device) == cudaSuccess &&
+  const bool fits = static_cast<long>(g.width) * g.height <= 32767 && cudaGetDevice(&device) == cudaSuccess &&
                     cudaDeviceGetAttribute(&optin, cudaDevAttrMaxSharedMemoryPerBlockOptin, device) == cudaSuccess &&
                     shared_bytes <= static_cast<size_t>(optin) &&
                     cudaFuncSetAttribute(houghp_kernel<true>, cudaFuncAttributeMaxDynamicSharedMemorySize,

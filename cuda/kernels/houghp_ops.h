@@ -89,8 +89,9 @@ struct OneLane {
 // The transform on one image: `mask` (width*height, 1 where an edge pixel
 // is, cleared as the lines take them), `points` (the edge pixels as y *
 // width + x in scan order, `count` of them; reordered), `acc` (numangle *
-// numrho, zeroed; its cells hold at most `count` votes, so 16 bits do for
-// an image of up to 65535 pixels). Lines go to `out` (at most `capacity`); the return is how
+// numrho, zeroed; a cell's count lies within +-`count`, for a line takes its
+// pixels' votes out whether they had voted yet or not, so signed 16 bits do
+// for an image of up to 32767 pixels). Lines go to `out` (at most `capacity`); the return is how
 // many there are, capacity + 1 when there were more (stopped there). Every
 // lane calls it alike; Lanes gives lane(), lanes(), sync() (every lane's
 // memory writes seen by all) and strongest(votes, n) (every lane's the

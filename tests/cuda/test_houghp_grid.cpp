@@ -63,7 +63,7 @@ struct Setup {
   }
 };
 
-// Votes: int (the global-memory kernel's) or uint16_t (the shared-memory one's).
+// Votes: int (the global-memory kernel's) or int16_t (the shared-memory one's).
 template <class Votes = int>
 std::vector<cv::Vec4i> one_lane(const cv::Mat& edges, const Config& s, int capacity, int* returned = nullptr) {
   Setup u(edges, s);
@@ -202,7 +202,7 @@ TEST(CudaHoughPGrid, OneLaneIsHoughLinesPOnTheRingPatches) {
     for (auto& patch : finder.ring_patches(gray, r.ellipses)) {
       finder.make_patch(gray, patch);
       lines_seen += expect_same(one_lane(patch.edges, s, 4096), opencv(patch.edges, s), "seed " + std::to_string(seed));
-      expect_same(one_lane<uint16_t>(patch.edges, s, 4096), opencv(patch.edges, s),
+      expect_same(one_lane<int16_t>(patch.edges, s, 4096), opencv(patch.edges, s),
                   "16-bit votes, seed " + std::to_string(seed));
       ++patches;
     }
