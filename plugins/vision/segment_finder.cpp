@@ -95,6 +95,17 @@ void hough(const cv::Mat& edges, int threshold, double angle_step_deg, double mi
   cv::HoughLinesP(edges, out, 1.0, angle_step_deg * CV_PI / 180.0, threshold, min_length, max_gap);
 }
 
+
+// The region as a polygon in pixels of an image of `size`.
+std::vector<cv::Point> region_pixels(const RegionPolygon& region, cv::Size size) {
+  std::vector<cv::Point> out;
+  for (const cv::Point2f& p : region)
+    out.emplace_back(int(std::lround(p.x * float(size.width - 1))), int(std::lround(p.y * float(size.height - 1))));
+  return out;
+}
+
+}  // namespace
+
 // Straight sides of the ink shapes inside a ring: the region's own Otsu
 // threshold, the outlines of its blobs, and each outline's polygon. Hough
 // misses short sides where figures come close (the triangles' tips near the
@@ -116,16 +127,6 @@ void outline_edges(const cv::Mat& patch, const cv::Mat& disc, double min_length,
     }
   }
 }
-
-// The region as a polygon in pixels of an image of `size`.
-std::vector<cv::Point> region_pixels(const RegionPolygon& region, cv::Size size) {
-  std::vector<cv::Point> out;
-  for (const cv::Point2f& p : region)
-    out.emplace_back(int(std::lround(p.x * float(size.width - 1))), int(std::lround(p.y * float(size.height - 1))));
-  return out;
-}
-
-}  // namespace
 
 RegionPolygon road_trapezoid(cv::Point2f vp, float bottom_width, float top) {
   const cv::Point2f left(vp.x - 0.5f * bottom_width, 1.f), right(vp.x + 0.5f * bottom_width, 1.f);

@@ -85,6 +85,13 @@ int ink_extent(const cv::Mat& mask, int enough = std::numeric_limits<int>::max()
 constexpr int kHoughPeakReach = 4;
 std::vector<cv::Vec4i> hough_peak_segments(const cv::Mat& edges, int threshold, double min_length, double max_gap);
 
+// The straight sides of the ink shapes inside a ring's patch (its own Otsu
+// threshold, inverted, inside `disc`; the blobs' outlines and each one's
+// polygon): appended to `out` as segments at least `min_length` long. The
+// rings' search runs it on each patch (cuda/kernels/outline_ops.h is the
+// same on the device).
+void outline_edges(const cv::Mat& patch, const cv::Mat& disc, double min_length, std::vector<cv::Vec4i>& out);
+
 class SegmentFinder {
  public:
   explicit SegmentFinder(SegmentParams params = {}, RegionPolygon region = {})

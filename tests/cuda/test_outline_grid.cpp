@@ -1,0 +1,167 @@
+// The ink outlines' sides as the device finds them (cuda/kernels/outline_ops.h),
+// on the CPU, against OpenCV itself: the contours of cv::findContours(
+// RETR_LIST, CHAIN_APPROX_SIMPLE) point for point and in its order, their
+// cv::contourArea, their cv::approxPolyDP, and the segments of
+// vg::outline_edges on the ring patches the segment finder makes.
+#include "kernels/outline_ops.h"
+#include "scene/scene.h"
+#include "vision/landing_detector.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <random>
+#include <string>
+#include <vector>
+
+namespace ops = vg::cuda_ops;
+
+namespace {
+
+struct Traced {
+  std::vector<std::vector<cv::Point>> contours;
+  bool ok = false;
+};
+
+Traced trace(const cv::Mat& mask) {
+  std::vector<int8_t> img(size_t(mask.cols + 2) * size_t(mask.rows + 2));
+  std::vector<ops::OutlinePoint> points(20000);
+  std::vector<int> ranges(2 * ops::kOutlineMaxContours);
+  const cv::Mat packed = mask.isContinuous() ? mask : mask.clone();
+  const int n = ops::trace_outlines(packed.data, mask.cols, mask.rows, img.data(), points.data(), int(points.size()),
+                                    ranges.data());
+  Traced t;
+  t.ok = n >= 0;
+  for (int c = 0; c < n; ++c) {
+    std::vector<cv::Point> one;
+    for (int i = ranges[size_t(2 * c)]; i < ranges[size_t(2 * c + 1)]; ++i) one.emplace_back(points[size_t(i)].x, points[size_t(i)].y);
+    t.contours.push_back(one);
+  }
+  return t;
+}
+
+std::vector<cv::Point> approx(const std::vector<cv::Point>& c) {
+  std::vector<ops::OutlinePoint> src, dst(c.size());
+  for (const cv::Point& p : c) src.push_back({p.x, p.y});
+  std::vector<int> stack(2 * c.size() + 4);
+  const int m = ops::approx_polygon_closed(src.data(), int(src.size()), 1.5, dst.data(), stack.data());
+  std::vector<cv::Point> out;
+  for (int i = 0; i < m; ++i) out.emplace_back(dst[size_t(i)].x, dst[size_t(i)].y);
+  return out;
+}
+
+// Blobs, rings, crosses and specks, as ink masks look.
+cv::Mat random_mask(cv::Size size, std::mt19937& rng) {
+  cv::Mat m = cv::Mat::zeros(size, CV_8U);
+  std::uniform_int_distribution<int> ux(0, size.width - 1), uy(0, size.height - 1), ur(1, 12);
+  const int shapes = 2 + int(rng() % 8);
+  for (int k = 0; k < shapes; ++k) {
+    const cv::Point c(ux(rng), uy(rng));
+    switch (rng() % 4) {
+      case 0: cv::circle(m, c, ur(rng), cv::Scalar(255), cv::FILLED); break;
+      case 1: cv::circle(m, c, ur(rng) + 3, cv::Scalar(255), 1 + int(rng() % 3)); break;
+      case 2: cv::rectangle(m, c, c + cv::Point(ur(rng), ur(rng)), cv::Scalar(255), cv::FILLED); break;
+      default: cv::line(m, c, {ux(rng), uy(rng)}, cv::Scalar(255), 1 + int(rng() % 3)); break;
+    }
+  }
+  const int specks = int(m.total() / 150);
+  for (int k = 0; k < specks; ++k) m.at<uint8_t>(uy(rng), ux(rng)) = 255;
+  return m;
+}
+
+void expect_same_contours(const cv::Mat& mask, const std::string& where, int& contours_seen, int& polygons_seen) {
+  std::vector<std::vector<cv::Point>> want;
+  cv::findContours(mask, want, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
+  const Traced got = trace(mask);
+  ASSERT_TRUE(got.ok) << where;
+  ASSERT_EQ(got.contours.size(), want.size()) << where;
+  for (size_t c = 0; c < want.size(); ++c) {
+    EXPECT_EQ(got.contours[c], want[c]) << where << " contour " << c;
+    if (got.contours[c] != want[c]) continue;
+    std::vector<ops::OutlinePoint> pts;
+    for (const cv::Point& p : want[c]) pts.push_back({p.x, p.y});
+    EXPECT_EQ(ops::outline_area(pts.data(), int(pts.size())), cv::contourArea(want[c])) << where << " contour " << c;
+    std::vector<cv::Point> poly;
+    cv::approxPolyDP(want[c], poly, 1.5, true);
+    EXPECT_EQ(approx(want[c]), poly) << where << " contour " << c;
+    polygons_seen += poly.size() >= 3;
+  }
+  contours_seen += int(want.size());
+}
+
+}  // namespace
+
+TEST(CudaOutlineGrid, ContoursAreadAndPolygonsAreOpenCVsOnRandomMasks) {
+  std::mt19937 rng(21);
+  int contours = 0, polygons = 0;
+  for (int t = 0; t < 80; ++t) {
+    const cv::Size size = t % 2 ? cv::Size(83, 83) : cv::Size(47 + t, 31 + t / 2);
+    expect_same_contours(random_mask(size, rng), "mask " + std::to_string(t), contours, polygons);
+  }
+  EXPECT_GE(contours, 1000);
+  EXPECT_GE(polygons, 300);
+}
+
+TEST(CudaOutlineGrid, InkAtTheMasksEdgeAndSinglePixels) {
+  int contours = 0, polygons = 0;
+  cv::Mat m = cv::Mat::zeros(20, 30, CV_8U);
+  m.row(0).setTo(255);                      // along the top edge
+  m.col(29).setTo(255);                     // and the right one
+  m.at<uint8_t>(10, 10) = 255;              // a single pixel
+  m.at<uint8_t>(12, 12) = 255;              // and a diagonal pair
+  m.at<uint8_t>(13, 13) = 255;
+  cv::rectangle(m, {3, 5}, {8, 15}, cv::Scalar(255), cv::FILLED);
+  m(cv::Rect(5, 8, 2, 3)).setTo(0);        // a hole
+  expect_same_contours(m, "edges", contours, polygons);
+  EXPECT_GE(contours, 5);
+}
+
+TEST(CudaOutlineGrid, TheRingPatchesOutlineSegmentsAreOutlineEdges) {
+  const vg::LandingParams params;
+  const vg::LandingDetector detector(params);
+  const vg::SegmentFinder finder(params.segments);
+  const int side = finder.patch_side();
+  const double min_length = double(params.segments.min_length * params.segments.normalized_radius);
+  std::vector<uint8_t> ink(size_t(side) * size_t(side));
+  std::vector<int8_t> img(size_t(side + 2) * size_t(side + 2));
+  const int max_points = 4 * side * side;
+  std::vector<ops::OutlinePoint> points(static_cast<size_t>(max_points)), polygon(static_cast<size_t>(max_points));
+  std::vector<int> ranges(2 * ops::kOutlineMaxContours), stack(2 * size_t(max_points));
+  std::vector<ops::HoughPSegment> out(512);
+  int patches = 0, segments = 0, contours = 0, polygons = 0;
+  for (uint32_t seed = 1; seed <= 10; ++seed) {
+    vg::media::SceneParams p;
+    p.pattern = seed % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
+    p.diameter_px = 25.f + 45.f * float(seed);
+    p.center = cv::Point2f(305.2f + 4.f * float(seed), 238.4f);
+    p.rotation_deg = 31.f * float(seed);
+    p.tilt_deg = 6.f * float(seed % 7);
+    p.noise_sigma = 3.f;
+    p.blur_sigma = 0.4f * float(seed % 3);
+    p.distractors = 3;
+    p.seed = seed;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    vg::LandingResult r;
+    detector.run(gray, r);
+    for (auto& patch : finder.ring_patches(gray, r.ellipses)) {
+      finder.make_patch(gray, patch);
+      std::vector<cv::Vec4i> want;
+      vg::outline_edges(patch.blurred, patch.disc, min_length, want);
+      const int n = ops::outline_segments(patch.blurred.data, patch.disc.data, side, min_length, ink.data(), img.data(),
+                                          points.data(), max_points, ranges.data(), polygon.data(), stack.data(),
+                                          out.data(), int(out.size()));
+      ASSERT_GE(n, 0) << "seed " << seed;
+      std::vector<cv::Vec4i> got;
+      for (int k = 0; k < n; ++k) got.emplace_back(out[size_t(k)].x0, out[size_t(k)].y0, out[size_t(k)].x1, out[size_t(k)].y1);
+      EXPECT_EQ(got, want) << "seed " << seed;
+      // The ink mask's contours themselves, to the point.
+      expect_same_contours(cv::Mat(side, side, CV_8U, ink.data()).clone(), "seed " + std::to_string(seed), contours,
+                           polygons);
+      segments += int(want.size());
+      ++patches;
+    }
+  }
+  EXPECT_GE(patches, 10);
+  EXPECT_GE(segments, 60);
+}
