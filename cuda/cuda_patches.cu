@@ -2,6 +2,7 @@
 
 #include "device_buffer.cuh"
 #include "kernels/houghp_kernels.cuh"
+#include "kernels/outline_kernels.cuh"
 #include "kernels/patch_kernels.cuh"
 
 #include <cstring>
@@ -14,6 +15,8 @@ struct CudaRingPatches::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer frame, table, plans, discs, warped, rows, blurred, dx, dy, hist, thresholds, map, edges, thick;
   DeviceBuffer hough_table, hough_mask, hough_points, hough_acc, hough_out, hough_counts;
+  DeviceBuffer ink, outline_img, outline_points, outline_polygon, outline_ranges, outline_stack, outline_out,
+      outline_counts;
   HostBuffer staging, back;
   Downloads down{back};
   bool table_up = false;
@@ -30,9 +33,14 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
                           const std::vector<ops::PatchPlan>& plans, const std::vector<uint8_t>& discs, int side,
                           const RingPatchParams& params, std::vector<uint8_t>& blurred, std::vector<int16_t>& dx,
                           std::vector<int16_t>& dy, std::vector<uint8_t>& edges, RingPatchLines* lines,
-                          std::string& error) {
+                          RingPatchOutlines* outlines, std::string& error) {
   const size_t patches = plans.size(), n = static_cast<size_t>(side) * static_cast<size_t>(side), all = patches * n;
   const bool device_hough = params.hough && lines;
+  const bool device_outlines = params.outlines && outlines;
+  if (outlines) {
+    outlines->lines.resize(device_outlines ? patches * static_cast<size_t>(outlines->capacity) : 0);
+    outlines->counts.assign(device_outlines ? patches : 0, 0);
+  }
   blurred.resize(all);
   dx.resize(all);
   dy.resize(all);
@@ -78,6 +86,18 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     return false;
   }
   if (s.hough_table.ptr != table_before) s.hough_theta = -1.0;
+  // A patch's outlines: at most two points a pixel (an outer border and a hole's).
+  const size_t max_points = 2 * n, padded = static_cast<size_t>(side + 2) * static_cast<size_t>(side + 2);
+  if (device_outlines &&
+      !reserve_all({std::pair{&s.ink, all}, std::pair{&s.outline_img, patches * padded},
+                    std::pair{&s.outline_points, patches * max_points * sizeof(ops::OutlinePoint)},
+                    std::pair{&s.outline_polygon, patches * max_points * sizeof(ops::OutlinePoint)},
+                    std::pair{&s.outline_ranges, patches * 2 * ops::kOutlineMaxContours * sizeof(int)},
+                    std::pair{&s.outline_stack, patches * 2 * max_points * sizeof(int)},
+                    std::pair{&s.outline_out, patches * static_cast<size_t>(outlines->capacity) * sizeof(ops::HoughPSegment)},
+                    std::pair{&s.outline_counts, patches * sizeof(int)}},
+                   error))
+    return false;
   if (cudaError_t err = s.staging.reserve(plan_bytes + all); err != cudaSuccess) {
     error = cuda_error("cudaMallocHost", err);
     return false;
@@ -129,18 +149,37 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     s.down.add(lines->lines.data(), s.hough_out.ptr, lines->lines.size() * sizeof(ops::HoughPSegment));
     s.down.add(lines->counts.data(), s.hough_counts.ptr, patches * sizeof(int));
   }
-  s.down.add(blurred.data(), s.blurred.ptr, all);
+  if (device_outlines) {
+    const cuda_kernels::OutlineBuffers ob{s.ink.as<uint8_t>(),
+                                          s.outline_img.as<int8_t>(),
+                                          s.outline_points.as<ops::OutlinePoint>(),
+                                          s.outline_polygon.as<ops::OutlinePoint>(),
+                                          s.outline_ranges.as<int>(),
+                                          s.outline_stack.as<int>(),
+                                          s.outline_out.as<ops::HoughPSegment>(),
+                                          s.outline_counts.as<int>()};
+    cuda_kernels::launch_outlines(s.blurred.as<uint8_t>(), s.discs.as<uint8_t>(), static_cast<int>(patches), side,
+                                  params.min_length, static_cast<int>(max_points), outlines->capacity, ob, s.stream);
+    s.down.add(outlines->lines.data(), s.outline_out.ptr, outlines->lines.size() * sizeof(ops::HoughPSegment));
+    s.down.add(outlines->counts.data(), s.outline_counts.ptr, patches * sizeof(int));
+  } else {
+    s.down.add(blurred.data(), s.blurred.ptr, all);
+  }
   s.down.add(dx.data(), s.dx.ptr, all * sizeof(int16_t));
   s.down.add(dy.data(), s.dy.ptr, all * sizeof(int16_t));
   if (params.hough && !device_hough) s.down.add(edges.data(), edge_ptr, all);
   if (!s.down.wait(s.stream, "ring patch kernels", error)) return false;
-  if (!device_hough) return true;
-  if (!lines->any_overflowed()) return true;
-  // Rare: a patch with more lines than room. Its edges come back for the CPU's Hough.
-  if (cudaError_t err = cudaMemcpy(edges.data(), edge_ptr, all, cudaMemcpyDeviceToHost); err != cudaSuccess) {
-    error = cuda_error("cudaMemcpy", err);
-    return false;
-  }
+  // Rare: a patch with more lines, or outline points, than room. Its edges,
+  // or its blurred patch, come back for the CPU.
+  auto copy_back = [&](void* dst, const void* src, size_t bytes) {
+    if (cudaError_t err = cudaMemcpy(dst, src, bytes, cudaMemcpyDeviceToHost); err != cudaSuccess) {
+      error = cuda_error("cudaMemcpy", err);
+      return false;
+    }
+    return true;
+  };
+  if (device_hough && lines->any_overflowed() && !copy_back(edges.data(), edge_ptr, all)) return false;
+  if (device_outlines && outlines->any_overflowed() && !copy_back(blurred.data(), s.blurred.ptr, all)) return false;
   return true;
 }
 

@@ -7,8 +7,9 @@
 // wait (page-locked). Asked for lines, the device runs cv::HoughLinesP on
 // each patch's edges too (kernels/houghp_ops.h, one warp a patch: the same
 // segments in the same order), and the lines come back instead of the
-// edges. The ink outlines and the refinement run on the CPU
-// (SegmentFinder::segments_from_patches). To the bit the CPU's on the grid
+// edges; and the ink outlines' sides (kernels/outline_ops.h, one thread a
+// patch) instead of the blurred patches. The refinement on the gradients
+// runs on the CPU (SegmentFinder::segments_from_patches). To the bit the CPU's on the grid
 // (tests/cuda/test_patch_grid.cpp, test_houghp_grid.cpp).
 #pragma once
 
@@ -33,6 +34,7 @@ struct RingPatchParams {
   double hough_theta = 2.0 * 3.14159265358979323846 / 180.0;
   int hough_threshold = 8;
   double min_length = 8.64, max_gap = 2.88;
+  bool outlines = true;  // the ink outlines' sides (outline_segments), min_length long
 };
 
 // Each patch's Hough lines: patch k's are lines[k * capacity, + counts[k]).
@@ -52,6 +54,13 @@ struct RingPatchLines {
   }
 };
 
+// Each patch's ink outlines' sides (kernels/outline_ops.h), in the same
+// layout. counts[k] < 0: something had no room; the blurred patches came
+// back instead, for the CPU's outline_edges.
+struct RingPatchOutlines : RingPatchLines {
+  RingPatchOutlines() { capacity = 64; }
+};
+
 class CudaRingPatches {
  public:
   CudaRingPatches();
@@ -63,6 +72,8 @@ class CudaRingPatches {
   // dy and edges (side * side a patch, packed; edges empty without hough).
   // With `lines` (and hough) the device's Hough fills it, and `edges` comes
   // back only when a patch had more lines than room (then all of them).
+  // With `outlines` (and params.outlines) the device finds the ink outlines'
+  // sides too, and `blurred` comes back only when a patch's had no room.
   // The frame: `device_gray` when a stage before left it on the device
   // (width*height bytes, rows packed), else `gray` (rows `stride` bytes
   // apart) goes up. False with `error` when CUDA fails (no device: "no CUDA
@@ -70,7 +81,8 @@ class CudaRingPatches {
   bool run(const uint8_t* gray, int stride, int width, int height, const uint8_t* device_gray,
            const std::vector<cuda_ops::PatchPlan>& plans, const std::vector<uint8_t>& discs, int side,
            const RingPatchParams& params, std::vector<uint8_t>& blurred, std::vector<int16_t>& dx,
-           std::vector<int16_t>& dy, std::vector<uint8_t>& edges, RingPatchLines* lines, std::string& error);
+           std::vector<int16_t>& dy, std::vector<uint8_t>& edges, RingPatchLines* lines, RingPatchOutlines* outlines,
+           std::string& error);
 
  private:
   struct DeviceState;

@@ -24,10 +24,14 @@ inline cuda_ops::PatchPlan patch_plan(const SegmentFinder::RingPatch& p) {
 inline void fill_patch(SegmentFinder::RingPatch& p, int k, int side, const uint8_t* blurred, const int16_t* dx,
                        const int16_t* dy, const uint8_t* edges) {
   const size_t n = static_cast<size_t>(side) * static_cast<size_t>(side), at = n * static_cast<size_t>(k);
-  p.blurred.create(side, side, CV_8U);
   p.dx.create(side, side, CV_16S);
   p.dy.create(side, side, CV_16S);
-  std::memcpy(p.blurred.data, blurred + at, n);
+  if (blurred) {  // none where the device found the outlines
+    p.blurred.create(side, side, CV_8U);
+    std::memcpy(p.blurred.data, blurred + at, n);
+  } else {
+    p.blurred.release();
+  }
   std::memcpy(p.dx.data, dx + at, n * sizeof(int16_t));
   std::memcpy(p.dy.data, dy + at, n * sizeof(int16_t));
   if (edges) {
@@ -48,6 +52,18 @@ inline void fill_patch_lines(SegmentFinder::RingPatch& p, int k, int capacity, c
   if (!p.lines_given) return;
   const cuda_ops::HoughPSegment* s = lines + static_cast<size_t>(k) * static_cast<size_t>(capacity);
   for (int i = 0; i < counts[k]; ++i) p.lines.emplace_back(s[i].x0, s[i].y0, s[i].x1, s[i].y1);
+}
+
+// Patch k's ink outlines' sides from the device's (RingPatchOutlines'
+// layout). A count below zero leaves the patch to the CPU's outline_edges
+// on its blurred patch.
+inline void fill_patch_outlines(SegmentFinder::RingPatch& p, int k, int capacity,
+                                const cuda_ops::HoughPSegment* segments, const int* counts) {
+  p.outline_lines.clear();
+  p.outlines_given = counts[k] >= 0 && counts[k] <= capacity;
+  if (!p.outlines_given) return;
+  const cuda_ops::HoughPSegment* s = segments + static_cast<size_t>(k) * static_cast<size_t>(capacity);
+  for (int i = 0; i < counts[k]; ++i) p.outline_lines.emplace_back(s[i].x0, s[i].y0, s[i].x1, s[i].y1);
 }
 
 // The device Hough's settings from the finder's (the CPU's hough() call in

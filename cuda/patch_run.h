@@ -1,7 +1,7 @@
 // The rings' patches made on the device for vg::SegmentFinder (its
-// PatchFunc): the plans and discs packed, CudaRingPatches run (Hough too,
-// unless `device_hough` is false), and the answers put back into the
-// patches. Header only, for what links vgcuda and vision: the element, the
+// PatchFunc): the plans and discs packed, CudaRingPatches run (Hough and
+// the ink outlines too, unless `device_lines` is false), and the answers put
+// back into the patches. Header only, for what links vgcuda and vision: the element, the
 // device tests, the benchmark.
 #pragma once
 
@@ -19,12 +19,13 @@ struct PatchScratch {  // kept from frame to frame
   std::vector<uint8_t> discs, blurred, edges;
   std::vector<int16_t> dx, dy;
   RingPatchLines lines;
+  RingPatchOutlines outlines;
 };
 
 // False with `error` when CUDA fails; the patches are then left as they were.
 inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& finder, const cv::Mat& gray,
                                    const uint8_t* device_gray, std::vector<SegmentFinder::RingPatch>& patches,
-                                   PatchScratch& s, bool device_hough, std::string& error) {
+                                   PatchScratch& s, bool device_lines, std::string& error) {
   if (patches.empty()) return true;
   const int side = finder.patch_side();
   const size_t n = static_cast<size_t>(side) * static_cast<size_t>(side);
@@ -45,16 +46,23 @@ inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fi
   params.hough_threshold = hough.threshold;
   params.min_length = hough.min_length;
   params.max_gap = hough.max_gap;
-  const bool lines = params.hough && device_hough;
+  params.outlines = p.outline_segments;
+  const bool lines = params.hough && device_lines, outlines = params.outlines && device_lines;
   if (!gpu.run(gray.data, static_cast<int>(gray.step), gray.cols, gray.rows, device_gray, s.plans, s.discs, side,
-               params, s.blurred, s.dx, s.dy, s.edges, lines ? &s.lines : nullptr, error))
+               params, s.blurred, s.dx, s.dy, s.edges, lines ? &s.lines : nullptr, outlines ? &s.outlines : nullptr,
+               error))
     return false;
   // With the device's Hough the edges come back only when a patch had more
   // lines than room; the CPU's Hough then takes that patch.
   const bool edges_back = params.hough && (!lines || s.lines.any_overflowed());
+  // Likewise the blurred patches, only for the CPU's outlines.
+  const bool blurred_back = !outlines || s.outlines.any_overflowed();
   for (size_t k = 0; k < patches.size(); ++k) {
-    fill_patch(patches[k], static_cast<int>(k), side, s.blurred.data(), s.dx.data(), s.dy.data(),
-               edges_back ? s.edges.data() : nullptr);
+    fill_patch(patches[k], static_cast<int>(k), side, blurred_back ? s.blurred.data() : nullptr, s.dx.data(),
+               s.dy.data(), edges_back ? s.edges.data() : nullptr);
+    if (outlines)
+      fill_patch_outlines(patches[k], static_cast<int>(k), s.outlines.capacity, s.outlines.lines.data(),
+                          s.outlines.counts.data());
     if (lines)
       fill_patch_lines(patches[k], static_cast<int>(k), s.lines.capacity, s.lines.lines.data(), s.lines.counts.data());
   }

@@ -12,9 +12,11 @@
 // down when vgcudabinarize left it on the device), and only when the rings
 // matched nothing. The rings' own search makes its patches on the GPU too
 // (cuda/cuda_patches.h: every ring resampled as cv::warpAffine does it,
-// blurred, its gradients and Canny edges inside its disc, one launch a step
-// for all rings, one wait), and Hough, the ink outlines and the refinement
-// on them run on the CPU (tests/cuda/test_patch_grid.cpp).
+// blurred, its gradients and Canny edges inside its disc, cv::HoughLinesP
+// on them one warp a patch, the ink outlines' sides one thread a patch; one
+// launch a step for all rings, one wait), and the refinement on the
+// gradients runs on the CPU (tests/cuda/test_patch_grid.cpp,
+// test_houghp_grid.cpp, test_outline_grid.cpp).
 //
 // Registered whenever the plugin was built with CUDA. Without a driver or a
 // device, starting it fails with a message that says so and points to
@@ -195,7 +197,7 @@ gst_vg_cuda_segment_finder_class_init (GstVgCudaSegmentFinderClass * klass)
   gst_element_class_set_static_metadata (element_class, "vguide segment finder (CUDA)",
       "Filter/Analyzer/Video",
       "vgsegmentfinder with the rings' patches (resampling, blur, gradients, Canny inside each "
-      "disc), the frame search's downscale, blur, gradients, Canny and region of interest, and its "
+      "disc, cv::HoughLinesP and the ink outlines' sides, each ported), the frame search's downscale, blur, gradients, Canny and region of interest, and its "
       "gate (the mask's largest ink region) on the GPU: the same properties, the same segments on "
       "the analysis meta", "vguide");
 }

@@ -333,7 +333,10 @@ std::vector<Segment> SegmentFinder::segments_from_patches(const cv::Mat& gray, s
     else if (params_.ring_hough && !p.edges.empty())
       hough(p.edges, params_.hough_threshold, params_.hough_angle_step, params_.min_length * rn, params_.max_gap * rn,
             lines);  // thickened already (make_patch)
-    if (params_.outline_segments) outline_edges(p.blurred, p.disc, params_.min_length * rn, lines);
+    if (params_.outline_segments && p.outlines_given)
+      lines.insert(lines.end(), p.outline_lines.begin(), p.outline_lines.end());
+    else if (params_.outline_segments && !p.blurred.empty())
+      outline_edges(p.blurred, p.disc, params_.min_length * rn, lines);
     const cv::Matx23d& to_image = p.to_image;
     auto map = [&](float x, float y) {
       return cv::Point2f(float(to_image(0, 0) * x + to_image(0, 1) * y + to_image(0, 2)),

@@ -118,6 +118,10 @@ class SegmentFinder {
     // (cv::HoughLinesP's, in its order); segments_from_patches then runs no Hough.
     std::vector<cv::Vec4i> lines;
     bool lines_given = false;
+    // The ink outlines' sides (outline_edges') when another device found
+    // them; the blurred patch is then not needed.
+    std::vector<cv::Vec4i> outline_lines;
+    bool outlines_given = false;
   };
   int patch_half() const;
   int patch_side() const { return 2 * patch_half() + 1; }

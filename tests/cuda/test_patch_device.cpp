@@ -57,7 +57,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
     rp.hough = sp.ring_hough;
     std::string error;
     ASSERT_TRUE(gpu.run(gray.data, int(gray.step), gray.cols, gray.rows, nullptr, plans, discs, side, rp, blurred, dx,
-                        dy, edges, nullptr, error))
+                        dy, edges, nullptr, nullptr, error))
         << error;
     for (size_t k = 0; k < dev.size(); ++k) {
       vg::cuda::fill_patch(dev[k], int(k), side, blurred.data(), dx.data(), dy.data(),
@@ -84,6 +84,8 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
     ASSERT_EQ(with_hough.size(), cpu.size());
     const vg::cuda::PatchHough h = vg::cuda::patch_hough(sp);
     for (size_t k = 0; k < cpu.size(); ++k) {
+      EXPECT_EQ(with_hough[k].outlines_given, sp.outline_segments) << "seed " << seed;  // the outlines too
+      EXPECT_EQ(with_hough[k].blurred.empty(), sp.outline_segments) << "seed " << seed;
       EXPECT_EQ(with_hough[k].lines_given, sp.ring_hough) << "seed " << seed;
       if (!sp.ring_hough) continue;
       std::vector<cv::Vec4i> want;
@@ -129,7 +131,7 @@ TEST(CudaRingPatches, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
   std::vector<uint8_t> blurred, edges;
   std::vector<int16_t> dx, dy;
   std::string error;
-  EXPECT_FALSE(gpu.run(gray.data, 64, 64, 48, nullptr, {}, {}, 5, {}, blurred, dx, dy, edges, nullptr, error));
+  EXPECT_FALSE(gpu.run(gray.data, 64, 64, 48, nullptr, {}, {}, 5, {}, blurred, dx, dy, edges, nullptr, nullptr, error));
   EXPECT_NE(error.find("no CUDA device"), std::string::npos) << error;
   EXPECT_NE(error.find("vgsegmentfinder"), std::string::npos) << error;
 }

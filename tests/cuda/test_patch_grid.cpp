@@ -5,8 +5,9 @@
 // threads shuffled, against vg::SegmentFinder::make_patch: the blurred
 // patch, the gradients and the edges to the bit, on rings near, far, tilted,
 // cut by the frame's edge; and the same segments from either, with Hough
-// on the CPU or the device's (houghp_ops.h).
+// on the CPU or the device's (houghp_ops.h, outline_ops.h).
 #include "kernels/houghp_ops.h"
+#include "kernels/outline_ops.h"
 #include "kernels/patch_ops.h"
 #include "patch_plan.h"
 #include "scene/scene.h"
@@ -102,6 +103,25 @@ void device_hough_lines(const vg::SegmentFinder& finder, std::vector<vg::Segment
     vg::cuda::fill_patch_lines(patches[k], int(k), capacity, lines.data(), counts.data());
     patches[k].edges.release();
   }
+  // And the ink outlines' sides (outline_ops.h), the blurred patches dropped.
+  const double min_length = vg::cuda::patch_hough(finder.params()).min_length;
+  const size_t n = size_t(side) * size_t(side);
+  const int max_points = int(2 * n);
+  std::vector<uint8_t> ink(n);
+  std::vector<int8_t> img(size_t(side + 2) * size_t(side + 2));
+  std::vector<ops::OutlinePoint> points(static_cast<size_t>(max_points)), polygon(static_cast<size_t>(max_points));
+  std::vector<int> ranges(2 * ops::kOutlineMaxContours), stack(2 * static_cast<size_t>(max_points));
+  std::vector<ops::HoughPSegment> outline(patches.size() * 64);
+  std::vector<int> outline_counts(patches.size());
+  for (size_t k = 0; k < patches.size(); ++k)
+    outline_counts[k] = ops::outline_segments(patches[k].blurred.data, patches[k].disc.data, side, min_length, ink.data(),
+                                              img.data(), points.data(), max_points, ranges.data(), polygon.data(),
+                                              stack.data(), outline.data() + k * 64, 64);
+  for (size_t k = 0; k < patches.size(); ++k) {
+    vg::cuda::fill_patch_outlines(patches[k], int(k), 64, outline.data(), outline_counts.data());
+    EXPECT_TRUE(patches[k].outlines_given);
+    patches[k].blurred.release();
+  }
 }
 
 bool same(const cv::Mat& a, const cv::Mat& b) {
@@ -155,7 +175,8 @@ TEST(CudaPatchGrid, RingPatchesAreMakePatchs) {
         EXPECT_EQ(a[k].a, b[k].a) << "seed " << seed;
         EXPECT_EQ(a[k].b, b[k].b) << "seed " << seed;
       }
-      // Hough on the device as well: its lines, no edges.
+      // Hough and the outlines on the device as well: their segments, no
+      // edges and no blurred patches.
       device_hough_lines(finder, grid);
       const auto c = finder.segments_from_patches(gray, grid);
       ASSERT_EQ(a.size(), c.size()) << "seed " << seed;
