@@ -160,9 +160,9 @@ int main(int argc, char** argv) {
                 extent == vg::ink_extent(b.mask) ? "yes" : "NO");
   }
 
-  std::printf("\nrings' search (the patches and Hough on the GPU, the outlines and refinement on the CPU;\n"
-              "Hough on the CPU beside), microseconds per frame\n");
-  std::printf("  size        rings   in_ellipses CPU   with CudaRingPatches   Hough on the CPU   ratio   same\n");
+  std::printf("\nrings' search (the patches, Hough and the ink outlines on the GPU, the refinement on the CPU;\n"
+              "beside, Hough and the outlines on the CPU), microseconds per frame\n");
+  std::printf("  size        rings   in_ellipses CPU   with CudaRingPatches   lines on the CPU   ratio   same\n");
   vg::cuda::CudaRingPatches patches_gpu;
   vg::cuda::PatchScratch scratch;
   std::string error;
@@ -195,14 +195,14 @@ int main(int argc, char** argv) {
           if (!ok) patches.clear();  // as the element: no patch, no segment
         });
       };
-      const vg::SegmentFinder::PatchFunc on_gpu = on_gpu_with(true), hough_on_cpu = on_gpu_with(false);
+      const vg::SegmentFinder::PatchFunc on_gpu = on_gpu_with(true), lines_on_cpu = on_gpu_with(false);
       (void)finder.in_ellipses(gray, rings, on_gpu);  // warm-up: the device buffers
       const double cpu_us = median_us(reps, [&] { (void)finder.in_ellipses(gray, rings); });
-      (void)finder.in_ellipses(gray, rings, hough_on_cpu);
+      (void)finder.in_ellipses(gray, rings, lines_on_cpu);
       const double gpu_us = median_us(reps, [&] { (void)finder.in_ellipses(gray, rings, on_gpu); });
-      const double half_us = median_us(reps, [&] { (void)finder.in_ellipses(gray, rings, hough_on_cpu); });
+      const double half_us = median_us(reps, [&] { (void)finder.in_ellipses(gray, rings, lines_on_cpu); });
       const auto a = finder.in_ellipses(gray, rings), c = finder.in_ellipses(gray, rings, on_gpu),
-                 d = finder.in_ellipses(gray, rings, hough_on_cpu);
+                 d = finder.in_ellipses(gray, rings, lines_on_cpu);
       if (!ok) {
         std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
         return 1;
