@@ -4,8 +4,7 @@
 // segments in the same order -- on random edges, drawn lines, and the ring
 // patches' edges that the segment finder hands to Hough.
 #include "kernels/houghp_ops.h"
-#include "scene/scene.h"
-#include "vision/landing_detector.h"
+#include "patch_scenes.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -178,35 +177,16 @@ TEST(CudaHoughPGrid, OneLaneIsHoughLinesPOnRandomEdges) {
 
 TEST(CudaHoughPGrid, OneLaneIsHoughLinesPOnTheRingPatches) {
   const vg::LandingParams params;
-  const vg::LandingDetector detector(params);
-  const vg::SegmentFinder finder(params.segments);
   const vg::SegmentParams& sp = params.segments;
   const int rn = sp.normalized_radius;
   const Config s{sp.hough_angle_step, sp.hough_threshold, sp.min_length * rn, sp.max_gap * rn};
   int patches = 0, lines_seen = 0;
-  for (uint32_t seed = 1; seed <= 8; ++seed) {
-    vg::media::SceneParams p;
-    p.pattern = seed % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
-    p.diameter_px = 30.f + 50.f * float(seed);
-    p.center = cv::Point2f(310.3f + 3.f * float(seed), 235.7f);
-    p.rotation_deg = 37.f * float(seed);
-    p.tilt_deg = 6.f * float(seed % 6);
-    p.noise_sigma = 3.f;
-    p.blur_sigma = 0.4f * float(seed % 3);
-    p.distractors = 3;
-    p.seed = seed;
-    cv::Mat gray;
-    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
-    vg::LandingResult r;
-    detector.run(gray, r);
-    for (auto& patch : finder.ring_patches(gray, r.ellipses)) {
-      finder.make_patch(gray, patch);
-      lines_seen += expect_same(one_lane(patch.edges, s, 4096), opencv(patch.edges, s), "seed " + std::to_string(seed));
-      expect_same(one_lane<int16_t>(patch.edges, s, 4096), opencv(patch.edges, s),
-                  "16-bit votes, seed " + std::to_string(seed));
-      ++patches;
-    }
-  }
+  vg::test::for_each_ring_patch(params, 8, [&](uint32_t seed, const vg::SegmentFinder::RingPatch& patch) {
+    lines_seen += expect_same(one_lane(patch.edges, s, 4096), opencv(patch.edges, s), "seed " + std::to_string(seed));
+    expect_same(one_lane<int16_t>(patch.edges, s, 4096), opencv(patch.edges, s),
+                "16-bit votes, seed " + std::to_string(seed));
+    ++patches;
+  });
   EXPECT_GE(patches, 8);
   EXPECT_GE(lines_seen, 60);
 }

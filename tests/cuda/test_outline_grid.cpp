@@ -4,8 +4,7 @@
 // cv::contourArea, their cv::approxPolyDP, and the segments of
 // vg::outline_edges on the ring patches the segment finder makes.
 #include "kernels/outline_ops.h"
-#include "scene/scene.h"
-#include "vision/landing_detector.h"
+#include "patch_scenes.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -118,9 +117,7 @@ TEST(CudaOutlineGrid, InkAtTheMasksEdgeAndSinglePixels) {
 
 TEST(CudaOutlineGrid, TheRingPatchesOutlineSegmentsAreOutlineEdges) {
   const vg::LandingParams params;
-  const vg::LandingDetector detector(params);
-  const vg::SegmentFinder finder(params.segments);
-  const int side = finder.patch_side();
+  const int side = vg::SegmentFinder(params.segments).patch_side();
   const double min_length = double(params.segments.min_length * params.segments.normalized_radius);
   std::vector<uint8_t> ink(size_t(side) * size_t(side));
   std::vector<int8_t> img(size_t(side + 2) * size_t(side + 2));
@@ -129,39 +126,22 @@ TEST(CudaOutlineGrid, TheRingPatchesOutlineSegmentsAreOutlineEdges) {
   std::vector<int> ranges(2 * ops::kOutlineMaxContours), stack(2 * size_t(max_points));
   std::vector<ops::HoughPSegment> out(512);
   int patches = 0, segments = 0, contours = 0, polygons = 0;
-  for (uint32_t seed = 1; seed <= 10; ++seed) {
-    vg::media::SceneParams p;
-    p.pattern = seed % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
-    p.diameter_px = 25.f + 45.f * float(seed);
-    p.center = cv::Point2f(305.2f + 4.f * float(seed), 238.4f);
-    p.rotation_deg = 31.f * float(seed);
-    p.tilt_deg = 6.f * float(seed % 7);
-    p.noise_sigma = 3.f;
-    p.blur_sigma = 0.4f * float(seed % 3);
-    p.distractors = 3;
-    p.seed = seed;
-    cv::Mat gray;
-    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
-    vg::LandingResult r;
-    detector.run(gray, r);
-    for (auto& patch : finder.ring_patches(gray, r.ellipses)) {
-      finder.make_patch(gray, patch);
-      std::vector<cv::Vec4i> want;
-      vg::outline_edges(patch.blurred, patch.disc, min_length, want);
-      const int n = ops::outline_segments(patch.blurred.data, patch.disc.data, side, min_length, ink.data(), img.data(),
-                                          points.data(), max_points, ranges.data(), polygon.data(), stack.data(),
-                                          out.data(), int(out.size()));
-      ASSERT_GE(n, 0) << "seed " << seed;
-      std::vector<cv::Vec4i> got;
-      for (int k = 0; k < n; ++k) got.emplace_back(out[size_t(k)].x0, out[size_t(k)].y0, out[size_t(k)].x1, out[size_t(k)].y1);
-      EXPECT_EQ(got, want) << "seed " << seed;
-      // The ink mask's contours themselves, to the point.
-      expect_same_contours(cv::Mat(side, side, CV_8U, ink.data()).clone(), "seed " + std::to_string(seed), contours,
-                           polygons);
-      segments += int(want.size());
-      ++patches;
-    }
-  }
+  vg::test::for_each_ring_patch(params, 10, [&](uint32_t seed, const vg::SegmentFinder::RingPatch& patch) {
+    std::vector<cv::Vec4i> want;
+    vg::outline_edges(patch.blurred, patch.disc, min_length, want);
+    const int n = ops::outline_segments(patch.blurred.data, patch.disc.data, side, min_length, ink.data(), img.data(),
+                                        points.data(), max_points, ranges.data(), polygon.data(), stack.data(),
+                                        out.data(), int(out.size()));
+    ASSERT_GE(n, 0) << "seed " << seed;
+    std::vector<cv::Vec4i> got;
+    for (int k = 0; k < n; ++k) got.emplace_back(out[size_t(k)].x0, out[size_t(k)].y0, out[size_t(k)].x1, out[size_t(k)].y1);
+    EXPECT_EQ(got, want) << "seed " << seed;
+    // The ink mask's contours themselves, to the point.
+    expect_same_contours(cv::Mat(side, side, CV_8U, ink.data()).clone(), "seed " + std::to_string(seed), contours,
+                         polygons);
+    segments += int(want.size());
+    ++patches;
+  });
   EXPECT_GE(patches, 10);
   EXPECT_GE(segments, 60);
 }

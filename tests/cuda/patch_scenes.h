@@ -1,0 +1,47 @@
+// Scenes for the ring patches' grid tests: a pad near the frame's middle,
+// its size, rotation, tilt and blur changing with `seed`, on a grainy
+// ground with distractors; and every ring patch the segment finder makes on
+// it (vg::SegmentFinder::make_patch), for `visit(seed, patch)`.
+#pragma once
+
+#include "scene/scene.h"
+#include "vision/landing_detector.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cstdint>
+
+namespace vg::test {
+
+inline cv::Mat patch_scene_gray(uint32_t seed) {
+  media::SceneParams p;
+  p.pattern = seed % 2 ? Pattern::Triangles : Pattern::Cross;
+  p.diameter_px = 25.f + 45.f * float(seed);
+  p.center = cv::Point2f(305.2f + 4.f * float(seed), 238.4f);
+  p.rotation_deg = 31.f * float(seed);
+  p.tilt_deg = 6.f * float(seed % 7);
+  p.noise_sigma = 3.f;
+  p.blur_sigma = 0.4f * float(seed % 3);
+  p.distractors = 3;
+  p.seed = seed;
+  cv::Mat gray;
+  cv::cvtColor(media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+template <class Visit>
+void for_each_ring_patch(const LandingParams& params, uint32_t seeds, Visit visit) {
+  const LandingDetector detector(params);
+  const SegmentFinder finder(params.segments);
+  for (uint32_t seed = 1; seed <= seeds; ++seed) {
+    const cv::Mat gray = patch_scene_gray(seed);
+    LandingResult r;
+    detector.run(gray, r);
+    for (auto& patch : finder.ring_patches(gray, r.ellipses)) {
+      finder.make_patch(gray, patch);
+      visit(seed, patch);
+    }
+  }
+}
+
+}  // namespace vg::test
