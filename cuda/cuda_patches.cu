@@ -86,7 +86,9 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     return false;
   }
   if (s.hough_table.ptr != table_before) s.hough_theta = -1.0;
-  // A patch's outlines: at most two points a pixel (an outer border and a hole's).
+  // A patch's outlines' points: two a pixel is room for any real patch (a
+  // pixel can lie on up to four borders, a checkerboard's; a patch past the
+  // room gets -1 and goes to the CPU).
   const size_t max_points = 2 * n, padded = static_cast<size_t>(side + 2) * static_cast<size_t>(side + 2);
   if (device_outlines &&
       !reserve_all({std::pair{&s.ink, all}, std::pair{&s.outline_img, patches * padded},

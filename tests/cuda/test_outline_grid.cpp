@@ -121,10 +121,11 @@ TEST(CudaOutlineGrid, TheRingPatchesOutlineSegmentsAreOutlineEdges) {
   const double min_length = double(params.segments.min_length * params.segments.normalized_radius);
   std::vector<uint8_t> ink(size_t(side) * size_t(side));
   std::vector<int8_t> img(size_t(side + 2) * size_t(side + 2));
-  const int max_points = 4 * side * side;
+  // The device's room (cuda_patches.cu): two points a pixel, 64 sides a patch.
+  const int max_points = 2 * side * side;
   std::vector<ops::OutlinePoint> points(static_cast<size_t>(max_points)), polygon(static_cast<size_t>(max_points));
   std::vector<int> ranges(2 * ops::kOutlineMaxContours), stack(2 * size_t(max_points));
-  std::vector<ops::HoughPSegment> out(512);
+  std::vector<ops::HoughPSegment> out(64);
   int patches = 0, segments = 0, contours = 0, polygons = 0;
   vg::test::for_each_ring_patch(params, 10, [&](uint32_t seed, const vg::SegmentFinder::RingPatch& patch) {
     std::vector<cv::Vec4i> want;
@@ -144,4 +145,39 @@ TEST(CudaOutlineGrid, TheRingPatchesOutlineSegmentsAreOutlineEdges) {
   });
   EXPECT_GE(patches, 10);
   EXPECT_GE(segments, 60);
+  EXPECT_GE(contours, 20);
+  EXPECT_GE(polygons, 10);
+}
+
+TEST(CudaOutlineGrid, NoRoomSaysSo) {
+  // More contours than kOutlineMaxContours: 129 specks.
+  cv::Mat specks = cv::Mat::zeros(60, 60, CV_8U);
+  for (int k = 0; k < 129; ++k) specks.at<uint8_t>(2 + 4 * (k / 13), 2 + 4 * (k % 13)) = 255;
+  std::vector<int8_t> img(62 * 62);
+  std::vector<ops::OutlinePoint> points(1000);
+  std::vector<int> ranges(2 * ops::kOutlineMaxContours);
+  EXPECT_EQ(ops::trace_outlines(specks.data, 60, 60, img.data(), points.data(), 1000, ranges.data()), -1);
+  specks.at<uint8_t>(2 + 4 * 9, 2 + 4 * 11) = 0;  // the last: 128, room again
+  EXPECT_EQ(ops::trace_outlines(specks.data, 60, 60, img.data(), points.data(), 1000, ranges.data()), 128);
+  // More points than room: a square's four corners in three.
+  cv::Mat square = cv::Mat::zeros(20, 20, CV_8U);
+  cv::rectangle(square, {5, 5}, {12, 12}, cv::Scalar(255), cv::FILLED);
+  std::vector<int8_t> img20(22 * 22);
+  EXPECT_EQ(ops::trace_outlines(square.data, 20, 20, img20.data(), points.data(), 3, ranges.data()), -1);
+  EXPECT_EQ(ops::trace_outlines(square.data, 20, 20, img20.data(), points.data(), 4, ranges.data()), 1);
+  // More sides than room: a bright patch's dark square, its four sides in one.
+  const int side = 40;
+  cv::Mat patch(side, side, CV_8U, cv::Scalar(220)), disc(side, side, CV_8U, cv::Scalar(255));
+  cv::rectangle(patch, {10, 10}, {29, 29}, cv::Scalar(30), cv::FILLED);
+  std::vector<uint8_t> ink(side * side);
+  std::vector<int8_t> work((side + 2) * (side + 2));
+  std::vector<ops::OutlinePoint> pts(2 * side * side), polygon(2 * side * side);
+  std::vector<int> stack(4 * side * side);
+  std::vector<ops::HoughPSegment> out(4);
+  auto sides = [&](int capacity) {
+    return ops::outline_segments(patch.data, disc.data, side, 8.0, ink.data(), work.data(), pts.data(),
+                                 int(pts.size()), ranges.data(), polygon.data(), stack.data(), out.data(), capacity);
+  };
+  EXPECT_EQ(sides(4), 4);
+  EXPECT_EQ(sides(1), -1);
 }

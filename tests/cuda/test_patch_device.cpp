@@ -21,7 +21,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
   const vg::LandingParams params;
   const vg::LandingDetector detector(params);
   vg::cuda::CudaRingPatches gpu;
-  int patches_seen = 0, lines_seen = 0, overflowed = 0;
+  int patches_seen = 0, lines_seen = 0, overflowed = 0, outlines_overflowed = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     vg::media::SceneParams p;
     p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
@@ -85,7 +85,9 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
     const vg::cuda::PatchHough h = vg::cuda::patch_hough(sp);
     for (size_t k = 0; k < cpu.size(); ++k) {
       EXPECT_EQ(with_hough[k].outlines_given, sp.outline_segments) << "seed " << seed;  // the outlines too
-      EXPECT_EQ(with_hough[k].blurred.empty(), sp.outline_segments) << "seed " << seed;
+      // The blurred patches come back only when some patch's outlines had no room.
+      EXPECT_EQ(with_hough[k].blurred.empty(), sp.outline_segments && !scratch.outlines.any_overflowed())
+          << "seed " << seed;
       EXPECT_EQ(with_hough[k].lines_given, sp.ring_hough) << "seed " << seed;
       if (!sp.ring_hough) continue;
       std::vector<cv::Vec4i> want;
@@ -99,17 +101,26 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
       EXPECT_EQ(a[k].a, c[k].a) << "seed " << seed;
       EXPECT_EQ(a[k].b, c[k].b) << "seed " << seed;
     }
-    // Room for two lines a patch: the others' edges come back and the CPU's
-    // Hough takes them, with the same segments.
+    // Room for two lines and one outline side a patch: the edges and the
+    // blurred patches come back (for all, when any patch overflowed) and the
+    // CPU's Hough and outlines take the patches that did, with the same
+    // segments.
     std::vector<vg::SegmentFinder::RingPatch> tight = finder.ring_patches(gray, r.ellipses);
     vg::cuda::PatchScratch small;
     small.lines.capacity = 2;
+    small.outlines.capacity = 1;
     ASSERT_TRUE(vg::cuda::make_patches_on_device(gpu, finder, gray, nullptr, tight, small, true, why)) << why;
-    for (size_t k = 0; k < tight.size() && sp.ring_hough; ++k) {
-      const bool over = small.lines.overflowed(k);
-      EXPECT_EQ(tight[k].lines_given, !over) << "seed " << seed << " patch " << k;
-      EXPECT_EQ(tight[k].edges.empty(), !over) << "seed " << seed << " patch " << k;
-      overflowed += over;
+    for (size_t k = 0; k < tight.size(); ++k) {
+      if (sp.ring_hough) {
+        const bool over = small.lines.overflowed(k);
+        EXPECT_EQ(tight[k].lines_given, !over) << "seed " << seed << " patch " << k;
+        EXPECT_EQ(tight[k].edges.empty(), !small.lines.any_overflowed()) << "seed " << seed << " patch " << k;
+        overflowed += over;
+      }
+      const bool outline_over = small.outlines.overflowed(k);
+      EXPECT_EQ(tight[k].outlines_given, !outline_over) << "seed " << seed << " patch " << k;
+      EXPECT_EQ(tight[k].blurred.empty(), !small.outlines.any_overflowed()) << "seed " << seed << " patch " << k;
+      outlines_overflowed += outline_over;
     }
     const auto d = finder.segments_from_patches(gray, tight);
     ASSERT_EQ(a.size(), d.size()) << "seed " << seed;
@@ -122,6 +133,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
   EXPECT_GE(patches_seen, 8);
   EXPECT_GE(lines_seen, 40);
   EXPECT_GE(overflowed, 4);
+  EXPECT_GE(outlines_overflowed, 4);
 }
 
 TEST(CudaRingPatches, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
