@@ -870,59 +870,57 @@ std::vector<Ellipse> EllipseFinder::paper_rings(const cv::Mat& gray, const cv::M
   // window's mask and outlines, about 13 us).
   if (found_blobs.size() > size_t(params_.small_ring_papers)) found_blobs.resize(size_t(params_.small_ring_papers));
   for (const Blob& blob : found_blobs) {
-    {
-      const int x0 = blob.x0, y0 = blob.y0, x1 = blob.x1, y1 = blob.y1;
-      // Then the paper itself, at full resolution about the blob, against
-      // the same ground (each pixel its cell's).
-      const cv::Rect box(x0 * kSpotStep, y0 * kSpotStep, (x1 - x0 + 1) * kSpotStep, (y1 - y0 + 1) * kSpotStep);
-      const cv::Rect window = cv::Rect(box.x - 6, box.y - 6, box.width + 12, box.height + 12) & frame;
-      if (window.width < 4 || window.height < 4) continue;
-      bright.create(window.size(), CV_8U);
-      for (int y = 0; y < window.height; ++y) {
-        const uint8_t* level = ground.ptr<uint8_t>(std::min(gh - 1, (window.y + y) / kSpotStep));
-        const uint8_t* p = gray.ptr<uint8_t>(window.y + y) + window.x;
-        uint8_t* b = bright.ptr<uint8_t>(y);
-        // Runs of pixels sharing a cell.
-        for (int x = 0; x < window.width;) {
-          const int cell = (window.x + x) / kSpotStep, end = std::min(window.width, (cell + 1) * kSpotStep - window.x);
-          const int t = int(level[std::min(gw - 1, cell)]) + kMinBrighter;
-          for (; x < end; ++x) b[x] = int(p[x]) > t ? 255 : 0;
-        }
+    // Then the paper itself, at full resolution about the blob, against
+    // the same ground (each pixel its cell's).
+    const cv::Rect box(blob.x0 * kSpotStep, blob.y0 * kSpotStep, (blob.x1 - blob.x0 + 1) * kSpotStep,
+                       (blob.y1 - blob.y0 + 1) * kSpotStep);
+    const cv::Rect window = cv::Rect(box.x - 6, box.y - 6, box.width + 12, box.height + 12) & frame;
+    if (window.width < 4 || window.height < 4) continue;
+    bright.create(window.size(), CV_8U);
+    for (int y = 0; y < window.height; ++y) {
+      const uint8_t* level = ground.ptr<uint8_t>(std::min(gh - 1, (window.y + y) / kSpotStep));
+      const uint8_t* p = gray.ptr<uint8_t>(window.y + y) + window.x;
+      uint8_t* b = bright.ptr<uint8_t>(y);
+      // Runs of pixels sharing a cell.
+      for (int x = 0; x < window.width;) {
+        const int cell = (window.x + x) / kSpotStep, end = std::min(window.width, (cell + 1) * kSpotStep - window.x);
+        const int t = int(level[std::min(gw - 1, cell)]) + kMinBrighter;
+        for (; x < end; ++x) b[x] = int(p[x]) > t ? 255 : 0;
       }
-      outlines.clear();
-      cv::findContours(bright, outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-      for (const auto& outline : outlines) {
-        if (outline.size() < 4) continue;
-        // A paper cut by the window's edge is some other blob's; grain's
-        // specks are smaller than a paper's box.
-        const cv::Rect ob = cv::boundingRect(outline);
-        if (ob.x == 0 || ob.y == 0 || ob.x + ob.width == window.width || ob.y + ob.height == window.height ||
-            double(ob.area()) < min_area)
-          continue;
-        const cv::Moments mo = cv::moments(outline);
-        if (!(mo.m00 >= min_area && mo.m00 <= max_area)) continue;
-        // A square seen at a tilt is a parallelogram: convex.
-        cv::convexHull(outline, hull);
-        if (mo.m00 < 0.8 * cv::contourArea(hull)) continue;
-        const double mu20 = mo.mu20 / mo.m00, mu02 = mo.mu02 / mo.m00, mu11 = mo.mu11 / mo.m00;
-        const double half = 0.5 * (mu20 + mu02);
-        const double spread = std::sqrt(0.25 * (mu20 - mu02) * (mu20 - mu02) + mu11 * mu11);
-        const double l1 = half + spread, l2 = half - spread;
-        if (!(l2 > 0.0) || l1 > double(params_.max_axis_ratio * params_.max_axis_ratio) * l2) continue;
-        constexpr double kRingSigmas = 1.443;  // 0.5 D / (1.2 D / sqrt(12))
-        Ellipse ring;
-        ring.center = cv::Point2f(float(mo.m10 / mo.m00 + window.x), float(mo.m01 / mo.m00 + window.y));
-        ring.axes = cv::Size2f(float(2.0 * kRingSigmas * std::sqrt(l1)), float(2.0 * kRingSigmas * std::sqrt(l2)));
-        ring.angle_deg = float(0.5 * std::atan2(2.0 * mu11, mu20 - mu02) * 180.0 / CV_PI);
-        ring.inner_radius = 0.84f * ring.mean_radius();  // PATTERNS.md: 0.42 / 0.50
-        ring.area_error = 0.f;
-        if (ring.mean_radius() < params_.min_radius || ring.mean_radius() > r_hi) continue;
-        // Two blobs' windows can hold one paper.
-        if (std::any_of(papers.begin(), papers.end(),
-                        [&](const Paper& q) { return cv::norm(q.ring.center - ring.center) < 1.f; }))
-          continue;
-        papers.push_back({ring, mo.m00});
-      }
+    }
+    outlines.clear();
+    cv::findContours(bright, outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    for (const auto& outline : outlines) {
+      if (outline.size() < 4) continue;
+      // A paper cut by the window's edge is some other blob's; grain's
+      // specks are smaller than a paper's box.
+      const cv::Rect ob = cv::boundingRect(outline);
+      if (ob.x == 0 || ob.y == 0 || ob.x + ob.width == window.width || ob.y + ob.height == window.height ||
+          double(ob.area()) < min_area)
+        continue;
+      const cv::Moments mo = cv::moments(outline);
+      if (!(mo.m00 >= min_area && mo.m00 <= max_area)) continue;
+      // A square seen at a tilt is a parallelogram: convex.
+      cv::convexHull(outline, hull);
+      if (mo.m00 < 0.8 * cv::contourArea(hull)) continue;
+      const double mu20 = mo.mu20 / mo.m00, mu02 = mo.mu02 / mo.m00, mu11 = mo.mu11 / mo.m00;
+      const double half = 0.5 * (mu20 + mu02);
+      const double spread = std::sqrt(0.25 * (mu20 - mu02) * (mu20 - mu02) + mu11 * mu11);
+      const double l1 = half + spread, l2 = half - spread;
+      if (!(l2 > 0.0) || l1 > double(params_.max_axis_ratio * params_.max_axis_ratio) * l2) continue;
+      constexpr double kRingSigmas = 1.443;  // 0.5 D / (1.2 D / sqrt(12))
+      Ellipse ring;
+      ring.center = cv::Point2f(float(mo.m10 / mo.m00 + window.x), float(mo.m01 / mo.m00 + window.y));
+      ring.axes = cv::Size2f(float(2.0 * kRingSigmas * std::sqrt(l1)), float(2.0 * kRingSigmas * std::sqrt(l2)));
+      ring.angle_deg = float(0.5 * std::atan2(2.0 * mu11, mu20 - mu02) * 180.0 / CV_PI);
+      ring.inner_radius = 0.84f * ring.mean_radius();  // PATTERNS.md: 0.42 / 0.50
+      ring.area_error = 0.f;
+      if (ring.mean_radius() < params_.min_radius || ring.mean_radius() > r_hi) continue;
+      // Two blobs' windows can hold one paper.
+      if (std::any_of(papers.begin(), papers.end(),
+                      [&](const Paper& q) { return cv::norm(q.ring.center - ring.center) < 1.f; }))
+        continue;
+      papers.push_back({ring, mo.m00});
     }
   }
   std::stable_sort(papers.begin(), papers.end(), [](const Paper& a, const Paper& b) { return a.area > b.area; });

@@ -1,15 +1,19 @@
 // Scenes for the ring patches' grid tests: a pad near the frame's middle,
 // its size, rotation, tilt and blur changing with `seed`, on a grainy
 // ground with distractors; and every ring patch the segment finder makes on
-// it (vg::SegmentFinder::make_patch), for `visit(seed, patch)`.
+// it (vg::SegmentFinder::make_patch), for `visit(seed, patch)`; and the
+// comparison of two searches' segments.
 #pragma once
 
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
 
+#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 namespace vg::test {
 
@@ -41,6 +45,17 @@ void for_each_ring_patch(const LandingParams& params, uint32_t seeds, Visit visi
       finder.make_patch(gray, patch);
       visit(seed, patch);
     }
+  }
+}
+
+// The same segments, end for end and in order (call it inside
+// ASSERT_NO_FATAL_FAILURE: a count that differs stops the test).
+inline void expect_same_segments(const std::vector<Segment>& want, const std::vector<Segment>& got,
+                                 const std::string& where) {
+  ASSERT_EQ(want.size(), got.size()) << where;
+  for (size_t k = 0; k < want.size(); ++k) {
+    EXPECT_EQ(want[k].a, got[k].a) << where;
+    EXPECT_EQ(want[k].b, got[k].b) << where;
   }
 }
 

@@ -7,6 +7,7 @@
 // edges, in its order, and the same segments. Skips, saying so, without a
 // device.
 #include "patch_run.h"
+#include "patch_scenes.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
 
@@ -71,11 +72,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
       }
     }
     const auto a = finder.segments_from_patches(gray, cpu), b = finder.segments_from_patches(gray, dev);
-    ASSERT_EQ(a.size(), b.size()) << "seed " << seed;
-    for (size_t k = 0; k < a.size(); ++k) {
-      EXPECT_EQ(a[k].a, b[k].a) << "seed " << seed;
-      EXPECT_EQ(a[k].b, b[k].b) << "seed " << seed;
-    }
+    ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(a, b, "seed " + std::to_string(seed)));
     // Hough on the device too: the lines come back instead of the edges.
     std::vector<vg::SegmentFinder::RingPatch> with_hough = finder.ring_patches(gray, r.ellipses);
     vg::cuda::PatchScratch scratch;
@@ -96,11 +93,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
       lines_seen += int(want.size());
     }
     const auto c = finder.segments_from_patches(gray, with_hough);
-    ASSERT_EQ(a.size(), c.size()) << "seed " << seed;
-    for (size_t k = 0; k < a.size(); ++k) {
-      EXPECT_EQ(a[k].a, c[k].a) << "seed " << seed;
-      EXPECT_EQ(a[k].b, c[k].b) << "seed " << seed;
-    }
+    ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(a, c, "seed " + std::to_string(seed)));
     // Room for two lines and one outline side a patch: the edges and the
     // blurred patches come back (for all, when any patch overflowed) and the
     // CPU's Hough and outlines take the patches that did, with the same
@@ -123,11 +116,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
       outlines_overflowed += outline_over;
     }
     const auto d = finder.segments_from_patches(gray, tight);
-    ASSERT_EQ(a.size(), d.size()) << "seed " << seed;
-    for (size_t k = 0; k < a.size(); ++k) {
-      EXPECT_EQ(a[k].a, d[k].a) << "seed " << seed;
-      EXPECT_EQ(a[k].b, d[k].b) << "seed " << seed;
-    }
+    ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(a, d, "seed " + std::to_string(seed)));
     patches_seen += int(cpu.size());
   }
   EXPECT_GE(patches_seen, 8);

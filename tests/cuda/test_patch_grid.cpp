@@ -10,6 +10,7 @@
 #include "kernels/outline_ops.h"
 #include "kernels/patch_ops.h"
 #include "patch_plan.h"
+#include "patch_scenes.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
 
@@ -170,20 +171,12 @@ TEST(CudaPatchGrid, RingPatchesAreMakePatchs) {
       }
       patches_seen += int(cpu.size());
       const auto a = finder.segments_from_patches(gray, cpu), b = finder.segments_from_patches(gray, grid);
-      ASSERT_EQ(a.size(), b.size()) << "seed " << seed;
-      for (size_t k = 0; k < a.size(); ++k) {
-        EXPECT_EQ(a[k].a, b[k].a) << "seed " << seed;
-        EXPECT_EQ(a[k].b, b[k].b) << "seed " << seed;
-      }
+      ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(a, b, "seed " + std::to_string(seed)));
       // Hough and the outlines on the device as well: their segments, no
       // edges and no blurred patches.
       device_hough_lines(finder, grid);
       const auto c = finder.segments_from_patches(gray, grid);
-      ASSERT_EQ(a.size(), c.size()) << "seed " << seed;
-      for (size_t k = 0; k < a.size(); ++k) {
-        EXPECT_EQ(a[k].a, c[k].a) << "seed " << seed;
-        EXPECT_EQ(a[k].b, c[k].b) << "seed " << seed;
-      }
+      ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(a, c, "seed " + std::to_string(seed)));
       segments_seen += int(a.size());
     }
   }
