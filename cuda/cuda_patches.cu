@@ -4,6 +4,7 @@
 #include "kernels/houghp_kernels.cuh"
 #include "kernels/outline_kernels.cuh"
 #include "kernels/patch_kernels.cuh"
+#include "kernels/refine_kernels.cuh"
 
 #include <cstring>
 
@@ -17,6 +18,7 @@ struct CudaRingPatches::DeviceState {
   DeviceBuffer hough_table, hough_mask, hough_points, hough_acc, hough_out, hough_counts;
   DeviceBuffer ink, outline_img, outline_points, outline_polygon, outline_ranges, outline_stack, outline_out,
       outline_counts;
+  DeviceBuffer refined_lines, refined_outlines;
   HostBuffer staging, back;
   Downloads down{back};
   bool table_up = false;
@@ -41,14 +43,19 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     outlines->lines.resize(device_outlines ? patches * static_cast<size_t>(outlines->capacity) : 0);
     outlines->counts.assign(device_outlines ? patches : 0, 0);
   }
+  const bool device_refine = refines_on_device(params, lines, outlines);
   blurred.resize(all);
-  dx.resize(all);
-  dy.resize(all);
+  // Without the device's refinement the gradients always come back; with
+  // it only for a patch that overflowed.
+  dx.resize(device_refine ? 0 : all);
+  dy.resize(device_refine ? 0 : all);
   edges.resize(params.hough ? all : 0);
   if (lines) {
     lines->lines.resize(device_hough ? patches * static_cast<size_t>(lines->capacity) : 0);
     lines->counts.assign(device_hough ? patches : 0, 0);
+    lines->refined.resize(device_hough && device_refine ? lines->lines.size() : 0);
   }
+  if (outlines) outlines->refined.resize(device_outlines && device_refine ? outlines->lines.size() : 0);
   if (discs.size() != all || side <= 0) {
     error = "the discs are not the patches' size";
     return false;
@@ -98,6 +105,12 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
                     std::pair{&s.outline_stack, patches * 2 * max_points * sizeof(int)},
                     std::pair{&s.outline_out, patches * static_cast<size_t>(outlines->capacity) * sizeof(ops::HoughPSegment)},
                     std::pair{&s.outline_counts, patches * sizeof(int)}},
+                   error))
+    return false;
+  if (device_refine &&
+      !reserve_all({std::pair{&s.refined_lines, (lines ? lines->refined.size() : 0) * sizeof(ops::RefinedSegment)},
+                    std::pair{&s.refined_outlines,
+                              (outlines ? outlines->refined.size() : 0) * sizeof(ops::RefinedSegment)}},
                    error))
     return false;
   if (cudaError_t err = s.staging.reserve(plan_bytes + all); err != cudaSuccess) {
@@ -167,8 +180,26 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
   } else {
     s.down.add(blurred.data(), s.blurred.ptr, all);
   }
-  s.down.add(dx.data(), s.dx.ptr, all * sizeof(int16_t));
-  s.down.add(dy.data(), s.dy.ptr, all * sizeof(int16_t));
+  if (device_refine) {
+    const int16_t* gx = s.dx.as<int16_t>();
+    const int16_t* gy = s.dy.as<int16_t>();
+    if (device_hough) {
+      cuda_kernels::launch_refine(gx, gy, side, side, static_cast<int>(patches), s.hough_out.as<ops::HoughPSegment>(),
+                                  s.hough_counts.as<int>(), lines->capacity, s.refined_lines.as<ops::RefinedSegment>(),
+                                  s.stream);
+      s.down.add(lines->refined.data(), s.refined_lines.ptr, lines->refined.size() * sizeof(ops::RefinedSegment));
+    }
+    if (device_outlines) {
+      cuda_kernels::launch_refine(gx, gy, side, side, static_cast<int>(patches), s.outline_out.as<ops::HoughPSegment>(),
+                                  s.outline_counts.as<int>(), outlines->capacity,
+                                  s.refined_outlines.as<ops::RefinedSegment>(), s.stream);
+      s.down.add(outlines->refined.data(), s.refined_outlines.ptr,
+                 outlines->refined.size() * sizeof(ops::RefinedSegment));
+    }
+  } else {
+    s.down.add(dx.data(), s.dx.ptr, all * sizeof(int16_t));
+    s.down.add(dy.data(), s.dy.ptr, all * sizeof(int16_t));
+  }
   if (params.hough && !device_hough) s.down.add(edges.data(), edge_ptr, all);
   if (!s.down.wait(s.stream, "ring patch kernels", error)) return false;
   // Rare: a patch with more lines, or outline points, than room. Its edges,
@@ -180,8 +211,16 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     }
     return true;
   };
-  if (device_hough && lines->any_overflowed() && !copy_back(edges.data(), edge_ptr, all)) return false;
-  if (device_outlines && outlines->any_overflowed() && !copy_back(blurred.data(), s.blurred.ptr, all)) return false;
+  const bool lines_over = device_hough && lines->any_overflowed();
+  const bool outlines_over = device_outlines && outlines->any_overflowed();
+  if (lines_over && !copy_back(edges.data(), edge_ptr, all)) return false;
+  if (outlines_over && !copy_back(blurred.data(), s.blurred.ptr, all)) return false;
+  if (device_refine && (lines_over || outlines_over)) {  // the CPU refines the patches that overflowed
+    dx.resize(all);
+    dy.resize(all);
+    if (!copy_back(dx.data(), s.dx.ptr, all * sizeof(int16_t)) || !copy_back(dy.data(), s.dy.ptr, all * sizeof(int16_t)))
+      return false;
+  }
   return true;
 }
 

@@ -8,9 +8,10 @@
 // each patch's edges too (kernels/houghp_ops.h, one warp a patch: the same
 // segments in the same order), and the lines come back instead of the
 // edges; and the ink outlines' sides (kernels/outline_ops.h, one thread a
-// patch) instead of the blurred patches. The refinement on the gradients
-// runs on the CPU (SegmentFinder::segments_from_patches). To the bit the CPU's on the grid
-// (tests/cuda/test_patch_grid.cpp, test_houghp_grid.cpp).
+// patch) instead of the blurred patches; and every segment refined on its
+// patch's gradients (kernels/refine_ops.h, one thread a segment), so that
+// the gradients need not come back. To the bit the CPU's on the grid
+// (tests/cuda/test_patch_grid.cpp, test_houghp_grid.cpp, test_refine_grid.cpp).
 #pragma once
 
 #include <cstdint>
@@ -21,6 +22,7 @@
 #include "cuda_binarize.h"  // device_missing
 #include "kernels/houghp_ops.h"
 #include "kernels/patch_ops.h"
+#include "kernels/refine_ops.h"
 
 namespace vg::cuda {
 
@@ -35,6 +37,9 @@ struct RingPatchParams {
   int hough_threshold = 8;
   double min_length = 8.64, max_gap = 2.88;
   bool outlines = true;  // the ink outlines' sides (outline_segments), min_length long
+  // Every segment refined on the patch's gradients on the device too
+  // (kernels/refine_ops.h), when the device finds the lines and the outlines.
+  bool refine = true;
 };
 
 // Each patch's Hough lines: patch k's are lines[k * capacity, + counts[k]).
@@ -44,6 +49,9 @@ struct RingPatchLines {
   int capacity = 128;  // a patch's lines at most (a test makes it small)
   std::vector<cuda_ops::HoughPSegment> lines;
   std::vector<int> counts;
+  // Each line's refinement on the patch's gradients, in the same slots
+  // (refine_ops.h's; empty unless the device refined them).
+  std::vector<cuda_ops::RefinedSegment> refined;
   // Patch k's lines did not fit (or the count makes no sense): its edges
   // came back instead.
   bool overflowed(size_t k) const { return counts[k] < 0 || counts[k] > capacity; }
@@ -61,6 +69,13 @@ struct RingPatchOutlines : RingPatchLines {
   RingPatchOutlines() { capacity = 64; }
 };
 
+// Whether CudaRingPatches::run refines the segments on the device with
+// these settings: the device finds the lines and the outlines (those asked for).
+inline bool refines_on_device(const RingPatchParams& p, const RingPatchLines* lines,
+                              const RingPatchOutlines* outlines) {
+  return p.refine && (p.hough || p.outlines) && (!p.hough || lines) && (!p.outlines || outlines);
+}
+
 class CudaRingPatches {
  public:
   CudaRingPatches();
@@ -74,6 +89,9 @@ class CudaRingPatches {
   // back only when a patch had more lines than room (then all of them).
   // With `outlines` (and params.outlines) the device finds the ink outlines'
   // sides too, and `blurred` comes back only when a patch's had no room.
+  // When it refines them as well (refines_on_device), their `refined` are
+  // filled and `dx` and `dy` come back (and are left empty otherwise) only
+  // when a patch's lines or outlines had no room: the CPU then refines it.
   // The frame: `device_gray` when a stage before left it on the device
   // (width*height bytes, rows packed), else `gray` (rows `stride` bytes
   // apart) goes up. False with `error` when CUDA fails (no device: "no CUDA

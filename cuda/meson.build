@@ -30,6 +30,7 @@ if add_languages('cuda', required : cuda_opt, native : false)
       'cuda_patches.cu',
       'kernels/hough_kernels.cu',
       'kernels/houghp_kernels.cu',
+      'kernels/refine_kernels.cu',
       'kernels/outline_kernels.cu',
       'kernels/patch_kernels.cu',
       'kernels/match_kernels.cu',

@@ -9,6 +9,7 @@
 
 #include "kernels/houghp_ops.h"
 #include "kernels/patch_ops.h"
+#include "kernels/refine_ops.h"
 #include "vision/segment_finder.h"
 
 namespace vg::cuda {
@@ -24,16 +25,21 @@ inline cuda_ops::PatchPlan patch_plan(const SegmentFinder::RingPatch& p) {
 inline void fill_patch(SegmentFinder::RingPatch& p, int k, int side, const uint8_t* blurred, const int16_t* dx,
                        const int16_t* dy, const uint8_t* edges) {
   const size_t n = static_cast<size_t>(side) * static_cast<size_t>(side), at = n * static_cast<size_t>(k);
-  p.dx.create(side, side, CV_16S);
-  p.dy.create(side, side, CV_16S);
+  if (dx && dy) {  // none where the device refined the segments
+    p.dx.create(side, side, CV_16S);
+    p.dy.create(side, side, CV_16S);
+    std::memcpy(p.dx.data, dx + at, n * sizeof(int16_t));
+    std::memcpy(p.dy.data, dy + at, n * sizeof(int16_t));
+  } else {
+    p.dx.release();
+    p.dy.release();
+  }
   if (blurred) {  // none where the device found the outlines
     p.blurred.create(side, side, CV_8U);
     std::memcpy(p.blurred.data, blurred + at, n);
   } else {
     p.blurred.release();
   }
-  std::memcpy(p.dx.data, dx + at, n * sizeof(int16_t));
-  std::memcpy(p.dy.data, dy + at, n * sizeof(int16_t));
   if (edges) {
     p.edges.create(side, side, CV_8U);
     std::memcpy(p.edges.data, edges + at, n);
@@ -64,6 +70,30 @@ inline void fill_patch_outlines(SegmentFinder::RingPatch& p, int k, int capacity
   if (!p.outlines_given) return;
   const cuda_ops::HoughPSegment* s = segments + static_cast<size_t>(k) * static_cast<size_t>(capacity);
   for (int i = 0; i < counts[k]; ++i) p.outline_lines.emplace_back(s[i].x0, s[i].y0, s[i].x1, s[i].y1);
+}
+
+// Patch k's refined segments from the device's (refine_ops.h's, in the
+// slots of its lines and of its outlines' sides: `lines` and `outlines` as
+// RingPatchLines lays them out, either null when not asked for): the lines'
+// then the sides', those refinement dropped left out, as
+// segments_from_patches refines them. Only where every part asked for was
+// found on the device (fill_patch_lines and fill_patch_outlines first).
+struct RefinedSlots {
+  int capacity;
+  const cuda_ops::RefinedSegment* refined;
+  const int* counts;
+};
+inline void fill_patch_refined(SegmentFinder::RingPatch& p, int k, const RefinedSlots* lines,
+                               const RefinedSlots* outlines) {
+  p.refined.clear();
+  p.refined_given = (!lines || p.lines_given) && (!outlines || p.outlines_given) && (lines || outlines);
+  if (!p.refined_given) return;
+  for (const RefinedSlots* part : {lines, outlines}) {
+    if (!part) continue;
+    const cuda_ops::RefinedSegment* r = part->refined + static_cast<size_t>(k) * static_cast<size_t>(part->capacity);
+    for (int i = 0; i < part->counts[k]; ++i)
+      if (r[i].ok) p.refined.emplace_back(r[i].x0, r[i].y0, r[i].x1, r[i].y1);
+  }
 }
 
 // The device Hough's settings from the finder's (the CPU's hough() call in

@@ -1,6 +1,6 @@
 // The rings' patches made on the device for vg::SegmentFinder (its
-// PatchFunc): the plans and discs packed, CudaRingPatches run (Hough and
-// the ink outlines too, unless `device_lines` is false), and the answers put
+// PatchFunc): the plans and discs packed, CudaRingPatches run (Hough, the
+// ink outlines and the refinement too, unless `device_lines` is false), and the answers put
 // back into the patches. Header only, for what links vgcuda and vision: the element, the
 // device tests, the benchmark.
 #pragma once
@@ -47,6 +47,7 @@ inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fi
   params.min_length = hough.min_length;
   params.max_gap = hough.max_gap;
   params.outlines = p.outline_segments;
+  params.refine = device_lines;
   const bool lines = params.hough && device_lines, outlines = params.outlines && device_lines;
   if (!gpu.run(gray.data, static_cast<int>(gray.step), gray.cols, gray.rows, device_gray, s.plans, s.discs, side,
                params, s.blurred, s.dx, s.dy, s.edges, lines ? &s.lines : nullptr, outlines ? &s.outlines : nullptr,
@@ -57,14 +58,26 @@ inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fi
   const bool edges_back = params.hough && (!lines || s.lines.any_overflowed());
   // Likewise the blurred patches, only for the CPU's outlines.
   const bool blurred_back = !outlines || s.outlines.any_overflowed();
+  // And the gradients, only where the device did not refine the segments
+  // or a patch overflowed (then for all).
+  const bool gradients_back = !s.dx.empty();
+  const bool refined = refines_on_device(params, lines ? &s.lines : nullptr, outlines ? &s.outlines : nullptr);
+  const RefinedSlots refined_lines{s.lines.capacity, s.lines.refined.data(), s.lines.counts.data()};
+  const RefinedSlots refined_outlines{s.outlines.capacity, s.outlines.refined.data(), s.outlines.counts.data()};
   for (size_t k = 0; k < patches.size(); ++k) {
-    fill_patch(patches[k], static_cast<int>(k), side, blurred_back ? s.blurred.data() : nullptr, s.dx.data(),
-               s.dy.data(), edges_back ? s.edges.data() : nullptr);
+    fill_patch(patches[k], static_cast<int>(k), side, blurred_back ? s.blurred.data() : nullptr,
+               gradients_back ? s.dx.data() : nullptr, gradients_back ? s.dy.data() : nullptr,
+               edges_back ? s.edges.data() : nullptr);
     if (outlines)
       fill_patch_outlines(patches[k], static_cast<int>(k), s.outlines.capacity, s.outlines.lines.data(),
                           s.outlines.counts.data());
     if (lines)
       fill_patch_lines(patches[k], static_cast<int>(k), s.lines.capacity, s.lines.lines.data(), s.lines.counts.data());
+    patches[k].refined.clear();
+    patches[k].refined_given = false;
+    if (refined)
+      fill_patch_refined(patches[k], static_cast<int>(k), lines ? &refined_lines : nullptr,
+                         outlines ? &refined_outlines : nullptr);
   }
   return true;
 }

@@ -46,11 +46,27 @@ void auto_canny(const cv::Mat& dx, const cv::Mat& dy, const cv::Mat& region_mask
   low = 0.4 * high;
 }
 
+void hough(const cv::Mat& edges, int threshold, double angle_step_deg, double min_length, double max_gap,
+           std::vector<cv::Vec4i>& out) {
+  cv::HoughLinesP(edges, out, 1.0, angle_step_deg * CV_PI / 180.0, threshold, min_length, max_gap);
+}
+
+
+// The region as a polygon in pixels of an image of `size`.
+std::vector<cv::Point> region_pixels(const RegionPolygon& region, cv::Size size) {
+  std::vector<cv::Point> out;
+  for (const cv::Point2f& p : region)
+    out.emplace_back(int(std::lround(p.x * float(size.width - 1))), int(std::lround(p.y * float(size.height - 1))));
+  return out;
+}
+
+}  // namespace
+
 // Moves a Hough segment onto the edge it came from, to a fraction of a pixel:
 // along the segment, the gradient's peak across it (a parabola through the
 // three samples around the peak), then a least-squares line through the peaks.
 // Hough alone is quantised to a pixel and a degree.
-bool refine(const cv::Mat& dx, const cv::Mat& dy, cv::Vec4i& seg_in, cv::Vec4f& out) {
+bool refine_on_gradients(const cv::Mat& dx, const cv::Mat& dy, const cv::Vec4i& seg_in, cv::Vec4f& out) {
   const cv::Point2f a{float(seg_in[0]), float(seg_in[1])}, b{float(seg_in[2]), float(seg_in[3])};
   const float len = float(cv::norm(b - a));
   if (len < 2.f) return false;
@@ -89,22 +105,6 @@ bool refine(const cv::Mat& dx, const cv::Mat& dy, cv::Vec4i& seg_in, cv::Vec4f& 
   out = {ra.x, ra.y, rb.x, rb.y};
   return true;
 }
-
-void hough(const cv::Mat& edges, int threshold, double angle_step_deg, double min_length, double max_gap,
-           std::vector<cv::Vec4i>& out) {
-  cv::HoughLinesP(edges, out, 1.0, angle_step_deg * CV_PI / 180.0, threshold, min_length, max_gap);
-}
-
-
-// The region as a polygon in pixels of an image of `size`.
-std::vector<cv::Point> region_pixels(const RegionPolygon& region, cv::Size size) {
-  std::vector<cv::Point> out;
-  for (const cv::Point2f& p : region)
-    out.emplace_back(int(std::lround(p.x * float(size.width - 1))), int(std::lround(p.y * float(size.height - 1))));
-  return out;
-}
-
-}  // namespace
 
 // Straight sides of the ink shapes inside a ring: the region's own Otsu
 // threshold, the outlines of its blobs, and each outline's polygon. Hough
@@ -327,6 +327,22 @@ std::vector<Segment> SegmentFinder::segments_from_patches(const cv::Mat& gray, s
   const int rn = params_.normalized_radius;
   std::vector<cv::Vec4i> lines;
   for (RingPatch& p : patches) {
+    const cv::Matx23d& to_image = p.to_image;
+    auto map = [&](float x, float y) {
+      return cv::Point2f(float(to_image(0, 0) * x + to_image(0, 1) * y + to_image(0, 2)),
+                         float(to_image(1, 0) * x + to_image(1, 1) * y + to_image(1, 2)));
+    };
+    // A ring the frame's edge cuts is resampled with the edge row repeated:
+    // the streaks that leaves off the frame are no edges of the pad.
+    const cv::Rect2f inside(-0.5f, -0.5f, float(gray.cols), float(gray.rows));
+    auto add = [&](const cv::Vec4f& l) {
+      const Segment s{map(l[0], l[1]), map(l[2], l[3]), p.ellipse};
+      if (inside.contains(0.5f * (s.a + s.b))) segments.push_back(s);
+    };
+    if (p.refined_given) {
+      for (const cv::Vec4f& l : p.refined) add(l);
+      continue;
+    }
     lines.clear();
     if (params_.ring_hough && p.lines_given)
       lines = p.lines;
@@ -337,19 +353,9 @@ std::vector<Segment> SegmentFinder::segments_from_patches(const cv::Mat& gray, s
       lines.insert(lines.end(), p.outline_lines.begin(), p.outline_lines.end());
     else if (params_.outline_segments && !p.blurred.empty())
       outline_edges(p.blurred, p.disc, params_.min_length * rn, lines);
-    const cv::Matx23d& to_image = p.to_image;
-    auto map = [&](float x, float y) {
-      return cv::Point2f(float(to_image(0, 0) * x + to_image(0, 1) * y + to_image(0, 2)),
-                         float(to_image(1, 0) * x + to_image(1, 1) * y + to_image(1, 2)));
-    };
-    // A ring the frame's edge cuts is resampled with the edge row repeated:
-    // the streaks that leaves off the frame are no edges of the pad.
-    const cv::Rect2f inside(-0.5f, -0.5f, float(gray.cols), float(gray.rows));
-    for (cv::Vec4i& raw : lines) {
+    for (const cv::Vec4i& raw : lines) {
       cv::Vec4f l;
-      if (!refine(p.dx, p.dy, raw, l)) continue;
-      const Segment s{map(l[0], l[1]), map(l[2], l[3]), p.ellipse};
-      if (inside.contains(0.5f * (s.a + s.b))) segments.push_back(s);
+      if (refine_on_gradients(p.dx, p.dy, raw, l)) add(l);
     }
   }
   return segments;
@@ -543,7 +549,7 @@ std::vector<Segment> SegmentFinder::segments_from_edges(FrameEdges& frame) const
   if (lines.size() > size_t(params_.frame_max_segments)) lines.resize(size_t(params_.frame_max_segments));
   for (cv::Vec4i& raw : lines) {
     cv::Vec4f l;
-    if (refine(dx, dy, raw, l)) segments.push_back({up(l[0], l[1]), up(l[2], l[3]), kFrameRegion});
+    if (refine_on_gradients(dx, dy, raw, l)) segments.push_back({up(l[0], l[1]), up(l[2], l[3]), kFrameRegion});
   }
   return segments;
 }

@@ -85,6 +85,16 @@ int ink_extent(const cv::Mat& mask, int enough = std::numeric_limits<int>::max()
 constexpr int kHoughPeakReach = 4;
 std::vector<cv::Vec4i> hough_peak_segments(const cv::Mat& edges, int threshold, double min_length, double max_gap);
 
+// A Hough segment (`seg`, the gradients' pixels) moved onto the edge it came
+// from, to a fraction of a pixel: at steps of about 1.5 px along it, the
+// peak across it of the gradient's component across it (seven samples, a
+// parabola through the three about the strongest), then fit_line_robust
+// through the peaks (1 px outliers, at least three) and the ends projected
+// onto that line. False where there is no such line. The rings' and the
+// frame's searches refine every segment so (cuda/kernels/refine_ops.h is the
+// same on the device).
+bool refine_on_gradients(const cv::Mat& dx, const cv::Mat& dy, const cv::Vec4i& seg, cv::Vec4f& out);
+
 // The straight sides of the ink shapes inside a ring's patch (its own Otsu
 // threshold, inverted, inside `disc`; the blobs' outlines and each one's
 // polygon): appended to `out` as segments at least `min_length` long. The
@@ -122,6 +132,11 @@ class SegmentFinder {
     // them; the blurred patch is then not needed.
     std::vector<cv::Vec4i> outline_lines;
     bool outlines_given = false;
+    // The refined segments (refine_on_gradients' of the Hough lines, then of
+    // the outlines' sides, those it drops left out) when another device made
+    // them; segments_from_patches then needs neither the gradients nor the lines.
+    std::vector<cv::Vec4f> refined;
+    bool refined_given = false;
   };
   int patch_half() const;
   int patch_side() const { return 2 * patch_half() + 1; }
@@ -151,6 +166,13 @@ class SegmentFinder {
     // The Hough's segments (edges' pixels), when another device made them
     // (frame_hough Peaks): segments_from_edges then takes these.
     std::optional<std::vector<cv::Vec4i>> lines;
+    // With `lines`, each one's refine_on_gradients when another device
+    // refined them too (ok = false: dropped): the gradients are then not needed.
+    struct Refined {
+      cv::Vec4f segment;
+      bool ok;
+    };
+    std::optional<std::vector<Refined>> refined;
   };
   int frame_factor(cv::Size frame) const;
   // The region of interest at the edges' size (CV_8U, 255 inside); empty: none.

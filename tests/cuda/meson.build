@@ -53,6 +53,10 @@ test('cuda-outline-grid', executable('test_cuda_outline_grid', 'test_outline_gri
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 300)
 
+test('cuda-refine-grid', executable('test_cuda_refine_grid', 'test_refine_grid.cpp',
+    dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'cuda', env : test_env, timeout : 120)
+
 test('cuda-houghp-grid', executable('test_cuda_houghp_grid', 'test_houghp_grid.cpp',
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep, dependency('threads')]),
   suite : 'cuda', env : test_env, timeout : 300)

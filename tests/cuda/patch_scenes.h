@@ -59,4 +59,17 @@ inline void expect_same_segments(const std::vector<Segment>& want, const std::ve
   }
 }
 
+// The same segments in order, each end within `tolerance` px: for a GPU's
+// refinement, whose double atan2, cos and sin may round otherwise than the
+// CPU's (CUDA's are within 2 ulp).
+inline void expect_close_segments(const std::vector<Segment>& want, const std::vector<Segment>& got,
+                                  const std::string& where, float tolerance = 1e-3f) {
+  ASSERT_EQ(want.size(), got.size()) << where;
+  for (size_t k = 0; k < want.size(); ++k) {
+    EXPECT_LE(cv::norm(want[k].a - got[k].a), tolerance) << where << " segment " << k;
+    EXPECT_LE(cv::norm(want[k].b - got[k].b), tolerance) << where << " segment " << k;
+    EXPECT_EQ(want[k].region, got[k].region) << where << " segment " << k;
+  }
+}
+
 }  // namespace vg::test

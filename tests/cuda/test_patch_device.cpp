@@ -4,8 +4,9 @@
 // multiply-adds), and the same segments, at 640x480 and 1920x1080, with and
 // without thickened edges; and with Hough on the device too
 // (kernels/houghp_ops.h), each patch's lines cv::HoughLinesP's on the CPU's
-// edges, in its order, and the same segments. Skips, saying so, without a
-// device.
+// edges, in its order, and the same segments; and with the refinement on
+// the device too (kernels/refine_ops.h), no gradients back and the same
+// segments within 0.001 px. Skips, saying so, without a device.
 #include "patch_run.h"
 #include "patch_scenes.h"
 #include "scene/scene.h"
@@ -86,6 +87,10 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
       EXPECT_EQ(with_hough[k].blurred.empty(), sp.outline_segments && !scratch.outlines.any_overflowed())
           << "seed " << seed;
       EXPECT_EQ(with_hough[k].lines_given, sp.ring_hough) << "seed " << seed;
+      // Refined on the device: the gradients do not come back.
+      EXPECT_TRUE(with_hough[k].refined_given) << "seed " << seed;
+      EXPECT_EQ(with_hough[k].dx.empty(), !scratch.lines.any_overflowed() && !scratch.outlines.any_overflowed())
+          << "seed " << seed;
       if (!sp.ring_hough) continue;
       std::vector<cv::Vec4i> want;
       cv::HoughLinesP(cpu[k].edges, want, 1.0, h.theta, h.threshold, h.min_length, h.max_gap);
@@ -93,7 +98,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
       lines_seen += int(want.size());
     }
     const auto c = finder.segments_from_patches(gray, with_hough);
-    ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(a, c, "seed " + std::to_string(seed)));
+    ASSERT_NO_FATAL_FAILURE(vg::test::expect_close_segments(a, c, "seed " + std::to_string(seed)));
     // Room for two lines and one outline side a patch: the edges and the
     // blurred patches come back (for all, when any patch overflowed) and the
     // CPU's Hough and outlines take the patches that did, with the same
@@ -113,10 +118,16 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
       const bool outline_over = small.outlines.overflowed(k);
       EXPECT_EQ(tight[k].outlines_given, !outline_over) << "seed " << seed << " patch " << k;
       EXPECT_EQ(tight[k].blurred.empty(), !small.outlines.any_overflowed()) << "seed " << seed << " patch " << k;
+      // The patches that overflowed are refined on the CPU, on the
+      // gradients that then came back for all.
+      const bool over = (sp.ring_hough && small.lines.overflowed(k)) || outline_over;
+      EXPECT_EQ(tight[k].refined_given, !over) << "seed " << seed << " patch " << k;
+      EXPECT_EQ(tight[k].dx.empty(), !small.lines.any_overflowed() && !small.outlines.any_overflowed())
+          << "seed " << seed << " patch " << k;
       outlines_overflowed += outline_over;
     }
     const auto d = finder.segments_from_patches(gray, tight);
-    ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(a, d, "seed " + std::to_string(seed)));
+    ASSERT_NO_FATAL_FAILURE(vg::test::expect_close_segments(a, d, "seed " + std::to_string(seed)));
     patches_seen += int(cpu.size());
   }
   EXPECT_GE(patches_seen, 8);

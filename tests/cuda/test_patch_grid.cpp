@@ -9,6 +9,7 @@
 #include "kernels/houghp_ops.h"
 #include "kernels/outline_ops.h"
 #include "kernels/patch_ops.h"
+#include "kernels/refine_ops.h"
 #include "patch_plan.h"
 #include "patch_scenes.h"
 #include "scene/scene.h"
@@ -123,6 +124,30 @@ void device_hough_lines(const vg::SegmentFinder& finder, std::vector<vg::Segment
     EXPECT_TRUE(patches[k].outlines_given);
     patches[k].blurred.release();
   }
+  // And both refined on the gradients (refine_ops.h, one thread a segment,
+  // in shuffled order), the gradients dropped.
+  std::mt19937 rng(3);
+  std::vector<ops::RefinedSegment> refined_lines(lines.size()), refined_outline(outline.size());
+  for (size_t k = 0; k < patches.size(); ++k) {
+    const ops::Gradients g{patches[k].dx.ptr<int16_t>(), patches[k].dy.ptr<int16_t>(), side, side, side};
+    for (long i : shuffled(capacity + 64, rng)) {
+      const bool is_line = i < capacity;
+      const int j = int(is_line ? i : i - capacity);
+      if (j >= (is_line ? counts[k] : outline_counts[k])) continue;
+      const ops::HoughPSegment& s = is_line ? lines[k * capacity + size_t(j)] : outline[k * 64 + size_t(j)];
+      (is_line ? refined_lines[k * capacity + size_t(j)] : refined_outline[k * 64 + size_t(j)]) =
+          ops::refine_segment(g, s.x0, s.y0, s.x1, s.y1);
+    }
+  }
+  const vg::cuda::RefinedSlots rl{capacity, refined_lines.data(), counts.data()};
+  const vg::cuda::RefinedSlots ro{64, refined_outline.data(), outline_counts.data()};
+  for (size_t k = 0; k < patches.size(); ++k) {
+    vg::cuda::fill_patch_refined(patches[k], int(k), finder.params().ring_hough ? &rl : nullptr,
+                                 finder.params().outline_segments ? &ro : nullptr);
+    EXPECT_TRUE(patches[k].refined_given);
+    patches[k].dx.release();
+    patches[k].dy.release();
+  }
 }
 
 bool same(const cv::Mat& a, const cv::Mat& b) {
@@ -172,8 +197,8 @@ TEST(CudaPatchGrid, RingPatchesAreMakePatchs) {
       patches_seen += int(cpu.size());
       const auto a = finder.segments_from_patches(gray, cpu), b = finder.segments_from_patches(gray, grid);
       ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(a, b, "seed " + std::to_string(seed)));
-      // Hough and the outlines on the device as well: their segments, no
-      // edges and no blurred patches.
+      // Hough, the outlines and the refinement on the device as well: their
+      // segments, no edges, no blurred patches and no gradients.
       device_hough_lines(finder, grid);
       const auto c = finder.segments_from_patches(gray, grid);
       ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(a, c, "seed " + std::to_string(seed)));
