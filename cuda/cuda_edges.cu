@@ -5,6 +5,7 @@
 #include "device_buffer.cuh"
 #include "kernels/edge_kernels.cuh"
 #include "kernels/hough_kernels.cuh"
+#include "kernels/refine_kernels.cuh"
 
 #include <algorithm>
 
@@ -18,8 +19,10 @@ struct CudaFrameEdges::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer frame, small, rows, blurred, dx, dy, hist, thresholds, map, edges, region;
   DeviceBuffer hough_table, acc, peaks, peak_count, owner, segments, segment_count;  // the Hough by peaks
+  DeviceBuffer refined;  // its segments refined on the gradients
   bool table_up = false;
   std::vector<cuda_kernels::KeyedSegment> keyed;
+  std::vector<cuda_ops::RefinedSegment> keyed_refined;  // keyed's, slot for slot
   HostBuffer back;  // the copies back, page-locked
   ~DeviceState() {
     if (stream) cudaStreamDestroy(stream);
@@ -56,8 +59,9 @@ bool CudaFrameEdges::set_region(const uint8_t* region, int width, int height, st
 bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height, const FrameEdgesParams& params,
                          int16_t* dx, int16_t* dy, uint8_t* edges, std::string& error,
                          const uint8_t* device_gray, const cuda_ops::HoughGrid* hough,
-                         std::vector<cuda_ops::HoughSegment>* lines) {
+                         std::vector<cuda_ops::HoughSegment>* lines, std::vector<cuda_ops::RefinedSegment>* refined) {
   if (lines) lines->clear();
+  if (refined) refined->clear();
   hough_overflowed_ = false;
   if (!gray || width <= 0 || height <= 0 || params.factor < 1) {
     error = "empty frame";
@@ -98,8 +102,8 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
   cuda_kernels::launch_canny(s.dx.as<int16_t>(), s.dy.as<int16_t>(), w, h, s.thresholds.as<int>(), s.map.as<uint8_t>(),
                              region ? s.region.as<uint8_t>() : nullptr, s.edges.as<uint8_t>(), s.stream);
   Downloads down(s.back);
-  down.add(dx, s.dx.ptr, small * sizeof(int16_t));
-  down.add(dy, s.dy.ptr, small * sizeof(int16_t));
+  if (dx) down.add(dx, s.dx.ptr, small * sizeof(int16_t));
+  if (dy) down.add(dy, s.dy.ptr, small * sizeof(int16_t));
   if (edges) down.add(edges, s.edges.ptr, small);
   int found = 0;
   if (hough && lines) {
@@ -112,7 +116,9 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
                       std::pair{&s.peaks, sizeof(int) * kMaxPeaks}, std::pair{&s.peak_count, sizeof(int)},
                       std::pair{&s.owner, sizeof(unsigned long long) * small},
                       std::pair{&s.segments, sizeof(cuda_kernels::KeyedSegment) * cuda_ops::kMaxHoughSegments},
-                      std::pair{&s.segment_count, sizeof(int)}}, error))
+                      std::pair{&s.segment_count, sizeof(int)},
+                      std::pair{&s.refined, refined ? sizeof(cuda_ops::RefinedSegment) * cuda_ops::kMaxHoughSegments : 0}},
+                     error))
       return false;
     if (!s.table_up) {  // once; waited for, as the legacy stream's copy may land after the kernels start
       float table[2 * cuda_ops::kHoughAngles];
@@ -129,12 +135,18 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
                                s.peaks.as<int>(), kMaxPeaks, s.peak_count.as<int>(), s.owner.as<unsigned long long>(),
                                s.segments.as<cuda_kernels::KeyedSegment>(), cuda_ops::kMaxHoughSegments,
                                s.segment_count.as<int>(), s.stream);
+    if (refined)
+      cuda_kernels::launch_refine_keyed(s.dx.as<int16_t>(), s.dy.as<int16_t>(), w, h,
+                                        s.segments.as<cuda_kernels::KeyedSegment>(), s.segment_count.as<int>(),
+                                        cuda_ops::kMaxHoughSegments, s.refined.as<cuda_ops::RefinedSegment>(), s.stream);
     constexpr int kFirstSegments = 256;  // in the first copy back; the rest after
     s.keyed.resize(kFirstSegments);
+    s.keyed_refined.resize(refined ? kFirstSegments : 0);
     int peaks_found = 0;
     down.add(&peaks_found, s.peak_count.ptr, sizeof(int));
     down.add(&found, s.segment_count.ptr, sizeof(int));
     down.add(s.keyed.data(), s.segments.ptr, sizeof(cuda_kernels::KeyedSegment) * kFirstSegments);
+    if (refined) down.add(s.keyed_refined.data(), s.refined.ptr, sizeof(cuda_ops::RefinedSegment) * kFirstSegments);
     if (!down.wait(s.stream, "frame edge and Hough kernels", error)) return false;
     if (peaks_found > kMaxPeaks || found > cuda_ops::kMaxHoughSegments) {
       // More than the device keeps: the edges come down, and the CPU's Hough takes them.
@@ -145,16 +157,28 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
       return false;
     }
     s.keyed.resize(static_cast<size_t>(found));
+    if (refined) s.keyed_refined.resize(static_cast<size_t>(found));
     if (found > kFirstSegments) {
+      const size_t rest = static_cast<size_t>(found - kFirstSegments);
       down.add(s.keyed.data() + kFirstSegments, s.segments.as<cuda_kernels::KeyedSegment>() + kFirstSegments,
-               sizeof(cuda_kernels::KeyedSegment) * static_cast<size_t>(found - kFirstSegments));
+               sizeof(cuda_kernels::KeyedSegment) * rest);
+      if (refined)
+        down.add(s.keyed_refined.data() + kFirstSegments, s.refined.as<cuda_ops::RefinedSegment>() + kFirstSegments,
+                 sizeof(cuda_ops::RefinedSegment) * rest);
       if (!down.wait(s.stream, "Hough download", error)) return false;
     }
-    // The threads appended them in any order: their lines' cells and places give the CPU's.
-    std::sort(s.keyed.begin(), s.keyed.end(), [](const cuda_kernels::KeyedSegment& a, const cuda_kernels::KeyedSegment& b) {
+    // The threads appended them in any order: their lines' cells and places
+    // give the CPU's (a cell and place is one segment's alone).
+    std::vector<int> order(static_cast<size_t>(found));
+    for (int i = 0; i < found; ++i) order[static_cast<size_t>(i)] = i;
+    std::sort(order.begin(), order.end(), [&](int i, int j) {
+      const cuda_kernels::KeyedSegment &a = s.keyed[static_cast<size_t>(i)], &b = s.keyed[static_cast<size_t>(j)];
       return a.cell != b.cell ? a.cell < b.cell : a.run < b.run;
     });
-    for (const cuda_kernels::KeyedSegment& k : s.keyed) lines->push_back(k.s);
+    for (int i : order) {
+      lines->push_back(s.keyed[static_cast<size_t>(i)].s);
+      if (refined) refined->push_back(s.keyed_refined[static_cast<size_t>(i)]);
+    }
     return true;
   }
   return down.wait(s.stream, "frame edge kernels", error);

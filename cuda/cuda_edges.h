@@ -5,8 +5,8 @@
 // one CUDA stream; the small gradients and edges (at most frame_max_side a
 // side: 213x160 for 640x480) are the one copy back and the one wait. With
 // frame-hough=peaks the Hough runs here too (kernels/hough_ops.h) and its
-// segments come back instead of the edges; the refinement on the gradients
-// stays on the CPU (SegmentFinder::segments_from_edges). Plain C++ to use.
+// segments come back instead of the edges, and, asked, each refined on the
+// gradients (kernels/refine_ops.h) instead of the gradients. Plain C++ to use.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +16,7 @@
 
 #include "cuda_binarize.h"  // device_missing
 #include "kernels/hough_ops.h"
+#include "kernels/refine_ops.h"
 
 namespace vg::cuda {
 
@@ -42,9 +43,13 @@ class CudaFrameEdges {
   // `hough` (when given): the Hough by peaks on the device too
   // (kernels/hough_ops.h, frame-hough=peaks), its segments into `lines` in
   // vg::hough_peak_segments' order; `edges` may then be null (not copied back).
+  // `refined` (with `hough`): each of those segments refined on the
+  // gradients on the device too (kernels/refine_ops.h), line for line; `dx`
+  // and `dy` may then be null (not copied back).
   bool run(const uint8_t* gray, int stride, int width, int height, const FrameEdgesParams& params, int16_t* dx,
            int16_t* dy, uint8_t* edges, std::string& error, const uint8_t* device_gray = nullptr,
-           const cuda_ops::HoughGrid* hough = nullptr, std::vector<cuda_ops::HoughSegment>* lines = nullptr);
+           const cuda_ops::HoughGrid* hough = nullptr, std::vector<cuda_ops::HoughSegment>* lines = nullptr,
+           std::vector<cuda_ops::RefinedSegment>* refined = nullptr);
   // After a run with a Hough that failed: more lines or segments than the
   // device keeps (run again without the Hough; the CPU's takes the edges).
   bool hough_overflowed() const { return hough_overflowed_; }

@@ -50,6 +50,7 @@ enum {
 
 struct CudaSegmentState {
   std::vector<vg::cuda_ops::HoughSegment> lines;  /* the frame's Hough segments, frame-hough=peaks */
+  std::vector<vg::cuda_ops::RefinedSegment> refined;  /* and each one refined on the gradients */
   vg::cuda::CudaRingPatches patches;
   vg::cuda::PatchScratch patch_scratch;  /* kept: reused frame to frame */
   vg::cuda::CudaFrameEdges edges;
@@ -115,9 +116,7 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
     out = finder.frame_edges (gray);
     return TRUE;
   }
-  out.dx.create (h, w, CV_16S);
-  out.dy.create (h, w, CV_16S);
-  out.edges.create (h, w, CV_8U);
+  out.size = cv::Size (w, h);
   const cv::Mat region = finder.frame_region ({w, h});
   vg::cuda::FrameEdgesParams params;
   params.factor = out.factor;
@@ -137,23 +136,34 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
     if (ok)
       cuda.region = region.clone ();
   }
-  /* frame-hough=peaks: the Hough on the GPU too, its segments back instead of the edges. */
+  /* frame-hough=peaks: the Hough and the refinement on the GPU too, the
+   * refined segments back instead of the edges and the gradients. */
   const vg::SegmentParams & p = finder.params ();
   const bool peaks = p.frame_hough == vg::FrameHough::Peaks;
+  if (!peaks) {
+    out.dx.create (h, w, CV_16S);
+    out.dy.create (h, w, CV_16S);
+    out.edges.create (h, w, CV_8U);
+  }
   const double unit = 0.5 * std::min (w, h);
   const vg::cuda_ops::HoughGrid grid = vg::cuda_ops::hough_grid (w, h, p.hough_threshold * 3, p.min_length * unit,
       p.max_gap * unit);
   if (ok)
-    ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.dx.ptr < int16_t > (),
-        out.dy.ptr < int16_t > (), peaks ? nullptr : out.edges.data, error,
+    ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, params,
+        peaks ? nullptr : out.dx.ptr < int16_t > (), peaks ? nullptr : out.dy.ptr < int16_t > (),
+        peaks ? nullptr : out.edges.data, error,
         vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), peaks ? &grid : nullptr,
-        peaks ? &cuda.lines : nullptr);
+        peaks ? &cuda.lines : nullptr, peaks ? &cuda.refined : nullptr);
   bool hough_here = peaks;
   if (!ok && peaks && cuda.edges.hough_overflowed ()) {
-    /* More lines than the device keeps: the edges come down, the CPU's Hough takes them. */
+    /* More lines than the device keeps: the edges and gradients come down,
+     * the CPU's Hough and refinement take them. */
     GST_DEBUG_OBJECT (self, "%s: this frame's Hough on the CPU", error.c_str ());
     error.clear ();
     hough_here = false;
+    out.dx.create (h, w, CV_16S);
+    out.dy.create (h, w, CV_16S);
+    out.edges.create (h, w, CV_8U);
     ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.dx.ptr < int16_t > (),
         out.dy.ptr < int16_t > (), out.edges.data, error,
         vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context));
@@ -162,8 +172,13 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
   if (ok && hough_here) {
     out.edges.release ();
     out.lines.emplace ();
-    for (const vg::cuda_ops::HoughSegment & s : cuda.lines)
+    out.refined.emplace ();
+    for (size_t k = 0; k < cuda.lines.size (); ++k) {
+      const vg::cuda_ops::HoughSegment & s = cuda.lines[k];
+      const vg::cuda_ops::RefinedSegment & r = cuda.refined[k];
       out.lines->push_back ({s.x0, s.y0, s.x1, s.y1});
+      out.refined->push_back ({cv::Vec4f (r.x0, r.y0, r.x1, r.y1), r.ok == 1});
+    }
   }
   return ok;
 }

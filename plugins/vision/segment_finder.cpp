@@ -506,6 +506,7 @@ SegmentFinder::FrameEdges SegmentFinder::frame_edges(const cv::Mat& gray) const 
     downscale_area(gray, out.factor, small);
   else
     small = gray.clone();
+  out.size = small.size();
   cv::GaussianBlur(small, small, {5, 5}, 0);
   cv::Sobel(small, out.dx, CV_16S, 1, 0, 3);
   cv::Sobel(small, out.dy, CV_16S, 0, 1, 3);
@@ -525,10 +526,15 @@ std::vector<Segment> SegmentFinder::segments_from_edges(FrameEdges& frame) const
   const cv::Mat& dx = frame.dx;
   const cv::Mat& dy = frame.dy;
   cv::Mat& edges = frame.edges;
-  const cv::Size small = frame.dx.size();  // the edges' (which another device's Hough may not have sent)
+  // The edges' (which another device's Hough may not have sent, nor its
+  // refinement the gradients).
+  const cv::Size small = frame.size;
+  CV_Assert(!small.empty() && "FrameEdges::size is set");
   const double scale = 1.0 / frame.factor;
   const double unit = 0.5 * std::min(small.width, small.height);
   std::vector<cv::Vec4i> lines;
+  CV_Assert((!frame.refined || (frame.lines && frame.refined->size() == frame.lines->size())) &&
+            "refined segments come with their lines");
   // One degree here: a close-range figure's few long sides must each come out.
   if (frame.lines)
     lines = *frame.lines;
@@ -543,10 +549,30 @@ std::vector<Segment> SegmentFinder::segments_from_edges(FrameEdges& frame) const
   auto up = [&](float x, float y) { return cv::Point2f((x + 0.5f) * inv - 0.5f, (y + 0.5f) * inv - 0.5f); };
   // A close-range figure is the frame's longest straight edges; textured ground
   // gives many short ones. Keeping the longest bounds the later stages' work.
-  std::sort(lines.begin(), lines.end(), [](const cv::Vec4i& a, const cv::Vec4i& b) {
+  const auto longer = [](const cv::Vec4i& a, const cv::Vec4i& b) {
     return std::hypot(a[2] - a[0], a[3] - a[1]) > std::hypot(b[2] - b[0], b[3] - b[1]);
-  });
-  if (lines.size() > size_t(params_.frame_max_segments)) lines.resize(size_t(params_.frame_max_segments));
+  };
+  const size_t keep = std::min(lines.size(), size_t(params_.frame_max_segments));
+  if (frame.refined) {
+    // Refined elsewhere: each line carries its refinement through the same
+    // sort (std::sort moves elements by the comparisons alone, so the lines
+    // come out in the order they would alone).
+    struct Carried {
+      cv::Vec4i raw;
+      FrameEdges::Refined refined;
+    };
+    std::vector<Carried> carried;
+    carried.reserve(lines.size());
+    for (size_t k = 0; k < lines.size(); ++k) carried.push_back({lines[k], (*frame.refined)[k]});
+    std::sort(carried.begin(), carried.end(), [&](const Carried& a, const Carried& b) { return longer(a.raw, b.raw); });
+    for (size_t k = 0; k < keep; ++k) {
+      const cv::Vec4f& l = carried[k].refined.segment;
+      if (carried[k].refined.ok) segments.push_back({up(l[0], l[1]), up(l[2], l[3]), kFrameRegion});
+    }
+    return segments;
+  }
+  std::sort(lines.begin(), lines.end(), longer);
+  lines.resize(keep);
   for (cv::Vec4i& raw : lines) {
     cv::Vec4f l;
     if (refine_on_gradients(dx, dy, raw, l)) segments.push_back({up(l[0], l[1]), up(l[2], l[3]), kFrameRegion});

@@ -161,13 +161,15 @@ class SegmentFinder {
   // set) and the region of interest.
   struct FrameEdges {
     int factor = 1;     // the frame is `factor` times the edges' size
+    cv::Size size;      // the edges' and gradients' size (frame_edges sets it)
     cv::Mat dx, dy;     // CV_16S Sobel gradients of the blurred, scaled frame
     cv::Mat edges;      // CV_8U, 255 = edge, inside the region
     // The Hough's segments (edges' pixels), when another device made them
     // (frame_hough Peaks): segments_from_edges then takes these.
     std::optional<std::vector<cv::Vec4i>> lines;
-    // With `lines`, each one's refine_on_gradients when another device
-    // refined them too (ok = false: dropped): the gradients are then not needed.
+    // With `lines`, each one's refine_on_gradients, line for line, when
+    // another device refined them too (ok = false: dropped): the gradients
+    // are then not needed.
     struct Refined {
       cv::Vec4f segment;
       bool ok;

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
     gpu.factor = finder.frame_factor(size);
     int w, h;
     vg::cuda::CudaFrameEdges::edges_size(size.width, size.height, gpu.factor, w, h);
+    gpu.size = {w, h};
     gpu.dx.create(h, w, CV_16S);
     gpu.dy.create(h, w, CV_16S);
     gpu.edges.create(h, w, CV_8U);

@@ -27,6 +27,7 @@ inline vg::SegmentFinder::FrameEdges grid_frame_edges(const vg::SegmentFinder& f
   cv::Mat blurred(h, w, CV_8U);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) blurred.at<uint8_t>(y, x) = gauss5_column_at(rows.data(), w, h, x, y);
+  out.size = {w, h};
   out.dx.create(h, w, CV_16S);
   out.dy.create(h, w, CV_16S);
   std::vector<unsigned int> hist(kMagnitudeBins, 0);

@@ -3,6 +3,7 @@
 // without a region of interest, and the same segments. Skips, saying so,
 // without a device.
 #include "cuda_edges.h"
+#include "patch_scenes.h"
 #include "scene/scene.h"
 #include "vision/segment_finder.h"
 
@@ -38,6 +39,7 @@ TEST(CudaEdges, FrameEdgesAreTheCpusPixelForPixel) {
       auto cpu = finder.frame_edges(gray);
       vg::SegmentFinder::FrameEdges gpu;
       gpu.factor = cpu.factor;
+      gpu.size = cpu.size;
       gpu.dx.create(cpu.dx.size(), CV_16S);
       gpu.dy.create(cpu.dy.size(), CV_16S);
       gpu.edges.create(cpu.edges.size(), CV_8U);
@@ -77,6 +79,7 @@ TEST(CudaEdges, TheHoughByPeaksIsTheCpus) {
                                                 sp.max_gap * unit);
       vg::SegmentFinder::FrameEdges gpu;
       gpu.factor = cpu.factor;
+      gpu.size = cpu.size;
       gpu.dx.create(cpu.dx.size(), CV_16S);
       gpu.dy.create(cpu.dy.size(), CV_16S);
       vg::cuda::CudaFrameEdges edges;
@@ -102,6 +105,25 @@ TEST(CudaEdges, TheHoughByPeaksIsTheCpus) {
         EXPECT_EQ(a[k].a, b[k].a) << size << " seed " << seed;
         EXPECT_EQ(a[k].b, b[k].b) << size << " seed " << seed;
       }
+      // The refinement on the device too: no gradients back, the same
+      // segments (within 0.001 px: the device's double atan2, cos and sin).
+      vg::SegmentFinder::FrameEdges refined;
+      refined.factor = cpu.factor;
+      refined.size = cpu.size;
+      std::vector<vg::cuda_ops::HoughSegment> again;
+      std::vector<vg::cuda_ops::RefinedSegment> r;
+      ASSERT_TRUE(edges.run(gray.data, int(gray.step), gray.cols, gray.rows, params, nullptr, nullptr, nullptr, error,
+                            nullptr, &grid, &again, &r))
+          << error;
+      ASSERT_EQ(again.size(), r.size()) << size << " seed " << seed;
+      refined.lines.emplace();
+      refined.refined.emplace();
+      for (size_t k = 0; k < again.size(); ++k) {
+        refined.lines->push_back({again[k].x0, again[k].y0, again[k].x1, again[k].y1});
+        refined.refined->push_back({cv::Vec4f(r[k].x0, r[k].y0, r[k].x1, r[k].y1), r[k].ok == 1});
+      }
+      const auto c = finder.segments_from_edges(refined);
+      ASSERT_NO_FATAL_FAILURE(vg::test::expect_close_segments(a, c, "seed " + std::to_string(seed)));
       lines += int(want.size());
     }
   }

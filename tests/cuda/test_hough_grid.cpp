@@ -5,8 +5,10 @@
 // vg::hough_peak_segments: the same segments in the same order, on the frame
 // search's edges of close-range pads, far pads and no pad; and the votes'
 // table and rounding are cv::HoughLinesP's (the same accumulator, checked
-// through a pixel's cells).
+// through a pixel's cells); with the segments refined as the device refines
+// them (refine_ops.h), the frame search's segments to the bit.
 #include "kernels/hough_ops.h"
+#include "kernels/refine_ops.h"
 #include "scene/scene.h"
 #include "vision/segment_finder.h"
 
@@ -97,13 +99,33 @@ TEST(CudaHoughGrid, PeakSegmentsAreHoughPeakSegments) {
     p.seed = seed;
     cv::Mat gray;
     cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
-    const vg::SegmentFinder::FrameEdges e = finder.frame_edges(gray);
+    vg::SegmentFinder::FrameEdges e = finder.frame_edges(gray);
     const double unit = 0.5 * std::min(e.edges.cols, e.edges.rows);
     const int threshold = sp.hough_threshold * 3;
     const auto cpu = vg::hough_peak_segments(e.edges, threshold, sp.min_length * unit, sp.max_gap * unit);
     const auto grid = hough_on_grid(e.edges, threshold, sp.min_length * unit, sp.max_gap * unit, rng);
     ASSERT_EQ(cpu.size(), grid.size()) << "seed " << seed;
     for (size_t k = 0; k < cpu.size(); ++k) EXPECT_EQ(cpu[k], grid[k]) << "seed " << seed << " segment " << k;
+    // And each refined on the gradients as the device does it
+    // (refine_ops.h), handed over with the lines, the gradients and edges
+    // dropped: the frame search's segments to the bit.
+    const ops::Gradients g{e.dx.ptr<int16_t>(), e.dy.ptr<int16_t>(), e.dx.cols, e.dx.cols, e.dx.rows};
+    vg::SegmentFinder::FrameEdges given;
+    given.factor = e.factor;
+    given.size = e.size;
+    given.lines.emplace();
+    given.refined.emplace();
+    for (const cv::Vec4i& l : grid) {
+      const ops::RefinedSegment r = ops::refine_segment(g, l[0], l[1], l[2], l[3]);
+      given.lines->push_back(l);
+      given.refined->push_back({cv::Vec4f(r.x0, r.y0, r.x1, r.y1), r.ok == 1});
+    }
+    const auto want = finder.segments_from_edges(e), got = finder.segments_from_edges(given);
+    ASSERT_EQ(want.size(), got.size()) << "seed " << seed;
+    for (size_t k = 0; k < want.size(); ++k) {
+      EXPECT_EQ(want[k].a, got[k].a) << "seed " << seed << " segment " << k;
+      EXPECT_EQ(want[k].b, got[k].b) << "seed " << seed << " segment " << k;
+    }
     segments += int(cpu.size());
     frames_with += cpu.empty() ? 0 : 1;
   }
