@@ -4,7 +4,8 @@
 // (same name, range, default and blurb). `device` picks the stages'
 // variants: the CPU ones (cpu), the CUDA twins
 // (vgcudabinarize, vgcudaellipsefinder, vgcudasegmentfinder, vgcudalinejoiner, vgcudapatternmatcher) (cuda), or those when a device
-// answers (auto): every stage has its CUDA twin.
+// answers (auto): every stage has its CUDA twin. `pipelined` puts a queue
+// between every two stages, so each runs in a thread of its own.
 #include "elements.h"
 #include "gstvganalyzer.h"
 
@@ -65,11 +66,21 @@ struct _GstVgLandingDetector {
   GstBin parent;
 
   GstElement *stages[kNStages];  /* owned by the bin */
+  /* A queue between stage i and i + 1 when pipelined (owned by the bin
+   * then), else null. */
+  GstElement *queues[kNStages - 1];
   GstVgDevice device;            /* under the object lock */
+  gboolean pipelined;            /* under the object lock */
 };
 
-/* The device property's id, after the proxies'. */
+/* The device and pipelined properties' ids, after the proxies'. */
 #define PROP_DEVICE (G_N_ELEMENTS (kProxies) + 1)
+#define PROP_PIPELINED (G_N_ELEMENTS (kProxies) + 2)
+
+/* Frames a queue between two stages holds when pipelined: enough to keep
+ * the next stage's thread fed, few enough that a frame's detections are not
+ * held back long. */
+constexpr guint kPipelineQueueFrames = 2;
 
 G_DEFINE_TYPE_WITH_CODE (GstVgLandingDetector, gst_vg_landing_detector, GST_TYPE_BIN,
     GST_DEBUG_CATEGORY_INIT (gst_vg_landing_detector_debug, "vglandingdetector", 0,
@@ -94,6 +105,12 @@ gst_vg_landing_detector_set_property (GObject * object, guint prop_id,
     GST_OBJECT_UNLOCK (self);
     return;
   }
+  if (prop_id == PROP_PIPELINED) {
+    GST_OBJECT_LOCK (self);
+    self->pipelined = g_value_get_boolean (value);
+    GST_OBJECT_UNLOCK (self);
+    return;
+  }
   if (prop_id < 1 || prop_id > G_N_ELEMENTS (kProxies)) {
     G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
     return;
@@ -110,6 +127,12 @@ gst_vg_landing_detector_get_property (GObject * object, guint prop_id, GValue * 
   if (prop_id == PROP_DEVICE) {
     GST_OBJECT_LOCK (self);
     g_value_set_enum (value, self->device);
+    GST_OBJECT_UNLOCK (self);
+    return;
+  }
+  if (prop_id == PROP_PIPELINED) {
+    GST_OBJECT_LOCK (self);
+    g_value_set_boolean (value, self->pipelined);
     GST_OBJECT_UNLOCK (self);
     return;
   }
@@ -207,6 +230,39 @@ swap_stage (GstVgLandingDetector * self, int index, const char *factory)
   return true;
 }
 
+/* Puts a queue between every two stages (`on`), or links them directly.
+ * Only in the NULL state. False when a queue cannot be made or linked. */
+static bool
+set_queues (GstVgLandingDetector * self, bool on)
+{
+  for (int i = 0; i + 1 < kNStages; ++i) {
+    GstElement *a = self->stages[i], *b = self->stages[i + 1];
+    if ((self->queues[i] != nullptr) == on)
+      continue;
+    if (on) {
+      GstElement *q = gst_element_factory_make ("queue", nullptr);
+      if (!q)
+        return false;
+      /* Bounded by frames alone: a 4K frame is larger than queue's
+       * default byte bound, and nothing is ever dropped. */
+      g_object_set (q, "max-size-buffers", kPipelineQueueFrames, "max-size-bytes", 0u, "max-size-time",
+          guint64 (0), nullptr);
+      gst_element_unlink (a, b);
+      gst_bin_add (GST_BIN (self), q);
+      self->queues[i] = q;
+      if (!gst_element_link_many (a, q, b, nullptr))
+        return false;
+    } else {
+      gst_element_unlink_many (a, self->queues[i], b, nullptr);
+      gst_bin_remove (GST_BIN (self), self->queues[i]);
+      self->queues[i] = nullptr;
+      if (!gst_element_link (a, b))
+        return false;
+    }
+  }
+  return true;
+}
+
 /* The stages that have a CUDA twin: their index, CPU and CUDA factories. */
 struct Twin {
   int stage;
@@ -261,11 +317,18 @@ gst_vg_landing_detector_change_state (GstElement * element, GstStateChange trans
   if (transition == GST_STATE_CHANGE_NULL_TO_READY) {
     GST_OBJECT_LOCK (self);
     const GstVgDevice device = self->device;
+    const bool pipelined = self->pipelined;
     GST_OBJECT_UNLOCK (self);
     std::string why;
     bool cuda = false;
     if (!use_cuda (self, device, cuda, why)) {
       GST_ELEMENT_ERROR (self, LIBRARY, INIT, ("%s: device=cuda: %s", GST_ELEMENT_NAME (self), why.c_str ()),
+          (nullptr));
+      return GST_STATE_CHANGE_FAILURE;
+    }
+    /* The stages linked directly while they are swapped; the queues after. */
+    if (!set_queues (self, false)) {
+      GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, ("%s: the stages could not be linked", GST_ELEMENT_NAME (self)),
           (nullptr));
       return GST_STATE_CHANGE_FAILURE;
     }
@@ -279,6 +342,12 @@ gst_vg_landing_detector_change_state (GstElement * element, GstStateChange trans
       }
       GST_INFO_OBJECT (self, "stage %d: %s", twin.stage, factory);
     }
+    if (!set_queues (self, pipelined)) {
+      GST_ELEMENT_ERROR (self, CORE, MISSING_PLUGIN, ("%s: pipelined: no element queue, or it could not be "
+              "linked (GStreamer's coreelements)", GST_ELEMENT_NAME (self)), (nullptr));
+      return GST_STATE_CHANGE_FAILURE;
+    }
+    GST_INFO_OBJECT (self, "%s", pipelined ? "pipelined: a queue and a thread for each stage" : "one thread");
   }
   return GST_ELEMENT_CLASS (gst_vg_landing_detector_parent_class)->change_state (element, transition);
 }
@@ -319,6 +388,14 @@ gst_vg_landing_detector_class_init (GstVgLandingDetectorClass * klass)
           "answers, else the CPU, saying which in the log). Default cpu: the CUDA stages have "
           "not yet been checked on a GPU", gst_vg_device_get_type (), GST_VG_DEVICE_CPU,
           GParamFlags (G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property (gobject_class, PROP_PIPELINED,
+      g_param_spec_boolean ("pipelined", "Pipelined",
+          "Each stage in a thread of its own, a queue of at most 2 frames between two stages, so "
+          "that up to five frames are in work at once: more frames a second on a board with "
+          "several cores (or a CPU and a GPU), each frame a little later. Every frame is still "
+          "analysed and in order, with the same detections; a tracker's search region "
+          "(vgposeestimator) then reaches the first stage up to a few frames later",
+          FALSE, GParamFlags (G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   gst_type_mark_as_plugin_api (gst_vg_device_get_type (), GstPluginAPIFlags (0));
   element_class->change_state = GST_DEBUG_FUNCPTR (gst_vg_landing_detector_change_state);
 
@@ -334,6 +411,9 @@ static void
 gst_vg_landing_detector_init (GstVgLandingDetector * self)
 {
   self->device = GST_VG_DEVICE_CPU;
+  self->pipelined = FALSE;
+  for (int i = 0; i + 1 < kNStages; ++i)
+    self->queues[i] = nullptr;
   for (int i = 0; i < kNStages; ++i) {
     self->stages[i] = gst_element_factory_make (kStages[i], nullptr);
     g_assert (self->stages[i] != nullptr);

@@ -1,13 +1,18 @@
 // The whole landing chain as GStreamer runs it, CPU beside GPU in one run:
 // vglandingdetector device=cpu and device=cuda on the same rendered I420
 // frames (a pad of a quarter of the height, mild noise), at 1280x720,
-// 1920x1080 and 3840x2160; frames per second of the detector alone (pad
-// probes on its sink and src: the source and the sink are not counted),
+// 1920x1080 and 3840x2160; of the detector alone (pad probes on its sink
+// and src: the source and the sink are not counted) its latency (ms from a
+// frame's entry to its exit) and its throughput (frames out a second, from
+// the first counted frame's exit to the last's),
 // - with the frame in system memory (the CUDA chain uploads it, once, in
 //   vgcudabinarize: counted), and
 // - with the frame already in CUDA memory (cudaupload before the detector:
 //   its upload not counted), when nvcodec's cudaupload is there,
-// and whether both chains find the pad on every frame.
+// - each with the stages one after another in one thread, and pipelined
+//   (vglandingdetector pipelined=true: a queue and a thread a stage, up to
+//   five frames in work at once),
+// and whether the chains find the pad on every frame.
 //
 //   ninja -C build tests/bench/bench-cuda-pipeline && build/tests/bench/bench-cuda-pipeline [--frames N] [--cpu]
 //
@@ -37,6 +42,7 @@ using Clock = std::chrono::steady_clock;
 struct Timing {
   std::map<GstClockTime, Clock::time_point> entered;  // by pts
   double busy_us = 0;
+  Clock::time_point first_out, last_out;  // the counted frames' first and last exit
   int frames = 0, found = 0;
   int skip = 0;  // warm-up frames left out
 };
@@ -52,12 +58,15 @@ GstPadProbeReturn on_src(GstPad*, GstPadProbeInfo* info, gpointer data) {
   GstBuffer* buffer = GST_PAD_PROBE_INFO_BUFFER(info);
   const auto it = t->entered.find(GST_BUFFER_PTS(buffer));
   if (it == t->entered.end()) return GST_PAD_PROBE_OK;
-  const double us = std::chrono::duration<double, std::micro>(Clock::now() - it->second).count();
+  const Clock::time_point now = Clock::now();
+  const double us = std::chrono::duration<double, std::micro>(now - it->second).count();
   t->entered.erase(it);
   if (t->skip > 0) {
     --t->skip;
     return GST_PAD_PROBE_OK;
   }
+  if (t->frames == 0) t->first_out = now;
+  t->last_out = now;
   t->busy_us += us;
   ++t->frames;
   // A detection is a region-of-interest meta on the buffer (the detector adds one each).
@@ -133,10 +142,10 @@ int main(int argc, char** argv) {
   g_setenv("GST_PLUGIN_PATH", VGUIDE_PLUGIN_DIR, FALSE);
   gst_init(&argc, &argv);
   GstElementFactory* upload = gst_element_factory_find("cudaupload");
-  std::printf("vglandingdetector, %d I420 frames a run (the first 10 left out), frames per second of the "
-              "detector alone\n",
+  std::printf("vglandingdetector, %d I420 frames a run (the first 10 left out), the detector alone: latency "
+              "(ms a frame spends in it) and throughput (frames out a second)\n",
               frames);
-  std::printf("  size       device  frame in        ms/frame      fps   frames with the pad\n");
+  std::printf("  size       device  frame in    stages      latency ms   frames/s   frames with the pad\n");
   for (cv::Size size : {cv::Size(1280, 720), cv::Size(1920, 1080), cv::Size(3840, 2160)}) {
     vg::media::SceneParams p;
     p.frame = size;
@@ -149,18 +158,21 @@ int main(int argc, char** argv) {
     cv::Mat i420;
     cv::cvtColor(vg::media::render_scene(p).image, i420, cv::COLOR_BGR2YUV_I420);
     struct Variant {
-      const char *device, *memory, *chain;
+      const char *device, *memory, *stages, *chain;
     };
     const Variant variants[] = {
-        {"cpu", "system", "vglandingdetector name=det device=cpu"},
-        {"cuda", "system", "vglandingdetector name=det device=cuda"},
-        {"cuda", "CUDA", "cudaupload ! vglandingdetector name=det device=cuda"},
+        {"cpu", "system", "in turn", "vglandingdetector name=det device=cpu"},
+        {"cpu", "system", "pipelined", "vglandingdetector name=det device=cpu pipelined=true"},
+        {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda"},
+        {"cuda", "system", "pipelined", "vglandingdetector name=det device=cuda pipelined=true"},
+        {"cuda", "CUDA", "in turn", "cudaupload ! vglandingdetector name=det device=cuda"},
+        {"cuda", "CUDA", "pipelined", "cudaupload ! vglandingdetector name=det device=cuda pipelined=true"},
     };
     for (const Variant& v : variants) {
       if (cpu_only && std::strcmp(v.device, "cpu")) continue;
       if (!std::strcmp(v.memory, "CUDA") && !upload) {
-        std::printf("  %4dx%-5d %-6s  %-10s      (no cudaupload: nvcodec has no CUDA here)\n", size.width,
-                    size.height, v.device, v.memory);
+        std::printf("  %4dx%-5d %-6s  %-10s  %-10s  (no cudaupload: nvcodec has no CUDA here)\n", size.width,
+                    size.height, v.device, v.memory, v.stages);
         continue;
       }
       Timing t;
@@ -168,13 +180,15 @@ int main(int argc, char** argv) {
       std::string error;
       const int n = !std::strcmp(v.device, "cpu") ? std::min(frames, 60) : frames;  // the CPU is slow at 4K
       if (!run(v.chain, i420, size.width, size.height, n, t, error) || t.frames == 0) {
-        std::printf("  %4dx%-5d %-6s  %-10s      failed: %s\n", size.width, size.height, v.device, v.memory,
-                    error.c_str());
+        std::printf("  %4dx%-5d %-6s  %-10s  %-10s  failed: %s\n", size.width, size.height, v.device, v.memory,
+                    v.stages, error.c_str());
         return 1;
       }
       const double ms = t.busy_us / 1000.0 / t.frames;
-      std::printf("  %4dx%-5d %-6s  %-10s %11.3f %8.0f   %d/%d\n", size.width, size.height, v.device, v.memory, ms,
-                  1000.0 / ms, t.found, t.frames);
+      const double span_s = std::chrono::duration<double>(t.last_out - t.first_out).count();
+      const double fps = t.frames > 1 && span_s > 0 ? (t.frames - 1) / span_s : 0.0;
+      std::printf("  %4dx%-5d %-6s  %-10s  %-10s %11.3f %10.0f   %d/%d\n", size.width, size.height, v.device,
+                  v.memory, v.stages, ms, fps, t.found, t.frames);
     }
   }
   if (upload) gst_object_unref(upload);

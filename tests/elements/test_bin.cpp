@@ -113,6 +113,93 @@ TEST(LandingDetector, RunsOnVideotestsrcWithOneLineAFrame) {
   g_unlink(path.c_str());
 }
 
+namespace {
+
+// The detection sink's lines for `frames` frames of a pad moving across the
+// view (both patterns, rings near and far), through
+// `appsrc ! vglandingdetector <props> ! vgdetectionsink`; `queues` is how
+// many queues the bin held in PLAYING.
+std::vector<std::string> detect_moving_pad(const std::string& props, int frames, int& queues) {
+  const std::string path = std::string(g_get_tmp_dir()) + "/vguide-bin-moving-" + std::to_string(getpid()) + ".jsonl";
+  GError* error = nullptr;
+  const std::string description =
+      "appsrc name=src format=time caps=video/x-raw,format=GRAY8,width=320,height=240,framerate=30/1 ! "
+      "vglandingdetector name=det " + props + " ! vgdetectionsink location=" + path;
+  GstElement* pipeline = gst_parse_launch(description.c_str(), &error);
+  EXPECT_EQ(error, nullptr);
+  if (error) {
+    g_clear_error(&error);
+    return {};
+  }
+  GstElement* src = gst_bin_get_by_name(GST_BIN(pipeline), "src");
+  GstElement* det = gst_bin_get_by_name(GST_BIN(pipeline), "det");
+  EXPECT_NE(gst_element_set_state(pipeline, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  queues = 0;
+  GstIterator* it = gst_bin_iterate_elements(GST_BIN(det));
+  GValue item = G_VALUE_INIT;
+  while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
+    auto* e = GST_ELEMENT(g_value_get_object(&item));
+    if (g_str_equal(GST_OBJECT_NAME(gst_element_get_factory(e)), "queue")) ++queues;
+    g_value_reset(&item);
+  }
+  g_value_unset(&item);
+  gst_iterator_free(it);
+  for (int i = 0; i < frames; ++i) {
+    const vg::Pattern pattern = i % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
+    const int side = 60 + 8 * (i % 8);
+    const cv::Point2f center(100.f + 7.f * float(i), 100.f + 3.f * float(i % 7));  // all in view
+    GstBuffer* b = make_buffer(scene(pattern, {320, 240}, side, center), GST_VIDEO_FORMAT_GRAY8,
+                               GstClockTime(i) * GST_SECOND / 30);
+    GstFlowReturn ret;
+    g_signal_emit_by_name(src, "push-buffer", b, &ret);
+    gst_buffer_unref(b);
+  }
+  GstFlowReturn ret;
+  g_signal_emit_by_name(src, "end-of-stream", &ret);
+  GstBus* bus = gst_element_get_bus(pipeline);
+  GstMessage* m = gst_bus_timed_pop_filtered(bus, 30 * GST_SECOND, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  EXPECT_NE(m, nullptr);
+  if (m) {
+    EXPECT_EQ(GST_MESSAGE_TYPE(m), GST_MESSAGE_EOS) << first_error(bus);
+    gst_message_unref(m);
+  }
+  gst_object_unref(bus);
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  gst_object_unref(det);
+  gst_object_unref(src);
+  gst_object_unref(pipeline);
+  std::ifstream f(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(f, line);) lines.push_back(line);
+  g_unlink(path.c_str());
+  return lines;
+}
+
+}  // namespace
+
+TEST(LandingDetector, PipelinedFindsTheSamePadsInEveryFrameInOrder) {
+  constexpr int kFrames = 18;
+  int direct_queues = -1, piped_queues = -1;
+  const auto direct = detect_moving_pad("", kFrames, direct_queues);
+  const auto piped = detect_moving_pad("pipelined=true", kFrames, piped_queues);
+  EXPECT_EQ(direct_queues, 0);
+  EXPECT_EQ(piped_queues, 4);  // one between every two of the five stages
+  ASSERT_EQ(direct.size(), size_t(kFrames));
+  ASSERT_EQ(piped.size(), size_t(kFrames));
+  int found = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    // The same frame, in order, with the same detections to the digit.
+    EXPECT_NE(piped[size_t(i)].find("\"frame\": " + std::to_string(i) + ","), std::string::npos) << piped[size_t(i)];
+    EXPECT_EQ(direct[size_t(i)], piped[size_t(i)]) << "frame " << i;
+    found += direct[size_t(i)].find(i % 2 ? "\"triangles\"" : "\"cross\"") != std::string::npos;
+  }
+  EXPECT_EQ(found, kFrames);  // and the pad in every one
+  // The property goes back off, and the queues with it, on the next start.
+  int again = -1;
+  EXPECT_EQ(detect_moving_pad("pipelined=false", 2, again).size(), 2u);
+  EXPECT_EQ(again, 0);
+}
+
 TEST(Overlay, DrawsTheAnalysisInEveryFormatAndNothingWithoutLayers) {
   for (GstVideoFormat format : supported_formats()) {
     for (const char* layers : {"ellipses+lines+intersections+detections", ""}) {
