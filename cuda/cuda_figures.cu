@@ -9,8 +9,9 @@ struct CudaFigures::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer frame, rings, xy, bank, patches, valid, correlations;
   int bank_points = 0, bank_count = 0;  // what `bank` holds
-  DeviceBuffer blurred_xy, blurred_bank, band, offset, spread, rms;
+  DeviceBuffer blurred_xy, blurred_bank, band, offset, spread, rms, blurred_valid, blurred_correlations;
   HostBuffer back;  // the copies back, page-locked
+  Downloads down{back};  // queued by the launches, delivered by collect
   int blurred_points = 0, blurred_count = 0;  // what `blurred_bank` holds
   const uint8_t* uploaded = nullptr;          // the host frame run() last uploaded into `frame`
   int uploaded_width = 0, uploaded_height = 0;
@@ -49,6 +50,43 @@ bool CudaFigures::run(const uint8_t* gray, int stride, int width, int height,
                       const std::vector<cuda_ops::FigureRing>& rings, float min_contrast, const FlatFigureBank& bank,
                       std::vector<int>& valid, std::vector<float>& correlations, std::string& error,
                       const uint8_t* device_gray) {
+  return launch(gray, stride, width, height, rings, min_contrast, bank, valid, correlations, error, device_gray) &&
+         collect(error);
+}
+
+bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int height,
+                              const std::vector<cuda_ops::FigureRing>& rings, float min_contrast,
+                              const FlatBlurredBank& bank, std::vector<int>& valid, std::vector<float>& correlations,
+                              std::string& error, const uint8_t* device_gray, bool same_frame_as_run) {
+  return launch_blurred(gray, stride, width, height, rings, min_contrast, bank, valid, correlations, error,
+                        device_gray, same_frame_as_run) &&
+         collect(error);
+}
+
+void CudaFigures::drop_uncollected() {
+  if (!launched_) return;
+  std::string ignored;
+  (void)collect(ignored);
+}
+
+bool CudaFigures::collect(std::string& error) {
+  if (!launched_) return true;  // nothing launched (no ring): nothing to wait for
+  launched_ = sharp_queued_ = blurred_queued_ = false;
+  DeviceState& s = *state_;
+  if (!s.down.wait(s.stream, "figure kernels", error)) {
+    s.bank_points = s.bank_count = 0;  // upload the banks again next time
+    s.blurred_points = s.blurred_count = 0;
+    s.uploaded = nullptr;
+    return false;
+  }
+  return true;
+}
+
+bool CudaFigures::launch(const uint8_t* gray, int stride, int width, int height,
+                         const std::vector<cuda_ops::FigureRing>& rings, float min_contrast, const FlatFigureBank& bank,
+                         std::vector<int>& valid, std::vector<float>& correlations, std::string& error,
+                         const uint8_t* device_gray) {
+  if (launched_ && sharp_queued_) drop_uncollected();  // an earlier frame's, never collected
   const int n = static_cast<int>(rings.size());
   const bool bank_ok = bank.points > 0 && bank.count > 0 && bank.xy.size() == size_t(2 * bank.points) &&
                        bank.templates.size() == size_t(bank.points) * bank.count;
@@ -82,21 +120,18 @@ bool CudaFigures::run(const uint8_t* gray, int stride, int width, int height,
                                         s.stream);
   cuda_kernels::launch_figure_correlations(s.patches.as<float>(), s.valid.as<int>(), n, bank.points,
                                            s.bank.as<float>(), bank.count, s.correlations.as<float>(), s.stream);
-  Downloads down(s.back);
-  down.add(valid.data(), s.valid.ptr, n * sizeof(int));
-  down.add(correlations.data(), s.correlations.ptr, correlations.size() * sizeof(float));
-  if (!down.wait(s.stream, "figure kernels", error)) {
-    s.bank_points = s.bank_count = 0;  // upload the bank again next time
-    s.uploaded = nullptr;
-    return false;
-  }
+  s.down.add(valid.data(), s.valid.ptr, n * sizeof(int));
+  s.down.add(correlations.data(), s.correlations.ptr, correlations.size() * sizeof(float));
+  launched_ = sharp_queued_ = true;
   return true;
 }
 
-bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int height,
-                              const std::vector<cuda_ops::FigureRing>& rings, float min_contrast,
-                              const FlatBlurredBank& bank, std::vector<int>& valid, std::vector<float>& correlations,
-                              std::string& error, const uint8_t* device_gray, bool same_frame_as_run) {
+bool CudaFigures::launch_blurred(const uint8_t* gray, int stride, int width, int height,
+                                 const std::vector<cuda_ops::FigureRing>& rings, float min_contrast,
+                                 const FlatBlurredBank& bank, std::vector<int>& valid,
+                                 std::vector<float>& correlations, std::string& error, const uint8_t* device_gray,
+                                 bool same_frame_as_run) {
+  if (launched_ && blurred_queued_) drop_uncollected();  // an earlier frame's, never collected
   const int n = static_cast<int>(rings.size());
   const bool bank_ok = bank.points > 0 && bank.count > 0 && bank.xy.size() == size_t(2 * bank.points) &&
                        bank.templates.size() == size_t(bank.points) * bank.count &&
@@ -119,8 +154,8 @@ bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int he
                     std::pair{&s.spread, bank.spread.size() * sizeof(double)},
                     std::pair{&s.rms, n * sizeof(float)},
                     std::pair{&s.patches, size_t(n) * bank.points * sizeof(float)},
-                    std::pair{&s.valid, n * sizeof(int)},
-                    std::pair{&s.correlations, size_t(n) * bank.count * sizeof(float)}}, error)) return false;
+                    std::pair{&s.blurred_valid, n * sizeof(int)},
+                    std::pair{&s.blurred_correlations, size_t(n) * bank.count * sizeof(float)}}, error)) return false;
   if (s.blurred_points != bank.points || s.blurred_count != bank.count) {
     cudaMemcpyAsync(s.blurred_xy.ptr, bank.xy.data(), bank.xy.size() * sizeof(float), cudaMemcpyHostToDevice,
                     s.stream);
@@ -143,23 +178,20 @@ bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int he
   cudaMemcpyAsync(s.rings.ptr, rings.data(), n * sizeof(cuda_ops::FigureRing), cudaMemcpyHostToDevice, s.stream);
   cuda_kernels::launch_figure_samples(frame, width, width, height, s.rings.as<cuda_ops::FigureRing>(), n,
                                       s.blurred_xy.as<float>(), bank.points, s.patches.as<float>(), s.stream);
-  cuda_kernels::launch_figure_normalise(s.patches.as<float>(), n, bank.points, min_contrast, s.valid.as<int>(),
-                                        s.stream, s.rms.as<float>());
+  // Its own valid and correlations: the sharp run's, when launched before
+  // it, are copied back only at collect.
+  cuda_kernels::launch_figure_normalise(s.patches.as<float>(), n, bank.points, min_contrast,
+                                        s.blurred_valid.as<int>(), s.stream, s.rms.as<float>());
   const cuda_kernels::FigureBands bands{s.band.as<int>(), s.offset.as<float>(), s.spread.as<double>(),
                                         int(bank.spread.size()), bank.plane_norm, bank.min_share};
   cuda_kernels::launch_figure_unsymmetric(s.patches.as<float>(), n, bank.points, s.blurred_xy.as<float>(), bands,
-                                          s.rms.as<float>(), min_contrast, s.valid.as<int>(), s.stream);
-  cuda_kernels::launch_figure_correlations4(s.patches.as<float>(), s.valid.as<int>(), n, bank.points,
-                                            s.blurred_bank.as<float>(), bank.count, s.correlations.as<float>(),
-                                            s.stream);
-  Downloads down(s.back);
-  down.add(valid.data(), s.valid.ptr, n * sizeof(int));
-  down.add(correlations.data(), s.correlations.ptr, correlations.size() * sizeof(float));
-  if (!down.wait(s.stream, "blurred figure kernels", error)) {
-    s.blurred_points = s.blurred_count = 0;  // upload the bank again next time
-    s.uploaded = nullptr;
-    return false;
-  }
+                                          s.rms.as<float>(), min_contrast, s.blurred_valid.as<int>(), s.stream);
+  cuda_kernels::launch_figure_correlations4(s.patches.as<float>(), s.blurred_valid.as<int>(), n, bank.points,
+                                            s.blurred_bank.as<float>(), bank.count,
+                                            s.blurred_correlations.as<float>(), s.stream);
+  s.down.add(valid.data(), s.blurred_valid.ptr, n * sizeof(int));
+  s.down.add(correlations.data(), s.blurred_correlations.ptr, correlations.size() * sizeof(float));
+  launched_ = blurred_queued_ = true;
   return true;
 }
 

@@ -66,9 +66,27 @@ class CudaFigures {
                    std::vector<int>& valid, std::vector<float>& correlations, std::string& error,
                    const uint8_t* device_gray = nullptr, bool same_frame_as_run = false);
 
+  // run and run_blurred in halves, so that both comparisons and a caller's
+  // other device work overlap: each launch queues its kernels and copies
+  // back on the stream and returns at once (its `valid` and `correlations`
+  // sized, to be filled by collect: keep them, and a `device_gray`, as they
+  // are until then); collect waits once for every launch since the last and
+  // fills their vectors. A launch of a kind already launched and not
+  // collected waits for and delivers the earlier one first.
+  bool launch(const uint8_t* gray, int stride, int width, int height, const std::vector<cuda_ops::FigureRing>& rings,
+              float min_contrast, const FlatFigureBank& bank, std::vector<int>& valid,
+              std::vector<float>& correlations, std::string& error, const uint8_t* device_gray = nullptr);
+  bool launch_blurred(const uint8_t* gray, int stride, int width, int height,
+                      const std::vector<cuda_ops::FigureRing>& rings, float min_contrast, const FlatBlurredBank& bank,
+                      std::vector<int>& valid, std::vector<float>& correlations, std::string& error,
+                      const uint8_t* device_gray = nullptr, bool same_frame_as_run = false);
+  bool collect(std::string& error);
+
  private:
+  void drop_uncollected();
   struct DeviceState;
   std::unique_ptr<DeviceState> state_;
+  bool launched_ = false, sharp_queued_ = false, blurred_queued_ = false;
 };
 
 }  // namespace vg::cuda

@@ -177,7 +177,7 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
                                   params.min_length, static_cast<int>(max_points), outlines->capacity, ob, s.stream);
     s.down.add(outlines->lines.data(), s.outline_out.ptr, outlines->lines.size() * sizeof(ops::HoughPSegment));
     s.down.add(outlines->counts.data(), s.outline_counts.ptr, patches * sizeof(int));
-  } else {
+  } else if (params.outlines) {  // for the CPU's outlines (nothing else reads it)
     s.down.add(blurred.data(), s.blurred.ptr, all);
   }
   if (device_refine) {

@@ -88,7 +88,8 @@ class CudaRingPatches {
   // With `lines` (and hough) the device's Hough fills it, and `edges` comes
   // back only when a patch had more lines than room (then all of them).
   // With `outlines` (and params.outlines) the device finds the ink outlines'
-  // sides too, and `blurred` comes back only when a patch's had no room.
+  // sides too, and `blurred` comes back only when a patch's had no room;
+  // without params.outlines it does not come back (nothing reads it).
   // When it refines them as well (refines_on_device), their `refined` are
   // filled and `dx` and `dy` come back (and are left empty otherwise) only
   // when a patch's lines or outlines had no room: the CPU then refines it.

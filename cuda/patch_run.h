@@ -57,7 +57,7 @@ inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fi
   // lines than room; the CPU's Hough then takes that patch.
   const bool edges_back = params.hough && (!lines || s.lines.any_overflowed());
   // Likewise the blurred patches, only for the CPU's outlines.
-  const bool blurred_back = !outlines || s.outlines.any_overflowed();
+  const bool blurred_back = params.outlines && (!outlines || s.outlines.any_overflowed());
   // And the gradients, only where the device did not refine the segments
   // or a patch overflowed (then for all).
   const bool gradients_back = !s.dx.empty();

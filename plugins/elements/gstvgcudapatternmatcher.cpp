@@ -86,24 +86,6 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
 {
   auto *self = GST_VG_CUDA_PATTERN_MATCHER (matcher);
   CudaFigureState & cuda = *self->cuda;
-  /* The line rules for every region (the rings' and the whole frame's) in one launch. */
-  vg::cuda::pack_match (lines, intersections, ellipses, gray.size (), params, cuda.pack);
-  {
-    if (!gst_cuda_context_push (self->context)) {
-      error = "could not make the CUDA context current";
-      return FALSE;
-    }
-    const bool ok = cuda.line_rules.run (cuda.pack, gray.data, int (gray.step),
-        vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context), cuda.answers, error);
-    gst_cuda_context_pop (nullptr);
-    if (!ok)
-      return FALSE;
-    std::string why;
-    if (vg::cuda::unpack_match (cuda.pack, cuda.answers.data (), cuda.ruled, &why))
-      rules = [&cuda] { return std::move (cuda.ruled); };  /* asked once a frame */
-    else  /* left empty: the CPU's rules this frame */
-      GST_WARNING_OBJECT (self, "the line rules on the CPU this frame: the device's answer: %s", why.c_str ());
-  }
   if (cuda.bank.count == 0)
     vg::cuda::flatten_figure_bank (cuda.bank);
   const bool with_blurred = params.blurred_min_correlation > 0.f;
@@ -117,25 +99,45 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
       cuda.row_of[e] = int (cuda.rings.size ());
       cuda.rings.push_back (vg::cuda::figure_ring (ellipses[e]));
     }
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  const uint8_t *device_gray = vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context);
+  /* The far rings' figures launched first, on their own stream: they need
+   * nothing from the line rules, so both run on the GPU at once and the
+   * rules' wait finds them done or nearly. */
+  bool ok = true;
   if (!cuda.rings.empty ()) {
-    if (!gst_cuda_context_push (self->context)) {
-      error = "could not make the CUDA context current";
-      return FALSE;
-    }
-    const uint8_t *device_gray = vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context);
-    bool ok = cuda.figures.run (gray.data, int (gray.step), gray.cols, gray.rows, cuda.rings,
+    ok = cuda.figures.launch (gray.data, int (gray.step), gray.cols, gray.rows, cuda.rings,
         params.min_contrast, cuda.bank, cuda.valid, cuda.correlations, error, device_gray);
     /* The blurred comparison for every far ring at once: the matcher asks
      * only for those no other rule accepts, but one launch is cheaper than
      * a launch a ring. */
     if (ok && with_blurred)
-      ok = cuda.figures.run_blurred (gray.data, int (gray.step), gray.cols, gray.rows, cuda.rings,
+      ok = cuda.figures.launch_blurred (gray.data, int (gray.step), gray.cols, gray.rows, cuda.rings,
           params.min_contrast, cuda.blurred_bank, cuda.blurred_valid, cuda.blurred_correlations, error,
           device_gray, true);
-    gst_cuda_context_pop (nullptr);
-    if (!ok)
-      return FALSE;
   }
+  /* The line rules for every region (the rings' and the whole frame's) in one launch. */
+  vg::cuda::pack_match (lines, intersections, ellipses, gray.size (), params, cuda.pack);
+  if (ok)
+    ok = cuda.line_rules.run (cuda.pack, gray.data, int (gray.step), device_gray, cuda.answers, error);
+  /* Collected whatever the rules' answer (nothing left in flight). */
+  std::string figure_error;
+  const bool figures_ok = cuda.figures.collect (figure_error);
+  gst_cuda_context_pop (nullptr);
+  if (!ok)
+    return FALSE;
+  if (!figures_ok) {
+    error = figure_error;
+    return FALSE;
+  }
+  std::string why;
+  if (vg::cuda::unpack_match (cuda.pack, cuda.answers.data (), cuda.ruled, &why))
+    rules = [&cuda] { return std::move (cuda.ruled); };  /* asked once a frame */
+  else  /* left empty: the CPU's rules this frame */
+    GST_WARNING_OBJECT (self, "the line rules on the CPU this frame: the device's answer: %s", why.c_str ());
   /* The matcher's ring -> its row of correlations; -1 (and an error) for a
    * ring that is not a far ring: vg::PatternMatcher compares only those. */
   const std::vector<vg::Ellipse> *rings = &ellipses;

@@ -549,33 +549,25 @@ std::vector<Segment> SegmentFinder::segments_from_edges(FrameEdges& frame) const
   auto up = [&](float x, float y) { return cv::Point2f((x + 0.5f) * inv - 0.5f, (y + 0.5f) * inv - 0.5f); };
   // A close-range figure is the frame's longest straight edges; textured ground
   // gives many short ones. Keeping the longest bounds the later stages' work.
-  const auto longer = [](const cv::Vec4i& a, const cv::Vec4i& b) {
+  // The longest first, in an order of the lines alone, so that segments
+  // refined here or elsewhere come out alike.
+  std::vector<int> order(lines.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = int(k);
+  std::sort(order.begin(), order.end(), [&](int i, int j) {
+    const cv::Vec4i &a = lines[size_t(i)], &b = lines[size_t(j)];
     return std::hypot(a[2] - a[0], a[3] - a[1]) > std::hypot(b[2] - b[0], b[3] - b[1]);
-  };
-  const size_t keep = std::min(lines.size(), size_t(params_.frame_max_segments));
-  if (frame.refined) {
-    // Refined elsewhere: each line carries its refinement through the same
-    // sort (std::sort moves elements by the comparisons alone, so the lines
-    // come out in the order they would alone).
-    struct Carried {
-      cv::Vec4i raw;
-      FrameEdges::Refined refined;
-    };
-    std::vector<Carried> carried;
-    carried.reserve(lines.size());
-    for (size_t k = 0; k < lines.size(); ++k) carried.push_back({lines[k], (*frame.refined)[k]});
-    std::sort(carried.begin(), carried.end(), [&](const Carried& a, const Carried& b) { return longer(a.raw, b.raw); });
-    for (size_t k = 0; k < keep; ++k) {
-      const cv::Vec4f& l = carried[k].refined.segment;
-      if (carried[k].refined.ok) segments.push_back({up(l[0], l[1]), up(l[2], l[3]), kFrameRegion});
-    }
-    return segments;
-  }
-  std::sort(lines.begin(), lines.end(), longer);
-  lines.resize(keep);
-  for (cv::Vec4i& raw : lines) {
+  });
+  order.resize(std::min(order.size(), size_t(params_.frame_max_segments)));
+  for (int i : order) {
     cv::Vec4f l;
-    if (refine_on_gradients(dx, dy, raw, l)) segments.push_back({up(l[0], l[1]), up(l[2], l[3]), kFrameRegion});
+    if (frame.refined) {  // refined elsewhere
+      const FrameEdges::Refined& r = (*frame.refined)[size_t(i)];
+      if (!r.ok) continue;
+      l = r.segment;
+    } else if (!refine_on_gradients(dx, dy, lines[size_t(i)], l)) {
+      continue;
+    }
+    segments.push_back({up(l[0], l[1]), up(l[2], l[3]), kFrameRegion});
   }
   return segments;
 }

@@ -161,8 +161,9 @@ int main(int argc, char** argv) {
                 extent == vg::ink_extent(b.mask) ? "yes" : "NO");
   }
 
-  std::printf("\nrings' search (the patches, Hough and the ink outlines on the GPU, the refinement on the CPU;\n"
-              "beside, Hough and the outlines on the CPU), microseconds per frame\n");
+  std::printf("\nrings' search (the patches, Hough, the ink outlines and the refinement on the GPU;\n"
+              "beside, Hough, the outlines and the refinement on the CPU), microseconds per frame; same: the\n"
+              "same segments, ends within 0.001 px (the GPU's double atan2, cos and sin may round otherwise)\n");
   std::printf("  size        rings   in_ellipses CPU   with CudaRingPatches   lines on the CPU   ratio   same\n");
   vg::cuda::CudaRingPatches patches_gpu;
   vg::cuda::PatchScratch scratch;
@@ -209,8 +210,9 @@ int main(int argc, char** argv) {
         return 1;
       }
       bool same = a.size() == c.size() && a.size() == d.size();
+      auto close = [](cv::Point2f p, cv::Point2f q) { return cv::norm(p - q) <= 1e-3; };
       for (size_t k = 0; same && k < a.size(); ++k)
-        same = a[k].a == c[k].a && a[k].b == c[k].b && a[k].a == d[k].a && a[k].b == d[k].b;
+        same = close(a[k].a, c[k].a) && close(a[k].b, c[k].b) && close(a[k].a, d[k].a) && close(a[k].b, d[k].b);
       std::printf("  %4dx%-5d %6d %17.0f %22.0f %21.0f %7.1fx   %s\n", size.width, size.height, count, cpu_us, gpu_us,
                   half_us, cpu_us / gpu_us, same ? "yes" : "NO");
     }

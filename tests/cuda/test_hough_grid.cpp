@@ -85,7 +85,7 @@ TEST(CudaHoughGrid, PeakSegmentsAreHoughPeakSegments) {
   sp.frame_hough = vg::FrameHough::Peaks;
   const vg::SegmentFinder finder(sp);
   std::mt19937 rng(13);
-  int segments = 0, frames_with = 0;
+  int segments = 0, frames_with = 0, capped_out = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     vg::media::SceneParams p;
     if (seed == 8) p.pattern = std::nullopt;
@@ -120,17 +120,25 @@ TEST(CudaHoughGrid, PeakSegmentsAreHoughPeakSegments) {
       given.lines->push_back(l);
       given.refined->push_back({cv::Vec4f(r.x0, r.y0, r.x1, r.y1), r.ok == 1});
     }
-    const auto want = finder.segments_from_edges(e), got = finder.segments_from_edges(given);
-    ASSERT_EQ(want.size(), got.size()) << "seed " << seed;
-    for (size_t k = 0; k < want.size(); ++k) {
-      EXPECT_EQ(want[k].a, got[k].a) << "seed " << seed << " segment " << k;
-      EXPECT_EQ(want[k].b, got[k].b) << "seed " << seed << " segment " << k;
+    // With the finder's cap on the frame's segments, and a cap of 5 that
+    // keeps only the longest few: the same segments kept.
+    vg::SegmentParams capped = sp;
+    capped.frame_max_segments = 5;
+    for (const vg::SegmentFinder& f : {finder, vg::SegmentFinder(capped)}) {
+      const auto want = f.segments_from_edges(e), got = f.segments_from_edges(given);
+      ASSERT_EQ(want.size(), got.size()) << "seed " << seed;
+      for (size_t k = 0; k < want.size(); ++k) {
+        EXPECT_EQ(want[k].a, got[k].a) << "seed " << seed << " segment " << k;
+        EXPECT_EQ(want[k].b, got[k].b) << "seed " << seed << " segment " << k;
+      }
+      capped_out += f.params().frame_max_segments == 5 && grid.size() > 5 ? 1 : 0;
     }
     segments += int(cpu.size());
     frames_with += cpu.empty() ? 0 : 1;
   }
   EXPECT_GE(segments, 40);
   EXPECT_GE(frames_with, 5);
+  EXPECT_GE(capped_out, 2);  // frames where the cap of 5 left lines out
 }
 
 TEST(CudaHoughGrid, ALineOfEdgePixelsIsOneSegmentEndToEnd) {

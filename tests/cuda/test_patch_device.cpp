@@ -42,6 +42,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
     vg::SegmentParams sp = params.segments;
     sp.thicken_edges = seed % 2 == 1;
     sp.ring_hough = seed % 4 != 0;  // without Hough: the ink outlines alone (a tracked frame's search)
+    sp.outline_segments = seed != 3;  // without the outlines: Hough's lines alone
     const vg::SegmentFinder finder(sp);
     std::vector<vg::SegmentFinder::RingPatch> cpu = finder.ring_patches(gray, r.ellipses), dev = cpu;
     for (auto& patch : cpu) finder.make_patch(gray, patch);
@@ -84,7 +85,7 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
     for (size_t k = 0; k < cpu.size(); ++k) {
       EXPECT_EQ(with_hough[k].outlines_given, sp.outline_segments) << "seed " << seed;  // the outlines too
       // The blurred patches come back only when some patch's outlines had no room.
-      EXPECT_EQ(with_hough[k].blurred.empty(), sp.outline_segments && !scratch.outlines.any_overflowed())
+      EXPECT_EQ(with_hough[k].blurred.empty(), !sp.outline_segments || !scratch.outlines.any_overflowed())
           << "seed " << seed;
       EXPECT_EQ(with_hough[k].lines_given, sp.ring_hough) << "seed " << seed;
       // Refined on the device: the gradients do not come back.
@@ -115,9 +116,10 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
         EXPECT_EQ(tight[k].edges.empty(), !small.lines.any_overflowed()) << "seed " << seed << " patch " << k;
         overflowed += over;
       }
-      const bool outline_over = small.outlines.overflowed(k);
-      EXPECT_EQ(tight[k].outlines_given, !outline_over) << "seed " << seed << " patch " << k;
-      EXPECT_EQ(tight[k].blurred.empty(), !small.outlines.any_overflowed()) << "seed " << seed << " patch " << k;
+      const bool outline_over = sp.outline_segments && small.outlines.overflowed(k);
+      EXPECT_EQ(tight[k].outlines_given, sp.outline_segments && !outline_over) << "seed " << seed << " patch " << k;
+      EXPECT_EQ(tight[k].blurred.empty(), !sp.outline_segments || !small.outlines.any_overflowed())
+          << "seed " << seed << " patch " << k;
       // The patches that overflowed are refined on the CPU, on the
       // gradients that then came back for all.
       const bool over = (sp.ring_hough && small.lines.overflowed(k)) || outline_over;

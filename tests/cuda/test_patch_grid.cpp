@@ -179,6 +179,7 @@ TEST(CudaPatchGrid, RingPatchesAreMakePatchs) {
     for (bool thicken : {true, false}) {
       vg::SegmentParams sp = params.segments;
       sp.thicken_edges = thicken;
+      sp.outline_segments = thicken || seed % 2 == 0;  // some without the outlines: Hough's lines alone refined
       const vg::SegmentFinder finder(sp);
       std::vector<vg::SegmentFinder::RingPatch> cpu = finder.ring_patches(gray, r.ellipses);
       std::vector<vg::SegmentFinder::RingPatch> grid = cpu;
