@@ -47,6 +47,9 @@ bool CudaFrameEdges::set_region(const uint8_t* region, int width, int height, st
   const size_t bytes = static_cast<size_t>(width) * height;
   cudaError_t err = state_->region.reserve(bytes);
   if (err == cudaSuccess) err = cudaMemcpy(state_->region.ptr, region, bytes, cudaMemcpyHostToDevice);
+  // A copy from pageable memory may return before its DMA lands, and the
+  // kernels' non-blocking stream does not wait for the legacy one.
+  if (err == cudaSuccess) err = cudaStreamSynchronize(nullptr);
   if (err != cudaSuccess) {
     error = cuda_error("cudaMemcpy", err);
     return false;
@@ -109,6 +112,7 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
   if (hough && lines) {
     if (hough->width != w || hough->height != h) {
       error = "the Hough's grid is not the edges' size";
+      cudaStreamSynchronize(s.stream);  // nothing left running on buffers the next call reuses
       return false;
     }
     if (!reserve_all({std::pair{&s.hough_table, sizeof(float) * 2 * cuda_ops::kHoughAngles},

@@ -46,6 +46,9 @@ bool CudaLaneMasks::ensure_state(const char* cpu_twin, std::string& error) {
   cuda_ops::make_hsv_tables(hsv);
   cudaError_t err = state->hsv.reserve(sizeof(hsv));
   if (err == cudaSuccess) err = cudaMemcpy(state->hsv.ptr, &hsv, sizeof(hsv), cudaMemcpyHostToDevice);
+  // Waited for: the kernels' non-blocking stream does not wait for the
+  // legacy one, and frame_mask launches right after.
+  if (err == cudaSuccess) err = cudaStreamSynchronize(nullptr);
   if (err != cudaSuccess) {
     error = cuda_error("cudaMemcpy", err);
     return false;

@@ -33,7 +33,10 @@ struct DeviceBuffer {
     ptr = nullptr;
     bytes = 0;
     const cudaError_t err = cudaMalloc(&ptr, wanted);
-    if (err == cudaSuccess) bytes = wanted;
+    if (err == cudaSuccess)
+      bytes = wanted;
+    else
+      (void)cudaGetLastError();  // reported here: not again by a later wait
     return err;
   }
   template <typename T>
@@ -56,7 +59,10 @@ struct HostBuffer {
     ptr = nullptr;
     bytes = 0;
     const cudaError_t err = cudaMallocHost(&ptr, wanted);
-    if (err == cudaSuccess) bytes = wanted;
+    if (err == cudaSuccess)
+      bytes = wanted;
+    else
+      (void)cudaGetLastError();  // reported here: not again by a later wait
     return err;
   }
   template <typename T>

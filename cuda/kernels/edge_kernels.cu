@@ -60,7 +60,7 @@ __global__ void peaks_kernel(const int16_t* dx, const int16_t* dy, int width, in
 
 // One block: sweeps until a sweep changes nothing. The frame search's image
 // is at most frame_max_side a side (240 by default), so one block suffices.
-__global__ void hysteresis_kernel(uint8_t* map, int width, int height) {
+__global__ void __launch_bounds__(1024) hysteresis_kernel(uint8_t* map, int width, int height) {
   __shared__ int changed;
   const long count = static_cast<long>(width) * height;
   for (;;) {

@@ -72,13 +72,20 @@ void launch_houghp(const uint8_t* edges, int images, const cuda_ops::HoughPGrid&
   // in shared memory where they fit (a ring patch's 90 x 333 cells are 60 KB,
   // past the 48 KB a block gets without asking, within what sm_75 and later
   // give when asked).
+  // The kernel's limit is one value for every instance in a context: it is
+  // always set to the device's whole opt-in, so that no instance's launch
+  // finds another's smaller setting. A failed query or setting leaves the
+  // votes in global memory, its error cleared (or the frame's wait would
+  // report it).
   const size_t shared_bytes = static_cast<size_t>(g.numangle) * static_cast<size_t>(g.numrho) * sizeof(int16_t);
   int device = 0, optin = 0;
-  const bool fits = static_cast<long>(g.width) * g.height <= 32767 && cudaGetDevice(&device) == cudaSuccess &&
-                    cudaDeviceGetAttribute(&optin, cudaDevAttrMaxSharedMemoryPerBlockOptin, device) == cudaSuccess &&
-                    shared_bytes <= static_cast<size_t>(optin) &&
-                    cudaFuncSetAttribute(houghp_kernel<true>, cudaFuncAttributeMaxDynamicSharedMemorySize,
-                                         static_cast<int>(shared_bytes)) == cudaSuccess;
+  bool fits = static_cast<long>(g.width) * g.height <= 32767 && cudaGetDevice(&device) == cudaSuccess &&
+              cudaDeviceGetAttribute(&optin, cudaDevAttrMaxSharedMemoryPerBlockOptin, device) == cudaSuccess &&
+              shared_bytes <= static_cast<size_t>(optin);
+  if (fits && cudaFuncSetAttribute(houghp_kernel<true>, cudaFuncAttributeMaxDynamicSharedMemorySize, optin) !=
+                  cudaSuccess)
+    fits = false;
+  if (!fits) (void)cudaGetLastError();
   if (fits)
     houghp_kernel<true><<<images, 32, shared_bytes, stream>>>(edges, g, capacity, b);
   else

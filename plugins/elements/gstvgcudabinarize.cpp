@@ -155,24 +155,26 @@ static gboolean
 gst_vg_cuda_binarize_stop (GstBaseTransform * trans)
 {
   auto *self = GST_VG_CUDA_BINARIZE (trans);
+  /* Device memory is freed in the context it was allocated in; when that
+   * context cannot be made current, it is left (freed elsewhere, it would
+   * reach another context or make the device's primary one). */
+  const bool pushed = self->context && gst_cuda_context_push (self->context);
+  if (self->context && !pushed && (self->binarizer || self->lanes))
+    GST_WARNING_OBJECT (self, "could not make the CUDA context current: its device memory is left");
   if (self->binarizer) {
-    /* Device memory is freed in the context it was allocated in. */
-    if (self->context && gst_cuda_context_push (self->context)) {
+    if (pushed || !self->context) {
       self->binarizer->reset ();
-      gst_cuda_context_pop (nullptr);
+      delete self->binarizer;
     }
-    delete self->binarizer;
     self->binarizer = nullptr;
   }
   if (self->lanes) {
-    if (self->context && gst_cuda_context_push (self->context)) {
+    if (pushed || !self->context)
       delete self->lanes;
-      gst_cuda_context_pop (nullptr);
-    } else {
-      delete self->lanes;
-    }
     self->lanes = nullptr;
   }
+  if (pushed)
+    gst_cuda_context_pop (nullptr);
   /* Masks still downstream keep the allocator (and its context) alive. */
   gst_clear_object (&self->masks);
   gst_clear_object (&self->context);
@@ -238,9 +240,17 @@ gst_vg_cuda_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame, V
       self->built_for = wanted;
     }
     /* A frame in CUDA memory (cudaupload, a decoder) was mapped on the
-     * device: it is read there, nothing goes up. */
-    ok = gst_vg_analyzer_frame_on_device (analyzer) ? (*self->binarizer)->run_device (host, error)
-        : (*self->binarizer)->run (host, error);
+     * device: it is read there, nothing goes up. From GStreamer 1.24 on, the
+     * element that wrote it may have left that work queued on its own
+     * stream: it is waited for first (1.22's memory is written when it
+     * arrives). */
+    const bool on_device = gst_vg_analyzer_frame_on_device (analyzer);
+#if GST_CHECK_VERSION(1, 24, 0)
+    if (on_device)
+      for (guint i = 0; i < gst_buffer_n_memory (frame->buffer); ++i)
+        gst_cuda_memory_sync (GST_CUDA_MEMORY_CAST (gst_buffer_peek_memory (frame->buffer, i)));
+#endif
+    ok = on_device ? (*self->binarizer)->run_device (host, error) : (*self->binarizer)->run (host, error);
     if (ok) {
       /* The mask stays on the GPU, in a device memory of the mask's buffer: a
        * CPU stage that reads it gets it copied down then, once; a CUDA stage

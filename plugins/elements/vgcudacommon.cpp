@@ -72,11 +72,14 @@ class CudaBackend : public DeviceBackend {
   }
 
   void free (void *device) override {
-    /* Freed in the context it was allocated in. */
-    const bool pushed = gst_cuda_context_push (context_);
+    /* Freed in the context it was allocated in; when that cannot be made
+     * current, left (freed elsewhere, it would reach another context). */
+    if (!gst_cuda_context_push (context_)) {
+      GST_WARNING ("could not make the CUDA context current: a device memory is left");
+      return;
+    }
     cudaFree (device);
-    if (pushed)
-      gst_cuda_context_pop (nullptr);
+    gst_cuda_context_pop (nullptr);
   }
 
   bool download (void *host, const void *device, size_t bytes, std::string & error) override {

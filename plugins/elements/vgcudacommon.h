@@ -114,11 +114,17 @@ const uint8_t *device_mask_of (const VgAnalysisMeta * meta, cv::Size frame, GstC
   {                                                                                            \
     auto *self = CAST (trans);                                                                 \
     if (self->cuda) {                                                                          \
-      /* Device memory is freed in the context it was allocated in. */                        \
-      const bool pushed = self->context && gst_cuda_context_push (self->context);              \
-      delete self->cuda;                                                                       \
-      if (pushed)                                                                              \
+      /* Device memory is freed in the context it was allocated in; when     \
+       * that context cannot be made current, it is left (freed elsewhere,   \
+       * it would reach another context or make the device's primary one). */ \
+      if (!self->context) {                                                                    \
+        delete self->cuda;                                                                     \
+      } else if (gst_cuda_context_push (self->context)) {                                      \
+        delete self->cuda;                                                                     \
         gst_cuda_context_pop (nullptr);                                                        \
+      } else {                                                                                 \
+        GST_WARNING_OBJECT (self, "could not make the CUDA context current: its device memory is left"); \
+      }                                                                                        \
       self->cuda = nullptr;                                                                    \
     }                                                                                          \
     gst_clear_object (&self->context);                                                         \
