@@ -9,7 +9,11 @@ struct CudaFigures::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer frame, rings, xy, bank, patches, valid, correlations;
   int bank_points = 0, bank_count = 0;  // what `bank` holds
-  DeviceBuffer blurred_xy, blurred_bank, band, offset, spread, rms, blurred_valid, blurred_correlations;
+  // The blurred comparison's own (launched after the sharp one, it grows
+  // none of the buffers the sharp one's queued kernels use, but the frame,
+  // which both reserve alike).
+  DeviceBuffer blurred_xy, blurred_bank, band, offset, spread, rms, blurred_rings, blurred_patches, blurred_valid,
+      blurred_correlations;
   HostBuffer back;  // the copies back, page-locked
   Downloads down{back};  // queued by the launches, delivered by collect
   int blurred_points = 0, blurred_count = 0;  // what `blurred_bank` holds
@@ -146,14 +150,14 @@ bool CudaFigures::launch_blurred(const uint8_t* gray, int stride, int width, int
   if (!start_state(state_, "vgpatternmatcher", error)) return false;
   DeviceState& s = *state_;
   const size_t pixels = static_cast<size_t>(width) * height;
-  if (!reserve_all({std::pair{&s.frame, device_gray ? 0 : pixels}, std::pair{&s.rings, n * sizeof(cuda_ops::FigureRing)},
+  if (!reserve_all({std::pair{&s.frame, device_gray ? 0 : pixels}, std::pair{&s.blurred_rings, n * sizeof(cuda_ops::FigureRing)},
                     std::pair{&s.blurred_xy, bank.xy.size() * sizeof(float)},
                     std::pair{&s.blurred_bank, bank.templates.size() * sizeof(float)},
                     std::pair{&s.band, bank.band.size() * sizeof(int)},
                     std::pair{&s.offset, bank.offset.size() * sizeof(float)},
                     std::pair{&s.spread, bank.spread.size() * sizeof(double)},
                     std::pair{&s.rms, n * sizeof(float)},
-                    std::pair{&s.patches, size_t(n) * bank.points * sizeof(float)},
+                    std::pair{&s.blurred_patches, size_t(n) * bank.points * sizeof(float)},
                     std::pair{&s.blurred_valid, n * sizeof(int)},
                     std::pair{&s.blurred_correlations, size_t(n) * bank.count * sizeof(float)}}, error)) return false;
   if (s.blurred_points != bank.points || s.blurred_count != bank.count) {
@@ -175,18 +179,19 @@ bool CudaFigures::launch_blurred(const uint8_t* gray, int stride, int width, int
       uploaded ? s.frame.as<uint8_t>() : device_frame(device_gray, gray, stride, width, height, s.frame, s.stream);
   s.uploaded = device_gray ? nullptr : gray;
   s.uploaded_width = width, s.uploaded_height = height;
-  cudaMemcpyAsync(s.rings.ptr, rings.data(), n * sizeof(cuda_ops::FigureRing), cudaMemcpyHostToDevice, s.stream);
-  cuda_kernels::launch_figure_samples(frame, width, width, height, s.rings.as<cuda_ops::FigureRing>(), n,
-                                      s.blurred_xy.as<float>(), bank.points, s.patches.as<float>(), s.stream);
+  cudaMemcpyAsync(s.blurred_rings.ptr, rings.data(), n * sizeof(cuda_ops::FigureRing), cudaMemcpyHostToDevice,
+                  s.stream);
+  cuda_kernels::launch_figure_samples(frame, width, width, height, s.blurred_rings.as<cuda_ops::FigureRing>(), n,
+                                      s.blurred_xy.as<float>(), bank.points, s.blurred_patches.as<float>(), s.stream);
   // Its own valid and correlations: the sharp run's, when launched before
   // it, are copied back only at collect.
-  cuda_kernels::launch_figure_normalise(s.patches.as<float>(), n, bank.points, min_contrast,
+  cuda_kernels::launch_figure_normalise(s.blurred_patches.as<float>(), n, bank.points, min_contrast,
                                         s.blurred_valid.as<int>(), s.stream, s.rms.as<float>());
   const cuda_kernels::FigureBands bands{s.band.as<int>(), s.offset.as<float>(), s.spread.as<double>(),
                                         int(bank.spread.size()), bank.plane_norm, bank.min_share};
-  cuda_kernels::launch_figure_unsymmetric(s.patches.as<float>(), n, bank.points, s.blurred_xy.as<float>(), bands,
+  cuda_kernels::launch_figure_unsymmetric(s.blurred_patches.as<float>(), n, bank.points, s.blurred_xy.as<float>(), bands,
                                           s.rms.as<float>(), min_contrast, s.blurred_valid.as<int>(), s.stream);
-  cuda_kernels::launch_figure_correlations4(s.patches.as<float>(), s.blurred_valid.as<int>(), n, bank.points,
+  cuda_kernels::launch_figure_correlations4(s.blurred_patches.as<float>(), s.blurred_valid.as<int>(), n, bank.points,
                                             s.blurred_bank.as<float>(), bank.count,
                                             s.blurred_correlations.as<float>(), s.stream);
   s.down.add(valid.data(), s.blurred_valid.ptr, n * sizeof(int));
