@@ -215,6 +215,30 @@ TEST(LandingDetectorDevice, GpuAndCpuFindTheSamePads) {
   EXPECT_GE(same, int(0.98 * with_pad)) << same << " of " << with_pad;
 }
 
+// Pipelined (a thread and a queue a stage), the CUDA chain finds what it
+// finds in turn: the same pads in every frame, to a hundredth of a pixel
+// (the same kernels on the same frames; only the threads differ).
+TEST(LandingDetectorDevice, PipelinedCudaFindsWhatItFindsInTurn) {
+  if (const std::string problem = vg::cuda::device_problem(); !problem.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+  std::string error;
+  const auto in_turn = run_pipeline(clip_into("vglandingdetector device=cuda"), error);
+  ASSERT_EQ(error, "");
+  const auto piped = run_pipeline(clip_into("vglandingdetector device=cuda pipelined=true"), error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(piped.size(), in_turn.size());
+  int with_pad = 0;
+  for (size_t i = 0; i < in_turn.size(); ++i) {
+    ASSERT_EQ(piped[i].size(), in_turn[i].size()) << "frame " << i;
+    for (size_t k = 0; k < in_turn[i].size(); ++k) {
+      EXPECT_NEAR(piped[i][k].x, in_turn[i][k].x, 0.01) << "frame " << i;
+      EXPECT_NEAR(piped[i][k].y, in_turn[i][k].y, 0.01) << "frame " << i;
+    }
+    with_pad += in_turn[i].empty() ? 0 : 1;
+  }
+  EXPECT_GT(with_pad, int(in_turn.size() / 2));
+}
+
 // ---- vgcudalanefinder ------------------------------------------------------
 
 TEST(CudaLaneFinder, HasEveryVglanefinderPropertyWithItsDefault) {
