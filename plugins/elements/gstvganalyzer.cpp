@@ -3,6 +3,9 @@
 #include "vgcommon.h"
 #include "vgdevicememory.h"
 
+#include <algorithm>
+#include <cmath>
+
 GST_DEBUG_CATEGORY_STATIC (gst_vg_analyzer_debug);
 #define GST_CAT_DEFAULT gst_vg_analyzer_debug
 
@@ -14,6 +17,11 @@ struct GstVgAnalyzerPrivate {
   gboolean has_ring;  /* and the ring it expects there */
   VgEllipse ring;
   gint region_frame_width, region_frame_height;  /* the frame size they refer to (0: ours) */
+  /* The frame time they were predicted for and the target's image velocity
+   * (px/s, the tracker's pixels): a frame at another time gets them moved
+   * by the motion in between (frames in flight, pipelined). NONE: as sent. */
+  GstClockTime region_pts;
+  gfloat region_vx, region_vy;
   GstBuffer *current;  /* the frame being analysed, during analyze */
   bool on_device;      /* ...and whether it was mapped on the device */
 };
@@ -151,8 +159,23 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
     gboolean has_ring = priv->has_ring;
     VgEllipse ring = priv->ring;
     const gint fw = priv->region_frame_width, fh = priv->region_frame_height;
+    const GstClockTime for_pts = priv->region_pts;
+    const float vx = priv->region_vx, vy = priv->region_vy;
     GST_OBJECT_UNLOCK (self);
     const int width = GST_VIDEO_FRAME_WIDTH (&frame), height = GST_VIDEO_FRAME_HEIGHT (&frame);
+    const GstClockTime pts = GST_BUFFER_PTS (frame.buffer);
+    if (region.area () > 0 && GST_CLOCK_TIME_IS_VALID (for_pts) && GST_CLOCK_TIME_IS_VALID (pts) && pts != for_pts) {
+      /* This frame is not the one the tracker predicted for (frames were in
+       * flight between the two, or the frame rate is not the tracker's
+       * default): the region and the ring moved on by the target's motion
+       * (at most a second of it). */
+      const double dt = std::clamp ((double (pts) - double (for_pts)) / GST_SECOND, -1.0, 1.0);
+      const double mx = vx * dt, my = vy * dt;
+      region.x += int (std::lround (mx));
+      region.y += int (std::lround (my));
+      ring.cx += float (mx);
+      ring.cy += float (my);
+    }
     if (fw > 0 && fh > 0 && (fw != width || fh != height)) {
       /* The tracker sees the frames scaled (a videoscale between): its
        * request in our pixels; the ring is left to the full search. */
@@ -198,7 +221,15 @@ gst_vg_analyzer_src_event (GstBaseTransform * trans, GstEvent * event)
       gint fw = 0, fh = 0;
       gst_structure_get_int (s, "frame-width", &fw);
       gst_structure_get_int (s, "frame-height", &fh);
+      guint64 for_pts = GST_CLOCK_TIME_NONE;
+      gfloat vx = 0.f, vy = 0.f;
+      if (!gst_structure_get (s, "for-pts", G_TYPE_UINT64, &for_pts, "vx", G_TYPE_FLOAT, &vx, "vy", G_TYPE_FLOAT,
+              &vy, nullptr))
+        for_pts = GST_CLOCK_TIME_NONE, vx = vy = 0.f;
       GST_OBJECT_LOCK (trans);
+      priv->region_pts = for_pts;
+      priv->region_vx = std::isfinite (vx) ? vx : 0.f;
+      priv->region_vy = std::isfinite (vy) ? vy : 0.f;
       priv->region_x = x, priv->region_y = y, priv->region_width = w, priv->region_height = h;
       priv->has_ring = has_ring && w > 0;
       priv->ring = ring;
@@ -220,6 +251,7 @@ gst_vg_analyzer_sink_event (GstBaseTransform * trans, GstEvent * event)
         gst_vg_analyzer_get_instance_private (GST_VG_ANALYZER (trans)));
     GST_OBJECT_LOCK (trans);
     priv->region_width = priv->region_height = 0;
+    priv->region_pts = GST_CLOCK_TIME_NONE;
     priv->has_ring = FALSE;
     GST_OBJECT_UNLOCK (trans);
   }
@@ -270,6 +302,7 @@ gst_vg_analyzer_init (GstVgAnalyzer * self)
 {
   auto *priv = static_cast<GstVgAnalyzerPrivate *> (gst_vg_analyzer_get_instance_private (self));
   priv->gray_storage = new cv::Mat ();
+  priv->region_pts = GST_CLOCK_TIME_NONE;
   gst_base_transform_set_in_place (GST_BASE_TRANSFORM (self), TRUE);
   gst_pad_add_probe (GST_BASE_TRANSFORM_SINK_PAD (self),
       GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM, check_caps_probe, self, nullptr);

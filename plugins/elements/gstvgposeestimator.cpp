@@ -343,6 +343,14 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         GstStructure *request = gst_structure_new (VG_SEARCH_REGION_EVENT, "x", G_TYPE_INT, r.x, "y",
             G_TYPE_INT, r.y, "width", G_TYPE_INT, r.width, "height", G_TYPE_INT, r.height,
             "frame-width", G_TYPE_INT, size.width, "frame-height", G_TYPE_INT, size.height, nullptr);
+        if (r.area () > 0 && GST_CLOCK_TIME_IS_VALID (pts)) {
+          /* The time it is predicted for (the next frame, default_dt on) and
+           * the target's motion: the detector's first stage moves it on to
+           * the frame it lands on, which may be later (frames in flight). */
+          const GstClockTime next = pts + GstClockTime (st.tracker.params ().default_dt * GST_SECOND);
+          gst_structure_set (request, "for-pts", G_TYPE_UINT64, guint64 (next), "vx", G_TYPE_FLOAT,
+              float (ts.image_velocity.x), "vy", G_TYPE_FLOAT, float (ts.image_velocity.y), nullptr);
+        }
         if (st.last_ring && r.area () > 0) {
           /* Last frame's ring at the centre predicted for the next frame. */
           const double dt = st.tracker.params ().default_dt;

@@ -173,3 +173,52 @@ TEST(SearchRegion, OffTheDetectorSearchesTheWholeFrame) {
     EXPECT_FALSE(r.has_region) << "frame " << i;
   }
 }
+
+// Pipelined, frames pushed faster than the chain takes them: the tracker's
+// request for "the next frame" lands on a frame up to ten later (the frames
+// in the queues). The first stage moves it on by the target's motion to the
+// frame it lands on, so the ring it expects is still where the pad is.
+TEST(SearchRegion, PipelinedTheRegionIsMovedOnToTheFrameItLandsOn) {
+  for (const char* props : {"", "pipelined=true"}) {
+    auto h = harness((std::string("vglandingdetector ") + props + " ! vgposeestimator").c_str());
+    gst_harness_set_src_caps_str(h.get(), caps_for(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
+    constexpr int kFrames = 60, kAhead = 8;  // pulled 8 frames behind
+    auto centre_of = [](int i) { return cv::Point2f(120.f + 7.f * float(i), 200.f + 2.f * float(i)); };
+    std::vector<cv::Mat> frames;  // made first: pushed as fast as they are taken
+    for (int i = 0; i < kFrames; ++i) frames.push_back(pad_at(centre_of(i), uint32_t(i)));
+    int found = 0, rings = 0, near = 0, in_region = 0;
+    auto pull = [&](int i) {
+      BufferPtr out(gst_harness_pull(h.get()));
+      const VgAnalysisMeta* meta = out ? gst_buffer_get_vg_analysis_meta(out.get()) : nullptr;
+      ASSERT_NE(meta, nullptr) << props << " frame " << i;
+      gint x, y, w, hh;
+      if (vg_analysis_meta_get_search_region(meta, &x, &y, &w, &hh))
+        in_region += cv::Rect(x, y, w, hh).contains(cv::Point(centre_of(i))) ? 1 : 0;
+      VgEllipse ring;
+      if (vg_analysis_meta_get_predicted_ring(meta, &ring)) {
+        ++rings;
+        near += cv::norm(cv::Point2f(ring.cx, ring.cy) - centre_of(i)) < 5.0 ? 1 : 0;
+      }
+      if (vg_analysis_meta_n_detections(meta) > 0 &&
+          cv::norm(cv::Point2f(vg_analysis_meta_get_detection(meta, 0)->x, vg_analysis_meta_get_detection(meta, 0)->y) -
+                   centre_of(i)) < 1.0)
+        ++found;
+    };
+    for (int i = 0; i < kFrames; ++i) {
+      ASSERT_EQ(gst_harness_push(h.get(), make_buffer(frames[size_t(i)], GST_VIDEO_FORMAT_GRAY8,
+                                                       GstClockTime(i) * GST_SECOND / 30)),
+                GST_FLOW_OK);
+      if (i >= kAhead) {
+        ASSERT_NO_FATAL_FAILURE(pull(i - kAhead));
+      }
+    }
+    for (int i = kFrames - kAhead; i < kFrames; ++i) ASSERT_NO_FATAL_FAILURE(pull(i));
+    EXPECT_EQ(found, kFrames) << props;
+    // From the first request on (pipelined, the frames already past the
+    // first stage by then have none).
+    EXPECT_GE(rings, kFrames - 12) << props;
+    // The expected ring within 5 px of the pad (which moves 7 px a frame).
+    EXPECT_GE(near, rings - 3) << props;
+    EXPECT_GE(in_region, rings) << props;
+  }
+}
