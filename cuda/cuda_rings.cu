@@ -36,7 +36,7 @@ CudaRings::~CudaRings() = default;
 bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, const cuda_ops::RingCandidateParams& params,
                     float boundary_tolerance, std::vector<cuda_ops::RingCandidate>& accepted, std::string& error,
                     const uint8_t* device_mask, std::vector<cuda_ops::ArcGroup>* arcs,
-                    const cuda_ops::ArcParams& arc_params) {
+                    const cuda_ops::ArcParams& arc_params, int device_stride) {
   overflowed_ = false;
   accepted.clear();
   if (arcs) arcs->clear();
@@ -47,7 +47,14 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
   if (!start_state(state_, "vgellipsefinder", error)) return false;
   DeviceState& s = *state_;
   const size_t pixels = static_cast<size_t>(width) * height;
-  if (!reserve_all({std::pair{&s.mask, device_mask ? 0 : pixels}, std::pair{&s.ink, pixels * sizeof(int)},
+  // A device mask with rows further apart than the width (a search
+  // region's view of the frame's) is packed on the device first.
+  const bool pack = device_mask && device_stride > 0 && device_stride != width;
+  if (device_mask && device_stride > 0 && device_stride < width) {
+    error = "the device mask's rows are closer than its width";
+    return false;
+  }
+  if (!reserve_all({std::pair{&s.mask, device_mask && !pack ? 0 : pixels}, std::pair{&s.ink, pixels * sizeof(int)},
                     std::pair{&s.paper, pixels * sizeof(int)}, std::pair{&s.own, pixels * sizeof(int)},
                     std::pair{&s.touches, pixels * sizeof(int)}, std::pair{&s.filled, pixels * 6 * sizeof(double)},
                     std::pair{&s.candidate_of, pixels * sizeof(int)},
@@ -63,7 +70,13 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
                             std::pair{&s.arc_counts, 3 * sizeof(int)}},
                            error))
     return false;
-  const uint8_t* m = device_frame(device_mask, mask, stride, width, height, s.mask, s.stream);
+  const uint8_t* m = nullptr;
+  if (pack) {
+    cudaMemcpy2DAsync(s.mask.ptr, width, device_mask, device_stride, width, height, cudaMemcpyDeviceToDevice, s.stream);
+    m = s.mask.as<uint8_t>();
+  } else {
+    m = device_frame(device_mask, mask, stride, width, height, s.mask, s.stream);
+  }
   cudaMemsetAsync(s.own.ptr, 0, pixels * sizeof(int), s.stream);
   cudaMemsetAsync(s.touches.ptr, 0, pixels * sizeof(int), s.stream);
   cudaMemsetAsync(s.filled.ptr, 0, pixels * 6 * sizeof(double), s.stream);

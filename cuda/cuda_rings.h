@@ -33,7 +33,9 @@ class CudaRings {
   // One mask (nonzero = ink; rows `stride` bytes apart) -> the candidates
   // whose outline lies within `boundary_tolerance` (ring_limit) of their
   // ellipse, in the order of their roots. `device_mask`: the mask already on
-  // the device (width*height bytes, rows packed), read where it is.
+  // the device, read where it is: width*height bytes, its rows
+  // `device_stride` bytes apart (0: packed; a search region's view of the
+  // frame's mask has the frame's width, and is packed on the device first).
   // `arcs` (when not null): the fitted arcs of the components on the frame's
   // edge, in any order, with `arc_params`. False with `error` without a
   // device, on a CUDA error, or when more than 4096 components are
@@ -43,7 +45,7 @@ class CudaRings {
   bool run(const uint8_t* mask, int stride, int width, int height, const cuda_ops::RingCandidateParams& params,
            float boundary_tolerance, std::vector<cuda_ops::RingCandidate>& accepted, std::string& error,
            const uint8_t* device_mask = nullptr, std::vector<cuda_ops::ArcGroup>* arcs = nullptr,
-           const cuda_ops::ArcParams& arc_params = {});
+           const cuda_ops::ArcParams& arc_params = {}, int device_stride = 0);
   bool overflowed() const { return overflowed_; }
 
  private:

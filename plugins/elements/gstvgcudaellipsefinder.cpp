@@ -164,25 +164,31 @@ cuda_pockets (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & fin
 /* vgellipsefinder's hook: the mask's rings on the GPU. */
 static gboolean
 cuda_rings (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finder, VgAnalysisMeta * meta,
-    cv::Size frame, vgst::MaskView & mask, std::vector<vg::Ellipse> & rings, std::string & error)
+    cv::Size frame, const cv::Rect & region, vgst::MaskView & mask, std::vector<vg::Ellipse> & rings,
+    std::string & error)
 {
   auto *self = GST_VG_CUDA_ELLIPSE_FINDER (finder_element);
   rings.clear ();
-  /* The mask read where it lies; else the host's copy goes up. */
+  /* The mask read where it lies (a search region's part of it there: the
+   * tracked frames copy no mask down); else the host's copy goes up. */
   const uint8_t *device = vgst::device_mask_of (meta, frame, self->context);
+  if (device)
+    device += size_t (region.y) * size_t (frame.width) + size_t (region.x);
   if (!device && mask.mat ().empty () && !mask.load (meta, frame)) {
     error = "the mask could not be read";
     return FALSE;
   }
   const vg::EllipseParams & p = finder.params ();
-  const cv::Mat & host = mask.mat ();
+  const cv::Mat host = device ? cv::Mat () : mask.mat ()(region);
+  const cv::Size size = region.size ();
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
     return FALSE;
   }
   const bool ok = self->cuda->rings.run (device ? nullptr : host.data, device ? frame.width : int (host.step),
-      frame.width, frame.height, vg::cuda::ring_candidate_params (p, frame.width, frame.height),
-      p.boundary_tolerance, self->cuda->candidates, error, device, &self->cuda->arcs, vg::cuda::arc_params (p));
+      size.width, size.height, vg::cuda::ring_candidate_params (p, size.width, size.height),
+      p.boundary_tolerance, self->cuda->candidates, error, device, &self->cuda->arcs, vg::cuda::arc_params (p),
+      device ? frame.width : 0);
   gst_cuda_context_pop (nullptr);
   if (!ok && self->cuda->rings.overflowed ()) {
     /* More components than the device keeps: this frame's rings on the CPU. */
@@ -191,13 +197,13 @@ cuda_rings (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
       error = "the mask could not be read";
       return FALSE;
     }
-    rings = finder.mask_rings (mask.mat ());
+    rings = finder.mask_rings (mask.mat ()(region));
     return TRUE;
   }
   if (!ok)
     return FALSE;
   rings = vg::cuda::rings_from_candidates (self->cuda->candidates, p,
-      vg::cuda::cut_rings_from_arcs (self->cuda->arcs, p, finder.max_radius_for (frame)));
+      vg::cuda::cut_rings_from_arcs (self->cuda->arcs, p, finder.max_radius_for (size)));
   return TRUE;
 }
 

@@ -218,14 +218,15 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         return false;
       return true;
     };
-    if (self->rings_func && region == cv::Rect (cv::Point (), size)) {
-      /* The mask's rings on another device, then the small rings; the
-       * pockets, when the device can, started first and made meanwhile. */
+    if (self->rings_func) {
+      /* The mask's rings on another device (the whole frame's or the search
+       * region's), then the small rings; the pockets, when the device can,
+       * started first and made meanwhile. */
       const bool launched = !g.empty () && self->pockets_launch_func;
       if (launched && !self->pockets_launch_func (self, finder, g, error))
         return fail (error);
       std::vector<vg::Ellipse> rings;
-      if (!self->rings_func (self, finder, meta, size, mask, rings, error))
+      if (!self->rings_func (self, finder, meta, size, region, mask, rings, error))
         return fail (error);
       const bool wanted = int (rings.size ()) < finder.params ().max_ellipses;
       vg::SmallRingPockets pockets;

@@ -28,14 +28,15 @@ typedef gboolean (*GstVgPocketsFunc) (GstVgEllipseFinder * self, const vg::Ellip
 typedef gboolean (*GstVgPocketsLaunchFunc) (GstVgEllipseFinder * self, const vg::EllipseFinder & finder,
     const cv::Mat & gray, std::string & error);
 
-/* Makes finder.mask_rings (mask) elsewhere, for the whole frame (`frame`:
- * its size): from the meta's mask where it lies (on the device, when a CUDA
- * stage left it there), or from `mask` (loaded, or not yet: the hook loads
- * it when it needs the host's copy and it is empty). False with `error` set: the frame fails
- * with it. */
+/* Makes finder.mask_rings (mask (region)) elsewhere (`frame`: the frame's
+ * size; `region`: the part searched, the whole frame or a tracker's search
+ * region; the rings in the region's pixels): from the meta's mask where it
+ * lies (on the device, when a CUDA stage left it there), or from `mask`
+ * (loaded, or not yet: the hook loads it when it needs the host's copy and
+ * it is empty). False with `error` set: the frame fails with it. */
 typedef gboolean (*GstVgRingsFunc) (GstVgEllipseFinder * self, const vg::EllipseFinder & finder,
-    VgAnalysisMeta * meta, cv::Size frame, vgst::MaskView & mask, std::vector<vg::Ellipse> & rings,
-    std::string & error);
+    VgAnalysisMeta * meta, cv::Size frame, const cv::Rect & region, vgst::MaskView & mask,
+    std::vector<vg::Ellipse> & rings, std::string & error);
 
 struct _GstVgEllipseFinder {
   GstVgAnalyzer parent;

@@ -239,6 +239,29 @@ TEST(LandingDetectorDevice, PipelinedCudaFindsWhatItFindsInTurn) {
   EXPECT_GT(with_pad, int(in_turn.size() / 2));
 }
 
+// With the tracker downstream, the frames after the first are searched in
+// its region (the CUDA chain's rings there from the mask on the device):
+// the same pads as the CPU chain's, tracked the same way.
+TEST(LandingDetectorDevice, TrackedGpuAndCpuFindTheSamePads) {
+  if (const std::string problem = vg::cuda::device_problem(); !problem.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+  std::string error;
+  const auto cpu = run_pipeline(clip_into("vglandingdetector device=cpu ! vgposeestimator"), error);
+  ASSERT_EQ(error, "");
+  const auto gpu = run_pipeline(clip_into("vglandingdetector device=cuda ! vgposeestimator"), error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(gpu.size(), cpu.size());
+  int same = 0, with_pad = 0;
+  for (size_t i = 0; i < cpu.size(); ++i) {
+    if (cpu[i].empty()) continue;
+    ++with_pad;
+    if (gpu[i].size() == cpu[i].size() && std::hypot(gpu[i][0].x - cpu[i][0].x, gpu[i][0].y - cpu[i][0].y) <= 0.25)
+      ++same;
+  }
+  EXPECT_GT(with_pad, int(cpu.size() / 2));
+  EXPECT_GE(same, int(0.98 * with_pad)) << same << " of " << with_pad;
+}
+
 // ---- vgcudalanefinder ------------------------------------------------------
 
 TEST(CudaLaneFinder, HasEveryVglanefinderPropertyWithItsDefault) {
