@@ -5,7 +5,10 @@
 #include "device_buffer.cuh"
 #include "kernels/arc_kernels.cuh"
 #include "kernels/label_kernels.cuh"
+#include "kernels/refit_kernels.cuh"
 #include "kernels/ring_kernels.cuh"
+
+#include <cstring>
 
 namespace vg::cuda {
 
@@ -21,7 +24,9 @@ struct CudaRings::DeviceState {
   cudaStream_t stream = nullptr;
   DeviceBuffer mask, ink, paper, own, touches, filled, candidate_of, candidates, deviation, count;
   DeviceBuffer arc_slot, arc_roots, arc_keys, arc_groups, arc_fitted, arc_counts;
+  DeviceBuffer refit_rays, refit_hits;  // a tracked frame's refit
   HostBuffer back;  // the copies back, page-locked
+  HostBuffer refit_up;  // the rays, page-locked
   // The host's side of the copy back, kept: no allocation a frame.
   std::vector<cuda_ops::RingCandidate> all;
   std::vector<int> deviation_host;
@@ -165,6 +170,33 @@ bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, cons
   std::sort(accepted.begin(), accepted.end(),
             [](const cuda_ops::RingCandidate& a, const cuda_ops::RingCandidate& b) { return a.root < b.root; });
   return true;
+}
+
+bool CudaRings::refit_walks(const uint8_t* device_mask, int stride, int width, int height, float cx, float cy,
+                            const std::vector<cuda_ops::RefitRayIn>& rays, std::vector<cuda_ops::RefitHitOut>& hits,
+                            std::string& error) {
+  hits.assign(rays.size(), cuda_ops::RefitHitOut{0, 0, 0.f, 0.f, 0.f, 0.f});
+  if (!device_mask || width <= 0 || height <= 0 || stride < width) {
+    error = "no mask on the device";
+    return false;
+  }
+  if (!start_state(state_, "vgellipsefinder", error)) return false;
+  if (rays.empty()) return true;
+  DeviceState& s = *state_;
+  const size_t up = rays.size() * sizeof(cuda_ops::RefitRayIn), down = rays.size() * sizeof(cuda_ops::RefitHitOut);
+  if (!reserve_all({std::pair{&s.refit_rays, up}, std::pair{&s.refit_hits, down}}, error)) return false;
+  if (cudaError_t err = s.refit_up.reserve(up); err != cudaSuccess) {
+    error = cuda_error("cudaMallocHost", err);
+    return false;
+  }
+  std::memcpy(s.refit_up.ptr, rays.data(), up);
+  cudaMemcpyAsync(s.refit_rays.ptr, s.refit_up.ptr, up, cudaMemcpyHostToDevice, s.stream);
+  cuda_kernels::launch_refit_walks(device_mask, stride, width, height, cx, cy,
+                                   s.refit_rays.as<cuda_ops::RefitRayIn>(), static_cast<int>(rays.size()),
+                                   s.refit_hits.as<cuda_ops::RefitHitOut>(), s.stream);
+  Downloads d(s.back);
+  d.add(hits.data(), s.refit_hits.ptr, down);
+  return d.wait(s.stream, "refit kernel", error);
 }
 
 }  // namespace vg::cuda

@@ -19,6 +19,7 @@
 
 #include "cuda_binarize.h"  // device_missing
 #include "kernels/arc_ops.h"
+#include "kernels/refit_ops.h"
 #include "kernels/ring_ops.h"
 
 namespace vg::cuda {
@@ -47,6 +48,14 @@ class CudaRings {
            const uint8_t* device_mask = nullptr, std::vector<cuda_ops::ArcGroup>* arcs = nullptr,
            const cuda_ops::ArcParams& arc_params = {}, int device_stride = 0);
   bool overflowed() const { return overflowed_; }
+  // A tracked frame's refit (vg::EllipseFinder::refit_walk for each ray,
+  // kernels/refit_ops.h): each ray's walk from (cx, cy) on the mask where it
+  // lies on the device (rows `stride` bytes apart); the rays go up and the
+  // hits (their edge points) come back, a few hundred bytes. The fit stays
+  // on the host (EllipseFinder::refit_from_hits).
+  bool refit_walks(const uint8_t* device_mask, int stride, int width, int height, float cx, float cy,
+                   const std::vector<cuda_ops::RefitRayIn>& rays, std::vector<cuda_ops::RefitHitOut>& hits,
+                   std::string& error);
 
  private:
   struct DeviceState;

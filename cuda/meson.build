@@ -31,6 +31,7 @@ if add_languages('cuda', required : cuda_opt, native : false)
       'kernels/hough_kernels.cu',
       'kernels/houghp_kernels.cu',
       'kernels/refine_kernels.cu',
+      'kernels/refit_kernels.cu',
       'kernels/outline_kernels.cu',
       'kernels/patch_kernels.cu',
       'kernels/match_kernels.cu',

@@ -53,6 +53,8 @@ struct CudaEllipseState {
   vg::cuda::CudaRings rings;
   std::vector<vg::cuda_ops::RingCandidate> candidates;
   std::vector<vg::cuda_ops::ArcGroup> arcs;
+  std::vector<vg::cuda_ops::RefitRayIn> refit_rays;  /* a tracked frame's, kept: no allocation a frame */
+  std::vector<vg::cuda_ops::RefitHitOut> refit_hits;
 };
 
 struct _GstVgCudaEllipseFinder {
@@ -207,6 +209,47 @@ cuda_rings (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
   return TRUE;
 }
 
+/* vgellipsefinder's hook: a tracked frame's refit, its rays walked on the
+ * GPU on the mask where it lies (nothing copied down but the edge points);
+ * the fit through them here. Without the mask on the device: not done. */
+static gboolean
+cuda_refit (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finder, VgAnalysisMeta * meta,
+    cv::Size frame, const vg::Ellipse & predicted, std::optional<vg::Ellipse> & refitted, bool & done,
+    std::string & error)
+{
+  auto *self = GST_VG_CUDA_ELLIPSE_FINDER (finder_element);
+  CudaEllipseState & cuda = *self->cuda;
+  refitted.reset ();
+  done = false;
+  const uint8_t *device = vgst::device_mask_of (meta, frame, self->context);
+  if (!device)
+    return TRUE;
+  const std::vector<vg::EllipseFinder::RefitRay> rays = vg::EllipseFinder::refit_rays (predicted);
+  cuda.refit_rays.clear ();
+  for (const vg::EllipseFinder::RefitRay & r : rays)
+    cuda.refit_rays.push_back ({r.dir.x, r.dir.y, r.reach});
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  const bool ok = cuda.rings.refit_walks (device, frame.width, frame.width, frame.height, predicted.center.x,
+      predicted.center.y, cuda.refit_rays, cuda.refit_hits, error);
+  gst_cuda_context_pop (nullptr);
+  if (!ok)
+    return FALSE;
+  std::vector<vg::EllipseFinder::RefitHit> hits (cuda.refit_hits.size ());
+  for (size_t k = 0; k < hits.size (); ++k) {
+    const vg::cuda_ops::RefitHitOut & h = cuda.refit_hits[k];
+    hits[k].outer = h.outer != 0;
+    hits[k].inner = h.inner != 0;
+    hits[k].outer_at = {h.ox, h.oy};
+    hits[k].inner_at = {h.ix, h.iy};
+  }
+  refitted = finder.refit_from_hits (predicted, hits);
+  done = true;
+  return TRUE;
+}
+
 static void
 gst_vg_cuda_ellipse_finder_class_init (GstVgCudaEllipseFinderClass * klass)
 {
@@ -231,4 +274,5 @@ gst_vg_cuda_ellipse_finder_init (GstVgCudaEllipseFinder * self)
   gst_vg_ellipse_finder_set_pockets_func (GST_VG_ELLIPSE_FINDER (self), cuda_pockets);
   gst_vg_ellipse_finder_set_pockets_launch_func (GST_VG_ELLIPSE_FINDER (self), cuda_pockets_launch);
   gst_vg_ellipse_finder_set_rings_func (GST_VG_ELLIPSE_FINDER (self), cuda_rings);
+  gst_vg_ellipse_finder_set_refit_func (GST_VG_ELLIPSE_FINDER (self), cuda_refit);
 }

@@ -50,6 +50,12 @@ gst_vg_ellipse_finder_set_rings_func (GstVgEllipseFinder * self, GstVgRingsFunc 
 }
 
 void
+gst_vg_ellipse_finder_set_refit_func (GstVgEllipseFinder * self, GstVgRefitFunc func)
+{
+  self->refit_func = func;
+}
+
+void
 gst_vg_ellipse_finder_set_pockets_launch_func (GstVgEllipseFinder * self, GstVgPocketsLaunchFunc func)
 {
   self->pockets_launch_func = func;
@@ -197,9 +203,19 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     p.axes = {predicted.width, predicted.height};
     p.angle_deg = predicted.angle_deg;
     p.inner_radius = predicted.inner_radius;
-    if (!host_mask ())
-      return GST_FLOW_ERROR;
-    if (auto e = finder.refit (mask.mat (), p))
+    /* On another device from the mask where it lies, when there is a hook
+     * and the mask is there; else the host's copy. */
+    std::optional<vg::Ellipse> e;
+    bool done = false;
+    std::string error;
+    if (self->refit_func && !self->refit_func (self, finder, meta, size, p, e, done, error))
+      return fail (error);
+    if (!done) {
+      if (!host_mask ())
+        return GST_FLOW_ERROR;
+      e = finder.refit (mask.mat (), p);
+    }
+    if (e)
       ellipses.push_back (*e);
   }
   if (ellipses.empty ()) {

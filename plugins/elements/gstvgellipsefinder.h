@@ -8,6 +8,7 @@
 
 #include "vision/ellipse_finder.h"
 
+#include <optional>
 #include <string>
 
 G_BEGIN_DECLS
@@ -38,6 +39,15 @@ typedef gboolean (*GstVgRingsFunc) (GstVgEllipseFinder * self, const vg::Ellipse
     VgAnalysisMeta * meta, cv::Size frame, const cv::Rect & region, vgst::MaskView & mask,
     std::vector<vg::Ellipse> & rings, std::string & error);
 
+/* Makes finder.refit (mask, predicted) elsewhere (a tracked frame's ring
+ * found again along rays from the prediction), from the meta's mask where
+ * it lies. `done` false: it could not (the mask is not there), and the
+ * host's copy is refitted instead. False with `error` set: the frame fails
+ * with it. */
+typedef gboolean (*GstVgRefitFunc) (GstVgEllipseFinder * self, const vg::EllipseFinder & finder,
+    VgAnalysisMeta * meta, cv::Size frame, const vg::Ellipse & predicted, std::optional<vg::Ellipse> & refitted,
+    bool & done, std::string & error);
+
 struct _GstVgEllipseFinder {
   GstVgAnalyzer parent;
 
@@ -45,11 +55,13 @@ struct _GstVgEllipseFinder {
   GstVgPocketsFunc pockets_func;  /* NULL: the CPU */
   GstVgPocketsLaunchFunc pockets_launch_func;  /* NULL: the pockets made when asked */
   GstVgRingsFunc rings_func;  /* NULL: the CPU */
+  GstVgRefitFunc refit_func;  /* NULL: the CPU */
 };
 
 /* Set by a subclass's instance init; NULL: the CPU. */
 void gst_vg_ellipse_finder_set_pockets_func (GstVgEllipseFinder * self, GstVgPocketsFunc func);
 void gst_vg_ellipse_finder_set_rings_func (GstVgEllipseFinder * self, GstVgRingsFunc func);
 void gst_vg_ellipse_finder_set_pockets_launch_func (GstVgEllipseFinder * self, GstVgPocketsLaunchFunc func);
+void gst_vg_ellipse_finder_set_refit_func (GstVgEllipseFinder * self, GstVgRefitFunc func);
 
 G_END_DECLS

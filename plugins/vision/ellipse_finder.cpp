@@ -1239,54 +1239,88 @@ std::vector<Ellipse> EllipseFinder::run_with_rings(std::vector<Ellipse> rings, c
   return rings;
 }
 
-std::optional<Ellipse> EllipseFinder::refit(const cv::Mat& mask, const Ellipse& predicted) const {
-  CV_Assert(mask.type() == CV_8UC1);
-  constexpr int kRays = 72;
+std::vector<EllipseFinder::RefitRay> EllipseFinder::refit_rays(const Ellipse& predicted) {
+  std::vector<RefitRay> rays;
   const float th = predicted.angle_deg * float(CV_PI) / 180.f, c = std::cos(th), s = std::sin(th);
   const float a = 0.5f * predicted.axes.width, b = 0.5f * predicted.axes.height;
-  if (!(a > 2.f && b > 2.f)) return std::nullopt;
+  if (!(a > 2.f && b > 2.f)) return rays;
+  rays.reserve(kRefitRays);
+  for (int k = 0; k < kRefitRays; ++k) {
+    const float t = 2.f * float(CV_PI) * float(k) / float(kRefitRays);
+    // The predicted ellipse's point at this parameter, and the ray to it.
+    const float u = a * std::cos(t), v = b * std::sin(t);
+    const cv::Point2f on(u * c - v * s, u * s + v * c);
+    const float reach = float(cv::norm(on));
+    rays.push_back({on / reach, reach});
+  }
+  return rays;
+}
+
+EllipseFinder::RefitHit EllipseFinder::refit_walk(const cv::Mat& mask, cv::Point2f center, const RefitRay& ray) {
+  CV_Assert(mask.type() == CV_8UC1);
   auto ink = [&](cv::Point2f p) {
     const int x = int(std::lround(p.x)), y = int(std::lround(p.y));
     if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows) return -1;
     return mask.at<uint8_t>(y, x) ? 1 : 0;
   };
+  const cv::Point2f dir = ray.dir;
+  const float reach = ray.reach;
+  const float step = 0.5f;
+  RefitHit hit;
+  // Start in the ring's band (0.84..1 of the radius, so 0.92, or the ink
+  // nearest it within the search's reach), then out to the paper beyond
+  // (the outer edge) and in to the paper inside (the inner edge). The
+  // ground outside the pad's paper is never reached from the band.
+  float start = -1.f;
+  bool off = false;
+  for (float d = 0.f; d <= 0.4f * reach && start < 0.f && !off; d += step)
+    for (float r : {0.92f * reach + d, 0.92f * reach - d}) {
+      if (r < 0.65f * reach || r > 1.35f * reach) continue;
+      const int here = ink(center + r * dir);
+      if (here < 0) { off = true; break; }
+      if (here == 1) { start = r; break; }
+    }
+  if (off || start < 0.f) return hit;
+  float outer_r = -1.f, inner_r = -1.f;
+  for (float r = start + step; r <= 1.35f * reach; r += step) {
+    const int here = ink(center + r * dir);
+    if (here < 0) break;
+    if (here == 0) { outer_r = r - 0.5f * step; break; }
+  }
+  if (outer_r < 0.f) return hit;
+  for (float r = start - step; r >= 0.5f * reach; r -= step) {
+    const int here = ink(center + r * dir);
+    if (here < 0) break;
+    if (here == 0) { inner_r = r + 0.5f * step; break; }
+  }
+  hit.outer = true;
+  hit.outer_at = center + outer_r * dir;
+  if (inner_r > 0.f) {
+    hit.inner = true;
+    hit.inner_at = center + inner_r * dir;
+  }
+  return hit;
+}
+
+std::optional<Ellipse> EllipseFinder::refit(const cv::Mat& mask, const Ellipse& predicted) const {
+  CV_Assert(mask.type() == CV_8UC1);
+  const std::vector<RefitRay> rays = refit_rays(predicted);
+  if (rays.empty()) return std::nullopt;
+  std::vector<RefitHit> hits;
+  hits.reserve(rays.size());
+  for (const RefitRay& ray : rays) hits.push_back(refit_walk(mask, predicted.center, ray));
+  return refit_from_hits(predicted, hits);
+}
+
+std::optional<Ellipse> EllipseFinder::refit_from_hits(const Ellipse& predicted, const std::vector<RefitHit>& hits) const {
+  constexpr int kRays = kRefitRays;
+  const float a = 0.5f * predicted.axes.width, b = 0.5f * predicted.axes.height;
+  if (!(a > 2.f && b > 2.f) || hits.size() != size_t(kRays)) return std::nullopt;
   std::vector<cv::Point2f> outer_f, inner_f;
-  for (int k = 0; k < kRays; ++k) {
-    const float t = 2.f * float(CV_PI) * float(k) / float(kRays);
-    // The predicted ellipse's point at this parameter, and the ray to it.
-    const float u = a * std::cos(t), v = b * std::sin(t);
-    const cv::Point2f on(u * c - v * s, u * s + v * c);
-    const float reach = float(cv::norm(on));
-    const cv::Point2f dir = on / reach;
-    const float step = 0.5f;
-    // Start in the ring's band (0.84..1 of the radius, so 0.92, or the ink
-    // nearest it within the search's reach), then out to the paper beyond
-    // (the outer edge) and in to the paper inside (the inner edge). The
-    // ground outside the pad's paper is never reached from the band.
-    float start = -1.f;
-    bool off = false;
-    for (float d = 0.f; d <= 0.4f * reach && start < 0.f && !off; d += step)
-      for (float r : {0.92f * reach + d, 0.92f * reach - d}) {
-        if (r < 0.65f * reach || r > 1.35f * reach) continue;
-        const int here = ink(predicted.center + r * dir);
-        if (here < 0) { off = true; break; }
-        if (here == 1) { start = r; break; }
-      }
-    if (off || start < 0.f) continue;
-    float outer_r = -1.f, inner_r = -1.f;
-    for (float r = start + step; r <= 1.35f * reach; r += step) {
-      const int here = ink(predicted.center + r * dir);
-      if (here < 0) break;
-      if (here == 0) { outer_r = r - 0.5f * step; break; }
-    }
-    if (outer_r < 0.f) continue;
-    for (float r = start - step; r >= 0.5f * reach; r -= step) {
-      const int here = ink(predicted.center + r * dir);
-      if (here < 0) break;
-      if (here == 0) { inner_r = r + 0.5f * step; break; }
-    }
-    outer_f.push_back(predicted.center + outer_r * dir);
-    if (inner_r > 0.f) inner_f.push_back(predicted.center + inner_r * dir);
+  for (const RefitHit& h : hits) {
+    if (!h.outer) continue;
+    outer_f.push_back(h.outer_at);
+    if (h.inner) inner_f.push_back(h.inner_at);
   }
   if (outer_f.size() < size_t(0.6 * kRays) || outer_f.size() < 6) return std::nullopt;
   const cv::RotatedRect r = fit_ellipse_direct(outer_f);

@@ -129,6 +129,24 @@ class EllipseFinder {
   // ellipse. `predicted` is last frame's ring moved to where the tracker
   // expects it.
   std::optional<Ellipse> refit(const cv::Mat& mask, const Ellipse& predicted) const;
+  // refit in three steps, so another device can walk the rays on its mask:
+  // the rays (kRefitRays directions from the predicted centre to the
+  // predicted ellipse, and each one's length to it; none when the ellipse
+  // is too small), each ray's walk on the mask (refit_walk: the ring's outer
+  // edge, and its inner edge when found; cuda/kernels/refit_ops.h is the
+  // same on the device), and the fit through the edge points, ray by ray.
+  static constexpr int kRefitRays = 72;
+  struct RefitRay {
+    cv::Point2f dir;  // unit
+    float reach;      // px to the predicted ellipse
+  };
+  struct RefitHit {
+    bool outer = false, inner = false;
+    cv::Point2f outer_at, inner_at;
+  };
+  static std::vector<RefitRay> refit_rays(const Ellipse& predicted);
+  static RefitHit refit_walk(const cv::Mat& mask, cv::Point2f center, const RefitRay& ray);
+  std::optional<Ellipse> refit_from_hits(const Ellipse& predicted, const std::vector<RefitHit>& hits) const;
 
   // The small-ring search in two halves, so another device can do the first
   // (cuda/cuda_pockets.h): run(mask, gray) is run_with_pockets(mask, gray,

@@ -57,6 +57,10 @@ test('cuda-refine-grid', executable('test_cuda_refine_grid', 'test_refine_grid.c
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 120)
 
+test('cuda-refit-grid', executable('test_cuda_refit_grid', 'test_refit_grid.cpp',
+    dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'cuda', env : test_env, timeout : 120)
+
 test('cuda-houghp-grid', executable('test_cuda_houghp_grid', 'test_houghp_grid.cpp',
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep, dependency('threads')]),
   suite : 'cuda', env : test_env, timeout : 300)

@@ -2,8 +2,9 @@
 // by ring_plan.h) against vg::EllipseFinder's contours: the pad's ring (centre
 // within 0.5 px, radii within 1 px) and the same detections down the chain
 // (centre within 0.25 px), at 640x480 and 1920x1080, and the rings cut by
-// the frame's edge from their arcs (centre and outer radius within 1 px).
-// Skips, saying so, without a device.
+// the frame's edge from their arcs (centre and outer radius within 1 px);
+// and a tracked frame's refit walked on the device. Skips, saying so,
+// without a device.
 #include "cuda_rings.h"
 #include "ring_chain.h"
 #include "ring_plan.h"
@@ -12,6 +13,8 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
+
+#include <cuda_runtime.h>
 
 namespace {
 
@@ -114,6 +117,69 @@ TEST(CudaRings, RingsCutByTheFrameAndTheirDetectionsAreTheCpus) {
   }
   EXPECT_GE(compared, 10);  // the CPU: 12 cut rings, a pad in all 8 frames
   EXPECT_GE(found, 7);
+}
+
+// A tracked frame's refit on the GPU: each ray walked on the mask in device
+// memory gives the CPU's edge points to
+// the bit, and the same refitted ring.
+TEST(CudaRings, ARefitsRayWalksAreTheCpus) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  vg::cuda::CudaRings gpu;
+  const vg::EllipseFinder finder;
+  int refitted = 0;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    vg::media::SceneParams p;
+    p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
+    p.pattern = seed % 2 ? vg::Pattern::Cross : vg::Pattern::Triangles;
+    p.diameter_px = 0.2f * float(p.frame.height);
+    p.center = {0.4f * float(p.frame.width), 0.5f * float(p.frame.height)};
+    p.tilt_deg = 6.f * float(seed);
+    p.noise_sigma = 3.f;
+    p.seed = seed;
+    const ringtest::Binarized f = ringtest::binarized(p);
+    const cv::Mat mask = f.mask.isContinuous() ? f.mask : f.mask.clone();
+    const vg::Ellipse* ring = ringtest::nearest(finder.run(mask), p.center);
+    ASSERT_NE(ring, nullptr) << "seed " << seed;
+    vg::Ellipse predicted = *ring;
+    predicted.center += cv::Point2f(2.5f, -1.5f);
+    uint8_t* device = nullptr;
+    ASSERT_EQ(cudaMalloc(&device, mask.total()), cudaSuccess);
+    ASSERT_EQ(cudaMemcpy(device, mask.data, mask.total(), cudaMemcpyHostToDevice), cudaSuccess);
+    std::vector<vg::cuda_ops::RefitRayIn> rays;
+    for (const auto& r : vg::EllipseFinder::refit_rays(predicted)) rays.push_back({r.dir.x, r.dir.y, r.reach});
+    std::vector<vg::cuda_ops::RefitHitOut> hits;
+    std::string error;
+    const bool ok = gpu.refit_walks(device, mask.cols, mask.cols, mask.rows, predicted.center.x, predicted.center.y,
+                                    rays, hits, error);
+    cudaFree(device);
+    ASSERT_TRUE(ok) << error;
+    ASSERT_EQ(hits.size(), rays.size());
+    std::vector<vg::EllipseFinder::RefitHit> as_cpu;
+    const auto cpu_rays = vg::EllipseFinder::refit_rays(predicted);
+    for (size_t k = 0; k < hits.size(); ++k) {
+      const auto want = vg::EllipseFinder::refit_walk(mask, predicted.center, cpu_rays[k]);
+      EXPECT_EQ(want.outer, hits[k].outer == 1) << "seed " << seed << " ray " << k;
+      EXPECT_EQ(want.inner, hits[k].inner == 1) << "seed " << seed << " ray " << k;
+      if (want.outer) {
+        EXPECT_EQ(want.outer_at, cv::Point2f(hits[k].ox, hits[k].oy)) << "seed " << seed;
+      }
+      if (want.inner) {
+        EXPECT_EQ(want.inner_at, cv::Point2f(hits[k].ix, hits[k].iy)) << "seed " << seed;
+      }
+      vg::EllipseFinder::RefitHit h;
+      h.outer = hits[k].outer == 1, h.inner = hits[k].inner == 1;
+      h.outer_at = {hits[k].ox, hits[k].oy}, h.inner_at = {hits[k].ix, hits[k].iy};
+      as_cpu.push_back(h);
+    }
+    const auto cpu = finder.refit(mask, predicted), dev = finder.refit_from_hits(predicted, as_cpu);
+    ASSERT_EQ(cpu.has_value(), dev.has_value()) << "seed " << seed;
+    if (cpu) {
+      EXPECT_EQ(cpu->center, dev->center) << "seed " << seed;
+      ++refitted;
+    }
+  }
+  EXPECT_GE(refitted, 5);
 }
 
 TEST(CudaRings, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {

@@ -1,0 +1,22 @@
+#include "launch.cuh"
+#include "refit_kernels.cuh"
+
+namespace vg::cuda_kernels {
+namespace {
+
+__global__ void refit_kernel(const uint8_t* mask, int stride, int width, int height, float cx, float cy,
+                             const cuda_ops::RefitRayIn* rays, int count, cuda_ops::RefitHitOut* hits) {
+  for (int k = blockIdx.x * blockDim.x + threadIdx.x; k < count; k += gridDim.x * blockDim.x)
+    hits[k] = cuda_ops::refit_walk_at(mask, stride, width, height, cx, cy, rays[k]);
+}
+
+}  // namespace
+
+void launch_refit_walks(const uint8_t* mask, int stride, int width, int height, float cx, float cy,
+                        const cuda_ops::RefitRayIn* rays, int count, cuda_ops::RefitHitOut* hits,
+                        cudaStream_t stream) {
+  if (count <= 0) return;
+  refit_kernel<<<grid_for(count), kBlock, 0, stream>>>(mask, stride, width, height, cx, cy, rays, count, hits);
+}
+
+}  // namespace vg::cuda_kernels
