@@ -36,7 +36,14 @@ LandingDetector::LandingDetector(LandingParams params)
 
 void LandingDetector::run(const cv::Mat& gray, LandingResult& out) const {
   binarizer_.run(gray, out.binary);
-  out.ellipses = ellipses_.run(out.binary.mask, gray);
+  if (mask_rings_) {
+    std::vector<Ellipse> rings = mask_rings_(out.binary.mask);
+    SmallRingPockets pockets;
+    if (int(rings.size()) < ellipses_.params().max_ellipses) pockets = ellipses_.small_ring_pockets(gray);
+    out.ellipses = ellipses_.run_with_rings(std::move(rings), gray, pockets);
+  } else {
+    out.ellipses = ellipses_.run(out.binary.mask, gray);
+  }
   // Every stage after the mask reads the frame's own grey image, as the
   // elements do: the blur is binarize's business.
   const SegmentScope scope = segments_.params().scope;

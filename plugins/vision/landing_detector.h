@@ -55,6 +55,12 @@ class LandingDetector {
   // joined and matched. False (and `out` undefined) when that finds nothing:
   // then run() searches as usual.
   bool run_tracked(const cv::Mat& gray, const Ellipse& predicted, LandingResult& out) const;
+  // The mask's rings made elsewhere (EllipseFinder::mask_rings' stand-in:
+  // another device's, or a model of it, as bench-landing-quality
+  // --cuda-rings runs vgcudaellipsefinder's on the CPU); run() then adds the
+  // small rings to them (EllipseFinder::run_with_rings). Empty: the finder's.
+  using MaskRings = std::function<std::vector<Ellipse>(const cv::Mat& mask)>;
+  void set_mask_rings(MaskRings rings) { mask_rings_ = std::move(rings); }
 
  private:
   LandingParams params_;
@@ -64,6 +70,7 @@ class LandingDetector {
   SegmentFinder tracked_segments_;  // the same, without Hough in the ring
   LineJoiner joiner_;
   PatternMatcher matcher_;
+  MaskRings mask_rings_;
 };
 
 }  // namespace vg

@@ -4,7 +4,8 @@ bench_baseline = static_library('vgbench-baseline', 'thesis_baseline.cpp',
 
 executable('bench-landing-quality', 'landing_quality.cpp',
   link_with : bench_baseline,
-  dependencies : [vgvision_dep, vgmedia_dep])
+  include_directories : include_directories('../cuda'),  # ring_grid.h: --cuda-rings
+  dependencies : [vgvision_dep, vgmedia_dep, vgcuda_ops_dep])
 
 executable('bench-landing-speed', 'landing_speed.cpp',
   link_with : bench_baseline,

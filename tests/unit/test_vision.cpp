@@ -671,6 +671,52 @@ void expect_found(const Case& c) {
 
 }  // namespace
 
+// The mask rings' stand-in (LandingDetector::set_mask_rings, which another
+// device's rings take): given the finder's own, the chain's ellipses and
+// detections are run()'s, far pads' small rings included; given another
+// list, that is what the chain sees.
+TEST(LandingDetector, AMaskRingsStandInOfTheFindersOwnChangesNothing) {
+  const LandingParams params;
+  LandingDetector plain(params), stood_in(params);
+  const EllipseFinder finder(params.ellipses);
+  int calls = 0;
+  stood_in.set_mask_rings([&](const cv::Mat& mask) {
+    ++calls;
+    return finder.mask_rings(mask);
+  });
+  int found = 0;
+  for (float diameter : {18.f, 26.f, 90.f, 300.f}) {
+    SceneParams p = clean_scene(diameter < 30.f ? Pattern::Cross : Pattern::Triangles, diameter, 23.f, 20.f);
+    p.noise_sigma = 4.f;
+    p.seed = uint32_t(diameter);
+    const cv::Mat gray = gray_of(p);
+    LandingResult a, b;
+    plain.run(gray, a);
+    stood_in.run(gray, b);
+    ASSERT_EQ(a.ellipses.size(), b.ellipses.size()) << diameter;
+    for (size_t k = 0; k < a.ellipses.size(); ++k) {
+      EXPECT_EQ(a.ellipses[k].center, b.ellipses[k].center) << diameter;
+      EXPECT_EQ(a.ellipses[k].axes, b.ellipses[k].axes) << diameter;
+    }
+    ASSERT_EQ(a.detections.size(), b.detections.size()) << diameter;
+    for (size_t k = 0; k < a.detections.size(); ++k) EXPECT_EQ(a.detections[k].center, b.detections[k].center);
+    found += int(a.detections.size());
+  }
+  EXPECT_EQ(calls, 4);
+  EXPECT_GE(found, 4);
+  // No mask rings at all: the 300 px pad's ring is gone, only the small-ring
+  // search's small rings remain.
+  LandingDetector none(params);
+  none.set_mask_rings([](const cv::Mat&) { return std::vector<Ellipse>{}; });
+  LandingResult r;
+  none.run(gray_of(clean_scene(Pattern::Triangles, 300.f)), r);
+  for (const Ellipse& e : r.ellipses) EXPECT_LE(e.mean_radius(), params.ellipses.small_ring_radius + 1.f);
+  LandingResult with;
+  plain.run(gray_of(clean_scene(Pattern::Triangles, 300.f)), with);
+  EXPECT_TRUE(std::any_of(with.ellipses.begin(), with.ellipses.end(),
+                          [](const Ellipse& e) { return e.mean_radius() > 100.f; }));
+}
+
 TEST(LandingDetector, FindsCrossAtSeveralSizesAndRotations) {
   for (float diameter : {40.f, 120.f, 300.f})
     for (float rotation : {0.f, 17.f, 45.f, 71.f}) expect_found({Pattern::Cross, diameter, rotation, 0});
