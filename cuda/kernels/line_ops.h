@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "fit_ops.h"   // tls_fit
 #include "join_ops.h"  // EdgeLine, EdgePeak, edge_peak_at, kEdgeStep, VG_HD
 
 namespace vg::cuda_ops {
@@ -306,20 +307,11 @@ VG_HD inline void join_edge_peak_at(const JoinWork& w, long k) {
 
 // vg::geometry's fit_tls: the total least squares line through n points.
 VG_HD inline void join_fit_tls(const float* x, const float* y, int n, float& px, float& py, float& dx, float& dy) {
-  double mx = 0, my = 0;
-  for (int k = 0; k < n; ++k) mx += x[k], my += y[k];
-  mx /= static_cast<double>(n);
-  my /= static_cast<double>(n);
-  double cxx = 0, cxy = 0, cyy = 0;
-  for (int k = 0; k < n; ++k) {
-    const double u = x[k] - mx, v = y[k] - my;
-    cxx += u * u, cxy += u * v, cyy += v * v;
-  }
-  const double angle = 0.5 * atan2(2 * cxy, cxx - cyy);
-  px = static_cast<float>(mx);
-  py = static_cast<float>(my);
-  dx = static_cast<float>(cos(angle));
-  dy = static_cast<float>(sin(angle));
+  tls_fit(
+      [&](auto&& f) {
+        for (int k = 0; k < n; ++k) f(x[k], y[k]);
+      },
+      1, px, py, dx, dy);
 }
 
 // Kernel 6, one thread a line slot: vg::refit_on_peaks on the line's peaks,

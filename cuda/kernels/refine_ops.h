@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "fit_ops.h"    // tls_fit
 #include "label_ops.h"  // VG_HD
 
 namespace vg::cuda_ops {
@@ -84,35 +85,16 @@ VG_HD inline bool refine_peak(const Gradients& g, const RefineWalk& w, int i, fl
 VG_HD inline bool refine_fit(const Gradients& g, const RefineWalk& w, bool filter, float fx, float fy, float onx,
                              float ony, int min_points, float& px, float& py, float& dx, float& dy) {
   constexpr float kOutlier = 1.f;
-  auto kept = [&](float x, float y) {
-    if (!filter) return true;
-    const float d = (x - fx) * onx + (y - fy) * ony;
-    return !(fabsf(d) > kOutlier);
-  };
-  double mx = 0, my = 0;
-  int n = 0;
-  for (int i = 1; i < w.steps; ++i) {
-    float x, y;
-    if (!refine_peak(g, w, i, x, y) || !kept(x, y)) continue;
-    mx += x, my += y;
-    ++n;
-  }
-  if (n < min_points) return false;
-  mx /= static_cast<double>(n);
-  my /= static_cast<double>(n);
-  double cxx = 0, cxy = 0, cyy = 0;
-  for (int i = 1; i < w.steps; ++i) {
-    float x, y;
-    if (!refine_peak(g, w, i, x, y) || !kept(x, y)) continue;
-    const double u = x - mx, v = y - my;
-    cxx += u * u, cxy += u * v, cyy += v * v;
-  }
-  const double angle = 0.5 * atan2(2 * cxy, cxx - cyy);
-  px = static_cast<float>(mx);
-  py = static_cast<float>(my);
-  dx = static_cast<float>(cos(angle));
-  dy = static_cast<float>(sin(angle));
-  return true;
+  return tls_fit(
+      [&](auto&& f) {
+        for (int i = 1; i < w.steps; ++i) {
+          float x, y;
+          if (!refine_peak(g, w, i, x, y)) continue;
+          if (filter && fabsf((x - fx) * onx + (y - fy) * ony) > kOutlier) continue;
+          f(x, y);
+        }
+      },
+      min_points, px, py, dx, dy);
 }
 
 // The segment (x0, y0)-(x1, y1) moved onto the edge it came from

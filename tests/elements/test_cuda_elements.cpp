@@ -193,26 +193,31 @@ TEST(LandingDetectorDevice, CudaWithoutADeviceIsAnErrorAndAutoRunsOnTheCpu) {
   for (size_t i = 0; i < cpu.size(); ++i) EXPECT_EQ(autod[i].size(), cpu[i].size()) << "frame " << i;
 }
 
-TEST(LandingDetectorDevice, GpuAndCpuFindTheSamePads) {
-  if (const std::string problem = vg::cuda::device_problem(); !problem.empty())
-    GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+// The bundled clip through the CPU's chain and the GPU's: the masks differ
+// only where a pixel sits at the threshold, so nearly every frame with a pad
+// gives the same detection to a quarter pixel.
+static void expect_nearly_every_pad_the_same(const std::string& cpu_chain, const std::string& gpu_chain) {
   std::string error;
-  const auto cpu = run_pipeline(clip_into("vglandingdetector device=cpu"), error);
+  const auto cpu = run_pipeline(clip_into(cpu_chain), error);
   ASSERT_EQ(error, "");
-  const auto gpu = run_pipeline(clip_into("vglandingdetector device=cuda"), error);
+  const auto gpu = run_pipeline(clip_into(gpu_chain), error);
   ASSERT_EQ(error, "");
   ASSERT_EQ(gpu.size(), cpu.size());
   int same = 0, with_pad = 0;
   for (size_t i = 0; i < cpu.size(); ++i) {
     if (cpu[i].empty()) continue;
     ++with_pad;
-    if (gpu[i].size() == cpu[i].size() &&
-        std::hypot(gpu[i][0].x - cpu[i][0].x, gpu[i][0].y - cpu[i][0].y) <= 0.25)
+    if (gpu[i].size() == cpu[i].size() && std::hypot(gpu[i][0].x - cpu[i][0].x, gpu[i][0].y - cpu[i][0].y) <= 0.25)
       ++same;
   }
-  // The masks differ only where a pixel sits at the threshold: nearly every
-  // frame gives the same detection to a quarter pixel.
+  EXPECT_GT(with_pad, int(cpu.size() / 2));
   EXPECT_GE(same, int(0.98 * with_pad)) << same << " of " << with_pad;
+}
+
+TEST(LandingDetectorDevice, GpuAndCpuFindTheSamePads) {
+  if (const std::string problem = vg::cuda::device_problem(); !problem.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+  expect_nearly_every_pad_the_same("vglandingdetector device=cpu", "vglandingdetector device=cuda");
 }
 
 // Pipelined (a thread and a queue a stage), the CUDA chain finds what it
@@ -245,21 +250,8 @@ TEST(LandingDetectorDevice, PipelinedCudaFindsWhatItFindsInTurn) {
 TEST(LandingDetectorDevice, TrackedGpuAndCpuFindTheSamePads) {
   if (const std::string problem = vg::cuda::device_problem(); !problem.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
-  std::string error;
-  const auto cpu = run_pipeline(clip_into("vglandingdetector device=cpu ! vgposeestimator"), error);
-  ASSERT_EQ(error, "");
-  const auto gpu = run_pipeline(clip_into("vglandingdetector device=cuda ! vgposeestimator"), error);
-  ASSERT_EQ(error, "");
-  ASSERT_EQ(gpu.size(), cpu.size());
-  int same = 0, with_pad = 0;
-  for (size_t i = 0; i < cpu.size(); ++i) {
-    if (cpu[i].empty()) continue;
-    ++with_pad;
-    if (gpu[i].size() == cpu[i].size() && std::hypot(gpu[i][0].x - cpu[i][0].x, gpu[i][0].y - cpu[i][0].y) <= 0.25)
-      ++same;
-  }
-  EXPECT_GT(with_pad, int(cpu.size() / 2));
-  EXPECT_GE(same, int(0.98 * with_pad)) << same << " of " << with_pad;
+  expect_nearly_every_pad_the_same("vglandingdetector device=cpu ! vgposeestimator",
+                                   "vglandingdetector device=cuda ! vgposeestimator");
 }
 
 // ---- vgcudalanefinder ------------------------------------------------------
