@@ -74,9 +74,30 @@ inline std::vector<Ellipse> rings_from_candidates(const std::vector<cuda_ops::Ri
   auto ellipse_of = [](const cuda_ops::RingCandidate& c) {
     Ellipse e;
     e.center = {c.cx, c.cy};
-    e.axes = {c.width, c.height};
-    e.angle_deg = c.angle_deg;
     e.area_error = c.area_error;
+    // As the CPU's fits give an ellipse (fit_ellipse_direct, cv::fitEllipse):
+    // the width the shorter axis, the angle its direction in [0, 180). The
+    // same ellipse either way, but the rings' search resamples each ring
+    // along its axes: written the other way, its patch is turned a quarter,
+    // and Hough sees its figure's edges on another grid.
+    float w = c.width, h = c.height, angle = c.angle_deg;
+    // The filled region's moments give its true edge; the CPU's contour runs
+    // through the edge pixels' centres, half a pixel inside an ink region's
+    // outer edge and half a pixel outside a hole (its ink border). Moved
+    // there, the ring is the CPU's size (within a few hundredths of a pixel
+    // on the benchmark sets' pads), and so is what the rings' search and the
+    // figure comparison see inside it.
+    const float edge = c.is_hole ? 1.f : -1.f;  // full axes: half a pixel a side
+    w += edge;
+    h += edge;
+    if (w > h) {
+      std::swap(w, h);
+      angle += 90.f;
+    }
+    angle = std::fmod(angle, 180.f);
+    if (angle < 0.f) angle += 180.f;
+    e.axes = {w, h};
+    e.angle_deg = angle;
     return e;
   };
   std::vector<bool> used(accepted.size() + cut.size(), false);
@@ -102,7 +123,7 @@ inline std::vector<Ellipse> rings_from_candidates(const std::vector<cuda_ops::Ri
     } else {
       continue;
     }
-    const float inner = 0.25f * (hole.width + hole.height);
+    const float inner = ellipse_of(hole).mean_radius();
     const float ratio = inner / ring.mean_radius();
     const float offset = std::hypot(hole.cx - ring.center.x, hole.cy - ring.center.y);
     if (ratio < 0.55f || ratio > 0.97f || offset > 0.15f * ring.mean_radius()) continue;

@@ -31,11 +31,12 @@ std::vector<vg::Ellipse> gpu_rings(vg::cuda::CudaRings& gpu, const cv::Mat& mask
 
 // One frame through the GPU's rings and the CPU's: the CPU's rings that
 // `compare` picks are the GPU's (centre within `centre_px`, radius within
-// 1 px), and the chain finds the same pads on either. Returns how many rings
-// it compared; `found`: whether the CPU found a pad.
+// 1 px), and the chain finds the same pads on either (`same`: to 0.25 px and
+// 0.5 degrees). Returns how many rings it compared; `found`: whether the
+// CPU found a pad.
 template <class Pick>
 int expect_the_cpus_rings(vg::cuda::CudaRings& gpu, const vg::media::SceneParams& p, uint32_t seed, Pick compare,
-                          double centre_px, bool& found) {
+                          double centre_px, bool& found, bool& same) {
   const vg::EllipseFinder finder;
   const ringtest::Binarized f = ringtest::binarized(p);
   std::string error;
@@ -50,7 +51,7 @@ int expect_the_cpus_rings(vg::cuda::CudaRings& gpu, const vg::media::SceneParams
     ringtest::expect_the_ring(rings, c, centre_px, seed);
   }
   const auto cpu = ringtest::detections_on(f.gray, cpu_rings);
-  ringtest::expect_the_same_detections(ringtest::detections_on(f.gray, rings), cpu, seed);
+  same = ringtest::same_detections(ringtest::detections_on(f.gray, rings), cpu, seed);
   found = !cpu.empty();
   return compared;
 }
@@ -61,7 +62,7 @@ TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
   vg::cuda::CudaRings gpu;
-  int found = 0;
+  int found = 0, same_frames = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     vg::media::SceneParams p;
     p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
@@ -74,23 +75,25 @@ TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
     p.distractors = 4;
     p.background = vg::media::Background(seed % 4);
     p.seed = seed;
-    bool pad = false;
+    bool pad = false, same = false;
     expect_the_cpus_rings(
         gpu, p, seed,
         [](const ringtest::Binarized& f, const vg::Ellipse& c) {
           return cv::norm(c.center - f.scene.truth.center) <= 0.2 * f.scene.truth.radius_px;
         },
-        0.5, pad);
+        0.5, pad, same);
     found += pad;
+    same_frames += same;
   }
   EXPECT_GE(found, 7);
+  EXPECT_GE(same_frames, 7);
 }
 
 TEST(CudaRings, RingsCutByTheFrameAndTheirDetectionsAreTheCpus) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
   vg::cuda::CudaRings gpu;
-  int compared = 0, found = 0;
+  int compared = 0, found = 0, same_frames = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     vg::media::SceneParams p;
     p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
@@ -108,20 +111,21 @@ TEST(CudaRings, RingsCutByTheFrameAndTheirDetectionsAreTheCpus) {
     p.noise_sigma = 3.f;
     p.background = vg::media::Background(seed % 4);
     p.seed = seed;
-    bool pad = false;
+    bool pad = false, same = false;
     compared += expect_the_cpus_rings(
         gpu, p, seed,
         [](const ringtest::Binarized& f, const vg::Ellipse& c) { return ringtest::off_the_frame(c, f.mask.size()); },
-        1.0, pad);
+        1.0, pad, same);
     found += pad;
+    same_frames += same;
   }
   EXPECT_GE(compared, 10);  // the CPU: 12 cut rings, a pad in all 8 frames
   EXPECT_GE(found, 7);
+  EXPECT_GE(same_frames, 7);
 }
 
 // A tracked frame's refit on the GPU: each ray walked on the mask in device
-// memory gives the CPU's edge points to
-// the bit, and the same refitted ring.
+// memory gives the CPU's edge points to the bit, and the same refitted ring.
 TEST(CudaRings, ARefitsRayWalksAreTheCpus) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";

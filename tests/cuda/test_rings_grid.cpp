@@ -64,8 +64,18 @@ TEST(CudaRingsGrid, APadsRingIsTheEllipseFindersRing) {
     const vg::Ellipse* g = nearest(grid, c->center);
     ASSERT_TRUE(g) << "seed " << seed;
     EXPECT_LT(cv::norm(g->center - c->center), 0.5) << "seed " << seed;
-    EXPECT_NEAR(g->mean_radius(), c->mean_radius(), 1.f) << "seed " << seed;
-    EXPECT_NEAR(g->inner_radius, c->inner_radius, 1.f) << "seed " << seed;
+    // The moments' true edges moved half a pixel to where the contours run
+    // (ring_plan.h): the CPU's radii to a quarter of a pixel, and its
+    // convention (the width the shorter axis, the angle in [0, 180)).
+    EXPECT_NEAR(g->mean_radius(), c->mean_radius(), 0.25f) << "seed " << seed;
+    EXPECT_NEAR(g->inner_radius, c->inner_radius, 0.25f) << "seed " << seed;
+    EXPECT_LE(g->axes.width, g->axes.height) << "seed " << seed;
+    EXPECT_GE(g->angle_deg, 0.f) << "seed " << seed;
+    EXPECT_LT(g->angle_deg, 180.f) << "seed " << seed;
+    if (c->axes.height > 1.05f * c->axes.width) {  // an angle to compare
+      const float d = std::abs(g->angle_deg - c->angle_deg);
+      EXPECT_LT(std::min(d, 180.f - d), 2.f) << "seed " << seed;
+    }
   }
   EXPECT_GE(compared, 12);  // the CPU found nearly every pad's ring
 }
@@ -102,15 +112,16 @@ TEST(CudaRingsGrid, DrawnShapes) {
 // degrees) on `seeds` scenes, a pad on at least `min_found`.
 static void expect_the_chain_finds_the_same_pads(vg::media::SceneParams (*scene)(uint32_t), uint32_t seeds, int min_found) {
   const vg::EllipseFinder finder;
-  int found = 0;
+  int found = 0, same = 0;
   for (uint32_t seed = 1; seed <= seeds; ++seed) {
     const ringtest::Binarized f = ringtest::binarized(scene(seed));
     const auto cpu = ringtest::detections_on(f.gray, finder.run(f.mask));
-    ringtest::expect_the_same_detections(ringtest::detections_on(f.gray, grid_rings(f.mask, finder.params(), seed)),
-                                         cpu, seed);
+    same += ringtest::same_detections(ringtest::detections_on(f.gray, grid_rings(f.mask, finder.params(), seed)), cpu,
+                                      seed);
     found += !cpu.empty();
   }
   EXPECT_GE(found, min_found);
+  EXPECT_GE(same, int(seeds) - 1) << "frames whose detections are the CPU's to 0.25 px and 0.5 degrees";
 }
 
 TEST(CudaRingsGrid, TheChainOnTheseRingsFindsTheSamePads) { expect_the_chain_finds_the_same_pads(pad_scene, 14, 12); }
