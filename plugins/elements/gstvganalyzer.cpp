@@ -22,6 +22,7 @@ struct GstVgAnalyzerPrivate {
    * by the motion in between (frames in flight, pipelined). NONE: as sent. */
   GstClockTime region_pts;
   gfloat region_vx, region_vy;
+  gfloat region_vx_sigma, region_vy_sigma;  /* the velocity's standard deviation (px/s) */
   GstBuffer *current;  /* the frame being analysed, during analyze */
   bool on_device;      /* ...and whether it was mapped on the device */
 };
@@ -161,6 +162,7 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
     const gint fw = priv->region_frame_width, fh = priv->region_frame_height;
     const GstClockTime for_pts = priv->region_pts;
     const float vx = priv->region_vx, vy = priv->region_vy;
+    const float sx = priv->region_vx_sigma, sy = priv->region_vy_sigma;
     GST_OBJECT_UNLOCK (self);
     const int width = GST_VIDEO_FRAME_WIDTH (&frame), height = GST_VIDEO_FRAME_HEIGHT (&frame);
     const GstClockTime pts = GST_BUFFER_PTS (frame.buffer);
@@ -168,11 +170,15 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
       /* This frame is not the one the tracker predicted for (frames were in
        * flight between the two, or the frame rate is not the tracker's
        * default): the region and the ring moved on by the target's motion
-       * (at most a second of it). */
+       * (at most a second of it), the region widened by three sigmas of
+       * that motion (a young track's speed is barely known). */
       const double dt = std::clamp ((double (pts) - double (for_pts)) / GST_SECOND, -1.0, 1.0);
       const double mx = vx * dt, my = vy * dt;
-      region.x += int (std::lround (mx));
-      region.y += int (std::lround (my));
+      const int gx = int (std::ceil (3.0 * sx * std::abs (dt))), gy = int (std::ceil (3.0 * sy * std::abs (dt)));
+      region.x += int (std::lround (mx)) - gx;
+      region.y += int (std::lround (my)) - gy;
+      region.width += 2 * gx;
+      region.height += 2 * gy;
       ring.cx += float (mx);
       ring.cy += float (my);
     }
@@ -222,14 +228,18 @@ gst_vg_analyzer_src_event (GstBaseTransform * trans, GstEvent * event)
       gst_structure_get_int (s, "frame-width", &fw);
       gst_structure_get_int (s, "frame-height", &fh);
       guint64 for_pts = GST_CLOCK_TIME_NONE;
-      gfloat vx = 0.f, vy = 0.f;
+      gfloat vx = 0.f, vy = 0.f, vx_sigma = 0.f, vy_sigma = 0.f;
       if (!gst_structure_get (s, "for-pts", G_TYPE_UINT64, &for_pts, "vx", G_TYPE_FLOAT, &vx, "vy", G_TYPE_FLOAT,
               &vy, nullptr))
         for_pts = GST_CLOCK_TIME_NONE, vx = vy = 0.f;
+      if (!gst_structure_get (s, "vx-sigma", G_TYPE_FLOAT, &vx_sigma, "vy-sigma", G_TYPE_FLOAT, &vy_sigma, nullptr))
+        vx_sigma = vy_sigma = 0.f;
       GST_OBJECT_LOCK (trans);
       priv->region_pts = for_pts;
       priv->region_vx = std::isfinite (vx) ? vx : 0.f;
       priv->region_vy = std::isfinite (vy) ? vy : 0.f;
+      priv->region_vx_sigma = std::isfinite (vx_sigma) ? std::abs (vx_sigma) : 0.f;
+      priv->region_vy_sigma = std::isfinite (vy_sigma) ? std::abs (vy_sigma) : 0.f;
       priv->region_x = x, priv->region_y = y, priv->region_width = w, priv->region_height = h;
       priv->has_ring = has_ring && w > 0;
       priv->ring = ring;

@@ -345,11 +345,15 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
             "frame-width", G_TYPE_INT, size.width, "frame-height", G_TYPE_INT, size.height, nullptr);
         if (r.area () > 0 && GST_CLOCK_TIME_IS_VALID (pts)) {
           /* The time it is predicted for (the next frame, default_dt on) and
-           * the target's motion: the detector's first stage moves it on to
-           * the frame it lands on, which may be later (frames in flight). */
+           * the target's motion and its uncertainty: the detector's first
+           * stage moves the region on to the frame it lands on, which may be
+           * later (frames in flight), and widens it by what the motion's
+           * uncertainty adds over that time. */
           const GstClockTime next = pts + GstClockTime (st.tracker.params ().default_dt * GST_SECOND);
           gst_structure_set (request, "for-pts", G_TYPE_UINT64, guint64 (next), "vx", G_TYPE_FLOAT,
-              float (ts.image_velocity.x), "vy", G_TYPE_FLOAT, float (ts.image_velocity.y), nullptr);
+              float (ts.image_velocity.x), "vy", G_TYPE_FLOAT, float (ts.image_velocity.y), "vx-sigma",
+              G_TYPE_FLOAT, float (ts.image_velocity_sigma.x), "vy-sigma", G_TYPE_FLOAT,
+              float (ts.image_velocity_sigma.y), nullptr);
         }
         if (st.last_ring && r.area () > 0) {
           /* Last frame's ring at the centre predicted for the next frame. */

@@ -185,6 +185,7 @@ void TargetTracker::write_state() {
   state_.image = {img_[0].p, img_[1].p};
   state_.image_velocity = {img_[0].v, img_[1].v};
   state_.image_sigma = {std::sqrt(img_[0].cov(0, 0)), std::sqrt(img_[1].cov(0, 0))};
+  state_.image_velocity_sigma = {std::sqrt(img_[0].cov(1, 1)), std::sqrt(img_[1].cov(1, 1))};
   if (has_pos_) {
     state_.position = cv::Vec3d(pos_[0].p, pos_[1].p, pos_[2].p);
     state_.velocity = cv::Vec3d(pos_[0].v, pos_[1].v, pos_[2].v);

@@ -50,6 +50,7 @@ struct TrackState {
   int predicted_frames = 0; // consecutive predicted frames
   cv::Point2d image, image_velocity;  // px, px/s
   cv::Point2d image_sigma;            // px
+  cv::Point2d image_velocity_sigma;   // px/s
   double radius_px = 0;
   std::optional<cv::Vec3d> position, velocity, sigma;  // metres, m/s, metres (camera frame)
   std::optional<double> yaw_deg;
