@@ -13,11 +13,13 @@
 #include "thesis_baseline.h"
 #include "vision/landing_detector.h"
 #include "mbzirc_truth.h"
+#include "ring_grid.h"
 
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -70,22 +72,35 @@ void print(const char* who, const std::string& folder, const Tally& t) {
 
 int main(int argc, char** argv) {
   fs::path root;
-  if (argc > 1) root = argv[1];
-  else if (const char* shared = std::getenv("VGUIDE_SHARED_MEDIA")) root = fs::path(shared) / "landing" / "mbzirc-castacks";
-  else root = "../shared/media/landing/mbzirc-castacks";
+  bool cuda_rings = false;  // --cuda-rings: vgcudaellipsefinder's mask rings (its kernels on the CPU)
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--cuda-rings")) cuda_rings = true;
+    else root = argv[i];
+  }
+  if (!root.empty()) {
+    // as given
+  } else if (const char* shared = std::getenv("VGUIDE_SHARED_MEDIA")) {
+    root = fs::path(shared) / "landing" / "mbzirc-castacks";
+  } else {
+    root = "../shared/media/landing/mbzirc-castacks";
+  }
   if (!fs::is_directory(root)) {
     std::fprintf(stderr, "bench-mbzirc: %s not found (pass the dataset folder, or set VGUIDE_SHARED_MEDIA)\n",
                  root.c_str());
     return 1;
   }
   std::printf("bench-mbzirc: rerun with\n"
-              "  ninja -C build tests/bench/bench-mbzirc && build/tests/bench/bench-mbzirc %s\n"
-              "[target: >= 90%% found, 0 false detections on pad-less frames]\n\n",
-              root.c_str());
+              "  ninja -C build tests/bench/bench-mbzirc && build/tests/bench/bench-mbzirc %s%s\n"
+              "[target: >= 90%% found, 0 false detections on pad-less frames]%s\n\n",
+              root.c_str(), cuda_rings ? " --cuda-rings" : "",
+              cuda_rings ? "\nthe mask's rings as vgcudaellipsefinder finds them (its kernels on the CPU)" : "");
 
   vg::LandingParams params;
   params.match.triangles = false;
-  const vg::LandingDetector detector(params);
+  vg::LandingDetector detector(params);
+  if (cuda_rings)
+    detector.set_mask_rings(
+        [&](const cv::Mat& mask) { return vg::test::grid_rings(mask.isContinuous() ? mask : mask.clone(), params.ellipses); });
   vg::LandingResult result;
 
   std::vector<fs::path> folders;

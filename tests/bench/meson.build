@@ -13,7 +13,8 @@ executable('bench-landing-speed', 'landing_speed.cpp',
 
 executable('bench-mbzirc', 'mbzirc.cpp',
   link_with : bench_baseline,
-  dependencies : [vgvision_dep])
+  include_directories : include_directories('../cuda'),  # ring_grid.h: --cuda-rings
+  dependencies : [vgvision_dep, vgcuda_ops_dep])
 
 # Pose error by distance and tilt on a rendered approach, jitter with and
 # without tracking, tracked-region cost against a full search (issue 6).
