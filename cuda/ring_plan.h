@@ -69,7 +69,7 @@ inline std::vector<CutRing> cut_rings_from_arcs(std::vector<cuda_ops::ArcGroup> 
 // `accepted`: the candidates whose outline passed ring_limit, in the order of
 // their roots; `cut`: the rings cut by the frame's edge (cut_rings_from_arcs),
 // which a hole inside them pairs with as with a whole ring's outer edge.
-inline std::vector<Ellipse> rings_from_candidates(const std::vector<cuda_ops::RingCandidate>& accepted,
+inline std::vector<Ellipse> rings_from_candidates(const std::vector<cuda_ops::RingCandidate>& candidates,
                                                   const EllipseParams& p, const std::vector<CutRing>& cut = {}) {
   auto ellipse_of = [](const cuda_ops::RingCandidate& c) {
     Ellipse e;
@@ -100,6 +100,13 @@ inline std::vector<Ellipse> rings_from_candidates(const std::vector<cuda_ops::Ri
     e.angle_deg = angle;
     return e;
   };
+  // The kernels tested the radius on the moments' edges: an ink region just
+  // over min_radius there may be under it at the contour's, which the CPU's
+  // fit refuses.
+  std::vector<cuda_ops::RingCandidate> accepted;
+  accepted.reserve(candidates.size());
+  for (const cuda_ops::RingCandidate& c : candidates)
+    if (c.is_hole || ellipse_of(c).mean_radius() >= p.min_radius) accepted.push_back(c);
   std::vector<bool> used(accepted.size() + cut.size(), false);
   std::vector<Ellipse> rings;
   std::vector<size_t> ring_of(accepted.size() + cut.size(), size_t(-1));

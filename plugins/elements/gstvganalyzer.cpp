@@ -162,19 +162,26 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
     const gint fw = priv->region_frame_width, fh = priv->region_frame_height;
     const GstClockTime for_pts = priv->region_pts;
     const float vx = priv->region_vx, vy = priv->region_vy;
-    const float sx = priv->region_vx_sigma, sy = priv->region_vy_sigma;
+    const float vx_sigma = priv->region_vx_sigma, vy_sigma = priv->region_vy_sigma;
     GST_OBJECT_UNLOCK (self);
     const int width = GST_VIDEO_FRAME_WIDTH (&frame), height = GST_VIDEO_FRAME_HEIGHT (&frame);
     const GstClockTime pts = GST_BUFFER_PTS (frame.buffer);
-    if (region.area () > 0 && GST_CLOCK_TIME_IS_VALID (for_pts) && GST_CLOCK_TIME_IS_VALID (pts) && pts != for_pts) {
+    /* Within a few milliseconds it is the frame predicted for (timestamps
+     * rounded to the nanosecond, a live source's jitter). */
+    constexpr GstClockTime kSameFrame = 4 * GST_MSECOND;
+    if (region.area () > 0 && GST_CLOCK_TIME_IS_VALID (for_pts) && GST_CLOCK_TIME_IS_VALID (pts)
+        && (pts > for_pts ? pts - for_pts : for_pts - pts) > kSameFrame) {
       /* This frame is not the one the tracker predicted for (frames were in
        * flight between the two, or the frame rate is not the tracker's
        * default): the region and the ring moved on by the target's motion
        * (at most a second of it), the region widened by three sigmas of
-       * that motion (a young track's speed is barely known). */
+       * that motion (a young track's speed is barely known); neither by
+       * more than the frame's size. */
       const double dt = std::clamp ((double (pts) - double (for_pts)) / GST_SECOND, -1.0, 1.0);
-      const double mx = vx * dt, my = vy * dt;
-      const int gx = int (std::ceil (3.0 * sx * std::abs (dt))), gy = int (std::ceil (3.0 * sy * std::abs (dt)));
+      const double reach = double (std::max (width, height));
+      const double mx = std::clamp (vx * dt, -reach, reach), my = std::clamp (vy * dt, -reach, reach);
+      const int gx = int (std::ceil (std::min (3.0 * vx_sigma * std::abs (dt), reach)));
+      const int gy = int (std::ceil (std::min (3.0 * vy_sigma * std::abs (dt), reach)));
       region.x += int (std::lround (mx)) - gx;
       region.y += int (std::lround (my)) - gy;
       region.width += 2 * gx;

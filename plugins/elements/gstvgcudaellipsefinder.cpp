@@ -9,8 +9,10 @@
 //   filled moments, area check and outline deviation, and the arcs of the
 //   rings cut by the frame's edge; the candidates and arcs (tens of records)
 //   come back and are paired into rings on the host as vgellipsefinder pairs
-//   its contours (cuda/ring_plan.h). A tracked frame's refit and a search
-//   region's rings read the mask on the CPU.
+//   its contours (cuda/ring_plan.h). A tracker's search region's rings too,
+//   on the region's part of the mask, and a tracked frame's refit, its rays
+//   walked on the mask on the GPU (kernels/refit_ops.h): a tracked chain
+//   copies no mask down.
 // - The small-ring search's first half, its largest cost on a grainy ground:
 //   the frame's local mean, the fine offset, the fine mask, the paper
 //   labelled by union-find and its pockets (cuda/cuda_pockets.h); the offset

@@ -395,7 +395,7 @@ gst_vg_landing_detector_class_init (GstVgLandingDetectorClass * klass)
           "several cores (or a CPU and a GPU), each frame a little later. Every frame is still "
           "analysed and in order, with the same detections; a tracker's search region "
           "(vgposeestimator) reaches the first stage some frames later, and is moved on there by "
-          "the target's motion",
+          "the target's motion. Taken at the next start (NULL to READY)",
           FALSE, GParamFlags (G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   gst_type_mark_as_plugin_api (gst_vg_device_get_type (), GstPluginAPIFlags (0));
   element_class->change_state = GST_DEBUG_FUNCPTR (gst_vg_landing_detector_change_state);

@@ -337,9 +337,13 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     }
     if (s.search_region) {
       /* Upstream, to the detector's stages: search near the prediction next
-       * frame, or the whole frame again when there is no track. */
-      const cv::Rect r = ts.active ? ts.roi : cv::Rect ();
-      if (r != st.sent_region || !st.sent_any || st.last_ring) {
+       * frame, or the whole frame again when there is no track. The region
+       * unclipped (the stages clip it to the frame once moved on to the
+       * frame it lands on), and sent every tracked frame: it names the time
+       * it predicts for. */
+      const bool tracked = ts.active && ts.roi.area () > 0;
+      const cv::Rect r = tracked ? ts.search : cv::Rect ();
+      if (r != st.sent_region || !st.sent_any || st.last_ring || tracked) {
         GstStructure *request = gst_structure_new (VG_SEARCH_REGION_EVENT, "x", G_TYPE_INT, r.x, "y",
             G_TYPE_INT, r.y, "width", G_TYPE_INT, r.width, "height", G_TYPE_INT, r.height,
             "frame-width", G_TYPE_INT, size.width, "frame-height", G_TYPE_INT, size.height, nullptr);
@@ -349,7 +353,7 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
            * stage moves the region on to the frame it lands on, which may be
            * later (frames in flight), and widens it by what the motion's
            * uncertainty adds over that time. */
-          const GstClockTime next = pts + GstClockTime (st.tracker.params ().default_dt * GST_SECOND);
+          const GstClockTime next = pts + GstClockTime (std::llround (st.tracker.params ().default_dt * GST_SECOND));
           gst_structure_set (request, "for-pts", G_TYPE_UINT64, guint64 (next), "vx", G_TYPE_FLOAT,
               float (ts.image_velocity.x), "vy", G_TYPE_FLOAT, float (ts.image_velocity.y), "vx-sigma",
               G_TYPE_FLOAT, float (ts.image_velocity_sigma.x), "vy-sigma", G_TYPE_FLOAT,

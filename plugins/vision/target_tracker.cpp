@@ -209,6 +209,7 @@ void TargetTracker::write_state() {
   const double reach_y = params_.roi_scale * state_.radius_px + 3 * std::sqrt(next[1].cov(0, 0)) + 2;
   cv::Rect roi(cvFloor(next[0].p - reach_x), cvFloor(next[1].p - reach_y), cvCeil(2 * reach_x) + 1,
                cvCeil(2 * reach_y) + 1);
+  state_.search = roi;
   if (frame_.area() > 0) roi &= cv::Rect(0, 0, frame_.width, frame_.height);
   state_.roi = roi;
 }

@@ -55,6 +55,7 @@ struct TrackState {
   std::optional<cv::Vec3d> position, velocity, sigma;  // metres, m/s, metres (camera frame)
   std::optional<double> yaw_deg;
   cv::Rect roi;  // where to search next frame (clipped to the frame); empty: the whole frame
+  cv::Rect search;  // the same before the clipping (for a frame the region is moved on to)
 };
 
 class TargetTracker {

@@ -32,6 +32,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct Timing {
+  // Pipelined, the detector's sink and src probes run in different threads.
+  std::mutex lock;
   std::map<GstClockTime, Clock::time_point> entered;  // by pts
   double busy_us = 0;
   Clock::time_point first_out, last_out;  // the counted frames' first and last exit
@@ -49,13 +52,16 @@ struct Timing {
 
 GstPadProbeReturn on_sink(GstPad*, GstPadProbeInfo* info, gpointer data) {
   auto* t = static_cast<Timing*>(data);
-  t->entered[GST_BUFFER_PTS(GST_PAD_PROBE_INFO_BUFFER(info))] = Clock::now();
+  const Clock::time_point now = Clock::now();
+  std::lock_guard<std::mutex> hold(t->lock);
+  t->entered[GST_BUFFER_PTS(GST_PAD_PROBE_INFO_BUFFER(info))] = now;
   return GST_PAD_PROBE_OK;
 }
 
 GstPadProbeReturn on_src(GstPad*, GstPadProbeInfo* info, gpointer data) {
   auto* t = static_cast<Timing*>(data);
   GstBuffer* buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+  std::lock_guard<std::mutex> hold(t->lock);
   const auto it = t->entered.find(GST_BUFFER_PTS(buffer));
   if (it == t->entered.end()) return GST_PAD_PROBE_OK;
   const Clock::time_point now = Clock::now();

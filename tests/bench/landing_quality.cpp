@@ -10,9 +10,11 @@
 // --cuda-rings: the mask's rings as vgcudaellipsefinder finds them (no
 // findContours: the union-find labelling and filled moments of
 // cuda/kernels/ring_ops.h, the cut rings' arcs of arc_ops.h, their
-// per-thread functions run on the CPU, tests/cuda/ring_grid.h); the rest of
-// the CUDA chain gives the CPU's answers to the bit (its grid tests), so
-// this is the CUDA chain's quality, measured without a GPU.
+// per-thread functions run on the CPU, tests/cuda/ring_grid.h): where the
+// CUDA chain's answers are not the CPU's by design (its other stages are
+// grid-tested to give the CPU's, but for the GPU's double rounding and a
+// mask's pixels at the threshold), so close to the CUDA chain's quality,
+// measured without a GPU.
 //
 // Prints recall by diameter and by tilt, false positives per frame, centre and
 // heading error (median and p95). A detection is correct when it names the right

@@ -175,8 +175,8 @@ TEST(SearchRegion, OffTheDetectorSearchesTheWholeFrame) {
 }
 
 // Pipelined, frames pushed faster than the chain takes them: the tracker's
-// request for "the next frame" lands on a frame up to ten later (the frames
-// in the queues). The first stage moves it on by the target's motion to the
+// request for "the next frame" lands on a frame up to about nine later (the
+// frames in the queues and stages). The first stage moves it on by the target's motion to the
 // frame it lands on, so the ring it expects is still where the pad is.
 TEST(SearchRegion, PipelinedTheRegionIsMovedOnToTheFrameItLandsOn) {
   for (const char* props : {"", "pipelined=true"}) {
@@ -186,7 +186,7 @@ TEST(SearchRegion, PipelinedTheRegionIsMovedOnToTheFrameItLandsOn) {
     auto centre_of = [](int i) { return cv::Point2f(120.f + 7.f * float(i), 200.f + 2.f * float(i)); };
     std::vector<cv::Mat> frames;  // made first: pushed as fast as they are taken
     for (int i = 0; i < kFrames; ++i) frames.push_back(pad_at(centre_of(i), uint32_t(i)));
-    int found = 0, rings = 0, near = 0, in_region = 0;
+    int found = 0, rings = 0, near = 0, in_region = 0, late_rings = 0, late_near = 0;
     auto pull = [&](int i) {
       BufferPtr out(gst_harness_pull(h.get()));
       const VgAnalysisMeta* meta = out ? gst_buffer_get_vg_analysis_meta(out.get()) : nullptr;
@@ -196,8 +196,10 @@ TEST(SearchRegion, PipelinedTheRegionIsMovedOnToTheFrameItLandsOn) {
         in_region += cv::Rect(x, y, w, hh).contains(cv::Point(centre_of(i))) ? 1 : 0;
       VgEllipse ring;
       if (vg_analysis_meta_get_predicted_ring(meta, &ring)) {
+        const bool close = cv::norm(cv::Point2f(ring.cx, ring.cy) - centre_of(i)) < 5.0;
         ++rings;
-        near += cv::norm(cv::Point2f(ring.cx, ring.cy) - centre_of(i)) < 5.0 ? 1 : 0;
+        near += close;
+        if (i >= kFrames / 2) ++late_rings, late_near += close;  // the track's speed known by then
       }
       if (vg_analysis_meta_n_detections(meta) > 0 &&
           cv::norm(cv::Point2f(vg_analysis_meta_get_detection(meta, 0)->x, vg_analysis_meta_get_detection(meta, 0)->y) -
@@ -217,8 +219,12 @@ TEST(SearchRegion, PipelinedTheRegionIsMovedOnToTheFrameItLandsOn) {
     // From the first request on (pipelined, the frames already past the
     // first stage by then have none).
     EXPECT_GE(rings, kFrames - 12) << props;
-    // The expected ring within 5 px of the pad (which moves 7 px a frame).
-    EXPECT_GE(near, rings - 3) << props;
+    // Once the track's speed is known, the expected ring within 5 px of the
+    // pad (which moves 7 px a frame) on every frame, however many were in
+    // flight (a young track's first few depend on the threads' timing).
+    EXPECT_GE(late_rings, kFrames / 2 - 2) << props;
+    EXPECT_EQ(late_near, late_rings) << props;
+    EXPECT_GE(near, rings / 2) << props;
     EXPECT_GE(in_region, rings) << props;
   }
 }
