@@ -68,14 +68,14 @@ bool CudaFigures::run_blurred(const uint8_t* gray, int stride, int width, int he
 }
 
 void CudaFigures::drop_uncollected() {
-  if (!launched_) return;
+  if (!launched()) return;
   std::string ignored;
   (void)collect(ignored);
 }
 
 bool CudaFigures::collect(std::string& error) {
-  if (!launched_) return true;  // nothing launched (no ring): nothing to wait for
-  launched_ = sharp_queued_ = blurred_queued_ = false;
+  if (!launched()) return true;  // nothing launched (no ring): nothing to wait for
+  sharp_queued_ = blurred_queued_ = false;
   DeviceState& s = *state_;
   if (!s.down.wait(s.stream, "figure kernels", error)) {
     s.bank_points = s.bank_count = 0;  // upload the banks again next time
@@ -90,7 +90,7 @@ bool CudaFigures::launch(const uint8_t* gray, int stride, int width, int height,
                          const std::vector<cuda_ops::FigureRing>& rings, float min_contrast, const FlatFigureBank& bank,
                          std::vector<int>& valid, std::vector<float>& correlations, std::string& error,
                          const uint8_t* device_gray) {
-  if (launched_ && sharp_queued_) drop_uncollected();  // an earlier frame's, never collected
+  if (sharp_queued_) drop_uncollected();  // an earlier frame's, never collected
   const int n = static_cast<int>(rings.size());
   const bool bank_ok = bank.points > 0 && bank.count > 0 && bank.xy.size() == size_t(2 * bank.points) &&
                        bank.templates.size() == size_t(bank.points) * bank.count;
@@ -126,7 +126,7 @@ bool CudaFigures::launch(const uint8_t* gray, int stride, int width, int height,
                                            s.bank.as<float>(), bank.count, s.correlations.as<float>(), s.stream);
   s.down.add(valid.data(), s.valid.ptr, n * sizeof(int));
   s.down.add(correlations.data(), s.correlations.ptr, correlations.size() * sizeof(float));
-  launched_ = sharp_queued_ = true;
+  sharp_queued_ = true;
   return true;
 }
 
@@ -135,7 +135,7 @@ bool CudaFigures::launch_blurred(const uint8_t* gray, int stride, int width, int
                                  const FlatBlurredBank& bank, std::vector<int>& valid,
                                  std::vector<float>& correlations, std::string& error, const uint8_t* device_gray,
                                  bool same_frame_as_run) {
-  if (launched_ && blurred_queued_) drop_uncollected();  // an earlier frame's, never collected
+  if (blurred_queued_) drop_uncollected();  // an earlier frame's, never collected
   const int n = static_cast<int>(rings.size());
   const bool bank_ok = bank.points > 0 && bank.count > 0 && bank.xy.size() == size_t(2 * bank.points) &&
                        bank.templates.size() == size_t(bank.points) * bank.count &&
@@ -196,7 +196,7 @@ bool CudaFigures::launch_blurred(const uint8_t* gray, int stride, int width, int
                                             s.blurred_correlations.as<float>(), s.stream);
   s.down.add(valid.data(), s.blurred_valid.ptr, n * sizeof(int));
   s.down.add(correlations.data(), s.blurred_correlations.ptr, correlations.size() * sizeof(float));
-  launched_ = blurred_queued_ = true;
+  blurred_queued_ = true;
   return true;
 }
 

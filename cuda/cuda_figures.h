@@ -86,7 +86,8 @@ class CudaFigures {
   void drop_uncollected();
   struct DeviceState;
   std::unique_ptr<DeviceState> state_;
-  bool launched_ = false, sharp_queued_ = false, blurred_queued_ = false;
+  bool launched() const { return sharp_queued_ || blurred_queued_; }
+  bool sharp_queued_ = false, blurred_queued_ = false;  // launched, not yet collected
 };
 
 }  // namespace vg::cuda

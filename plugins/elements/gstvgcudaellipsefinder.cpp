@@ -57,6 +57,7 @@ struct CudaEllipseState {
   std::vector<vg::cuda_ops::ArcGroup> arcs;
   std::vector<vg::cuda_ops::RefitRayIn> refit_rays;  /* a tracked frame's, kept: no allocation a frame */
   std::vector<vg::cuda_ops::RefitHitOut> refit_hits;
+  std::vector<vg::EllipseFinder::RefitHit> hits;  /* refit_hits for the host's fit */
 };
 
 struct _GstVgCudaEllipseFinder {
@@ -239,7 +240,8 @@ cuda_refit (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
   gst_cuda_context_pop (nullptr);
   if (!ok)
     return FALSE;
-  std::vector<vg::EllipseFinder::RefitHit> hits (cuda.refit_hits.size ());
+  std::vector<vg::EllipseFinder::RefitHit> & hits = cuda.hits;
+  hits.resize (cuda.refit_hits.size ());
   for (size_t k = 0; k < hits.size (); ++k) {
     const vg::cuda_ops::RefitHitOut & h = cuda.refit_hits[k];
     hits[k].outer = h.outer != 0;
