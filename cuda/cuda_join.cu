@@ -4,6 +4,8 @@
 #include "kernels/line_kernels.cuh"
 
 #include <cstring>
+#include <mutex>
+#include <vector>
 
 namespace vg::cuda {
 namespace {
@@ -28,28 +30,161 @@ struct OutputLayout {
 
 }  // namespace
 
+// A frame's own memory: the kernels' output (the answer, on the device), its
+// copy back, the input's staging (written by the host while an earlier
+// frame may still be in flight) and an event after the frame's work.
+struct JoinSlot {
+  DeviceBuffer output;
+  HostBuffer back, staging;
+  cudaEvent_t done = nullptr;
+  bool used = false;  // `done` recorded: a frame's work is (or was) in flight on it
+  JoinSlot() = default;
+  JoinSlot(const JoinSlot&) = delete;
+  JoinSlot& operator=(const JoinSlot&) = delete;
+  ~JoinSlot() {
+    if (done) cudaEventDestroy(done);
+  }
+};
+
+// The slots not in flight, for the next frames (grown to the frames a
+// pipeline holds at once, then reused).
+struct JoinSlots {
+  std::mutex lock;
+  std::vector<std::unique_ptr<JoinSlot>> free;
+};
+
 struct CudaLineJoiner::DeviceState {
   StreamHandle stream;  // its own, or its element's (use_stream)
-  DeviceBuffer frame, input, work, output;
-  HostBuffer staging, back;
+  DeviceBuffer frame, input, work;
 };
 
 CudaLineJoiner::CudaLineJoiner() = default;
 CudaLineJoiner::~CudaLineJoiner() = default;
 
+CudaJoinedFrame::CudaJoinedFrame(std::shared_ptr<JoinSlots> pool, std::unique_ptr<JoinSlot> slot, int segments,
+                                 int frame_slot)
+    : pool_(std::move(pool)), slot_(std::move(slot)), segments_(segments), frame_slot_(frame_slot) {}
+
+CudaJoinedFrame::~CudaJoinedFrame() {
+  if (!slot_ || !pool_) return;
+  const std::lock_guard<std::mutex> hold(pool_->lock);
+  if (pool_->free.size() < 16) pool_->free.push_back(std::move(slot_));
+}
+
+JoinedOnDevice CudaJoinedFrame::on_device() const {
+  const OutputLayout layout(static_cast<size_t>(segments_));
+  const char* output = slot_->output.as<char>();
+  JoinedOnDevice d;
+  d.header = reinterpret_cast<const ops::JoinHeader*>(output);
+  d.lines = reinterpret_cast<const ops::JoinLine*>(output + layout.lines);
+  d.crossings = reinterpret_cast<const ops::JoinCrossing*>(output + layout.crossings);
+  d.max_lines = segments_;
+  d.frame_slot = frame_slot_;
+  d.ready = slot_->done;
+  return d;
+}
+
+bool CudaJoinedFrame::collect(JoinBack& back, std::string& error) {
+  if (collected_) {
+    back = back_;
+    return true;
+  }
+  back = JoinBack{};
+  if (segments_ == 0) {
+    collected_ = true;
+    return true;
+  }
+  const OutputLayout layout(static_cast<size_t>(segments_));
+  // No wait when a later wait landed it (an event query).
+  cudaError_t err = cudaEventQuery(slot_->done);
+  if (err == cudaErrorNotReady) {
+    (void)cudaGetLastError();
+    count_host_wait();
+    err = cudaEventSynchronize(slot_->done);
+  }
+  if (err == cudaSuccess) err = cudaGetLastError();
+  if (err != cudaSuccess) {
+    error = cuda_error("line joiner kernels", err);
+    return false;
+  }
+  const char* copied = slot_->back.as<char>();
+  ops::JoinHeader header;
+  std::memcpy(&header, copied, sizeof(header));
+  if (header.crossings > kFirstCrossings && header.crossings <= ops::kMaxJoinCrossings) {
+    const size_t more = sizeof(ops::JoinCrossing) * static_cast<size_t>(header.crossings - kFirstCrossings);
+    count_host_wait();
+    if (cudaError_t e = cudaMemcpy(slot_->back.as<char>() + layout.first, slot_->output.as<char>() + layout.first,
+                                   more, cudaMemcpyDeviceToHost);
+        e != cudaSuccess) {
+      (void)cudaGetLastError();
+      error = cuda_error("line joiner copy", e);
+      return false;
+    }
+  }
+  back_.header = header;
+  back_.seg_next = reinterpret_cast<const int*>(copied + layout.seg_next);
+  back_.lines = reinterpret_cast<const ops::JoinLine*>(copied + layout.lines);
+  back_.crossings = reinterpret_cast<const ops::JoinCrossing*>(copied + layout.crossings);
+  collected_ = true;
+  back = back_;
+  return true;
+}
+
 bool CudaLineJoiner::run(const JoinPack& pack, const uint8_t* gray, int stride, const uint8_t* device_gray,
                          JoinBack& back, std::string& error) {
   back = JoinBack{};
+  ran_.reset();  // the last run's memory back to the pool first
+  ran_ = launch(pack, gray, stride, device_gray, error);
+  return ran_ && ran_->collect(back, error);
+}
+
+std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch(const JoinPack& pack, const uint8_t* gray, int stride,
+                                                        const uint8_t* device_gray, std::string& error) {
   const size_t n = pack.segments.size(), regions = pack.regions.size();
   const bool refine = pack.settings.refine != 0;
   const int width = pack.settings.width, height = pack.settings.height;
   if (refine && !device_gray && (!gray || width <= 0 || height <= 0)) {
     error = "no frame to refine the lines on";
-    return false;
+    return nullptr;
   }
-  if (!start_state(state_, shared_stream_, "vglinejoiner", error)) return false;
-  if (n == 0) return true;
+  if (!start_state(state_, shared_stream_, "vglinejoiner", error)) return nullptr;
+  if (!pool_) pool_ = std::make_shared<JoinSlots>();
+  std::unique_ptr<JoinSlot> slot;
+  {
+    const std::lock_guard<std::mutex> hold(pool_->lock);
+    if (!pool_->free.empty()) {
+      slot = std::move(pool_->free.back());
+      pool_->free.pop_back();
+    }
+  }
+  if (!slot) slot = std::make_unique<JoinSlot>();
+  if (slot->used) {
+    // Its last frame's copies may still be in flight if nobody waited for
+    // them (its buffer dropped unread): the host writes its staging next.
+    cudaError_t err = cudaEventQuery(slot->done);
+    if (err == cudaErrorNotReady) {
+      (void)cudaGetLastError();
+      count_host_wait();
+      err = cudaEventSynchronize(slot->done);
+    }
+    if (err != cudaSuccess) {
+      (void)cudaGetLastError();
+      error = cuda_error("line joiner (an earlier frame)", err);
+      return nullptr;
+    }
+  }
+  if (!slot->done) {
+    if (cudaError_t err = cudaEventCreateWithFlags(&slot->done, cudaEventDisableTiming); err != cudaSuccess) {
+      (void)cudaGetLastError();
+      error = cuda_error("cudaEventCreate", err);
+      return nullptr;
+    }
+  }
   DeviceState& s = *state_;
+  JoinSlot& slot_ref = *slot;
+  auto made = [&] { return std::make_shared<CudaJoinedFrame>(pool_, std::move(slot), int(n), pack.frame_slot); };
+  // Nothing to join: an empty answer (collect gives it without the device).
+  if (n == 0) return made();
   const size_t segments_bytes = sizeof(ops::JoinSegment) * n, regions_bytes = sizeof(ops::JoinRegion) * regions;
   // Work: length, rank, order, index, sample_count (ints and floats), region_head,
   // lines, edge, ts and peaks.
@@ -60,20 +195,22 @@ bool CudaLineJoiner::run(const JoinPack& pack, const uint8_t* gray, int stride, 
   const OutputLayout layout(n);
   const size_t frame_bytes = refine && !device_gray ? static_cast<size_t>(width) * height : 0;
   if (!reserve_all({std::pair{&s.frame, frame_bytes}, std::pair{&s.input, segments_bytes + regions_bytes},
-                    std::pair{&s.work, work_bytes}, std::pair{&s.output, layout.all}}, error))
-    return false;
-  if (cudaError_t err = s.staging.reserve(segments_bytes + regions_bytes); err != cudaSuccess) {
+                    std::pair{&s.work, work_bytes}, std::pair{&slot_ref.output, layout.all}}, error))
+    return nullptr;
+  if (cudaError_t err = slot_ref.staging.reserve(segments_bytes + regions_bytes); err != cudaSuccess) {
     error = cuda_error("cudaMallocHost", err);
-    return false;
+    return nullptr;
   }
-  if (cudaError_t err = s.back.reserve(layout.all); err != cudaSuccess) {
+  if (cudaError_t err = slot_ref.back.reserve(layout.all); err != cudaSuccess) {
     error = cuda_error("cudaMallocHost", err);
-    return false;
+    return nullptr;
   }
-  std::memcpy(s.staging.ptr, pack.segments.data(), segments_bytes);
-  std::memcpy(s.staging.as<char>() + segments_bytes, pack.regions.data(), regions_bytes);
-  cudaMemcpyAsync(s.input.ptr, s.staging.ptr, segments_bytes + regions_bytes, cudaMemcpyHostToDevice, s.stream);
-  const uint8_t* frame = refine ? device_frame(device_gray, gray, stride, width, height, s.frame, s.stream) : nullptr;
+  std::memcpy(slot_ref.staging.ptr, pack.segments.data(), segments_bytes);
+  std::memcpy(slot_ref.staging.as<char>() + segments_bytes, pack.regions.data(), regions_bytes);
+  cudaMemcpyAsync(s.input.ptr, slot_ref.staging.ptr, segments_bytes + regions_bytes, cudaMemcpyHostToDevice,
+                  s.stream);
+  const uint8_t* gray_on_device =
+      refine ? device_frame(device_gray, gray, stride, width, height, s.frame, s.stream) : nullptr;
 
   char* work = s.work.as<char>();
   auto take = [&work](size_t bytes) {
@@ -81,7 +218,7 @@ bool CudaLineJoiner::run(const JoinPack& pack, const uint8_t* gray, int stride, 
     work += bytes;
     return p;
   };
-  char* output = s.output.as<char>();
+  char* output = slot_ref.output.as<char>();
   ops::JoinWork w{};
   w.segments = s.input.as<ops::JoinSegment>();
   w.regions = reinterpret_cast<const ops::JoinRegion*>(s.input.as<char>() + segments_bytes);
@@ -100,28 +237,22 @@ bool CudaLineJoiner::run(const JoinPack& pack, const uint8_t* gray, int stride, 
   w.seg_next = reinterpret_cast<int*>(output + layout.seg_next);
   w.out_lines = reinterpret_cast<ops::JoinLine*>(output + layout.lines);
   w.crossings = reinterpret_cast<ops::JoinCrossing*>(output + layout.crossings);
-  w.gray = frame;
+  w.gray = gray_on_device;
   w.stride = width;
 
   cudaMemsetAsync(w.header, 0, sizeof(ops::JoinHeader), s.stream);
   cuda_kernels::launch_join(w, s.stream);
-  cudaMemcpyAsync(s.back.ptr, s.output.ptr, layout.first, cudaMemcpyDeviceToHost, s.stream);
-  if (!finish(s.stream, "line joiner kernels", error)) return false;
-
-  const char* copied = s.back.as<char>();
-  ops::JoinHeader header;
-  std::memcpy(&header, copied, sizeof(header));
-  if (header.crossings > kFirstCrossings && header.crossings <= ops::kMaxJoinCrossings) {
-    const size_t more = sizeof(ops::JoinCrossing) * static_cast<size_t>(header.crossings - kFirstCrossings);
-    cudaMemcpyAsync(s.back.as<char>() + layout.first, s.output.as<char>() + layout.first, more,
-                    cudaMemcpyDeviceToHost, s.stream);
-    if (!finish(s.stream, "line joiner copy", error)) return false;
+  cudaMemcpyAsync(slot_ref.back.ptr, slot_ref.output.ptr, layout.first, cudaMemcpyDeviceToHost, s.stream);
+  cudaError_t err = cudaEventRecord(slot_ref.done, s.stream);
+  if (err == cudaSuccess) err = cudaGetLastError();  // a launch that failed
+  if (err != cudaSuccess) {
+    (void)cudaGetLastError();
+    error = cuda_error("line joiner kernels", err);
+    cudaStreamSynchronize(s.stream);  // nothing left running on the frame's memory
+    return nullptr;
   }
-  back.header = header;
-  back.seg_next = reinterpret_cast<const int*>(copied + layout.seg_next);
-  back.lines = reinterpret_cast<const ops::JoinLine*>(copied + layout.lines);
-  back.crossings = reinterpret_cast<const ops::JoinCrossing*>(copied + layout.crossings);
-  return true;
+  slot_ref.used = true;
+  return made();
 }
 
 void* CudaLineJoiner::stream(std::string& error) { return stage_stream(state_, shared_stream_, "vglinejoiner", error); }

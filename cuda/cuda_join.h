@@ -19,6 +19,40 @@
 
 namespace vg::cuda {
 
+struct JoinSlot;
+struct JoinSlots;
+
+// A frame's join queued on the device (CudaLineJoiner::launch), in memory
+// of its own until it goes: its answer stays on the device for a CUDA stage
+// after (on_device: the pattern matcher reads its lines there), and its copy
+// back into page-locked memory is queued behind it, with an event after
+// both; nothing has waited for it. Frames in flight share nothing, so a
+// queue may hold several. Going, it gives its memory back to its joiner's
+// pool for a later frame (or frees it, the joiner gone): it must go with
+// the joiner's CUDA context current.
+class CudaJoinedFrame {
+ public:
+  CudaJoinedFrame(std::shared_ptr<JoinSlots> pool, std::unique_ptr<JoinSlot> slot, int segments, int frame_slot);
+  ~CudaJoinedFrame();
+  CudaJoinedFrame(const CudaJoinedFrame&) = delete;
+  CudaJoinedFrame& operator=(const CudaJoinedFrame&) = delete;
+  // The answer where it lies, and its `ready` event (for work queued after
+  // it on another stream: cudaStreamWaitEvent).
+  JoinedOnDevice on_device() const;
+  // The answer as copied back, valid while this lives: the host waits only
+  // when the copy has not landed yet (when a stage after waited for work
+  // queued behind it, it has), and past 512 intersections it copies the
+  // rest (a wait). False with `error` when the device's work failed.
+  bool collect(JoinBack& back, std::string& error);
+
+ private:
+  std::shared_ptr<JoinSlots> pool_;
+  std::unique_ptr<JoinSlot> slot_;
+  int segments_, frame_slot_;
+  bool collected_ = false;
+  JoinBack back_{};
+};
+
 class CudaLineJoiner {
  public:
   // The CUDA stream this stage's work is queued on (a cudaStream_t), made
@@ -43,10 +77,19 @@ class CudaLineJoiner {
   // fails (no device: "no CUDA device (...): use vglinejoiner").
   bool run(const JoinPack& pack, const uint8_t* gray, int stride, const uint8_t* device_gray, JoinBack& back,
            std::string& error);
+  // The same join queued, waiting for nothing (its answer is `frame`'s:
+  // collect it there, or read it on the device). The gray is read on the
+  // device during the join: `device_gray` must stay as it is until the
+  // frame's work is done (the frame's own gray does); `gray` is copied
+  // before this returns. nullptr with `error` when CUDA fails.
+  std::shared_ptr<CudaJoinedFrame> launch(const JoinPack& pack, const uint8_t* gray, int stride,
+                                          const uint8_t* device_gray, std::string& error);
 
  private:
   struct DeviceState;
   std::unique_ptr<DeviceState> state_;
+  std::shared_ptr<JoinSlots> pool_;  // the frames' answers' memory, shared with the frames in flight
+  std::shared_ptr<CudaJoinedFrame> ran_;  // run()'s frame, kept until the next run (its back's memory)
   void* shared_stream_ = nullptr;  // use_stream's
 };
 

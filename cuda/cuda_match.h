@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "cuda_binarize.h"  // device_missing
+#include "join_pack.h"
 #include "match_pack.h"
 
 namespace vg::cuda {
@@ -42,9 +43,19 @@ class CudaLineRules {
   // device: "no CUDA device (...): use vgpatternmatcher").
   bool run(const MatchPack& pack, const uint8_t* gray, int stride, const uint8_t* device_gray,
            std::vector<cuda_ops::MatchAnswer>& answers, std::string& error);
+  // The same on the joiner's answer where it lies (issue 4: the lines stay
+  // on the GPU from the joiner to the matcher): `joined` is made into the
+  // rules' lines and intersections on the device (handoff_ops.h), after its
+  // `ready` event, with no wait on the host; `pack` gives the regions and
+  // settings (its lines and intersections are not read). The answers'
+  // intersections index the joiner's in the CPU's order (unpack_join's).
+  bool run_joined(const MatchPack& pack, const JoinedOnDevice& joined, const uint8_t* gray, int stride,
+                  const uint8_t* device_gray, std::vector<cuda_ops::MatchAnswer>& answers, std::string& error);
 
  private:
   struct DeviceState;
+  bool launch(const MatchPack& pack, const JoinedOnDevice* joined, const uint8_t* gray, int stride,
+              const uint8_t* device_gray, std::vector<cuda_ops::MatchAnswer>& answers, std::string& error);
   std::unique_ptr<DeviceState> state_;
   void* shared_stream_ = nullptr;  // use_stream's
 };

@@ -24,4 +24,16 @@ struct JoinBack {
   const cuda_ops::JoinCrossing* crossings = nullptr;  // [header.crossings], in any order
 };
 
+// A frame's join answer where the device left it (CudaJoinedFrame::on_device),
+// for a CUDA stage after that reads it there (CudaLineRules::run_joined): no
+// CUDA types here, pointers in the joiner's context.
+struct JoinedOnDevice {
+  const cuda_ops::JoinHeader* header = nullptr;
+  const cuda_ops::JoinLine* lines = nullptr;          // [max_lines]
+  const cuda_ops::JoinCrossing* crossings = nullptr;  // [cuda_ops::kMaxJoinCrossings]
+  int max_lines = 0;   // the frame's segments
+  int frame_slot = 0;  // the whole frame's region slot (the ellipses' count)
+  void* ready = nullptr;  // a cudaEvent_t that passes when the answer is written
+};
+
 }  // namespace vg::cuda

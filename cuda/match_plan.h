@@ -54,15 +54,17 @@ inline void pack_match(const std::vector<JoinedLine>& lines, const std::vector<I
 // k). False, with `why` (and `out` empty), when an answer does not hold
 // together: a count, pattern or intersection the device cannot have given,
 // or a centre or score that is not a number.
+// `crossings`: the intersections the rules were given, when not pack's (the
+// joiner's, read on the device: CudaLineRules::run_joined); -1: pack's.
 inline bool unpack_match(const MatchPack& pack, const cuda_ops::MatchAnswer* answers,
-                         std::vector<std::vector<Detection>>& out, std::string* why = nullptr) {
+                         std::vector<std::vector<Detection>>& out, std::string* why = nullptr, int crossings = -1) {
   out.assign(pack.regions.size(), {});
   auto refuse = [&](const std::string& reason) {
     if (why) *why = reason;
     out.clear();
     return false;
   };
-  const int crossings = int(pack.crossings.size());
+  if (crossings < 0) crossings = int(pack.crossings.size());
   for (size_t r = 0; r < pack.regions.size(); ++r) {
     if (answers[r].count < 0 || answers[r].count > 2) return refuse("a region with " + std::to_string(answers[r].count) + " answers");
     for (int k = 0; k < answers[r].count; ++k) {

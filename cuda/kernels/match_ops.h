@@ -102,7 +102,19 @@ struct MatchWork {
   int stride;
   MatchScratch* scratch;  // [regions]
   MatchAnswer* answers;   // [regions]
+  // The lines' and intersections' counts on the device (handoff_ops.h: the
+  // joiner's, which the host has not seen), or nullptr: s.lines, s.crossings.
+  const int* counts = nullptr;
 };
+
+// The work as a region's thread sees it: the counts read where they lie.
+VG_HD inline MatchWork counted(MatchWork w) {
+  if (w.counts) {
+    w.s.lines = w.counts[0];
+    w.s.crossings = w.counts[1];
+  }
+  return w;
+}
 
 struct P2 {
   float x, y;

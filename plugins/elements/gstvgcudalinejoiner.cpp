@@ -5,12 +5,19 @@
 // go up in one copy, the segments are ordered and grouped into lines (a
 // region a thread), merged, refined on the frame's edges (a profile a
 // thread; the gray frame read where a CUDA stage before left it, else
-// uploaded), merged and refined again, and intersected (a pair a thread);
-// the lines and intersections come back in one copy, one wait a frame. The
-// same lines and intersections as vglinejoiner, to the bit on the grid
+// uploaded), merged and refined again, and intersected (a pair a thread).
+// The same lines and intersections as vglinejoiner, to the bit on the grid
 // (tests/cuda/test_join_grid.cpp). A frame the device cannot hold (more
 // segments or intersections than it keeps) is joined on the CPU, and the
 // log says so.
+//
+// It waits for nothing (issue 4: the lines stay on the GPU): the answer
+// stays on the device in memory of the frame's own, its copy back is queued
+// behind it, and the lines and intersections are left pending on the meta
+// (vgcudajoined.h), added, the CPU's entries with the CPU's ids, when
+// anything first reads them. vgcudapatternmatcher after it reads them on
+// the device, and its one wait lands them. Without the frame's gray on the
+// device (no CUDA stage before it) it waits for its answer once a frame.
 //
 // Registered whenever the plugin was built with CUDA. Without a driver or a
 // device, starting it fails with a message that says so and points to
@@ -19,6 +26,7 @@
 #include "gstvglinejoiner.h"
 #include "vgcommon.h"
 #include "vgcudacommon.h"
+#include "vgcudajoined.h"
 
 #include "cuda_join.h"
 #include "line_plan.h"
@@ -62,13 +70,129 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudalinejoiner, "vgcudalinejoiner", GST
 
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_line_joiner, GST_VG_CUDA_LINE_JOINER, CudaJoinState, "vglinejoiner");
 
-/* vglinejoiner's hook: the frame's join on the GPU. */
+namespace vgst {
+
+PendingJoin::~PendingJoin ()
+{
+  /* The frame's memory goes back to the joiner's pool, or is freed (the
+   * joiner gone) in its context. */
+  if (frame && context && gst_cuda_context_push (context)) {
+    frame.reset ();
+    gst_cuda_context_pop (nullptr);
+  } else if (frame) {
+    GST_WARNING ("could not make the CUDA context current: a frame's joined lines are left on the device");
+    new std::shared_ptr<vg::cuda::CudaJoinedFrame> (std::move (frame));  /* left, not freed elsewhere */
+  }
+  if (gray)
+    gst_memory_unref (gray);
+  gst_clear_object (&context);
+}
+
+/* The CPU's join of the pending frame, for an answer the device could not
+ * give whole; false when its gray cannot be had. */
+static bool
+join_on_cpu (const PendingJoin & p, vg::JoinResult & out)
+{
+  if (!p.params.refine || !p.gray) {
+    out = vg::LineJoiner (p.params).run (p.segments, p.ellipses, cv::Mat ());
+    return true;
+  }
+  GstMapInfo info;
+  if (!gst_memory_map (p.gray, &info, GST_MAP_READ))
+    return false;
+  const cv::Mat gray (p.height, p.width, CV_8U, info.data);
+  out = vg::LineJoiner (p.params).run (p.segments, p.ellipses, gray);
+  gst_memory_unmap (p.gray, &info);
+  return true;
+}
+
+void
+resolve_pending_join (VgAnalysisMeta * meta, gpointer data)
+{
+  auto *p = static_cast<PendingJoin *> (data);
+  vg::JoinResult joined;
+  std::string error, why;
+  vg::cuda::JoinBack back;
+  bool collected = false;
+  if (gst_cuda_context_push (p->context)) {
+    collected = p->frame->collect (back, error);
+    gst_cuda_context_pop (nullptr);
+  } else {
+    error = "could not make the CUDA context current";
+  }
+  if (collected && vg::cuda::unpack_join (p->pack, back, joined, &why)) {
+    p->from_device = true;
+  } else {
+    if (!collected)
+      GST_ERROR ("vgcudalinejoiner: the GPU's lines could not be had (%s): this frame joined on the CPU",
+          error.c_str ());
+    else
+      GST_INFO ("vgcudalinejoiner: this frame joined on the CPU: %s", why.c_str ());
+    if (!join_on_cpu (*p, joined)) {
+      GST_ERROR ("vgcudalinejoiner: the frame's gray could not be copied down: this frame has no lines");
+      return;
+    }
+  }
+  Analysis regions;
+  regions.ellipse_ids = p->ellipse_ids;
+  add_joined (meta, regions, joined);
+}
+
+}  // namespace vgst
+
+static void
+destroy_pending_join (gpointer data)
+{
+  delete static_cast<vgst::PendingJoin *> (data);
+}
+
+/* The frame's join queued, its lines left pending on the meta: nothing waits.
+ * Only for a frame whose CPU join (should the device's answer not be taken)
+ * can be had later: its gray on the device, or no refinement. False: join
+ * now. */
+static bool
+join_pending (GstVgCudaLineJoiner * self, const vg::JoinParams & params, const vgst::Analysis & upstream,
+    const cv::Mat & gray, bool refine, const uint8_t * device_gray, VgAnalysisMeta * meta, std::string & error,
+    bool & failed)
+{
+  CudaJoinState & cuda = *self->cuda;
+  GstMemory *gray_memory = nullptr;
+  if (refine) {
+    GstBuffer *buffer = gst_vg_analyzer_current_buffer (GST_VG_ANALYZER (self));
+    gray_memory = device_gray && buffer ? vgst::device_gray_memory (buffer, gray.cols, gray.rows, self->context)
+        : nullptr;
+    if (!gray_memory)
+      return false;
+  }
+  auto pending = std::make_unique<vgst::PendingJoin> ();
+  pending->gray = gray_memory;
+  pending->width = gray.cols;
+  pending->height = gray.rows;
+  pending->frame = cuda.joiner.launch (cuda.pack, gray.data, int (gray.step), device_gray, error);
+  if (!pending->frame) {
+    failed = true;
+    return false;
+  }
+  pending->context = GST_CUDA_CONTEXT (gst_object_ref (self->context));
+  std::swap (pending->pack, cuda.pack);  /* the frame's; cuda.pack refilled next frame */
+  pending->ellipse_ids = upstream.ellipse_ids;
+  pending->params = params;
+  pending->segments = upstream.segments;
+  pending->ellipses = upstream.ellipses;
+  vg_analysis_meta_set_pending (meta, vgst::resolve_pending_join, pending.release (), destroy_pending_join);
+  return true;
+}
+
+/* vglinejoiner's hook: the frame's join on the GPU, its lines left pending
+ * on the meta (or, when they cannot be, waited for). */
 static gboolean
-cuda_join (GstVgLineJoiner * joiner, const vg::JoinParams & params, const std::vector<vg::Segment> & segments,
-    const std::vector<vg::Ellipse> & ellipses, const cv::Mat & gray, vg::JoinResult & out, std::string & error)
+cuda_join (GstVgLineJoiner * joiner, const vg::JoinParams & params, const vgst::Analysis & upstream,
+    const cv::Mat & gray, VgAnalysisMeta * meta, vg::JoinResult & out, bool & pending, std::string & error)
 {
   auto *self = GST_VG_CUDA_LINE_JOINER (joiner);
   CudaJoinState & cuda = *self->cuda;
+  const std::vector<vg::Segment> & segments = upstream.segments;
+  const std::vector<vg::Ellipse> & ellipses = upstream.ellipses;
   const bool refine = params.refine && !gray.empty ();
   std::string why;
   if (!vg::cuda::pack_join (segments, ellipses, gray.size (), params, refine, cuda.pack, why)) {
@@ -84,6 +208,12 @@ cuda_join (GstVgLineJoiner * joiner, const vg::JoinParams & params, const std::v
   void *stream = self->cuda->stream;  /* the element's, every class's (made at start) */
   const uint8_t *device_gray = refine ? vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream)
       : nullptr;
+  bool failed = false;
+  pending = join_pending (self, params, upstream, gray, refine, device_gray, meta, error, failed);
+  if (pending || failed) {
+    gst_cuda_context_pop (nullptr);
+    return !failed;
+  }
   vg::cuda::JoinBack back;
   const bool ok = cuda.joiner.run (cuda.pack, gray.data, int (gray.step), device_gray, back, error);
   gst_cuda_context_pop (nullptr);
@@ -106,8 +236,9 @@ gst_vg_cuda_line_joiner_class_init (GstVgCudaLineJoinerClass * klass)
   gst_element_class_set_static_metadata (element_class, "vguide line joiner (CUDA)",
       "Filter/Analyzer/Video",
       "vglinejoiner on the GPU (grouping, merges, the sub-pixel refinement on the frame's "
-      "edges and the intersections, one copy back a frame): the same properties, the same "
-      "lines and intersections on the analysis meta", "vguide");
+      "edges and the intersections), waiting for nothing: the lines stay on the GPU for "
+      "vgcudapatternmatcher and reach the analysis meta when first read; the same properties, "
+      "the same lines and intersections on the meta", "vguide");
 }
 
 static void

@@ -12,7 +12,11 @@
 // rings' and the whole frame's, each finding its cross and triangles from
 // its lines and intersections as the CPU does, to the bit on the grid:
 // tests/cuda/test_match_grid.cpp); the far rings' choice, the fusion with
-// the ring's centre and the choice among regions stay on the CPU.
+// the ring's centre and the choice among regions stay on the CPU. After
+// vgcudalinejoiner, the rules read the joiner's lines where they lie on the
+// GPU (cuda/kernels/handoff_ops.h: made into the rules' input there, the
+// counts read there), before the meta's pending lines are read: the rules'
+// one wait a frame lands the joiner's copy back too.
 //
 // Registered whenever the plugin was built with CUDA. Without a driver or a
 // device, starting it fails with a message that says so and points to
@@ -21,6 +25,7 @@
 #include "gstvgpatternmatcher.h"
 #include "vgcommon.h"
 #include "vgcudacommon.h"
+#include "vgcudajoined.h"
 
 #include "cuda_figures.h"
 #include "cuda_match.h"
@@ -57,6 +62,11 @@ struct CudaFigureState : vgst::CudaElementState {
   vg::cuda::FlatBlurredBank blurred_bank;  /* flattened on the first frame that compares through blur */
   std::vector<int> blurred_valid;
   std::vector<float> blurred_correlations;
+  /* This frame's launch (cuda_launch), for cuda_figures: */
+  std::vector<vg::Ellipse> ellipses;  /* the meta's, read before its lines */
+  bool with_blurred = false;
+  bool figures_launched = false;      /* collect them */
+  vgst::PendingJoin *joined = nullptr;  /* the rules ran on its lines on the device */
 
   void share_stream () override {
     line_rules.use_stream (stream);
@@ -82,21 +92,26 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudapatternmatcher, "vgcudapatternmatch
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_pattern_matcher, GST_VG_CUDA_PATTERN_MATCHER, CudaFigureState,
     "vgpatternmatcher");
 
-/* vgpatternmatcher's hook: every far ring's correlations on the GPU, then
- * the matcher's questions answered from them. */
+/* vgpatternmatcher's first hook, before the meta's lines are read: every
+ * far ring's correlations queued on the GPU, and, when the joiner's lines
+ * are still on the device (vgcudalinejoiner left them pending on the meta),
+ * the line rules on them there, their answer waited for: that one wait
+ * lands the joiner's copy back too, so reading the lines waits for nothing. */
 static gboolean
-cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, const cv::Mat & gray,
-    const std::vector<vg::Ellipse> & ellipses, const std::vector<vg::JoinedLine> & lines,
-    const std::vector<vg::Intersection> & intersections, vg::FigureFunc & figure, vg::FigureFunc & blurred,
-    vg::RulesFunc & rules, std::string & error)
+cuda_launch (GstVgPatternMatcher * matcher, const vg::MatchParams & params, const cv::Mat & gray,
+    const VgAnalysisMeta * meta, std::string & error)
 {
   auto *self = GST_VG_CUDA_PATTERN_MATCHER (matcher);
   CudaFigureState & cuda = *self->cuda;
+  cuda.figures_launched = false;
+  cuda.joined = nullptr;
   if (cuda.bank.count == 0)
     vg::cuda::flatten_figure_bank (cuda.bank);
-  const bool with_blurred = params.blurred_min_correlation > 0.f;
-  if (with_blurred && cuda.blurred_bank.count == 0)
+  cuda.with_blurred = params.blurred_min_correlation > 0.f;
+  if (cuda.with_blurred && cuda.blurred_bank.count == 0)
     vg::cuda::flatten_blurred_bank (cuda.blurred_bank);
+  vgst::read_ellipses (meta, cuda.ellipses);
+  const std::vector<vg::Ellipse> & ellipses = cuda.ellipses;
   /* The rings the matcher compares: those under far-ring-radius. */
   cuda.rings.clear ();
   cuda.row_of.assign (ellipses.size (), -1);
@@ -105,6 +120,14 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
       cuda.row_of[e] = int (cuda.rings.size ());
       cuda.rings.push_back (vg::cuda::figure_ring (ellipses[e]));
     }
+  /* The joiner's lines where they lie: its answer in this context, for
+   * these ellipses, not taken yet. */
+  vgst::PendingJoin *joined = vg_analysis_meta_is_pending (meta) ? vgst::pending_join_of (meta) : nullptr;
+  if (joined && (joined->context != self->context || joined->pack.frame_slot != int (ellipses.size ())
+          || joined->frame->on_device ().max_lines == 0))
+    joined = nullptr;
+  if (cuda.rings.empty () && !joined)
+    return TRUE;
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
     return FALSE;
@@ -118,24 +141,73 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
    * done). */
   bool ok = true;
   if (!cuda.rings.empty ()) {
+    cuda.figures_launched = true;
     ok = cuda.figures.launch (gray.data, int (gray.step), gray.cols, gray.rows, cuda.rings,
         params.min_contrast, cuda.bank, cuda.valid, cuda.correlations, error, device_gray);
     /* The blurred comparison for every far ring at once: the matcher asks
      * only for those no other rule accepts, but one launch is cheaper than
      * a launch a ring. */
-    if (ok && with_blurred)
+    if (ok && cuda.with_blurred)
       ok = cuda.figures.launch_blurred (gray.data, int (gray.step), gray.cols, gray.rows, cuda.rings,
           params.min_contrast, cuda.blurred_bank, cuda.blurred_valid, cuda.blurred_correlations, error,
           device_gray, true);
   }
-  /* The line rules for every region (the rings' and the whole frame's) in one launch. */
-  vg::cuda::pack_match (lines, intersections, ellipses, gray.size (), params, cuda.pack);
-  if (ok)
-    ok = cuda.line_rules.run (cuda.pack, gray.data, int (gray.step), device_gray, cuda.answers, error);
-  /* Collected whatever the rules' answer (nothing left in flight). */
-  std::string figure_error;
-  const bool figures_ok = cuda.figures.collect (figure_error);
+  if (ok && joined) {
+    /* The regions and settings from the ellipses; the lines the joiner's. */
+    static const std::vector<vg::JoinedLine> no_lines;
+    static const std::vector<vg::Intersection> no_intersections;
+    vg::cuda::pack_match (no_lines, no_intersections, ellipses, gray.size (), params, cuda.pack);
+    ok = cuda.line_rules.run_joined (cuda.pack, joined->frame->on_device (), gray.data, int (gray.step),
+        device_gray, cuda.answers, error);
+    if (ok)
+      cuda.joined = joined;
+  }
+  if (!ok && cuda.figures_launched) {  /* nothing left in flight */
+    std::string ignored;
+    cuda.figures.collect (ignored);
+    cuda.figures_launched = false;
+  }
   gst_cuda_context_pop (nullptr);
+  return ok;
+}
+
+/* vgpatternmatcher's second hook, with the meta's lines read: the line
+ * rules (on those lines, unless they ran on the device on the joiner's),
+ * the figures collected, then the matcher's questions answered from them. */
+static gboolean
+cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, const cv::Mat & gray,
+    const std::vector<vg::Ellipse> & ellipses, const std::vector<vg::JoinedLine> & lines,
+    const std::vector<vg::Intersection> & intersections, vg::FigureFunc & figure, vg::FigureFunc & blurred,
+    vg::RulesFunc & rules, std::string & error)
+{
+  auto *self = GST_VG_CUDA_PATTERN_MATCHER (matcher);
+  CudaFigureState & cuda = *self->cuda;
+  /* The device's rules stand when the meta's lines are what they read
+   * (its resolve took the device's answer, not the CPU's join). */
+  const bool ruled = cuda.joined && cuda.joined->from_device;
+  if (cuda.joined && !ruled)
+    GST_INFO_OBJECT (self, "the joiner's lines were the CPU's this frame: the line rules run on them");
+  bool ok = true;
+  std::string figure_error;
+  bool figures_ok = true;
+  if (!ruled || cuda.figures_launched) {
+    if (!gst_cuda_context_push (self->context)) {
+      error = "could not make the CUDA context current";
+      return FALSE;
+    }
+    if (!ruled) {
+      /* The line rules for every region (the rings' and the whole frame's) in one launch. */
+      void *stream = self->cuda->stream;
+      const uint8_t *device_gray = vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream);
+      vg::cuda::pack_match (lines, intersections, ellipses, gray.size (), params, cuda.pack);
+      ok = cuda.line_rules.run (cuda.pack, gray.data, int (gray.step), device_gray, cuda.answers, error);
+    }
+    /* Collected whatever the rules' answer (nothing left in flight). */
+    if (cuda.figures_launched)
+      figures_ok = cuda.figures.collect (figure_error);
+    cuda.figures_launched = false;
+    gst_cuda_context_pop (nullptr);
+  }
   if (!ok)
     return FALSE;
   if (!figures_ok) {
@@ -143,7 +215,8 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
     return FALSE;
   }
   std::string why;
-  if (vg::cuda::unpack_match (cuda.pack, cuda.answers.data (), cuda.ruled, &why))
+  if (vg::cuda::unpack_match (cuda.pack, cuda.answers.data (), cuda.ruled, &why,
+          ruled ? int (intersections.size ()) : -1))
     rules = [&cuda] { return std::move (cuda.ruled); };  /* asked once a frame */
   else  /* left empty: the CPU's rules this frame */
     GST_WARNING_OBJECT (self, "the line rules on the CPU this frame: the device's answer: %s", why.c_str ());
@@ -165,7 +238,7 @@ cuda_figures (GstVgPatternMatcher * matcher, const vg::MatchParams & params, con
     return vg::cuda::figure_from_row (ring, cuda.valid[size_t (row)] != 0,
         cuda.correlations.data () + size_t (row) * size_t (cuda.bank.count), cross, triangles);
   };
-  if (!with_blurred)
+  if (!cuda.with_blurred)
     return TRUE;
   blurred = [&cuda, row_of] (const vg::Ellipse & ring, bool cross, bool triangles)
       -> std::optional<vg::FigureMatch> {
@@ -189,7 +262,8 @@ gst_vg_cuda_pattern_matcher_class_init (GstVgCudaPatternMatcherClass * klass)
   gst_element_class_set_static_metadata (element_class, "vguide pattern matcher (CUDA)",
       "Filter/Analyzer/Video",
       "vgpatternmatcher with the line rules (every region's cross and triangles) and the far rings' "
-      "figure comparisons (every rotation of both drawings, sharp and seen through blur) on the GPU: "
+      "figure comparisons (every rotation of both drawings, sharp and seen through blur) on the GPU, "
+      "on vgcudalinejoiner's lines where they lie (one wait a frame for both): "
       "the same properties, the same detections on the analysis meta", "vguide");
 }
 
@@ -199,5 +273,6 @@ gst_vg_cuda_pattern_matcher_init (GstVgCudaPatternMatcher * self)
   self->device_id = -1;
   self->context = nullptr;
   self->cuda = nullptr;
+  gst_vg_pattern_matcher_set_launch_func (GST_VG_PATTERN_MATCHER (self), cuda_launch);
   gst_vg_pattern_matcher_set_figure_func (GST_VG_PATTERN_MATCHER (self), cuda_figures);
 }

@@ -113,15 +113,20 @@ gst_vg_line_joiner_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   std::string error;
   vg::JoinResult joined;
+  bool pending = false;
   if (!self->join_func) {
     joined = vg::LineJoiner (settings).run (upstream.segments, upstream.ellipses, gray);
-  } else if (!self->join_func (self, settings, upstream.segments, upstream.ellipses, gray, joined, error)) {
+  } else if (!self->join_func (self, settings, upstream, gray, meta, joined, pending, error)) {
     GST_ELEMENT_ERROR (self, STREAM, FAILED, ("%s: %s", GST_ELEMENT_NAME (self), error.c_str ()),
         (nullptr));
     return GST_FLOW_ERROR;
   }
-  vgst::add_joined (meta, upstream, joined);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_LINES);
+  if (pending) {
+    GST_LOG_OBJECT (self, "the lines of %zu segments pending on the meta", upstream.segments.size ());
+    return GST_FLOW_OK;
+  }
+  vgst::add_joined (meta, upstream, joined);
   GST_LOG_OBJECT (self, "%zu lines, %zu intersections", joined.lines.size (),
       joined.intersections.size ());
   return GST_FLOW_OK;

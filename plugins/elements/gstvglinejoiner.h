@@ -4,6 +4,7 @@
 #pragma once
 
 #include "gstvganalyzer.h"
+#include "vgcommon.h"
 
 #include "vision/line_joiner.h"
 
@@ -15,12 +16,14 @@ G_BEGIN_DECLS
 #define GST_TYPE_VG_LINE_JOINER (gst_vg_line_joiner_get_type ())
 G_DECLARE_FINAL_TYPE (GstVgLineJoiner, gst_vg_line_joiner, GST, VG_LINE_JOINER, GstVgAnalyzer)
 
-/* Stands in for vg::LineJoiner(params).run (segments, ellipses, gray):
- * this frame's lines and intersections into `out`. False with `error` set:
+/* Stands in for vg::LineJoiner(params).run (upstream's segments and
+ * ellipses, gray): this frame's lines and intersections into `out`, or, the
+ * hook having left them pending on `meta` (vg_analysis_meta_set_pending:
+ * still on their way from a GPU), `pending` set. False with `error` set:
  * the frame fails with it. */
 typedef gboolean (*GstVgJoinFunc) (GstVgLineJoiner * self, const vg::JoinParams & params,
-    const std::vector<vg::Segment> & segments, const std::vector<vg::Ellipse> & ellipses, const cv::Mat & gray,
-    vg::JoinResult & out, std::string & error);
+    const vgst::Analysis & upstream, const cv::Mat & gray, VgAnalysisMeta * meta, vg::JoinResult & out,
+    bool & pending, std::string & error);
 
 struct _GstVgLineJoiner {
   GstVgAnalyzer parent;

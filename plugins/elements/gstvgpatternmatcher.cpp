@@ -225,10 +225,15 @@ gst_vg_pattern_matcher_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     return GST_FLOW_ERROR;
   }
   const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
+  std::string error;
+  if (self->launch_func && !self->launch_func (self, params, gray, meta, error)) {
+    GST_ELEMENT_ERROR (self, STREAM, FAILED, ("%s: %s", GST_ELEMENT_NAME (self), error.c_str ()),
+        (nullptr));
+    return GST_FLOW_ERROR;
+  }
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   vg::FigureFunc figure, blurred;
   vg::RulesFunc rules;
-  std::string error;
   if (self->figure_func && !self->figure_func (self, params, gray, upstream.ellipses, upstream.lines,
           upstream.intersections, figure, blurred, rules, error)) {
     GST_ELEMENT_ERROR (self, STREAM, FAILED, ("%s: %s", GST_ELEMENT_NAME (self), error.c_str ()),
@@ -320,6 +325,13 @@ gst_vg_pattern_matcher_init (GstVgPatternMatcher * self)
 {
   self->settings = kDefaults;
   self->figure_func = nullptr;
+  self->launch_func = nullptr;
+}
+
+void
+gst_vg_pattern_matcher_set_launch_func (GstVgPatternMatcher * self, GstVgMatchLaunchFunc func)
+{
+  self->launch_func = func;
 }
 
 void

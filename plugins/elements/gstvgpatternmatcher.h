@@ -26,14 +26,23 @@ typedef gboolean (*GstVgFigureFunc) (GstVgPatternMatcher * self, const vg::Match
     const std::vector<vg::Intersection> & intersections, vg::FigureFunc & figure, vg::FigureFunc & blurred,
     vg::RulesFunc & rules, std::string & error);
 
+/* Called first, before the meta's entries are read (reading them adds a
+ * stage's pending ones: vg_analysis_meta_set_pending): a GPU's work on
+ * what is still on the GPU queued and waited for, so that reading them
+ * then waits for nothing. False with `error` set: the frame fails with it. */
+typedef gboolean (*GstVgMatchLaunchFunc) (GstVgPatternMatcher * self, const vg::MatchParams & params,
+    const cv::Mat & gray, const VgAnalysisMeta * meta, std::string & error);
+
 struct _GstVgPatternMatcher {
   GstVgAnalyzer parent;
 
   vg::MatchParams settings;  /* under the object lock */
+  GstVgMatchLaunchFunc launch_func;  /* NULL: none */
   GstVgFigureFunc figure_func;  /* NULL: the CPU (vg::match_figure) */
 };
 
 /* Set by a subclass's instance init. */
 void gst_vg_pattern_matcher_set_figure_func (GstVgPatternMatcher * self, GstVgFigureFunc func);
+void gst_vg_pattern_matcher_set_launch_func (GstVgPatternMatcher * self, GstVgMatchLaunchFunc func);
 
 G_END_DECLS

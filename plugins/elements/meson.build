@@ -20,6 +20,7 @@ summary({'CUDA elements (vgcudabinarize, vgcudaellipsefinder, vgcudasegmentfinde
 vguide_plugin = shared_module('gstvguide',
   'plugin.cpp',
   'vgcommon.cpp',
+  'vganalysis.cpp',
   'vgdevicememory.cpp',
   'gstvganalyzer.cpp',
   'gstvgbinarize.cpp',

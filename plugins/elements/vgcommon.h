@@ -118,6 +118,9 @@ struct Analysis {
 };
 
 Analysis read_analysis(const VgAnalysisMeta* meta);
+// The ellipses alone (and their ids), as read_analysis reads them; this
+// leaves pending lines pending (vg_analysis_meta_set_pending).
+void read_ellipses(const VgAnalysisMeta* meta, std::vector<vg::Ellipse>& ellipses, std::vector<gint>* ids = nullptr);
 
 // Adds what a stage found, with parents as meta ids; returns the new ids.
 std::vector<gint> add_ellipses(VgAnalysisMeta* meta, const std::vector<vg::Ellipse>& ellipses);

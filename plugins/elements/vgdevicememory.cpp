@@ -469,6 +469,13 @@ device_gray_find (GstBuffer * frame, int width, int height, gconstpointer owner)
   return p;
 }
 
+GstMemory *
+device_gray_memory (GstBuffer * frame, int width, int height, gconstpointer owner)
+{
+  GstMemory *gray = gray_memory (frame, width, height, owner);
+  return gray ? gst_memory_ref (gray) : nullptr;
+}
+
 bool
 device_gray_present (GstBuffer * frame, int width, int height, gconstpointer owner)
 {

@@ -102,6 +102,10 @@ bool device_gray_attach (GstBuffer * frame, GstMemory * gray, int width, int hei
  * made by `owner` (the GstCudaContext it lives in: a pointer is usable only
  * in its own context), else nullptr; the host waits for its pending writes. */
 const void *device_gray_find (GstBuffer * frame, int width, int height, gconstpointer owner);
+/* The memory itself (transfer full), for a reader that keeps it after the
+ * frame (mapped for reading, it is copied down: the host waits); nullptr
+ * when the frame has none of that size made by `owner`. */
+GstMemory *device_gray_memory (GstBuffer * frame, int width, int height, gconstpointer owner);
 /* Whether the frame has such a gray (nothing waits). */
 bool device_gray_present (GstBuffer * frame, int width, int height, gconstpointer owner);
 /* The same for work queued on `stream` after this call: the stream waits

@@ -30,7 +30,47 @@ struct _VgAnalysisMeta {
   gint region_x, region_y, region_width, region_height;
   gboolean has_predicted_ring;  /* where the tracker expects the ring */
   VgEllipse predicted_ring;
+
+  /* Entries still being made (vg_analysis_meta_set_pending): */
+  gint pending_state;     /* PENDING_* (atomic) */
+  VgAnalysisResolveFunc pending_resolve;
+  gpointer pending_data;
+  GDestroyNotify pending_destroy;  /* at free: the data outlives its resolve */
 };
+
+enum { PENDING_NONE = 0, PENDING_WAITING = 1, PENDING_RESOLVING = 2 };
+
+/* One lock for every meta's resolve: held by the resolving thread
+ * (recursively: its resolve adds entries), waited for by the others. */
+static GRecMutex pending_lock;
+
+/* Adds the pending entries, once, whoever asks first; a reader on another
+ * thread meanwhile waits for them. */
+static void
+resolve_pending (const VgAnalysisMeta * meta)
+{
+  VgAnalysisMeta *m = (VgAnalysisMeta *) meta;  /* lazily made: logically const */
+  if (g_atomic_int_get (&m->pending_state) == PENDING_NONE)
+    return;
+  g_rec_mutex_lock (&pending_lock);
+  if (g_atomic_int_get (&m->pending_state) == PENDING_WAITING) {
+    g_atomic_int_set (&m->pending_state, PENDING_RESOLVING);
+    m->pending_resolve (m, m->pending_data);
+    g_atomic_int_set (&m->pending_state, PENDING_NONE);
+  }
+  /* PENDING_RESOLVING here: this thread's own resolve, adding its entries. */
+  g_rec_mutex_unlock (&pending_lock);
+}
+
+static void
+clear_pending (VgAnalysisMeta * m)
+{
+  if (m->pending_destroy && m->pending_data)
+    m->pending_destroy (m->pending_data);
+  m->pending_resolve = NULL;
+  m->pending_data = NULL;
+  m->pending_destroy = NULL;
+}
 
 static const gchar *const pattern_names[] = { "cross", "triangles" };
 
@@ -95,6 +135,10 @@ vg_analysis_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
   m->region_x = m->region_y = m->region_width = m->region_height = 0;
   m->has_predicted_ring = FALSE;
   memset (&m->predicted_ring, 0, sizeof m->predicted_ring);
+  m->pending_state = PENDING_NONE;
+  m->pending_resolve = NULL;
+  m->pending_data = NULL;
+  m->pending_destroy = NULL;
   return TRUE;
 }
 
@@ -111,12 +155,15 @@ vg_analysis_meta_free (GstMeta * meta, GstBuffer * buffer)
   g_array_unref (m->detections);
   g_array_unref (m->lanes);
   gst_clear_buffer (&m->mask.buffer);
-
+  clear_pending (m);
 }
 
+/* The copy gets the entries, the pending ones made first (not what they
+ * were made from). */
 static void
 copy_entries (VgAnalysisMeta * dst, const VgAnalysisMeta * src)
 {
+  resolve_pending (src);
   g_array_append_vals (dst->ellipses, src->ellipses->data, src->ellipses->len);
   g_array_append_vals (dst->segments, src->segments->data, src->segments->len);
   g_array_append_vals (dst->lines, src->lines->data, src->lines->len);
@@ -329,13 +376,17 @@ vg_analysis_meta_get_or_add (GstBuffer * buffer)
       NULL);
 }
 
-/* ---- entries ---- */
+/* ---- entries ----
+ * Pending entries are lines and intersections (a joiner's): reading those,
+ * or detections (matched from them), adding any entry, or copying the meta
+ * makes them first; ellipses, segments and lanes are read as they are. */
 
-#define VG_DEFINE_ENTRY(Type, name, plural)                                   \
+#define VG_DEFINE_ENTRY(Type, name, plural, pending)                          \
   gint vg_analysis_meta_add_##name (VgAnalysisMeta * meta, const Type * entry) \
   {                                                                           \
     Type copy;                                                                \
     g_return_val_if_fail (meta != NULL && entry != NULL, VG_ID_NONE);         \
+    resolve_pending (meta);  /* the pending entries' ids come first */        \
     copy = *entry;                                                            \
     copy.id = meta->next_id++;                                                \
     g_array_append_val (meta->plural, copy);                                  \
@@ -344,23 +395,27 @@ vg_analysis_meta_get_or_add (GstBuffer * buffer)
   guint vg_analysis_meta_n_##plural (const VgAnalysisMeta * meta)             \
   {                                                                           \
     g_return_val_if_fail (meta != NULL, 0);                                   \
+    if (pending)                                                              \
+      resolve_pending (meta);                                                 \
     return meta->plural->len;                                                 \
   }                                                                           \
   const Type *vg_analysis_meta_get_##name (const VgAnalysisMeta * meta,       \
       guint index)                                                            \
   {                                                                           \
     g_return_val_if_fail (meta != NULL, NULL);                                \
+    if (pending)                                                              \
+      resolve_pending (meta);                                                 \
     if (index >= meta->plural->len)                                           \
       return NULL;                                                            \
     return &g_array_index (meta->plural, Type, index);                        \
   }
 
-VG_DEFINE_ENTRY (VgEllipse, ellipse, ellipses)
-VG_DEFINE_ENTRY (VgSegment, segment, segments)
-VG_DEFINE_ENTRY (VgLine, line, lines)
-VG_DEFINE_ENTRY (VgIntersection, intersection, intersections)
-VG_DEFINE_ENTRY (VgDetection, detection, detections)
-VG_DEFINE_ENTRY (VgLanes, lanes, lanes)
+VG_DEFINE_ENTRY (VgEllipse, ellipse, ellipses, FALSE)
+VG_DEFINE_ENTRY (VgSegment, segment, segments, FALSE)
+VG_DEFINE_ENTRY (VgLine, line, lines, TRUE)
+VG_DEFINE_ENTRY (VgIntersection, intersection, intersections, TRUE)
+VG_DEFINE_ENTRY (VgDetection, detection, detections, TRUE)
+VG_DEFINE_ENTRY (VgLanes, lanes, lanes, FALSE)
 
 const gchar *
 vg_lane_color_to_string (VgLaneColor color)
@@ -395,6 +450,7 @@ vg_analysis_meta_get_detections (const VgAnalysisMeta * meta,
     guint * n_detections)
 {
   g_return_val_if_fail (meta != NULL, NULL);
+  resolve_pending (meta);
   if (n_detections)
     *n_detections = meta->detections->len;
   return meta->detections->len ? (const VgDetection *) meta->detections->data
@@ -415,6 +471,7 @@ const VgLine *
 vg_analysis_meta_find_line (const VgAnalysisMeta * meta, gint id)
 {
   g_return_val_if_fail (meta != NULL, NULL);
+  resolve_pending (meta);
   for (guint i = 0; id != VG_ID_NONE && i < meta->lines->len; i++)
     if (g_array_index (meta->lines, VgLine, i).id == id)
       return &g_array_index (meta->lines, VgLine, i);
@@ -433,6 +490,40 @@ vg_analysis_meta_has_stage (const VgAnalysisMeta * meta, VgStage stage)
 {
   g_return_val_if_fail (meta != NULL, FALSE);
   return (meta->stages & stage) == (guint) stage;
+}
+
+void
+vg_analysis_meta_set_pending (VgAnalysisMeta * meta, VgAnalysisResolveFunc resolve, gpointer data,
+    GDestroyNotify destroy)
+{
+  g_return_if_fail (meta != NULL && resolve != NULL);
+  resolve_pending (meta);  /* an earlier one's entries first */
+  g_rec_mutex_lock (&pending_lock);
+  clear_pending (meta);
+  meta->pending_resolve = resolve;
+  meta->pending_data = data;
+  meta->pending_destroy = destroy;
+  g_atomic_int_set (&meta->pending_state, PENDING_WAITING);
+  g_rec_mutex_unlock (&pending_lock);
+}
+
+gboolean
+vg_analysis_meta_is_pending (const VgAnalysisMeta * meta)
+{
+  g_return_val_if_fail (meta != NULL, FALSE);
+  return g_atomic_int_get (&((VgAnalysisMeta *) meta)->pending_state) != PENDING_NONE;
+}
+
+gpointer
+vg_analysis_meta_peek_pending (const VgAnalysisMeta * meta, VgAnalysisResolveFunc resolve)
+{
+  g_return_val_if_fail (meta != NULL, NULL);
+  gpointer data = NULL;
+  g_rec_mutex_lock (&pending_lock);
+  if (meta->pending_resolve == resolve)
+    data = meta->pending_data;
+  g_rec_mutex_unlock (&pending_lock);
+  return data;
 }
 
 /* ---- mask ---- */

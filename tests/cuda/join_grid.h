@@ -16,21 +16,35 @@
 
 namespace vg::cuda {
 
-inline bool join_on_grid(const JoinPack& pack, const cv::Mat& gray, std::mt19937& rng, JoinResult& out) {
+// The device's answer as its kernels leave it (before the copy back).
+struct JoinRaw {
+  cuda_ops::JoinHeader header{};
+  std::vector<int> seg_next;
+  std::vector<cuda_ops::JoinLine> out_lines;
+  std::vector<cuda_ops::JoinCrossing> crossings;  // [kMaxJoinCrossings], in the threads' order
+  JoinBack back() const { return JoinBack{header, seg_next.data(), out_lines.data(), crossings.data()}; }
+};
+
+inline void join_raw_on_grid(const JoinPack& pack, const cv::Mat& gray, std::mt19937& rng, JoinRaw& raw) {
   namespace ops = cuda_ops;
   const int n = pack.settings.segments, regions = pack.settings.regions;
   const size_t ns = static_cast<size_t>(n), nr = static_cast<size_t>(regions);
   const size_t nk = ns * static_cast<size_t>(ops::kMaxLineSamples);
   std::vector<float> length(ns);
-  std::vector<int> rank(ns), order(ns), seg_next(ns, -7), region_head(nr),
-      sample_count(ns), index(ns);
-  std::vector<ops::JoinLine> lines(ns), out_lines(ns);
+  std::vector<int> rank(ns), order(ns), region_head(nr), sample_count(ns), index(ns);
+  std::vector<int>& seg_next = raw.seg_next;
+  seg_next.assign(ns, -7);
+  std::vector<ops::JoinLine> lines(ns);
+  std::vector<ops::JoinLine>& out_lines = raw.out_lines;
+  out_lines.assign(ns, ops::JoinLine{});
   for (ops::JoinLine& l : lines) l.alive = 1;  // stale slots: kernel 1 clears them
   std::vector<ops::EdgeLine> edge(ns);
   std::vector<float> ts(nk);
   std::vector<ops::EdgePeak> peaks(nk);
-  std::vector<ops::JoinCrossing> crossings(static_cast<size_t>(ops::kMaxJoinCrossings));
-  ops::JoinHeader header{};
+  std::vector<ops::JoinCrossing>& crossings = raw.crossings;
+  crossings.assign(static_cast<size_t>(ops::kMaxJoinCrossings), ops::JoinCrossing{});
+  ops::JoinHeader& header = raw.header;
+  header = ops::JoinHeader{};
   ops::JoinWork w{pack.segments.data(), pack.regions.data(), pack.settings, length.data(), rank.data(),
                   order.data(), lines.data(), seg_next.data(), region_head.data(), edge.data(),
                   sample_count.data(), ts.data(), peaks.data(), index.data(), out_lines.data(),
@@ -60,7 +74,12 @@ inline bool join_on_grid(const JoinPack& pack, const cv::Mat& gray, std::mt19937
   }
   for (long i : shuffled(n)) ops::join_index_at(w, int(i), add);
   for (long k : shuffled(long(n) * n)) ops::join_crossing_at(w, k, add);
-  return unpack_join(pack, JoinBack{header, seg_next.data(), out_lines.data(), crossings.data()}, out);
+}
+
+inline bool join_on_grid(const JoinPack& pack, const cv::Mat& gray, std::mt19937& rng, JoinResult& out) {
+  JoinRaw raw;
+  join_raw_on_grid(pack, gray, rng, raw);
+  return unpack_join(pack, raw.back(), out);
 }
 
 }  // namespace vg::cuda

@@ -37,6 +37,15 @@ test('cuda-join-grid', executable('test_cuda_join_grid', 'test_join_grid.cpp',
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 120)
 
+# The hand-off goes through the analysis meta as the elements write and read
+# it: vganalysis.cpp, the meta library and GStreamer (not the plugin).
+test('cuda-handoff-grid', executable('test_cuda_handoff_grid', 'test_handoff_grid.cpp',
+    '../../plugins/elements/vganalysis.cpp',
+    include_directories : include_directories('../../plugins/elements', '../../plugins'),
+    dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep, gst_dep, gstvideo_dep, vgmeta_dep,
+                    opencv_dep]),
+  suite : 'cuda', env : test_env, timeout : 300)
+
 test('cuda-match-grid', executable('test_cuda_match_grid', 'test_match_grid.cpp',
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 300)
@@ -92,6 +101,12 @@ if have_vgcuda
     suite : 'cuda', env : test_env, timeout : 120)
   test('cuda-patch-device', executable('test_cuda_patch_device', 'test_patch_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+    suite : 'cuda', env : test_env, timeout : 120)
+  test('cuda-handoff-device', executable('test_cuda_handoff_device', 'test_handoff_device.cpp',
+      '../../plugins/elements/vganalysis.cpp',
+      include_directories : include_directories('../../plugins/elements', '../../plugins'),
+      dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep, gst_dep, gstvideo_dep, vgmeta_dep,
+                      opencv_dep]),
     suite : 'cuda', env : test_env, timeout : 120)
   test('cuda-join-device', executable('test_cuda_join_device', 'test_join_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),

@@ -482,6 +482,40 @@ TEST(GpuWaits, EveryCudaTwinCountsItsWaitsForTheGpu) {
   }
 }
 
+TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
+  // The lines stay on the GPU from vgcudalinejoiner to vgcudapatternmatcher:
+  // the joiner leaves them pending on the meta, the matcher reads them on the
+  // device, and its one wait a frame lands the joiner's copy back too.
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  constexpr int kFrames = 20;
+  GError* parse_error = nullptr;
+  GstElement* pipeline = gst_parse_launch(
+      ("videotestsrc num-buffers=" + std::to_string(kFrames) +
+       " pattern=ball ! video/x-raw,format=I420,width=640,height=480 ! vgcudabinarize ! vgcudaellipsefinder ! "
+       "vgcudasegmentfinder ! vgcudalinejoiner name=join ! vgcudapatternmatcher name=match ! fakesink")
+          .c_str(),
+      &parse_error);
+  ASSERT_NE(pipeline, nullptr) << (parse_error ? parse_error->message : "");
+  gst_element_set_state(pipeline, GST_STATE_PLAYING);
+  GstBus* bus = gst_element_get_bus(pipeline);
+  GstMessage* m = gst_bus_timed_pop_filtered(bus, 60 * GST_SECOND, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(GST_MESSAGE_TYPE(m), GST_MESSAGE_EOS);
+  gst_message_unref(m);
+  gst_object_unref(bus);
+  GstElement* join = gst_bin_get_by_name(GST_BIN(pipeline), "join");
+  GstElement* match = gst_bin_get_by_name(GST_BIN(pipeline), "match");
+  guint64 join_waits = 1, match_waits = 0;
+  g_object_get(join, "gpu-waits", &join_waits, nullptr);
+  g_object_get(match, "gpu-waits", &match_waits, nullptr);
+  EXPECT_EQ(join_waits, 0u) << "the joiner's lines left pending on the meta, on the GPU";
+  EXPECT_EQ(match_waits, guint64(kFrames)) << "one wait a frame for the matcher's rules and the joiner's lines";
+  gst_object_unref(join);
+  gst_object_unref(match);
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  gst_object_unref(pipeline);
+}
+
 TEST(GpuWaits, ACudaChainsBinarizeWaitsForNothing) {
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
   GError* parse_error = nullptr;

@@ -1,11 +1,15 @@
 // The analysis meta: ids and parents, and that it travels: copies share the
-// mask, queue/tee/videoconvert keep it, videoscale rescales it.
+// mask, queue/tee/videoconvert keep it, videoscale rescales it; pending
+// lines (a GPU stage's) are made once, at the first read, as if added then.
 #include "element_test.h"
 
 #include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>
 
+#include <atomic>
 #include <cmath>
+#include <functional>
+#include <thread>
 
 using namespace vgtest;
 
@@ -246,4 +250,175 @@ TEST(Meta, VideoscaleToAnotherAspectTurnsHeadingsAndEllipses) {
   EXPECT_NEAR(d->heading_deg, std::atan2(2.0, 1.0) * 180 / M_PI, 1e-3);
   const VgIntersection* x = vg_analysis_meta_get_intersection(m, 0);
   EXPECT_NEAR(x->angle_deg, 90.f, 1e-3);  // a horizontal and a vertical line stay so
+}
+
+// ---- pending lines (a GPU stage's, vg_analysis_meta_set_pending) ----
+
+namespace {
+
+struct PendingLines {
+  std::atomic<int> resolved{0}, destroyed{0};
+  gint ellipse = VG_ID_NONE;
+  int lines = 2;
+  int delay_ms = 0;
+};
+
+// Adds what add_known_analysis adds after its segment: `lines` lines, one
+// intersection of the first two.
+void add_lines(VgAnalysisMeta* meta, gint ellipse, int lines) {
+  std::vector<gint> ids;
+  for (int i = 0; i < lines; ++i) {
+    VgLine l{0, ellipse, 80.f + float(i), 80.f, 120.f, 80.f + float(i), 1 + i % 3};
+    ids.push_back(vg_analysis_meta_add_line(meta, &l));
+  }
+  if (lines >= 2) {
+    VgIntersection x{0, ids[0], ids[1], ellipse, 100.f, 80.f, 90.f};
+    vg_analysis_meta_add_intersection(meta, &x);
+  }
+}
+
+void resolve_lines(VgAnalysisMeta* meta, gpointer data) {
+  auto* p = static_cast<PendingLines*>(data);
+  if (p->delay_ms) g_usleep(gulong(p->delay_ms) * 1000);
+  add_lines(meta, p->ellipse, p->lines);
+  ++p->resolved;
+}
+
+void destroy_lines(gpointer data) { ++static_cast<PendingLines*>(data)->destroyed; }
+
+// An ellipse and a segment added, the lines left pending.
+VgAnalysisMeta* with_pending(GstBuffer* buffer, PendingLines& p) {
+  VgAnalysisMeta* meta = vg_analysis_meta_get_or_add(buffer);
+  VgEllipse e{0, VG_ID_NONE, 100.f, 80.f, 60.f, 40.f, 30.f, 20.f};
+  p.ellipse = vg_analysis_meta_add_ellipse(meta, &e);
+  VgSegment s{0, p.ellipse, 90.f, 70.f, 110.f, 90.f};
+  vg_analysis_meta_add_segment(meta, &s);
+  vg_analysis_meta_set_pending(meta, resolve_lines, &p, destroy_lines);
+  return meta;
+}
+
+void expect_same_lines(const VgAnalysisMeta* a, const VgAnalysisMeta* b) {
+  ASSERT_EQ(vg_analysis_meta_n_lines(a), vg_analysis_meta_n_lines(b));
+  for (guint i = 0; i < vg_analysis_meta_n_lines(a); ++i)
+    EXPECT_EQ(memcmp(vg_analysis_meta_get_line(a, i), vg_analysis_meta_get_line(b, i), sizeof(VgLine)), 0) << i;
+  ASSERT_EQ(vg_analysis_meta_n_intersections(a), vg_analysis_meta_n_intersections(b));
+  for (guint i = 0; i < vg_analysis_meta_n_intersections(a); ++i)
+    EXPECT_EQ(memcmp(vg_analysis_meta_get_intersection(a, i), vg_analysis_meta_get_intersection(b, i),
+                     sizeof(VgIntersection)), 0) << i;
+}
+
+}  // namespace
+
+TEST(MetaPending, LinesAreMadeAtTheFirstReadWithTheIdsOfLinesAddedAtOnce) {
+  PendingLines p;
+  BufferPtr lazy(gst_buffer_new());
+  VgAnalysisMeta* meta = with_pending(lazy.get(), p);
+  // The ellipses and segments are read as they are: still pending.
+  EXPECT_EQ(vg_analysis_meta_n_ellipses(meta), 1u);
+  EXPECT_EQ(vg_analysis_meta_get_segment(meta, 0)->parent, p.ellipse);
+  EXPECT_NE(vg_analysis_meta_find_ellipse(meta, p.ellipse), nullptr);
+  EXPECT_TRUE(vg_analysis_meta_is_pending(meta));
+  EXPECT_EQ(p.resolved, 0);
+  EXPECT_EQ(vg_analysis_meta_peek_pending(meta, resolve_lines), &p);
+  EXPECT_EQ(vg_analysis_meta_peek_pending(meta, nullptr), nullptr);  // not its function
+
+  // A detection added after: the lines' ids come first, as if added at once.
+  VgDetection d{};
+  d.parent = p.ellipse;
+  const gint detection = vg_analysis_meta_add_detection(meta, &d);
+  EXPECT_EQ(p.resolved, 1);
+  EXPECT_FALSE(vg_analysis_meta_is_pending(meta));
+
+  BufferPtr eager(gst_buffer_new());
+  VgAnalysisMeta* at_once = vg_analysis_meta_get_or_add(eager.get());
+  VgEllipse e{0, VG_ID_NONE, 100.f, 80.f, 60.f, 40.f, 30.f, 20.f};
+  const gint ellipse = vg_analysis_meta_add_ellipse(at_once, &e);
+  VgSegment s{0, ellipse, 90.f, 70.f, 110.f, 90.f};
+  vg_analysis_meta_add_segment(at_once, &s);
+  add_lines(at_once, ellipse, 2);
+  EXPECT_EQ(vg_analysis_meta_add_detection(at_once, &d), detection);
+  expect_same_lines(meta, at_once);
+  // Read again: made once.
+  EXPECT_EQ(vg_analysis_meta_n_lines(meta), 2u);
+  EXPECT_EQ(p.resolved, 1);
+  // Its data lives as long as the meta (a stage after may read it there).
+  EXPECT_EQ(vg_analysis_meta_peek_pending(meta, resolve_lines), &p);
+  EXPECT_EQ(p.destroyed, 0);
+  lazy.reset();
+  EXPECT_EQ(p.destroyed, 1);
+}
+
+TEST(MetaPending, EachReaderOfLinesMakesThem) {
+  // Every way to the lines, intersections and detections makes them first.
+  using Read = std::function<void(const VgAnalysisMeta*)>;
+  const std::vector<std::pair<const char*, Read>> reads = {
+      {"n_lines", [](const VgAnalysisMeta* m) { vg_analysis_meta_n_lines(m); }},
+      {"get_line", [](const VgAnalysisMeta* m) { vg_analysis_meta_get_line(m, 0); }},
+      {"find_line", [](const VgAnalysisMeta* m) { vg_analysis_meta_find_line(m, 2); }},
+      {"n_intersections", [](const VgAnalysisMeta* m) { vg_analysis_meta_n_intersections(m); }},
+      {"get_intersection", [](const VgAnalysisMeta* m) { vg_analysis_meta_get_intersection(m, 0); }},
+      {"n_detections", [](const VgAnalysisMeta* m) { vg_analysis_meta_n_detections(m); }},
+      {"get_detections", [](const VgAnalysisMeta* m) { vg_analysis_meta_get_detections(m, nullptr); }},
+  };
+  for (const auto& [name, read] : reads) {
+    PendingLines p;
+    BufferPtr b(gst_buffer_new());
+    const VgAnalysisMeta* meta = with_pending(b.get(), p);
+    read(meta);
+    EXPECT_EQ(p.resolved, 1) << name;
+    EXPECT_EQ(vg_analysis_meta_n_lines(meta), 2u) << name;
+  }
+}
+
+TEST(MetaPending, ACopyHasTheLinesAndNothingPending) {
+  PendingLines p;
+  BufferPtr b(gst_buffer_new());
+  const VgAnalysisMeta* meta = with_pending(b.get(), p);
+  BufferPtr copy(gst_buffer_copy(b.get()));
+  const VgAnalysisMeta* copied = gst_buffer_get_vg_analysis_meta(copy.get());
+  EXPECT_EQ(p.resolved, 1);
+  EXPECT_FALSE(vg_analysis_meta_is_pending(copied));
+  EXPECT_EQ(vg_analysis_meta_peek_pending(copied, resolve_lines), nullptr);
+  expect_same_lines(meta, copied);
+  EXPECT_EQ(vg_analysis_meta_n_lines(copied), 2u);
+  copy.reset();
+  EXPECT_EQ(p.destroyed, 0);  // the copy does not own it
+}
+
+TEST(MetaPending, ReadersOnTwoThreadsSeeAllTheLinesMadeOnce) {
+  // A tee's branches read the one buffer's meta at once: the second reader
+  // waits for the first's lines, never sees some of them.
+  for (int round = 0; round < 20; ++round) {
+    PendingLines p;
+    p.lines = 200;
+    p.delay_ms = 5;
+    BufferPtr b(gst_buffer_new());
+    const VgAnalysisMeta* meta = with_pending(b.get(), p);
+    std::atomic<bool> go{false};
+    guint seen[2] = {0, 0};
+    auto reader = [&](int k) {
+      while (!go) std::this_thread::yield();
+      seen[k] = vg_analysis_meta_n_lines(meta);
+    };
+    std::thread t0(reader, 0), t1(reader, 1);
+    go = true;
+    t0.join();
+    t1.join();
+    EXPECT_EQ(seen[0], 200u) << round;
+    EXPECT_EQ(seen[1], 200u) << round;
+    EXPECT_EQ(p.resolved, 1) << round;
+  }
+}
+
+TEST(MetaPending, ASecondPendingMakesTheFirstsLinesFirst) {
+  PendingLines first, second;
+  BufferPtr b(gst_buffer_new());
+  VgAnalysisMeta* meta = with_pending(b.get(), first);
+  second.ellipse = first.ellipse;
+  second.lines = 3;
+  vg_analysis_meta_set_pending(meta, resolve_lines, &second, destroy_lines);
+  EXPECT_EQ(first.resolved, 1);
+  EXPECT_EQ(first.destroyed, 1);  // replaced
+  EXPECT_EQ(vg_analysis_meta_n_lines(meta), 5u);
+  EXPECT_EQ(second.resolved, 1);
 }

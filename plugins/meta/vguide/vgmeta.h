@@ -148,6 +148,28 @@ const VgEllipse *vg_analysis_meta_find_ellipse (const VgAnalysisMeta * meta,
     gint id);
 const VgLine *vg_analysis_meta_find_line (const VgAnalysisMeta * meta, gint id);
 
+/* Lines and intersections still being made: a stage whose results are
+ * still on their way (from a GPU) leaves them pending, and @resolve adds
+ * them (with the adders above) the first time anything reads the meta's
+ * lines, intersections or detections, adds an entry of any kind, or copies
+ * the meta; so every reader sees the same entries, with the same ids, as if
+ * the stage had added them at once (ellipses, segments and lanes are read
+ * as they are). @resolve runs once, on the thread that asks first (a reader
+ * on another thread waits for it). @data lives until the meta is freed
+ * (@destroy, or NULL): a stage after may read the results where they are
+ * (vg_analysis_meta_peek_pending). A second pending is resolved before it
+ * is replaced. */
+typedef void (*VgAnalysisResolveFunc) (VgAnalysisMeta * meta, gpointer data);
+void vg_analysis_meta_set_pending (VgAnalysisMeta * meta,
+    VgAnalysisResolveFunc resolve, gpointer data, GDestroyNotify destroy);
+/* Whether entries are pending (not resolved yet). Resolves nothing. */
+gboolean vg_analysis_meta_is_pending (const VgAnalysisMeta * meta);
+/* The data set with @resolve, resolved or not, while the meta lives; NULL
+ * when none was set with that function (a copy of the meta has none).
+ * Resolves nothing. */
+gpointer vg_analysis_meta_peek_pending (const VgAnalysisMeta * meta,
+    VgAnalysisResolveFunc resolve);
+
 /* A stage marks the meta once it has run on the frame, found or not. */
 void vg_analysis_meta_mark_stage (VgAnalysisMeta * meta, VgStage stage);
 gboolean vg_analysis_meta_has_stage (const VgAnalysisMeta * meta,
