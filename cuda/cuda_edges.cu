@@ -30,6 +30,10 @@ struct CudaFrameEdges::DeviceState {
   std::vector<cuda_kernels::KeyedSegment> keyed;
   std::vector<cuda_ops::RefinedSegment> keyed_refined;  // keyed's, slot for slot
   HostBuffer back;  // the copies back, page-locked
+  // launch_probabilistic's copies back (its own block: run's may come between).
+  HostBuffer pback;
+  Downloads pdown{pback};
+  int found = 0;
 };
 
 CudaFrameEdges::CudaFrameEdges() = default;
@@ -110,6 +114,23 @@ bool CudaFrameEdges::run_probabilistic(const uint8_t* gray, int stride, int widt
                                        std::vector<cuda_ops::HoughPSegment>& lines,
                                        std::vector<cuda_ops::RefinedSegment>& refined, std::string& error,
                                        const uint8_t* device_gray) {
+  return launch_probabilistic(gray, stride, width, height, params, grid, theta, lines, refined, error, device_gray) &&
+         collect_probabilistic(error);
+}
+
+namespace {
+constexpr int kFirstSegments = 256;  // the segments in the first copy back (a close pad gives a few dozen)
+}
+
+bool CudaFrameEdges::launch_probabilistic(const uint8_t* gray, int stride, int width, int height,
+                                          const FrameEdgesParams& params, const cuda_ops::HoughPGrid& grid,
+                                          double theta, std::vector<cuda_ops::HoughPSegment>& lines,
+                                          std::vector<cuda_ops::RefinedSegment>& refined, std::string& error,
+                                          const uint8_t* device_gray) {
+  if (pending_lines_) {  // an earlier launch nobody collected: landed by now, or waited for
+    std::string earlier;
+    collect_probabilistic(earlier);
+  }
   lines.clear();
   refined.clear();
   hough_overflowed_ = false;
@@ -154,21 +175,40 @@ bool CudaFrameEdges::run_probabilistic(const uint8_t* gray, int stride, int widt
   cuda_kernels::launch_refine(s.dx.as<int16_t>(), s.dy.as<int16_t>(), w, h, 1,
                               s.houghp_out.as<cuda_ops::HoughPSegment>(), s.houghp_count.as<int>(), kCapacity,
                               s.refined.as<cuda_ops::RefinedSegment>(), s.stream);
-  // The count and the first segments with their refinements in one wait;
-  // the rest after (a close pad gives a few dozen).
-  constexpr int kFirst = 256;
-  int found = 0;
-  lines.resize(kFirst);
-  refined.resize(kFirst);
-  Downloads down(s.back);
-  down.add(&found, s.houghp_count.ptr, sizeof(int));
-  down.add(lines.data(), s.houghp_out.ptr, sizeof(cuda_ops::HoughPSegment) * kFirst);
-  down.add(refined.data(), s.refined.ptr, sizeof(cuda_ops::RefinedSegment) * kFirst);
-  if (!down.wait(s.stream, "frame edge and probabilistic Hough kernels", error)) {
+  // The count and the first segments with their refinements queued back.
+  s.found = 0;
+  lines.resize(kFirstSegments);
+  refined.resize(kFirstSegments);
+  s.pdown.add(&s.found, s.houghp_count.ptr, sizeof(int));
+  s.pdown.add(lines.data(), s.houghp_out.ptr, sizeof(cuda_ops::HoughPSegment) * kFirstSegments);
+  s.pdown.add(refined.data(), s.refined.ptr, sizeof(cuda_ops::RefinedSegment) * kFirstSegments);
+  if (!s.pdown.queue(s.stream, "frame edge and probabilistic Hough kernels", error)) {
     lines.clear();
     refined.clear();
     return false;
   }
+  pending_lines_ = &lines;
+  pending_refined_ = &refined;
+  return true;
+}
+
+bool CudaFrameEdges::collect_probabilistic(std::string& error) {
+  if (!pending_lines_) {
+    error = "no probabilistic Hough launched";
+    return false;
+  }
+  std::vector<cuda_ops::HoughPSegment>& lines = *pending_lines_;
+  std::vector<cuda_ops::RefinedSegment>& refined = *pending_refined_;
+  pending_lines_ = nullptr;
+  pending_refined_ = nullptr;
+  DeviceState& s = *state_;
+  if (!s.pdown.deliver(s.stream, "frame edge and probabilistic Hough kernels", error)) {
+    lines.clear();
+    refined.clear();
+    return false;
+  }
+  constexpr int kCapacity = cuda_ops::kMaxHoughSegments;
+  const int found = s.found;
   if (found > kCapacity) {
     hough_overflowed_ = true;
     lines.clear();
@@ -178,13 +218,13 @@ bool CudaFrameEdges::run_probabilistic(const uint8_t* gray, int stride, int widt
   }
   lines.resize(static_cast<size_t>(found));
   refined.resize(static_cast<size_t>(found));
-  if (found > kFirst) {
-    const size_t rest = static_cast<size_t>(found - kFirst);
-    down.add(lines.data() + kFirst, s.houghp_out.as<cuda_ops::HoughPSegment>() + kFirst,
-             sizeof(cuda_ops::HoughPSegment) * rest);
-    down.add(refined.data() + kFirst, s.refined.as<cuda_ops::RefinedSegment>() + kFirst,
-             sizeof(cuda_ops::RefinedSegment) * rest);
-    if (!down.wait(s.stream, "Hough download", error)) {
+  if (found > kFirstSegments) {
+    const size_t rest = static_cast<size_t>(found - kFirstSegments);
+    s.pdown.add(lines.data() + kFirstSegments, s.houghp_out.as<cuda_ops::HoughPSegment>() + kFirstSegments,
+                sizeof(cuda_ops::HoughPSegment) * rest);
+    s.pdown.add(refined.data() + kFirstSegments, s.refined.as<cuda_ops::RefinedSegment>() + kFirstSegments,
+                sizeof(cuda_ops::RefinedSegment) * rest);
+    if (!s.pdown.wait(s.stream, "Hough download", error)) {
       lines.clear();
       refined.clear();
       return false;

@@ -72,6 +72,21 @@ class CudaFrameEdges {
                          const cuda_ops::HoughPGrid& grid, double theta, std::vector<cuda_ops::HoughPSegment>& lines,
                          std::vector<cuda_ops::RefinedSegment>& refined, std::string& error,
                          const uint8_t* device_gray = nullptr);
+  // run_probabilistic in two halves: launch_probabilistic queues it all,
+  // the first copies back too, and waits for nothing (a device gray must
+  // stay as it is until collected; a host one is copied before this
+  // returns); collect_probabilistic fills the `lines` and `refined` given to
+  // the launch (they must stay), waiting only if the copies have not landed
+  // (a later wait on the stream landed them: none), and a second time past
+  // 256 segments. The same answers and failures as run_probabilistic.
+  bool launch_probabilistic(const uint8_t* gray, int stride, int width, int height, const FrameEdgesParams& params,
+                            const cuda_ops::HoughPGrid& grid, double theta,
+                            std::vector<cuda_ops::HoughPSegment>& lines,
+                            std::vector<cuda_ops::RefinedSegment>& refined, std::string& error,
+                            const uint8_t* device_gray = nullptr);
+  bool collect_probabilistic(std::string& error);
+  // A launch_probabilistic not collected yet.
+  bool probabilistic_pending() const { return pending_lines_ != nullptr; }
   // After a run with a Hough that failed: more lines or segments than the
   // device keeps (run again without the Hough; the CPU's takes the edges).
   bool hough_overflowed() const { return hough_overflowed_; }
@@ -88,6 +103,9 @@ class CudaFrameEdges {
   void* shared_stream_ = nullptr;  // use_stream's
   int region_width_ = 0, region_height_ = 0;
   bool hough_overflowed_ = false;
+  // launch_probabilistic's destinations, until collected.
+  std::vector<cuda_ops::HoughPSegment>* pending_lines_ = nullptr;
+  std::vector<cuda_ops::RefinedSegment>* pending_refined_ = nullptr;
 };
 
 }  // namespace vg::cuda

@@ -9,6 +9,9 @@ namespace vg::cuda {
 struct CudaInkExtent::DeviceState {
   StreamHandle stream;  // its own, or its element's (use_stream)
   DeviceBuffer mask, cells, labels, boxes, extent;
+  HostBuffer back;
+  Downloads down{back};
+  int answer = 0;  // the copy back's destination
 };
 
 CudaInkExtent::CudaInkExtent() = default;
@@ -17,6 +20,16 @@ CudaInkExtent::~CudaInkExtent() = default;
 bool CudaInkExtent::run(const uint8_t* mask, int stride, int width, int height, int& extent, std::string& error,
                         const uint8_t* device_mask) {
   extent = 0;
+  return launch(mask, stride, width, height, error, device_mask) && collect(extent, error);
+}
+
+bool CudaInkExtent::launch(const uint8_t* mask, int stride, int width, int height, std::string& error,
+                           const uint8_t* device_mask) {
+  if (pending_) {  // an earlier launch nobody collected: landed by now, or waited for
+    int ignored = 0;
+    std::string earlier;
+    collect(ignored, earlier);
+  }
   if ((!mask && !device_mask) || width <= 0 || height <= 0) {
     error = "empty mask";
     return false;
@@ -37,8 +50,22 @@ bool CudaInkExtent::run(const uint8_t* mask, int stride, int width, int height, 
   cuda_kernels::launch_label(s.cells.as<uint8_t>(), s.labels.as<int>(), cw, ch, true, s.stream);
   cuda_kernels::launch_extent(s.labels.as<int>(), width, height, s.boxes.as<cuda_ops::ExtentBox>(),
                               s.extent.as<int>(), s.stream);
-  cudaMemcpyAsync(&extent, s.extent.ptr, sizeof(int), cudaMemcpyDeviceToHost, s.stream);
-  return finish(s.stream, "ink extent kernels", error);
+  s.down.add(&s.answer, s.extent.ptr, sizeof(int));
+  if (!s.down.queue(s.stream, "ink extent kernels", error)) return false;
+  pending_ = true;
+  return true;
+}
+
+bool CudaInkExtent::collect(int& extent, std::string& error) {
+  extent = 0;
+  if (!pending_) {
+    error = "no ink extent launched";
+    return false;
+  }
+  pending_ = false;
+  if (!state_->down.deliver(state_->stream, "ink extent kernels", error)) return false;
+  extent = state_->answer;
+  return true;
 }
 
 void* CudaInkExtent::stream(std::string& error) { return stage_stream(state_, shared_stream_, "vgsegmentfinder", error); }

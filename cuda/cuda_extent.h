@@ -36,11 +36,21 @@ class CudaInkExtent {
   // `error` without a device (naming vgsegmentfinder) or on a CUDA error.
   bool run(const uint8_t* mask, int stride, int width, int height, int& extent, std::string& error,
            const uint8_t* device_mask = nullptr);
+  // run in two halves: launch queues it all, its copy back too, and waits
+  // for nothing (a device mask must stay as it is until collected; a host
+  // one is copied before this returns); collect gives the extent, waiting
+  // only if it has not landed (a later wait on the stream landed it: none).
+  bool launch(const uint8_t* mask, int stride, int width, int height, std::string& error,
+              const uint8_t* device_mask = nullptr);
+  bool collect(int& extent, std::string& error);
+  // A launch not collected yet.
+  bool pending() const { return pending_; }
 
  private:
   struct DeviceState;
   std::unique_ptr<DeviceState> state_;
   void* shared_stream_ = nullptr;  // use_stream's
+  bool pending_ = false;
 };
 
 }  // namespace vg::cuda

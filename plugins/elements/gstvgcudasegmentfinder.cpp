@@ -58,6 +58,11 @@ struct CudaSegmentState : vgst::CudaElementState {
   vg::cuda::CudaInkExtent extent;
   cv::Mat region;  /* the region of interest uploaded, to tell when it changes */
   cv::Size region_size;
+  /* Work queued ahead of need (cuda_launch) when the last frame asked for
+   * it: a frame that falls back to the frame search is mostly followed by
+   * another (a pad too close for rings). */
+  bool frame_wanted = false, gate_wanted = false;  /* this frame asked (for the next one) */
+  bool frame_queued = false, gate_queued = false;  /* this frame's, queued by cuda_launch */
 
   void share_stream () override {
     patches.use_stream (stream);
@@ -83,91 +88,186 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudasegmentfinder, "vgcudasegmentfinder
 
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_segment_finder, GST_VG_CUDA_SEGMENT_FINDER, CudaSegmentState, "vgsegmentfinder");
 
+/* The gate's work on the meta's mask queued (with the context current);
+ * `readable` false when there is no mask to read (nothing queued). */
+static bool
+launch_ink_extent (GstVgCudaSegmentFinder * self, VgAnalysisMeta * meta, cv::Size frame, bool & readable,
+    std::string & error)
+{
+  /* The mask read where it lies, the gate's stream waiting for the binarizer's on the device. */
+  void *stream = self->cuda->stream;  /* the element's, every class's (made at start) */
+  const uint8_t *device = vgst::device_mask_of (meta, frame, self->context, stream);
+  vgst::MaskView mask;
+  readable = device || mask.load (meta, frame);
+  if (!readable)
+    return true;
+  const cv::Mat & host = mask.mat ();
+  return self->cuda->extent.launch (device ? nullptr : host.data, device ? frame.width : int (host.step),
+      frame.width, frame.height, error, device);
+}
+
+/* The frame search's settings on the device, from the finder's. */
+struct FramePlan {
+  int factor = 1, w = 0, h = 0;
+  bool whole = true;  /* the scaled size a whole factor of the frame's (else the CPU's search) */
+  bool peaks = false;
+  cv::Mat region;
+  vg::cuda::FrameEdgesParams params;
+  vg::cuda_ops::HoughGrid grid{};
+  vg::cuda_ops::HoughPGrid pgrid{};
+  double theta = CV_PI / 180.0;  /* the frame search's 1 degree (SegmentFinder::segments_from_edges) */
+};
+
+static FramePlan
+frame_plan (const vg::SegmentFinder & finder, const cv::Mat & gray)
+{
+  FramePlan plan;
+  plan.factor = finder.frame_factor (gray.size ());
+  vg::cuda::CudaFrameEdges::edges_size (gray.cols, gray.rows, plan.factor, plan.w, plan.h);
+  /* The scaled size rounds up past the frame (1024x768 by 5): the last
+   * block is partial, which OpenCV averages its own way. The CPU's search
+   * is the reference; these few frame sizes use it. */
+  plan.whole = plan.w * plan.factor <= gray.cols && plan.h * plan.factor <= gray.rows;
+  if (!plan.whole)
+    return plan;
+  plan.region = finder.frame_region ({plan.w, plan.h});
+  plan.params.factor = plan.factor;
+  plan.params.canny_low = finder.params ().canny_low;
+  plan.params.canny_high = finder.params ().canny_high;
+  plan.params.frame_min_edge = finder.params ().frame_min_edge;
+  const vg::SegmentParams & p = finder.params ();
+  plan.peaks = p.frame_hough == vg::FrameHough::Peaks;
+  const double unit = 0.5 * std::min (plan.w, plan.h);
+  plan.grid = vg::cuda_ops::hough_grid (plan.w, plan.h, p.hough_threshold * 3, p.min_length * unit,
+      p.max_gap * unit);
+  plan.pgrid = vg::cuda_ops::houghp_grid (plan.w, plan.h, plan.theta, p.hough_threshold * 3, p.min_length * unit,
+      p.max_gap * unit);
+  return plan;
+}
+
+/* The plan's region of interest on the device (uploaded when it changed). */
+static bool
+use_region (CudaSegmentState & cuda, const FramePlan & plan, std::string & error)
+{
+  const cv::Mat & region = plan.region;
+  const bool same_region = region.empty () ? cuda.region.empty ()
+      : (!cuda.region.empty () && cuda.region.size () == region.size ()
+          && cv::countNonZero (cuda.region != region) == 0);
+  if (same_region)
+    return true;
+  if (!cuda.edges.set_region (region.empty () ? nullptr : region.data, plan.w, plan.h, error))
+    return false;
+  cuda.region = region.clone ();
+  return true;
+}
+
+/* vgsegmentfinder's first hook: when the last frame fell back to the frame
+ * search (or its gate), this frame's is queued now, ahead of the rings'
+ * search, so that the rings' one wait lands it too (the frame search first,
+ * then the gate: the gate's wait, when the rings have none, lands both).
+ * Its answer is taken only if asked for; else it is dropped. */
+static gboolean
+cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & finder, const cv::Mat & gray,
+    VgAnalysisMeta * meta, cv::Size frame, std::string & error)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  CudaSegmentState & cuda = *self->cuda;
+  const bool frame_wanted = cuda.frame_wanted, gate_wanted = cuda.gate_wanted;
+  cuda.frame_wanted = cuda.gate_wanted = false;
+  cuda.frame_queued = cuda.gate_queued = false;
+  if (!frame_wanted && !gate_wanted)
+    return TRUE;
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  bool ok = true;
+  if (frame_wanted) {
+    const FramePlan plan = frame_plan (finder, gray);
+    if (plan.whole && !plan.peaks) {  /* the default Hough; the peaks' search is asked when needed */
+      ok = use_region (cuda, plan, error) && cuda.edges.launch_probabilistic (gray.data, int (gray.step), gray.cols,
+          gray.rows, plan.params, plan.pgrid, plan.theta, cuda.plines, cuda.refined, error,
+          vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, cuda.stream));
+      cuda.frame_queued = ok;
+    }
+  }
+  if (ok && gate_wanted) {
+    bool readable = true;
+    ok = launch_ink_extent (self, meta, frame, readable, error);
+    cuda.gate_queued = ok && readable;
+  }
+  gst_cuda_context_pop (nullptr);
+  return ok;
+}
+
 /* vgsegmentfinder's hook: the frame gate's ink extent on the GPU. */
 static gboolean
 cuda_ink_extent (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv::Size frame, int & extent,
     std::string & error)
 {
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  CudaSegmentState & cuda = *self->cuda;
+  cuda.gate_wanted = true;
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
     return FALSE;
   }
-  /* The mask read where it lies, the gate's stream waiting for the binarizer's on the device. */
-  void *stream = self->cuda->stream;  /* the element's, every class's (made at start) */
-  const uint8_t *device = vgst::device_mask_of (meta, frame, self->context, stream);
-  vgst::MaskView mask;
-  if (!device && !mask.load (meta, frame)) {
-    /* As vgsegmentfinder: a mask it cannot read does not stop the search. */
-    gst_cuda_context_pop (nullptr);
-    extent = G_MAXINT;
-    return TRUE;
+  bool ok;
+  if (cuda.gate_queued) {  /* queued ahead by cuda_launch */
+    cuda.gate_queued = false;
+    ok = cuda.extent.collect (extent, error);
+  } else {
+    bool readable = true;
+    ok = launch_ink_extent (self, meta, frame, readable, error) && (!readable || cuda.extent.collect (extent, error));
+    if (ok && !readable)
+      extent = G_MAXINT;  /* as vgsegmentfinder: a mask it cannot read does not stop the search */
   }
-  const cv::Mat & host = mask.mat ();
-  const bool ok = self->cuda->extent.run (device ? nullptr : host.data, device ? frame.width : int (host.step),
-      frame.width, frame.height, extent, error, device);
   gst_cuda_context_pop (nullptr);
   return ok;
 }
 
-/* vgsegmentfinder's hook: this frame's edges on the GPU. */
+/* vgsegmentfinder's hook: this frame's edges on the GPU (queued ahead by
+ * cuda_launch, or now). */
 static gboolean
 cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & finder, const cv::Mat & gray,
     vg::SegmentFinder::FrameEdges & out, std::string & error)
 {
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
   CudaSegmentState & cuda = *self->cuda;
-  out.factor = finder.frame_factor (gray.size ());
-  int w, h;
-  vg::cuda::CudaFrameEdges::edges_size (gray.cols, gray.rows, out.factor, w, h);
-  if (w * out.factor > gray.cols || h * out.factor > gray.rows) {
-    /* The scaled size rounds up past the frame (1024x768 by 5): the last
-     * block is partial, which OpenCV averages its own way. The CPU's search
-     * is the reference; these few frame sizes use it. */
+  cuda.frame_wanted = true;
+  const FramePlan plan = frame_plan (finder, gray);
+  out.factor = plan.factor;
+  if (!plan.whole) {
     out = finder.frame_edges (gray);
     return TRUE;
   }
+  const int w = plan.w, h = plan.h;
   out.size = cv::Size (w, h);
-  const cv::Mat region = finder.frame_region ({w, h});
-  vg::cuda::FrameEdgesParams params;
-  params.factor = out.factor;
-  params.canny_low = finder.params ().canny_low;
-  params.canny_high = finder.params ().canny_high;
-  params.frame_min_edge = finder.params ().frame_min_edge;
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
     return FALSE;
   }
-  bool ok = true;
-  const bool same_region = region.empty () ? cuda.region.empty ()
-      : (!cuda.region.empty () && cuda.region.size () == region.size ()
-          && cv::countNonZero (cuda.region != region) == 0);
-  if (!same_region) {
-    ok = cuda.edges.set_region (region.empty () ? nullptr : region.data, w, h, error);
-    if (ok)
-      cuda.region = region.clone ();
-  }
   /* The Hough (either kind: frame-hough) and the refinement on the GPU
    * too: the refined segments come back instead of the edges and the
    * gradients. The probabilistic one is cv::HoughLinesP itself, one warp. */
-  const vg::SegmentParams & p = finder.params ();
-  const bool peaks = p.frame_hough == vg::FrameHough::Peaks;
-  const double unit = 0.5 * std::min (w, h);
-  const vg::cuda_ops::HoughGrid grid = vg::cuda_ops::hough_grid (w, h, p.hough_threshold * 3, p.min_length * unit,
-      p.max_gap * unit);
-  const double theta = CV_PI / 180.0;  /* the frame search's 1 degree (SegmentFinder::segments_from_edges) */
-  const vg::cuda_ops::HoughPGrid pgrid = vg::cuda_ops::houghp_grid (w, h, theta, p.hough_threshold * 3,
-      p.min_length * unit, p.max_gap * unit);
+  const bool peaks = plan.peaks;
   /* The gray read where it lies, the edges' stream waiting for the binarizer's on the device. */
-  void *stream = ok ? cuda.stream : nullptr;  /* the element's (made at start) */
-  ok = ok && stream;
-  if (ok && peaks)
-    ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, params, nullptr, nullptr, nullptr, error,
-        vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream), &grid, &cuda.lines,
-        &cuda.refined);
-  else if (ok)
-    ok = cuda.edges.run_probabilistic (gray.data, int (gray.step), gray.cols, gray.rows, params, pgrid, theta,
-        cuda.plines, cuda.refined, error, vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream));
+  void *stream = cuda.stream;  /* the element's (made at start) */
+  bool ok = stream != nullptr;
+  if (ok && cuda.frame_queued) {
+    cuda.frame_queued = false;
+    ok = cuda.edges.collect_probabilistic (error);
+  } else if (ok) {
+    ok = use_region (cuda, plan, error);
+    if (ok && peaks)
+      ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, plan.params, nullptr, nullptr, nullptr,
+          error, vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream), &plan.grid, &cuda.lines,
+          &cuda.refined);
+    else if (ok)
+      ok = cuda.edges.run_probabilistic (gray.data, int (gray.step), gray.cols, gray.rows, plan.params, plan.pgrid,
+          plan.theta, cuda.plines, cuda.refined, error,
+          vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream));
+  }
   bool hough_here = true;
   /* (A Hough run this frame: the flag is that run's.) */
   if (!ok && stream && cuda.edges.hough_overflowed ()) {
@@ -179,7 +279,7 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
     out.dx.create (h, w, CV_16S);
     out.dy.create (h, w, CV_16S);
     out.edges.create (h, w, CV_8U);
-    ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, params, out.dx.ptr < int16_t > (),
+    ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, plan.params, out.dx.ptr < int16_t > (),
         out.dy.ptr < int16_t > (), out.edges.data, error,
         vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream));
   }
@@ -250,5 +350,6 @@ gst_vg_cuda_segment_finder_init (GstVgCudaSegmentFinder * self)
   self->cuda = nullptr;
   gst_vg_segment_finder_set_frame_edges_func (GST_VG_SEGMENT_FINDER (self), cuda_frame_edges);
   gst_vg_segment_finder_set_ink_extent_func (GST_VG_SEGMENT_FINDER (self), cuda_ink_extent);
+  gst_vg_segment_finder_set_launch_func (GST_VG_SEGMENT_FINDER (self), cuda_launch);
   gst_vg_segment_finder_set_ring_patches_func (GST_VG_SEGMENT_FINDER (self), cuda_ring_patches);
 }

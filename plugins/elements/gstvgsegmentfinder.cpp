@@ -66,6 +66,12 @@ gst_vg_segment_finder_set_ink_extent_func (GstVgSegmentFinder * self, GstVgInkEx
 }
 
 void
+gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLaunchFunc func)
+{
+  self->launch_func = func;
+}
+
+void
 gst_vg_segment_finder_set_ring_patches_func (GstVgSegmentFinder * self, GstVgRingPatchesFunc func)
 {
   self->ring_patches_func = func;
@@ -347,6 +353,8 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
        * sides alone first, as LandingDetector::run_tracked does. */
       const vg::LineJoiner joiner;
       const vg::PatternMatcher matcher;
+      if (self->launch_func && !self->launch_func (self, finder, gray, meta, size, frame_error))
+        break;  /* the frame fails with frame_error */
       if (vg_analysis_meta_get_predicted_ring (meta, nullptr) && !upstream.ellipses.empty ()) {
         vg::SegmentParams outline = params;
         outline.ring_hough = false;
@@ -525,6 +533,7 @@ gst_vg_segment_finder_init (GstVgSegmentFinder * self)
   self->frame_edges_func = nullptr;
   self->ink_extent_func = nullptr;
   self->ring_patches_func = nullptr;
+  self->launch_func = nullptr;
 }
 
 static void

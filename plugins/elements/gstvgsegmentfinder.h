@@ -33,6 +33,15 @@ typedef gboolean (*GstVgInkExtentFunc) (GstVgSegmentFinder * self, VgAnalysisMet
 typedef gboolean (*GstVgRingPatchesFunc) (GstVgSegmentFinder * self, const vg::SegmentFinder & finder,
     const cv::Mat & gray, std::vector<vg::SegmentFinder::RingPatch> & patches, std::string & error);
 
+/* Called first on a frame whose rings may fall back to the frame search
+ * (scope=ellipses-then-frame), before the rings' search: the frame search's
+ * and the gate's work queued elsewhere ahead of need, should the hooks
+ * above be asked for them (they then take that work's answer, waiting for
+ * nothing when the rings' search waited after it). False with `error` set:
+ * the frame fails with it. */
+typedef gboolean (*GstVgSegmentLaunchFunc) (GstVgSegmentFinder * self, const vg::SegmentFinder & finder,
+    const cv::Mat & gray, VgAnalysisMeta * meta, cv::Size frame, std::string & error);
+
 /* The region of interest: a polygon (roi), else a trapezoid towards a
  * vanishing point when vanishing-point-x is set, else the whole frame. */
 struct RegionSettings {
@@ -55,11 +64,13 @@ struct _GstVgSegmentFinder {
   GstVgFrameEdgesFunc frame_edges_func;  /* NULL: the CPU */
   GstVgInkExtentFunc ink_extent_func;    /* NULL: the CPU */
   GstVgRingPatchesFunc ring_patches_func;  /* NULL: the CPU */
+  GstVgSegmentLaunchFunc launch_func;  /* NULL: none */
 };
 
 /* Set by a subclass's instance init; NULL: the CPU (SegmentFinder::in_frame). */
 void gst_vg_segment_finder_set_frame_edges_func (GstVgSegmentFinder * self, GstVgFrameEdgesFunc func);
 void gst_vg_segment_finder_set_ink_extent_func (GstVgSegmentFinder * self, GstVgInkExtentFunc func);
 void gst_vg_segment_finder_set_ring_patches_func (GstVgSegmentFinder * self, GstVgRingPatchesFunc func);
+void gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLaunchFunc func);
 
 G_END_DECLS

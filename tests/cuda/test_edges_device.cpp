@@ -3,6 +3,9 @@
 // without a region of interest, and the same segments. Skips, saying so,
 // without a device.
 #include "cuda_edges.h"
+
+#include <cuda_runtime.h>
+#include <cstring>
 #include "patch_scenes.h"
 #include "scene/scene.h"
 #include "vision/segment_finder.h"
@@ -250,4 +253,49 @@ TEST(CudaEdges, TheProbabilisticHoughIsHoughLinesP) {
     }
   }
   EXPECT_GT(lines, 100);
+}
+
+// The frame search queued ahead (vgcudasegmentfinder's launch when the last
+// frame fell back): launch_probabilistic then, after other work on the
+// stream that waited, collect_probabilistic: the same segments and
+// refinements as run_probabilistic, and the collect waits for nothing.
+TEST(CudaEdges, TheProbabilisticHoughQueuedAheadIsTheSameAndCollectedWithoutAWait) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  const vg::SegmentFinder finder;
+  const vg::SegmentParams& sp = finder.params();
+  vg::cuda::CudaFrameEdges edges;
+  for (uint32_t seed = 1; seed <= 3; ++seed) {
+    const cv::Mat gray = scene_gray(seed, cv::Size(640, 480));
+    const auto cpu = finder.frame_edges(gray);
+    const double unit = 0.5 * std::min(cpu.edges.cols, cpu.edges.rows);
+    vg::cuda::FrameEdgesParams params;
+    params.factor = cpu.factor;
+    const vg::cuda_ops::HoughPGrid grid = vg::cuda_ops::houghp_grid(
+        cpu.edges.cols, cpu.edges.rows, CV_PI / 180.0, sp.hough_threshold * 3, sp.min_length * unit, sp.max_gap * unit);
+    std::vector<vg::cuda_ops::HoughPSegment> once, ahead;
+    std::vector<vg::cuda_ops::RefinedSegment> once_refined, ahead_refined;
+    std::string error;
+    ASSERT_TRUE(edges.run_probabilistic(gray.data, int(gray.step), gray.cols, gray.rows, params, grid, CV_PI / 180.0,
+                                        once, once_refined, error)) << error;
+    ASSERT_TRUE(edges.launch_probabilistic(gray.data, int(gray.step), gray.cols, gray.rows, params, grid,
+                                           CV_PI / 180.0, ahead, ahead_refined, error)) << error;
+    EXPECT_TRUE(edges.probabilistic_pending());
+    std::string ignored;
+    void* stream = edges.stream(ignored);
+    ASSERT_EQ(cudaStreamSynchronize(static_cast<cudaStream_t>(stream)), cudaSuccess);  // a later stage's wait
+    const unsigned long long before = vg::cuda::host_waits();
+    ASSERT_TRUE(edges.collect_probabilistic(error)) << error;
+    EXPECT_FALSE(edges.probabilistic_pending());
+    if (once.size() <= 256) {
+      EXPECT_EQ(vg::cuda::host_waits(), before) << "seed " << seed << ": the collect waited";
+    }
+    ASSERT_EQ(ahead.size(), once.size()) << "seed " << seed;
+    for (size_t k = 0; k < once.size(); ++k) {
+      EXPECT_EQ(std::memcmp(&ahead[k], &once[k], sizeof once[k]), 0) << "seed " << seed << " segment " << k;
+      EXPECT_EQ(std::memcmp(&ahead_refined[k], &once_refined[k], sizeof once_refined[k]), 0) << "seed " << seed;
+    }
+  }
+  std::string error;
+  EXPECT_FALSE(edges.collect_probabilistic(error)) << "nothing launched";
 }

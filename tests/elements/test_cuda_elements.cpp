@@ -7,10 +7,15 @@
 
 #include "cuda_binarize.h"
 #include "road/road.h"
+#include "scene/scene.h"
 
 #include <gst/app/gstappsink.h>
 
 #include <cmath>
+#include <functional>
+#include <glib/gstdio.h>
+#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
 #include <string>
 #include <vector>
 
@@ -26,7 +31,8 @@ struct Found {
 
 // Runs `description` (ending in "appsink name=out"), returns every frame's
 // detections, and the first error ("" when none).
-std::vector<std::vector<Found>> run_pipeline(const std::string& description, std::string& error) {
+std::vector<std::vector<Found>> run_pipeline(const std::string& description, std::string& error,
+                                             const std::function<void(GstElement*)>& at_end = {}) {
   std::vector<std::vector<Found>> frames;
   error.clear();
   GError* parse_error = nullptr;
@@ -66,6 +72,7 @@ std::vector<std::vector<Found>> run_pipeline(const std::string& description, std
     gst_sample_unref(sample);
   }
   gst_object_unref(bus);
+  if (at_end) at_end(pipeline);  // its elements' counts, before it stops
   gst_element_set_state(pipeline, GST_STATE_NULL);
   gst_object_unref(sink);
   gst_object_unref(pipeline);
@@ -514,6 +521,41 @@ TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
   gst_object_unref(match);
   gst_element_set_state(pipeline, GST_STATE_NULL);
   gst_object_unref(pipeline);
+}
+
+TEST(GpuWaits, AFrameSearchAfterAFrameSearchIsQueuedAheadAndWaitedForOnce) {
+  // A pad too close for rings: every frame falls back to the frame search
+  // (behind its gate). After the first, vgcudasegmentfinder queues both at
+  // the frame's start, and one wait (the gate's, or the rings') lands all.
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  constexpr int kFrames = 12;
+  vg::media::SceneParams p;
+  p.frame = {640, 480};
+  p.diameter_px = 1.5f * 480.f;
+  p.center = {330.f, 250.f};
+  p.noise_sigma = 3.f;
+  const std::string png = std::string(g_get_tmp_dir()) + "/vguide-close-pad-" + std::to_string(getpid()) + ".png";
+  ASSERT_TRUE(cv::imwrite(png, vg::media::render_scene(p).image));
+  std::string error;
+  const std::string source = "multifilesrc location=\"" + png + "\" loop=true num-buffers=" +
+                             std::to_string(kFrames) + " caps=image/png,framerate=10/1 ! pngdec ! videoconvert ! "
+                             "video/x-raw,format=I420 ! ";
+  const auto frames = run_pipeline(source + "vgcudabinarize ! vgcudaellipsefinder ! vgcudasegmentfinder name=seg ! "
+                                            "vgcudalinejoiner ! vgcudapatternmatcher ! appsink name=out sync=false",
+                                   error, [](GstElement* done) {
+                                     GstElement* seg = gst_bin_get_by_name(GST_BIN(done), "seg");
+                                     guint64 waits = 0;
+                                     g_object_get(seg, "gpu-waits", &waits, nullptr);
+                                     gst_object_unref(seg);
+                                     // The first frame: its gate and frame search asked one after the other
+                                     // (and its rings' patches, if any); then one a frame.
+                                     EXPECT_LE(waits, guint64(kFrames + 2)) << "the frame search waited for alone";
+                                     EXPECT_GE(waits, guint64(kFrames)) << "a wait a frame at least";
+                                   });
+  g_remove(png.c_str());
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(frames.size(), size_t(kFrames));
+  for (size_t i = 0; i < frames.size(); ++i) EXPECT_EQ(frames[i].size(), 1u) << "frame " << i << ": the close pad";
 }
 
 TEST(GpuWaits, ACudaChainsBinarizeWaitsForNothing) {
