@@ -5,6 +5,7 @@
 
 #include <cstring>
 #include <mutex>
+#include <utility>
 #include <vector>
 
 namespace vg::cuda {
@@ -66,7 +67,16 @@ CudaJoinedFrame::CudaJoinedFrame(std::shared_ptr<JoinSlots> pool, std::unique_pt
     : pool_(std::move(pool)), slot_(std::move(slot)), segments_(segments), frame_slot_(frame_slot) {}
 
 CudaJoinedFrame::~CudaJoinedFrame() {
-  if (!slot_ || !pool_) return;
+  if (!slot_) return;
+  // Never collected: its work may still read the frame's gray and write its
+  // slot, which go back to their pools (or are freed) now.
+  if (slot_->used && !collected_ && cudaEventQuery(slot_->done) == cudaErrorNotReady) {
+    (void)cudaGetLastError();
+    count_host_wait();
+    cudaEventSynchronize(slot_->done);
+  }
+  (void)cudaGetLastError();
+  if (!pool_) return;
   const std::lock_guard<std::mutex> hold(pool_->lock);
   if (pool_->free.size() < 16) pool_->free.push_back(std::move(slot_));
 }
@@ -107,12 +117,23 @@ bool CudaJoinedFrame::collect(JoinBack& back, std::string& error) {
     error = cuda_error("line joiner kernels", err);
     return false;
   }
-  const char* copied = slot_->back.as<char>();
   ops::JoinHeader header;
-  std::memcpy(&header, copied, sizeof(header));
+  std::memcpy(&header, slot_->back.ptr, sizeof(header));
   if (header.crossings > kFirstCrossings && header.crossings <= ops::kMaxJoinCrossings) {
     const size_t more = sizeof(ops::JoinCrossing) * static_cast<size_t>(header.crossings - kFirstCrossings);
     count_host_wait();
+    // The page-locked block holds the first copy: grown for the rest, the
+    // first kept (the slot keeps the larger block for later frames).
+    if (slot_->back.bytes < layout.all) {
+      HostBuffer larger;
+      if (cudaError_t e = larger.reserve(layout.all); e != cudaSuccess) {
+        error = cuda_error("cudaMallocHost", e);
+        return false;
+      }
+      std::memcpy(larger.ptr, slot_->back.ptr, layout.first);
+      std::swap(larger.ptr, slot_->back.ptr);
+      std::swap(larger.bytes, slot_->back.bytes);
+    }
     if (cudaError_t e = cudaMemcpy(slot_->back.as<char>() + layout.first, slot_->output.as<char>() + layout.first,
                                    more, cudaMemcpyDeviceToHost);
         e != cudaSuccess) {
@@ -121,6 +142,7 @@ bool CudaJoinedFrame::collect(JoinBack& back, std::string& error) {
       return false;
     }
   }
+  const char* copied = slot_->back.as<char>();
   back_.header = header;
   back_.seg_next = reinterpret_cast<const int*>(copied + layout.seg_next);
   back_.lines = reinterpret_cast<const ops::JoinLine*>(copied + layout.lines);
@@ -194,6 +216,10 @@ std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch(const JoinPack& pack, co
                             sizeof(float) * samples + sizeof(ops::EdgePeak) * samples;
   const OutputLayout layout(n);
   const size_t frame_bytes = refine && !device_gray ? static_cast<size_t>(width) * height : 0;
+  // The joiner's own buffers serve every frame in turn on its stream; an
+  // earlier frame's work may still use them: done before they grow.
+  if (s.frame.bytes < frame_bytes || s.input.bytes < segments_bytes + regions_bytes || s.work.bytes < work_bytes)
+    cudaStreamSynchronize(s.stream);
   if (!reserve_all({std::pair{&s.frame, frame_bytes}, std::pair{&s.input, segments_bytes + regions_bytes},
                     std::pair{&s.work, work_bytes}, std::pair{&slot_ref.output, layout.all}}, error))
     return nullptr;
@@ -201,7 +227,7 @@ std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch(const JoinPack& pack, co
     error = cuda_error("cudaMallocHost", err);
     return nullptr;
   }
-  if (cudaError_t err = slot_ref.back.reserve(layout.all); err != cudaSuccess) {
+  if (cudaError_t err = slot_ref.back.reserve(layout.first); err != cudaSuccess) {
     error = cuda_error("cudaMallocHost", err);
     return nullptr;
   }

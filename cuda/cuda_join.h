@@ -26,8 +26,10 @@ struct JoinSlots;
 // of its own until it goes: its answer stays on the device for a CUDA stage
 // after (on_device: the pattern matcher reads its lines there), and its copy
 // back into page-locked memory is queued behind it, with an event after
-// both; nothing has waited for it. Frames in flight share nothing, so a
-// queue may hold several. Going, it gives its memory back to its joiner's
+// both; nothing has waited for it. Frames in flight share nothing the host
+// writes or reads (the joiner's working buffers on the device serve them in
+// turn, on its stream), so a queue may hold several. One never collected
+// waits for its work as it goes (that work reads the frame's gray). Going, it gives its memory back to its joiner's
 // pool for a later frame (or frees it, the joiner gone): it must go with
 // the joiner's CUDA context current.
 class CudaJoinedFrame {

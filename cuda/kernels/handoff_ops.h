@@ -9,8 +9,10 @@
 // frame's slot in the frame's region, and the intersections in
 // the CPU's (a, b) order (the device found them in any order: each is put
 // at its rank). The counts are read on the device, so nothing waits for
-// the joiner on the host (tests/cuda/test_join_grid.cpp checks the hand-off
-// against the host's unpack and pack, to the bit).
+// the joiner on the host (tests/cuda/test_handoff_grid.cpp checks the
+// hand-off against the host's unpack, meta and pack, to the bit). It
+// assumes the joiner's lines are the meta's only ones (the element hands
+// off only then).
 #pragma once
 
 #include "line_ops.h"

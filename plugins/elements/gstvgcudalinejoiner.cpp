@@ -147,15 +147,19 @@ destroy_pending_join (gpointer data)
 }
 
 /* The frame's join queued, its lines left pending on the meta: nothing waits.
- * Only for a frame whose CPU join (should the device's answer not be taken)
- * can be had later: its gray on the device, or no refinement. False: join
- * now. */
+ * Only for a meta with no lines yet, and a frame whose CPU join (should the
+ * device's answer not be taken) can be had later: its gray on the device,
+ * or no refinement. False: join now. */
 static bool
 join_pending (GstVgCudaLineJoiner * self, const vg::JoinParams & params, const vgst::Analysis & upstream,
     const cv::Mat & gray, bool refine, const uint8_t * device_gray, VgAnalysisMeta * meta, std::string & error,
     bool & failed)
 {
   CudaJoinState & cuda = *self->cuda;
+  /* The meta's lines are then the join's alone (a stage after may read the
+   * device's answer as all of them). */
+  if (vg_analysis_meta_n_lines (meta) != 0 || vg_analysis_meta_n_intersections (meta) != 0)
+    return false;
   GstMemory *gray_memory = nullptr;
   if (refine) {
     GstBuffer *buffer = gst_vg_analyzer_current_buffer (GST_VG_ANALYZER (self));

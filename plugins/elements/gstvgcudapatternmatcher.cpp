@@ -103,6 +103,12 @@ cuda_launch (GstVgPatternMatcher * matcher, const vg::MatchParams & params, cons
 {
   auto *self = GST_VG_CUDA_PATTERN_MATCHER (matcher);
   CudaFigureState & cuda = *self->cuda;
+  if (cuda.figures_launched && gst_cuda_context_push (self->context)) {
+    /* A frame that failed between the hooks: its figures collected (dropped). */
+    std::string ignored;
+    cuda.figures.collect (ignored);
+    gst_cuda_context_pop (nullptr);
+  }
   cuda.figures_launched = false;
   cuda.joined = nullptr;
   if (cuda.bank.count == 0)

@@ -32,6 +32,8 @@ struct _VgAnalysisMeta {
   VgEllipse predicted_ring;
 
   /* Entries still being made (vg_analysis_meta_set_pending): */
+  GRecMutex pending_lock; /* held by the resolving thread (recursively: its
+                           * resolve adds entries), waited for by the others */
   gint pending_state;     /* PENDING_* (atomic) */
   VgAnalysisResolveFunc pending_resolve;
   gpointer pending_data;
@@ -39,10 +41,6 @@ struct _VgAnalysisMeta {
 };
 
 enum { PENDING_NONE = 0, PENDING_WAITING = 1, PENDING_RESOLVING = 2 };
-
-/* One lock for every meta's resolve: held by the resolving thread
- * (recursively: its resolve adds entries), waited for by the others. */
-static GRecMutex pending_lock;
 
 /* Adds the pending entries, once, whoever asks first; a reader on another
  * thread meanwhile waits for them. */
@@ -52,14 +50,14 @@ resolve_pending (const VgAnalysisMeta * meta)
   VgAnalysisMeta *m = (VgAnalysisMeta *) meta;  /* lazily made: logically const */
   if (g_atomic_int_get (&m->pending_state) == PENDING_NONE)
     return;
-  g_rec_mutex_lock (&pending_lock);
+  g_rec_mutex_lock (&m->pending_lock);
   if (g_atomic_int_get (&m->pending_state) == PENDING_WAITING) {
     g_atomic_int_set (&m->pending_state, PENDING_RESOLVING);
     m->pending_resolve (m, m->pending_data);
     g_atomic_int_set (&m->pending_state, PENDING_NONE);
   }
   /* PENDING_RESOLVING here: this thread's own resolve, adding its entries. */
-  g_rec_mutex_unlock (&pending_lock);
+  g_rec_mutex_unlock (&m->pending_lock);
 }
 
 static void
@@ -135,6 +133,7 @@ vg_analysis_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
   m->region_x = m->region_y = m->region_width = m->region_height = 0;
   m->has_predicted_ring = FALSE;
   memset (&m->predicted_ring, 0, sizeof m->predicted_ring);
+  g_rec_mutex_init (&m->pending_lock);
   m->pending_state = PENDING_NONE;
   m->pending_resolve = NULL;
   m->pending_data = NULL;
@@ -156,6 +155,7 @@ vg_analysis_meta_free (GstMeta * meta, GstBuffer * buffer)
   g_array_unref (m->lanes);
   gst_clear_buffer (&m->mask.buffer);
   clear_pending (m);
+  g_rec_mutex_clear (&m->pending_lock);
 }
 
 /* The copy gets the entries, the pending ones made first (not what they
@@ -496,15 +496,19 @@ void
 vg_analysis_meta_set_pending (VgAnalysisMeta * meta, VgAnalysisResolveFunc resolve, gpointer data,
     GDestroyNotify destroy)
 {
-  g_return_if_fail (meta != NULL && resolve != NULL);
-  resolve_pending (meta);  /* an earlier one's entries first */
-  g_rec_mutex_lock (&pending_lock);
+  if (meta == NULL || resolve == NULL) {
+    if (destroy && data)  /* it was given away */
+      destroy (data);
+    g_return_if_fail (meta != NULL && resolve != NULL);
+  }
+  /* Its writer's (the buffer is writable): no reader meanwhile. An earlier
+   * pending's entries first. */
+  resolve_pending (meta);
   clear_pending (meta);
   meta->pending_resolve = resolve;
   meta->pending_data = data;
   meta->pending_destroy = destroy;
   g_atomic_int_set (&meta->pending_state, PENDING_WAITING);
-  g_rec_mutex_unlock (&pending_lock);
 }
 
 gboolean
@@ -518,12 +522,9 @@ gpointer
 vg_analysis_meta_peek_pending (const VgAnalysisMeta * meta, VgAnalysisResolveFunc resolve)
 {
   g_return_val_if_fail (meta != NULL, NULL);
-  gpointer data = NULL;
-  g_rec_mutex_lock (&pending_lock);
-  if (meta->pending_resolve == resolve)
-    data = meta->pending_data;
-  g_rec_mutex_unlock (&pending_lock);
-  return data;
+  /* Set by the meta's writer before the buffer went on, kept until it is
+   * freed: nothing changes them while it is read. */
+  return meta->pending_resolve == resolve ? meta->pending_data : NULL;
 }
 
 /* ---- mask ---- */

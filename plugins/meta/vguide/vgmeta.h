@@ -155,10 +155,11 @@ const VgLine *vg_analysis_meta_find_line (const VgAnalysisMeta * meta, gint id);
  * the meta; so every reader sees the same entries, with the same ids, as if
  * the stage had added them at once (ellipses, segments and lanes are read
  * as they are). @resolve runs once, on the thread that asks first (a reader
- * on another thread waits for it). @data lives until the meta is freed
- * (@destroy, or NULL): a stage after may read the results where they are
- * (vg_analysis_meta_peek_pending). A second pending is resolved before it
- * is replaced. */
+ * of the same meta on another thread waits for it; other metas do not).
+ * @data lives until the meta is freed (@destroy, or NULL), or a second
+ * pending replaces it (the first resolved before): a stage after may read
+ * the results where they are (vg_analysis_meta_peek_pending). Set by the
+ * meta's writer (its buffer writable). */
 typedef void (*VgAnalysisResolveFunc) (VgAnalysisMeta * meta, gpointer data);
 void vg_analysis_meta_set_pending (VgAnalysisMeta * meta,
     VgAnalysisResolveFunc resolve, gpointer data, GDestroyNotify destroy);
