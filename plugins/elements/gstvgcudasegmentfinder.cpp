@@ -200,6 +200,31 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
   return ok;
 }
 
+/* vgsegmentfinder's last hook: the work cuda_launch queued and nobody asked
+ * for collected (dropped): it reads the frame's gray and mask, which may go
+ * back to their pools once the frame moves on. Mostly landed already (the
+ * rings' wait came after it). */
+static void
+cuda_done (GstVgSegmentFinder * finder_element)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  CudaSegmentState & cuda = *self->cuda;
+  if (!cuda.frame_queued && !cuda.gate_queued)
+    return;
+  if (!gst_cuda_context_push (self->context)) {
+    GST_WARNING_OBJECT (self, "could not make the CUDA context current: the frame search queued ahead is left");
+    return;
+  }
+  std::string ignored;
+  if (cuda.frame_queued)
+    cuda.edges.collect_probabilistic (ignored);
+  int extent = 0;
+  if (cuda.gate_queued)
+    cuda.extent.collect (extent, ignored);
+  cuda.frame_queued = cuda.gate_queued = false;
+  gst_cuda_context_pop (nullptr);
+}
+
 /* vgsegmentfinder's hook: the frame gate's ink extent on the GPU. */
 static gboolean
 cuda_ink_extent (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv::Size frame, int & extent,
@@ -350,6 +375,6 @@ gst_vg_cuda_segment_finder_init (GstVgCudaSegmentFinder * self)
   self->cuda = nullptr;
   gst_vg_segment_finder_set_frame_edges_func (GST_VG_SEGMENT_FINDER (self), cuda_frame_edges);
   gst_vg_segment_finder_set_ink_extent_func (GST_VG_SEGMENT_FINDER (self), cuda_ink_extent);
-  gst_vg_segment_finder_set_launch_func (GST_VG_SEGMENT_FINDER (self), cuda_launch);
+  gst_vg_segment_finder_set_launch_func (GST_VG_SEGMENT_FINDER (self), cuda_launch, cuda_done);
   gst_vg_segment_finder_set_ring_patches_func (GST_VG_SEGMENT_FINDER (self), cuda_ring_patches);
 }

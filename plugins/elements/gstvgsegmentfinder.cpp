@@ -66,9 +66,11 @@ gst_vg_segment_finder_set_ink_extent_func (GstVgSegmentFinder * self, GstVgInkEx
 }
 
 void
-gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLaunchFunc func)
+gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLaunchFunc func,
+    GstVgSegmentDoneFunc done)
 {
   self->launch_func = func;
+  self->done_func = done;
 }
 
 void
@@ -386,6 +388,8 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       break;
     }
   }
+  if (scope == vg::SegmentScope::EllipsesThenFrame && self->done_func)
+    self->done_func (self);
   if (!frame_error.empty ()) {
     GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("%s: %s", GST_ELEMENT_NAME (self),
             frame_error.c_str ()), (nullptr));
@@ -534,6 +538,7 @@ gst_vg_segment_finder_init (GstVgSegmentFinder * self)
   self->ink_extent_func = nullptr;
   self->ring_patches_func = nullptr;
   self->launch_func = nullptr;
+  self->done_func = nullptr;
 }
 
 static void

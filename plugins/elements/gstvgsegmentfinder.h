@@ -42,6 +42,11 @@ typedef gboolean (*GstVgRingPatchesFunc) (GstVgSegmentFinder * self, const vg::S
 typedef gboolean (*GstVgSegmentLaunchFunc) (GstVgSegmentFinder * self, const vg::SegmentFinder & finder,
     const cv::Mat & gray, VgAnalysisMeta * meta, cv::Size frame, std::string & error);
 
+/* Called last on a frame the launch hook was called on: what it queued and
+ * nobody asked for is let go (nothing left reading the frame when it moves
+ * on). */
+typedef void (*GstVgSegmentDoneFunc) (GstVgSegmentFinder * self);
+
 /* The region of interest: a polygon (roi), else a trapezoid towards a
  * vanishing point when vanishing-point-x is set, else the whole frame. */
 struct RegionSettings {
@@ -65,12 +70,14 @@ struct _GstVgSegmentFinder {
   GstVgInkExtentFunc ink_extent_func;    /* NULL: the CPU */
   GstVgRingPatchesFunc ring_patches_func;  /* NULL: the CPU */
   GstVgSegmentLaunchFunc launch_func;  /* NULL: none */
+  GstVgSegmentDoneFunc done_func;      /* NULL: none */
 };
 
 /* Set by a subclass's instance init; NULL: the CPU (SegmentFinder::in_frame). */
 void gst_vg_segment_finder_set_frame_edges_func (GstVgSegmentFinder * self, GstVgFrameEdgesFunc func);
 void gst_vg_segment_finder_set_ink_extent_func (GstVgSegmentFinder * self, GstVgInkExtentFunc func);
 void gst_vg_segment_finder_set_ring_patches_func (GstVgSegmentFinder * self, GstVgRingPatchesFunc func);
-void gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLaunchFunc func);
+void gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLaunchFunc func,
+    GstVgSegmentDoneFunc done);
 
 G_END_DECLS
