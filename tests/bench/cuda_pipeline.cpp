@@ -34,6 +34,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -49,13 +50,15 @@ struct Timing {
   int frames = 0, found = 0;
   int skip = 0;  // warm-up frames left out
   guint64 gpu_waits = 0;  // the CUDA stages' gpu-waits, summed (every frame's, warm-up included)
+  std::vector<std::pair<std::string, guint64>> stage_waits;  // each stage's (its factory's name)
   int pushed = 0;         // the frames those are over
 };
 
 // The gpu-waits of every element in `bin` that has the property (the CUDA
-// stages inside vglandingdetector).
-guint64 gpu_waits_in(GstBin* bin) {
+// stages inside vglandingdetector), each into `each` too.
+guint64 gpu_waits_in(GstBin* bin, std::vector<std::pair<std::string, guint64>>& each) {
   guint64 total = 0;
+  each.clear();
   GstIterator* it = gst_bin_iterate_recurse(bin);
   GValue item = G_VALUE_INIT;
   while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
@@ -64,6 +67,8 @@ guint64 gpu_waits_in(GstBin* bin) {
       guint64 w = 0;
       g_object_get(e, "gpu-waits", &w, nullptr);
       total += w;
+      GstElementFactory* f = GST_IS_ELEMENT(e) ? gst_element_get_factory(GST_ELEMENT(e)) : nullptr;
+      each.emplace_back(f ? GST_OBJECT_NAME(f) : G_OBJECT_TYPE_NAME(e), w);
     }
     g_value_reset(&item);
   }
@@ -144,7 +149,7 @@ bool run(const std::string& chain, const cv::Mat& i420, int width, int height, i
   }
   if (m) gst_message_unref(m);
   gst_object_unref(bus);
-  t.gpu_waits = gpu_waits_in(GST_BIN(pipeline));
+  t.gpu_waits = gpu_waits_in(GST_BIN(pipeline), t.stage_waits);
   t.pushed = frames;
   gst_element_set_state(pipeline, GST_STATE_NULL);
   gst_object_unref(sink_pad);
@@ -225,6 +230,16 @@ int main(int argc, char** argv) {
         std::snprintf(waits, sizeof(waits), "%.2f", double(t.gpu_waits) / t.pushed);
       std::printf("  %4dx%-5d %-6s  %-10s  %-10s %11.3f %10.0f   %d/%d %22s\n", size.width, size.height, v.device,
                   v.memory, v.stages, ms, fps, t.found, t.frames, waits);
+      // Which stage waits (the joiner none: the matcher's wait lands its lines).
+      if (std::strcmp(v.device, "cpu") && t.pushed > 0 && !t.stage_waits.empty()) {
+        std::string each;
+        for (const auto& [name, w] : t.stage_waits) {
+          char one[96];
+          std::snprintf(one, sizeof(one), "%s%s %.2f", each.empty() ? "" : ", ", name.c_str(), double(w) / t.pushed);
+          each += one;
+        }
+        std::printf("             waits a frame: %s\n", each.c_str());
+      }
     }
   }
   if (upload) gst_object_unref(upload);
