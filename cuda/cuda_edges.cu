@@ -127,10 +127,7 @@ bool CudaFrameEdges::launch_probabilistic(const uint8_t* gray, int stride, int w
                                           double theta, std::vector<cuda_ops::HoughPSegment>& lines,
                                           std::vector<cuda_ops::RefinedSegment>& refined, std::string& error,
                                           const uint8_t* device_gray) {
-  if (pending_lines_) {  // an earlier launch nobody collected: landed by now, or waited for
-    std::string earlier;
-    collect_probabilistic(earlier);
-  }
+  drop_probabilistic();  // an earlier launch nobody collected: landed by now, or waited for
   lines.clear();
   refined.clear();
   hough_overflowed_ = false;
@@ -192,6 +189,17 @@ bool CudaFrameEdges::launch_probabilistic(const uint8_t* gray, int stride, int w
   return true;
 }
 
+void CudaFrameEdges::drop_probabilistic() {
+  if (!pending_lines_) return;
+  std::string ignored;
+  state_->pdown.deliver(state_->stream, "frame edge and probabilistic Hough kernels", ignored);
+  pending_lines_->clear();
+  pending_refined_->clear();
+  pending_lines_ = nullptr;
+  pending_refined_ = nullptr;
+  hough_overflowed_ = false;  // of no run anyone asked for
+}
+
 bool CudaFrameEdges::collect_probabilistic(std::string& error) {
   if (!pending_lines_) {
     error = "no probabilistic Hough launched";
@@ -237,6 +245,7 @@ bool CudaFrameEdges::run(const uint8_t* gray, int stride, int width, int height,
                          int16_t* dx, int16_t* dy, uint8_t* edges, std::string& error,
                          const uint8_t* device_gray, const cuda_ops::HoughGrid* hough,
                          std::vector<cuda_ops::HoughSegment>* lines, std::vector<cuda_ops::RefinedSegment>* refined) {
+  drop_probabilistic();  // its copies aim at vectors this run may refill
   if (lines) lines->clear();
   if (refined) refined->clear();
   hough_overflowed_ = false;

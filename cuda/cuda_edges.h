@@ -85,6 +85,9 @@ class CudaFrameEdges {
                             std::vector<cuda_ops::RefinedSegment>& refined, std::string& error,
                             const uint8_t* device_gray = nullptr);
   bool collect_probabilistic(std::string& error);
+  // A launch nobody asked for let go: its first copies landed (a wait only
+  // if they have not), nothing more copied, `lines` and `refined` emptied.
+  void drop_probabilistic();
   // A launch_probabilistic not collected yet.
   bool probabilistic_pending() const { return pending_lines_ != nullptr; }
   // After a run with a Hough that failed: more lines or segments than the

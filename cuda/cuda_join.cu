@@ -105,12 +105,16 @@ bool CudaJoinedFrame::collect(JoinBack& back, std::string& error) {
     return true;
   }
   const OutputLayout layout(static_cast<size_t>(segments_));
-  // No wait when a later wait landed it (an event query).
-  cudaError_t err = cudaEventQuery(slot_->done);
-  if (err == cudaErrorNotReady) {
-    (void)cudaGetLastError();
-    count_host_wait();
-    err = cudaEventSynchronize(slot_->done);
+  // No wait when a later wait landed it (an event query); a launch that
+  // failed shows in the last error, read first.
+  cudaError_t err = cudaGetLastError();
+  if (err == cudaSuccess) {
+    err = cudaEventQuery(slot_->done);
+    if (err == cudaErrorNotReady) {
+      (void)cudaGetLastError();
+      count_host_wait();
+      err = cudaEventSynchronize(slot_->done);
+    }
   }
   if (err == cudaSuccess) err = cudaGetLastError();
   if (err != cudaSuccess) {

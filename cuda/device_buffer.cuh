@@ -139,12 +139,16 @@ class Downloads {
     if (!dropped_.empty()) return report_dropped(stream, error);
     if (staged_count_ == 0) return true;
     // No wait when the event has passed (a later wait on the stream landed
-    // the copies); a launch that failed shows in the last error.
-    cudaError_t err = cudaEventQuery(event_);
-    if (err == cudaErrorNotReady) {
-      (void)cudaGetLastError();  // the query's "not ready" is no error
-      count_host_wait();
-      err = cudaEventSynchronize(event_);
+    // the copies); a launch that failed shows in the last error, read
+    // before the query (whose "not ready" is no error, and is cleared).
+    cudaError_t err = cudaGetLastError();
+    if (err == cudaSuccess) {
+      err = cudaEventQuery(event_);
+      if (err == cudaErrorNotReady) {
+        (void)cudaGetLastError();
+        count_host_wait();
+        err = cudaEventSynchronize(event_);
+      }
     }
     if (err == cudaSuccess) err = cudaGetLastError();
     if (err != cudaSuccess) {

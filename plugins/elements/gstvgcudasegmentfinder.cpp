@@ -57,6 +57,7 @@ struct CudaSegmentState : vgst::CudaElementState {
   vg::cuda::CudaFrameEdges edges;
   vg::cuda::CudaInkExtent extent;
   cv::Mat region;  /* the region of interest uploaded, to tell when it changes */
+  bool region_valid = false;  /* `region` is what the device holds (an empty one: none) */
   cv::Size region_size;
   /* Work queued ahead of need (cuda_launch) when the last frame asked for
    * it: a frame that falls back to the frame search is mostly followed by
@@ -150,14 +151,16 @@ static bool
 use_region (CudaSegmentState & cuda, const FramePlan & plan, std::string & error)
 {
   const cv::Mat & region = plan.region;
-  const bool same_region = region.empty () ? cuda.region.empty ()
+  const bool same_region = cuda.region_valid && (region.empty () ? cuda.region.empty ()
       : (!cuda.region.empty () && cuda.region.size () == region.size ()
-          && cv::countNonZero (cuda.region != region) == 0);
+          && cv::countNonZero (cuda.region != region) == 0));
   if (same_region)
     return true;
+  cuda.region_valid = false;  /* a failed upload leaves the device's unknown */
   if (!cuda.edges.set_region (region.empty () ? nullptr : region.data, plan.w, plan.h, error))
     return false;
   cuda.region = region.clone ();
+  cuda.region_valid = true;
   return true;
 }
 
@@ -181,23 +184,29 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
     error = "could not make the CUDA context current";
     return FALSE;
   }
-  bool ok = true;
+  /* Work no one has asked for yet: one that cannot be queued is left to
+   * the hooks, asked (they fail the frame then, if it fails again). */
+  std::string why;
   if (frame_wanted) {
     const FramePlan plan = frame_plan (finder, gray);
     if (plan.whole && !plan.peaks) {  /* the default Hough; the peaks' search is asked when needed */
-      ok = use_region (cuda, plan, error) && cuda.edges.launch_probabilistic (gray.data, int (gray.step), gray.cols,
-          gray.rows, plan.params, plan.pgrid, plan.theta, cuda.plines, cuda.refined, error,
-          vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, cuda.stream));
-      cuda.frame_queued = ok;
+      cuda.frame_queued = use_region (cuda, plan, why) && cuda.edges.launch_probabilistic (gray.data,
+          int (gray.step), gray.cols, gray.rows, plan.params, plan.pgrid, plan.theta, cuda.plines, cuda.refined,
+          why, vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, cuda.stream));
+      if (!cuda.frame_queued)
+        GST_DEBUG_OBJECT (self, "the frame search not queued ahead: %s", why.c_str ());
     }
   }
-  if (ok && gate_wanted) {
+  if (gate_wanted) {
     bool readable = true;
-    ok = launch_ink_extent (self, meta, frame, readable, error);
-    cuda.gate_queued = ok && readable;
+    why.clear ();
+    cuda.gate_queued = launch_ink_extent (self, meta, frame, readable, why) && readable;
+    if (!why.empty ())
+      GST_DEBUG_OBJECT (self, "the gate not queued ahead: %s", why.c_str ());
   }
   gst_cuda_context_pop (nullptr);
-  return ok;
+  (void) error;
+  return TRUE;
 }
 
 /* vgsegmentfinder's last hook: the work cuda_launch queued and nobody asked
@@ -209,19 +218,21 @@ cuda_done (GstVgSegmentFinder * finder_element)
 {
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
   CudaSegmentState & cuda = *self->cuda;
-  if (!cuda.frame_queued && !cuda.gate_queued)
+  const bool frame = cuda.frame_queued, gate = cuda.gate_queued;
+  cuda.frame_queued = cuda.gate_queued = false;  /* this frame's: no later frame takes them */
+  if (!frame && !gate)
     return;
   if (!gst_cuda_context_push (self->context)) {
+    /* The next launch or run lets them go (CudaFrameEdges, CudaInkExtent). */
     GST_WARNING_OBJECT (self, "could not make the CUDA context current: the frame search queued ahead is left");
     return;
   }
-  std::string ignored;
-  if (cuda.frame_queued)
-    cuda.edges.collect_probabilistic (ignored);
+  if (frame)
+    cuda.edges.drop_probabilistic ();
   int extent = 0;
-  if (cuda.gate_queued)
+  std::string ignored;
+  if (gate)
     cuda.extent.collect (extent, ignored);
-  cuda.frame_queued = cuda.gate_queued = false;
   gst_cuda_context_pop (nullptr);
 }
 
@@ -279,11 +290,14 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
   /* The gray read where it lies, the edges' stream waiting for the binarizer's on the device. */
   void *stream = cuda.stream;  /* the element's (made at start) */
   bool ok = stream != nullptr;
+  bool hough_ran = false;  /* a Hough ran this frame: hough_overflowed() is its */
   if (ok && cuda.frame_queued) {
     cuda.frame_queued = false;
+    hough_ran = true;
     ok = cuda.edges.collect_probabilistic (error);
   } else if (ok) {
     ok = use_region (cuda, plan, error);
+    hough_ran = ok;
     if (ok && peaks)
       ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, plan.params, nullptr, nullptr, nullptr,
           error, vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream), &plan.grid, &cuda.lines,
@@ -294,8 +308,7 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
           vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream));
   }
   bool hough_here = true;
-  /* (A Hough run this frame: the flag is that run's.) */
-  if (!ok && stream && cuda.edges.hough_overflowed ()) {
+  if (!ok && hough_ran && cuda.edges.hough_overflowed ()) {
     /* More lines than the device keeps: the edges and gradients come down,
      * the CPU's Hough and refinement take them. */
     GST_DEBUG_OBJECT (self, "%s: this frame's Hough on the CPU", error.c_str ());

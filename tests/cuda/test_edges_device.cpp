@@ -290,6 +290,13 @@ TEST(CudaEdges, TheProbabilisticHoughQueuedAheadIsTheSameAndCollectedWithoutAWai
     if (once.size() <= 256) {
       EXPECT_EQ(vg::cuda::host_waits(), before) << "seed " << seed << ": the collect waited";
     }
+    // cv::HoughLinesP's segments (not only run_probabilistic's: it is the same two halves).
+    std::vector<cv::Vec4i> want;
+    cv::HoughLinesP(cpu.edges, want, 1.0, CV_PI / 180.0, sp.hough_threshold * 3, sp.min_length * unit,
+                    sp.max_gap * unit);
+    ASSERT_EQ(ahead.size(), want.size()) << "seed " << seed;
+    for (size_t k = 0; k < want.size(); ++k)
+      EXPECT_EQ(want[k], cv::Vec4i(ahead[k].x0, ahead[k].y0, ahead[k].x1, ahead[k].y1)) << "seed " << seed;
     ASSERT_EQ(ahead.size(), once.size()) << "seed " << seed;
     for (size_t k = 0; k < once.size(); ++k) {
       EXPECT_EQ(std::memcmp(&ahead[k], &once[k], sizeof once[k]), 0) << "seed " << seed << " segment " << k;
@@ -298,4 +305,22 @@ TEST(CudaEdges, TheProbabilisticHoughQueuedAheadIsTheSameAndCollectedWithoutAWai
   }
   std::string error;
   EXPECT_FALSE(edges.collect_probabilistic(error)) << "nothing launched";
+  // One nobody asks for, let go; the next run is its own.
+  const cv::Mat gray = scene_gray(2, cv::Size(640, 480));
+  const auto cpu = finder.frame_edges(gray);
+  const double unit = 0.5 * std::min(cpu.edges.cols, cpu.edges.rows);
+  vg::cuda::FrameEdgesParams params;
+  params.factor = cpu.factor;
+  const vg::cuda_ops::HoughPGrid grid = vg::cuda_ops::houghp_grid(
+      cpu.edges.cols, cpu.edges.rows, CV_PI / 180.0, sp.hough_threshold * 3, sp.min_length * unit, sp.max_gap * unit);
+  std::vector<vg::cuda_ops::HoughPSegment> dropped, again;
+  std::vector<vg::cuda_ops::RefinedSegment> dropped_refined, again_refined;
+  ASSERT_TRUE(edges.launch_probabilistic(gray.data, int(gray.step), gray.cols, gray.rows, params, grid, CV_PI / 180.0,
+                                         dropped, dropped_refined, error)) << error;
+  edges.drop_probabilistic();
+  EXPECT_FALSE(edges.probabilistic_pending());
+  EXPECT_TRUE(dropped.empty());
+  ASSERT_TRUE(edges.run_probabilistic(gray.data, int(gray.step), gray.cols, gray.rows, params, grid, CV_PI / 180.0,
+                                      again, again_refined, error)) << error;
+  EXPECT_FALSE(again.empty());
 }
