@@ -6,6 +6,7 @@
 
 #include "kernels/line_ops.h"
 #include "line_plan.h"
+#include "scene/scene.h"
 
 #include <opencv2/core.hpp>
 
@@ -15,6 +16,23 @@
 #include <vector>
 
 namespace vg::cuda {
+
+// The joiner's test scenes: pads near and far, tilted, with distractors;
+// seeds 10-12 larger than the frame (a whole-frame search).
+inline media::SceneParams join_scene(uint32_t seed) {
+  media::SceneParams p;
+  p.pattern = seed % 2 ? Pattern::Triangles : Pattern::Cross;
+  p.diameter_px = seed >= 10 ? 500.f + 100.f * float(seed % 3) : 30.f + 28.f * float(seed);
+  p.center = {300.4f + 3.f * float(seed), 230.6f};
+  p.rotation_deg = 33.f * float(seed);
+  p.tilt_deg = 6.f * float(seed % 6);
+  p.tilt_axis_deg = 25.f;
+  p.noise_sigma = 3.f;
+  p.blur_sigma = 0.4f * float(seed % 3);
+  p.distractors = 4;
+  p.seed = seed;
+  return p;
+}
 
 // The device's answer as its kernels leave it (before the copy back).
 struct JoinRaw {

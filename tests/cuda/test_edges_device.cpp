@@ -259,6 +259,29 @@ TEST(CudaEdges, TheProbabilisticHoughIsHoughLinesP) {
 // frame fell back): launch_probabilistic then, after other work on the
 // stream that waited, collect_probabilistic: the same segments and
 // refinements as run_probabilistic, and the collect waits for nothing.
+namespace {
+
+// The frame search's CPU edges of `gray` and the probabilistic Hough's
+// settings on them, as vgcudasegmentfinder makes them.
+struct ProbabilisticSetup {
+  vg::SegmentFinder::FrameEdges cpu;
+  double unit = 0;
+  vg::cuda::FrameEdgesParams params;
+  vg::cuda_ops::HoughPGrid grid{};
+};
+ProbabilisticSetup probabilistic_setup(const vg::SegmentFinder& finder, const cv::Mat& gray) {
+  const vg::SegmentParams& sp = finder.params();
+  ProbabilisticSetup s;
+  s.cpu = finder.frame_edges(gray);
+  s.unit = 0.5 * std::min(s.cpu.edges.cols, s.cpu.edges.rows);
+  s.params.factor = s.cpu.factor;
+  s.grid = vg::cuda_ops::houghp_grid(s.cpu.edges.cols, s.cpu.edges.rows, CV_PI / 180.0, sp.hough_threshold * 3,
+                                     sp.min_length * s.unit, sp.max_gap * s.unit);
+  return s;
+}
+
+}  // namespace
+
 TEST(CudaEdges, TheProbabilisticHoughQueuedAheadIsTheSameAndCollectedWithoutAWait) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
@@ -267,12 +290,8 @@ TEST(CudaEdges, TheProbabilisticHoughQueuedAheadIsTheSameAndCollectedWithoutAWai
   vg::cuda::CudaFrameEdges edges;
   for (uint32_t seed = 1; seed <= 3; ++seed) {
     const cv::Mat gray = scene_gray(seed, cv::Size(640, 480));
-    const auto cpu = finder.frame_edges(gray);
-    const double unit = 0.5 * std::min(cpu.edges.cols, cpu.edges.rows);
-    vg::cuda::FrameEdgesParams params;
-    params.factor = cpu.factor;
-    const vg::cuda_ops::HoughPGrid grid = vg::cuda_ops::houghp_grid(
-        cpu.edges.cols, cpu.edges.rows, CV_PI / 180.0, sp.hough_threshold * 3, sp.min_length * unit, sp.max_gap * unit);
+    const ProbabilisticSetup setup = probabilistic_setup(finder, gray);
+    const auto& [cpu, unit, params, grid] = setup;
     std::vector<vg::cuda_ops::HoughPSegment> once, ahead;
     std::vector<vg::cuda_ops::RefinedSegment> once_refined, ahead_refined;
     std::string error;
@@ -307,12 +326,9 @@ TEST(CudaEdges, TheProbabilisticHoughQueuedAheadIsTheSameAndCollectedWithoutAWai
   EXPECT_FALSE(edges.collect_probabilistic(error)) << "nothing launched";
   // One nobody asks for, let go; the next run is its own.
   const cv::Mat gray = scene_gray(2, cv::Size(640, 480));
-  const auto cpu = finder.frame_edges(gray);
-  const double unit = 0.5 * std::min(cpu.edges.cols, cpu.edges.rows);
-  vg::cuda::FrameEdgesParams params;
-  params.factor = cpu.factor;
-  const vg::cuda_ops::HoughPGrid grid = vg::cuda_ops::houghp_grid(
-      cpu.edges.cols, cpu.edges.rows, CV_PI / 180.0, sp.hough_threshold * 3, sp.min_length * unit, sp.max_gap * unit);
+  const ProbabilisticSetup setup = probabilistic_setup(finder, gray);
+  const auto& params = setup.params;
+  const auto& grid = setup.grid;
   std::vector<vg::cuda_ops::HoughPSegment> dropped, again;
   std::vector<vg::cuda_ops::RefinedSegment> dropped_refined, again_refined;
   ASSERT_TRUE(edges.launch_probabilistic(gray.data, int(gray.step), gray.cols, gray.rows, params, grid, CV_PI / 180.0,

@@ -25,20 +25,6 @@ namespace ops = vg::cuda_ops;
 
 namespace {
 
-vg::media::SceneParams scene(uint32_t seed) {
-  vg::media::SceneParams p;
-  p.pattern = seed % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
-  p.diameter_px = seed >= 10 ? 500.f + 100.f * float(seed % 3) : 30.f + 28.f * float(seed);  // 10-12 fill the frame
-  p.center = {300.4f + 3.f * float(seed), 230.6f};
-  p.rotation_deg = 33.f * float(seed);
-  p.tilt_deg = 6.f * float(seed % 6);
-  p.tilt_axis_deg = 25.f;
-  p.noise_sigma = 3.f;
-  p.blur_sigma = 0.4f * float(seed % 3);
-  p.distractors = 4;
-  p.seed = seed;
-  return p;
-}
 
 // The device's hand-off on the grid: the rules' lines, intersections and counts.
 struct Handed {
@@ -75,7 +61,7 @@ TEST(CudaHandoffGrid, TheJoinersAnswerOnTheDeviceIsWhatTheMatcherReadsFromTheMet
   int lines = 0, crossings = 0, frame_lines = 0, pads = 0;
   for (uint32_t seed = 1; seed <= 12; ++seed) {
     cv::Mat gray;
-    cv::cvtColor(vg::media::render_scene(scene(seed)).image, gray, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(vg::media::render_scene(vg::cuda::join_scene(seed)).image, gray, cv::COLOR_BGR2GRAY);
     vg::LandingResult r;
     detector.run(gray, r);
     const std::vector<vg::Segment> frame = finder.in_frame(gray);

@@ -29,20 +29,6 @@ TEST(CudaJoinGrid, ProfilesOffTheImageFindNothing) {
 
 namespace {
 
-vg::media::SceneParams join_scene(uint32_t seed) {
-  vg::media::SceneParams p;
-  p.pattern = seed % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
-  p.diameter_px = seed >= 10 ? 500.f + 100.f * float(seed % 3) : 30.f + 28.f * float(seed);  // 10-12 larger than the frame
-  p.center = {300.4f + 3.f * float(seed), 230.6f};
-  p.rotation_deg = 33.f * float(seed);
-  p.tilt_deg = 6.f * float(seed % 6);
-  p.tilt_axis_deg = 25.f;
-  p.noise_sigma = 3.f;
-  p.blur_sigma = 0.4f * float(seed % 3);
-  p.distractors = 4;
-  p.seed = seed;
-  return p;
-}
 
 void expect_same_join(const vg::JoinResult& cpu, const vg::JoinResult& grid, const std::string& where) {
   ASSERT_EQ(cpu.lines.size(), grid.lines.size()) << where;
@@ -76,7 +62,7 @@ TEST(CudaJoinGrid, TheWholeJoinerOnTheGridIsTheCpus) {
   int lines = 0, crossings = 0, merged = 0, pads = 0, frame_searches = 0;
   for (uint32_t seed = 1; seed <= 12; ++seed) {
     cv::Mat gray;
-    cv::cvtColor(vg::media::render_scene(join_scene(seed)).image, gray, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(vg::media::render_scene(vg::cuda::join_scene(seed)).image, gray, cv::COLOR_BGR2GRAY);
     vg::LandingResult r;
     detector.run(gray, r);
     // The rings' segments, and the whole frame's (the close-range search).

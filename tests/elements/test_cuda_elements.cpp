@@ -489,38 +489,53 @@ TEST(GpuWaits, EveryCudaTwinCountsItsWaitsForTheGpu) {
   }
 }
 
+namespace {
+
+// Plays `description` to its end and gives the gpu-waits of its elements
+// `names`, in that order (empty when it did not reach its end).
+std::vector<guint64> gpu_waits_after(const std::string& description, const std::vector<std::string>& names) {
+  std::vector<guint64> waits;
+  GError* parse_error = nullptr;
+  GstElement* pipeline = gst_parse_launch(description.c_str(), &parse_error);
+  EXPECT_NE(pipeline, nullptr) << (parse_error ? parse_error->message : "");
+  g_clear_error(&parse_error);
+  if (!pipeline) return waits;
+  gst_element_set_state(pipeline, GST_STATE_PLAYING);
+  GstBus* bus = gst_element_get_bus(pipeline);
+  GstMessage* m = gst_bus_timed_pop_filtered(bus, 60 * GST_SECOND, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  const bool ended = m && GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS;
+  EXPECT_TRUE(ended) << description;
+  if (m) gst_message_unref(m);
+  gst_object_unref(bus);
+  for (const std::string& name : ended ? names : std::vector<std::string>{}) {
+    GstElement* e = gst_bin_get_by_name(GST_BIN(pipeline), name.c_str());
+    guint64 w = G_MAXUINT64;
+    if (e) g_object_get(e, "gpu-waits", &w, nullptr);
+    EXPECT_NE(e, nullptr) << name;
+    if (e) gst_object_unref(e);
+    waits.push_back(w);
+  }
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  gst_object_unref(pipeline);
+  return waits;
+}
+
+}  // namespace
+
 TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
   // The lines stay on the GPU from vgcudalinejoiner to vgcudapatternmatcher:
   // the joiner leaves them pending on the meta, the matcher reads them on the
   // device, and its one wait a frame lands the joiner's copy back too.
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
   constexpr int kFrames = 20;
-  GError* parse_error = nullptr;
-  GstElement* pipeline = gst_parse_launch(
-      ("videotestsrc num-buffers=" + std::to_string(kFrames) +
-       " pattern=ball ! video/x-raw,format=I420,width=640,height=480 ! vgcudabinarize ! vgcudaellipsefinder ! "
-       "vgcudasegmentfinder ! vgcudalinejoiner name=join ! vgcudapatternmatcher name=match ! fakesink")
-          .c_str(),
-      &parse_error);
-  ASSERT_NE(pipeline, nullptr) << (parse_error ? parse_error->message : "");
-  gst_element_set_state(pipeline, GST_STATE_PLAYING);
-  GstBus* bus = gst_element_get_bus(pipeline);
-  GstMessage* m = gst_bus_timed_pop_filtered(bus, 60 * GST_SECOND, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
-  ASSERT_NE(m, nullptr);
-  EXPECT_EQ(GST_MESSAGE_TYPE(m), GST_MESSAGE_EOS);
-  gst_message_unref(m);
-  gst_object_unref(bus);
-  GstElement* join = gst_bin_get_by_name(GST_BIN(pipeline), "join");
-  GstElement* match = gst_bin_get_by_name(GST_BIN(pipeline), "match");
-  guint64 join_waits = 1, match_waits = 0;
-  g_object_get(join, "gpu-waits", &join_waits, nullptr);
-  g_object_get(match, "gpu-waits", &match_waits, nullptr);
-  EXPECT_EQ(join_waits, 0u) << "the joiner's lines left pending on the meta, on the GPU";
-  EXPECT_EQ(match_waits, guint64(kFrames)) << "one wait a frame for the matcher's rules and the joiner's lines";
-  gst_object_unref(join);
-  gst_object_unref(match);
-  gst_element_set_state(pipeline, GST_STATE_NULL);
-  gst_object_unref(pipeline);
+  const std::vector<guint64> waits = gpu_waits_after(
+      "videotestsrc num-buffers=" + std::to_string(kFrames) +
+          " pattern=ball ! video/x-raw,format=I420,width=640,height=480 ! vgcudabinarize ! vgcudaellipsefinder ! "
+          "vgcudasegmentfinder ! vgcudalinejoiner name=join ! vgcudapatternmatcher name=match ! fakesink",
+      {"join", "match"});
+  ASSERT_EQ(waits.size(), 2u);
+  EXPECT_EQ(waits[0], 0u) << "the joiner's lines left pending on the meta, on the GPU";
+  EXPECT_EQ(waits[1], guint64(kFrames)) << "one wait a frame for the matcher's rules and the joiner's lines";
 }
 
 TEST(GpuWaits, AFrameSearchAfterAFrameSearchIsQueuedAheadAndWaitedForOnce) {
@@ -560,28 +575,11 @@ TEST(GpuWaits, AFrameSearchAfterAFrameSearchIsQueuedAheadAndWaitedForOnce) {
 
 TEST(GpuWaits, ACudaChainsBinarizeWaitsForNothing) {
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
-  GError* parse_error = nullptr;
-  GstElement* pipeline = gst_parse_launch(
-      ("videotestsrc num-buffers=20 pattern=ball ! video/x-raw,format=I420,width=640,height=480 ! "
-       "vgcudabinarize name=bin ! vgcudaellipsefinder name=rings ! fakesink"),
-      &parse_error);
-  ASSERT_NE(pipeline, nullptr) << (parse_error ? parse_error->message : "");
-  gst_element_set_state(pipeline, GST_STATE_PLAYING);
-  GstBus* bus = gst_element_get_bus(pipeline);
-  GstMessage* m = gst_bus_timed_pop_filtered(bus, 60 * GST_SECOND, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
-  ASSERT_NE(m, nullptr);
-  EXPECT_EQ(GST_MESSAGE_TYPE(m), GST_MESSAGE_EOS);
-  gst_message_unref(m);
-  gst_object_unref(bus);
-  GstElement* bin = gst_bin_get_by_name(GST_BIN(pipeline), "bin");
-  GstElement* rings = gst_bin_get_by_name(GST_BIN(pipeline), "rings");
-  guint64 bin_waits = 1, ring_waits = 0;
-  g_object_get(bin, "gpu-waits", &bin_waits, nullptr);
-  g_object_get(rings, "gpu-waits", &ring_waits, nullptr);
-  EXPECT_EQ(bin_waits, 0u) << "a frame in system memory: its work queued, the next stage's stream waits for it";
-  EXPECT_GE(ring_waits, 20u) << "the ring stage waits for its rings, every frame";
-  gst_object_unref(bin);
-  gst_object_unref(rings);
-  gst_element_set_state(pipeline, GST_STATE_NULL);
-  gst_object_unref(pipeline);
+  const std::vector<guint64> waits = gpu_waits_after(
+      "videotestsrc num-buffers=20 pattern=ball ! video/x-raw,format=I420,width=640,height=480 ! "
+      "vgcudabinarize name=bin ! vgcudaellipsefinder name=rings ! fakesink",
+      {"bin", "rings"});
+  ASSERT_EQ(waits.size(), 2u);
+  EXPECT_EQ(waits[0], 0u) << "a frame in system memory: its work queued, the next stage's stream waits for it";
+  EXPECT_GE(waits[1], 20u) << "the ring stage waits for its rings, every frame";
 }
