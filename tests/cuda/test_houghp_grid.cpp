@@ -116,6 +116,46 @@ struct ThreadLanes {
   }
 };
 
+// A block's threads for the batched transform: a barrier for sync(), and
+// strongest() and least() through a shared table between two barriers.
+struct ThreadBlock : ThreadLanes {
+  int least(int v) const {
+    (*table)[size_t(id)] = {v, 0};
+    barrier->wait();
+    int m = v;
+    for (const auto& entry : *table) m = std::min(m, entry.first);
+    barrier->wait();
+    return m;
+  }
+};
+
+// The batched transform (houghp_lines_batched) with `threads` threads, the
+// pixels ordered first (houghp_order); Votes as one_lane's.
+template <class Votes = int>
+std::vector<cv::Vec4i> batched(const cv::Mat& edges, const Config& s, int threads, int capacity = 4096,
+                               int* returned = nullptr) {
+  Setup u(edges, s);
+  std::vector<int> order(u.points.size());
+  ops::houghp_order(u.points.data(), int(u.points.size()), order.data());
+  std::vector<Votes> acc(u.acc.size(), 0);
+  std::vector<int> cells(size_t(ops::kHoughBatch) * size_t(u.g.numangle)), votes(cells.size());
+  std::vector<ops::HoughPSegment> out(static_cast<size_t>(capacity));
+  Barrier barrier(threads);
+  std::vector<std::pair<int, int>> shared(static_cast<size_t>(threads));
+  std::vector<int> found(static_cast<size_t>(threads), -1);
+  std::vector<std::thread> pool;
+  for (int l = 0; l < threads; ++l)
+    pool.emplace_back([&, l] {
+      found[size_t(l)] = ops::houghp_lines_batched(u.g, u.table.data(), u.mask.data(), order.data(),
+                                                   int(order.size()), acc.data(), cells.data(), votes.data(),
+                                                   out.data(), capacity, ThreadBlock{{l, threads, &barrier, &shared}});
+    });
+  for (auto& t : pool) t.join();
+  for (int l = 1; l < threads; ++l) EXPECT_EQ(found[size_t(l)], found[0]) << "thread " << l;
+  if (returned) *returned = found[0];
+  return to_vec4(out, std::min(found[0], capacity));
+}
+
 std::vector<cv::Vec4i> many_lanes(const cv::Mat& edges, const Config& s, int lanes) {
   Setup u(edges, s);
   std::vector<ops::HoughPSegment> out(1024);
@@ -288,4 +328,64 @@ TEST(CudaHoughPGrid, OneLaneIsHoughLinesPOnTheFrameSearchsEdges) {
     }
   EXPECT_EQ(frames, 6);
   EXPECT_GE(lines_seen, 100);
+}
+
+TEST(CudaHoughPGrid, TheBatchedTransformIsHoughLinesP) {
+  // A block's threads voting a batch of pixels at once, with one thread and
+  // with several: cv::HoughLinesP's lines in its order, on random edges
+  // (dense ones find a line in most batches), the ring patches and the
+  // frame search's close-range edges with 16-bit votes.
+  std::mt19937 rng(23);
+  const Config setups[] = {{2.0, 8, 8.64, 2.88}, {1.0, 24, 20.0, 3.0}, {1.0, 10, 5.0, 0.0}};
+  int lines_seen = 0;
+  for (int t = 0; t < 12; ++t) {
+    const cv::Mat e = random_edges(t % 2 ? cv::Size(83, 83) : cv::Size(213, 160), rng);
+    for (const Config& s : setups)
+      for (int threads : {1, 6}) {
+        lines_seen += expect_same(batched(e, s, threads), opencv(e, s),
+                                  "image " + std::to_string(t) + " threads " + std::to_string(threads));
+      }
+  }
+  EXPECT_GE(lines_seen, 400);
+  const vg::LandingParams params;
+  const vg::SegmentParams& sp = params.segments;
+  const int rn = sp.normalized_radius;
+  const Config ring{sp.hough_angle_step, sp.hough_threshold, sp.min_length * rn, sp.max_gap * rn};
+  int patches = 0;
+  vg::test::for_each_ring_patch(params, 4, [&](uint32_t seed, const vg::SegmentFinder::RingPatch& patch) {
+    expect_same(batched<int16_t>(patch.edges, ring, 4), opencv(patch.edges, ring), "ring seed " + std::to_string(seed));
+    ++patches;
+  });
+  EXPECT_GE(patches, 4);
+  const vg::SegmentFinder finder;
+  int frame_lines = 0;
+  for (uint32_t seed = 1; seed <= 2; ++seed) {
+    vg::media::SceneParams p;
+    p.frame = {640, 480};
+    p.pattern = seed % 2 ? vg::Pattern::Cross : vg::Pattern::Triangles;
+    p.diameter_px = 1.2f * 480.f;
+    p.center = {320.f, 240.f};
+    p.rotation_deg = 17.f * float(seed);
+    p.noise_sigma = 3.f;
+    p.distractors = 6;
+    p.seed = seed;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    const vg::SegmentFinder::FrameEdges e = finder.frame_edges(gray);
+    const double unit = 0.5 * std::min(e.edges.cols, e.edges.rows);
+    const Config s{1.0, finder.params().hough_threshold * 3, finder.params().min_length * unit,
+                   finder.params().max_gap * unit};
+    frame_lines += expect_same(batched<int16_t>(e.edges, s, 8), opencv(e.edges, s), "frame seed " + std::to_string(seed));
+  }
+  EXPECT_GE(frame_lines, 20);
+  // More lines than room: the first ones, and capacity + 1.
+  const cv::Mat e = random_edges({213, 160}, rng);
+  const Config s{1.0, 10, 5.0, 2.0};
+  const auto all = opencv(e, s);
+  ASSERT_GE(all.size(), 6u);
+  int n = 0;
+  const auto first = batched(e, s, 3, 5, &n);
+  EXPECT_EQ(n, 6);
+  ASSERT_EQ(first.size(), 5u);
+  for (size_t k = 0; k < 5; ++k) EXPECT_EQ(first[k], all[k]);
 }
