@@ -25,6 +25,7 @@ struct CudaFrameEdges::DeviceState {
   // The probabilistic Hough (cv::HoughLinesP's): its table (for table_angles
   // angles of table_theta), scratch and answers.
   DeviceBuffer houghp_table, houghp_mask, houghp_points, houghp_acc, houghp_out, houghp_count;
+  DeviceBuffer houghp_order, houghp_cells, houghp_votes;  // the batched transform's
   int table_angles = 0;
   double table_theta = 0;
   std::vector<cuda_kernels::KeyedSegment> keyed;
@@ -151,6 +152,14 @@ bool CudaFrameEdges::launch_probabilistic(const uint8_t* gray, int stride, int w
     cudaStreamSynchronize(s.stream);
     return false;
   }
+  const size_t batch_ints = static_cast<size_t>(cuda_ops::kHoughBatch) * static_cast<size_t>(grid.numangle);
+  if (batched_hough_ &&
+      !reserve_all({std::pair{&s.houghp_order, small * sizeof(int)}, std::pair{&s.houghp_cells, batch_ints * sizeof(int)},
+                    std::pair{&s.houghp_votes, batch_ints * sizeof(int)}},
+                   error)) {
+    cudaStreamSynchronize(s.stream);
+    return false;
+  }
   if (s.table_angles != grid.numangle || s.table_theta != theta) {
     // Once a theta; waited for, as the legacy stream's copy may land after the kernels start.
     std::vector<float> table(2 * static_cast<size_t>(grid.numangle));
@@ -168,7 +177,12 @@ bool CudaFrameEdges::launch_probabilistic(const uint8_t* gray, int stride, int w
   const cuda_kernels::HoughPBuffers hb{s.houghp_table.as<float>(), s.houghp_mask.as<uint8_t>(),
                                        s.houghp_points.as<int>(), s.houghp_acc.as<int>(),
                                        s.houghp_out.as<cuda_ops::HoughPSegment>(), s.houghp_count.as<int>()};
-  cuda_kernels::launch_houghp(s.edges.as<uint8_t>(), 1, grid, kCapacity, hb, s.stream);
+  if (batched_hough_)
+    cuda_kernels::launch_houghp_batched(s.edges.as<uint8_t>(), grid, kCapacity, hb,
+                                        {s.houghp_order.as<int>(), s.houghp_cells.as<int>(), s.houghp_votes.as<int>()},
+                                        s.stream);
+  else
+    cuda_kernels::launch_houghp(s.edges.as<uint8_t>(), 1, grid, kCapacity, hb, s.stream);
   cuda_kernels::launch_refine(s.dx.as<int16_t>(), s.dy.as<int16_t>(), w, h, 1,
                               s.houghp_out.as<cuda_ops::HoughPSegment>(), s.houghp_count.as<int>(), kCapacity,
                               s.refined.as<cuda_ops::RefinedSegment>(), s.stream);

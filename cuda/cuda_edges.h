@@ -90,6 +90,10 @@ class CudaFrameEdges {
   void drop_probabilistic();
   // A launch_probabilistic not collected yet.
   bool probabilistic_pending() const { return pending_lines_ != nullptr; }
+  // The probabilistic Hough by a block a batch of pixels at once (true, the
+  // default: houghp_lines_batched) or by one warp a pixel at a time (the
+  // ring patches' kernel): the same segments; for the benchmark's comparison.
+  void use_batched_hough(bool batched) { batched_hough_ = batched; }
   // After a run with a Hough that failed: more lines or segments than the
   // device keeps (run again without the Hough; the CPU's takes the edges).
   bool hough_overflowed() const { return hough_overflowed_; }
@@ -106,6 +110,7 @@ class CudaFrameEdges {
   void* shared_stream_ = nullptr;  // use_stream's
   int region_width_ = 0, region_height_ = 0;
   bool hough_overflowed_ = false;
+  bool batched_hough_ = true;
   // launch_probabilistic's destinations, until collected.
   std::vector<cuda_ops::HoughPSegment>* pending_lines_ = nullptr;
   std::vector<cuda_ops::RefinedSegment>* pending_refined_ = nullptr;

@@ -26,4 +26,18 @@ struct HoughPBuffers {
 void launch_houghp(const uint8_t* edges, int images, const cuda_ops::HoughPGrid& g, int capacity,
                    const HoughPBuffers& b, cudaStream_t stream);
 
+// The batched transform's scratch (houghp_lines_batched): order a pixel's
+// int, cells and votes kHoughBatch * numangle ints.
+struct HoughPBatchBuffers {
+  int* order;
+  int* cells;
+  int* votes;
+};
+
+// One image (the frame search's) by one block of 256 threads, the pixels
+// voted a batch at once (houghp_lines_batched; warp 0 walks the lines): the
+// same lines as launch_houghp's, into b.out and b.counts[0].
+void launch_houghp_batched(const uint8_t* edges, const cuda_ops::HoughPGrid& g, int capacity, const HoughPBuffers& b,
+                           const HoughPBatchBuffers& s, cudaStream_t stream);
+
 }  // namespace vg::cuda_kernels

@@ -245,8 +245,10 @@ VG_HD inline void houghp_order(int* points, int count, int* order) {
 // The transform on `order` (houghp_order's, `count` pixels) with the block's
 // threads: `cells` and `votes` are kHoughBatch * numangle ints of scratch.
 // Block gives what Lanes gives (lane() a thread, lanes() the block's,
-// sync() a barrier, strongest()) and least(v): every thread's smallest v.
-// Lines and the return as houghp_lines'.
+// sync() a barrier, strongest()), least(v): every thread's smallest v, and
+// the line's walkers: walks() (whether this thread is one), walker() (their
+// Lanes) and publish(good, ends) (every thread gets the walkers' answer,
+// their writes seen). Lines and the return as houghp_lines'.
 template <class Block, class Votes>
 VG_HD inline int houghp_lines_batched(const HoughPGrid& g, const float* table, uint8_t* mask, const int* order,
                                       int count, Votes* acc, int* cells, int* votes, HoughPSegment* out, int capacity,
@@ -301,8 +303,13 @@ VG_HD inline int houghp_lines_batched(const HoughPGrid& g, const float* table, u
     }
     block.strongest(max_val, max_n);
     const int p = order[member[first]];
-    int end_x[2], end_y[2];
-    const bool good_line = houghp_take_line(g, table, mask, acc, p % g.width, p / g.width, max_n, block, end_x, end_y);
+    // The line walked by the block's walkers (a warp on the device: a
+    // pixel at a time, its votes taken out a lane an angle), then told to all.
+    int end_x[2] = {0, 0}, end_y[2] = {0, 0};
+    bool good_line = false;
+    if (block.walks())
+      good_line = houghp_take_line(g, table, mask, acc, p % g.width, p / g.width, max_n, block.walker(), end_x, end_y);
+    block.publish(good_line, end_x, end_y);
     if (good_line) {
       if (found == capacity) return capacity + 1;
       if (t == 0) out[found] = HoughPSegment{end_x[0], end_y[0], end_x[1], end_y[1]};

@@ -216,6 +216,9 @@ TEST(CudaEdges, TheProbabilisticHoughIsHoughLinesP) {
   const vg::SegmentParams& sp = finder.params();
   vg::cuda::CudaFrameEdges edges;
   int lines = 0;
+  // The Hough by a block a batch of pixels at once (the default), and by one warp.
+  for (bool batched : {true, false}) {
+  edges.use_batched_hough(batched);
   for (cv::Size size : {cv::Size(640, 480), cv::Size(1920, 1080)}) {
     for (uint32_t seed = 1; seed <= 3; ++seed) {
       const cv::Mat gray = scene_gray(seed, size);
@@ -234,7 +237,8 @@ TEST(CudaEdges, TheProbabilisticHoughIsHoughLinesP) {
       ASSERT_TRUE(edges.run_probabilistic(gray.data, int(gray.step), gray.cols, gray.rows, params, grid, CV_PI / 180.0,
                                           got, refined, error))
           << error;
-      const std::string where = std::to_string(size.width) + " seed " + std::to_string(seed);
+      const std::string where =
+          std::to_string(size.width) + " seed " + std::to_string(seed) + (batched ? " (batched)" : " (one warp)");
       ASSERT_EQ(got.size(), want.size()) << where;
       ASSERT_EQ(refined.size(), want.size()) << where;
       vg::SegmentFinder::FrameEdges gpu;
@@ -252,13 +256,10 @@ TEST(CudaEdges, TheProbabilisticHoughIsHoughLinesP) {
       lines += int(want.size());
     }
   }
-  EXPECT_GT(lines, 100);
+  }
+  EXPECT_GT(lines, 200);
 }
 
-// The frame search queued ahead (vgcudasegmentfinder's launch when the last
-// frame fell back): launch_probabilistic then, after other work on the
-// stream that waited, collect_probabilistic: the same segments and
-// refinements as run_probabilistic, and the collect waits for nothing.
 namespace {
 
 // The frame search's CPU edges of `gray` and the probabilistic Hough's
@@ -282,6 +283,10 @@ ProbabilisticSetup probabilistic_setup(const vg::SegmentFinder& finder, const cv
 
 }  // namespace
 
+// The frame search queued ahead (vgcudasegmentfinder's launch when the last
+// frame fell back): launch_probabilistic then, after other work on the
+// stream that waited, collect_probabilistic: the same segments and
+// refinements as run_probabilistic, and the collect waits for nothing.
 TEST(CudaEdges, TheProbabilisticHoughQueuedAheadIsTheSameAndCollectedWithoutAWait) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";

@@ -118,7 +118,30 @@ struct ThreadLanes {
 
 // A block's threads for the batched transform: a barrier for sync(), and
 // strongest() and least() through a shared table between two barriers.
+struct Published {
+  bool good = false;
+  int end_x[2] = {0, 0}, end_y[2] = {0, 0};
+};
+
 struct ThreadBlock : ThreadLanes {
+  // The first `walkers` threads walk the line (a warp of the block on the
+  // device), meeting at their own barrier; publish() tells the rest.
+  int walkers;
+  ThreadLanes walk;
+  Published* box;
+  bool walks() const { return id < walkers; }
+  const ThreadLanes& walker() const { return walk; }
+  void publish(bool& good, int* end_x, int* end_y) const {
+    barrier->wait();  // the walkers are done
+    if (id == 0) {
+      box->good = good;
+      for (int k = 0; k < 2; ++k) box->end_x[k] = end_x[k], box->end_y[k] = end_y[k];
+    }
+    barrier->wait();
+    good = box->good;
+    for (int k = 0; k < 2; ++k) end_x[k] = box->end_x[k], end_y[k] = box->end_y[k];
+    barrier->wait();  // read before the next line's
+  }
   int least(int v) const {
     (*table)[size_t(id)] = {v, 0};
     barrier->wait();
@@ -141,14 +164,18 @@ std::vector<cv::Vec4i> batched(const cv::Mat& edges, const Config& s, int thread
   std::vector<int> cells(size_t(ops::kHoughBatch) * size_t(u.g.numangle)), votes(cells.size());
   std::vector<ops::HoughPSegment> out(static_cast<size_t>(capacity));
   Barrier barrier(threads);
-  std::vector<std::pair<int, int>> shared(static_cast<size_t>(threads));
+  const int walkers = std::min(threads, 2);
+  Barrier walk_barrier(walkers);
+  std::vector<std::pair<int, int>> shared(static_cast<size_t>(threads)), walk_shared(static_cast<size_t>(walkers));
+  Published box;
   std::vector<int> found(static_cast<size_t>(threads), -1);
   std::vector<std::thread> pool;
   for (int l = 0; l < threads; ++l)
     pool.emplace_back([&, l] {
+      const ThreadBlock block{{l, threads, &barrier, &shared}, walkers, {l, walkers, &walk_barrier, &walk_shared}, &box};
       found[size_t(l)] = ops::houghp_lines_batched(u.g, u.table.data(), u.mask.data(), order.data(),
                                                    int(order.size()), acc.data(), cells.data(), votes.data(),
-                                                   out.data(), capacity, ThreadBlock{{l, threads, &barrier, &shared}});
+                                                   out.data(), capacity, block);
     });
   for (auto& t : pool) t.join();
   for (int l = 1; l < threads; ++l) EXPECT_EQ(found[size_t(l)], found[0]) << "thread " << l;
