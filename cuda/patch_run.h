@@ -22,11 +22,17 @@ struct PatchScratch {  // kept from frame to frame
   RingPatchOutlines outlines;
 };
 
-// False with `error` when CUDA fails; the patches are then left as they were.
-inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& finder, const cv::Mat& gray,
-                                   const uint8_t* device_gray, std::vector<SegmentFinder::RingPatch>& patches,
-                                   PatchScratch& s, bool device_lines, std::string& error) {
-  if (patches.empty()) return true;
+// What a device run of the patches was asked for (for filling them after).
+struct PatchRun {
+  RingPatchParams params;
+  bool lines = false, outlines = false;  // the device's Hough lines, outlines' sides
+};
+
+// The patches' device run (their plans and discs packed, CudaRingPatches
+// run); false with `error` when CUDA fails.
+inline bool run_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& finder, const cv::Mat& gray,
+                                  const uint8_t* device_gray, const std::vector<SegmentFinder::RingPatch>& patches,
+                                  PatchScratch& s, bool device_lines, PatchRun& run, std::string& error) {
   const int side = finder.patch_side();
   const size_t n = static_cast<size_t>(side) * static_cast<size_t>(side);
   s.plans.clear();
@@ -36,7 +42,7 @@ inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fi
     std::memcpy(s.discs.data() + k * n, patches[k].disc.data, n);
   }
   const SegmentParams& p = finder.params();
-  RingPatchParams params;
+  RingPatchParams& params = run.params;
   params.canny_low = p.canny_low;
   params.canny_high = p.canny_high;
   params.hough = p.ring_hough;
@@ -48,20 +54,31 @@ inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fi
   params.max_gap = hough.max_gap;
   params.outlines = p.outline_segments;
   params.refine = device_lines;
-  const bool lines = params.hough && device_lines, outlines = params.outlines && device_lines;
-  if (!gpu.run(gray.data, static_cast<int>(gray.step), gray.cols, gray.rows, device_gray, s.plans, s.discs, side,
-               params, s.blurred, s.dx, s.dy, s.edges, lines ? &s.lines : nullptr, outlines ? &s.outlines : nullptr,
-               error))
-    return false;
+  run.lines = params.hough && device_lines;
+  run.outlines = params.outlines && device_lines;
+  return gpu.run(gray.data, static_cast<int>(gray.step), gray.cols, gray.rows, device_gray, s.plans, s.discs, side,
+                 params, s.blurred, s.dx, s.dy, s.edges, run.lines ? &s.lines : nullptr,
+                 run.outlines ? &s.outlines : nullptr, error);
+}
+
+// The run's answers put into the patches. `hough` false: as a run without
+// the Hough would give them (the outlines' sides alone, refined alone), from
+// a run with it: the same patches' per-pixel work serves both.
+inline void fill_patches(std::vector<SegmentFinder::RingPatch>& patches, int side, const PatchScratch& s,
+                         const PatchRun& run, bool hough = true) {
+  const RingPatchParams& params = run.params;
+  const bool lines = run.lines && hough, outlines = run.outlines;
   // With the device's Hough the edges come back only when a patch had more
   // lines than room; the CPU's Hough then takes that patch.
-  const bool edges_back = params.hough && (!lines || s.lines.any_overflowed());
+  const bool edges_back = hough && params.hough && (!lines || s.lines.any_overflowed());
   // Likewise the blurred patches, only for the CPU's outlines.
   const bool blurred_back = params.outlines && (!outlines || s.outlines.any_overflowed());
   // And the gradients, only where the device did not refine the segments
   // or a patch overflowed (then for all).
   const bool gradients_back = !s.dx.empty();
-  const bool refined = refines_on_device(params, lines ? &s.lines : nullptr, outlines ? &s.outlines : nullptr);
+  RingPatchParams asked = params;
+  asked.hough = params.hough && hough;
+  const bool refined = refines_on_device(asked, lines ? &s.lines : nullptr, outlines ? &s.outlines : nullptr);
   const RefinedSlots refined_lines{s.lines.capacity, s.lines.refined.data(), s.lines.counts.data()};
   const RefinedSlots refined_outlines{s.outlines.capacity, s.outlines.refined.data(), s.outlines.counts.data()};
   for (size_t k = 0; k < patches.size(); ++k) {
@@ -71,6 +88,8 @@ inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fi
     if (outlines)
       fill_patch_outlines(patches[k], static_cast<int>(k), s.outlines.capacity, s.outlines.lines.data(),
                           s.outlines.counts.data());
+    patches[k].lines.clear();
+    patches[k].lines_given = false;
     if (lines)
       fill_patch_lines(patches[k], static_cast<int>(k), s.lines.capacity, s.lines.lines.data(), s.lines.counts.data());
     patches[k].refined.clear();
@@ -79,6 +98,46 @@ inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fi
       fill_patch_refined(patches[k], static_cast<int>(k), lines ? &refined_lines : nullptr,
                          outlines ? &refined_outlines : nullptr);
   }
+}
+
+// False with `error` when CUDA fails; the patches are then left as they were.
+inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& finder, const cv::Mat& gray,
+                                   const uint8_t* device_gray, std::vector<SegmentFinder::RingPatch>& patches,
+                                   PatchScratch& s, bool device_lines, std::string& error) {
+  if (patches.empty()) return true;
+  PatchRun run;
+  if (!run_patches_on_device(gpu, finder, gray, device_gray, patches, s, device_lines, run, error)) return false;
+  fill_patches(patches, finder.patch_side(), s, run);
+  return true;
+}
+
+// A tracked frame's two tries in one run: `outline_patches` as
+// `outline_finder` (finder's settings without the Hough) makes them, and
+// `patches` as `finder` does, from one device run with the Hough (the same
+// rings' patches: ring_patches depends on neither's Hough). False with
+// `error` when CUDA fails, or the two finders' patches are not the same
+// rings' (the caller then makes them apart).
+inline bool make_patch_pair_on_device(CudaRingPatches& gpu, const SegmentFinder& outline_finder,
+                                      const SegmentFinder& finder, const cv::Mat& gray, const uint8_t* device_gray,
+                                      std::vector<SegmentFinder::RingPatch>& outline_patches,
+                                      std::vector<SegmentFinder::RingPatch>& patches, PatchScratch& s,
+                                      std::string& error) {
+  if (outline_patches.size() != patches.size() || outline_finder.patch_side() != finder.patch_side() ||
+      outline_finder.params().ring_hough || !finder.params().ring_hough ||
+      outline_finder.params().outline_segments != finder.params().outline_segments) {
+    error = "the two tries' patches are not the same rings'";
+    return false;
+  }
+  for (size_t k = 0; k < patches.size(); ++k)
+    if (patches[k].ellipse != outline_patches[k].ellipse || patches[k].to_image != outline_patches[k].to_image) {
+      error = "the two tries' patches are not the same rings'";
+      return false;
+    }
+  if (patches.empty()) return true;
+  PatchRun run;
+  if (!run_patches_on_device(gpu, finder, gray, device_gray, patches, s, true, run, error)) return false;
+  fill_patches(patches, finder.patch_side(), s, run);
+  fill_patches(outline_patches, finder.patch_side(), s, run, false);
   return true;
 }
 

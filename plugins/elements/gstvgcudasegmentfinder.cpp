@@ -364,6 +364,30 @@ cuda_ring_patches (GstVgSegmentFinder * finder_element, const vg::SegmentFinder 
   return ok ? TRUE : FALSE;
 }
 
+/* vgsegmentfinder's hook: a tracked frame's two tries' patches made on the
+ * GPU in one run (its per-pixel work and the Hough; the first try's view
+ * leaves the Hough's lines out): one wait for both, used or not. */
+static gboolean
+cuda_ring_patch_pair (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & outline_finder,
+    const vg::SegmentFinder & finder, const cv::Mat & gray, std::vector<vg::SegmentFinder::RingPatch> & outline_patches,
+    std::vector<vg::SegmentFinder::RingPatch> & patches, std::string & error)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  CudaSegmentState & cuda = *self->cuda;
+  if (patches.empty ())
+    return TRUE;
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  void *stream = cuda.stream;  /* the element's (made at start) */
+  const bool ok = stream && vg::cuda::make_patch_pair_on_device (cuda.patches, outline_finder, finder, gray,
+      vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream), outline_patches, patches,
+      cuda.patch_scratch, error);
+  gst_cuda_context_pop (nullptr);
+  return ok ? TRUE : FALSE;
+}
+
 static void
 gst_vg_cuda_segment_finder_class_init (GstVgCudaSegmentFinderClass * klass)
 {
@@ -390,4 +414,5 @@ gst_vg_cuda_segment_finder_init (GstVgCudaSegmentFinder * self)
   gst_vg_segment_finder_set_ink_extent_func (GST_VG_SEGMENT_FINDER (self), cuda_ink_extent);
   gst_vg_segment_finder_set_launch_func (GST_VG_SEGMENT_FINDER (self), cuda_launch, cuda_done);
   gst_vg_segment_finder_set_ring_patches_func (GST_VG_SEGMENT_FINDER (self), cuda_ring_patches);
+  gst_vg_segment_finder_set_ring_patch_pair_func (GST_VG_SEGMENT_FINDER (self), cuda_ring_patch_pair);
 }

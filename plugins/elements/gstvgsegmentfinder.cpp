@@ -74,6 +74,12 @@ gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLa
 }
 
 void
+gst_vg_segment_finder_set_ring_patch_pair_func (GstVgSegmentFinder * self, GstVgRingPatchPairFunc func)
+{
+  self->ring_patch_pair_func = func;
+}
+
+void
 gst_vg_segment_finder_set_ring_patches_func (GstVgSegmentFinder * self, GstVgRingPatchesFunc func)
 {
   self->ring_patches_func = func;
@@ -357,15 +363,39 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       const vg::PatternMatcher matcher;
       if (self->launch_func && !self->launch_func (self, finder, gray, meta, size, frame_error))
         break;  /* the frame fails with frame_error */
+      /* The second try's patches, when made with the first's. */
+      std::vector<vg::SegmentFinder::RingPatch> full_patches;
+      bool have_full = false;
       if (vg_analysis_meta_get_predicted_ring (meta, nullptr) && !upstream.ellipses.empty ()) {
         vg::SegmentParams outline = params;
         outline.ring_hough = false;
         const vg::SegmentFinder outline_finder (outline, region);
-        segments = outline_finder.in_ellipses (gray, upstream.ellipses, patches_for (outline_finder));
+        vg::SegmentFinder::PatchFunc first_try = patches_for (outline_finder);
+        if (self->ring_patch_pair_func && params.ring_hough)
+          /* Both tries' patches in one go elsewhere: the second's kept. */
+          first_try = [&] (std::vector<vg::SegmentFinder::RingPatch> & patches) {
+            full_patches = finder.ring_patches (gray, upstream.ellipses);
+            have_full = frame_error.empty () && self->ring_patch_pair_func (self, outline_finder, finder, gray,
+                patches, full_patches, frame_error);
+            if (!have_full)
+              patches.clear ();  /* the frame fails with frame_error */
+          };
+        segments = outline_finder.in_ellipses (gray, upstream.ellipses, first_try);
+        if (!frame_error.empty ())
+          break;
         const vg::JoinResult joined = joiner.run (segments, upstream.ellipses, gray);
         if (!matcher.run (joined.lines, joined.intersections, upstream.ellipses, gray).empty ())
           break;
       }
+      vg::SegmentFinder::PatchFunc second_try = patches_for (finder);
+      if (have_full)
+        second_try = [&] (std::vector<vg::SegmentFinder::RingPatch> & patches) {
+          if (patches.size () == full_patches.size ())
+            patches.swap (full_patches);  /* the same rings' (ring_patches), made with the first try's */
+          else if (self->ring_patches_func && frame_error.empty ()
+              && !self->ring_patches_func (self, finder, gray, patches, frame_error))
+            patches.clear ();
+        };
       /* The mask says whether the frame fallback is worth its time
        * (frame-min-extent): asked only when the rings matched nothing, here
        * or on another device where the mask lies; without a mask the frame
@@ -384,7 +414,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         return !mask.load (meta, size) || finder.frame_search_wanted (mask.mat ());
       };
       segments = vg::find_segments (finder, joiner, matcher, gray, cv::Mat (), upstream.ellipses, frame_search,
-          frame_gate, patches_for (finder));
+          frame_gate, second_try);
       break;
     }
   }
@@ -537,6 +567,7 @@ gst_vg_segment_finder_init (GstVgSegmentFinder * self)
   self->frame_edges_func = nullptr;
   self->ink_extent_func = nullptr;
   self->ring_patches_func = nullptr;
+  self->ring_patch_pair_func = nullptr;
   self->launch_func = nullptr;
   self->done_func = nullptr;
 }

@@ -33,6 +33,16 @@ typedef gboolean (*GstVgInkExtentFunc) (GstVgSegmentFinder * self, VgAnalysisMet
 typedef gboolean (*GstVgRingPatchesFunc) (GstVgSegmentFinder * self, const vg::SegmentFinder & finder,
     const cv::Mat & gray, std::vector<vg::SegmentFinder::RingPatch> & patches, std::string & error);
 
+/* A tracked frame's two tries' patches at once (its ink outlines alone,
+ * with `outline_finder`; then, if they match nothing, with the Hough too,
+ * with `finder`), made elsewhere: `outline_patches` and `patches` are both
+ * finders' ring_patches of the frame's rings. False with `error` set: the
+ * frame fails with it. */
+typedef gboolean (*GstVgRingPatchPairFunc) (GstVgSegmentFinder * self, const vg::SegmentFinder & outline_finder,
+    const vg::SegmentFinder & finder, const cv::Mat & gray,
+    std::vector<vg::SegmentFinder::RingPatch> & outline_patches,
+    std::vector<vg::SegmentFinder::RingPatch> & patches, std::string & error);
+
 /* Called first on a frame whose rings may fall back to the frame search
  * (scope=ellipses-then-frame), before the rings' search: the frame search's
  * and the gate's work queued elsewhere ahead of need, should the hooks
@@ -69,6 +79,7 @@ struct _GstVgSegmentFinder {
   GstVgFrameEdgesFunc frame_edges_func;  /* NULL: the CPU */
   GstVgInkExtentFunc ink_extent_func;    /* NULL: the CPU */
   GstVgRingPatchesFunc ring_patches_func;  /* NULL: the CPU */
+  GstVgRingPatchPairFunc ring_patch_pair_func;  /* NULL: each try's patches apart */
   GstVgSegmentLaunchFunc launch_func;  /* NULL: none */
   GstVgSegmentDoneFunc done_func;      /* NULL: none */
 };
@@ -77,6 +88,7 @@ struct _GstVgSegmentFinder {
 void gst_vg_segment_finder_set_frame_edges_func (GstVgSegmentFinder * self, GstVgFrameEdgesFunc func);
 void gst_vg_segment_finder_set_ink_extent_func (GstVgSegmentFinder * self, GstVgInkExtentFunc func);
 void gst_vg_segment_finder_set_ring_patches_func (GstVgSegmentFinder * self, GstVgRingPatchesFunc func);
+void gst_vg_segment_finder_set_ring_patch_pair_func (GstVgSegmentFinder * self, GstVgRingPatchPairFunc func);
 void gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLaunchFunc func,
     GstVgSegmentDoneFunc done);
 

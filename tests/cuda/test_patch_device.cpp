@@ -138,6 +138,75 @@ TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
   EXPECT_GE(outlines_overflowed, 4);
 }
 
+// A tracked frame's two tries in one run (make_patch_pair_on_device): the
+// first try's patches (the ink outlines alone) are what a run without the
+// Hough makes, the second's what a run with it makes: the same segments, to
+// the bit, with room to spare and with too little (the CPU's Hough and
+// outlines then take some patches).
+TEST(CudaRingPatches, BothTriesInOneRunAreEachTrysOwn) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  const vg::LandingParams params;
+  const vg::LandingDetector detector(params);
+  vg::cuda::CudaRingPatches gpu;
+  int patches_seen = 0;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    vg::media::SceneParams p;
+    p.frame = {640, 480};
+    p.pattern = seed % 2 ? vg::Pattern::Triangles : vg::Pattern::Cross;
+    p.diameter_px = 60.f * float(1 + seed % 4);
+    p.center = {300.f, 250.f};
+    p.rotation_deg = 23.f * float(seed);
+    p.tilt_deg = 6.f * float(seed % 5);
+    p.noise_sigma = 3.f;
+    p.distractors = 3;
+    p.seed = seed;
+    cv::Mat gray;
+    cv::cvtColor(vg::media::render_scene(p).image, gray, cv::COLOR_BGR2GRAY);
+    vg::LandingResult r;
+    detector.run(gray, r);
+    const vg::SegmentFinder finder(params.segments);
+    vg::SegmentParams outline = params.segments;
+    outline.ring_hough = false;
+    const vg::SegmentFinder outline_finder(outline);
+    for (int room : {0, 2}) {
+      const std::string where = "seed " + std::to_string(seed) + (room ? " (little room)" : "");
+      vg::cuda::PatchScratch pair, apart_first, apart_second;
+      for (vg::cuda::PatchScratch* s : {&pair, &apart_first, &apart_second})
+        if (room) s->lines.capacity = room, s->outlines.capacity = 1;
+      std::string why;
+      std::vector<vg::SegmentFinder::RingPatch> first = outline_finder.ring_patches(gray, r.ellipses);
+      std::vector<vg::SegmentFinder::RingPatch> second = finder.ring_patches(gray, r.ellipses);
+      ASSERT_TRUE(vg::cuda::make_patch_pair_on_device(gpu, outline_finder, finder, gray, nullptr, first, second, pair,
+                                                      why)) << why;
+      std::vector<vg::SegmentFinder::RingPatch> first_apart = outline_finder.ring_patches(gray, r.ellipses);
+      std::vector<vg::SegmentFinder::RingPatch> second_apart = finder.ring_patches(gray, r.ellipses);
+      ASSERT_TRUE(vg::cuda::make_patches_on_device(gpu, outline_finder, gray, nullptr, first_apart, apart_first, true,
+                                                   why)) << why;
+      ASSERT_TRUE(vg::cuda::make_patches_on_device(gpu, finder, gray, nullptr, second_apart, apart_second, true, why))
+          << why;
+      ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(outline_finder.segments_from_patches(gray, first_apart),
+                                                             outline_finder.segments_from_patches(gray, first),
+                                                             where + ", first try"));
+      ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(finder.segments_from_patches(gray, second_apart),
+                                                             finder.segments_from_patches(gray, second),
+                                                             where + ", second try"));
+      for (const auto& patch : first) EXPECT_FALSE(patch.lines_given) << where << ": the first try has no Hough";
+      patches_seen += int(first.size());
+    }
+  }
+  EXPECT_GE(patches_seen, 6);
+  // Two finders whose patches are not the same rings': refused, said.
+  vg::SegmentParams other = params.segments;
+  other.normalized_radius += 4;
+  const vg::SegmentFinder wider(other), finder(params.segments);
+  std::vector<vg::SegmentFinder::RingPatch> a(1), b(1);
+  vg::cuda::PatchScratch s;
+  std::string why;
+  EXPECT_FALSE(vg::cuda::make_patch_pair_on_device(gpu, wider, finder, cv::Mat(48, 64, CV_8U), nullptr, a, b, s, why));
+  EXPECT_NE(why.find("not the same rings"), std::string::npos) << why;
+}
+
 TEST(CudaRingPatches, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
   if (vg::cuda::device_missing().empty()) GTEST_SKIP() << "a CUDA device answers: the no-device message is not reachable";
   vg::cuda::CudaRingPatches gpu;
