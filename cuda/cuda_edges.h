@@ -90,9 +90,11 @@ class CudaFrameEdges {
   void drop_probabilistic();
   // A launch_probabilistic not collected yet.
   bool probabilistic_pending() const { return pending_lines_ != nullptr; }
-  // The probabilistic Hough by a block a batch of pixels at once (true, the
-  // default: houghp_lines_batched) or by one warp a pixel at a time (the
-  // ring patches' kernel): the same segments; for the benchmark's comparison.
+  // The probabilistic Hough by a block a batch of pixels at once (true:
+  // houghp_lines_batched) or by one warp a pixel at a time (false, the
+  // default, the ring patches' kernel): the same segments (grid-tested). The
+  // batched one becomes the default once a GPU run has checked it and timed
+  // both (bench-cuda-segments).
   void use_batched_hough(bool batched) { batched_hough_ = batched; }
   // After a run with a Hough that failed: more lines or segments than the
   // device keeps (run again without the Hough; the CPU's takes the edges).
@@ -110,7 +112,7 @@ class CudaFrameEdges {
   void* shared_stream_ = nullptr;  // use_stream's
   int region_width_ = 0, region_height_ = 0;
   bool hough_overflowed_ = false;
-  bool batched_hough_ = true;
+  bool batched_hough_ = false;
   // launch_probabilistic's destinations, until collected.
   std::vector<cuda_ops::HoughPSegment>* pending_lines_ = nullptr;
   std::vector<cuda_ops::RefinedSegment>* pending_refined_ = nullptr;

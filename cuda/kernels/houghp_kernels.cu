@@ -213,13 +213,14 @@ void launch_houghp_batched(const uint8_t* edges, const cuda_ops::HoughPGrid& g, 
   // As launch_houghp: the votes in shared memory where they fit (beside
   // the kernel's own few hundred bytes), the limit set to the whole opt-in.
   const size_t shared_bytes = static_cast<size_t>(cuda_ops::houghp_cells(g)) * sizeof(int16_t);
-  constexpr size_t kStatic = 1024;  // the kernel's static shared memory, rounded up
+  cudaFuncAttributes attributes{};  // its static shared memory
   int device = 0, optin = 0;
   bool fits = cuda_ops::houghp_fits_int16(g) && cudaGetDevice(&device) == cudaSuccess &&
               cudaDeviceGetAttribute(&optin, cudaDevAttrMaxSharedMemoryPerBlockOptin, device) == cudaSuccess &&
-              shared_bytes + kStatic <= static_cast<size_t>(optin);
+              cudaFuncGetAttributes(&attributes, houghp_batched_kernel<true>) == cudaSuccess &&
+              shared_bytes + attributes.sharedSizeBytes <= static_cast<size_t>(optin);
   if (fits && cudaFuncSetAttribute(houghp_batched_kernel<true>, cudaFuncAttributeMaxDynamicSharedMemorySize,
-                                   optin - static_cast<int>(kStatic)) != cudaSuccess)
+                                   optin - static_cast<int>(attributes.sharedSizeBytes)) != cudaSuccess)
     fits = false;
   if (!fits) (void)cudaGetLastError();
   if (fits)

@@ -111,15 +111,6 @@ struct OneLane {
   VG_HD void strongest(int&, int&) const {}
 };
 
-// The transform on one image: `mask` (width*height, 1 where an edge pixel
-// is, cleared as the lines take them), `points` (the edge pixels as y *
-// width + x in scan order, `count` of them; reordered), `acc`
-// (houghp_cells(g) votes, zeroed; int16_t will do where
-// houghp_fits_int16(g)). Lines go to `out` (at most `capacity`); the return
-// is how many there are, capacity + 1 when there were more (stopped there).
-// Every lane calls it alike; Lanes gives lane(), lanes(), sync() (every lane's
-// memory writes seen by all) and strongest(votes, n) (every lane's the
-// largest votes, the smallest n among equals).
 // The line of angle `max_n` through pixel (j, i), as cv::HoughLinesP takes
 // it: walked both ways along the mask to its ends (`end_x`, `end_y`), gaps
 // up to line_gap; then walked again, its pixels taken out of the mask and,
@@ -179,6 +170,15 @@ VG_HD inline bool houghp_take_line(const HoughPGrid& g, const float* table, uint
   return good_line;
 }
 
+// The transform on one image: `mask` (width*height, 1 where an edge pixel
+// is, cleared as the lines take them), `points` (the edge pixels as y *
+// width + x in scan order, `count` of them; reordered), `acc`
+// (houghp_cells(g) votes, zeroed; int16_t will do where
+// houghp_fits_int16(g)). Lines go to `out` (at most `capacity`); the return
+// is how many there are, capacity + 1 when there were more (stopped there).
+// Every lane calls it alike; Lanes gives lane(), lanes(), sync() (every lane's
+// memory writes seen by all) and strongest(votes, n) (every lane's the
+// largest votes, the smallest n among equals).
 template <class Lanes, class Votes>
 VG_HD inline int houghp_lines(const HoughPGrid& g, const float* table, uint8_t* mask, int* points, int count,
                               Votes* acc, HoughPSegment* out, int capacity, const Lanes& lanes) {

@@ -5,8 +5,8 @@
 // frame search (in_frame against the GPU edges + segments_from_edges, and
 // against the GPU's whole search: edges, cv::HoughLinesP and the
 // refinement on the device, CudaFrameEdges::run_probabilistic, what
-// vgcudasegmentfinder runs, its Hough by a block a batch of pixels at once,
-// and again by one warp a pixel at a time), and whether all give the same
+// vgcudasegmentfinder runs, its Hough by one warp a pixel at a time, and
+// again by a block a batch of pixels at once), and whether all give the same
 // segments; then
 // the frame gate (vg::ink_extent
 // of binarize's mask against CudaInkExtent, the mask's upload counted) and
@@ -110,13 +110,13 @@ int main(int argc, char** argv) {
     };
     (void)all_gpu();  // warm-up
     const double search_all_gpu = median_us(reps, [&] { (void)all_gpu(); });
-    // The same with the Hough by one warp, a pixel at a time (the batched
-    // block's is the default): which is faster on this GPU.
-    edges.use_batched_hough(false);
-    (void)all_gpu();
-    const double search_warp_gpu = median_us(reps, [&] { (void)all_gpu(); });
-    const auto by_warp = all_gpu();
+    // The same with the Hough by a block, a batch of pixels at once (one
+    // warp a pixel at a time is the default): which is faster on this GPU.
     edges.use_batched_hough(true);
+    (void)all_gpu();
+    const double search_block_gpu = median_us(reps, [&] { (void)all_gpu(); });
+    const auto by_block = all_gpu();
+    edges.use_batched_hough(false);
     if (!ok) {
       std::printf("  %dx%d: %s\n", size.width, size.height, error.c_str());
       return 1;
@@ -129,10 +129,15 @@ int main(int argc, char** argv) {
                 size.width, size.height, edges_cpu, edges_gpu, edges_cpu / edges_gpu, search_cpu, search_gpu,
                 search_cpu / search_gpu, search_all_gpu, search_cpu / search_all_gpu,
                 a.size() == b.size() && a.size() == c.size() ? "yes" : "NO", a.size());
-    std::printf("    search all GPU with the Hough by one warp: %.0f us (the batched block's %.0f us: %.2fx); "
+    auto same = [](const std::vector<vg::Segment>& x, const std::vector<vg::Segment>& y) {
+      if (x.size() != y.size()) return false;
+      for (size_t k = 0; k < x.size(); ++k)
+        if (x[k].a != y[k].a || x[k].b != y[k].b || x[k].region != y[k].region) return false;
+      return true;
+    };
+    std::printf("    search all GPU with the Hough batched by a block: %.0f us (by one warp %.0f us: %.2fx faster); "
                 "the same segments: %s\n",
-                search_warp_gpu, search_all_gpu, search_warp_gpu / search_all_gpu,
-                by_warp.size() == c.size() ? "yes" : "NO");
+                search_block_gpu, search_all_gpu, search_all_gpu / search_block_gpu, same(by_block, c) ? "yes" : "NO");
 
     // Per kernel on the GPU, CUDA events on one stream.
     cudaStream_t stream;

@@ -216,46 +216,46 @@ TEST(CudaEdges, TheProbabilisticHoughIsHoughLinesP) {
   const vg::SegmentParams& sp = finder.params();
   vg::cuda::CudaFrameEdges edges;
   int lines = 0;
-  // The Hough by a block a batch of pixels at once (the default), and by one warp.
-  for (bool batched : {true, false}) {
-  edges.use_batched_hough(batched);
-  for (cv::Size size : {cv::Size(640, 480), cv::Size(1920, 1080)}) {
-    for (uint32_t seed = 1; seed <= 3; ++seed) {
-      const cv::Mat gray = scene_gray(seed, size);
-      auto cpu = finder.frame_edges(gray);
-      const double unit = 0.5 * std::min(cpu.edges.cols, cpu.edges.rows);
-      std::vector<cv::Vec4i> want;
-      cv::HoughLinesP(cpu.edges, want, 1.0, CV_PI / 180.0, sp.hough_threshold * 3, sp.min_length * unit,
-                      sp.max_gap * unit);
-      vg::cuda::FrameEdgesParams params;
-      params.factor = cpu.factor;
-      const vg::cuda_ops::HoughPGrid grid = vg::cuda_ops::houghp_grid(
-          cpu.edges.cols, cpu.edges.rows, CV_PI / 180.0, sp.hough_threshold * 3, sp.min_length * unit, sp.max_gap * unit);
-      std::vector<vg::cuda_ops::HoughPSegment> got;
-      std::vector<vg::cuda_ops::RefinedSegment> refined;
-      std::string error;
-      ASSERT_TRUE(edges.run_probabilistic(gray.data, int(gray.step), gray.cols, gray.rows, params, grid, CV_PI / 180.0,
-                                          got, refined, error))
-          << error;
-      const std::string where =
-          std::to_string(size.width) + " seed " + std::to_string(seed) + (batched ? " (batched)" : " (one warp)");
-      ASSERT_EQ(got.size(), want.size()) << where;
-      ASSERT_EQ(refined.size(), want.size()) << where;
-      vg::SegmentFinder::FrameEdges gpu;
-      gpu.factor = cpu.factor;
-      gpu.size = cpu.size;
-      gpu.lines.emplace();
-      gpu.refined.emplace();
-      for (size_t k = 0; k < got.size(); ++k) {
-        EXPECT_EQ(want[k], cv::Vec4i(got[k].x0, got[k].y0, got[k].x1, got[k].y1)) << where << " segment " << k;
-        gpu.lines->push_back({got[k].x0, got[k].y0, got[k].x1, got[k].y1});
-        gpu.refined->push_back({cv::Vec4f(refined[k].x0, refined[k].y0, refined[k].x1, refined[k].y1), refined[k].ok == 1});
+  // The Hough by one warp a pixel at a time (the default), and by a block a batch of pixels at once.
+  for (bool batched : {false, true}) {
+    edges.use_batched_hough(batched);
+    for (cv::Size size : {cv::Size(640, 480), cv::Size(1920, 1080)}) {
+      for (uint32_t seed = 1; seed <= 3; ++seed) {
+        const cv::Mat gray = scene_gray(seed, size);
+        auto cpu = finder.frame_edges(gray);
+        const double unit = 0.5 * std::min(cpu.edges.cols, cpu.edges.rows);
+        std::vector<cv::Vec4i> want;
+        cv::HoughLinesP(cpu.edges, want, 1.0, CV_PI / 180.0, sp.hough_threshold * 3, sp.min_length * unit,
+                        sp.max_gap * unit);
+        vg::cuda::FrameEdgesParams params;
+        params.factor = cpu.factor;
+        const vg::cuda_ops::HoughPGrid grid = vg::cuda_ops::houghp_grid(
+            cpu.edges.cols, cpu.edges.rows, CV_PI / 180.0, sp.hough_threshold * 3, sp.min_length * unit, sp.max_gap * unit);
+        std::vector<vg::cuda_ops::HoughPSegment> got;
+        std::vector<vg::cuda_ops::RefinedSegment> refined;
+        std::string error;
+        ASSERT_TRUE(edges.run_probabilistic(gray.data, int(gray.step), gray.cols, gray.rows, params, grid, CV_PI / 180.0,
+                                            got, refined, error))
+            << error;
+        const std::string where =
+            std::to_string(size.width) + " seed " + std::to_string(seed) + (batched ? " (batched)" : " (one warp)");
+        ASSERT_EQ(got.size(), want.size()) << where;
+        ASSERT_EQ(refined.size(), want.size()) << where;
+        vg::SegmentFinder::FrameEdges gpu;
+        gpu.factor = cpu.factor;
+        gpu.size = cpu.size;
+        gpu.lines.emplace();
+        gpu.refined.emplace();
+        for (size_t k = 0; k < got.size(); ++k) {
+          EXPECT_EQ(want[k], cv::Vec4i(got[k].x0, got[k].y0, got[k].x1, got[k].y1)) << where << " segment " << k;
+          gpu.lines->push_back({got[k].x0, got[k].y0, got[k].x1, got[k].y1});
+          gpu.refined->push_back({cv::Vec4f(refined[k].x0, refined[k].y0, refined[k].x1, refined[k].y1), refined[k].ok == 1});
+        }
+        ASSERT_NO_FATAL_FAILURE(
+            vg::test::expect_close_segments(finder.segments_from_edges(cpu), finder.segments_from_edges(gpu), where));
+        lines += int(want.size());
       }
-      ASSERT_NO_FATAL_FAILURE(
-          vg::test::expect_close_segments(finder.segments_from_edges(cpu), finder.segments_from_edges(gpu), where));
-      lines += int(want.size());
     }
-  }
   }
   EXPECT_GT(lines, 200);
 }

@@ -374,6 +374,13 @@ TEST(CudaHoughPGrid, TheBatchedTransformIsHoughLinesP) {
       }
   }
   EXPECT_GE(lines_seen, 400);
+  // More threads than a batch has votes (a small last batch, 90 angles: as
+  // most of the device's 256 threads then): the idle ones take part alike.
+  {
+    const cv::Mat e = random_edges({31, 29}, rng);
+    const Config s{2.0, 6, 5.0, 1.0};
+    EXPECT_GE(expect_same(batched(e, s, 128), opencv(e, s), "128 threads"), 1);
+  }
   const vg::LandingParams params;
   const vg::SegmentParams& sp = params.segments;
   const int rn = sp.normalized_radius;
