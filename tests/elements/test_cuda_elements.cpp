@@ -421,6 +421,18 @@ TEST(CudaLineJoiner, GpuAndCpuChainsFindTheSamePads) {
   expect_same_pads(chain("vglinejoiner"), chain("vgcudalinejoiner"));
 }
 
+TEST(CudaLineJoiner, ItsPendingLinesReadByCpuStagesAreTheCpusLines) {
+  // After vgcudabinarize the frame's gray is on the GPU, so the joiner leaves
+  // its lines pending on the meta; here the CPU matcher (and a tee's two
+  // branches) read them: the same pads as the CPU chain's, frame by frame.
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  auto chain = [](const char* binarize, const char* joiner) {
+    return std::string(binarize) + " ! vgellipsefinder ! vgsegmentfinder ! " + joiner +
+           " ! tee name=t t. ! queue ! vgoverlay ! fakesink t. ! queue ! vgpatternmatcher";
+  };
+  expect_same_pads(chain("vgbinarize", "vglinejoiner"), chain("vgcudabinarize", "vgcudalinejoiner"));
+}
+
 // ---- CUDA memory in --------------------------------------------------------
 
 namespace {
