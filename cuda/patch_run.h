@@ -111,28 +111,38 @@ inline bool make_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fi
   return true;
 }
 
+// Whether `outline_finder` and `finder` make the same rings' patches and
+// differ only by the Hough (`finder`'s): then one run serves both
+// (make_patch_pair_on_device).
+inline bool same_patches_but_hough(const SegmentFinder& outline_finder, const SegmentFinder& finder,
+                                   const std::vector<SegmentFinder::RingPatch>& outline_patches,
+                                   const std::vector<SegmentFinder::RingPatch>& patches) {
+  const SegmentParams &a = outline_finder.params(), &b = finder.params();
+  if (a.ring_hough || !b.ring_hough || a.outline_segments != b.outline_segments || a.min_length != b.min_length ||
+      a.normalized_radius != b.normalized_radius || a.region_radius != b.region_radius ||
+      outline_finder.patch_side() != finder.patch_side() || outline_patches.size() != patches.size())
+    return false;
+  for (size_t k = 0; k < patches.size(); ++k)
+    if (patches[k].ellipse != outline_patches[k].ellipse || patches[k].to_image != outline_patches[k].to_image)
+      return false;
+  return true;
+}
+
 // A tracked frame's two tries in one run: `outline_patches` as
 // `outline_finder` (finder's settings without the Hough) makes them, and
 // `patches` as `finder` does, from one device run with the Hough (the same
 // rings' patches: ring_patches depends on neither's Hough). False with
-// `error` when CUDA fails, or the two finders' patches are not the same
-// rings' (the caller then makes them apart).
+// `error` when CUDA fails, or when same_patches_but_hough does not hold
+// (check it first to make them apart instead).
 inline bool make_patch_pair_on_device(CudaRingPatches& gpu, const SegmentFinder& outline_finder,
                                       const SegmentFinder& finder, const cv::Mat& gray, const uint8_t* device_gray,
                                       std::vector<SegmentFinder::RingPatch>& outline_patches,
                                       std::vector<SegmentFinder::RingPatch>& patches, PatchScratch& s,
                                       std::string& error) {
-  if (outline_patches.size() != patches.size() || outline_finder.patch_side() != finder.patch_side() ||
-      outline_finder.params().ring_hough || !finder.params().ring_hough ||
-      outline_finder.params().outline_segments != finder.params().outline_segments) {
+  if (!same_patches_but_hough(outline_finder, finder, outline_patches, patches)) {
     error = "the two tries' patches are not the same rings'";
     return false;
   }
-  for (size_t k = 0; k < patches.size(); ++k)
-    if (patches[k].ellipse != outline_patches[k].ellipse || patches[k].to_image != outline_patches[k].to_image) {
-      error = "the two tries' patches are not the same rings'";
-      return false;
-    }
   if (patches.empty()) return true;
   PatchRun run;
   if (!run_patches_on_device(gpu, finder, gray, device_gray, patches, s, true, run, error)) return false;

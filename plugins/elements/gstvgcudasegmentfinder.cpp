@@ -357,6 +357,8 @@ cuda_ring_patches (GstVgSegmentFinder * finder_element, const vg::SegmentFinder 
   }
   /* The gray read where it lies, the patches' stream waiting for the binarizer's on the device. */
   void *stream = cuda.stream;  /* the element's (made at start) */
+  if (!stream)
+    error = "no CUDA stream";
   const bool ok = stream && vg::cuda::make_patches_on_device (cuda.patches, finder, gray,
       vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream), patches, cuda.patch_scratch, true,
       error);
@@ -374,6 +376,11 @@ cuda_ring_patch_pair (GstVgSegmentFinder * finder_element, const vg::SegmentFind
 {
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
   CudaSegmentState & cuda = *self->cuda;
+  if (!vg::cuda::same_patches_but_hough (outline_finder, finder, outline_patches, patches)) {
+    /* Not one run's: the first try's alone; the second's made when asked. */
+    patches.clear ();
+    return cuda_ring_patches (finder_element, outline_finder, gray, outline_patches, error);
+  }
   if (patches.empty ())
     return TRUE;
   if (!gst_cuda_context_push (self->context)) {
@@ -381,7 +388,10 @@ cuda_ring_patch_pair (GstVgSegmentFinder * finder_element, const vg::SegmentFind
     return FALSE;
   }
   void *stream = cuda.stream;  /* the element's (made at start) */
-  const bool ok = stream && vg::cuda::make_patch_pair_on_device (cuda.patches, outline_finder, finder, gray,
+  bool ok = stream != nullptr;
+  if (!ok)
+    error = "no CUDA stream";
+  ok = ok && vg::cuda::make_patch_pair_on_device (cuda.patches, outline_finder, finder, gray,
       vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream), outline_patches, patches,
       cuda.patch_scratch, error);
   gst_cuda_context_pop (nullptr);

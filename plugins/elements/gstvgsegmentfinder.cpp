@@ -374,11 +374,13 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         if (self->ring_patch_pair_func && params.ring_hough)
           /* Both tries' patches in one go elsewhere: the second's kept. */
           first_try = [&] (std::vector<vg::SegmentFinder::RingPatch> & patches) {
-            full_patches = finder.ring_patches (gray, upstream.ellipses);
-            have_full = frame_error.empty () && self->ring_patch_pair_func (self, outline_finder, finder, gray,
+            full_patches = patches;  /* the same rings' (ring_patches reads no Hough setting), not made yet */
+            const bool ok = frame_error.empty () && self->ring_patch_pair_func (self, outline_finder, finder, gray,
                 patches, full_patches, frame_error);
-            if (!have_full)
+            if (!ok)
               patches.clear ();  /* the frame fails with frame_error */
+            /* The hook may make the first try's alone (then no second's). */
+            have_full = ok && full_patches.size () == patches.size ();
           };
         segments = outline_finder.in_ellipses (gray, upstream.ellipses, first_try);
         if (!frame_error.empty ())
@@ -389,12 +391,18 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       }
       vg::SegmentFinder::PatchFunc second_try = patches_for (finder);
       if (have_full)
-        second_try = [&] (std::vector<vg::SegmentFinder::RingPatch> & patches) {
-          if (patches.size () == full_patches.size ())
-            patches.swap (full_patches);  /* the same rings' (ring_patches), made with the first try's */
-          else if (self->ring_patches_func && frame_error.empty ()
-              && !self->ring_patches_func (self, finder, gray, patches, frame_error))
-            patches.clear ();
+        second_try = [&, made_apart = second_try] (std::vector<vg::SegmentFinder::RingPatch> & patches) {
+          bool same = have_full && patches.size () == full_patches.size ();
+          for (size_t k = 0; same && k < patches.size (); ++k)
+            same = patches[k].ellipse == full_patches[k].ellipse && patches[k].to_image == full_patches[k].to_image;
+          have_full = false;  /* taken once */
+          if (same)
+            patches.swap (full_patches);  /* the same rings', made with the first try's */
+          else if (made_apart)
+            made_apart (patches);
+          else
+            for (vg::SegmentFinder::RingPatch & p : patches)
+              finder.make_patch (gray, p);
         };
       /* The mask says whether the frame fallback is worth its time
        * (frame-min-extent): asked only when the rings matched nothing, here

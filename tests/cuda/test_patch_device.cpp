@@ -199,12 +199,20 @@ TEST(CudaRingPatches, BothTriesInOneRunAreEachTrysOwn) {
   // Two finders whose patches are not the same rings': refused, said.
   vg::SegmentParams other = params.segments;
   other.normalized_radius += 4;
+  other.ring_hough = false;
   const vg::SegmentFinder wider(other), finder(params.segments);
+  vg::SegmentParams no_hough = params.segments;
+  no_hough.ring_hough = false;
+  const vg::SegmentFinder outline_finder(no_hough);
   std::vector<vg::SegmentFinder::RingPatch> a(1), b(1);
   vg::cuda::PatchScratch s;
   std::string why;
   EXPECT_FALSE(vg::cuda::make_patch_pair_on_device(gpu, wider, finder, cv::Mat(48, 64, CV_8U), nullptr, a, b, s, why));
   EXPECT_NE(why.find("not the same rings"), std::string::npos) << why;
+  EXPECT_TRUE(vg::cuda::same_patches_but_hough(outline_finder, finder, a, b));
+  b[0].to_image(0, 2) += 1.0;  // another ring's place
+  EXPECT_FALSE(vg::cuda::same_patches_but_hough(outline_finder, finder, a, b));
+  EXPECT_FALSE(vg::cuda::same_patches_but_hough(finder, finder, a, a)) << "the first try has no Hough";
 }
 
 TEST(CudaRingPatches, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {
