@@ -12,6 +12,7 @@
 #include <gst/app/gstappsink.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <glib/gstdio.h>
 #include <opencv2/imgcodecs.hpp>
@@ -532,7 +533,77 @@ std::vector<guint64> gpu_waits_after(const std::string& description, const std::
   return waits;
 }
 
+// Plays `description` to its end; the gpu-waits of its elements (bins'
+// included) made by `factory`, summed, and in `frames` how many buffers
+// reached the element named "out" (-1 when the pipeline did not end).
+guint64 factory_gpu_waits_after(const std::string& description, const char* factory, int& frames) {
+  frames = -1;
+  GError* parse_error = nullptr;
+  GstElement* pipeline = gst_parse_launch(description.c_str(), &parse_error);
+  EXPECT_NE(pipeline, nullptr) << (parse_error ? parse_error->message : "");
+  g_clear_error(&parse_error);
+  if (!pipeline) return 0;
+  GstElement* out = gst_bin_get_by_name(GST_BIN(pipeline), "out");
+  GstPad* pad = out ? gst_element_get_static_pad(out, "sink") : nullptr;
+  int seen = 0;
+  if (pad)
+    gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER,
+                      [](GstPad*, GstPadProbeInfo*, gpointer data) {
+                        ++*static_cast<int*>(data);
+                        return GST_PAD_PROBE_OK;
+                      },
+                      &seen, nullptr);
+  gst_element_set_state(pipeline, GST_STATE_PLAYING);
+  GstBus* bus = gst_element_get_bus(pipeline);
+  GstMessage* m = gst_bus_timed_pop_filtered(bus, 120 * GST_SECOND, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  const bool ended = m && GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS;
+  EXPECT_TRUE(ended) << description;
+  if (m) gst_message_unref(m);
+  gst_object_unref(bus);
+  guint64 total = 0;
+  GstIterator* it = gst_bin_iterate_recurse(GST_BIN(pipeline));
+  GValue item = G_VALUE_INIT;
+  while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
+    GstElement* e = GST_ELEMENT(g_value_get_object(&item));
+    GstElementFactory* f = gst_element_get_factory(e);
+    if (f && !std::strcmp(GST_OBJECT_NAME(f), factory)) {
+      guint64 w = 0;
+      g_object_get(e, "gpu-waits", &w, nullptr);
+      total += w;
+    }
+    g_value_reset(&item);
+  }
+  g_value_unset(&item);
+  gst_iterator_free(it);
+  if (ended) frames = seen;
+  if (pad) gst_object_unref(pad);
+  if (out) gst_object_unref(out);
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  gst_object_unref(pipeline);
+  return total;
+}
+
 }  // namespace
+
+TEST(GpuWaits, TrackedFramesCostTheSegmentStageAboutAWaitAFrame) {
+  // The bundled clip, tracked (vgposeestimator's search region and
+  // predicted ring): a tracked frame's two tries' patches are one run, and a
+  // frame search after a frame search is queued ahead, so the segment stage
+  // waits about once a frame (before: once more for each second try, 26 of
+  // the cross clip's 139 tracked frames, and for each frame search).
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  int frames = 0;
+  const guint64 waits = factory_gpu_waits_after(
+      "filesrc location=\"" + kClip + "\" ! qtdemux ! h264parse ! " + h264_decoder() +
+          " ! videoconvert ! vglandingdetector device=cuda ! vgposeestimator ! fakesink name=out sync=false",
+      "vgcudasegmentfinder", frames);
+  ASSERT_GT(frames, 100);
+  std::printf("vgcudasegmentfinder: %llu waits in %d frames\n", static_cast<unsigned long long>(waits), frames);
+  EXPECT_GE(waits, guint64(frames) * 9 / 10) << "the rings' patches are waited for, most frames";
+  // Each run of frames that fall back to the frame search still waits for
+  // its first frame's gate and search apart (2 more): a few a clip.
+  EXPECT_LE(waits, guint64(frames) * 5 / 4) << "the second tries or the frame searches waited for alone";
+}
 
 TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
   // The lines stay on the GPU from vgcudalinejoiner to vgcudapatternmatcher:
