@@ -16,6 +16,11 @@ executable('bench-mbzirc', 'mbzirc.cpp',
   include_directories : include_directories('../cuda'),  # ring_grid.h: --cuda-rings
   dependencies : [vgvision_dep, vgcuda_ops_dep])
 
+# How often a tracked frame needs the segment stage's second try (issue 4).
+executable('bench-tracked-tries', 'tracked_tries.cpp',
+  cpp_args : ['-DVGUIDE_MEDIA_DIR="@0@"'.format(meson.project_source_root() / 'media')],
+  dependencies : [vgvision_dep])
+
 # Pose error by distance and tilt on a rendered approach, jitter with and
 # without tracking, tracked-region cost against a full search (issue 6).
 executable('bench-pose-approach', 'pose_approach.cpp',
