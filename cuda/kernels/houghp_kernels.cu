@@ -30,6 +30,7 @@ struct WarpLanes {
 };
 
 constexpr int kBlockThreads = 256;
+constexpr int kOrderedInShared = 4096;  // edge pixels ordered in shared memory (16 KB); more: in global
 
 // A block's threads for houghp_lines_batched: every thread votes; warp 0
 // walks the lines (its lanes a warp's, syncing as a warp) and thread 0
@@ -132,6 +133,7 @@ __global__ void houghp_batched_kernel(const uint8_t* edges, cuda_ops::HoughPGrid
   __shared__ int red[2 * (kBlockThreads / 32)];
   __shared__ int box[5];
   __shared__ int listed;
+  __shared__ int ordering[kOrderedInShared];  // the points while they are ordered, where they fit
   const long n = static_cast<long>(g.width) * g.height, cells = cuda_ops::houghp_cells(g);
   auto* acc = [&] {
     if constexpr (kShared)
@@ -146,8 +148,15 @@ __global__ void houghp_batched_kernel(const uint8_t* edges, cuda_ops::HoughPGrid
   }
   __syncthreads();
   const int total = listed;
-  // The RNG's order: one thread, a few cycles a pixel.
-  if (threadIdx.x == 0) cuda_ops::houghp_order(b.points, total, s.order);
+  // The RNG's order: one thread, a pixel after another, each a random
+  // read and a write of the points: in shared memory where they fit.
+  int* points = b.points;
+  if (total <= kOrderedInShared) {
+    for (int i = threadIdx.x; i < total; i += blockDim.x) ordering[i] = b.points[i];
+    points = ordering;
+  }
+  __syncthreads();
+  if (threadIdx.x == 0) cuda_ops::houghp_order(points, total, s.order);
   __syncthreads();
   const int found = cuda_ops::houghp_lines_batched(g, b.table, b.mask, s.order, total, acc, s.cells, s.votes, b.out,
                                                    capacity, BlockLanes{red, box});
