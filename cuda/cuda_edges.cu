@@ -1,6 +1,7 @@
 #include "cuda_edges.h"
 
 #include <cmath>
+#include <cstring>
 
 #include "device_buffer.cuh"
 #include "kernels/edge_kernels.cuh"
@@ -31,6 +32,14 @@ struct CudaFrameEdges::DeviceState {
   std::vector<cuda_kernels::KeyedSegment> keyed;
   std::vector<cuda_ops::RefinedSegment> keyed_refined;  // keyed's, slot for slot
   HostBuffer back;  // the copies back, page-locked
+  HostBuffer region_staging;              // the region of interest on its way up
+  cudaEvent_t region_copied = nullptr;    // after its last copy up
+  DeviceState() = default;
+  DeviceState(const DeviceState&) = delete;
+  DeviceState& operator=(const DeviceState&) = delete;
+  ~DeviceState() {
+    if (region_copied) cudaEventDestroy(region_copied);
+  }
   // launch_probabilistic's copies back (its own block: run's may come between).
   HostBuffer pback;
   Downloads pdown{pback};
@@ -52,14 +61,33 @@ bool CudaFrameEdges::set_region(const uint8_t* region, int width, int height, st
   if (!ensure_state(error)) return false;
   region_width_ = region_height_ = 0;
   if (!region) return true;
+  DeviceState& s = *state_;
   const size_t bytes = static_cast<size_t>(width) * height;
-  cudaError_t err = state_->region.reserve(bytes);
-  if (err == cudaSuccess) err = cudaMemcpy(state_->region.ptr, region, bytes, cudaMemcpyHostToDevice);
-  // A copy from pageable memory may return before its DMA lands, and the
-  // kernels' non-blocking stream does not wait for the legacy one.
-  if (err == cudaSuccess) err = cudaStreamSynchronize(nullptr);
+  // Queued on the stream, after the earlier frames' reads of the last
+  // region (a tracked frame's changes every frame): through page-locked
+  // memory, which the host rewrites only once the last copy from it is done.
+  cudaError_t err = cudaSuccess;
+  if (s.region_copied) {
+    err = cudaEventQuery(s.region_copied);
+    if (err == cudaErrorNotReady) {
+      (void)cudaGetLastError();
+      count_host_wait();
+      err = cudaEventSynchronize(s.region_copied);
+    }
+  } else {
+    err = cudaEventCreateWithFlags(&s.region_copied, cudaEventDisableTiming);
+  }
+  if (err == cudaSuccess && s.region.bytes < bytes) err = cudaStreamSynchronize(s.stream);  // its readers done
+  if (err == cudaSuccess) err = s.region.reserve(bytes);
+  if (err == cudaSuccess) err = s.region_staging.reserve(bytes);
+  if (err == cudaSuccess) {
+    std::memcpy(s.region_staging.ptr, region, bytes);
+    err = cudaMemcpyAsync(s.region.ptr, s.region_staging.ptr, bytes, cudaMemcpyHostToDevice, s.stream);
+  }
+  if (err == cudaSuccess) err = cudaEventRecord(s.region_copied, s.stream);
   if (err != cudaSuccess) {
-    error = cuda_error("cudaMemcpy", err);
+    (void)cudaGetLastError();
+    error = cuda_error("the region of interest's upload", err);
     return false;
   }
   region_width_ = width;
