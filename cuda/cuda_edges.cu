@@ -222,6 +222,7 @@ bool CudaFrameEdges::launch_probabilistic(const uint8_t* gray, int stride, int w
   s.pdown.add(lines.data(), s.houghp_out.ptr, sizeof(cuda_ops::HoughPSegment) * kFirstSegments);
   s.pdown.add(refined.data(), s.refined.ptr, sizeof(cuda_ops::RefinedSegment) * kFirstSegments);
   if (!s.pdown.queue(s.stream, "frame edge and probabilistic Hough kernels", error)) {
+    s.pdown.forget_dropped();  // said by this launch's answer
     lines.clear();
     refined.clear();
     return false;
@@ -241,6 +242,7 @@ void CudaFrameEdges::drop_probabilistic() {
   pending_refined_ = nullptr;
   hough_overflowed_ = false;  // of no run anyone asked for
 }
+
 
 bool CudaFrameEdges::collect_probabilistic(std::string& error) {
   if (!pending_lines_) {

@@ -51,7 +51,10 @@ bool CudaInkExtent::launch(const uint8_t* mask, int stride, int width, int heigh
   cuda_kernels::launch_extent(s.labels.as<int>(), width, height, s.boxes.as<cuda_ops::ExtentBox>(),
                               s.extent.as<int>(), s.stream);
   s.down.add(&s.answer, s.extent.ptr, sizeof(int));
-  if (!s.down.queue(s.stream, "ink extent kernels", error)) return false;
+  if (!s.down.queue(s.stream, "ink extent kernels", error)) {
+    s.down.forget_dropped();  // said by this launch's answer
+    return false;
+  }
   pending_ = true;
   return true;
 }

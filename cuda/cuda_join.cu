@@ -57,6 +57,15 @@ struct JoinSlots {
 struct CudaLineJoiner::DeviceState {
   StreamHandle stream;  // its own, or its element's (use_stream)
   DeviceBuffer frame, input, work;
+  DeviceState() = default;
+  DeviceState(const DeviceState&) = delete;
+  DeviceState& operator=(const DeviceState&) = delete;
+  // Its frames' work may still run (nothing read them yet): done before
+  // its buffers go (cudaFree does not promise to wait for a non-blocking
+  // stream). The element's stream outlives this.
+  ~DeviceState() {
+    if (stream.handle) cudaStreamSynchronize(stream.handle);
+  }
 };
 
 CudaLineJoiner::CudaLineJoiner() = default;
@@ -71,11 +80,10 @@ CudaJoinedFrame::~CudaJoinedFrame() {
   // Never collected: its work may still read the frame's gray and write its
   // slot, which go back to their pools (or are freed) now.
   if (slot_->used && !collected_ && cudaEventQuery(slot_->done) == cudaErrorNotReady) {
-    (void)cudaGetLastError();
+    (void)cudaGetLastError();  // the query's "not ready"
     count_host_wait();
     cudaEventSynchronize(slot_->done);
   }
-  (void)cudaGetLastError();
   if (!pool_) return;
   const std::lock_guard<std::mutex> hold(pool_->lock);
   if (pool_->free.size() < 16) pool_->free.push_back(std::move(slot_));
@@ -105,18 +113,16 @@ bool CudaJoinedFrame::collect(JoinBack& back, std::string& error) {
     return true;
   }
   const OutputLayout layout(static_cast<size_t>(segments_));
-  // No wait when a later wait landed it (an event query); a launch that
-  // failed shows in the last error, read first.
-  cudaError_t err = cudaGetLastError();
-  if (err == cudaSuccess) {
-    err = cudaEventQuery(slot_->done);
-    if (err == cudaErrorNotReady) {
-      (void)cudaGetLastError();
-      count_host_wait();
-      err = cudaEventSynchronize(slot_->done);
-    }
+  // No wait when a later wait landed it (an event query). A launch that
+  // failed was said by launch(); a fault while the work ran shows in the
+  // event's answer (this thread's last error may be another class's: the
+  // lines are collected where they are read).
+  cudaError_t err = cudaEventQuery(slot_->done);
+  if (err == cudaErrorNotReady) {
+    (void)cudaGetLastError();
+    count_host_wait();
+    err = cudaEventSynchronize(slot_->done);
   }
-  if (err == cudaSuccess) err = cudaGetLastError();
   if (err != cudaSuccess) {
     error = cuda_error("line joiner kernels", err);
     return false;

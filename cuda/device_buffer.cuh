@@ -124,6 +124,10 @@ class Downloads {
     if (!stage(stream, what, error)) return false;
     cudaError_t err = event_ ? cudaSuccess : cudaEventCreateWithFlags(&event_, cudaEventDisableTiming);
     if (err == cudaSuccess) err = cudaEventRecord(event_, stream);
+    // A launch of this class's that failed is said here, on the launching
+    // thread: deliver() may run on another's, where the last error is
+    // another class's.
+    if (err == cudaSuccess) err = cudaGetLastError();
     if (err != cudaSuccess) {
       (void)cudaGetLastError();
       error = cuda_error(what, err);
@@ -132,6 +136,9 @@ class Downloads {
     }
     return true;
   }
+  // What a failed queue() gave up was said by its caller: no later call
+  // says it again (for a class whose failed launch is dropped, not waited).
+  void forget_dropped() { dropped_.clear(); }
   // Delivers what queue() queued (and what was added after, as wait does),
   // waiting only for what has not landed yet.
   bool deliver(cudaStream_t stream, const char* what, std::string& error) {
@@ -139,18 +146,15 @@ class Downloads {
     if (!dropped_.empty()) return report_dropped(stream, error);
     if (staged_count_ == 0) return true;
     // No wait when the event has passed (a later wait on the stream landed
-    // the copies); a launch that failed shows in the last error, read
-    // before the query (whose "not ready" is no error, and is cleared).
-    cudaError_t err = cudaGetLastError();
-    if (err == cudaSuccess) {
-      err = cudaEventQuery(event_);
-      if (err == cudaErrorNotReady) {
-        (void)cudaGetLastError();
-        count_host_wait();
-        err = cudaEventSynchronize(event_);
-      }
+    // the copies). A launch that failed was said by queue(); a fault while
+    // the work ran shows in the event's answer (the last error is not read
+    // here: it may be another class's, this thread's).
+    cudaError_t err = cudaEventQuery(event_);
+    if (err == cudaErrorNotReady) {
+      (void)cudaGetLastError();  // the query's "not ready" is no error
+      count_host_wait();
+      err = cudaEventSynchronize(event_);
     }
-    if (err == cudaSuccess) err = cudaGetLastError();
     if (err != cudaSuccess) {
       error = cuda_error(what, err);
       drop(stream, error);
