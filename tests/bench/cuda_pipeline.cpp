@@ -12,7 +12,10 @@
 // - each with the stages one after another in one thread, and pipelined
 //   (vglandingdetector pipelined=true: a queue and a thread a stage, up to
 //   five frames in work at once),
-// and whether the chains find the pad on every frame.
+// and whether the chains find the pad on every frame; then at 1920x1080
+// the final descent's close range (a pad larger than the view: the frame
+// search every frame) and a tracked approach (vgposeestimator after the
+// detector), in turn.
 //
 //   ninja -C build tests/bench/bench-cuda-pipeline && build/tests/bench/bench-cuda-pipeline [--frames N] [--cpu]
 //
@@ -31,6 +34,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <map>
 #include <mutex>
 #include <string>
@@ -182,28 +186,11 @@ int main(int argc, char** argv) {
               frames);
   std::printf("  size       device  frame in    stages      latency ms   frames/s   frames with the pad"
               "   GPU waits/frame\n");
-  for (cv::Size size : {cv::Size(1280, 720), cv::Size(1920, 1080), cv::Size(3840, 2160)}) {
-    vg::media::SceneParams p;
-    p.frame = size;
-    p.pattern = vg::Pattern::Triangles;
-    p.diameter_px = 0.25f * float(size.height);
-    p.center = {0.55f * size.width, 0.45f * size.height};
-    p.rotation_deg = 40.f;
-    p.noise_sigma = 3.f;
-    p.distractors = 4;
-    cv::Mat i420;
-    cv::cvtColor(vg::media::render_scene(p).image, i420, cv::COLOR_BGR2YUV_I420);
-    struct Variant {
-      const char *device, *memory, *stages, *chain;
-    };
-    const Variant variants[] = {
-        {"cpu", "system", "in turn", "vglandingdetector name=det device=cpu"},
-        {"cpu", "system", "pipelined", "vglandingdetector name=det device=cpu pipelined=true"},
-        {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda"},
-        {"cuda", "system", "pipelined", "vglandingdetector name=det device=cuda pipelined=true"},
-        {"cuda", "CUDA", "in turn", "cudaupload ! vglandingdetector name=det device=cuda"},
-        {"cuda", "CUDA", "pipelined", "cudaupload ! vglandingdetector name=det device=cuda pipelined=true"},
-    };
+  struct Variant {
+    const char *device, *memory, *stages, *chain;
+  };
+  // One row a variant on `frames` copies of a frame; false when one failed.
+  auto rows = [&](cv::Size size, const cv::Mat& i420, std::initializer_list<Variant> variants) {
     for (const Variant& v : variants) {
       if (cpu_only && std::strcmp(v.device, "cpu")) continue;
       if (!std::strcmp(v.memory, "CUDA") && !upload) {
@@ -218,7 +205,7 @@ int main(int argc, char** argv) {
       if (!run(v.chain, i420, size.width, size.height, n, t, error) || t.frames == 0) {
         std::printf("  %4dx%-5d %-6s  %-10s  %-10s  failed: %s\n", size.width, size.height, v.device, v.memory,
                     v.stages, error.c_str());
-        return 1;
+        return false;
       }
       const double ms = t.busy_us / 1000.0 / t.frames;
       const double span_s = std::chrono::duration<double>(t.last_out - t.first_out).count();
@@ -241,7 +228,48 @@ int main(int argc, char** argv) {
         std::printf("             waits a frame: %s\n", each.c_str());
       }
     }
+    return true;
+  };
+  auto scene_i420 = [](cv::Size size, float diameter_px) {
+    vg::media::SceneParams p;
+    p.frame = size;
+    p.pattern = vg::Pattern::Triangles;
+    p.diameter_px = diameter_px;
+    p.center = {0.55f * size.width, 0.45f * size.height};
+    p.rotation_deg = 40.f;
+    p.noise_sigma = 3.f;
+    p.distractors = 4;
+    cv::Mat i420;
+    cv::cvtColor(vg::media::render_scene(p).image, i420, cv::COLOR_BGR2YUV_I420);
+    return i420;
+  };
+  for (cv::Size size : {cv::Size(1280, 720), cv::Size(1920, 1080), cv::Size(3840, 2160)}) {
+    const cv::Mat i420 = scene_i420(size, 0.25f * float(size.height));
+    if (!rows(size, i420,
+              {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu"},
+               {"cpu", "system", "pipelined", "vglandingdetector name=det device=cpu pipelined=true"},
+               {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda"},
+               {"cuda", "system", "pipelined", "vglandingdetector name=det device=cuda pipelined=true"},
+               {"cuda", "CUDA", "in turn", "cudaupload ! vglandingdetector name=det device=cuda"},
+               {"cuda", "CUDA", "pipelined", "cudaupload ! vglandingdetector name=det device=cuda pipelined=true"}}))
+      return 1;
   }
+  // The final descent: a pad larger than the view (no whole ring: the frame
+  // search every frame, queued ahead after the first), and a tracked
+  // approach (vgposeestimator after the detector: its predicted ring and
+  // search region, the ring refitted and its outlines tried first), at 1080p.
+  const cv::Size hd(1920, 1080);
+  std::printf("  close range (the pad 1.4 times the height: the frame search), 1920x1080:\n");
+  if (!rows(hd, scene_i420(hd, 1.4f * 1080.f),
+            {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu"},
+             {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda"},
+             {"cuda", "CUDA", "in turn", "cudaupload ! vglandingdetector name=det device=cuda"}}))
+    return 1;
+  std::printf("  tracked (vgposeestimator after the detector), 1920x1080:\n");
+  if (!rows(hd, scene_i420(hd, 0.25f * 1080.f),
+            {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu ! vgposeestimator"},
+             {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda ! vgposeestimator"}}))
+    return 1;
   if (upload) gst_object_unref(upload);
   return 0;
 }
