@@ -63,7 +63,11 @@ struct CudaSegmentState : vgst::CudaElementState {
    * it: a frame that falls back to the frame search is mostly followed by
    * another (a pad too close for rings). */
   bool frame_wanted = false, gate_wanted = false;  /* this frame asked (for the next one) */
-  bool frame_queued = false, gate_queued = false;  /* this frame's, queued by cuda_launch */
+  bool frame_queued = false, gate_queued = false;  /* this frame's, queued ahead */
+  /* This frame's finder and gray (cuda_launch to cuda_done), for the gate's
+   * hook to queue the frame search with the gate when neither was ahead. */
+  const vg::SegmentFinder *frame_finder = nullptr;
+  cv::Mat frame_gray;
 
   void share_stream () override {
     patches.use_stream (stream);
@@ -164,11 +168,30 @@ use_region (CudaSegmentState & cuda, const FramePlan & plan, std::string & error
   return true;
 }
 
+/* The frame search queued, its answer left for cuda_frame_edges (with the
+ * context current): the default Hough's only (the peaks' is run when
+ * asked). One that cannot be queued is left to be run when asked. */
+static void
+queue_frame_search (GstVgCudaSegmentFinder * self, const vg::SegmentFinder & finder, const cv::Mat & gray)
+{
+  CudaSegmentState & cuda = *self->cuda;
+  const FramePlan plan = frame_plan (finder, gray);
+  if (!plan.whole || plan.peaks)
+    return;
+  std::string why;
+  cuda.frame_queued = use_region (cuda, plan, why) && cuda.edges.launch_probabilistic (gray.data, int (gray.step),
+      gray.cols, gray.rows, plan.params, plan.pgrid, plan.theta, cuda.plines, cuda.refined, why,
+      vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, cuda.stream));
+  if (!cuda.frame_queued)
+    GST_DEBUG_OBJECT (self, "the frame search not queued ahead: %s", why.c_str ());
+}
+
 /* vgsegmentfinder's first hook: when the last frame fell back to the frame
  * search (or its gate), this frame's is queued now, ahead of the rings'
  * search, so that the rings' one wait lands it too (the frame search first,
  * then the gate: the gate's wait, when the rings have none, lands both).
- * Its answer is taken only if asked for; else it is dropped. */
+ * Its answer is taken only if asked for; else it is dropped. Without it,
+ * the gate's hook queues the search before the gate (one wait for both). */
 static gboolean
 cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & finder, const cv::Mat & gray,
     VgAnalysisMeta * meta, cv::Size frame, std::string & error)
@@ -178,6 +201,8 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
   const bool frame_wanted = cuda.frame_wanted, gate_wanted = cuda.gate_wanted;
   cuda.frame_wanted = cuda.gate_wanted = false;
   cuda.frame_queued = cuda.gate_queued = false;
+  cuda.frame_finder = &finder;
+  cuda.frame_gray = gray;
   if (!frame_wanted && !gate_wanted)
     return TRUE;
   if (!gst_cuda_context_push (self->context)) {
@@ -187,16 +212,8 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
   /* Work no one has asked for yet: one that cannot be queued is left to
    * the hooks, asked (they fail the frame then, if it fails again). */
   std::string why;
-  if (frame_wanted) {
-    const FramePlan plan = frame_plan (finder, gray);
-    if (plan.whole && !plan.peaks) {  /* the default Hough; the peaks' search is asked when needed */
-      cuda.frame_queued = use_region (cuda, plan, why) && cuda.edges.launch_probabilistic (gray.data,
-          int (gray.step), gray.cols, gray.rows, plan.params, plan.pgrid, plan.theta, cuda.plines, cuda.refined,
-          why, vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, cuda.stream));
-      if (!cuda.frame_queued)
-        GST_DEBUG_OBJECT (self, "the frame search not queued ahead: %s", why.c_str ());
-    }
-  }
+  if (frame_wanted)
+    queue_frame_search (self, finder, gray);
   if (gate_wanted) {
     bool readable = true;
     why.clear ();
@@ -220,6 +237,8 @@ cuda_done (GstVgSegmentFinder * finder_element)
   CudaSegmentState & cuda = *self->cuda;
   const bool frame = cuda.frame_queued, gate = cuda.gate_queued;
   cuda.frame_queued = cuda.gate_queued = false;  /* this frame's: no later frame takes them */
+  cuda.frame_finder = nullptr;
+  cuda.frame_gray.release ();
   if (!frame && !gate)
     return;
   if (!gst_cuda_context_push (self->context)) {
@@ -253,6 +272,10 @@ cuda_ink_extent (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv:
     cuda.gate_queued = false;
     ok = cuda.extent.collect (extent, error);
   } else {
+    /* The frame search is asked next if the gate passes: queued first, so
+     * that the gate's one wait lands both. */
+    if (!cuda.frame_queued && cuda.frame_finder)
+      queue_frame_search (self, *cuda.frame_finder, cuda.frame_gray);
     bool readable = true;
     ok = launch_ink_extent (self, meta, frame, readable, error) && (!readable || cuda.extent.collect (extent, error));
     if (ok && !readable)

@@ -600,8 +600,9 @@ TEST(GpuWaits, TrackedFramesCostTheSegmentStageAboutAWaitAFrame) {
   ASSERT_GT(frames, 100);
   std::printf("vgcudasegmentfinder: %llu waits in %d frames\n", static_cast<unsigned long long>(waits), frames);
   EXPECT_GE(waits, guint64(frames) * 9 / 10) << "the rings' patches are waited for, most frames";
-  // Each run of frames that fall back to the frame search still waits for
-  // its first frame's gate and search apart (2 more): a few a clip.
+  // Each run of frames that fall back to the frame search still waits on
+  // its first frame for the rings' patches and then for the gate (with the
+  // search queued before it): one more, a few a clip.
   EXPECT_LE(waits, guint64(frames) * 5 / 4) << "the second tries or the frame searches waited for alone";
 }
 
@@ -645,9 +646,9 @@ TEST(GpuWaits, AFrameSearchAfterAFrameSearchIsQueuedAheadAndWaitedForOnce) {
                                      guint64 waits = 0;
                                      g_object_get(seg, "gpu-waits", &waits, nullptr);
                                      gst_object_unref(seg);
-                                     // The first frame: its gate and frame search asked one after the other
-                                     // (and its rings' patches, if any); then one a frame.
-                                     EXPECT_LE(waits, guint64(kFrames + 2)) << "the frame search waited for alone";
+                                     // The first frame: its gate's wait lands the search queued before it
+                                     // (and its rings' patches, if any, one more); then one a frame.
+                                     EXPECT_LE(waits, guint64(kFrames + 1)) << "the frame search waited for alone";
                                      EXPECT_GE(waits, guint64(kFrames)) << "a wait a frame at least";
                                    });
   g_remove(png.c_str());
