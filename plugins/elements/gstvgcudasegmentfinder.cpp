@@ -59,9 +59,10 @@ struct CudaSegmentState : vgst::CudaElementState {
   cv::Mat region;  /* the region of interest uploaded, to tell when it changes */
   bool region_valid = false;  /* `region` is what the device holds (an empty one: none) */
   cv::Size region_size;
-  /* Work queued ahead of need (cuda_launch) when the last frame asked for
-   * it: a frame that falls back to the frame search is mostly followed by
-   * another (a pad too close for rings). */
+  /* Work queued ahead of need: by cuda_launch when the last frame asked
+   * for it (a frame that falls back to the frame search is mostly followed
+   * by another: a pad too close for rings), or the search by the gate's
+   * hook, before the gate. */
   bool frame_wanted = false, gate_wanted = false;  /* this frame asked (for the next one) */
   bool frame_queued = false, gate_queued = false;  /* this frame's, queued ahead */
   /* This frame's finder and gray (cuda_launch to cuda_done), for the gate's
@@ -226,8 +227,8 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
   return TRUE;
 }
 
-/* vgsegmentfinder's last hook: the work cuda_launch queued and nobody asked
- * for collected (dropped): it reads the frame's gray and mask, which may go
+/* vgsegmentfinder's last hook: the work queued ahead (by cuda_launch or the
+ * gate's hook) and nobody asked for collected (dropped): it reads the frame's gray and mask, which may go
  * back to their pools once the frame moves on. Mostly landed already (the
  * rings' wait came after it). */
 static void
@@ -286,7 +287,7 @@ cuda_ink_extent (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv:
 }
 
 /* vgsegmentfinder's hook: this frame's edges on the GPU (queued ahead by
- * cuda_launch, or now). */
+ * cuda_launch or the gate's hook, or now). */
 static gboolean
 cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & finder, const cv::Mat & gray,
     vg::SegmentFinder::FrameEdges & out, std::string & error)

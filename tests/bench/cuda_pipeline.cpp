@@ -260,13 +260,13 @@ int main(int argc, char** argv) {
   // search region, the ring refitted and its outlines tried first), at 1080p.
   const cv::Size hd(1920, 1080);
   std::printf("  close range (the pad 1.4 times the height: the frame search), 1920x1080:\n");
-  if (!rows(hd, scene_i420(hd, 1.4f * 1080.f),
+  if (!rows(hd, scene_i420(hd, 1.4f * float(hd.height)),
             {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu"},
              {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda"},
              {"cuda", "CUDA", "in turn", "cudaupload ! vglandingdetector name=det device=cuda"}}))
     return 1;
   std::printf("  tracked (vgposeestimator after the detector), 1920x1080:\n");
-  if (!rows(hd, scene_i420(hd, 0.25f * 1080.f),
+  if (!rows(hd, scene_i420(hd, 0.25f * float(hd.height)),
             {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu ! vgposeestimator"},
              {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda ! vgposeestimator"}}))
     return 1;
