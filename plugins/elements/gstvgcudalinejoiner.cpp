@@ -91,17 +91,17 @@ PendingJoin::~PendingJoin ()
 /* The CPU's join of the pending frame, for an answer the device could not
  * give whole; false when its gray cannot be had. */
 static bool
-join_on_cpu (const PendingJoin & p, vg::JoinResult & out)
+join_on_cpu (const PendingJoin & p, const Analysis & upstream, vg::JoinResult & out)
 {
   if (!p.params.refine || !p.gray) {
-    out = vg::LineJoiner (p.params).run (p.segments, p.ellipses, cv::Mat ());
+    out = vg::LineJoiner (p.params).run (upstream.segments, upstream.ellipses, cv::Mat ());
     return true;
   }
   GstMapInfo info;
   if (!gst_memory_map (p.gray, &info, GST_MAP_READ))
     return false;
   const cv::Mat gray (p.height, p.width, CV_8U, info.data);
-  out = vg::LineJoiner (p.params).run (p.segments, p.ellipses, gray);
+  out = vg::LineJoiner (p.params).run (upstream.segments, upstream.ellipses, gray);
   gst_memory_unmap (p.gray, &info);
   return true;
 }
@@ -110,6 +110,8 @@ void
 resolve_pending_join (VgAnalysisMeta * meta, gpointer data)
 {
   auto *p = static_cast<PendingJoin *> (data);
+  /* The meta as the joiner read it: its lines are these, not made yet. */
+  const Analysis upstream = read_analysis (meta);
   vg::JoinResult joined;
   std::string error, why;
   vg::cuda::JoinBack back;
@@ -128,14 +130,12 @@ resolve_pending_join (VgAnalysisMeta * meta, gpointer data)
           error.c_str ());
     else
       GST_INFO ("vgcudalinejoiner: this frame joined on the CPU: %s", why.c_str ());
-    if (!join_on_cpu (*p, joined)) {
+    if (!join_on_cpu (*p, upstream, joined)) {
       GST_ERROR ("vgcudalinejoiner: the frame's gray could not be copied down: this frame has no lines");
       return;
     }
   }
-  Analysis regions;
-  regions.ellipse_ids = p->ellipse_ids;
-  add_joined (meta, regions, joined);
+  add_joined (meta, upstream, joined);
 }
 
 }  // namespace vgst
@@ -151,8 +151,8 @@ destroy_pending_join (gpointer data)
  * device's answer not be taken) can be had later: its gray on the device,
  * or no refinement. False: join now. */
 static bool
-join_pending (GstVgCudaLineJoiner * self, const vg::JoinParams & params, const vgst::Analysis & upstream,
-    const cv::Mat & gray, bool refine, const uint8_t * device_gray, VgAnalysisMeta * meta, std::string & error,
+join_pending (GstVgCudaLineJoiner * self, const vg::JoinParams & params, const cv::Mat & gray, bool refine,
+    const uint8_t * device_gray, VgAnalysisMeta * meta, std::string & error,
     bool & failed)
 {
   CudaJoinState & cuda = *self->cuda;
@@ -179,10 +179,7 @@ join_pending (GstVgCudaLineJoiner * self, const vg::JoinParams & params, const v
   }
   pending->context = GST_CUDA_CONTEXT (gst_object_ref (self->context));
   std::swap (pending->pack, cuda.pack);  /* the frame's; cuda.pack refilled next frame */
-  pending->ellipse_ids = upstream.ellipse_ids;
   pending->params = params;
-  pending->segments = upstream.segments;
-  pending->ellipses = upstream.ellipses;
   vg_analysis_meta_set_pending (meta, vgst::resolve_pending_join, pending.release (), destroy_pending_join);
   return true;
 }
@@ -213,7 +210,7 @@ cuda_join (GstVgLineJoiner * joiner, const vg::JoinParams & params, const vgst::
   const uint8_t *device_gray = refine ? vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream)
       : nullptr;
   bool failed = false;
-  pending = join_pending (self, params, upstream, gray, refine, device_gray, meta, error, failed);
+  pending = join_pending (self, params, gray, refine, device_gray, meta, error, failed);
   if (pending || failed) {
     gst_cuda_context_pop (nullptr);
     return !failed;

@@ -366,6 +366,26 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
   return ok;
 }
 
+/* `make (device_gray)` with the context current and the frame's gray read
+ * where it lies (the patches' stream waiting for the binarizer's on the
+ * device): the patches' hooks' common part. */
+template <class Make>
+static gboolean
+on_patch_stream (GstVgCudaSegmentFinder * self, const cv::Mat & gray, std::string & error, Make make)
+{
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  void *stream = self->cuda->stream;  /* the element's (made at start) */
+  bool ok = stream != nullptr;
+  if (!ok)
+    error = "no CUDA stream";
+  ok = ok && make (vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream));
+  gst_cuda_context_pop (nullptr);
+  return ok ? TRUE : FALSE;
+}
+
 /* vgsegmentfinder's hook: every ring's patch made on the GPU. */
 static gboolean
 cuda_ring_patches (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & finder, const cv::Mat & gray,
@@ -375,19 +395,10 @@ cuda_ring_patches (GstVgSegmentFinder * finder_element, const vg::SegmentFinder 
   CudaSegmentState & cuda = *self->cuda;
   if (patches.empty ())
     return TRUE;
-  if (!gst_cuda_context_push (self->context)) {
-    error = "could not make the CUDA context current";
-    return FALSE;
-  }
-  /* The gray read where it lies, the patches' stream waiting for the binarizer's on the device. */
-  void *stream = cuda.stream;  /* the element's (made at start) */
-  if (!stream)
-    error = "no CUDA stream";
-  const bool ok = stream && vg::cuda::make_patches_on_device (cuda.patches, finder, gray,
-      vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream), patches, cuda.patch_scratch, true,
-      error);
-  gst_cuda_context_pop (nullptr);
-  return ok ? TRUE : FALSE;
+  return on_patch_stream (self, gray, error, [&] (const uint8_t * device_gray) {
+    return vg::cuda::make_patches_on_device (cuda.patches, finder, gray, device_gray, patches, cuda.patch_scratch,
+        true, error);
+  });
 }
 
 /* vgsegmentfinder's hook: a tracked frame's two tries' patches made on the
@@ -407,19 +418,10 @@ cuda_ring_patch_pair (GstVgSegmentFinder * finder_element, const vg::SegmentFind
   }
   if (patches.empty ())
     return TRUE;
-  if (!gst_cuda_context_push (self->context)) {
-    error = "could not make the CUDA context current";
-    return FALSE;
-  }
-  void *stream = cuda.stream;  /* the element's (made at start) */
-  bool ok = stream != nullptr;
-  if (!ok)
-    error = "no CUDA stream";
-  ok = ok && vg::cuda::make_patch_pair_on_device (cuda.patches, outline_finder, finder, gray,
-      vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream), outline_patches, patches,
-      cuda.patch_scratch, error);
-  gst_cuda_context_pop (nullptr);
-  return ok ? TRUE : FALSE;
+  return on_patch_stream (self, gray, error, [&] (const uint8_t * device_gray) {
+    return vg::cuda::make_patch_pair_on_device (cuda.patches, outline_finder, finder, gray, device_gray,
+        outline_patches, patches, cuda.patch_scratch, error);
+  });
 }
 
 static void

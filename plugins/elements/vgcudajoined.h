@@ -24,13 +24,12 @@ struct PendingJoin {
   GstCudaContext *context = nullptr;  /* a ref: the frame's memory goes in it */
   std::shared_ptr<vg::cuda::CudaJoinedFrame> frame;
   vg::cuda::JoinPack pack;             /* what was joined (unpack_join reads it) */
-  std::vector<gint> ellipse_ids;       /* the regions' meta ids (Analysis::region_id) */
   /* For the CPU's join of a frame whose device answer cannot be taken (more
-   * intersections than the device keeps): what it joins, and the frame's
-   * gray (a device memory, copied down then) when it refines. */
+   * intersections than the device keeps): its settings, and the frame's
+   * gray (a device memory, copied down then) when it refines. What it
+   * joins, the segments and ellipses, are the meta's: read there (nothing
+   * is added to a meta with pending lines before they are made). */
   vg::JoinParams params;
-  std::vector<vg::Segment> segments;
-  std::vector<vg::Ellipse> ellipses;
   GstMemory *gray = nullptr;
   int width = 0, height = 0;
   /* Set by the resolve: the entries are the device's answer (a stage that
