@@ -36,7 +36,7 @@ struct Proxy {
 static const Proxy kProxies[] = {
   {0, "method"}, {0, "threshold"}, {0, "invert"}, {0, "blur-size"},
   {1, "min-radius"}, {1, "max-radius"}, {1, "small-ring-radius"},
-  {2, "scope"}, {2, "frame-hough"},
+  {2, "scope"}, {2, "frame-hough"}, {2, "share-decision"},
   {4, "patterns"}, {4, "min-score"},
 };
 

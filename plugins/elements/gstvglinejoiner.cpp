@@ -3,6 +3,7 @@
 #include "elements.h"
 #include "gstvglinejoiner.h"
 #include "vgcommon.h"
+#include "vgdecision.h"
 
 GST_DEBUG_CATEGORY_STATIC (gst_vg_line_joiner_debug);
 #define GST_CAT_DEFAULT gst_vg_line_joiner_debug
@@ -21,6 +22,7 @@ enum {
   PROP_EXTENSION,
   PROP_MIN_DISTANCE_TOLERANCE,
   PROP_REFINE,
+  PROP_FRAMES_TAKEN,
 };
 
 G_DEFINE_TYPE_WITH_CODE (GstVgLineJoiner, gst_vg_line_joiner, GST_TYPE_VG_ANALYZER,
@@ -86,6 +88,9 @@ gst_vg_line_joiner_get_property (GObject * object, guint prop_id, GValue * value
     case PROP_REFINE:
       g_value_set_boolean (value, self->settings.refine);
       break;
+    case PROP_FRAMES_TAKEN:
+      g_value_set_uint64 (value, self->frames_taken);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -109,8 +114,19 @@ gst_vg_line_joiner_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         ("the frame's analysis meta has no segment stage"));
     return GST_FLOW_ERROR;
   }
-  const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
+  /* The segment stage joined these segments with these settings already. */
+  if (auto decided = vgst::join_to_take (frame->buffer, upstream, settings)) {
+    vgst::add_joined (meta, upstream, decided->joined);
+    vg_analysis_meta_mark_stage (meta, VG_STAGE_LINES);
+    GST_OBJECT_LOCK (self);
+    ++self->frames_taken;
+    GST_OBJECT_UNLOCK (self);
+    GST_LOG_OBJECT (self, "%zu lines, %zu intersections: the segment stage's join, taken",
+        decided->joined.lines.size (), decided->joined.intersections.size ());
+    return GST_FLOW_OK;
+  }
+  const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   std::string error;
   vg::JoinResult joined;
   bool pending = false;
@@ -167,6 +183,11 @@ gst_vg_line_joiner_class_init (GstVgLineJoinerClass * klass)
       vgst::param_boolean ("refine", "Refine",
           "Fit each joined line to the image's edge to a fraction of a pixel "
           "(Hough alone is quantised to a pixel and a degree)", kDefaults.refine));
+  g_object_class_install_property (gobject_class, PROP_FRAMES_TAKEN,
+      g_param_spec_uint64 ("frames-taken", "Frames taken",
+          "Frames whose join the segment stage had made already with this element's settings "
+          "(vgsegmentfinder share-decision), taken instead of joined again, since the element was made (read-only, default 0)",
+          0, G_MAXUINT64, 0, GParamFlags (G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
   gst_element_class_set_static_metadata (element_class, "vguide line joiner",
       "Filter/Analyzer/Video",
       "Landing stage 4: joins collinear segments into lines and intersects them",
@@ -180,6 +201,7 @@ gst_vg_line_joiner_init (GstVgLineJoiner * self)
 {
   self->settings = kDefaults;
   self->join_func = nullptr;
+  self->frames_taken = 0;
 }
 
 void

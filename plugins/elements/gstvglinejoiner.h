@@ -30,6 +30,7 @@ struct _GstVgLineJoiner {
 
   vg::JoinParams settings;  /* under the object lock */
   GstVgJoinFunc join_func;  /* NULL: the CPU (vg::LineJoiner) */
+  guint64 frames_taken;     /* under the object lock: joins taken from the segment stage (vgdecision.h) */
 };
 
 /* Set by a subclass's instance init. */

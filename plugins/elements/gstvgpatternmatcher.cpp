@@ -4,6 +4,7 @@
 #include "elements.h"
 #include "gstvgpatternmatcher.h"
 #include "vgcommon.h"
+#include "vgdecision.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -35,6 +36,7 @@ enum {
   PROP_MIN_CORRELATION_MARGIN,
   PROP_MARGIN_MIN_CONTRAST,
   PROP_BLURRED_MIN_CORRELATION,
+  PROP_FRAMES_TAKEN,
 };
 
 G_DEFINE_TYPE_WITH_CODE (GstVgPatternMatcher, gst_vg_pattern_matcher, GST_TYPE_VG_ANALYZER,
@@ -148,6 +150,9 @@ gst_vg_pattern_matcher_get_property (GObject * object, guint prop_id, GValue * v
     case PROP_BLURRED_MIN_CORRELATION:
       g_value_set_float (value, self->settings.blurred_min_correlation);
       break;
+    case PROP_FRAMES_TAKEN:
+      g_value_set_uint64 (value, self->frames_taken);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -223,6 +228,21 @@ gst_vg_pattern_matcher_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         ("%s needs joined lines: add vglinejoiner upstream", GST_ELEMENT_NAME (self)),
         ("the frame's analysis meta has no line stage"));
     return GST_FLOW_ERROR;
+  }
+  /* The segment stage matched these lines with these settings already
+   * (lines a stage left pending are none of its). */
+  if (!vg_analysis_meta_is_pending (meta)) {
+    const vgst::Analysis upstream = vgst::read_analysis (meta);
+    if (auto decided = vgst::detections_to_take (frame->buffer, upstream, params)) {
+      for (const vg::Detection & d : decided->detections)
+        add_detection (self, frame->buffer, meta, upstream, d, size);
+      vg_analysis_meta_mark_stage (meta, VG_STAGE_PATTERNS);
+      GST_OBJECT_LOCK (self);
+      ++self->frames_taken;
+      GST_OBJECT_UNLOCK (self);
+      GST_LOG_OBJECT (self, "%zu detections: the segment stage's, taken", decided->detections.size ());
+      return GST_FLOW_OK;
+    }
   }
   const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   std::string error;
@@ -310,6 +330,11 @@ gst_vg_pattern_matcher_class_init (GstVgPatternMatcherClass * klass)
           "seen through blur (0.12-0.28 ring radii; only what is not radially symmetric, "
           "so no ring or round blob counts) and accepted at this correlation or more; "
           "grain matches smooth drawings at up to 0.89; 0 = off", 0.f, 1.f, kDefaults.blurred_min_correlation));
+  g_object_class_install_property (gobject_class, PROP_FRAMES_TAKEN,
+      g_param_spec_uint64 ("frames-taken", "Frames taken",
+          "Frames whose detections the segment stage had found already, on these lines with this "
+          "element's settings (vgsegmentfinder share-decision), taken instead of matched again, since "
+          "the element was made (read-only, default 0)", 0, G_MAXUINT64, 0, GParamFlags (G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
   gst_element_class_set_static_metadata (element_class, "vguide pattern matcher",
       "Filter/Analyzer/Video",
       "Landing stage 5: finds the cross and triangles patterns and their heading",
@@ -326,6 +351,7 @@ gst_vg_pattern_matcher_init (GstVgPatternMatcher * self)
   self->settings = kDefaults;
   self->figure_func = nullptr;
   self->launch_func = nullptr;
+  self->frames_taken = 0;
 }
 
 void

@@ -38,6 +38,7 @@ struct _GstVgPatternMatcher {
 
   vg::MatchParams settings;  /* under the object lock */
   GstVgMatchLaunchFunc launch_func;  /* NULL: none */
+  guint64 frames_taken;  /* under the object lock: detections taken from the segment stage (vgdecision.h) */
   GstVgFigureFunc figure_func;  /* NULL: the CPU (vg::match_figure) */
 };
 

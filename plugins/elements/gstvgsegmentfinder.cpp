@@ -3,6 +3,7 @@
 #include "elements.h"
 #include "gstvgsegmentfinder.h"
 #include "vgcommon.h"
+#include "vgdecision.h"
 
 #include "vision/landing_detector.h"
 #include "vision/segment_finder.h"
@@ -51,6 +52,7 @@ enum {
   PROP_ROI_BOTTOM_WIDTH,
   PROP_ROI_TOP,
   PROP_FRAME_HOUGH,
+  PROP_SHARE_DECISION,
 };
 
 void
@@ -173,6 +175,9 @@ gst_vg_segment_finder_set_property (GObject * object, guint prop_id,
     case PROP_OUTLINE_SEGMENTS:
       self->settings.outline_segments = g_value_get_boolean (value);
       break;
+    case PROP_SHARE_DECISION:
+      self->share_decision = g_value_get_boolean (value);
+      break;
     case PROP_HOUGH_ANGLE_STEP:
       self->settings.hough_angle_step = g_value_get_double (value);
       break;
@@ -264,6 +269,9 @@ gst_vg_segment_finder_get_property (GObject * object, guint prop_id, GValue * va
     case PROP_OUTLINE_SEGMENTS:
       g_value_set_boolean (value, self->settings.outline_segments);
       break;
+    case PROP_SHARE_DECISION:
+      g_value_set_boolean (value, self->share_decision);
+      break;
     case PROP_HOUGH_ANGLE_STEP:
       g_value_set_double (value, self->settings.hough_angle_step);
       break;
@@ -307,6 +315,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   GST_OBJECT_LOCK (self);
   vg::RegionPolygon region = self->region->region ();
   const vg::SegmentParams params = self->settings;
+  const bool share_decision = self->share_decision;
   GST_OBJECT_UNLOCK (self);
   if (tracked.area () < size.area ()) {
     const float sx = 1.f / float (std::max (1, size.width - 1)), sy = 1.f / float (std::max (1, size.height - 1));
@@ -328,6 +337,8 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   std::vector<vg::Segment> segments;
+  /* The fallback decision's join and match, handed on (vgdecision.h). */
+  std::shared_ptr<const vgst::StageDecision> decision;
   /* The frame search: here, or its per-pixel part on another device. */
   std::string frame_error;
   vg::FrameSearch frame_search;
@@ -356,11 +367,16 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       break;
     case vg::SegmentScope::EllipsesThenFrame: {
       /* Whether the rings' segments match a pattern is the downstream
-       * stages' question; it is asked here with their default settings. A
+       * stages' question; it is asked here with their default settings, on
+       * the lines as the meta will give them to a matcher (vgst::decide). A
        * tracked frame (a predicted ring on the meta) tries the ink outlines'
        * sides alone first, as LandingDetector::run_tracked does. */
       const vg::LineJoiner joiner;
       const vg::PatternMatcher matcher;
+      auto decided_match = [&] (const std::vector<vg::Segment> & s) {
+        decision = vgst::decide (upstream, s, gray);
+        return !decision->detections.empty ();
+      };
       if (self->launch_func && !self->launch_func (self, finder, gray, meta, size, frame_error))
         break;  /* the frame fails with frame_error */
       /* The second try's patches, when made with the first's. */
@@ -385,8 +401,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         segments = outline_finder.in_ellipses (gray, upstream.ellipses, first_try);
         if (!frame_error.empty ())
           break;
-        const vg::JoinResult joined = joiner.run (segments, upstream.ellipses, gray);
-        if (!matcher.run (joined.lines, joined.intersections, upstream.ellipses, gray).empty ())
+        if (decided_match (segments))
           break;
       }
       vg::SegmentFinder::PatchFunc second_try = patches_for (finder);
@@ -422,7 +437,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         return !mask.load (meta, size) || finder.frame_search_wanted (mask.mat ());
       };
       segments = vg::find_segments (finder, joiner, matcher, gray, cv::Mat (), upstream.ellipses, frame_search,
-          frame_gate, second_try);
+          frame_gate, second_try, decided_match);
       break;
     }
   }
@@ -435,6 +450,9 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   }
   vgst::add_segments (meta, upstream, segments);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_SEGMENTS);
+  /* The decision was on these segments when the frame search added none. */
+  if (share_decision && decision && decision->segments.size () == segments.size ())
+    vgst::attach_decision (frame->buffer, decision);
   GST_LOG_OBJECT (self, "%zu segments", segments.size ());
   return GST_FLOW_OK;
 }
@@ -509,6 +527,12 @@ gst_vg_segment_finder_class_init (GstVgSegmentFinderClass * klass)
           "The whole-frame search's Canny high threshold is at least this (a "
           "close-range figure is ink on paper; a textured ground's edges are weaker)",
           0, 2000, kDefaults.frame_min_edge));
+  g_object_class_install_property (gobject_class, PROP_SHARE_DECISION,
+      vgst::param_boolean ("share-decision", "Share decision",
+          "With scope ellipses-then-frame: leave the frame fallback's decision (the rings' segments "
+          "joined and matched with vglinejoiner's and vgpatternmatcher's defaults) on the buffer, for a "
+          "joiner and a matcher with those settings to take instead of joining and matching again "
+          "(their frames-taken property counts it; on a CUDA chain no GPU work and no wait)", true));
   g_object_class_install_property (gobject_class, PROP_OUTLINE_SEGMENTS,
       vgst::param_boolean ("outline-segments", "Outline segments",
           "Also take the straight sides of the ink outlines inside each ring "
@@ -578,6 +602,7 @@ gst_vg_segment_finder_init (GstVgSegmentFinder * self)
   self->ring_patch_pair_func = nullptr;
   self->launch_func = nullptr;
   self->done_func = nullptr;
+  self->share_decision = true;
 }
 
 static void

@@ -82,6 +82,7 @@ struct _GstVgSegmentFinder {
   GstVgRingPatchPairFunc ring_patch_pair_func;  /* NULL: each try's patches apart */
   GstVgSegmentLaunchFunc launch_func;  /* NULL: none */
   GstVgSegmentDoneFunc done_func;      /* NULL: none */
+  bool share_decision;                 /* under the object lock: vgdecision.h */
 };
 
 /* Set by a subclass's instance init; NULL: the CPU (SegmentFinder::in_frame). */

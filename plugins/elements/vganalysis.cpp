@@ -42,15 +42,7 @@ Analysis read_analysis(const VgAnalysisMeta* meta) {
   }
   for (guint i = 0; i < vg_analysis_meta_n_lines(meta); ++i) {
     const VgLine* l = vg_analysis_meta_get_line(meta, i);
-    vg::JoinedLine v;
-    const cv::Point2f p0(l->x0, l->y0), p1(l->x1, l->y1);
-    const float len = float(cv::norm(p1 - p0));
-    v.point = p0;
-    v.dir = len > 0 ? (p1 - p0) / len : cv::Point2f(1, 0);
-    v.t0 = 0;
-    v.t1 = len;
-    v.region = a.region_index(l->parent);
-    a.lines.push_back(v);
+    a.lines.push_back(vg::JoinedLine::from_ends({l->x0, l->y0}, {l->x1, l->y1}, a.region_index(l->parent)));
     a.line_ids.push_back(l->id);
   }
   auto line_index = [&](gint id) {

@@ -5,15 +5,20 @@ namespace vg {
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
                                    const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
                                    const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search,
-                                   const FrameGate& frame_gate, const SegmentFinder::PatchFunc& patches) {
+                                   const FrameGate& frame_gate, const SegmentFinder::PatchFunc& patches,
+                                   const MatchDecision& decide) {
   const SegmentScope scope = finder.params().scope;
   auto in_frame = [&] { return frame_search ? frame_search(gray) : finder.in_frame(gray); };
   if (scope == SegmentScope::Frame) return in_frame();
   std::vector<Segment> segments = finder.in_ellipses(gray, ellipses, patches);
   if (scope == SegmentScope::Ellipses) return segments;
   if (!ellipses.empty()) {
-    const JoinResult joined = joiner.run(segments, ellipses, gray);
-    if (!matcher.run(joined.lines, joined.intersections, ellipses, gray).empty()) return segments;
+    if (decide) {
+      if (decide(segments)) return segments;
+    } else {
+      const JoinResult joined = joiner.run(segments, ellipses, gray);
+      if (!matcher.run(joined.lines, joined.intersections, ellipses, gray).empty()) return segments;
+    }
   }
   if (!(frame_gate ? frame_gate() : finder.frame_search_wanted(mask))) return segments;
   std::vector<Segment> frame = in_frame();

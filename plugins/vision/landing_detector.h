@@ -21,13 +21,17 @@ namespace vg {
 // `patches`, for the rings' search's per-pixel work (SegmentFinder::PatchFunc);
 // `frame_gate`, when given, for finder.frame_search_wanted(mask) (asked only
 // when the rings matched nothing: another device's ink extent, or a mask
-// read only then).
+// read only then); `decide`, when given, for the joiner's and the matcher's
+// answer to whether the rings' segments match a pattern (the elements ask it
+// on the lines as the analysis meta gives them back, and keep the answer).
 using FrameSearch = std::function<std::vector<Segment>(const cv::Mat& gray)>;
 using FrameGate = std::function<bool()>;
+using MatchDecision = std::function<bool(const std::vector<Segment>& segments)>;
 std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner& joiner,
                                    const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
                                    const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search = {},
-                                   const FrameGate& frame_gate = {}, const SegmentFinder::PatchFunc& patches = {});
+                                   const FrameGate& frame_gate = {}, const SegmentFinder::PatchFunc& patches = {},
+                                   const MatchDecision& decide = {});
 
 struct LandingParams {
   BinarizeParams binarize;

@@ -18,6 +18,16 @@ struct JoinParams {
   bool refine = true;       // fit each joined line to the image's edge, to a fraction of a pixel
 };
 
+// Every setting the same (a stage after may take a join made with these).
+inline bool operator==(const JoinParams& a, const JoinParams& b) {
+  static_assert(sizeof(JoinParams) == 7 * sizeof(float), "a JoinParams field is missing here");
+  return a.angle_tolerance_deg == b.angle_tolerance_deg && a.distance_tolerance == b.distance_tolerance &&
+         a.min_distance_tolerance == b.min_distance_tolerance &&
+         a.min_intersection_angle_deg == b.min_intersection_angle_deg && a.extension == b.extension &&
+         a.extension_px == b.extension_px && a.refine == b.refine;
+}
+inline bool operator!=(const JoinParams& a, const JoinParams& b) { return !(a == b); }
+
 struct JoinResult {
   std::vector<JoinedLine> lines;
   std::vector<Intersection> intersections;

@@ -43,6 +43,18 @@ struct MatchParams {
   float blurred_min_correlation = 0.9f;
 };
 
+// Every setting the same (a stage after may take detections made with these).
+inline bool operator==(const MatchParams& a, const MatchParams& b) {
+  static_assert(sizeof(MatchParams) == 11 * sizeof(float), "a MatchParams field is missing here");
+  return a.cross == b.cross && a.triangles == b.triangles && a.center_tolerance == b.center_tolerance &&
+         a.min_score == b.min_score && a.frame_min_size == b.frame_min_size && a.min_contrast == b.min_contrast &&
+         a.far_ring_radius == b.far_ring_radius && a.min_correlation == b.min_correlation &&
+         a.min_relative_correlation == b.min_relative_correlation &&
+         a.min_correlation_margin == b.min_correlation_margin && a.margin_min_contrast == b.margin_min_contrast &&
+         a.blurred_min_correlation == b.blurred_min_correlation;
+}
+inline bool operator!=(const MatchParams& a, const MatchParams& b) { return !(a == b); }
+
 // The line rules alone, region by region, as PatternMatcher::run applies
 // them: out[e] the cross (then the triangles) found from ellipse e's lines,
 // out[ellipses.size()] those from the whole frame's (close range).

@@ -44,6 +44,11 @@ struct JoinedLine {
   cv::Point2f end0() const { return point + t0 * dir; }
   cv::Point2f end1() const { return point + t1 * dir; }
   float length() const { return t1 - t0; }
+
+  // The line its two ends give: from p0, a unit direction towards p1, t from
+  // 0 to the length (no segments). How the analysis meta keeps a line, so
+  // what a stage after the joiner reads.
+  static JoinedLine from_ends(cv::Point2f p0, cv::Point2f p1, int region);
 };
 
 struct Intersection {

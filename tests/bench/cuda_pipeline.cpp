@@ -15,7 +15,9 @@
 // and whether the chains find the pad on every frame; then at 1920x1080
 // the final descent's close range (a pad larger than the view: the frame
 // search every frame) and a tracked approach (vgposeestimator after the
-// detector), in turn.
+// detector), in turn; and those two with the segment stage's decision not
+// handed on (share-decision=false: the joiner and the matcher join and
+// match again).
 //
 //   ninja -C build tests/bench/bench-cuda-pipeline && build/tests/bench/bench-cuda-pipeline [--frames N] [--cpu]
 //
@@ -269,6 +271,21 @@ int main(int argc, char** argv) {
   if (!rows(hd, scene_i420(hd, 0.25f * float(hd.height)),
             {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu ! vgposeestimator"},
              {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda ! vgposeestimator"}}))
+    return 1;
+  // The rows above hand the segment stage's fallback decision on to the
+  // joiner and the matcher (vgsegmentfinder share-decision, the default):
+  // the pads the rings find are joined and matched once. These make them
+  // join and match again, as before, for the ratio in one run.
+  std::printf("  the segment stage's decision not handed on (share-decision=false), 1920x1080:\n");
+  if (!rows(hd, scene_i420(hd, 0.25f * float(hd.height)),
+            {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu share-decision=false"},
+             {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda share-decision=false"}}))
+    return 1;
+  std::printf("  tracked, the decision not handed on, 1920x1080:\n");
+  if (!rows(hd, scene_i420(hd, 0.25f * float(hd.height)),
+            {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu share-decision=false ! vgposeestimator"},
+             {"cuda", "system", "in turn",
+              "vglandingdetector name=det device=cuda share-decision=false ! vgposeestimator"}}))
     return 1;
   if (upload) gst_object_unref(upload);
   return 0;

@@ -9,7 +9,7 @@ endif
 elements_test_common = files('element_test.cpp')
 vision_headers = include_directories('../../plugins')
 
-foreach name : ['stages', 'meta', 'sink', 'bin', 'search_region']
+foreach name : ['stages', 'meta', 'sink', 'bin', 'search_region', 'decision']
   test('elements-' + name,
     executable('test_elements_' + name, 'test_' + name + '.cpp', elements_test_common,
       include_directories : vision_headers,

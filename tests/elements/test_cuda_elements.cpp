@@ -241,6 +241,16 @@ TEST(LandingDetectorDevice, GpuAndCpuFindTheSamePads) {
   expect_nearly_every_pad_the_same("vglandingdetector device=cpu", "vglandingdetector device=cuda");
 }
 
+// The same with every frame joined and matched by the joiner and the
+// matcher themselves (the segment stage's decision not handed on): on the
+// CUDA chain, the lines kept on the GPU from the joiner to the matcher.
+TEST(LandingDetectorDevice, GpuAndCpuFindTheSamePadsJoiningAndMatchingEveryFrame) {
+  if (const std::string problem = vg::cuda::device_problem(); !problem.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+  expect_nearly_every_pad_the_same("vglandingdetector device=cpu share-decision=false",
+                                   "vglandingdetector device=cuda share-decision=false");
+}
+
 // Pipelined (a thread and a queue a stage), the CUDA chain finds what it
 // finds in turn: the same pads in every frame, to a hundredth of a pixel
 // (the same kernels on the same frames; only the threads differ).
@@ -416,8 +426,10 @@ TEST(CudaLineJoiner, WithoutADeviceStartingFailsPointingToVglinejoiner) {
 
 TEST(CudaLineJoiner, GpuAndCpuChainsFindTheSamePads) {
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  // The segment stage's decision not handed on: every frame is joined here.
   auto chain = [](const char* joiner) {
-    return std::string("vgbinarize ! vgellipsefinder ! vgsegmentfinder ! ") + joiner + " ! vgpatternmatcher";
+    return std::string("vgbinarize ! vgellipsefinder ! vgsegmentfinder share-decision=false ! ") + joiner +
+           " ! vgpatternmatcher";
   };
   expect_same_pads(chain("vglinejoiner"), chain("vgcudalinejoiner"));
 }
@@ -428,7 +440,7 @@ TEST(CudaLineJoiner, ItsPendingLinesReadByCpuStagesAreTheCpusLines) {
   // branches) read them: the same pads as the CPU chain's, frame by frame.
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
   auto chain = [](const char* binarize, const char* joiner) {
-    return std::string(binarize) + " ! vgellipsefinder ! vgsegmentfinder ! " + joiner +
+    return std::string(binarize) + " ! vgellipsefinder ! vgsegmentfinder share-decision=false ! " + joiner +
            " ! tee name=t t. ! queue ! vgoverlay ! fakesink t. ! queue ! vgpatternmatcher";
   };
   expect_same_pads(chain("vgbinarize", "vglinejoiner"), chain("vgcudabinarize", "vgcudalinejoiner"));
@@ -609,17 +621,57 @@ TEST(GpuWaits, TrackedFramesCostTheSegmentStageAboutAWaitAFrame) {
 TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
   // The lines stay on the GPU from vgcudalinejoiner to vgcudapatternmatcher:
   // the joiner leaves them pending on the meta, the matcher reads them on the
-  // device, and its one wait a frame lands the joiner's copy back too.
+  // device, and its one wait a frame lands the joiner's copy back too (the
+  // segment stage's decision, when there is one, not handed on).
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
   constexpr int kFrames = 20;
   const std::vector<guint64> waits = gpu_waits_after(
       "videotestsrc num-buffers=" + std::to_string(kFrames) +
           " pattern=ball ! video/x-raw,format=I420,width=640,height=480 ! vgcudabinarize ! vgcudaellipsefinder ! "
-          "vgcudasegmentfinder ! vgcudalinejoiner name=join ! vgcudapatternmatcher name=match ! fakesink",
+          "vgcudasegmentfinder share-decision=false ! vgcudalinejoiner name=join ! vgcudapatternmatcher name=match ! "
+          "fakesink",
       {"join", "match"});
   ASSERT_EQ(waits.size(), 2u);
   EXPECT_EQ(waits[0], 0u) << "the joiner's lines left pending on the meta, on the GPU";
   EXPECT_EQ(waits[1], guint64(kFrames)) << "one wait a frame for the matcher's rules and the joiner's lines";
+}
+
+TEST(GpuWaits, ThePadsTheRingsFindCostTheJoinerAndTheMatcherNoWait) {
+  // The segment stage decides whether the rings' segments match a pattern
+  // (its join and match, with the defaults); the default joiner and matcher
+  // take that decision: no work on the GPU, no wait, and the pad on every
+  // frame.
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  constexpr int kFrames = 12;
+  vg::media::SceneParams p;
+  p.frame = {640, 480};
+  p.pattern = vg::Pattern::Triangles;
+  p.diameter_px = 160.f;
+  p.rotation_deg = 30.f;
+  p.noise_sigma = 3.f;
+  const std::string png = std::string(g_get_tmp_dir()) + "/vguide-ring-pad-" + std::to_string(getpid()) + ".png";
+  ASSERT_TRUE(cv::imwrite(png, vg::media::render_scene(p).image));
+  std::string error;
+  const std::string source = "multifilesrc location=\"" + png + "\" loop=true num-buffers=" +
+                             std::to_string(kFrames) + " caps=image/png,framerate=10/1 ! pngdec ! videoconvert ! "
+                             "video/x-raw,format=I420 ! ";
+  const auto frames = run_pipeline(
+      source + "vgcudabinarize ! vgcudaellipsefinder ! vgcudasegmentfinder ! vgcudalinejoiner name=join ! "
+               "vgcudapatternmatcher name=match ! appsink name=out sync=false",
+      error, [](GstElement* done) {
+        for (const char* name : {"join", "match"}) {
+          GstElement* e = gst_bin_get_by_name(GST_BIN(done), name);
+          guint64 waits = 1, taken = 0;
+          g_object_get(e, "gpu-waits", &waits, "frames-taken", &taken, nullptr);
+          gst_object_unref(e);
+          EXPECT_EQ(waits, 0u) << name;
+          EXPECT_EQ(taken, guint64(kFrames)) << name << ": the segment stage's decision taken every frame";
+        }
+      });
+  g_remove(png.c_str());
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(frames.size(), size_t(kFrames));
+  for (size_t i = 0; i < frames.size(); ++i) EXPECT_EQ(frames[i].size(), 1u) << "frame " << i;
 }
 
 TEST(GpuWaits, AFrameSearchAfterAFrameSearchIsQueuedAheadAndWaitedForOnce) {
