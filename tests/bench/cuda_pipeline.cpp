@@ -20,6 +20,7 @@
 // match again).
 //
 //   ninja -C build tests/bench/bench-cuda-pipeline && build/tests/bench/bench-cuda-pipeline [--frames N] [--cpu]
+//       [--decision: the decision's rows alone]
 //
 // Issue 4's targets (one H100): 1920x1080 >= 2000 frames/s with upload,
 // 3840x2160 >= 600. Without a CUDA device it says so and exits 0; --cpu
@@ -170,10 +171,11 @@ bool run(const std::string& chain, const cv::Mat& i420, int width, int height, i
 
 int main(int argc, char** argv) {
   int frames = 300;
-  bool cpu_only = false;
+  bool cpu_only = false, decision_only = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::max(20, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--cpu")) cpu_only = true;
+    else if (!std::strcmp(argv[i], "--decision")) decision_only = true;
   }
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty() && !cpu_only) {
     std::printf("bench-cuda-pipeline: no CUDA device (%s); nothing measured (--cpu: the CPU rows alone)\n",
@@ -245,7 +247,9 @@ int main(int argc, char** argv) {
     cv::cvtColor(vg::media::render_scene(p).image, i420, cv::COLOR_BGR2YUV_I420);
     return i420;
   };
+  const cv::Size hd(1920, 1080);
   for (cv::Size size : {cv::Size(1280, 720), cv::Size(1920, 1080), cv::Size(3840, 2160)}) {
+    if (decision_only) break;
     const cv::Mat i420 = scene_i420(size, 0.25f * float(size.height));
     if (!rows(size, i420,
               {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu"},
@@ -260,31 +264,37 @@ int main(int argc, char** argv) {
   // search every frame, queued ahead after the first), and a tracked
   // approach (vgposeestimator after the detector: its predicted ring and
   // search region, the ring refitted and its outlines tried first), at 1080p.
-  const cv::Size hd(1920, 1080);
-  std::printf("  close range (the pad 1.4 times the height: the frame search), 1920x1080:\n");
-  if (!rows(hd, scene_i420(hd, 1.4f * float(hd.height)),
+  if (!decision_only) std::printf("  close range (the pad 1.4 times the height: the frame search), 1920x1080:\n");
+  if (!decision_only && !rows(hd, scene_i420(hd, 1.4f * float(hd.height)),
             {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu"},
              {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda"},
              {"cuda", "CUDA", "in turn", "cudaupload ! vglandingdetector name=det device=cuda"}}))
     return 1;
-  std::printf("  tracked (vgposeestimator after the detector), 1920x1080:\n");
-  if (!rows(hd, scene_i420(hd, 0.25f * float(hd.height)),
+  if (!decision_only) std::printf("  tracked (vgposeestimator after the detector), 1920x1080:\n");
+  if (!decision_only && !rows(hd, scene_i420(hd, 0.25f * float(hd.height)),
             {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu ! vgposeestimator"},
              {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda ! vgposeestimator"}}))
     return 1;
   // The rows above hand the segment stage's fallback decision on to the
   // joiner and the matcher (vgsegmentfinder share-decision, the default):
-  // the pads the rings find are joined and matched once. These make them
-  // join and match again, as before, for the ratio in one run.
-  std::printf("  the segment stage's decision not handed on (share-decision=false), 1920x1080:\n");
-  if (!rows(hd, scene_i420(hd, 0.25f * float(hd.height)),
-            {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu share-decision=false"},
-             {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda share-decision=false"}}))
+  // the pads the rings find are joined and matched once. Here, side by side
+  // in turn (for the ratio in one run), with it and without it (the joiner
+  // and the matcher join and match again, as before).
+  const cv::Mat decided = scene_i420(hd, 0.25f * float(hd.height));
+  std::printf("  the segment stage's decision handed on (shared, the default) or not (share-decision=false), 1920x1080, "
+              "in turn:\n");
+  if (!rows(hd, decided,
+            {{"cpu", "system", "shared", "vglandingdetector name=det device=cpu"},
+             {"cpu", "system", "not shared", "vglandingdetector name=det device=cpu share-decision=false"},
+             {"cuda", "system", "shared", "vglandingdetector name=det device=cuda"},
+             {"cuda", "system", "not shared", "vglandingdetector name=det device=cuda share-decision=false"}}))
     return 1;
-  std::printf("  tracked, the decision not handed on, 1920x1080:\n");
-  if (!rows(hd, scene_i420(hd, 0.25f * float(hd.height)),
-            {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu share-decision=false ! vgposeestimator"},
-             {"cuda", "system", "in turn",
+  std::printf("  the same, tracked:\n");
+  if (!rows(hd, decided,
+            {{"cpu", "system", "shared", "vglandingdetector name=det device=cpu ! vgposeestimator"},
+             {"cpu", "system", "not shared", "vglandingdetector name=det device=cpu share-decision=false ! vgposeestimator"},
+             {"cuda", "system", "shared", "vglandingdetector name=det device=cuda ! vgposeestimator"},
+             {"cuda", "system", "not shared",
               "vglandingdetector name=det device=cuda share-decision=false ! vgposeestimator"}}))
     return 1;
   if (upload) gst_object_unref(upload);
