@@ -1,6 +1,7 @@
 #include "gstvganalyzer.h"
 
 #include "vgcommon.h"
+#include "vgdecision.h"
 #include "vgdevicememory.h"
 
 #include <algorithm>
@@ -137,10 +138,12 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
    * longer be writable. */
   VgAnalysisMeta *meta = vg_analysis_meta_get_or_add (buffer);
   if (klass->writes_pixels) {
-    /* A stage that rewrites the frame (vgundistort) leaves a device gray of
-     * the old one stale: drop it. */
+    /* A stage that rewrites the frame (vgundistort, vgoverlay) leaves a
+     * device gray of the old one stale, and the segment stage's decision
+     * made on it: drop them. */
     if (GstMeta *gray = gst_buffer_get_meta (buffer, vgst::gray_meta_api ()))
       gst_buffer_remove_meta (buffer, gray);
+    vgst::drop_decision (buffer);
   }
   const GstMapFlags device = klass->device_map_flags ? klass->device_map_flags (self, buffer) : GstMapFlags (0);
   const GstMapFlags flags =

@@ -450,9 +450,12 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   }
   vgst::add_segments (meta, upstream, segments);
   vg_analysis_meta_mark_stage (meta, VG_STAGE_SEGMENTS);
-  /* The decision was on these segments when the frame search added none. */
+  /* The decision was on these segments when the frame search added none
+   * (one from a stage before is no longer the meta's). */
   if (share_decision && decision && decision->segments.size () == segments.size ())
     vgst::attach_decision (frame->buffer, decision);
+  else
+    vgst::drop_decision (frame->buffer);
   GST_LOG_OBJECT (self, "%zu segments", segments.size ());
   return GST_FLOW_OK;
 }

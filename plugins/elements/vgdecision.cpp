@@ -99,6 +99,10 @@ std::shared_ptr<const StageDecision> decision_on(GstBuffer* buffer) {
   return m ? *m->decision : nullptr;
 }
 
+void drop_decision(GstBuffer* buffer) {
+  if (GstMeta* m = gst_buffer_get_meta(buffer, decision_meta_api_type())) gst_buffer_remove_meta(buffer, m);
+}
+
 std::shared_ptr<const StageDecision> join_to_take(GstBuffer* buffer, const Analysis& upstream,
                                                   const vg::JoinParams& params) {
   std::shared_ptr<const StageDecision> d = decision_on(buffer);

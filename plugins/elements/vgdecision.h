@@ -14,8 +14,18 @@
 // decision's. On a CUDA chain that is no work on the GPU and no wait.
 //
 // The decision was made on the frame's pixels as the segment stage saw them:
-// a transform that changes the pixels (a colour conversion, a scale) drops
-// it, a copy keeps it.
+// a transform that changes the pixels drops it (a colour conversion, a
+// scale: the meta's tags; a vguide stage that draws on the frame, vgoverlay
+// or vgundistort: GstVgAnalyzer's writes_pixels), a copy keeps it. An
+// element from elsewhere that draws on the frame in place between the
+// segment stage and the joiner (which vguide's own device gray meta does
+// not survive either) leaves it: put such an element after the matcher, or
+// set share-decision=false.
+//
+// On a CUDA chain a taken frame carries the CPU's join and detections (the
+// decision is the CPU's): the CUDA joiner's lines are the CPU's within
+// 0.02 px, its detections within the tolerance, so either answer
+// stands.
 #pragma once
 
 #include <gst/gst.h>
@@ -48,6 +58,8 @@ std::shared_ptr<const StageDecision> decide(const Analysis& upstream, const std:
 void attach_decision(GstBuffer* buffer, std::shared_ptr<const StageDecision> decision);
 // The decision on `buffer`, or null.
 std::shared_ptr<const StageDecision> decision_on(GstBuffer* buffer);
+// Removes the decision from `buffer` (writable), if there is one.
+void drop_decision(GstBuffer* buffer);
 
 // The decision to take for a joiner with `params` whose meta reads as
 // `upstream` (no lines yet), or null.

@@ -20,7 +20,8 @@ struct JoinParams {
 
 // Every setting the same (a stage after may take a join made with these).
 inline bool operator==(const JoinParams& a, const JoinParams& b) {
-  static_assert(sizeof(JoinParams) == 7 * sizeof(float), "a JoinParams field is missing here");
+  // A field added to JoinParams makes this fail to compile: compare it too.
+  [[maybe_unused]] const auto& [f1, f2, f3, f4, f5, f6, f7] = a;
   return a.angle_tolerance_deg == b.angle_tolerance_deg && a.distance_tolerance == b.distance_tolerance &&
          a.min_distance_tolerance == b.min_distance_tolerance &&
          a.min_intersection_angle_deg == b.min_intersection_angle_deg && a.extension == b.extension &&

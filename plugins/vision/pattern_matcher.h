@@ -45,7 +45,8 @@ struct MatchParams {
 
 // Every setting the same (a stage after may take detections made with these).
 inline bool operator==(const MatchParams& a, const MatchParams& b) {
-  static_assert(sizeof(MatchParams) == 11 * sizeof(float), "a MatchParams field is missing here");
+  // A field added to MatchParams makes this fail to compile: compare it too.
+  [[maybe_unused]] const auto& [f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12] = a;
   return a.cross == b.cross && a.triangles == b.triangles && a.center_tolerance == b.center_tolerance &&
          a.min_score == b.min_score && a.frame_min_size == b.frame_min_size && a.min_contrast == b.min_contrast &&
          a.far_ring_radius == b.far_ring_radius && a.min_correlation == b.min_correlation &&

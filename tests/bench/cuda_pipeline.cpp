@@ -59,13 +59,15 @@ struct Timing {
   guint64 gpu_waits = 0;  // the CUDA stages' gpu-waits, summed (every frame's, warm-up included)
   std::vector<std::pair<std::string, guint64>> stage_waits;  // each stage's (its factory's name)
   int pushed = 0;         // the frames those are over
+  guint64 taken = 0;      // frames whose detections the matcher took from the segment stage (frames-taken)
 };
 
 // The gpu-waits of every element in `bin` that has the property (the CUDA
 // stages inside vglandingdetector), each into `each` too.
-guint64 gpu_waits_in(GstBin* bin, std::vector<std::pair<std::string, guint64>>& each) {
+guint64 gpu_waits_in(GstBin* bin, std::vector<std::pair<std::string, guint64>>& each, guint64& taken) {
   guint64 total = 0;
   each.clear();
+  taken = 0;
   GstIterator* it = gst_bin_iterate_recurse(bin);
   GValue item = G_VALUE_INIT;
   while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
@@ -77,6 +79,9 @@ guint64 gpu_waits_in(GstBin* bin, std::vector<std::pair<std::string, guint64>>& 
       GstElementFactory* f = GST_IS_ELEMENT(e) ? gst_element_get_factory(GST_ELEMENT(e)) : nullptr;
       each.emplace_back(f ? GST_OBJECT_NAME(f) : G_OBJECT_TYPE_NAME(e), w);
     }
+    // The matcher's frames-taken (the segment stage's decision taken).
+    GstElementFactory* f = GST_IS_ELEMENT(e) ? gst_element_get_factory(GST_ELEMENT(e)) : nullptr;
+    if (f && g_str_has_suffix(GST_OBJECT_NAME(f), "patternmatcher")) g_object_get(e, "frames-taken", &taken, nullptr);
     g_value_reset(&item);
   }
   g_value_unset(&item);
@@ -156,7 +161,7 @@ bool run(const std::string& chain, const cv::Mat& i420, int width, int height, i
   }
   if (m) gst_message_unref(m);
   gst_object_unref(bus);
-  t.gpu_waits = gpu_waits_in(GST_BIN(pipeline), t.stage_waits);
+  t.gpu_waits = gpu_waits_in(GST_BIN(pipeline), t.stage_waits, t.taken);
   t.pushed = frames;
   gst_element_set_state(pipeline, GST_STATE_NULL);
   gst_object_unref(sink_pad);
@@ -231,6 +236,9 @@ int main(int argc, char** argv) {
         }
         std::printf("             waits a frame: %s\n", each.c_str());
       }
+      if (strstr(v.stages, "shared"))
+        std::printf("             the segment stage's decision taken on %llu of %d frames\n",
+                    static_cast<unsigned long long>(t.taken), t.pushed);
     }
     return true;
   };

@@ -18,6 +18,15 @@ foreach name : ['stages', 'meta', 'sink', 'bin', 'search_region', 'decision']
     env : test_env, suite : 'elements', timeout : 120, depends : vguide_plugin)
 endforeach
 
+# When a joiner or matcher may take the segment stage's decision, through a
+# real meta (vgdecision.cpp, vganalysis.cpp, the meta library): not the plugin.
+test('elements-decision-take',
+  executable('test_elements_decision_take', 'test_decision_take.cpp',
+    '../../plugins/elements/vgdecision.cpp', '../../plugins/elements/vganalysis.cpp',
+    include_directories : include_directories('../../plugins/elements', '../../plugins'),
+    dependencies : [gst_dep, gstvideo_dep, vgmeta_dep, vgvision_dep, vgmedia_dep, opencv_dep, gtest_dep]),
+  env : test_env, suite : 'elements', timeout : 120)
+
 # The CUDA elements, when the plugin has them (GPU comparisons skip without a device).
 if vguide_cuda_sources.length() > 0
   test('elements-cuda',

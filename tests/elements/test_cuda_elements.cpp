@@ -661,6 +661,10 @@ TEST(GpuWaits, ThePadsTheRingsFindCostTheJoinerAndTheMatcherNoWait) {
       error, [](GstElement* done) {
         for (const char* name : {"join", "match"}) {
           GstElement* e = gst_bin_get_by_name(GST_BIN(done), name);
+          if (!e) {
+            ADD_FAILURE() << "no " << name;
+            continue;
+          }
           guint64 waits = 1, taken = 0;
           g_object_get(e, "gpu-waits", &waits, "frames-taken", &taken, nullptr);
           gst_object_unref(e);
