@@ -21,6 +21,12 @@ thread_local unsigned long long g_host_waits = 0;
 unsigned long long host_waits() { return g_host_waits; }
 void count_host_wait() { ++g_host_waits; }
 
+namespace {
+thread_local unsigned long long g_device_allocations = 0;
+}
+unsigned long long device_allocations() { return g_device_allocations; }
+void count_device_allocation() { ++g_device_allocations; }
+
 std::string device_problem() {
   const std::string missing = device_missing();
   return missing.empty() ? missing : "no CUDA device (" + missing + "): use vgbinarize or device=cpu";
@@ -95,6 +101,7 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, std::strin
   (void)cudaGetLastError();  // an unregistered pointer's query may set it
   const bool wait_copy = on_device || pinned;
   if (wait_copy && !s.input_copied) {
+    count_device_allocation();
     if (cudaError_t err = cudaEventCreateWithFlags(&s.input_copied, cudaEventDisableTiming); err != cudaSuccess) {
       error = cuda_error("cudaEventCreate", err);
       return false;

@@ -22,6 +22,15 @@ std::string device_missing();
 unsigned long long host_waits();
 void count_host_wait();  // one more (for the callers that wait)
 
+// How often this thread has asked CUDA for memory or a resource: device or
+// page-locked memory (cudaMalloc, cudaMallocHost), an event or a stream,
+// counted where the classes here and the elements ask. Their buffers grow
+// only and are kept, so after a stream's first frames (the frame's size
+// reached, the frames in flight held) it stays put; an element reads it
+// before and after its frame (its gpu-allocations property).
+unsigned long long device_allocations();
+void count_device_allocation();  // one more (for the callers that allocate)
+
 enum class FrameLayout { Gray8, RGB, BGR, RGBA, BGRA };  // Gray8 also stands for the luma plane of I420/NV12
 
 struct HostFrame {

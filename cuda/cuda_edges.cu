@@ -75,6 +75,7 @@ bool CudaFrameEdges::set_region(const uint8_t* region, int width, int height, st
       err = cudaEventSynchronize(s.region_copied);
     }
   } else {
+    count_device_allocation();
     err = cudaEventCreateWithFlags(&s.region_copied, cudaEventDisableTiming);
   }
   if (err == cudaSuccess && s.region.bytes < bytes) err = cudaStreamSynchronize(s.stream);  // its readers done

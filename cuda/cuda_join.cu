@@ -206,6 +206,7 @@ std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch(const JoinPack& pack, co
     }
   }
   if (!slot->done) {
+    count_device_allocation();
     if (cudaError_t err = cudaEventCreateWithFlags(&slot->done, cudaEventDisableTiming); err != cudaSuccess) {
       (void)cudaGetLastError();
       error = cuda_error("cudaEventCreate", err);

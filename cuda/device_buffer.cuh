@@ -4,6 +4,7 @@
 
 #include <cuda_runtime.h>
 
+#include <algorithm>
 #include <cstring>
 #include <initializer_list>
 #include <memory>
@@ -26,12 +27,16 @@ struct DeviceBuffer {
   DeviceBuffer(const DeviceBuffer&) = delete;
   DeviceBuffer& operator=(const DeviceBuffer&) = delete;
   ~DeviceBuffer() { cudaFree(ptr); }
-  // Grows only: reused for every frame of the same size or smaller.
+  // Grows only: reused for every frame of the same size or smaller; it
+  // grows by half at least, so contents that grow a little at a time (more
+  // segments, more candidates) reallocate a few times, not every frame.
   cudaError_t reserve(size_t wanted) {
     if (wanted <= bytes) return cudaSuccess;
+    wanted = std::max(wanted, bytes + bytes / 2);
     cudaFree(ptr);
     ptr = nullptr;
     bytes = 0;
+    count_device_allocation();
     const cudaError_t err = cudaMalloc(&ptr, wanted);
     if (err == cudaSuccess)
       bytes = wanted;
@@ -55,9 +60,11 @@ struct HostBuffer {
   ~HostBuffer() { cudaFreeHost(ptr); }
   cudaError_t reserve(size_t wanted) {
     if (wanted <= bytes) return cudaSuccess;
+    wanted = std::max(wanted, bytes + bytes / 2);
     cudaFreeHost(ptr);
     ptr = nullptr;
     bytes = 0;
+    count_device_allocation();
     const cudaError_t err = cudaMallocHost(&ptr, wanted);
     if (err == cudaSuccess)
       bytes = wanted;
@@ -122,6 +129,7 @@ class Downloads {
   // Queues the copies added so far, and an event after them; no wait.
   bool queue(cudaStream_t stream, const char* what, std::string& error) {
     if (!stage(stream, what, error)) return false;
+    if (!event_) count_device_allocation();
     cudaError_t err = event_ ? cudaSuccess : cudaEventCreateWithFlags(&event_, cudaEventDisableTiming);
     if (err == cudaSuccess) err = cudaEventRecord(event_, stream);
     // A launch of this class's that failed is said here, on the launching
@@ -299,6 +307,7 @@ bool start_state(std::unique_ptr<State>& state, void* shared, const std::string&
   if (shared) {
     fresh->stream.share(static_cast<cudaStream_t>(shared));
   } else {
+    count_device_allocation();
     if (cudaError_t err = cudaStreamCreateWithFlags(&fresh->stream.handle, cudaStreamNonBlocking);
         err != cudaSuccess) {
       error = cuda_error("cudaStreamCreate", err);

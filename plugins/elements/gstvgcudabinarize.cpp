@@ -54,6 +54,7 @@ enum {
   PROP_LANE_MASK_FIRST,  /* white-s-max .. gradient-min, as vgbinarize: vglanecommon.h */
   PROP_LANE_MASK_LAST = PROP_LANE_MASK_FIRST + vgst::kLaneMaskPropertyCount - 1,
   PROP_GPU_WAITS,
+  PROP_GPU_ALLOCATIONS,
 };
 
 struct _GstVgCudaBinarize {
@@ -64,6 +65,7 @@ struct _GstVgCudaBinarize {
   vg::LaneMaskOptions lane_mask;
   gint device_id;
   guint64 gpu_waits;  /* since start: the gpu-waits property */
+  guint64 gpu_allocations;  /* since start: the gpu-allocations property */
 
   GstCudaContext *context;
   std::unique_ptr<vg::cuda::CudaBinarizer> *binarizer;  /* C++ state, on the heap */
@@ -115,6 +117,7 @@ gst_vg_cuda_binarize_get_property (GObject * object, guint prop_id, GValue * val
     case PROP_MODE: g_value_set_enum (value, self->mode); break;
     case PROP_DEVICE_ID: g_value_set_int (value, self->device_id); break;
     case PROP_GPU_WAITS: g_value_set_uint64 (value, self->gpu_waits); break;
+    case PROP_GPU_ALLOCATIONS: g_value_set_uint64 (value, self->gpu_allocations); break;
     default:
       if (!vgst::get_binarize_property (self->settings, PROP_BINARIZE_FIRST, prop_id, value)
           && !vgst::get_lane_mask_property (self->lane_mask, PROP_LANE_MASK_FIRST, prop_id, value))
@@ -159,6 +162,7 @@ gst_vg_cuda_binarize_start (GstBaseTransform * trans)
   self->lanes = new vg::cuda::CudaLaneMasks ();
   GST_OBJECT_LOCK (self);
   self->gpu_waits = 0;
+  self->gpu_allocations = 0;
   GST_OBJECT_UNLOCK (self);
   self->masks = vgst::device_allocator_new (vgst::cuda_device_backend (self->context));
   return TRUE;
@@ -223,10 +227,13 @@ gst_vg_cuda_binarize_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame, V
 {
   auto *self = GST_VG_CUDA_BINARIZE (analyzer);
   const unsigned long long before = vg::cuda::host_waits ();
+  const unsigned long long allocated = vg::cuda::device_allocations ();
   const GstFlowReturn r = gst_vg_cuda_binarize_analyze_frame (analyzer, frame, meta);
   const unsigned long long waits = vg::cuda::host_waits () - before;
+  const unsigned long long allocations = vg::cuda::device_allocations () - allocated;
   GST_OBJECT_LOCK (self);
   self->gpu_waits += waits;
+  self->gpu_allocations += allocations;
   GST_OBJECT_UNLOCK (self);
   return r;
 }
@@ -389,6 +396,9 @@ gst_vg_cuda_binarize_class_init (GstVgCudaBinarizeClass * klass)
       g_param_spec_uint64 ("gpu-waits", "GPU waits",
           "How often this element has waited for the GPU since it started (its host waits: a stream "
           "or an event synchronised with work still running)", 0, G_MAXUINT64, 0,
+          GParamFlags (G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property (gobject_class, PROP_GPU_ALLOCATIONS,
+      g_param_spec_uint64 ("gpu-allocations", "GPU allocations", VG_GPU_ALLOCATIONS_BLURB, 0, G_MAXUINT64, 0,
           GParamFlags (G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
 
   element_class->set_context = GST_DEBUG_FUNCPTR (gst_vg_cuda_binarize_set_context);

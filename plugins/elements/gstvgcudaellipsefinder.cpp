@@ -74,6 +74,7 @@ struct _GstVgCudaEllipseFinder {
   gint device_id;
   GstCudaContext *context;
   guint64 gpu_waits;  /* since start: the gpu-waits property */
+  guint64 gpu_allocations;  /* since start: the gpu-allocations property */
   CudaEllipseState *cuda;  /* from start to stop */
 };
 

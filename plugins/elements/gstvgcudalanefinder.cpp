@@ -49,6 +49,7 @@ struct _GstVgCudaLaneFinder {
   gint device_id;
   GstCudaContext *context;
   guint64 gpu_waits;  /* since start: the gpu-waits property */
+  guint64 gpu_allocations;  /* since start: the gpu-allocations property */
   CudaLaneState *cuda;  /* from start to stop */
 };
 

@@ -59,6 +59,7 @@ struct _GstVgCudaLineJoiner {
   gint device_id;
   GstCudaContext *context;
   guint64 gpu_waits;  /* since start: the gpu-waits property */
+  guint64 gpu_allocations;  /* since start: the gpu-allocations property */
   CudaJoinState *cuda;  /* from start to stop */
 };
 

@@ -80,6 +80,7 @@ struct _GstVgCudaPatternMatcher {
   gint device_id;
   GstCudaContext *context;
   guint64 gpu_waits;  /* since start: the gpu-waits property */
+  guint64 gpu_allocations;  /* since start: the gpu-allocations property */
   CudaFigureState *cuda;  /* from start to stop */
 };
 

@@ -83,6 +83,7 @@ struct _GstVgCudaSegmentFinder {
   gint device_id;
   GstCudaContext *context;
   guint64 gpu_waits;  /* since start: the gpu-waits property */
+  guint64 gpu_allocations;  /* since start: the gpu-allocations property */
   CudaSegmentState *cuda;  /* from start to stop */
 };
 

@@ -63,6 +63,7 @@ class CudaBackend : public DeviceBackend {
       error = "could not make the CUDA context current";
       return nullptr;
     }
+    vg::cuda::count_device_allocation ();
     if (cudaError_t err = cudaMalloc (&p, bytes); err != cudaSuccess) {
       error = std::string ("cudaMalloc: ") + cudaGetErrorString (err);
       p = nullptr;
@@ -99,6 +100,7 @@ class CudaBackend : public DeviceBackend {
   /* A fence is an event (no timing: the cheapest to record and wait for). */
   void *fence_new (std::string & error) override {
     cudaEvent_t event = nullptr;
+    vg::cuda::count_device_allocation ();
     if (!in_context ("cudaEventCreate", error, [&] { return cudaEventCreateWithFlags (&event, cudaEventDisableTiming); }))
       return nullptr;
     return event;
@@ -175,6 +177,7 @@ cuda_element_stream (GstCudaContext * context, CudaElementState & state, std::st
     return false;
   }
   cudaStream_t stream = nullptr;
+  vg::cuda::count_device_allocation ();
   const cudaError_t err = cudaStreamCreateWithFlags (&stream, cudaStreamNonBlocking);
   gst_cuda_context_pop (nullptr);
   if (err != cudaSuccess) {

@@ -78,6 +78,13 @@ const uint8_t *device_mask_of (const VgAnalysisMeta * meta, cv::Size frame, GstC
  * a fresh State, then the parent's start) and stop (the State freed in its
  * context, then the parent's stop). `prefix` names the type's functions
  * (gst_vg_cuda_lane_finder), CAST its cast macro. */
+/* The gpu-allocations property's blurb (every CUDA element's). */
+#define VG_GPU_ALLOCATIONS_BLURB                                                                 \
+  "How often this element has asked CUDA for device or page-locked memory, an event or a "      \
+  "stream while analysing frames since it started; its buffers grow only and are kept, so "     \
+  "after the first frames (the frame's size reached, the frames in flight held) it stays "      \
+  "put (read-only, default 0)"
+
 #define VG_CUDA_TWIN_PLUMBING(prefix, CAST, State, cpu_twin)                                     \
   static void prefix##_set_property (GObject * object, guint prop_id, const GValue * value,     \
       GParamSpec * pspec)                                                                     \
@@ -95,9 +102,10 @@ const uint8_t *device_mask_of (const VgAnalysisMeta * meta, cv::Size frame, GstC
       GParamSpec * pspec)                                                                     \
   {                                                                                            \
     auto *self = CAST (object);                                                                \
-    if (prop_id == PROP_DEVICE_ID + 1) {                                                       \
+    if (prop_id == PROP_DEVICE_ID + 1 || prop_id == PROP_DEVICE_ID + 2) {                      \
       GST_OBJECT_LOCK (self);                                                                  \
-      g_value_set_uint64 (value, self->gpu_waits);                                             \
+      g_value_set_uint64 (value, prop_id == PROP_DEVICE_ID + 1 ? self->gpu_waits               \
+          : self->gpu_allocations);                                                            \
       GST_OBJECT_UNLOCK (self);                                                                \
       return;                                                                                  \
     }                                                                                          \
@@ -141,6 +149,7 @@ const uint8_t *device_mask_of (const VgAnalysisMeta * meta, cv::Size frame, GstC
     self->cuda = new State ();                                                                 \
     GST_OBJECT_LOCK (self);                                                                    \
     self->gpu_waits = 0;                                                                       \
+    self->gpu_allocations = 0;                                                                 \
     GST_OBJECT_UNLOCK (self);                                                                  \
     std::string stream_error;                                                                  \
     if (!vgst::cuda_element_stream (self->context, *self->cuda, stream_error)) {               \
@@ -176,17 +185,21 @@ const uint8_t *device_mask_of (const VgAnalysisMeta * meta, cv::Size frame, GstC
     auto *parent = GST_BASE_TRANSFORM_CLASS (prefix##_parent_class);                           \
     return parent->stop ? parent->stop (trans) : TRUE;                                         \
   }                                                                                            \
-  /* The frame's analysis, its waits for the GPU counted (this thread's). */                   \
+  /* The frame's analysis, its waits for the GPU and its allocations counted (this           \
+   * thread's). */                                                                             \
   static GstFlowReturn prefix##_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,      \
       VgAnalysisMeta * meta)                                                                   \
   {                                                                                            \
     auto *self = CAST (analyzer);                                                              \
     const unsigned long long before = vg::cuda::host_waits ();                                 \
+    const unsigned long long allocated = vg::cuda::device_allocations ();                      \
     const GstFlowReturn r = GST_VG_ANALYZER_CLASS (prefix##_parent_class)->analyze (analyzer,  \
         frame, meta);                                                                          \
     const unsigned long long waits = vg::cuda::host_waits () - before;                         \
+    const unsigned long long allocations = vg::cuda::device_allocations () - allocated;        \
     GST_OBJECT_LOCK (self);                                                                    \
     self->gpu_waits += waits;                                                                  \
+    self->gpu_allocations += allocations;                                                      \
     GST_OBJECT_UNLOCK (self);                                                                  \
     return r;                                                                                  \
   }                                                                                            \
@@ -199,6 +212,9 @@ const uint8_t *device_mask_of (const VgAnalysisMeta * meta, cv::Size frame, GstC
             "How often this element has waited for the GPU since it started (its host waits: " \
             "a stream or an event synchronised with work still running)", 0, G_MAXUINT64, 0,  \
             GParamFlags (G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));                         \
+    g_object_class_install_property (gobject_class, PROP_DEVICE_ID + 2,                        \
+        g_param_spec_uint64 ("gpu-allocations", "GPU allocations", VG_GPU_ALLOCATIONS_BLURB,  \
+            0, G_MAXUINT64, 0, GParamFlags (G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));      \
     GST_VG_ANALYZER_CLASS (gobject_class)->analyze = GST_DEBUG_FUNCPTR (prefix##_analyze);    \
     g_object_class_install_property (gobject_class, PROP_DEVICE_ID,                            \
         vgst::param_int ("device-id", "Device id",                                             \

@@ -60,14 +60,16 @@ struct Timing {
   std::vector<std::pair<std::string, guint64>> stage_waits;  // each stage's (its factory's name)
   int pushed = 0;         // the frames those are over
   guint64 taken = 0;      // frames whose detections the matcher took from the segment stage (frames-taken)
+  guint64 allocations = 0;  // the CUDA stages' gpu-allocations, summed (warm-up included)
 };
 
 // The gpu-waits of every element in `bin` that has the property (the CUDA
 // stages inside vglandingdetector), each into `each` too.
-guint64 gpu_waits_in(GstBin* bin, std::vector<std::pair<std::string, guint64>>& each, guint64& taken) {
+guint64 gpu_waits_in(GstBin* bin, std::vector<std::pair<std::string, guint64>>& each, guint64& taken,
+                     guint64& allocations) {
   guint64 total = 0;
   each.clear();
-  taken = 0;
+  taken = allocations = 0;
   GstIterator* it = gst_bin_iterate_recurse(bin);
   GValue item = G_VALUE_INIT;
   while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
@@ -78,6 +80,9 @@ guint64 gpu_waits_in(GstBin* bin, std::vector<std::pair<std::string, guint64>>& 
       total += w;
       GstElementFactory* f = GST_IS_ELEMENT(e) ? gst_element_get_factory(GST_ELEMENT(e)) : nullptr;
       each.emplace_back(f ? GST_OBJECT_NAME(f) : G_OBJECT_TYPE_NAME(e), w);
+      guint64 a = 0;
+      g_object_get(e, "gpu-allocations", &a, nullptr);
+      allocations += a;
     }
     // The matcher's frames-taken (the segment stage's decision taken).
     GstElementFactory* f = GST_IS_ELEMENT(e) ? gst_element_get_factory(GST_ELEMENT(e)) : nullptr;
@@ -161,7 +166,7 @@ bool run(const std::string& chain, const cv::Mat& i420, int width, int height, i
   }
   if (m) gst_message_unref(m);
   gst_object_unref(bus);
-  t.gpu_waits = gpu_waits_in(GST_BIN(pipeline), t.stage_waits, t.taken);
+  t.gpu_waits = gpu_waits_in(GST_BIN(pipeline), t.stage_waits, t.taken, t.allocations);
   t.pushed = frames;
   gst_element_set_state(pipeline, GST_STATE_NULL);
   gst_object_unref(sink_pad);
@@ -234,7 +239,9 @@ int main(int argc, char** argv) {
           std::snprintf(one, sizeof(one), "%s%s %.2f", each.empty() ? "" : ", ", name.c_str(), double(w) / t.pushed);
           each += one;
         }
-        std::printf("             waits a frame: %s\n", each.c_str());
+        std::printf("             waits a frame: %s; GPU allocations: %llu in %d frames (issue 4: none a "
+                    "frame once warm)\n",
+                    each.c_str(), static_cast<unsigned long long>(t.allocations), t.pushed);
       }
       if (strstr(v.stages, "shared"))
         std::printf("             the segment stage's decision taken on %llu of %d frames\n",

@@ -502,11 +502,16 @@ TEST(GpuWaits, EveryCudaTwinCountsItsWaitsForTheGpu) {
                            "vgcudapatternmatcher", "vgcudalanefinder"}) {
     GstElement* e = gst_element_factory_make(twin, nullptr);
     ASSERT_NE(e, nullptr) << twin;
-    GParamSpec* spec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), "gpu-waits");
-    ASSERT_NE(spec, nullptr) << twin;
-    EXPECT_EQ(spec->value_type, G_TYPE_UINT64) << twin;
-    EXPECT_TRUE(spec->flags & G_PARAM_READABLE) << twin;
-    EXPECT_FALSE(spec->flags & G_PARAM_WRITABLE) << twin << ": a count, not a setting";
+    for (const char* count : {"gpu-waits", "gpu-allocations"}) {
+      GParamSpec* spec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), count);
+      ASSERT_NE(spec, nullptr) << twin << " " << count;
+      EXPECT_EQ(spec->value_type, G_TYPE_UINT64) << twin;
+      EXPECT_TRUE(spec->flags & G_PARAM_READABLE) << twin;
+      EXPECT_FALSE(spec->flags & G_PARAM_WRITABLE) << twin << " " << count << ": a count, not a setting";
+      guint64 n = 1;
+      g_object_get(e, count, &n, nullptr);
+      EXPECT_EQ(n, 0u) << twin << " " << count << " before it ran";
+    }
     guint64 waits = 1;
     g_object_get(e, "gpu-waits", &waits, nullptr);
     EXPECT_EQ(waits, 0u) << twin;
@@ -634,6 +639,89 @@ TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
   ASSERT_EQ(waits.size(), 2u);
   EXPECT_EQ(waits[0], 0u) << "the joiner's lines left pending on the meta, on the GPU";
   EXPECT_EQ(waits[1], guint64(kFrames)) << "one wait a frame for the matcher's rules and the joiner's lines";
+}
+
+// The CUDA elements' GPU allocations (gpu-allocations), summed, at each
+// frame's exit from `description` (its sink named out).
+std::vector<guint64> gpu_allocations_by_frame(const std::string& description) {
+  std::vector<guint64> counts;
+  GError* parse_error = nullptr;
+  GstElement* pipeline = gst_parse_launch(description.c_str(), &parse_error);
+  EXPECT_NE(pipeline, nullptr) << (parse_error ? parse_error->message : "");
+  g_clear_error(&parse_error);
+  if (!pipeline) return counts;
+  struct Probe {
+    GstBin* bin;
+    std::vector<guint64>* counts;
+  } probe{GST_BIN(pipeline), &counts};
+  GstElement* out = gst_bin_get_by_name(GST_BIN(pipeline), "out");
+  EXPECT_NE(out, nullptr);
+  GstPad* pad = out ? gst_element_get_static_pad(out, "sink") : nullptr;
+  if (pad)
+    gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER,
+                      [](GstPad*, GstPadProbeInfo*, gpointer data) {
+                        auto* p = static_cast<Probe*>(data);
+                        guint64 total = 0;
+                        GstIterator* it = gst_bin_iterate_recurse(p->bin);
+                        GValue item = G_VALUE_INIT;
+                        while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
+                          GObject* e = G_OBJECT(g_value_get_object(&item));
+                          if (g_object_class_find_property(G_OBJECT_GET_CLASS(e), "gpu-allocations")) {
+                            guint64 n = 0;
+                            g_object_get(e, "gpu-allocations", &n, nullptr);
+                            total += n;
+                          }
+                          g_value_reset(&item);
+                        }
+                        g_value_unset(&item);
+                        gst_iterator_free(it);
+                        p->counts->push_back(total);
+                        return GST_PAD_PROBE_OK;
+                      },
+                      &probe, nullptr);
+  gst_element_set_state(pipeline, GST_STATE_PLAYING);
+  GstBus* bus = gst_element_get_bus(pipeline);
+  GstMessage* m = gst_bus_timed_pop_filtered(bus, 120 * GST_SECOND, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  EXPECT_TRUE(m && GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS) << description;
+  if (m) gst_message_unref(m);
+  gst_object_unref(bus);
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  if (pad) gst_object_unref(pad);
+  if (out) gst_object_unref(out);
+  gst_object_unref(pipeline);
+  return counts;
+}
+
+TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
+  // Issue 4: no allocation a frame. The stages' buffers grow to the frame's
+  // size and the frames in flight, then are reused: on a repeated frame,
+  // in turn and pipelined (a queue and a thread a stage), nothing is
+  // allocated after the first few frames.
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  constexpr int kFrames = 40, kWarm = 10;
+  vg::media::SceneParams p;
+  p.frame = {1280, 720};
+  p.pattern = vg::Pattern::Cross;
+  p.diameter_px = 200.f;
+  p.noise_sigma = 3.f;
+  p.distractors = 3;
+  const std::string png = std::string(g_get_tmp_dir()) + "/vguide-alloc-pad-" + std::to_string(getpid()) + ".png";
+  ASSERT_TRUE(cv::imwrite(png, vg::media::render_scene(p).image));
+  const std::string source = "multifilesrc location=\"" + png + "\" loop=true num-buffers=" +
+                             std::to_string(kFrames) + " caps=image/png,framerate=10/1 ! pngdec ! videoconvert ! "
+                             "video/x-raw,format=I420 ! ";
+  for (const char* detector : {"vglandingdetector device=cuda", "vglandingdetector device=cuda pipelined=true",
+                               "vglandingdetector device=cuda share-decision=false"}) {
+    const std::vector<guint64> counts =
+        gpu_allocations_by_frame(source + detector + " ! fakesink name=out sync=false");
+    ASSERT_EQ(counts.size(), size_t(kFrames)) << detector;
+    std::printf("%s: %llu GPU allocations by frame %d, %llu by frame %d\n", detector,
+                static_cast<unsigned long long>(counts[kWarm - 1]), kWarm,
+                static_cast<unsigned long long>(counts.back()), kFrames);
+    EXPECT_GT(counts.back(), 0u) << detector << ": the first frame allocates";
+    EXPECT_EQ(counts.back(), counts[kWarm - 1]) << detector << ": allocated after frame " << kWarm;
+  }
+  g_remove(png.c_str());
 }
 
 TEST(GpuWaits, ThePadsTheRingsFindCostTheJoinerAndTheMatcherNoWait) {
