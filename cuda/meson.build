@@ -5,15 +5,31 @@ have_vgcuda = false
 vgcuda_dep = dependency('', required : false)
 
 if add_languages('cuda', required : cuda_opt, native : false)
-  # An explicit list: meson's 'Common' arch list names architectures CUDA 13 dropped.
-  vgcuda_arch_args = [
-    '-gencode=arch=compute_75,code=sm_75',
-    '-gencode=arch=compute_80,code=sm_80',
-    '-gencode=arch=compute_86,code=sm_86',
-    '-gencode=arch=compute_89,code=sm_89',
-    '-gencode=arch=compute_90,code=sm_90',
-    '-gencode=arch=compute_90,code=compute_90',
-  ]
+  # An explicit list (the cuda-architectures option; by default 7.5, 8.0,
+  # 8.6, 8.9, 9.0 and PTX for 9.0): meson's 'Common' arch list names
+  # architectures CUDA 13 dropped.
+  vgcuda_arch_args = []
+  vgcuda_arch_highest = 0
+  foreach given : get_option('cuda-architectures')
+    arch = given.strip()
+    not_digits = arch
+    foreach digit : ['0', '1', '2', '3', '4', '5', '6', '7', '8', '9']
+      not_digits = not_digits.replace(digit, '')
+    endforeach
+    if arch == '' or not_digits != ''
+      error('cuda-architectures: "@0@" is not a compute capability such as 86 or 87 (digits only)'.format(given))
+    endif
+    vgcuda_arch_args += '-gencode=arch=compute_@0@,code=sm_@0@'.format(arch)
+    if arch.to_int() > vgcuda_arch_highest
+      vgcuda_arch_highest = arch.to_int()
+    endif
+  endforeach
+  if vgcuda_arch_args.length() == 0
+    error('cuda-architectures is empty: name at least one compute capability (86, 87, 90, ...)')
+  endif
+  vgcuda_arch_args += '-gencode=arch=compute_@0@,code=compute_@0@'.format(vgcuda_arch_highest)
+  summary({'CUDA architectures' : ' '.join(get_option('cuda-architectures')) + ' (PTX for ' + vgcuda_arch_highest.to_string() + ')'},
+    section : 'Features')
   cudart_dep = dependency('cuda', modules : ['cudart'], required : cuda_opt)
   if cudart_dep.found()
     vgcuda_lib = static_library('vgcuda',
