@@ -39,6 +39,7 @@
 #include <cstring>
 #include <initializer_list>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <utility>
@@ -47,6 +48,15 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// One stage's time a frame, from its sink pad to its src pad (a stage takes
+// one buffer at a time, on its own thread when pipelined), its warm-up left out.
+struct StageClock {
+  std::string name;  // its factory's
+  Clock::time_point in;
+  double us = 0;
+  int frames = 0, skip = 10;
+};
 
 struct Timing {
   // Pipelined, the detector's sink and src probes run in different threads.
@@ -61,7 +71,53 @@ struct Timing {
   int pushed = 0;         // the frames those are over
   guint64 taken = 0;      // frames whose detections the matcher took from the segment stage (frames-taken)
   guint64 allocations = 0;  // the CUDA stages' gpu-allocations, summed (warm-up included)
+  std::vector<std::unique_ptr<StageClock>> stages;  // in the detector's order
 };
+
+GstPadProbeReturn on_stage_in(GstPad*, GstPadProbeInfo*, gpointer data) {
+  static_cast<StageClock*>(data)->in = Clock::now();
+  return GST_PAD_PROBE_OK;
+}
+
+GstPadProbeReturn on_stage_out(GstPad*, GstPadProbeInfo*, gpointer data) {
+  auto* c = static_cast<StageClock*>(data);
+  if (c->skip > 0) {
+    --c->skip;
+    return GST_PAD_PROBE_OK;
+  }
+  c->us += std::chrono::duration<double, std::micro>(Clock::now() - c->in).count();
+  ++c->frames;
+  return GST_PAD_PROBE_OK;
+}
+
+// A clock on each landing stage inside `det` (its vg* elements, not its queues).
+void clock_stages(GstElement* det, Timing& t) {
+  if (!GST_IS_BIN(det)) return;
+  GstIterator* it = gst_bin_iterate_sorted(GST_BIN(det));  // sinks first
+  GValue item = G_VALUE_INIT;
+  std::vector<GstElement*> found;
+  while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
+    GstElement* e = GST_ELEMENT(g_value_get_object(&item));
+    GstElementFactory* f = gst_element_get_factory(e);
+    if (f && g_str_has_prefix(GST_OBJECT_NAME(f), "vg")) found.insert(found.begin(), e);
+    g_value_reset(&item);
+  }
+  g_value_unset(&item);
+  gst_iterator_free(it);
+  for (GstElement* e : found) {
+    auto c = std::make_unique<StageClock>();
+    c->name = GST_OBJECT_NAME(gst_element_get_factory(e));
+    GstPad* sink = gst_element_get_static_pad(e, "sink");
+    GstPad* src = gst_element_get_static_pad(e, "src");
+    if (sink && src) {
+      gst_pad_add_probe(sink, GST_PAD_PROBE_TYPE_BUFFER, on_stage_in, c.get(), nullptr);
+      gst_pad_add_probe(src, GST_PAD_PROBE_TYPE_BUFFER, on_stage_out, c.get(), nullptr);
+      t.stages.push_back(std::move(c));
+    }
+    if (sink) gst_object_unref(sink);
+    if (src) gst_object_unref(src);
+  }
+}
 
 // The gpu-waits of every element in `bin` that has the property (the CUDA
 // stages inside vglandingdetector), each into `each` too.
@@ -143,6 +199,7 @@ bool run(const std::string& chain, const cv::Mat& i420, int width, int height, i
   GstPad* src_pad = gst_element_get_static_pad(det, "src");
   gst_pad_add_probe(sink_pad, GST_PAD_PROBE_TYPE_BUFFER, on_sink, &t, nullptr);
   gst_pad_add_probe(src_pad, GST_PAD_PROBE_TYPE_BUFFER, on_src, &t, nullptr);
+  clock_stages(det, t);
   gst_element_set_state(pipeline, GST_STATE_PLAYING);
   const gsize bytes = i420.total();
   for (int i = 0; i < frames; ++i) {
@@ -242,6 +299,17 @@ int main(int argc, char** argv) {
         std::printf("             waits a frame: %s; GPU allocations: %llu in %d frames (issue 4: none a "
                     "frame once warm)\n",
                     each.c_str(), static_cast<unsigned long long>(t.allocations), t.pushed);
+      }
+      // Each stage's time a frame (in turn their sum is about the latency).
+      if (!t.stages.empty()) {
+        std::string each;
+        for (const auto& c : t.stages) {
+          char one[96];
+          std::snprintf(one, sizeof(one), "%s%s %.3f", each.empty() ? "" : ", ", c->name.c_str(),
+                        c->frames ? c->us / 1000.0 / c->frames : 0.0);
+          each += one;
+        }
+        std::printf("             ms a frame: %s\n", each.c_str());
       }
       if (strstr(v.stages, "shared"))
         std::printf("             the segment stage's decision taken on %llu of %d frames\n",
