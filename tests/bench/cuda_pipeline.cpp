@@ -12,7 +12,8 @@
 // - each with the stages one after another in one thread, and pipelined
 //   (vglandingdetector pipelined=true: a queue and a thread a stage, up to
 //   five frames in work at once),
-// and whether the chains find the pad on every frame; then at 1920x1080
+// and whether the chains find the pad on every frame, each stage's time a
+// frame (probes on the stages inside the detector); then at 1920x1080
 // the final descent's close range (a pad larger than the view: the frame
 // search every frame) and a tracked approach (vgposeestimator after the
 // detector), in turn; and those two with the segment stage's decision not
