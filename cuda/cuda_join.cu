@@ -136,7 +136,8 @@ bool CudaJoinedFrame::collect(JoinBack& back, std::string& error) {
     // first kept (the slot keeps the larger block for later frames).
     if (slot_->back.bytes < layout.all) {
       HostBuffer larger;
-      if (cudaError_t e = larger.reserve(layout.all); e != cudaSuccess) {
+      if (cudaError_t e = larger.reserve(std::max(layout.all, slot_->back.bytes + slot_->back.bytes / 2));
+          e != cudaSuccess) {
         error = cuda_error("cudaMallocHost", e);
         return false;
       }

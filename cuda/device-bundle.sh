@@ -39,14 +39,17 @@ for f in "$build"/tests/cuda/test_cuda_*_device "$build"/tests/bench/bench-cuda-
 done
 # The plugins: ours, and GStreamer's that the tests and the pipeline
 # benchmark put in their pipelines (appsrc/appsink, queue/tee/fakesink,
-# videoconvert/videoscale, videotestsrc, cudaupload from nvcodec).
+# videoconvert/videoscale, videotestsrc, cudaupload from nvcodec, and the
+# ones below).
 gst_dir=$(pkg-config --variable=pluginsdir gstreamer-1.0)
 cp "$build/plugins/elements/libgstvguide.so" "$stage/gst/"
 echo "$build/plugins/elements/libgstvguide.so" >> "$sources"
 # The bundled clip's demuxer, parser and an H.264 decoder (OpenH264's: a
 # few MB, where FFmpeg's brings 50 MB of libraries; both give the clip's
-# frames to the byte).
-for p in coreelements app videoconvertscale videotestsrc nvcodec isomp4 videoparsersbad openh264; do
+# frames to the byte); and for the element tests' rendered frames, written
+# as PNG, multifilesrc, pngdec and imagefreeze.
+for p in coreelements app videoconvertscale videotestsrc nvcodec isomp4 videoparsersbad openh264 multifile png \
+    imagefreeze; do
   cp "$gst_dir/libgst$p.so" "$stage/gst/"
   echo "$gst_dir/libgst$p.so" >> "$sources"
 done

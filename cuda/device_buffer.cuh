@@ -32,14 +32,18 @@ struct DeviceBuffer {
   // segments, more candidates) reallocate a few times, not every frame.
   cudaError_t reserve(size_t wanted) {
     if (wanted <= bytes) return cudaSuccess;
-    wanted = std::max(wanted, bytes + bytes / 2);
+    size_t roomy = std::max(wanted, bytes + bytes / 2);
     cudaFree(ptr);
     ptr = nullptr;
     bytes = 0;
     count_device_allocation();
-    const cudaError_t err = cudaMalloc(&ptr, wanted);
+    cudaError_t err = cudaMalloc(&ptr, roomy);
+    if (err == cudaErrorMemoryAllocation && roomy > wanted) {  // the room to grow does not fit: what is asked
+      (void)cudaGetLastError();
+      err = cudaMalloc(&ptr, roomy = wanted);
+    }
     if (err == cudaSuccess)
-      bytes = wanted;
+      bytes = roomy;
     else
       (void)cudaGetLastError();  // reported here: not again by a later wait
     return err;
@@ -60,14 +64,18 @@ struct HostBuffer {
   ~HostBuffer() { cudaFreeHost(ptr); }
   cudaError_t reserve(size_t wanted) {
     if (wanted <= bytes) return cudaSuccess;
-    wanted = std::max(wanted, bytes + bytes / 2);
+    size_t roomy = std::max(wanted, bytes + bytes / 2);
     cudaFreeHost(ptr);
     ptr = nullptr;
     bytes = 0;
     count_device_allocation();
-    const cudaError_t err = cudaMallocHost(&ptr, wanted);
+    cudaError_t err = cudaMallocHost(&ptr, roomy);
+    if (err == cudaErrorMemoryAllocation && roomy > wanted) {  // as DeviceBuffer's
+      (void)cudaGetLastError();
+      err = cudaMallocHost(&ptr, roomy = wanted);
+    }
     if (err == cudaSuccess)
-      bytes = wanted;
+      bytes = roomy;
     else
       (void)cudaGetLastError();  // reported here: not again by a later wait
     return err;

@@ -16,8 +16,8 @@ if add_languages('cuda', required : cuda_opt, native : false)
     foreach digit : ['0', '1', '2', '3', '4', '5', '6', '7', '8', '9']
       not_digits = not_digits.replace(digit, '')
     endforeach
-    if arch == '' or not_digits != ''
-      error('cuda-architectures: "@0@" is not a compute capability such as 86 or 87 (digits only)'.format(given))
+    if arch == '' or not_digits != '' or arch.startswith('0') or arch.to_int() < 75
+      error('cuda-architectures: "@0@" is not a compute capability CUDA builds for, such as 86 or 87 (digits, 75 or more)'.format(given))
     endif
     vgcuda_arch_args += '-gencode=arch=compute_@0@,code=sm_@0@'.format(arch)
     if arch.to_int() > vgcuda_arch_highest
@@ -28,8 +28,6 @@ if add_languages('cuda', required : cuda_opt, native : false)
     error('cuda-architectures is empty: name at least one compute capability (86, 87, 90, ...)')
   endif
   vgcuda_arch_args += '-gencode=arch=compute_@0@,code=compute_@0@'.format(vgcuda_arch_highest)
-  summary({'CUDA architectures' : ' '.join(get_option('cuda-architectures')) + ' (PTX for ' + vgcuda_arch_highest.to_string() + ')'},
-    section : 'Features')
   cudart_dep = dependency('cuda', modules : ['cudart'], required : cuda_opt)
   if cudart_dep.found()
     vgcuda_lib = static_library('vgcuda',
@@ -70,6 +68,8 @@ if add_languages('cuda', required : cuda_opt, native : false)
       include_directories : include_directories('.'),
       dependencies : [cudart_dep])
     have_vgcuda = true
+    summary({'CUDA architectures' : ' '.join(get_option('cuda-architectures')) + ' (PTX for ' +
+             vgcuda_arch_highest.to_string() + ')'}, section : 'Features')
   endif
 endif
 

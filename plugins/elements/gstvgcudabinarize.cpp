@@ -164,7 +164,9 @@ gst_vg_cuda_binarize_start (GstBaseTransform * trans)
   self->gpu_waits = 0;
   self->gpu_allocations = 0;
   GST_OBJECT_UNLOCK (self);
-  self->masks = vgst::device_allocator_new (vgst::cuda_device_backend (self->context));
+  /* Each frame in flight holds two (its mask and its gray): enough for a
+   * pipelined detector's (a queue of two between each two stages). */
+  self->masks = vgst::device_allocator_new (vgst::cuda_device_backend (self->context), 32);
   return TRUE;
 }
 

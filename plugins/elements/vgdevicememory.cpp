@@ -147,13 +147,31 @@ vg_device_allocator_free (GstAllocator * allocator, GstMemory * memory)
       GST_CAT_ERROR (vgst::vg_device_memory_debug, "waiting for a freed device memory's writes: %s", error.c_str ());
   }
   bool keep;
+  vgst::Pooled evicted{nullptr, nullptr, nullptr, 0};
   {
     std::lock_guard<std::mutex> hold (s.lock);
     keep = s.pool.size () < s.pool_size;
+    if (!keep) {
+      /* Full: one of another size (frames of another size, gone by) makes
+       * room, so the frames' own size stays pooled. */
+      for (size_t i = 0; i < s.pool.size (); ++i)
+        if (s.pool[i].size != memory->maxsize) {
+          evicted = s.pool[i];
+          s.pool.erase (s.pool.begin () + long (i));
+          keep = true;
+          break;
+        }
+    }
     if (keep) {
       s.pool.push_back ({device, host, fence, memory->maxsize});
       s.stats.pooled = guint (s.pool.size ());
     }
+  }
+  if (evicted.device) {
+    if (evicted.fence)
+      s.backend->fence_free (evicted.fence);
+    s.backend->free (evicted.device);
+    g_free (evicted.host);
   }
   if (!keep) {
     if (fence)

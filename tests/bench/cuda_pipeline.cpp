@@ -200,6 +200,9 @@ bool run(const std::string& chain, const cv::Mat& i420, int width, int height, i
   GstPad* src_pad = gst_element_get_static_pad(det, "src");
   gst_pad_add_probe(sink_pad, GST_PAD_PROBE_TYPE_BUFFER, on_sink, &t, nullptr);
   gst_pad_add_probe(src_pad, GST_PAD_PROBE_TYPE_BUFFER, on_src, &t, nullptr);
+  // The detector picks its stages (the CUDA twins for device=cuda) on its
+  // way to READY: clocked after that.
+  gst_element_set_state(pipeline, GST_STATE_READY);
   clock_stages(det, t);
   gst_element_set_state(pipeline, GST_STATE_PLAYING);
   const gsize bytes = i420.total();

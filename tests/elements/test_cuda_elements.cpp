@@ -695,10 +695,11 @@ std::vector<guint64> gpu_allocations_by_frame(const std::string& description) {
 TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   // Issue 4: no allocation a frame. The stages' buffers grow to the frame's
   // size and the frames in flight, then are reused: on a repeated frame,
-  // in turn and pipelined (a queue and a thread a stage), nothing is
-  // allocated after the first few frames.
+  // in turn and pipelined (a queue and a thread a stage), with the segment
+  // stage's decision taken and without (the CUDA join's per-frame slots),
+  // nothing is allocated after the first frames.
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
-  constexpr int kFrames = 40, kWarm = 10;
+  constexpr int kFrames = 60, kWarm = 20;
   vg::media::SceneParams p;
   p.frame = {1280, 720};
   p.pattern = vg::Pattern::Cross;
@@ -707,13 +708,18 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   p.distractors = 3;
   const std::string png = std::string(g_get_tmp_dir()) + "/vguide-alloc-pad-" + std::to_string(getpid()) + ".png";
   ASSERT_TRUE(cv::imwrite(png, vg::media::render_scene(p).image));
-  const std::string source = "multifilesrc location=\"" + png + "\" loop=true num-buffers=" +
-                             std::to_string(kFrames) + " caps=image/png,framerate=10/1 ! pngdec ! videoconvert ! "
-                             "video/x-raw,format=I420 ! ";
+  // Decoded and converted once: the detector, not the source, is the
+  // slowest part, so a pipelined detector's queues fill (its most frames in
+  // flight) within the warm-up.
+  const std::string source = "filesrc location=\"" + png + "\" ! pngdec ! videoconvert ! video/x-raw,format=I420 ! "
+                             "imagefreeze num-buffers=" + std::to_string(kFrames) + " ! video/x-raw,framerate=30/1 ! ";
+  std::vector<std::pair<std::string, std::vector<guint64>>> runs;
   for (const char* detector : {"vglandingdetector device=cuda", "vglandingdetector device=cuda pipelined=true",
-                               "vglandingdetector device=cuda share-decision=false"}) {
-    const std::vector<guint64> counts =
-        gpu_allocations_by_frame(source + detector + " ! fakesink name=out sync=false");
+                               "vglandingdetector device=cuda share-decision=false",
+                               "vglandingdetector device=cuda pipelined=true share-decision=false"})
+    runs.emplace_back(detector, gpu_allocations_by_frame(source + detector + " ! fakesink name=out sync=false"));
+  g_remove(png.c_str());
+  for (const auto& [detector, counts] : runs) {
     ASSERT_EQ(counts.size(), size_t(kFrames)) << detector;
     std::printf("%s: %llu GPU allocations by frame %d, %llu by frame %d\n", detector,
                 static_cast<unsigned long long>(counts[kWarm - 1]), kWarm,
@@ -721,7 +727,6 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
     EXPECT_GT(counts.back(), 0u) << detector << ": the first frame allocates";
     EXPECT_EQ(counts.back(), counts[kWarm - 1]) << detector << ": allocated after frame " << kWarm;
   }
-  g_remove(png.c_str());
 }
 
 TEST(GpuWaits, ThePadsTheRingsFindCostTheJoinerAndTheMatcherNoWait) {

@@ -195,6 +195,20 @@ TEST_F(DeviceMemoryTest, ThePoolIsBoundedAndEverythingIsFreedAtTheEnd) {
   EXPECT_TRUE(device->live.empty());
 }
 
+TEST_F(DeviceMemoryTest, AFullPoolMakesRoomForTheFramesOwnSize) {
+  // Frames of one size, then of another (a resolution change): the old
+  // size's pooled memories make room, so the new size is reused, not
+  // allocated every frame.
+  std::vector<GstMemory*> held;
+  for (int i = 0; i < 4; ++i) held.push_back(result(4096, 1));
+  for (GstMemory* m : held) gst_memory_unref(m);
+  EXPECT_EQ(vgst::device_allocator_stats(allocator).pooled, 4u);
+  for (int frame = 0; frame < 20; ++frame) gst_memory_unref(result(8192, 2));
+  EXPECT_EQ(vgst::device_allocator_stats(allocator).allocations, 5u) << "4 of the first size, 1 of the second";
+  EXPECT_EQ(vgst::device_allocator_stats(allocator).pooled, 4u);
+  EXPECT_EQ(device->frees, 1) << "one of the old size let go for it";
+}
+
 TEST_F(DeviceMemoryTest, ADevicePointerIsGivenOnlyInItsOwnContext) {
   // A CUDA stage reads the mask where it lies only when it lives in its own
   // GstCudaContext (vgcudaellipsefinder); another context's gets its copy down.
