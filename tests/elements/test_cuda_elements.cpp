@@ -521,6 +521,29 @@ TEST(GpuWaits, EveryCudaTwinCountsItsWaitsForTheGpu) {
 
 namespace {
 
+// The uint64 count `property` of the elements in `bin` (bins' included)
+// that have it, summed; only those made by `factory` when it is given.
+guint64 count_in(GstBin* bin, const char* property, const char* factory = nullptr) {
+  guint64 total = 0;
+  GstIterator* it = gst_bin_iterate_recurse(bin);
+  GValue item = G_VALUE_INIT;
+  while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
+    GstElement* e = GST_ELEMENT(g_value_get_object(&item));
+    GstElementFactory* f = gst_element_get_factory(e);
+    const bool wanted = factory ? f && !std::strcmp(GST_OBJECT_NAME(f), factory)
+                                : g_object_class_find_property(G_OBJECT_GET_CLASS(e), property) != nullptr;
+    if (wanted) {
+      guint64 n = 0;
+      g_object_get(e, property, &n, nullptr);
+      total += n;
+    }
+    g_value_reset(&item);
+  }
+  g_value_unset(&item);
+  gst_iterator_free(it);
+  return total;
+}
+
 // Plays `description` to its end and gives the gpu-waits of its elements
 // `names`, in that order (empty when it did not reach its end).
 std::vector<guint64> gpu_waits_after(const std::string& description, const std::vector<std::string>& names) {
@@ -577,21 +600,7 @@ guint64 factory_gpu_waits_after(const std::string& description, const char* fact
   EXPECT_TRUE(ended) << description;
   if (m) gst_message_unref(m);
   gst_object_unref(bus);
-  guint64 total = 0;
-  GstIterator* it = gst_bin_iterate_recurse(GST_BIN(pipeline));
-  GValue item = G_VALUE_INIT;
-  while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
-    GstElement* e = GST_ELEMENT(g_value_get_object(&item));
-    GstElementFactory* f = gst_element_get_factory(e);
-    if (f && !std::strcmp(GST_OBJECT_NAME(f), factory)) {
-      guint64 w = 0;
-      g_object_get(e, "gpu-waits", &w, nullptr);
-      total += w;
-    }
-    g_value_reset(&item);
-  }
-  g_value_unset(&item);
-  gst_iterator_free(it);
+  const guint64 total = count_in(GST_BIN(pipeline), "gpu-waits", factory);
   if (ended) frames = seen;
   if (pad) gst_object_unref(pad);
   if (out) gst_object_unref(out);
@@ -641,6 +650,17 @@ TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
   EXPECT_EQ(waits[1], guint64(kFrames)) << "one wait a frame for the matcher's rules and the joiner's lines";
 }
 
+// A rendered scene as a source of `frames` I420 copies of it, for a
+// pipeline description: written once to a PNG (in `png`, for the caller to
+// remove) and decoded once (imagefreeze repeats it), so the source is never
+// the slowest part. Empty when the PNG cannot be written.
+std::string scene_source(const vg::media::SceneParams& p, int frames, const char* tag, std::string& png) {
+  png = std::string(g_get_tmp_dir()) + "/vguide-" + tag + "-" + std::to_string(getpid()) + ".png";
+  if (!cv::imwrite(png, vg::media::render_scene(p).image)) return "";
+  return "filesrc location=\"" + png + "\" ! pngdec ! videoconvert ! video/x-raw,format=I420 ! imagefreeze num-buffers=" +
+         std::to_string(frames) + " ! video/x-raw,framerate=30/1 ! ";
+}
+
 // The CUDA elements' GPU allocations (gpu-allocations), summed, at each
 // frame's exit from `description` (its sink named out).
 std::vector<guint64> gpu_allocations_by_frame(const std::string& description) {
@@ -661,21 +681,7 @@ std::vector<guint64> gpu_allocations_by_frame(const std::string& description) {
     gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER,
                       [](GstPad*, GstPadProbeInfo*, gpointer data) {
                         auto* p = static_cast<Probe*>(data);
-                        guint64 total = 0;
-                        GstIterator* it = gst_bin_iterate_recurse(p->bin);
-                        GValue item = G_VALUE_INIT;
-                        while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
-                          GObject* e = G_OBJECT(g_value_get_object(&item));
-                          if (g_object_class_find_property(G_OBJECT_GET_CLASS(e), "gpu-allocations")) {
-                            guint64 n = 0;
-                            g_object_get(e, "gpu-allocations", &n, nullptr);
-                            total += n;
-                          }
-                          g_value_reset(&item);
-                        }
-                        g_value_unset(&item);
-                        gst_iterator_free(it);
-                        p->counts->push_back(total);
+                        p->counts->push_back(count_in(p->bin, "gpu-allocations"));
                         return GST_PAD_PROBE_OK;
                       },
                       &probe, nullptr);
@@ -706,13 +712,12 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   p.diameter_px = 200.f;
   p.noise_sigma = 3.f;
   p.distractors = 3;
-  const std::string png = std::string(g_get_tmp_dir()) + "/vguide-alloc-pad-" + std::to_string(getpid()) + ".png";
-  ASSERT_TRUE(cv::imwrite(png, vg::media::render_scene(p).image));
-  // Decoded and converted once: the detector, not the source, is the
-  // slowest part, so a pipelined detector's queues fill (its most frames in
-  // flight) within the warm-up.
-  const std::string source = "filesrc location=\"" + png + "\" ! pngdec ! videoconvert ! video/x-raw,format=I420 ! "
-                             "imagefreeze num-buffers=" + std::to_string(kFrames) + " ! video/x-raw,framerate=30/1 ! ";
+  // Decoded once: the detector, not the source, is the slowest part, so a
+  // pipelined detector's queues fill (its most frames in flight) within
+  // the warm-up.
+  std::string png;
+  const std::string source = scene_source(p, kFrames, "alloc-pad", png);
+  ASSERT_NE(source, "") << png;
   std::vector<std::pair<std::string, std::vector<guint64>>> runs;
   for (const char* detector : {"vglandingdetector device=cuda", "vglandingdetector device=cuda pipelined=true",
                                "vglandingdetector device=cuda share-decision=false",
@@ -742,12 +747,9 @@ TEST(GpuWaits, ThePadsTheRingsFindCostTheJoinerAndTheMatcherNoWait) {
   p.diameter_px = 160.f;
   p.rotation_deg = 30.f;
   p.noise_sigma = 3.f;
-  const std::string png = std::string(g_get_tmp_dir()) + "/vguide-ring-pad-" + std::to_string(getpid()) + ".png";
-  ASSERT_TRUE(cv::imwrite(png, vg::media::render_scene(p).image));
-  std::string error;
-  const std::string source = "multifilesrc location=\"" + png + "\" loop=true num-buffers=" +
-                             std::to_string(kFrames) + " caps=image/png,framerate=10/1 ! pngdec ! videoconvert ! "
-                             "video/x-raw,format=I420 ! ";
+  std::string png, error;
+  const std::string source = scene_source(p, kFrames, "ring-pad", png);
+  ASSERT_NE(source, "") << png;
   const auto frames = run_pipeline(
       source + "vgcudabinarize ! vgcudaellipsefinder ! vgcudasegmentfinder ! vgcudalinejoiner name=join ! "
                "vgcudapatternmatcher name=match ! appsink name=out sync=false",
@@ -782,12 +784,9 @@ TEST(GpuWaits, AFrameSearchAfterAFrameSearchIsQueuedAheadAndWaitedForOnce) {
   p.diameter_px = 1.5f * 480.f;
   p.center = {330.f, 250.f};
   p.noise_sigma = 3.f;
-  const std::string png = std::string(g_get_tmp_dir()) + "/vguide-close-pad-" + std::to_string(getpid()) + ".png";
-  ASSERT_TRUE(cv::imwrite(png, vg::media::render_scene(p).image));
-  std::string error;
-  const std::string source = "multifilesrc location=\"" + png + "\" loop=true num-buffers=" +
-                             std::to_string(kFrames) + " caps=image/png,framerate=10/1 ! pngdec ! videoconvert ! "
-                             "video/x-raw,format=I420 ! ";
+  std::string png, error;
+  const std::string source = scene_source(p, kFrames, "close-pad", png);
+  ASSERT_NE(source, "") << png;
   const auto frames = run_pipeline(source + "vgcudabinarize ! vgcudaellipsefinder ! vgcudasegmentfinder name=seg ! "
                                             "vgcudalinejoiner ! vgcudapatternmatcher ! appsink name=out sync=false",
                                    error, [](GstElement* done) {
