@@ -230,8 +230,9 @@ gst_vg_pattern_matcher_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     return GST_FLOW_ERROR;
   }
   /* The segment stage matched these lines with these settings already
-   * (lines a stage left pending are none of its). */
-  if (!vg_analysis_meta_is_pending (meta)) {
+   * (lines a stage left pending are none of its). The meta is read here
+   * only when there is a decision to compare it with. */
+  if (vgst::decision_on (frame->buffer) && !vg_analysis_meta_is_pending (meta)) {
     const vgst::Analysis upstream = vgst::read_analysis (meta);
     if (auto decided = vgst::detections_to_take (frame->buffer, upstream, params)) {
       for (const vg::Detection & d : decided->detections)
