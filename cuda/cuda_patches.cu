@@ -19,6 +19,8 @@ struct CudaRingPatches::DeviceState {
   DeviceBuffer ink, outline_img, outline_points, outline_polygon, outline_ranges, outline_stack, outline_out,
       outline_counts;
   DeviceBuffer refined_lines, refined_outlines;
+  DeviceBuffer disc_table, disc_counts;  // a tracked frame's discs (TrackedPlan)
+  int disc_table_side = 0;               // the table's patch side (0: none up)
   HostBuffer staging, back;
   Downloads down{back};
   bool table_up = false;
@@ -32,8 +34,8 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
                           const std::vector<ops::PatchPlan>& plans, const std::vector<uint8_t>& discs, int side,
                           const RingPatchParams& params, std::vector<uint8_t>& blurred, std::vector<int16_t>& dx,
                           std::vector<int16_t>& dy, std::vector<uint8_t>& edges, RingPatchLines* lines,
-                          RingPatchOutlines* outlines, std::string& error) {
-  const size_t patches = plans.size(), n = static_cast<size_t>(side) * static_cast<size_t>(side), all = patches * n;
+                          RingPatchOutlines* outlines, std::string& error, const TrackedPlan* tracked) {
+  const size_t patches = tracked ? 1 : plans.size(), n = static_cast<size_t>(side) * static_cast<size_t>(side), all = patches * n;
   const bool device_hough = params.hough && lines;
   const bool device_outlines = params.outlines && outlines;
   if (outlines) {
@@ -53,8 +55,15 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     lines->refined.resize(device_hough && device_refine ? lines->lines.size() : 0);
   }
   if (outlines) outlines->refined.resize(device_outlines && device_refine ? outlines->lines.size() : 0);
-  if (discs.size() != all || side <= 0) {
+  if ((!tracked && discs.size() != all) || side <= 0) {
     error = "the discs are not the patches' size";
+    return false;
+  }
+  const size_t table_discs = static_cast<size_t>(side / 2 + 1);  // radii 0 to half
+  if (tracked && (!tracked->fit || !tracked->ready || !tracked->disc_table || !tracked->disc_counts ||
+                  tracked->disc_table->size() != table_discs * n || tracked->disc_counts->size() != table_discs ||
+                  tracked->params.half != side / 2)) {
+    error = "the tracked patch's plan is not the patches' size";
     return false;
   }
   if (!device_gray && (!gray || width <= 0 || height <= 0)) {
@@ -127,6 +136,24 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     }
     s.table_up = true;
   }
+  if (tracked && s.disc_table_side != side) {  // once a patch size: the discs of every radius
+    s.disc_table_side = 0;
+    if (!reserve_all({std::pair{&s.disc_table, tracked->disc_table->size()},
+                      std::pair{&s.disc_counts, table_discs * sizeof(int)}},
+                     error))
+      return false;
+    cudaError_t err =
+        cudaMemcpy(s.disc_table.ptr, tracked->disc_table->data(), tracked->disc_table->size(), cudaMemcpyHostToDevice);
+    if (err == cudaSuccess)
+      err = cudaMemcpy(s.disc_counts.ptr, tracked->disc_counts->data(), table_discs * sizeof(int),
+                       cudaMemcpyHostToDevice);
+    if (err == cudaSuccess) err = cudaStreamSynchronize(nullptr);  // as the bilinear table's
+    if (err != cudaSuccess) {
+      error = cuda_error("cudaMemcpy", err);
+      return false;
+    }
+    s.disc_table_side = side;
+  }
   if (device_hough && s.hough_theta != params.hough_theta) {  // once an angle step: Hough's table
     std::vector<float> table(2 * static_cast<size_t>(grid.numangle));
     ops::make_houghp_table(params.hough_theta, grid.numangle, table.data());
@@ -138,10 +165,24 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     }
     s.hough_theta = params.hough_theta;
   }
-  std::memcpy(s.staging.ptr, plans.data(), plan_bytes);
-  std::memcpy(s.staging.as<char>() + plan_bytes, discs.data(), all);
-  cudaMemcpyAsync(s.plans.ptr, s.staging.ptr, plan_bytes, cudaMemcpyHostToDevice, s.stream);
-  cudaMemcpyAsync(s.discs.ptr, s.staging.as<char>() + plan_bytes, all, cudaMemcpyHostToDevice, s.stream);
+  if (tracked) {
+    // The ring where the ellipse stage's refit left it: waited for on the device.
+    if (cudaError_t err = cudaStreamWaitEvent(s.stream, static_cast<cudaEvent_t>(tracked->ready), 0);
+        err != cudaSuccess) {
+      (void)cudaGetLastError();
+      error = cuda_error("cudaStreamWaitEvent", err);
+      return false;
+    }
+    cuda_kernels::launch_tracked_plan(tracked->fit, tracked->params, side, s.disc_table.as<uint8_t>(),
+                                      s.disc_counts.as<int>(), s.plans.as<ops::PatchPlan>(), s.discs.as<uint8_t>(),
+                                      s.stream);
+    if (tracked->plan_back) s.down.add(tracked->plan_back, s.plans.ptr, sizeof(ops::PatchPlan));
+  } else {
+    std::memcpy(s.staging.ptr, plans.data(), plan_bytes);
+    std::memcpy(s.staging.as<char>() + plan_bytes, discs.data(), all);
+    cudaMemcpyAsync(s.plans.ptr, s.staging.ptr, plan_bytes, cudaMemcpyHostToDevice, s.stream);
+    cudaMemcpyAsync(s.discs.ptr, s.staging.as<char>() + plan_bytes, all, cudaMemcpyHostToDevice, s.stream);
+  }
   const uint8_t* frame = device_frame(device_gray, gray, stride, width, height, s.frame, s.stream);
   if (params.hough) cudaMemsetAsync(s.hist.ptr, 0, patches * ops::kMagnitudeBins * sizeof(unsigned int), s.stream);
   const cuda_kernels::PatchBuffers b{s.plans.as<ops::PatchPlan>(), s.discs.as<uint8_t>(), s.table.as<int32_t>(),

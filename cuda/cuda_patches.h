@@ -23,6 +23,7 @@
 #include "kernels/houghp_ops.h"
 #include "kernels/patch_ops.h"
 #include "kernels/refine_ops.h"
+#include "kernels/refit_ops.h"
 
 namespace vg::cuda {
 
@@ -76,6 +77,21 @@ inline bool refines_on_device(const RingPatchParams& p, const RingPatchLines* li
   return p.refine && (p.hough || p.outlines) && (!p.hough || lines) && (!p.outlines || outlines);
 }
 
+// A tracked frame's one patch planned on the device from its ring refitted
+// there (CudaRings::launch_refit), instead of plans and discs from the host:
+// the stream waits for the refit's event on the device, and a kernel makes
+// the plan (kernels/refit_ops.h: tracked_patch_plan_at) and copies its disc
+// from the table (uploaded once a patch size). The plan the device made
+// comes back with the answers, for the host to check against its own.
+struct TrackedPlan {
+  const cuda_ops::RefitFitOut* fit = nullptr;  // on the device
+  void* ready = nullptr;                       // cudaEvent_t recorded after it
+  cuda_ops::TrackedPatchParams params{};
+  const std::vector<uint8_t>* disc_table = nullptr;  // (half + 1) discs, side * side bytes each
+  const std::vector<int>* disc_counts = nullptr;     // each one's pixels
+  cuda_ops::PatchPlan* plan_back = nullptr;          // the device's plan
+};
+
 class CudaRingPatches {
  public:
   // The CUDA stream this stage's work is queued on (a cudaStream_t), made
@@ -105,12 +121,13 @@ class CudaRingPatches {
   // The frame: `device_gray` when a stage before left it on the device
   // (width*height bytes, rows packed), else `gray` (rows `stride` bytes
   // apart) goes up. False with `error` when CUDA fails (no device: "no CUDA
-  // device (...): use vgsegmentfinder").
+  // device (...): use vgsegmentfinder"). With `tracked`, one patch planned
+  // on the device (TrackedPlan): `plans` and `discs` are not read.
   bool run(const uint8_t* gray, int stride, int width, int height, const uint8_t* device_gray,
            const std::vector<cuda_ops::PatchPlan>& plans, const std::vector<uint8_t>& discs, int side,
            const RingPatchParams& params, std::vector<uint8_t>& blurred, std::vector<int16_t>& dx,
            std::vector<int16_t>& dy, std::vector<uint8_t>& edges, RingPatchLines* lines, RingPatchOutlines* outlines,
-           std::string& error);
+           std::string& error, const TrackedPlan* tracked = nullptr);
 
  private:
   struct DeviceState;

@@ -9,6 +9,7 @@
 #include "kernels/ring_kernels.cuh"
 
 #include <cstring>
+#include <mutex>
 
 namespace vg::cuda {
 
@@ -34,6 +35,144 @@ struct CudaRings::DeviceState {
 
 CudaRings::CudaRings() = default;
 CudaRings::~CudaRings() = default;
+
+// A refit frame's memory: its rays' staging, the rays, hits and fit on the
+// device, the fit's copy back, and the event after it.
+struct RefitSlot {
+  DeviceBuffer rays, hits, fit;
+  HostBuffer up, back;
+  cudaEvent_t done = nullptr;
+  bool used = false;  // `done` recorded: a frame's work is (or was) in flight on it
+  RefitSlot() = default;
+  RefitSlot(const RefitSlot&) = delete;
+  RefitSlot& operator=(const RefitSlot&) = delete;
+  ~RefitSlot() {
+    if (done) cudaEventDestroy(done);
+  }
+};
+
+// The slots not in flight (grown to the frames a pipeline holds at once).
+struct RefitSlots {
+  std::mutex lock;
+  std::vector<std::unique_ptr<RefitSlot>> free;
+};
+
+namespace {
+// The slot's last work done (its frame went unread, or a later frame reuses
+// it); a wait only when it has not landed.
+cudaError_t settle(RefitSlot& slot) {
+  if (!slot.used) return cudaSuccess;
+  cudaError_t err = cudaEventQuery(slot.done);
+  if (err == cudaErrorNotReady) {
+    (void)cudaGetLastError();  // the query's "not ready"
+    count_host_wait();
+    err = cudaEventSynchronize(slot.done);
+  }
+  return err;
+}
+}  // namespace
+
+CudaRefitFrame::CudaRefitFrame(std::shared_ptr<RefitSlots> pool, std::unique_ptr<RefitSlot> slot)
+    : pool_(std::move(pool)), slot_(std::move(slot)) {}
+
+CudaRefitFrame::~CudaRefitFrame() {
+  if (!slot_) return;
+  // Never collected: its work may still read the frame's mask, which goes
+  // back to its pool now.
+  if (!collected_ && settle(*slot_) != cudaSuccess) (void)cudaGetLastError();
+  if (!pool_) return;
+  const std::lock_guard<std::mutex> hold(pool_->lock);
+  if (pool_->free.size() < 16) pool_->free.push_back(std::move(slot_));
+}
+
+RefitOnDevice CudaRefitFrame::on_device() const { return {slot_->fit.as<cuda_ops::RefitFitOut>(), slot_->done}; }
+
+bool CudaRefitFrame::collect(cuda_ops::RefitFitOut& fit, std::string& error) {
+  if (!collected_) {
+    // A launch that failed was said by launch_refit; a fault while the work
+    // ran shows in the event's answer.
+    if (cudaError_t err = settle(*slot_); err != cudaSuccess) {
+      error = cuda_error("refit kernels", err);
+      return false;
+    }
+    std::memcpy(&fit_, slot_->back.ptr, sizeof(fit_));
+    collected_ = true;
+  }
+  fit = fit_;
+  return true;
+}
+
+std::shared_ptr<CudaRefitFrame> CudaRings::launch_refit(const uint8_t* device_mask, int stride, int width,
+                                                        int height, float cx, float cy, float predicted_width,
+                                                        float predicted_height, float boundary_tolerance,
+                                                        const std::vector<cuda_ops::RefitRayIn>& rays,
+                                                        std::string& error) {
+  if (!device_mask || width <= 0 || height <= 0 || stride < width) {
+    error = "no mask on the device";
+    return nullptr;
+  }
+  if (!start_state(state_, shared_stream_, "vgellipsefinder", error)) return nullptr;
+  if (!refit_pool_) refit_pool_ = std::make_shared<RefitSlots>();
+  std::unique_ptr<RefitSlot> slot;
+  {
+    const std::lock_guard<std::mutex> hold(refit_pool_->lock);
+    if (!refit_pool_->free.empty()) {
+      slot = std::move(refit_pool_->free.back());
+      refit_pool_->free.pop_back();
+    }
+  }
+  if (!slot) slot = std::make_unique<RefitSlot>();
+  // Its last frame's copies may still be in flight (its buffer dropped
+  // unread): the host writes its staging next.
+  if (cudaError_t err = settle(*slot); err != cudaSuccess) {
+    (void)cudaGetLastError();
+    error = cuda_error("refit (an earlier frame)", err);
+    return nullptr;
+  }
+  if (!slot->done) {
+    count_device_allocation();
+    if (cudaError_t err = cudaEventCreateWithFlags(&slot->done, cudaEventDisableTiming); err != cudaSuccess) {
+      (void)cudaGetLastError();
+      error = cuda_error("cudaEventCreate", err);
+      return nullptr;
+    }
+  }
+  const size_t n = rays.size(), up = n * sizeof(cuda_ops::RefitRayIn), hits = n * sizeof(cuda_ops::RefitHitOut);
+  if (!reserve_all({std::pair{&slot->rays, std::max<size_t>(up, 1)}, std::pair{&slot->hits, std::max<size_t>(hits, 1)},
+                    std::pair{&slot->fit, sizeof(cuda_ops::RefitFitOut)}},
+                   error))
+    return nullptr;
+  for (HostBuffer* b : {&slot->up, &slot->back})
+    if (cudaError_t err = b->reserve(b == &slot->up ? std::max<size_t>(up, 1) : sizeof(cuda_ops::RefitFitOut));
+        err != cudaSuccess) {
+      error = cuda_error("cudaMallocHost", err);
+      return nullptr;
+    }
+  DeviceState& s = *state_;
+  if (n > 0) {
+    std::memcpy(slot->up.ptr, rays.data(), up);
+    cudaMemcpyAsync(slot->rays.ptr, slot->up.ptr, up, cudaMemcpyHostToDevice, s.stream);
+    cuda_kernels::launch_refit_walks(device_mask, stride, width, height, cx, cy,
+                                     slot->rays.as<cuda_ops::RefitRayIn>(), static_cast<int>(n),
+                                     slot->hits.as<cuda_ops::RefitHitOut>(), s.stream);
+  }
+  // No rays (a ring too small to refit): the fit says it failed.
+  cuda_kernels::launch_refit_fit(slot->hits.as<cuda_ops::RefitHitOut>(), static_cast<int>(n), cx, cy,
+                                 predicted_width, predicted_height, boundary_tolerance,
+                                 slot->fit.as<cuda_ops::RefitFitOut>(), s.stream);
+  cudaMemcpyAsync(slot->back.ptr, slot->fit.ptr, sizeof(cuda_ops::RefitFitOut), cudaMemcpyDeviceToHost, s.stream);
+  cudaError_t err = cudaEventRecord(slot->done, s.stream);
+  // A launch that failed is said here, on the launching thread.
+  if (err == cudaSuccess) err = cudaGetLastError();
+  if (err != cudaSuccess) {
+    (void)cudaGetLastError();
+    cudaStreamSynchronize(s.stream);  // nothing left running on the slot
+    error = cuda_error("refit kernels", err);
+    return nullptr;
+  }
+  slot->used = true;
+  return std::make_shared<CudaRefitFrame>(refit_pool_, std::move(slot));
+}
 
 bool CudaRings::run(const uint8_t* mask, int stride, int width, int height, const cuda_ops::RingCandidateParams& params,
                     float boundary_tolerance, std::vector<cuda_ops::RingCandidate>& accepted, std::string& error,

@@ -24,6 +24,38 @@
 
 namespace vg::cuda {
 
+struct RefitSlot;
+struct RefitSlots;
+
+// A tracked frame's refit where the device left it (CudaRings::launch_refit):
+// the walks and the fit queued, nothing waited for. A stage after reads the
+// fit where it lies (on_device: the fit and the event recorded after it, a
+// cudaEvent_t, for its stream to wait on: cudaStreamWaitEvent); collect()
+// gives the fit as copied back, waiting only when the copy has not landed
+// (when a stage waited for work queued behind the event, it has). Its memory
+// is a slot of its CudaRings' pool, its own while it lives: frames in flight
+// at once share nothing. Destroyed with the CUDA context current.
+struct RefitOnDevice {
+  const cuda_ops::RefitFitOut* fit;
+  void* ready;  // cudaEvent_t
+};
+class CudaRefitFrame {
+ public:
+  CudaRefitFrame(std::shared_ptr<RefitSlots> pool, std::unique_ptr<RefitSlot> slot);
+  ~CudaRefitFrame();
+  CudaRefitFrame(const CudaRefitFrame&) = delete;
+  CudaRefitFrame& operator=(const CudaRefitFrame&) = delete;
+  RefitOnDevice on_device() const;
+  // False with `error` when the device's work failed.
+  bool collect(cuda_ops::RefitFitOut& fit, std::string& error);
+
+ private:
+  std::shared_ptr<RefitSlots> pool_;
+  std::unique_ptr<RefitSlot> slot_;
+  bool collected_ = false;
+  cuda_ops::RefitFitOut fit_{};
+};
+
 class CudaRings {
  public:
   // The CUDA stream this stage's work is queued on (a cudaStream_t), made
@@ -60,17 +92,27 @@ class CudaRings {
   // A tracked frame's refit (vg::EllipseFinder::refit_walk for each ray,
   // kernels/refit_ops.h): each ray's walk from (cx, cy) on the mask where it
   // lies on the device (rows `stride` bytes apart); the rays go up and the
-  // hits (their edge points) come back, a few hundred bytes. The fit stays
-  // on the host (EllipseFinder::refit_from_hits).
+  // hits (their edge points) come back, a few hundred bytes, for the
+  // host's fit (EllipseFinder::refit_from_hits): one wait.
   bool refit_walks(const uint8_t* device_mask, int stride, int width, int height, float cx, float cy,
                    const std::vector<cuda_ops::RefitRayIn>& rays, std::vector<cuda_ops::RefitHitOut>& hits,
                    std::string& error);
+  // The same walks and the fit through them on the device too
+  // (refit_fit_at, with the predicted ring's size and the finder's
+  // boundary tolerance), queued and left there: no wait. Its fit is copied
+  // back into the frame's own page-locked memory on the stream. nullptr with
+  // `error` when CUDA fails.
+  std::shared_ptr<CudaRefitFrame> launch_refit(const uint8_t* device_mask, int stride, int width, int height,
+                                               float cx, float cy, float predicted_width, float predicted_height,
+                                               float boundary_tolerance,
+                                               const std::vector<cuda_ops::RefitRayIn>& rays, std::string& error);
 
  private:
   struct DeviceState;
   std::unique_ptr<DeviceState> state_;
   void* shared_stream_ = nullptr;  // use_stream's
   bool overflowed_ = false;
+  std::shared_ptr<RefitSlots> refit_pool_;  // launch_refit's frames' memory, shared with the frames in flight
 };
 
 }  // namespace vg::cuda

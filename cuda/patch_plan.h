@@ -4,12 +4,16 @@
 // element, the tests.
 #pragma once
 
+#include <cmath>
 #include <cstring>
 #include <vector>
+
+#include <opencv2/imgproc.hpp>
 
 #include "kernels/houghp_ops.h"
 #include "kernels/patch_ops.h"
 #include "kernels/refine_ops.h"
+#include "kernels/refit_ops.h"
 #include "vision/segment_finder.h"
 
 namespace vg::cuda {
@@ -107,6 +111,37 @@ inline PatchHough patch_hough(const SegmentParams& p) {
   const int rn = p.normalized_radius;  // float times int, as the CPU's call
   return {p.hough_angle_step * 3.14159265358979323846 / 180.0, p.hough_threshold, double(p.min_length * rn),
           double(p.max_gap * rn)};
+}
+
+// The discs SegmentFinder::ring_patches draws, of every radius from 0 to
+// the patch's half side (cv::circle, filled, about the patch's centre):
+// radius r's at r * side * side in `table`, and each one's pixels in
+// `counts` (for a tracked frame's patch planned on the device).
+inline void tracked_disc_table(const SegmentFinder& finder, std::vector<uint8_t>& table, std::vector<int>& counts) {
+  const int half = finder.patch_half(), side = finder.patch_side();
+  const size_t n = static_cast<size_t>(side) * static_cast<size_t>(side);
+  table.assign(static_cast<size_t>(half + 1) * n, 0);
+  counts.assign(static_cast<size_t>(half + 1), 0);
+  for (int r = 0; r <= half; ++r) {
+    cv::Mat disc(side, side, CV_8U, table.data() + static_cast<size_t>(r) * n);
+    cv::circle(disc, {half, half}, r, cv::Scalar(255), cv::FILLED);
+    counts[static_cast<size_t>(r)] = cv::countNonZero(disc);
+  }
+}
+
+// Whether the host's patch (ring_patches', from the ring the meta holds) is
+// the one the device planned: the same disc and the same map to within
+// rounding (the device's double cos and sin may differ from the host's in
+// the last bit, 1e-16 of the map; 1e-9 of it, a millionth of a pixel at a
+// thousand, is far below the warp's 1/1024 grid).
+inline bool tracked_plan_matches(const SegmentFinder::RingPatch& patch, const cuda_ops::PatchPlan& plan) {
+  const cuda_ops::PatchPlan host = patch_plan(patch);
+  if (host.disc_pixels != plan.disc_pixels) return false;
+  for (int k = 0; k < 6; ++k) {
+    const double tolerance = 1e-9 * (1.0 + std::abs(host.m[k]));
+    if (!(std::abs(host.m[k] - plan.m[k]) <= tolerance)) return false;
+  }
+  return true;
 }
 
 }  // namespace vg::cuda

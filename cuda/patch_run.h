@@ -20,6 +20,10 @@ struct PatchScratch {  // kept from frame to frame
   std::vector<int16_t> dx, dy;
   RingPatchLines lines;
   RingPatchOutlines outlines;
+  // A tracked frame's discs of every radius (tracked_disc_table), kept.
+  std::vector<uint8_t> disc_table;
+  std::vector<int> disc_counts;
+  int disc_side = 0;
 };
 
 // What a device run of the patches was asked for (for filling them after).
@@ -149,6 +153,51 @@ inline bool make_patch_pair_on_device(CudaRingPatches& gpu, const SegmentFinder&
   fill_patches(patches, finder.patch_side(), s, run);
   fill_patches(outline_patches, finder.patch_side(), s, run, false);
   return true;
+}
+
+// A tracked frame's two tries' patches (as make_patch_pair_on_device makes
+// them) for the one ring the ellipse stage refitted on the device and left
+// there (`fit`, with its event), planned on the device: queued behind the
+// refit, with no wait between the two stages, and waited for once. The plan
+// the device made is `plan`, for tracked_plan_matches when the host has its
+// ring. `outline_finder` and `finder` as make_patch_pair_on_device takes
+// them (same_patches_but_hough's settings); false with `error` when CUDA
+// fails.
+inline bool run_tracked_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& finder, const cv::Mat& gray,
+                                          const uint8_t* device_gray, const cuda_ops::RefitFitOut* fit, void* ready,
+                                          PatchScratch& s, PatchRun& run, cuda_ops::PatchPlan& plan,
+                                          std::string& error) {
+  if (s.disc_side != finder.patch_side()) {
+    tracked_disc_table(finder, s.disc_table, s.disc_counts);
+    s.disc_side = finder.patch_side();
+  }
+  const SegmentParams& p = finder.params();
+  TrackedPlan tracked;
+  tracked.fit = fit;
+  tracked.ready = ready;
+  tracked.params = {p.normalized_radius, p.region_radius, finder.patch_half()};
+  tracked.disc_table = &s.disc_table;
+  tracked.disc_counts = &s.disc_counts;
+  tracked.plan_back = &plan;
+  RingPatchParams& params = run.params;
+  params.canny_low = p.canny_low;
+  params.canny_high = p.canny_high;
+  params.hough = p.ring_hough;
+  params.thicken = p.thicken_edges;
+  const PatchHough hough = patch_hough(p);
+  params.hough_theta = hough.theta;
+  params.hough_threshold = hough.threshold;
+  params.min_length = hough.min_length;
+  params.max_gap = hough.max_gap;
+  params.outlines = p.outline_segments;
+  params.refine = true;
+  run.lines = params.hough;
+  run.outlines = params.outlines;
+  s.plans.clear();
+  s.discs.clear();
+  return gpu.run(gray.data, static_cast<int>(gray.step), gray.cols, gray.rows, device_gray, s.plans, s.discs,
+                 finder.patch_side(), params, s.blurred, s.dx, s.dy, s.edges, run.lines ? &s.lines : nullptr,
+                 run.outlines ? &s.outlines : nullptr, error, &tracked);
 }
 
 }  // namespace vg::cuda

@@ -167,38 +167,12 @@ VG_HD inline int real_cubic_roots(double b, double c, double d, double* roots) {
   return 1;
 }
 
-// The direct least-squares ellipse through `n` points with the sums of
-// x^i y^j (sum_index order) about (rx, ry): Fitzgibbon's fit in Halir and
-// Flusser's form (the linear part eliminated, a 3 x 3 eigenproblem whose one
-// eigenvector with 4AC - B^2 > 0 is the ellipse), on the points centred on
-// their mean and scaled by their spread. The answer in cv::fitEllipseDirect's
-// form: width the shorter full axis, `angle_deg` its direction in [0, 180).
-// False when the points fit no ellipse.
-VG_HD inline bool direct_fit_sums(const long long* sums, int n, int rx, int ry, float& cx, float& cy, float& width,
-                                  float& height, float& angle_deg) {
-  if (n < 5) return false;
-  const double N = n;
-  const double mx = double(sums[sum_index(1, 0)]) / N, my = double(sums[sum_index(0, 1)]) / N;
-  const double vxx = double(sums[sum_index(2, 0)]) / N - mx * mx, vyy = double(sums[sum_index(0, 2)]) / N - my * my;
-  const double var = 0.5 * (vxx + vyy);
-  if (!(var > 0)) return false;
-  const double scale = sqrt(var);
-  // s[i][j]: sums of ((x - mx) / scale)^i ((y - my) / scale)^j, by the binomial
-  // theorem from the raw sums.
-  const double binom[5][5] = {{1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
-  double pmx[5] = {1, -mx, mx * mx, -mx * mx * mx, mx * mx * mx * mx};
-  double pmy[5] = {1, -my, my * my, -my * my * my, my * my * my * my};
-  double s[5][5];
-  for (int i = 0; i <= 4; ++i)
-    for (int j = 0; i + j <= 4; ++j) {
-      double total = 0;
-      for (int a = 0; a <= i; ++a)
-        for (int b = 0; b <= j; ++b)
-          total += binom[i][a] * binom[j][b] * pmx[i - a] * pmy[j - b] * double(sums[sum_index(a, b)]);
-      double sc = 1;
-      for (int k = 0; k < i + j; ++k) sc *= scale;
-      s[i][j] = total / sc;
-    }
+// The direct fit's common part: from s[i][j], the sums of x^i y^j of the
+// points centred on (mx, my) and divided by `scale`, to the ellipse about
+// (rx, ry) in cv::fitEllipseDirect's form. False when they fit no ellipse.
+VG_HD inline bool direct_fit_moments(const double (&s)[5][5], double mx, double my, double scale, double rx,
+                                     double ry, float& cx, float& cy, float& width, float& height,
+                                     float& angle_deg) {
   const int qi[3][2] = {{2, 0}, {1, 1}, {0, 2}}, li[3][2] = {{1, 0}, {0, 1}, {0, 0}};
   Mat3 s1, s2, s3;
   for (int r = 0; r < 3; ++r)
@@ -269,6 +243,41 @@ VG_HD inline bool direct_fit_sums(const long long* sums, int n, int rx, int ry, 
   height = static_cast<float>(2 * a1);
   angle_deg = static_cast<float>(angle);
   return true;
+}
+
+// The direct least-squares ellipse through `n` points with the sums of
+// x^i y^j (sum_index order) about (rx, ry): Fitzgibbon's fit in Halir and
+// Flusser's form (the linear part eliminated, a 3 x 3 eigenproblem whose one
+// eigenvector with 4AC - B^2 > 0 is the ellipse), on the points centred on
+// their mean and scaled by their spread. The answer in cv::fitEllipseDirect's
+// form: width the shorter full axis, `angle_deg` its direction in [0, 180).
+// False when the points fit no ellipse.
+VG_HD inline bool direct_fit_sums(const long long* sums, int n, int rx, int ry, float& cx, float& cy, float& width,
+                                  float& height, float& angle_deg) {
+  if (n < 5) return false;
+  const double N = n;
+  const double mx = double(sums[sum_index(1, 0)]) / N, my = double(sums[sum_index(0, 1)]) / N;
+  const double vxx = double(sums[sum_index(2, 0)]) / N - mx * mx, vyy = double(sums[sum_index(0, 2)]) / N - my * my;
+  const double var = 0.5 * (vxx + vyy);
+  if (!(var > 0)) return false;
+  const double scale = sqrt(var);
+  // s[i][j]: sums of ((x - mx) / scale)^i ((y - my) / scale)^j, by the binomial
+  // theorem from the raw sums.
+  const double binom[5][5] = {{1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
+  double pmx[5] = {1, -mx, mx * mx, -mx * mx * mx, mx * mx * mx * mx};
+  double pmy[5] = {1, -my, my * my, -my * my * my, my * my * my * my};
+  double s[5][5];
+  for (int i = 0; i <= 4; ++i)
+    for (int j = 0; i + j <= 4; ++j) {
+      double total = 0;
+      for (int a = 0; a <= i; ++a)
+        for (int b = 0; b <= j; ++b)
+          total += binom[i][a] * binom[j][b] * pmx[i - a] * pmy[j - b] * double(sums[sum_index(a, b)]);
+      double sc = 1;
+      for (int k = 0; k < i + j; ++k) sc *= scale;
+      s[i][j] = total / sc;
+    }
+  return direct_fit_moments(s, mx, my, scale, rx, ry, cx, cy, width, height, angle_deg);
 }
 
 // ---- One thread an arc: the tests on its points, the fit, the ink ----------

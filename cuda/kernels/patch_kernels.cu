@@ -102,6 +102,28 @@ __global__ void dilate_kernel(int side, long count, PatchBuffers b) {
 
 #undef VG_PATCH_LOOP
 
+// One block: its radius and plan (thread 0 writes the plan), its disc copied.
+__global__ void tracked_plan_kernel(const cuda_ops::RefitFitOut* fit, cuda_ops::TrackedPatchParams params, int side,
+                                    const uint8_t* disc_table, const int* disc_counts, cuda_ops::PatchPlan* plan,
+                                    uint8_t* disc) {
+  const cuda_ops::RefitFitOut e = *fit;
+  cuda_ops::PatchPlan p{};
+  int radius = 0;
+  if (e.ok == 1) {
+    radius = cuda_ops::tracked_patch_plan_at(e, params, p);
+    radius = radius < 0 ? 0 : (radius > params.half ? params.half : radius);
+  } else {
+    p.m[0] = 1, p.m[4] = 1;  // the frame's corner: read, not taken
+  }
+  const long n = static_cast<long>(side) * side;
+  const uint8_t* from = disc_table + radius * n;
+  for (long i = threadIdx.x; i < n; i += blockDim.x) disc[i] = from[i];
+  if (threadIdx.x == 0) {
+    p.disc_pixels = disc_counts[radius];
+    *plan = p;
+  }
+}
+
 }  // namespace
 
 void launch_ring_patches(const uint8_t* gray, int stride, int width, int height, int patches, int side,
@@ -119,6 +141,12 @@ void launch_ring_patches(const uint8_t* gray, int stride, int width, int height,
   hysteresis_kernel<<<patches, kBlock, 0, stream>>>(side, b);
   edges_kernel<<<grid_for(count), kBlock, 0, stream>>>(side, count, b);
   if (thicken) dilate_kernel<<<grid_for(count), kBlock, 0, stream>>>(side, count, b);
+}
+
+void launch_tracked_plan(const cuda_ops::RefitFitOut* fit, const cuda_ops::TrackedPatchParams& params, int side,
+                         const uint8_t* disc_table, const int* disc_counts, cuda_ops::PatchPlan* plan,
+                         uint8_t* disc, cudaStream_t stream) {
+  tracked_plan_kernel<<<1, kBlock, 0, stream>>>(fit, params, side, disc_table, disc_counts, plan, disc);
 }
 
 }  // namespace vg::cuda_kernels

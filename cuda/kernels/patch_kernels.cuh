@@ -6,6 +6,7 @@
 #include <cuda_runtime.h>
 
 #include "patch_ops.h"
+#include "refit_ops.h"  // a tracked frame's plan
 
 namespace vg::cuda_kernels {
 
@@ -23,6 +24,16 @@ struct PatchBuffers {
   uint8_t* edges;
   uint8_t* thick;
 };
+
+// A tracked frame's one patch planned on the device from its refitted ring
+// where it lies (refit_ops.h's tracked_patch_plan_at): `plan` written, and
+// the disc of its radius copied from `disc_table` ((half + 1) discs of side
+// * side bytes, radius r's at r * side * side; `disc_counts` their pixels).
+// A failed refit gets a plan that reads the frame's corner (its answers
+// are not taken).
+void launch_tracked_plan(const cuda_ops::RefitFitOut* fit, const cuda_ops::TrackedPatchParams& params, int side,
+                         const uint8_t* disc_table, const int* disc_counts, cuda_ops::PatchPlan* plan,
+                         uint8_t* disc, cudaStream_t stream);
 
 // The patches' resampling, blur, gradients, and (with `hough`) thresholds,
 // Canny inside the disc and (with `thicken`) the dilation.

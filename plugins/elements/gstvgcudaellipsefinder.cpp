@@ -27,6 +27,7 @@
 #include "vgcommon.h"
 #include "vgcudacommon.h"
 
+#include "vgcudarefit.h"
 #include "vgdevicememory.h"
 
 #include "pocket_plan.h"
@@ -234,18 +235,111 @@ cuda_rings (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
   return TRUE;
 }
 
-/* vgellipsefinder's hook: a tracked frame's refit, its rays walked on the
- * GPU on the mask where it lies (nothing copied down but the edge points);
- * the fit through them here. Without the mask on the device: not done. */
+namespace vgst {
+
+PendingRefit::~PendingRefit ()
+{
+  /* The frame's memory goes back to the finder's pool, or is freed (the
+   * finder gone) in its context. */
+  if (frame && context && gst_cuda_context_push (context)) {
+    frame.reset ();
+    gst_cuda_context_pop (nullptr);
+  } else if (frame) {
+    GST_WARNING ("could not make the CUDA context current: a frame's refit is left on the device");
+    new std::shared_ptr<vg::cuda::CudaRefitFrame> (std::move (frame));  /* left, not freed elsewhere */
+  }
+  if (gray)
+    gst_memory_unref (gray);
+  gst_clear_object (&context);
+}
+
+/* The CPU's search of the tracker's region, as vgellipsefinder's when its
+ * refit fails; false when the mask or the gray cannot be had. */
+static bool
+search_on_cpu (const PendingRefit & p, const VgAnalysisMeta * meta, std::vector<vg::Ellipse> & ellipses)
+{
+  MaskView mask;
+  if (!mask.load (meta, p.size))
+    return false;
+  GstMapInfo info;
+  cv::Mat gray;
+  if (p.gray) {
+    if (!gst_memory_map (p.gray, &info, GST_MAP_READ))
+      return false;
+    gray = cv::Mat (p.size.height, p.size.width, CV_8U, info.data);
+  }
+  const cv::Mat g = gray.empty () ? gray : gray (p.region);
+  ellipses = vg::EllipseFinder (p.params).run (mask.mat ()(p.region), g);
+  for (vg::Ellipse & e : ellipses)
+    e.center += cv::Point2f (float (p.region.x), float (p.region.y));
+  if (p.gray)
+    gst_memory_unmap (p.gray, &info);
+  return true;
+}
+
+void
+resolve_pending_refit (VgAnalysisMeta * meta, gpointer data)
+{
+  auto *p = static_cast<PendingRefit *> (data);
+  vg::cuda_ops::RefitFitOut fit{};
+  std::string error;
+  bool collected = false;
+  if (gst_cuda_context_push (p->context)) {
+    collected = p->frame->collect (fit, error);
+    gst_cuda_context_pop (nullptr);
+  } else {
+    error = "could not make the CUDA context current";
+  }
+  std::vector<vg::Ellipse> ellipses;
+  if (collected && fit.ok == 1) {
+    vg::Ellipse e;
+    e.center = {fit.cx, fit.cy};
+    e.axes = {fit.width, fit.height};
+    e.angle_deg = fit.angle_deg;
+    e.area_error = fit.area_error;
+    e.inner_radius = fit.inner_radius;
+    ellipses.push_back (e);
+    p->from_device = true;
+  } else {
+    if (!collected)
+      GST_ERROR ("vgcudaellipsefinder: the GPU's refit could not be had (%s): this frame's rings searched on the CPU",
+          error.c_str ());
+    if (!search_on_cpu (*p, meta, ellipses)) {
+      GST_ERROR ("vgcudaellipsefinder: the mask or the gray could not be copied down: this frame has no rings");
+      return;
+    }
+    GST_DEBUG ("vgcudaellipsefinder: the tracked ring was not refitted: %zu rings in the tracker's region, "
+        "searched on the CPU", ellipses.size ());
+  }
+  add_ellipses (meta, ellipses);
+}
+
+}  // namespace vgst
+
+static void
+destroy_pending_refit (gpointer data)
+{
+  delete static_cast<vgst::PendingRefit *> (data);
+}
+
+/* vgellipsefinder's hook: a tracked frame's refit, its rays walked and the
+ * ring fitted through their edge points on the GPU on the mask where it
+ * lies, left on the device with the frame's ellipses pending on the meta
+ * (vgcudarefit.h: nothing waits here; the segment stage reads the ring
+ * where it lies). When the search a failed refit falls back to cannot be
+ * had later (it needs the frame's gray, and the frame has none on the
+ * device), the edge points come back and the fit is made here (one wait).
+ * Without the mask on the device: not done. */
 static gboolean
 cuda_refit (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finder, VgAnalysisMeta * meta,
     cv::Size frame, const vg::Ellipse & predicted, std::optional<vg::Ellipse> & refitted, bool & done,
-    std::string & error)
+    bool & deferred, std::string & error)
 {
   auto *self = GST_VG_CUDA_ELLIPSE_FINDER (finder_element);
   CudaEllipseState & cuda = *self->cuda;
   refitted.reset ();
   done = false;
+  deferred = false;
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
     return FALSE;
@@ -260,6 +354,38 @@ cuda_refit (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
   cuda.refit_rays.clear ();
   for (const vg::EllipseFinder::RefitRay & r : rays)
     cuda.refit_rays.push_back ({r.dir.x, r.dir.y, r.reach});
+  /* The search after a failed refit reads the frame's gray when it looks
+   * for small rings: then only with the gray on the device to copy down. */
+  GstMemory *gray = nullptr;
+  bool defer = true;
+  if (finder.params ().small_ring_radius > 0.f) {
+    GstBuffer *buffer = gst_vg_analyzer_current_buffer (GST_VG_ANALYZER (self));
+    gray = buffer ? vgst::device_gray_memory (buffer, frame.width, frame.height, self->context) : nullptr;
+    defer = gray != nullptr;
+  }
+  if (defer) {
+    std::shared_ptr<vg::cuda::CudaRefitFrame> launched = cuda.rings.launch_refit (device, frame.width, frame.width,
+        frame.height, predicted.center.x, predicted.center.y, predicted.axes.width, predicted.axes.height,
+        finder.params ().boundary_tolerance, cuda.refit_rays, error);
+    if (!launched) {
+      if (gray)
+        gst_memory_unref (gray);
+      gst_cuda_context_pop (nullptr);
+      return FALSE;
+    }
+    auto pending = std::make_unique<vgst::PendingRefit> ();
+    pending->context = static_cast<GstCudaContext *> (gst_object_ref (self->context));
+    pending->frame = std::move (launched);
+    pending->params = finder.params ();
+    pending->region = gst_vg_analyzer_search_region (meta, frame);
+    pending->size = frame;
+    pending->gray = gray;
+    gst_cuda_context_pop (nullptr);
+    vg_analysis_meta_set_pending_ellipses (meta, vgst::resolve_pending_refit, pending.release (),
+        destroy_pending_refit);
+    done = deferred = true;
+    return TRUE;
+  }
   const bool ok = cuda.rings.refit_walks (device, frame.width, frame.width, frame.height, predicted.center.x,
       predicted.center.y, cuda.refit_rays, cuda.refit_hits, error);
   gst_cuda_context_pop (nullptr);

@@ -25,6 +25,7 @@
 #include "gstvgsegmentfinder.h"
 #include "vgcommon.h"
 #include "vgcudacommon.h"
+#include "vgcudarefit.h"
 
 #include "cuda_edges.h"
 #include "cuda_extent.h"
@@ -69,6 +70,13 @@ struct CudaSegmentState : vgst::CudaElementState {
    * hook to queue the frame search with the gate when neither was ahead. */
   const vg::SegmentFinder *frame_finder = nullptr;
   cv::Mat frame_gray;
+  /* A tracked frame's patches made by cuda_launch on the ring the ellipse
+   * stage left on the device (vgcudarefit.h), for the pair hook to take
+   * when the host's patch is the one the device planned. */
+  bool tracked_ready = false;
+  vg::cuda::PatchRun tracked_run;
+  vg::cuda_ops::PatchPlan tracked_plan{};
+  guint64 tracked_taken = 0, tracked_refused = 0;  /* for the log */
 
   void share_stream () override {
     patches.use_stream (stream);
@@ -203,9 +211,16 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
   const bool frame_wanted = cuda.frame_wanted, gate_wanted = cuda.gate_wanted;
   cuda.frame_wanted = cuda.gate_wanted = false;
   cuda.frame_queued = cuda.gate_queued = false;
+  cuda.tracked_ready = false;
   cuda.frame_finder = &finder;
   cuda.frame_gray = gray;
-  if (!frame_wanted && !gate_wanted)
+  /* A tracked ring the ellipse stage left on the device, in this context,
+   * not read yet: its two tries' patches (the pair hook's) are made on it
+   * there, behind the refit, before the meta is read. */
+  vgst::PendingRefit *refit = vgst::pending_refit_of (meta);
+  const bool tracked = refit && vg_analysis_meta_is_pending (meta) && refit->context == self->context
+      && finder.params ().ring_hough && vg_analysis_meta_get_predicted_ring (meta, nullptr);
+  if (!frame_wanted && !gate_wanted && !tracked)
     return TRUE;
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
@@ -223,9 +238,19 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
     if (!why.empty ())
       GST_DEBUG_OBJECT (self, "the gate not queued ahead: %s", why.c_str ());
   }
+  bool ok = true;
+  if (tracked) {
+    /* This frame's one wait: the work queued ahead above lands with it, and
+     * the refit's copy back too (the patches' stream waited for its event),
+     * so reading the meta's ring then waits for nothing. */
+    const vg::cuda::RefitOnDevice ring = refit->frame->on_device ();
+    ok = vg::cuda::run_tracked_patches_on_device (cuda.patches, finder, gray,
+        vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, cuda.stream), ring.fit, ring.ready,
+        cuda.patch_scratch, cuda.tracked_run, cuda.tracked_plan, error);
+    cuda.tracked_ready = ok;
+  }
   gst_cuda_context_pop (nullptr);
-  (void) error;
-  return TRUE;
+  return ok ? TRUE : FALSE;
 }
 
 /* vgsegmentfinder's last hook: the work queued ahead (by cuda_launch or the
@@ -239,6 +264,7 @@ cuda_done (GstVgSegmentFinder * finder_element)
   CudaSegmentState & cuda = *self->cuda;
   const bool frame = cuda.frame_queued, gate = cuda.gate_queued;
   cuda.frame_queued = cuda.gate_queued = false;  /* this frame's: no later frame takes them */
+  cuda.tracked_ready = false;
   cuda.frame_finder = nullptr;
   cuda.frame_gray.release ();
   if (!frame && !gate)
@@ -412,6 +438,25 @@ cuda_ring_patch_pair (GstVgSegmentFinder * finder_element, const vg::SegmentFind
 {
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
   CudaSegmentState & cuda = *self->cuda;
+  if (cuda.tracked_ready) {
+    /* Made by cuda_launch on the ring where the ellipse stage left it: taken
+     * when the host's patch (from the ring the meta now holds) is the one
+     * the device planned. */
+    cuda.tracked_ready = false;
+    const bool same = patches.size () == 1
+        && vg::cuda::same_patches_but_hough (outline_finder, finder, outline_patches, patches)
+        && vg::cuda::tracked_plan_matches (patches[0], cuda.tracked_plan);
+    if (same) {
+      vg::cuda::fill_patches (patches, finder.patch_side (), cuda.patch_scratch, cuda.tracked_run);
+      vg::cuda::fill_patches (outline_patches, finder.patch_side (), cuda.patch_scratch, cuda.tracked_run, false);
+      ++cuda.tracked_taken;
+      return TRUE;
+    }
+    ++cuda.tracked_refused;
+    GST_DEBUG_OBJECT (self, "the tracked ring's patch made on the device is not the host's (%zu patches): made "
+        "again (%" G_GUINT64_FORMAT " of %" G_GUINT64_FORMAT " so far)", patches.size (), cuda.tracked_refused,
+        cuda.tracked_taken + cuda.tracked_refused);
+  }
   if (!vg::cuda::same_patches_but_hough (outline_finder, finder, outline_patches, patches)) {
     /* Not one run's: the first try's alone; the second's made when asked. */
     patches.clear ();

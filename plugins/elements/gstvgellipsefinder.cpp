@@ -206,10 +206,16 @@ gst_vg_ellipse_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     /* On another device from the mask where it lies, when there is a hook
      * and the mask is there; else the host's copy. */
     std::optional<vg::Ellipse> e;
-    bool done = false;
+    bool done = false, deferred = false;
     std::string error;
-    if (self->refit_func && !self->refit_func (self, finder, meta, size, p, e, done, error))
+    if (self->refit_func && !self->refit_func (self, finder, meta, size, p, e, done, deferred, error))
       return fail (error);
+    if (deferred) {
+      /* Made when first read (the hook's pending): nothing to add here. */
+      vg_analysis_meta_mark_stage (meta, VG_STAGE_ELLIPSES);
+      GST_LOG_OBJECT (self, "the tracked ring left pending");
+      return GST_FLOW_OK;
+    }
     if (!done) {
       if (!host_mask ())
         return GST_FLOW_ERROR;

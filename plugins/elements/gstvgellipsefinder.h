@@ -42,11 +42,13 @@ typedef gboolean (*GstVgRingsFunc) (GstVgEllipseFinder * self, const vg::Ellipse
 /* Makes finder.refit (mask, predicted) elsewhere (a tracked frame's ring
  * found again along rays from the prediction), from the meta's mask where
  * it lies. `done` false: it could not (the mask is not there), and the
- * host's copy is refitted instead. False with `error` set: the frame fails
- * with it. */
+ * host's copy is refitted instead. `deferred` true: the frame's ellipses
+ * are left pending on the meta (vg_analysis_meta_set_pending_ellipses: the
+ * refit, or the search when it fails, made when they are first read) and
+ * this stage adds none. False with `error` set: the frame fails with it. */
 typedef gboolean (*GstVgRefitFunc) (GstVgEllipseFinder * self, const vg::EllipseFinder & finder,
     VgAnalysisMeta * meta, cv::Size frame, const vg::Ellipse & predicted, std::optional<vg::Ellipse> & refitted,
-    bool & done, std::string & error);
+    bool & done, bool & deferred, std::string & error);
 
 struct _GstVgEllipseFinder {
   GstVgAnalyzer parent;

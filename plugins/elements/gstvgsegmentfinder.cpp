@@ -335,12 +335,17 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   }
 
   const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
+  /* The frame search: here, or its per-pixel part on another device. */
+  std::string frame_error;
+  /* The work another device queues ahead comes first, before the meta is
+   * read: a tracked ring still on that device (vgcudarefit.h) is read
+   * where it lies there. */
+  const bool launched = scope != vg::SegmentScope::EllipsesThenFrame || !self->launch_func
+      || self->launch_func (self, finder, gray, meta, size, frame_error);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
   std::vector<vg::Segment> segments;
   /* The fallback decision's join and match, handed on (vgdecision.h). */
   std::shared_ptr<const vgst::StageDecision> decision;
-  /* The frame search: here, or its per-pixel part on another device. */
-  std::string frame_error;
   vg::FrameSearch frame_search;
   if (self->frame_edges_func)
     frame_search = [&] (const cv::Mat & g) {
@@ -377,7 +382,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         decision = vgst::decide (upstream, s, gray);
         return !decision->detections.empty ();
       };
-      if (self->launch_func && !self->launch_func (self, finder, gray, meta, size, frame_error))
+      if (!launched)
         break;  /* the frame fails with frame_error */
       /* The second try's patches, when made with the first's. */
       std::vector<vg::SegmentFinder::RingPatch> full_patches;

@@ -44,11 +44,13 @@ typedef gboolean (*GstVgRingPatchPairFunc) (GstVgSegmentFinder * self, const vg:
     std::vector<vg::SegmentFinder::RingPatch> & patches, std::string & error);
 
 /* Called first on a frame whose rings may fall back to the frame search
- * (scope=ellipses-then-frame), before the rings' search: the frame search's
- * and the gate's work queued elsewhere ahead of need, should the hooks
- * above be asked for them (they then take that work's answer, waiting for
- * nothing when the rings' search waited after it). False with `error` set:
- * the frame fails with it. */
+ * (scope=ellipses-then-frame), before the meta is read and the rings'
+ * search: the frame search's and the gate's work queued elsewhere ahead of
+ * need, should the hooks above be asked for them (they then take that
+ * work's answer, waiting for nothing when the rings' search waited after
+ * it), and a tracked ring's patches made where an ellipse stage on that
+ * device left the ring (the pair hook then takes them when they are the
+ * host's). False with `error` set: the frame fails with it. */
 typedef gboolean (*GstVgSegmentLaunchFunc) (GstVgSegmentFinder * self, const vg::SegmentFinder & finder,
     const cv::Mat & gray, VgAnalysisMeta * meta, cv::Size frame, std::string & error);
 

@@ -38,6 +38,7 @@ struct _VgAnalysisMeta {
   VgAnalysisResolveFunc pending_resolve;
   gpointer pending_data;
   GDestroyNotify pending_destroy;  /* at free: the data outlives its resolve */
+  gboolean pending_ellipses;  /* reading the ellipses resolves it too */
 };
 
 enum { PENDING_NONE = 0, PENDING_WAITING = 1, PENDING_RESOLVING = 2 };
@@ -68,6 +69,7 @@ clear_pending (VgAnalysisMeta * m)
   m->pending_resolve = NULL;
   m->pending_data = NULL;
   m->pending_destroy = NULL;
+  m->pending_ellipses = FALSE;
 }
 
 static const gchar *const pattern_names[] = { "cross", "triangles" };
@@ -138,6 +140,7 @@ vg_analysis_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
   m->pending_resolve = NULL;
   m->pending_data = NULL;
   m->pending_destroy = NULL;
+  m->pending_ellipses = FALSE;
   return TRUE;
 }
 
@@ -147,6 +150,9 @@ vg_analysis_meta_free (GstMeta * meta, GstBuffer * buffer)
   VgAnalysisMeta *m = (VgAnalysisMeta *) meta;
   (void) buffer;
 
+  /* The pending data first: work still reading the mask (a refit on a
+   * GPU) is done before the mask goes back to its pool. */
+  clear_pending (m);
   g_array_unref (m->ellipses);
   g_array_unref (m->segments);
   g_array_unref (m->lines);
@@ -154,7 +160,6 @@ vg_analysis_meta_free (GstMeta * meta, GstBuffer * buffer)
   g_array_unref (m->detections);
   g_array_unref (m->lanes);
   gst_clear_buffer (&m->mask.buffer);
-  clear_pending (m);
   g_rec_mutex_clear (&m->pending_lock);
 }
 
@@ -379,7 +384,10 @@ vg_analysis_meta_get_or_add (GstBuffer * buffer)
 /* ---- entries ----
  * Pending entries are lines and intersections (a joiner's): reading those,
  * or detections (matched from them), adding any entry, or copying the meta
- * makes them first; ellipses, segments and lanes are read as they are. */
+ * makes them first; ellipses too when the pending covers them (a refit's),
+ * else they are read as they are, as segments and lanes always are. */
+
+#define VG_ELLIPSES_PENDING(meta) ((meta)->pending_ellipses)
 
 #define VG_DEFINE_ENTRY(Type, name, plural, pending)                          \
   gint vg_analysis_meta_add_##name (VgAnalysisMeta * meta, const Type * entry) \
@@ -410,7 +418,7 @@ vg_analysis_meta_get_or_add (GstBuffer * buffer)
     return &g_array_index (meta->plural, Type, index);                        \
   }
 
-VG_DEFINE_ENTRY (VgEllipse, ellipse, ellipses, FALSE)
+VG_DEFINE_ENTRY (VgEllipse, ellipse, ellipses, VG_ELLIPSES_PENDING (meta))
 VG_DEFINE_ENTRY (VgSegment, segment, segments, FALSE)
 VG_DEFINE_ENTRY (VgLine, line, lines, TRUE)
 VG_DEFINE_ENTRY (VgIntersection, intersection, intersections, TRUE)
@@ -461,6 +469,8 @@ const VgEllipse *
 vg_analysis_meta_find_ellipse (const VgAnalysisMeta * meta, gint id)
 {
   g_return_val_if_fail (meta != NULL, NULL);
+  if (meta->pending_ellipses)
+    resolve_pending (meta);
   for (guint i = 0; id != VG_ID_NONE && i < meta->ellipses->len; i++)
     if (g_array_index (meta->ellipses, VgEllipse, i).id == id)
       return &g_array_index (meta->ellipses, VgEllipse, i);
@@ -509,6 +519,15 @@ vg_analysis_meta_set_pending (VgAnalysisMeta * meta, VgAnalysisResolveFunc resol
   meta->pending_data = data;
   meta->pending_destroy = destroy;
   g_atomic_int_set (&meta->pending_state, PENDING_WAITING);
+}
+
+void
+vg_analysis_meta_set_pending_ellipses (VgAnalysisMeta * meta, VgAnalysisResolveFunc resolve, gpointer data,
+    GDestroyNotify destroy)
+{
+  vg_analysis_meta_set_pending (meta, resolve, data, destroy);
+  if (meta != NULL && resolve != NULL)
+    meta->pending_ellipses = TRUE;
 }
 
 gboolean

@@ -285,6 +285,19 @@ TEST(LandingDetectorDevice, TrackedGpuAndCpuFindTheSamePads) {
                                    "vglandingdetector device=cuda ! vgposeestimator");
 }
 
+// A tracked frame's ring is left on the GPU by vgcudaellipsefinder, pending
+// on the meta (vgcudarefit.h): a CPU segment stage after it reads it (the
+// fit copied back, or, where the refit fails, the CPU's search of the
+// tracker's region) and finds the CPU chain's pads.
+TEST(LandingDetectorDevice, ATrackedRingLeftOnTheGpuIsTheCpusRingForACpuStageAfter) {
+  if (const std::string problem = vg::cuda::device_problem(); !problem.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+  expect_nearly_every_pad_the_same(
+      "vgbinarize ! vgellipsefinder ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher ! vgposeestimator",
+      "vgcudabinarize ! vgcudaellipsefinder ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher ! "
+      "vgposeestimator");
+}
+
 // ---- vgcudalanefinder ------------------------------------------------------
 
 TEST(CudaLaneFinder, HasEveryVglanefinderPropertyWithItsDefault) {
@@ -632,6 +645,29 @@ TEST(GpuWaits, TrackedFramesCostTheSegmentStageAboutAWaitAFrame) {
   EXPECT_LE(waits, guint64(frames) * 5 / 4) << "the second tries or the frame searches waited for alone";
 }
 
+TEST(GpuWaits, ATrackedFrameCostsTheWholeChainAboutOneWait) {
+  // A tracked frame's ring stays on the GPU from the ellipse stage to the
+  // segment stage (refitted and fitted there, its patch planned there): the
+  // ellipse stage waits for nothing, the segment stage's one wait lands the
+  // ring too, and the joiner and the matcher take its decision. So the
+  // chain waits about once a tracked frame (before: twice), a few more for
+  // the clip's untracked frames and frame searches.
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  const std::string chain = "filesrc location=\"" + kClip + "\" ! qtdemux ! h264parse ! " + h264_decoder() +
+                            " ! videoconvert ! vglandingdetector device=cuda ! vgposeestimator ! fakesink name=out "
+                            "sync=false";
+  int frames = 0, again = 0;
+  const guint64 ellipse = factory_gpu_waits_after(chain, "vgcudaellipsefinder", frames);
+  const guint64 all = factory_gpu_waits_after(chain, nullptr, again);
+  ASSERT_GT(frames, 100);
+  ASSERT_EQ(again, frames);
+  std::printf("a tracked CUDA chain: %llu waits in %d frames, the ellipse stage's %llu\n",
+              static_cast<unsigned long long>(all), frames, static_cast<unsigned long long>(ellipse));
+  EXPECT_LE(ellipse, guint64(frames) / 8) << "the tracked frames' rings are waited for by the ellipse stage";
+  EXPECT_LE(all, guint64(frames) * 5 / 4) << "a tracked frame waits more than once";
+  EXPECT_GE(all, guint64(frames) * 9 / 10) << "the segment stage's patches are waited for, most frames";
+}
+
 TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
   // The lines stay on the GPU from vgcudalinejoiner to vgcudapatternmatcher:
   // the joiner leaves them pending on the meta, the matcher reads them on the
@@ -726,7 +762,7 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   g_remove(png.c_str());
   for (const auto& [detector, counts] : runs) {
     ASSERT_EQ(counts.size(), size_t(kFrames)) << detector;
-    std::printf("%s: %llu GPU allocations by frame %d, %llu by frame %d\n", detector,
+    std::printf("%s: %llu GPU allocations by frame %d, %llu by frame %d\n", detector.c_str(),
                 static_cast<unsigned long long>(counts[kWarm - 1]), kWarm,
                 static_cast<unsigned long long>(counts.back()), kFrames);
     EXPECT_GT(counts.back(), 0u) << detector << ": the first frame allocates";

@@ -422,3 +422,77 @@ TEST(MetaPending, ASecondPendingMakesTheFirstsLinesFirst) {
   EXPECT_EQ(vg_analysis_meta_n_lines(meta), 5u);
   EXPECT_EQ(second.resolved, 1);
 }
+
+namespace {
+
+// A tracked frame's ring left pending (vgcudaellipsefinder's refit): the
+// ring and nothing else yet.
+struct PendingRing {
+  int resolved = 0, destroyed = 0;
+};
+
+void resolve_ring(VgAnalysisMeta* meta, gpointer data) {
+  VgEllipse e{0, VG_ID_NONE, 100.f, 80.f, 60.f, 40.f, 30.f, 20.f};
+  vg_analysis_meta_add_ellipse(meta, &e);
+  ++static_cast<PendingRing*>(data)->resolved;
+}
+
+void destroy_ring(gpointer data) { ++static_cast<PendingRing*>(data)->destroyed; }
+
+}  // namespace
+
+TEST(MetaPending, PendingEllipsesAreMadeByEachReaderOfEllipses) {
+  using Read = std::function<gint(const VgAnalysisMeta*)>;
+  const std::vector<std::pair<const char*, Read>> reads = {
+      {"n_ellipses", [](const VgAnalysisMeta* m) { return gint(vg_analysis_meta_n_ellipses(m)); }},
+      {"get_ellipse",
+       [](const VgAnalysisMeta* m) {
+         const VgEllipse* e = vg_analysis_meta_get_ellipse(m, 0);
+         return e ? e->id + 1 : VG_ID_NONE;  // the first id is 0
+       }},
+      {"find_ellipse",
+       [](const VgAnalysisMeta* m) {
+         const VgEllipse* e = vg_analysis_meta_find_ellipse(m, 0);
+         return e ? e->id + 1 : VG_ID_NONE;
+       }},
+      {"n_lines", [](const VgAnalysisMeta* m) { return gint(vg_analysis_meta_n_lines(m)) + 1; }},
+  };
+  for (const auto& [name, read] : reads) {
+    PendingRing p;
+    BufferPtr b(gst_buffer_new());
+    VgAnalysisMeta* meta = vg_analysis_meta_get_or_add(b.get());
+    vg_analysis_meta_set_pending_ellipses(meta, resolve_ring, &p, destroy_ring);
+    EXPECT_TRUE(vg_analysis_meta_is_pending(meta)) << name;
+    EXPECT_EQ(vg_analysis_meta_peek_pending(meta, resolve_ring), &p) << name;
+    EXPECT_EQ(p.resolved, 0) << name;
+    // The ring is there at the first read, whichever reader it is.
+    EXPECT_EQ(read(meta), 1) << name;
+    EXPECT_EQ(p.resolved, 1) << name;
+    EXPECT_FALSE(vg_analysis_meta_is_pending(meta)) << name;
+    EXPECT_EQ(vg_analysis_meta_n_ellipses(meta), 1u) << name;
+    EXPECT_EQ(p.resolved, 1) << name;  // made once
+    b.reset();
+    EXPECT_EQ(p.destroyed, 1) << name;
+  }
+}
+
+TEST(MetaPending, APendingJoinAfterAPendingRingLeavesTheEllipsesAsTheyAre) {
+  // The joiner's pending replaces the refit's once the ring is made: reading
+  // the ellipses then makes no lines (the matcher reads them where they lie
+  // first, before its wait).
+  PendingRing ring;
+  PendingLines lines;
+  BufferPtr b(gst_buffer_new());
+  VgAnalysisMeta* meta = vg_analysis_meta_get_or_add(b.get());
+  vg_analysis_meta_set_pending_ellipses(meta, resolve_ring, &ring, destroy_ring);
+  ASSERT_EQ(vg_analysis_meta_n_ellipses(meta), 1u);
+  lines.ellipse = vg_analysis_meta_get_ellipse(meta, 0)->id;
+  vg_analysis_meta_set_pending(meta, resolve_lines, &lines, destroy_lines);
+  EXPECT_EQ(ring.destroyed, 1);  // replaced
+  EXPECT_EQ(vg_analysis_meta_n_ellipses(meta), 1u);
+  EXPECT_NE(vg_analysis_meta_find_ellipse(meta, lines.ellipse), nullptr);
+  EXPECT_EQ(lines.resolved, 0);
+  EXPECT_TRUE(vg_analysis_meta_is_pending(meta));
+  EXPECT_EQ(vg_analysis_meta_n_lines(meta), 2u);
+  EXPECT_EQ(lines.resolved, 1);
+}

@@ -163,6 +163,11 @@ const VgLine *vg_analysis_meta_find_line (const VgAnalysisMeta * meta, gint id);
 typedef void (*VgAnalysisResolveFunc) (VgAnalysisMeta * meta, gpointer data);
 void vg_analysis_meta_set_pending (VgAnalysisMeta * meta,
     VgAnalysisResolveFunc resolve, gpointer data, GDestroyNotify destroy);
+/* The same for a stage whose ellipses are still on their way too (a
+ * tracked frame's refit on a GPU): reading the meta's ellipses resolves
+ * them as well. */
+void vg_analysis_meta_set_pending_ellipses (VgAnalysisMeta * meta,
+    VgAnalysisResolveFunc resolve, gpointer data, GDestroyNotify destroy);
 /* Whether entries are pending (not resolved yet). Resolves nothing. */
 gboolean vg_analysis_meta_is_pending (const VgAnalysisMeta * meta);
 /* The data set with @resolve, resolved or not, while the meta lives; NULL
