@@ -122,31 +122,37 @@ std::shared_ptr<CudaRefitFrame> CudaRings::launch_refit(const uint8_t* device_ma
     }
   }
   if (!slot) slot = std::make_unique<RefitSlot>();
+  // A failure gives it back to the pool (nothing of this frame's left running on it).
+  auto failed = [&]() -> std::shared_ptr<CudaRefitFrame> {
+    const std::lock_guard<std::mutex> hold(refit_pool_->lock);
+    if (refit_pool_->free.size() < 16) refit_pool_->free.push_back(std::move(slot));
+    return nullptr;
+  };
   // Its last frame's copies may still be in flight (its buffer dropped
   // unread): the host writes its staging next.
   if (cudaError_t err = settle(*slot); err != cudaSuccess) {
     (void)cudaGetLastError();
     error = cuda_error("refit (an earlier frame)", err);
-    return nullptr;
+    return nullptr;  // the slot dropped: its event failed
   }
   if (!slot->done) {
     count_device_allocation();
     if (cudaError_t err = cudaEventCreateWithFlags(&slot->done, cudaEventDisableTiming); err != cudaSuccess) {
       (void)cudaGetLastError();
       error = cuda_error("cudaEventCreate", err);
-      return nullptr;
+      return failed();
     }
   }
   const size_t n = rays.size(), up = n * sizeof(cuda_ops::RefitRayIn), hits = n * sizeof(cuda_ops::RefitHitOut);
   if (!reserve_all({std::pair{&slot->rays, std::max<size_t>(up, 1)}, std::pair{&slot->hits, std::max<size_t>(hits, 1)},
                     std::pair{&slot->fit, sizeof(cuda_ops::RefitFitOut)}},
                    error))
-    return nullptr;
+    return failed();
   for (HostBuffer* b : {&slot->up, &slot->back})
     if (cudaError_t err = b->reserve(b == &slot->up ? std::max<size_t>(up, 1) : sizeof(cuda_ops::RefitFitOut));
         err != cudaSuccess) {
       error = cuda_error("cudaMallocHost", err);
-      return nullptr;
+      return failed();
     }
   DeviceState& s = *state_;
   if (n > 0) {
@@ -168,7 +174,7 @@ std::shared_ptr<CudaRefitFrame> CudaRings::launch_refit(const uint8_t* device_ma
     (void)cudaGetLastError();
     cudaStreamSynchronize(s.stream);  // nothing left running on the slot
     error = cuda_error("refit kernels", err);
-    return nullptr;
+    return failed();
   }
   slot->used = true;
   return std::make_shared<CudaRefitFrame>(refit_pool_, std::move(slot));

@@ -113,6 +113,12 @@ inline PatchHough patch_hough(const SegmentParams& p) {
           double(p.max_gap * rn)};
 }
 
+// The bytes tracked_disc_table makes for `finder`'s patches.
+inline size_t tracked_disc_table_bytes(const SegmentFinder& finder) {
+  const size_t half = static_cast<size_t>(finder.patch_half()), side = static_cast<size_t>(finder.patch_side());
+  return (half + 1) * side * side;
+}
+
 // The discs SegmentFinder::ring_patches draws, of every radius from 0 to
 // the patch's half side (cv::circle, filled, about the patch's centre):
 // radius r's at r * side * side in `table`, and each one's pixels in

@@ -44,6 +44,8 @@ G_DECLARE_FINAL_TYPE (GstVgCudaEllipseFinder, gst_vg_cuda_ellipse_finder, GST, V
 enum {
   PROP_0,
   PROP_DEVICE_ID = 1000,  /* after vgellipsefinder's */
+  /* PROP_DEVICE_ID + 1 and + 2: gpu-waits and gpu-allocations (vgcudacommon.h) */
+  PROP_REFITS_ON_GPU = PROP_DEVICE_ID + 10,
 };
 
 struct CudaEllipseState : vgst::CudaElementState {
@@ -77,6 +79,9 @@ struct _GstVgCudaEllipseFinder {
   guint64 gpu_waits;  /* since start: the gpu-waits property */
   guint64 gpu_allocations;  /* since start: the gpu-allocations property */
   CudaEllipseState *cuda;  /* from start to stop */
+  /* The refits-on-gpu property: counted where the ring is read (any thread,
+   * maybe after this element is gone: shared with the pending refits). */
+  std::shared_ptr<std::atomic<guint64>> *refits_on_gpu;
 };
 
 G_DEFINE_TYPE (GstVgCudaEllipseFinder, gst_vg_cuda_ellipse_finder, GST_TYPE_VG_ELLIPSE_FINDER);
@@ -300,6 +305,8 @@ resolve_pending_refit (VgAnalysisMeta * meta, gpointer data)
     e.inner_radius = fit.inner_radius;
     ellipses.push_back (e);
     p->from_device = true;
+    if (p->refits_on_gpu)
+      ++*p->refits_on_gpu;
   } else {
     if (!collected)
       GST_ERROR ("vgcudaellipsefinder: the GPU's refit could not be had (%s): this frame's rings searched on the CPU",
@@ -312,6 +319,15 @@ resolve_pending_refit (VgAnalysisMeta * meta, gpointer data)
         "searched on the CPU", ellipses.size ());
   }
   add_ellipses (meta, ellipses);
+  /* Nothing reads the refit's memory or the gray after: back to their pools. */
+  if (gst_cuda_context_push (p->context)) {
+    p->frame.reset ();
+    gst_cuda_context_pop (nullptr);
+  }
+  if (p->gray) {
+    gst_memory_unref (p->gray);
+    p->gray = nullptr;
+  }
 }
 
 }  // namespace vgst
@@ -380,6 +396,7 @@ cuda_refit (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
     pending->region = gst_vg_analyzer_search_region (meta, frame);
     pending->size = frame;
     pending->gray = gray;
+    pending->refits_on_gpu = *self->refits_on_gpu;
     gst_cuda_context_pop (nullptr);
     vg_analysis_meta_set_pending_ellipses (meta, vgst::resolve_pending_refit, pending.release (),
         destroy_pending_refit);
@@ -405,6 +422,35 @@ cuda_refit (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
   return TRUE;
 }
 
+/* The plumbing's properties, and refits-on-gpu. */
+static void
+gst_vg_cuda_ellipse_finder_get_own_property (GObject * object, guint prop_id, GValue * value, GParamSpec * pspec)
+{
+  auto *self = GST_VG_CUDA_ELLIPSE_FINDER (object);
+  if (prop_id == PROP_REFITS_ON_GPU)
+    g_value_set_uint64 (value, self->refits_on_gpu->get ()->load ());
+  else
+    gst_vg_cuda_ellipse_finder_get_property (object, prop_id, value, pspec);
+}
+
+static GstStateChangeReturn
+gst_vg_cuda_ellipse_finder_change_state (GstElement * element, GstStateChange transition)
+{
+  auto *self = GST_VG_CUDA_ELLIPSE_FINDER (element);
+  if (transition == GST_STATE_CHANGE_READY_TO_PAUSED)
+    *self->refits_on_gpu = std::make_shared<std::atomic<guint64>> (0);  /* since start; the last run's frames keep theirs */
+  return GST_ELEMENT_CLASS (gst_vg_cuda_ellipse_finder_parent_class)->change_state (element, transition);
+}
+
+static void
+gst_vg_cuda_ellipse_finder_finalize (GObject * object)
+{
+  auto *self = GST_VG_CUDA_ELLIPSE_FINDER (object);
+  delete self->refits_on_gpu;
+  self->refits_on_gpu = nullptr;
+  G_OBJECT_CLASS (gst_vg_cuda_ellipse_finder_parent_class)->finalize (object);
+}
+
 static void
 gst_vg_cuda_ellipse_finder_class_init (GstVgCudaEllipseFinderClass * klass)
 {
@@ -412,6 +458,14 @@ gst_vg_cuda_ellipse_finder_class_init (GstVgCudaEllipseFinderClass * klass)
   auto *element_class = GST_ELEMENT_CLASS (klass);
 
   gst_vg_cuda_ellipse_finder_install_plumbing (gobject_class);
+  gobject_class->get_property = gst_vg_cuda_ellipse_finder_get_own_property;
+  gobject_class->finalize = gst_vg_cuda_ellipse_finder_finalize;
+  element_class->change_state = gst_vg_cuda_ellipse_finder_change_state;
+  g_object_class_install_property (gobject_class, PROP_REFITS_ON_GPU,
+      g_param_spec_uint64 ("refits-on-gpu", "Refits on the GPU",
+          "Tracked frames whose ring this element refitted on the GPU and left there for the stages after "
+          "(counted where the ring is read; a frame whose refit failed is searched on the CPU instead), since "
+          "it started (read-only)", 0, G_MAXUINT64, 0, (GParamFlags) (G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
   gst_element_class_set_static_metadata (element_class, "vguide ellipse finder (CUDA)",
       "Filter/Analyzer/Video",
       "vgellipsefinder with the mask's rings (union-find labelling, filled moments, the area and "
@@ -426,6 +480,7 @@ gst_vg_cuda_ellipse_finder_init (GstVgCudaEllipseFinder * self)
   self->device_id = -1;
   self->context = nullptr;
   self->cuda = nullptr;
+  self->refits_on_gpu = new std::shared_ptr<std::atomic<guint64>> (std::make_shared<std::atomic<guint64>> (0));
   gst_vg_ellipse_finder_set_pockets_func (GST_VG_ELLIPSE_FINDER (self), cuda_pockets);
   gst_vg_ellipse_finder_set_pockets_launch_func (GST_VG_ELLIPSE_FINDER (self), cuda_pockets_launch);
   gst_vg_ellipse_finder_set_rings_func (GST_VG_ELLIPSE_FINDER (self), cuda_rings);

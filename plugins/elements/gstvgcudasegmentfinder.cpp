@@ -196,6 +196,12 @@ queue_frame_search (GstVgCudaSegmentFinder * self, const vg::SegmentFinder & fin
     GST_DEBUG_OBJECT (self, "the frame search not queued ahead: %s", why.c_str ());
 }
 
+/* A tracked ring's patch is planned on the device with its disc from a table
+ * of every radius's (patch_plan.h): made and uploaded once, 290 KB at the
+ * defaults, growing as the cube of normalized-radius; past this the ring is
+ * read on the host first (a wait more a tracked frame). */
+static constexpr size_t kMaxDiscTable = 16u << 20;
+
 /* vgsegmentfinder's first hook: when the last frame fell back to the frame
  * search (or its gate), this frame's is queued now, ahead of the rings'
  * search, so that the rings' one wait lands it too (the frame search first,
@@ -219,7 +225,8 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
    * there, behind the refit, before the meta is read. */
   vgst::PendingRefit *refit = vgst::pending_refit_of (meta);
   const bool tracked = refit && vg_analysis_meta_is_pending (meta) && refit->context == self->context
-      && finder.params ().ring_hough && vg_analysis_meta_get_predicted_ring (meta, nullptr);
+      && finder.params ().ring_hough && vg_analysis_meta_get_predicted_ring (meta, nullptr)
+      && vg::cuda::tracked_disc_table_bytes (finder) <= kMaxDiscTable;
   if (!frame_wanted && !gate_wanted && !tracked)
     return TRUE;
   if (!gst_cuda_context_push (self->context)) {
@@ -238,19 +245,23 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
     if (!why.empty ())
       GST_DEBUG_OBJECT (self, "the gate not queued ahead: %s", why.c_str ());
   }
-  bool ok = true;
   if (tracked) {
     /* This frame's one wait: the work queued ahead above lands with it, and
      * the refit's copy back too (the patches' stream waited for its event),
      * so reading the meta's ring then waits for nothing. */
     const vg::cuda::RefitOnDevice ring = refit->frame->on_device ();
-    ok = vg::cuda::run_tracked_patches_on_device (cuda.patches, finder, gray,
+    why.clear ();
+    cuda.tracked_ready = vg::cuda::run_tracked_patches_on_device (cuda.patches, finder, gray,
         vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, cuda.stream), ring.fit, ring.ready,
-        cuda.patch_scratch, cuda.tracked_run, cuda.tracked_plan, error);
-    cuda.tracked_ready = ok;
+        cuda.patch_scratch, cuda.tracked_run, cuda.tracked_plan, why);
+    /* Not made here (nothing is left running): the pair hook makes them
+     * from the meta's ring, and says why if that fails too. */
+    if (!cuda.tracked_ready)
+      GST_WARNING_OBJECT (self, "the tracked ring's patches not made where it lies: %s", why.c_str ());
   }
   gst_cuda_context_pop (nullptr);
-  return ok ? TRUE : FALSE;
+  (void) error;
+  return TRUE;
 }
 
 /* vgsegmentfinder's last hook: the work queued ahead (by cuda_launch or the
@@ -453,9 +464,10 @@ cuda_ring_patch_pair (GstVgSegmentFinder * finder_element, const vg::SegmentFind
       return TRUE;
     }
     ++cuda.tracked_refused;
-    GST_DEBUG_OBJECT (self, "the tracked ring's patch made on the device is not the host's (%zu patches): made "
-        "again (%" G_GUINT64_FORMAT " of %" G_GUINT64_FORMAT " so far)", patches.size (), cuda.tracked_refused,
-        cuda.tracked_taken + cuda.tracked_refused);
+    GST_DEBUG_OBJECT (self, "the tracked ring's patch made on the device is not the host's (the meta's %zu "
+        "patches: %s): made again (%" G_GUINT64_FORMAT " of %" G_GUINT64_FORMAT " tracked frames so far)",
+        patches.size (), patches.size () == 1 ? "another plan" : "a refit that failed, or a ring gated out",
+        cuda.tracked_refused, cuda.tracked_taken + cuda.tracked_refused);
   }
   if (!vg::cuda::same_patches_but_hough (outline_finder, finder, outline_patches, patches)) {
     /* Not one run's: the first try's alone; the second's made when asked. */

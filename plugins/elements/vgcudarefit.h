@@ -18,6 +18,7 @@
 #include "vision/ellipse_finder.h"
 #include "vgcommon.h"
 
+#include <atomic>
 #include <memory>
 
 namespace vgst {
@@ -32,8 +33,10 @@ struct PendingRefit {
   cv::Rect region;
   cv::Size size;
   GstMemory *gray = nullptr;
-  /* Set by the resolve: the meta's ellipse is the device's fit. */
+  /* Set by the resolve: the meta's ellipse is the device's fit (and then
+   * counted here: the element's refits-on-gpu, which may be gone). */
   bool from_device = false;
+  std::shared_ptr<std::atomic<guint64>> refits_on_gpu;
 
   PendingRefit () = default;
   PendingRefit (const PendingRefit &) = delete;
@@ -41,7 +44,8 @@ struct PendingRefit {
   ~PendingRefit ();  /* with its context current */
 };
 
-/* The meta's pending function (gstvgcudaellipsefinder.cpp). */
+/* The meta's pending function (gstvgcudaellipsefinder.cpp). Once resolved,
+ * the frame's memory and gray are let go (nothing reads them after). */
 void resolve_pending_refit (VgAnalysisMeta * meta, gpointer data);
 
 /* The meta's pending refit (resolved or not), or nullptr. */

@@ -6,8 +6,13 @@
 // (kernels/houghp_ops.h), each patch's lines cv::HoughLinesP's on the CPU's
 // edges, in its order, and the same segments; and with the refinement on
 // the device too (kernels/refine_ops.h), no gradients back and the same
-// segments within 0.001 px. Skips, saying so, without a device.
+// segments within 0.001 px. A tracked frame's ring refitted on the device
+// and its patch planned there (CudaRings::launch_refit, TrackedPlan): the
+// CPU's refit to rounding, and the patches the host's plan of that ring
+// gives. Skips, saying so, without a device.
+#include "cuda_rings.h"
 #include "patch_run.h"
+#include "ring_chain.h"
 #include "patch_scenes.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
@@ -15,7 +20,11 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <cuda_runtime.h>
+
 #include <cstring>
+#include <memory>
+#include <optional>
 
 TEST(CudaRingPatches, PatchesAndSegmentsAreMakePatchs) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
@@ -213,6 +222,107 @@ TEST(CudaRingPatches, BothTriesInOneRunAreEachTrysOwn) {
   b[0].to_image(0, 2) += 1.0;  // another ring's place
   EXPECT_FALSE(vg::cuda::same_patches_but_hough(outline_finder, finder, a, b));
   EXPECT_FALSE(vg::cuda::same_patches_but_hough(finder, finder, a, a)) << "the first try has no Hough";
+}
+
+// A tracked frame on the device end to end: the ring refitted and fitted
+// where the mask lies (CudaRings::launch_refit, nothing waited for), its
+// two tries' patches planned and made on another stream behind the refit's
+// event (run_tracked_patches_on_device); the fit is the CPU's refit within
+// rounding, the plan is the host's plan of that ring (tracked_plan_matches)
+// and the segments of both tries are those make_patch_pair_on_device makes
+// from the host's plan. A refit that fails says so (ok = 0) and its patch
+// run still ends without an error (its answers are not taken).
+TEST(CudaRingPatches, ATrackedRingsPatchesMadeBehindItsRefitAreTheHostsPlans) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  const vg::LandingParams params;
+  const vg::EllipseFinder rings_finder(params.ellipses);
+  const vg::SegmentFinder finder(params.segments);
+  vg::SegmentParams outline = params.segments;
+  outline.ring_hough = false;
+  const vg::SegmentFinder outline_finder(outline);
+  vg::cuda::CudaRings rings;
+  vg::cuda::CudaRingPatches gpu;
+  int taken = 0, failed = 0;
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    vg::media::SceneParams p;
+    p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
+    p.pattern = seed % 2 ? vg::Pattern::Cross : vg::Pattern::Triangles;
+    p.diameter_px = 0.2f * float(p.frame.height);
+    p.center = {0.4f * float(p.frame.width), 0.5f * float(p.frame.height)};
+    p.rotation_deg = 31.f * float(seed);
+    p.tilt_deg = 6.f * float(seed % 6);
+    p.noise_sigma = 3.f;
+    p.seed = seed;
+    const ringtest::Binarized f = ringtest::binarized(p);
+    const cv::Mat mask = f.mask.isContinuous() ? f.mask : f.mask.clone();
+    const vg::Ellipse* ring = ringtest::nearest(rings_finder.run(mask), p.center);
+    ASSERT_NE(ring, nullptr) << "seed " << seed;
+    vg::Ellipse predicted = *ring;
+    // The last seed's prediction is far off: the refit fails.
+    predicted.center += seed == 8 ? cv::Point2f(0.6f * ring->mean_radius(), 0.f) : cv::Point2f(2.5f, -1.5f);
+    std::vector<vg::cuda_ops::RefitRayIn> rays;
+    for (const auto& r : vg::EllipseFinder::refit_rays(predicted)) rays.push_back({r.dir.x, r.dir.y, r.reach});
+    uint8_t* device = nullptr;
+    ASSERT_EQ(cudaMalloc(&device, mask.total()), cudaSuccess);
+    ASSERT_EQ(cudaMemcpy(device, mask.data, mask.total(), cudaMemcpyHostToDevice), cudaSuccess);
+    std::string why;
+    const std::string where = "seed " + std::to_string(seed);
+    std::shared_ptr<vg::cuda::CudaRefitFrame> refit =
+        rings.launch_refit(device, mask.cols, mask.cols, mask.rows, predicted.center.x, predicted.center.y,
+                           predicted.axes.width, predicted.axes.height, rings_finder.params().boundary_tolerance,
+                           rays, why);
+    ASSERT_NE(refit, nullptr) << where << ": " << why;
+    // The patches queued behind the refit, on the patches' own stream.
+    vg::cuda::PatchScratch tracked;
+    vg::cuda::PatchRun run;
+    vg::cuda_ops::PatchPlan plan{};
+    const vg::cuda::RefitOnDevice on_device = refit->on_device();
+    ASSERT_TRUE(vg::cuda::run_tracked_patches_on_device(gpu, finder, f.gray, nullptr, on_device.fit, on_device.ready,
+                                                        tracked, run, plan, why))
+        << where << ": " << why;
+    vg::cuda_ops::RefitFitOut fit{};
+    ASSERT_TRUE(refit->collect(fit, why)) << where << ": " << why;
+    cudaFree(device);
+    const std::optional<vg::Ellipse> cpu = rings_finder.refit(mask, predicted);
+    ASSERT_EQ(cpu.has_value(), fit.ok == 1) << where;
+    if (!cpu) {
+      ++failed;
+      continue;
+    }
+    EXPECT_NEAR(fit.cx, cpu->center.x, 1e-3) << where;
+    EXPECT_NEAR(fit.cy, cpu->center.y, 1e-3) << where;
+    EXPECT_NEAR(fit.width, cpu->axes.width, 1e-3) << where;
+    EXPECT_NEAR(fit.height, cpu->axes.height, 1e-3) << where;
+    EXPECT_NEAR(fit.inner_radius, cpu->inner_radius, 1e-3) << where;
+    // The ring as the meta holds it: the device's fit.
+    vg::Ellipse e;
+    e.center = {fit.cx, fit.cy};
+    e.axes = {fit.width, fit.height};
+    e.angle_deg = fit.angle_deg;
+    e.area_error = fit.area_error;
+    e.inner_radius = fit.inner_radius;
+    std::vector<vg::SegmentFinder::RingPatch> first = outline_finder.ring_patches(f.gray, {e});
+    std::vector<vg::SegmentFinder::RingPatch> second = finder.ring_patches(f.gray, {e});
+    ASSERT_EQ(second.size(), 1u) << where;
+    EXPECT_TRUE(vg::cuda::tracked_plan_matches(second[0], plan)) << where;
+    std::vector<vg::SegmentFinder::RingPatch> first_host = first, second_host = second;
+    vg::cuda::PatchScratch host;
+    ASSERT_TRUE(vg::cuda::make_patch_pair_on_device(gpu, outline_finder, finder, f.gray, nullptr, first_host,
+                                                    second_host, host, why))
+        << where << ": " << why;
+    vg::cuda::fill_patches(second, finder.patch_side(), tracked, run);
+    vg::cuda::fill_patches(first, finder.patch_side(), tracked, run, false);
+    ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(outline_finder.segments_from_patches(f.gray, first_host),
+                                                           outline_finder.segments_from_patches(f.gray, first),
+                                                           where + ", first try"));
+    ASSERT_NO_FATAL_FAILURE(vg::test::expect_same_segments(finder.segments_from_patches(f.gray, second_host),
+                                                           finder.segments_from_patches(f.gray, second),
+                                                           where + ", second try"));
+    ++taken;
+  }
+  EXPECT_GE(taken, 6);
+  EXPECT_EQ(failed, 1) << "the far prediction's refit fails";
 }
 
 TEST(CudaRingPatches, WithoutADeviceRunSaysSoAndNamesTheCpuElement) {

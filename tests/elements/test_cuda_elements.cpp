@@ -296,6 +296,7 @@ TEST(LandingDetectorDevice, ATrackedRingLeftOnTheGpuIsTheCpusRingForACpuStageAft
       "vgbinarize ! vgellipsefinder ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher ! vgposeestimator",
       "vgcudabinarize ! vgcudaellipsefinder ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher ! "
       "vgposeestimator");
+  // ... and those rings were the GPU's fits (GpuWaits.ATrackedFrame... counts them).
 }
 
 // ---- vgcudalanefinder ------------------------------------------------------
@@ -586,10 +587,12 @@ std::vector<guint64> gpu_waits_after(const std::string& description, const std::
   return waits;
 }
 
-// Plays `description` to its end; the gpu-waits of its elements (bins'
-// included) made by `factory`, summed, and in `frames` how many buffers
-// reached the element named "out" (-1 when the pipeline did not end).
-guint64 factory_gpu_waits_after(const std::string& description, const char* factory, int& frames) {
+// Plays `description` to its end; the gpu-waits (or another count,
+// `property`) of its elements (bins' included) made by `factory`, summed,
+// and in `frames` how many buffers reached the element named "out" (-1 when
+// the pipeline did not end).
+guint64 factory_gpu_waits_after(const std::string& description, const char* factory, int& frames,
+                                const char* property = "gpu-waits") {
   frames = -1;
   GError* parse_error = nullptr;
   GstElement* pipeline = gst_parse_launch(description.c_str(), &parse_error);
@@ -613,7 +616,7 @@ guint64 factory_gpu_waits_after(const std::string& description, const char* fact
   EXPECT_TRUE(ended) << description;
   if (m) gst_message_unref(m);
   gst_object_unref(bus);
-  const guint64 total = count_in(GST_BIN(pipeline), "gpu-waits", factory);
+  const guint64 total = count_in(GST_BIN(pipeline), property, factory);
   if (ended) frames = seen;
   if (pad) gst_object_unref(pad);
   if (out) gst_object_unref(out);
@@ -656,16 +659,28 @@ TEST(GpuWaits, ATrackedFrameCostsTheWholeChainAboutOneWait) {
   const std::string chain = "filesrc location=\"" + kClip + "\" ! qtdemux ! h264parse ! " + h264_decoder() +
                             " ! videoconvert ! vglandingdetector device=cuda ! vgposeestimator ! fakesink name=out "
                             "sync=false";
-  int frames = 0, again = 0;
+  int frames = 0, again = 0, mixed_frames = 0;
   const guint64 ellipse = factory_gpu_waits_after(chain, "vgcudaellipsefinder", frames);
   const guint64 all = factory_gpu_waits_after(chain, nullptr, again);
+  const guint64 refits = factory_gpu_waits_after(chain, "vgcudaellipsefinder", again, "refits-on-gpu");
   ASSERT_GT(frames, 100);
   ASSERT_EQ(again, frames);
-  std::printf("a tracked CUDA chain: %llu waits in %d frames, the ellipse stage's %llu\n",
-              static_cast<unsigned long long>(all), frames, static_cast<unsigned long long>(ellipse));
+  std::printf("a tracked CUDA chain: %llu waits in %d frames, the ellipse stage's %llu; %llu rings refitted on the "
+              "GPU\n", static_cast<unsigned long long>(all), frames, static_cast<unsigned long long>(ellipse),
+              static_cast<unsigned long long>(refits));
   EXPECT_LE(ellipse, guint64(frames) / 8) << "the tracked frames' rings are waited for by the ellipse stage";
+  EXPECT_GE(refits, guint64(frames) * 4 / 5) << "the tracked frames' rings were not the GPU's fits";
   EXPECT_LE(all, guint64(frames) * 5 / 4) << "a tracked frame waits more than once";
   EXPECT_GE(all, guint64(frames) * 9 / 10) << "the segment stage's patches are waited for, most frames";
+  // A CPU segment stage after it reads the GPU's rings too (one wait there,
+  // on its thread: counted by no element).
+  const guint64 mixed_refits = factory_gpu_waits_after(
+      "filesrc location=\"" + kClip + "\" ! qtdemux ! h264parse ! " + h264_decoder() +
+          " ! videoconvert ! vgcudabinarize ! vgcudaellipsefinder ! vgsegmentfinder ! vglinejoiner ! "
+          "vgpatternmatcher ! vgposeestimator ! fakesink name=out sync=false",
+      "vgcudaellipsefinder", mixed_frames, "refits-on-gpu");
+  EXPECT_EQ(mixed_frames, frames);
+  EXPECT_GE(mixed_refits, guint64(frames) * 4 / 5) << "a CPU stage after: the rings were not the GPU's fits";
 }
 
 TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
