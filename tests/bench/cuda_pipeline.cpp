@@ -72,6 +72,7 @@ struct Timing {
   int pushed = 0;         // the frames those are over
   guint64 taken = 0;      // frames whose detections the matcher took from the segment stage (frames-taken)
   guint64 allocations = 0;  // the CUDA stages' gpu-allocations, summed (warm-up included)
+  guint64 refits = -1;      // tracked rings refitted on the GPU and left there (refits-on-gpu), -1: none has it
   std::vector<std::unique_ptr<StageClock>> stages;  // in the detector's order
 };
 
@@ -123,10 +124,11 @@ void clock_stages(GstElement* det, Timing& t) {
 // The gpu-waits of every element in `bin` that has the property (the CUDA
 // stages inside vglandingdetector), each into `each` too.
 guint64 gpu_waits_in(GstBin* bin, std::vector<std::pair<std::string, guint64>>& each, guint64& taken,
-                     guint64& allocations) {
+                     guint64& allocations, guint64& refits) {
   guint64 total = 0;
   each.clear();
   taken = allocations = 0;
+  refits = guint64(-1);
   GstIterator* it = gst_bin_iterate_recurse(bin);
   GValue item = G_VALUE_INIT;
   while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
@@ -141,6 +143,8 @@ guint64 gpu_waits_in(GstBin* bin, std::vector<std::pair<std::string, guint64>>& 
       g_object_get(e, "gpu-allocations", &a, nullptr);
       allocations += a;
     }
+    // The ellipse stage's tracked rings left on the GPU.
+    if (g_object_class_find_property(G_OBJECT_GET_CLASS(e), "refits-on-gpu")) g_object_get(e, "refits-on-gpu", &refits, nullptr);
     // The matcher's frames-taken (the segment stage's decision taken).
     GstElementFactory* f = GST_IS_ELEMENT(e) ? gst_element_get_factory(GST_ELEMENT(e)) : nullptr;
     if (f && g_str_has_suffix(GST_OBJECT_NAME(f), "patternmatcher")) g_object_get(e, "frames-taken", &taken, nullptr);
@@ -227,7 +231,7 @@ bool run(const std::string& chain, const cv::Mat& i420, int width, int height, i
   }
   if (m) gst_message_unref(m);
   gst_object_unref(bus);
-  t.gpu_waits = gpu_waits_in(GST_BIN(pipeline), t.stage_waits, t.taken, t.allocations);
+  t.gpu_waits = gpu_waits_in(GST_BIN(pipeline), t.stage_waits, t.taken, t.allocations, t.refits);
   t.pushed = frames;
   gst_element_set_state(pipeline, GST_STATE_NULL);
   gst_object_unref(sink_pad);
@@ -318,6 +322,9 @@ int main(int argc, char** argv) {
       if (strstr(v.stages, "shared"))
         std::printf("             the segment stage's decision taken on %llu of %d frames\n",
                     static_cast<unsigned long long>(t.taken), t.pushed);
+      if (t.refits != guint64(-1) && t.refits > 0)
+        std::printf("             tracked rings refitted on the GPU and left there for the segment stage: %llu "
+                    "of %d frames\n", static_cast<unsigned long long>(t.refits), t.pushed);
     }
     return true;
   };
