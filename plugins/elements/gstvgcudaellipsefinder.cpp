@@ -319,11 +319,10 @@ resolve_pending_refit (VgAnalysisMeta * meta, gpointer data)
         "searched on the CPU", ellipses.size ());
   }
   add_ellipses (meta, ellipses);
-  /* Nothing reads the refit's memory or the gray after: back to their pools. */
-  if (gst_cuda_context_push (p->context)) {
-    p->frame.reset ();
-    gst_cuda_context_pop (nullptr);
-  }
+  /* The gray back to its pool: only this read it. The refit's memory stays
+   * until the meta goes (or its pending is replaced): a segment stage on
+   * another thread (a tee's branch) that saw it pending may be reading the
+   * ring there now. */
   if (p->gray) {
     gst_memory_unref (p->gray);
     p->gray = nullptr;

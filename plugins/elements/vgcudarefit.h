@@ -45,7 +45,8 @@ struct PendingRefit {
 };
 
 /* The meta's pending function (gstvgcudaellipsefinder.cpp). Once resolved,
- * the frame's memory and gray are let go (nothing reads them after). */
+ * the gray is let go; the frame's memory lives with the meta (a stage that
+ * saw the ring pending may still read it where it lies). */
 void resolve_pending_refit (VgAnalysisMeta * meta, gpointer data);
 
 /* The meta's pending refit (resolved or not), or nullptr. */
