@@ -32,20 +32,10 @@ struct PatchRun {
   bool lines = false, outlines = false;  // the device's Hough lines, outlines' sides
 };
 
-// The patches' device run (their plans and discs packed, CudaRingPatches
-// run); false with `error` when CUDA fails.
-inline bool run_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& finder, const cv::Mat& gray,
-                                  const uint8_t* device_gray, const std::vector<SegmentFinder::RingPatch>& patches,
-                                  PatchScratch& s, bool device_lines, PatchRun& run, std::string& error) {
-  const int side = finder.patch_side();
-  const size_t n = static_cast<size_t>(side) * static_cast<size_t>(side);
-  s.plans.clear();
-  s.discs.resize(patches.size() * n);
-  for (size_t k = 0; k < patches.size(); ++k) {
-    s.plans.push_back(patch_plan(patches[k]));
-    std::memcpy(s.discs.data() + k * n, patches[k].disc.data, n);
-  }
-  const SegmentParams& p = finder.params();
+// A run's settings from the finder's (the CPU's make_patch and
+// segments_from_patches); `device_lines`: the Hough, outlines and
+// refinement on the device too.
+inline const RingPatchParams& set_patch_run(const SegmentParams& p, bool device_lines, PatchRun& run) {
   RingPatchParams& params = run.params;
   params.canny_low = p.canny_low;
   params.canny_high = p.canny_high;
@@ -60,6 +50,23 @@ inline bool run_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& fin
   params.refine = device_lines;
   run.lines = params.hough && device_lines;
   run.outlines = params.outlines && device_lines;
+  return params;
+}
+
+// The patches' device run (their plans and discs packed, CudaRingPatches
+// run); false with `error` when CUDA fails.
+inline bool run_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& finder, const cv::Mat& gray,
+                                  const uint8_t* device_gray, const std::vector<SegmentFinder::RingPatch>& patches,
+                                  PatchScratch& s, bool device_lines, PatchRun& run, std::string& error) {
+  const int side = finder.patch_side();
+  const size_t n = static_cast<size_t>(side) * static_cast<size_t>(side);
+  s.plans.clear();
+  s.discs.resize(patches.size() * n);
+  for (size_t k = 0; k < patches.size(); ++k) {
+    s.plans.push_back(patch_plan(patches[k]));
+    std::memcpy(s.discs.data() + k * n, patches[k].disc.data, n);
+  }
+  const RingPatchParams& params = set_patch_run(finder.params(), device_lines, run);
   return gpu.run(gray.data, static_cast<int>(gray.step), gray.cols, gray.rows, device_gray, s.plans, s.discs, side,
                  params, s.blurred, s.dx, s.dy, s.edges, run.lines ? &s.lines : nullptr,
                  run.outlines ? &s.outlines : nullptr, error);
@@ -179,20 +186,7 @@ inline bool run_tracked_patches_on_device(CudaRingPatches& gpu, const SegmentFin
   tracked.disc_table = &s.disc_table;
   tracked.disc_counts = &s.disc_counts;
   tracked.plan_back = &plan;
-  RingPatchParams& params = run.params;
-  params.canny_low = p.canny_low;
-  params.canny_high = p.canny_high;
-  params.hough = p.ring_hough;
-  params.thicken = p.thicken_edges;
-  const PatchHough hough = patch_hough(p);
-  params.hough_theta = hough.theta;
-  params.hough_threshold = hough.threshold;
-  params.min_length = hough.min_length;
-  params.max_gap = hough.max_gap;
-  params.outlines = p.outline_segments;
-  params.refine = true;
-  run.lines = params.hough;
-  run.outlines = params.outlines;
+  const RingPatchParams& params = set_patch_run(p, true, run);
   s.plans.clear();
   s.discs.clear();
   return gpu.run(gray.data, static_cast<int>(gray.step), gray.cols, gray.rows, device_gray, s.plans, s.discs,

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "kernels/arc_ops.h"
+#include "kernels/refit_ops.h"
 #include "kernels/ring_ops.h"
 #include "vision/ellipse_finder.h"
 
@@ -17,6 +18,17 @@
 #include <vector>
 
 namespace vg::cuda {
+
+// A tracked frame's ring as the device refitted it (refit_fit_at; ok == 1).
+inline Ellipse refit_ellipse(const cuda_ops::RefitFitOut& fit) {
+  Ellipse e;
+  e.center = {fit.cx, fit.cy};
+  e.axes = {fit.width, fit.height};
+  e.angle_deg = fit.angle_deg;
+  e.area_error = fit.area_error;
+  e.inner_radius = fit.inner_radius;
+  return e;
+}
 
 inline cuda_ops::RingCandidateParams ring_candidate_params(const EllipseParams& p, int width, int height) {
   const float max_radius = p.max_radius > 0.f ? p.max_radius : 0.5f * float(std::hypot(width, height));

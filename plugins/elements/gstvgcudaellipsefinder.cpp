@@ -297,13 +297,7 @@ resolve_pending_refit (VgAnalysisMeta * meta, gpointer data)
   }
   std::vector<vg::Ellipse> ellipses;
   if (collected && fit.ok == 1) {
-    vg::Ellipse e;
-    e.center = {fit.cx, fit.cy};
-    e.axes = {fit.width, fit.height};
-    e.angle_deg = fit.angle_deg;
-    e.area_error = fit.area_error;
-    e.inner_radius = fit.inner_radius;
-    ellipses.push_back (e);
+    ellipses.push_back (vg::cuda::refit_ellipse (fit));
     p->from_device = true;
     if (p->refits_on_gpu)
       ++*p->refits_on_gpu;

@@ -13,6 +13,7 @@
 #include "cuda_rings.h"
 #include "patch_run.h"
 #include "ring_chain.h"
+#include "ring_plan.h"
 #include "patch_scenes.h"
 #include "scene/scene.h"
 #include "vision/landing_detector.h"
@@ -296,12 +297,7 @@ TEST(CudaRingPatches, ATrackedRingsPatchesMadeBehindItsRefitAreTheHostsPlans) {
     EXPECT_NEAR(fit.height, cpu->axes.height, 1e-3) << where;
     EXPECT_NEAR(fit.inner_radius, cpu->inner_radius, 1e-3) << where;
     // The ring as the meta holds it: the device's fit.
-    vg::Ellipse e;
-    e.center = {fit.cx, fit.cy};
-    e.axes = {fit.width, fit.height};
-    e.angle_deg = fit.angle_deg;
-    e.area_error = fit.area_error;
-    e.inner_radius = fit.inner_radius;
+    const vg::Ellipse e = vg::cuda::refit_ellipse(fit);
     std::vector<vg::SegmentFinder::RingPatch> first = outline_finder.ring_patches(f.gray, {e});
     std::vector<vg::SegmentFinder::RingPatch> second = finder.ring_patches(f.gray, {e});
     ASSERT_EQ(second.size(), 1u) << where;
