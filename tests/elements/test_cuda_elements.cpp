@@ -754,7 +754,8 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   // size and the frames in flight, then are reused: on a repeated frame,
   // in turn and pipelined (a queue and a thread a stage), with the segment
   // stage's decision taken and without (the CUDA join's per-frame slots),
-  // nothing is allocated after the first frames.
+  // and tracked (the refits' per-frame slots), nothing is allocated after
+  // the first frames.
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
   constexpr int kFrames = 60, kWarm = 20;
   vg::media::SceneParams p;
@@ -772,7 +773,10 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   std::vector<std::pair<std::string, std::vector<guint64>>> runs;
   for (const char* detector : {"vglandingdetector device=cuda", "vglandingdetector device=cuda pipelined=true",
                                "vglandingdetector device=cuda share-decision=false",
-                               "vglandingdetector device=cuda pipelined=true share-decision=false"})
+                               "vglandingdetector device=cuda pipelined=true share-decision=false",
+                               // tracked: each frame's refit in a slot of its own, left on the GPU
+                               "vglandingdetector device=cuda ! vgposeestimator",
+                               "vglandingdetector device=cuda pipelined=true ! vgposeestimator"})
     runs.emplace_back(detector, gpu_allocations_by_frame(source + detector + " ! fakesink name=out sync=false"));
   g_remove(png.c_str());
   for (const auto& [detector, counts] : runs) {
