@@ -79,9 +79,9 @@ struct _GstVgCudaEllipseFinder {
   guint64 gpu_waits;  /* since start: the gpu-waits property */
   guint64 gpu_allocations;  /* since start: the gpu-allocations property */
   CudaEllipseState *cuda;  /* from start to stop */
-  /* The refits-on-gpu property: counted where the ring is read (any thread,
-   * maybe after this element is gone: shared with the pending refits). */
-  std::shared_ptr<std::atomic<guint64>> *refits_on_gpu;
+  /* The left rings' outcomes (refits-on-gpu among them), counted where the
+   * ring is read: shared with the pending refits (vgcudarefit.h). */
+  std::shared_ptr<vgst::RefitStats> *refit_stats;
 };
 
 G_DEFINE_TYPE (GstVgCudaEllipseFinder, gst_vg_cuda_ellipse_finder, GST_TYPE_VG_ELLIPSE_FINDER);
@@ -299,9 +299,13 @@ resolve_pending_refit (VgAnalysisMeta * meta, gpointer data)
   if (collected && fit.ok == 1) {
     ellipses.push_back (vg::cuda::refit_ellipse (fit));
     p->from_device = true;
-    if (p->refits_on_gpu)
-      ++*p->refits_on_gpu;
+    if (p->stats) {
+      ++p->stats->on_gpu;
+      p->stats->failed = false;
+    }
   } else {
+    if (p->stats)
+      p->stats->failed = true;
     if (!collected)
       GST_ERROR ("vgcudaellipsefinder: the GPU's refit could not be had (%s): this frame's rings searched on the CPU",
           error.c_str ());
@@ -366,8 +370,12 @@ cuda_refit (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
   /* The search after a failed refit reads the frame's gray when it looks
    * for small rings: then only with the gray on the device to copy down. */
   GstMemory *gray = nullptr;
-  bool defer = true;
-  if (finder.params ().small_ring_radius > 0.f) {
+  /* After a left ring's refit failed (a ring cut by the frame's edge fails
+   * frame after frame), refitted here until one holds: a failure's search
+   * then runs on the GPU, not on the CPU where the ring is read. */
+  const std::shared_ptr<vgst::RefitStats> stats = *self->refit_stats;
+  bool defer = !stats->failed.load ();
+  if (defer && finder.params ().small_ring_radius > 0.f) {
     GstBuffer *buffer = gst_vg_analyzer_current_buffer (GST_VG_ANALYZER (self));
     gray = buffer ? vgst::device_gray_memory (buffer, frame.width, frame.height, self->context) : nullptr;
     defer = gray != nullptr;
@@ -389,7 +397,7 @@ cuda_refit (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
     pending->region = gst_vg_analyzer_search_region (meta, frame);
     pending->size = frame;
     pending->gray = gray;
-    pending->refits_on_gpu = *self->refits_on_gpu;
+    pending->stats = *self->refit_stats;
     gst_cuda_context_pop (nullptr);
     vg_analysis_meta_set_pending_ellipses (meta, vgst::resolve_pending_refit, pending.release (),
         destroy_pending_refit);
@@ -411,6 +419,8 @@ cuda_refit (GstVgEllipseFinder * finder_element, const vg::EllipseFinder & finde
     hits[k].inner_at = {h.ix, h.iy};
   }
   refitted = finder.refit_from_hits (predicted, hits);
+  if (refitted)
+    stats->failed = false;  /* the next frame's ring left on the GPU again */
   done = true;
   return TRUE;
 }
@@ -421,7 +431,7 @@ gst_vg_cuda_ellipse_finder_get_own_property (GObject * object, guint prop_id, GV
 {
   auto *self = GST_VG_CUDA_ELLIPSE_FINDER (object);
   if (prop_id == PROP_REFITS_ON_GPU)
-    g_value_set_uint64 (value, self->refits_on_gpu->get ()->load ());
+    g_value_set_uint64 (value, (*self->refit_stats)->on_gpu.load ());
   else
     gst_vg_cuda_ellipse_finder_get_property (object, prop_id, value, pspec);
 }
@@ -431,7 +441,7 @@ gst_vg_cuda_ellipse_finder_change_state (GstElement * element, GstStateChange tr
 {
   auto *self = GST_VG_CUDA_ELLIPSE_FINDER (element);
   if (transition == GST_STATE_CHANGE_READY_TO_PAUSED)
-    *self->refits_on_gpu = std::make_shared<std::atomic<guint64>> (0);  /* since start; the last run's frames keep theirs */
+    *self->refit_stats = std::make_shared<vgst::RefitStats> ();  /* since start; the last run's frames keep theirs */
   return GST_ELEMENT_CLASS (gst_vg_cuda_ellipse_finder_parent_class)->change_state (element, transition);
 }
 
@@ -439,8 +449,8 @@ static void
 gst_vg_cuda_ellipse_finder_finalize (GObject * object)
 {
   auto *self = GST_VG_CUDA_ELLIPSE_FINDER (object);
-  delete self->refits_on_gpu;
-  self->refits_on_gpu = nullptr;
+  delete self->refit_stats;
+  self->refit_stats = nullptr;
   G_OBJECT_CLASS (gst_vg_cuda_ellipse_finder_parent_class)->finalize (object);
 }
 
@@ -457,8 +467,9 @@ gst_vg_cuda_ellipse_finder_class_init (GstVgCudaEllipseFinderClass * klass)
   g_object_class_install_property (gobject_class, PROP_REFITS_ON_GPU,
       g_param_spec_uint64 ("refits-on-gpu", "Refits on the GPU",
           "Tracked frames whose ring this element refitted on the GPU and left there for the stages after "
-          "(counted where the ring is read; a frame whose refit failed is searched on the CPU instead), since "
-          "it started (read-only)", 0, G_MAXUINT64, 0, (GParamFlags) (G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+          "(counted where the ring is read; where its refit failed, that frame was searched on the CPU, and the "
+          "next frames are refitted and searched in this element until a refit holds), since it started "
+          "(read-only)", 0, G_MAXUINT64, 0, (GParamFlags) (G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
   gst_element_class_set_static_metadata (element_class, "vguide ellipse finder (CUDA)",
       "Filter/Analyzer/Video",
       "vgellipsefinder with the mask's rings (union-find labelling, filled moments, the area and "
@@ -473,7 +484,7 @@ gst_vg_cuda_ellipse_finder_init (GstVgCudaEllipseFinder * self)
   self->device_id = -1;
   self->context = nullptr;
   self->cuda = nullptr;
-  self->refits_on_gpu = new std::shared_ptr<std::atomic<guint64>> (std::make_shared<std::atomic<guint64>> (0));
+  self->refit_stats = new std::shared_ptr<vgst::RefitStats> (std::make_shared<vgst::RefitStats> ());
   gst_vg_ellipse_finder_set_pockets_func (GST_VG_ELLIPSE_FINDER (self), cuda_pockets);
   gst_vg_ellipse_finder_set_pockets_launch_func (GST_VG_ELLIPSE_FINDER (self), cuda_pockets_launch);
   gst_vg_ellipse_finder_set_rings_func (GST_VG_ELLIPSE_FINDER (self), cuda_rings);

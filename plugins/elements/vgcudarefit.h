@@ -23,6 +23,16 @@
 
 namespace vgst {
 
+/* What the element learns of its left rings where they are read (any
+ * thread, maybe after the element is gone: shared with them). */
+struct RefitStats {
+  std::atomic<guint64> on_gpu{0};  /* rings that were the GPU's fits: refits-on-gpu */
+  /* The last one read failed (the ring cut by the frame's edge, or lost):
+   * the next frames refit and search as before (the search on the GPU),
+   * until a refit holds again. */
+  std::atomic<bool> failed{false};
+};
+
 struct PendingRefit {
   GstCudaContext *context = nullptr;  /* a ref: the frame's memory lives in it */
   std::shared_ptr<vg::cuda::CudaRefitFrame> frame;
@@ -34,9 +44,9 @@ struct PendingRefit {
   cv::Size size;
   GstMemory *gray = nullptr;
   /* Set by the resolve: the meta's ellipse is the device's fit (and then
-   * counted here: the element's refits-on-gpu, which may be gone). */
+   * counted in `stats`). */
   bool from_device = false;
-  std::shared_ptr<std::atomic<guint64>> refits_on_gpu;
+  std::shared_ptr<RefitStats> stats;
 
   PendingRefit () = default;
   PendingRefit (const PendingRefit &) = delete;
