@@ -187,8 +187,7 @@ inline bool run_tracked_patches_on_device(CudaRingPatches& gpu, const SegmentFin
   tracked.disc_counts = &s.disc_counts;
   tracked.plan_back = &plan;
   const RingPatchParams& params = set_patch_run(p, true, run);
-  s.plans.clear();
-  s.discs.clear();
+  // The plans and discs are the device's (not read from `s`).
   return gpu.run(gray.data, static_cast<int>(gray.step), gray.cols, gray.rows, device_gray, s.plans, s.discs,
                  finder.patch_side(), params, s.blurred, s.dx, s.dy, s.edges, run.lines ? &s.lines : nullptr,
                  run.outlines ? &s.outlines : nullptr, error, &tracked);

@@ -298,7 +298,6 @@ resolve_pending_refit (VgAnalysisMeta * meta, gpointer data)
   std::vector<vg::Ellipse> ellipses;
   if (collected && fit.ok == 1) {
     ellipses.push_back (vg::cuda::refit_ellipse (fit));
-    p->from_device = true;
     if (p->stats) {
       ++p->stats->on_gpu;
       p->stats->failed = false;

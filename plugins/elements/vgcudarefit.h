@@ -43,9 +43,7 @@ struct PendingRefit {
   cv::Rect region;
   cv::Size size;
   GstMemory *gray = nullptr;
-  /* Set by the resolve: the meta's ellipse is the device's fit (and then
-   * counted in `stats`). */
-  bool from_device = false;
+  /* Where the resolve tells how the refit went (RefitStats). */
   std::shared_ptr<RefitStats> stats;
 
   PendingRefit () = default;
