@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 using namespace vgtest;
 
@@ -187,6 +188,7 @@ TEST(SearchRegion, PipelinedTheRegionIsMovedOnToTheFrameItLandsOn) {
     std::vector<cv::Mat> frames;  // made first: pushed as fast as they are taken
     for (int i = 0; i < kFrames; ++i) frames.push_back(pad_at(centre_of(i), uint32_t(i)));
     int found = 0, rings = 0, near = 0, in_region = 0, late_rings = 0, late_near = 0;
+    std::string missed;  // the frames without the pad, and what they had (for a failure's message)
     auto pull = [&](int i) {
       BufferPtr out(gst_harness_pull(h.get()));
       const VgAnalysisMeta* meta = out ? gst_buffer_get_vg_analysis_meta(out.get()) : nullptr;
@@ -205,6 +207,10 @@ TEST(SearchRegion, PipelinedTheRegionIsMovedOnToTheFrameItLandsOn) {
           cv::norm(cv::Point2f(vg_analysis_meta_get_detection(meta, 0)->x, vg_analysis_meta_get_detection(meta, 0)->y) -
                    centre_of(i)) < 1.0)
         ++found;
+      else
+        missed += " " + std::to_string(i) + " (" + std::to_string(vg_analysis_meta_n_detections(meta)) +
+                  " detections, " + (vg_analysis_meta_get_search_region(meta, &x, &y, &w, &hh) ? "a region" : "no region") +
+                  ")";
     };
     for (int i = 0; i < kFrames; ++i) {
       ASSERT_EQ(gst_harness_push(h.get(), make_buffer(frames[size_t(i)], GST_VIDEO_FORMAT_GRAY8,
@@ -215,7 +221,7 @@ TEST(SearchRegion, PipelinedTheRegionIsMovedOnToTheFrameItLandsOn) {
       }
     }
     for (int i = kFrames - kAhead; i < kFrames; ++i) ASSERT_NO_FATAL_FAILURE(pull(i));
-    EXPECT_EQ(found, kFrames) << props;
+    EXPECT_EQ(found, kFrames) << props << ": missed frames" << missed;
     // From the first request on (pipelined, the frames already past the
     // first stage by then have none).
     EXPECT_GE(rings, kFrames - 12) << props;
