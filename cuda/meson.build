@@ -4,7 +4,67 @@ cuda_opt = get_option('cuda')
 have_vgcuda = false
 vgcuda_dep = dependency('', required : false)
 
-if add_languages('cuda', required : cuda_opt, native : false)
+vgcuda_sources = [
+  'cuda_binarize.cu',
+  'cuda_lanes.cu',
+  'cuda_edges.cu',
+  'cuda_pockets.cu',
+  'cuda_rings.cu',
+  'cuda_extent.cu',
+  'kernels/extent_kernels.cu',
+  'cuda_figures.cu',
+  'cuda_join.cu',
+  'cuda_match.cu',
+  'cuda_patches.cu',
+  'kernels/hough_kernels.cu',
+  'kernels/houghp_kernels.cu',
+  'kernels/refine_kernels.cu',
+  'kernels/refit_kernels.cu',
+  'kernels/outline_kernels.cu',
+  'kernels/patch_kernels.cu',
+  'kernels/match_kernels.cu',
+  'kernels/line_kernels.cu',
+  'kernels/figure_kernels.cu',
+  'kernels/pocket_kernels.cu',
+  'kernels/edge_kernels.cu',
+  'kernels/binarize_kernels.cu',
+  'kernels/label_kernels.cu',
+  'kernels/ring_kernels.cu',
+  'kernels/arc_kernels.cu',
+  'kernels/lane_kernels.cu',
+]
+
+if get_option('cuda-emulator')
+  # vguide's CUDA emulator (emulator/README.md): the same sources compiled
+  # by the C++ compiler, their device paths taken (__CUDACC__,
+  # __CUDA_ARCH__), against the emulator's cuda_runtime.h, and run on the
+  # CPU by its libcuda.so.1 (the runtime API, and the driver API libgstcuda
+  # loads). The toolkit's headers are still needed: libgstcuda's include
+  # cuda.h.
+  cuda_headers = dependency('cuda', required : true).partial_dependency(compile_args : true, includes : true)
+  vgcuda_emu_inc = include_directories('emulator/include')
+  vgcuda_emu_lib = shared_library('cuda',
+    'emulator/emulator.cpp', 'emulator/runtime.cpp', 'emulator/driver.cpp',
+    include_directories : vgcuda_emu_inc,
+    soversion : '1',
+    install : false)
+  vgcuda_units = []
+  foreach source : vgcuda_sources
+    vgcuda_units += configure_file(input : 'emulator/unit.cpp.in',
+      output : 'emu_' + source.replace('/', '_').replace('.cu', '.cpp'),
+      configuration : {'SOURCE' : meson.current_source_dir() / source})
+  endforeach
+  vgcuda_lib = static_library('vgcuda', vgcuda_units,
+    cpp_args : ['-D__CUDACC__', '-D__CUDA_ARCH__=900', '-DGST_USE_UNSTABLE_API', '-Wno-unused-function'],
+    include_directories : [vgcuda_emu_inc, include_directories('.')],
+    link_with : vgcuda_emu_lib,
+    pic : true)
+  vgcuda_dep = declare_dependency(link_with : [vgcuda_lib, vgcuda_emu_lib],
+    include_directories : [vgcuda_emu_inc, include_directories('.')],
+    dependencies : [cuda_headers])
+  have_vgcuda = true
+  summary({'CUDA emulator' : 'the CUDA stages run on the CPU (tests only)'}, section : 'Features')
+elif add_languages('cuda', required : cuda_opt, native : false)
   # An explicit list (the cuda-architectures option; by default 7.5, 8.0,
   # 8.6, 8.9, 9.0 and PTX for 9.0): meson's 'Common' arch list names
   # architectures CUDA 13 dropped.
@@ -30,34 +90,7 @@ if add_languages('cuda', required : cuda_opt, native : false)
   vgcuda_arch_args += '-gencode=arch=compute_@0@,code=compute_@0@'.format(vgcuda_arch_highest)
   cudart_dep = dependency('cuda', modules : ['cudart'], required : cuda_opt)
   if cudart_dep.found()
-    vgcuda_lib = static_library('vgcuda',
-      'cuda_binarize.cu',
-      'cuda_lanes.cu',
-      'cuda_edges.cu',
-      'cuda_pockets.cu',
-      'cuda_rings.cu',
-      'cuda_extent.cu',
-      'kernels/extent_kernels.cu',
-      'cuda_figures.cu',
-      'cuda_join.cu',
-      'cuda_match.cu',
-      'cuda_patches.cu',
-      'kernels/hough_kernels.cu',
-      'kernels/houghp_kernels.cu',
-      'kernels/refine_kernels.cu',
-      'kernels/refit_kernels.cu',
-      'kernels/outline_kernels.cu',
-      'kernels/patch_kernels.cu',
-      'kernels/match_kernels.cu',
-      'kernels/line_kernels.cu',
-      'kernels/figure_kernels.cu',
-      'kernels/pocket_kernels.cu',
-      'kernels/edge_kernels.cu',
-      'kernels/binarize_kernels.cu',
-      'kernels/label_kernels.cu',
-      'kernels/ring_kernels.cu',
-      'kernels/arc_kernels.cu',
-      'kernels/lane_kernels.cu',
+    vgcuda_lib = static_library('vgcuda', vgcuda_sources,
       # --fmad=false: no fused multiply-adds, so each float operation rounds
       # as the CPU's does and the kernels' answers are the CPU's.
       cuda_args : vgcuda_arch_args + ['-DGST_USE_UNSTABLE_API', '-O3', '--fmad=false'],

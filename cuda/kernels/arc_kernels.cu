@@ -116,12 +116,12 @@ void launch_cut_arcs(const uint8_t* mask, const int* ink, const int* paper, cons
                      cudaStream_t stream) {
   const long n = static_cast<long>(width) * height;
   const long groups = static_cast<long>(buffers.capacity) * cuda_ops::kArcsPerComponent;
-  slots_kernel<<<grid_for(n), kBlock, 0, stream>>>(mask, ink, own, touches, width, height, params.min_points, buffers);
-  reset_kernel<<<grid_for(groups), kBlock, 0, stream>>>(buffers);
-  sums_kernel<<<grid_for(n), kBlock, 0, stream>>>(mask, ink, paper, touches, width, height, buffers);
-  fit_kernel<<<grid_for(groups), kBlock, 0, stream>>>(mask, width, height, params, buffers);
-  points_kernel<<<grid_for(n), kBlock, 0, stream>>>(mask, ink, paper, touches, width, height, buffers);
-  compact_kernel<<<grid_for(groups), kBlock, 0, stream>>>(buffers);
+  VG_LAUNCH(slots_kernel, grid_for(n), kBlock, 0, stream)(mask, ink, own, touches, width, height, params.min_points, buffers);
+  VG_LAUNCH(reset_kernel, grid_for(groups), kBlock, 0, stream)(buffers);
+  VG_LAUNCH(sums_kernel, grid_for(n), kBlock, 0, stream)(mask, ink, paper, touches, width, height, buffers);
+  VG_LAUNCH(fit_kernel, grid_for(groups), kBlock, 0, stream)(mask, width, height, params, buffers);
+  VG_LAUNCH(points_kernel, grid_for(n), kBlock, 0, stream)(mask, ink, paper, touches, width, height, buffers);
+  VG_LAUNCH(compact_kernel, grid_for(groups), kBlock, 0, stream)(buffers);
 }
 
 }  // namespace vg::cuda_kernels

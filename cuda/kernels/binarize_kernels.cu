@@ -111,56 +111,56 @@ __global__ void adaptive_threshold_kernel(const uint8_t* image, const uint8_t* m
 void launch_box_mean(const uint8_t* image, int* rows, uint8_t* mean, int width, int height, int block,
                      cudaStream_t stream) {
   const int grid = grid_for(static_cast<long>(width) * height);
-  box_row_kernel<<<grid, kBlock, 0, stream>>>(image, rows, width, height, block);
-  box_column_kernel<<<grid, kBlock, 0, stream>>>(rows, mean, width, height, block);
+  VG_LAUNCH(box_row_kernel, grid, kBlock, 0, stream)(image, rows, width, height, block);
+  VG_LAUNCH(box_column_kernel, grid, kBlock, 0, stream)(rows, mean, width, height, block);
 }
 
 void launch_noise_histogram(const uint8_t* image, const uint8_t* mean, int width, int height, unsigned int* hist,
                             cudaStream_t stream) {
   const long count = static_cast<long>(width) * height;
   const int grid = grid_for(count) < 256 ? grid_for(count) : 256;
-  noise_histogram_kernel<<<grid, kBlock, 0, stream>>>(image, mean, width, height, hist);
+  VG_LAUNCH(noise_histogram_kernel, grid, kBlock, 0, stream)(image, mean, width, height, hist);
 }
 
 void launch_adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor, double most,
                             int* offset, cudaStream_t stream) {
-  adaptive_offset_kernel<<<1, 1, 0, stream>>>(hist, samples, least, noise_factor, most, offset);
+  VG_LAUNCH(adaptive_offset_kernel, 1, 1, 0, stream)(hist, samples, least, noise_factor, most, offset);
 }
 
 void launch_adaptive_threshold(const uint8_t* image, const uint8_t* mean, int count, const int* offset, bool invert,
                                uint8_t* mask, cudaStream_t stream) {
-  adaptive_threshold_kernel<<<grid_for(count), kBlock, 0, stream>>>(image, mean, count, offset, invert, mask);
+  VG_LAUNCH(adaptive_threshold_kernel, grid_for(count), kBlock, 0, stream)(image, mean, count, offset, invert, mask);
 }
 
 void launch_gray(const uint8_t* src, int src_stride, cuda_ops::PackedLayout layout, uint8_t* gray, int width,
                  int height, cudaStream_t stream) {
-  gray_kernel<<<grid_for(static_cast<long>(width) * height), kBlock, 0, stream>>>(src, src_stride, layout, gray,
+  VG_LAUNCH(gray_kernel, grid_for(static_cast<long>(width) * height), kBlock, 0, stream)(src, src_stride, layout, gray,
                                                                                   width, height);
 }
 
 void launch_blur(const uint8_t* gray, float* rows, uint8_t* blurred, int width, int height,
                  const cuda_ops::GaussianTaps& taps, cudaStream_t stream) {
   const int grid = grid_for(static_cast<long>(width) * height);
-  blur_row_kernel<<<grid, kBlock, 0, stream>>>(gray, rows, width, height, taps);
-  blur_column_kernel<<<grid, kBlock, 0, stream>>>(rows, blurred, width, height, taps);
+  VG_LAUNCH(blur_row_kernel, grid, kBlock, 0, stream)(gray, rows, width, height, taps);
+  VG_LAUNCH(blur_column_kernel, grid, kBlock, 0, stream)(rows, blurred, width, height, taps);
 }
 
 void launch_histogram(const uint8_t* image, int count, unsigned int* hist, cudaStream_t stream) {
   const int grid = grid_for(count) < 256 ? grid_for(count) : 256;
-  histogram_kernel<<<grid, kBlock, 0, stream>>>(image, count, hist);
+  VG_LAUNCH(histogram_kernel, grid, kBlock, 0, stream)(image, count, hist);
 }
 
 void launch_otsu(const unsigned int* hist, int count, int* threshold, cudaStream_t stream) {
-  otsu_kernel<<<1, 1, 0, stream>>>(hist, count, threshold);
+  VG_LAUNCH(otsu_kernel, 1, 1, 0, stream)(hist, count, threshold);
 }
 
 void launch_otsu3(const unsigned int* hist, bool invert, int* level, cudaStream_t stream) {
-  otsu3_kernel<<<1, 256, 0, stream>>>(hist, invert, level);
+  VG_LAUNCH(otsu3_kernel, 1, 256, 0, stream)(hist, invert, level);
 }
 
 void launch_threshold(const uint8_t* image, int count, const int* threshold, bool invert, uint8_t* mask,
                       cudaStream_t stream) {
-  threshold_kernel<<<grid_for(count), kBlock, 0, stream>>>(image, count, threshold, invert, mask);
+  VG_LAUNCH(threshold_kernel, grid_for(count), kBlock, 0, stream)(image, count, threshold, invert, mask);
 }
 
 }  // namespace vg::cuda_kernels

@@ -88,33 +88,33 @@ __global__ void edges_kernel(const uint8_t* map, const uint8_t* region, uint8_t*
 void launch_area_downscale(const uint8_t* gray, int stride, int factor, uint8_t* small, int width, int height,
                            cudaStream_t stream) {
   const long count = static_cast<long>(width) * height;
-  downscale_kernel<<<grid_for(count), kBlock, 0, stream>>>(gray, stride, factor, small, width, count);
+  VG_LAUNCH(downscale_kernel, grid_for(count), kBlock, 0, stream)(gray, stride, factor, small, width, count);
 }
 
 void launch_gauss5(const uint8_t* small, int* rows, uint8_t* blurred, int width, int height, cudaStream_t stream) {
   const long count = static_cast<long>(width) * height;
-  gauss_row_kernel<<<grid_for(count), kBlock, 0, stream>>>(small, rows, width, count);
-  gauss_column_kernel<<<grid_for(count), kBlock, 0, stream>>>(rows, blurred, width, height, count);
+  VG_LAUNCH(gauss_row_kernel, grid_for(count), kBlock, 0, stream)(small, rows, width, count);
+  VG_LAUNCH(gauss_column_kernel, grid_for(count), kBlock, 0, stream)(rows, blurred, width, height, count);
 }
 
 void launch_sobel_histogram(const uint8_t* blurred, int width, int height, int16_t* dx, int16_t* dy,
                             unsigned int* hist, cudaStream_t stream) {
   const long count = static_cast<long>(width) * height;
   const int grid = grid_for(count) < 64 ? grid_for(count) : 64;  // few blocks: each merges 1024 bins
-  sobel_kernel<<<grid, kBlock, 0, stream>>>(blurred, width, height, dx, dy, hist, count);
+  VG_LAUNCH(sobel_kernel, grid, kBlock, 0, stream)(blurred, width, height, dx, dy, hist, count);
 }
 
 void launch_canny_thresholds(const unsigned int* hist, int count, double canny_low, double canny_high,
                              int frame_min_edge, int* thresholds, cudaStream_t stream) {
-  thresholds_kernel<<<1, 1, 0, stream>>>(hist, count, canny_low, canny_high, frame_min_edge, thresholds);
+  VG_LAUNCH(thresholds_kernel, 1, 1, 0, stream)(hist, count, canny_low, canny_high, frame_min_edge, thresholds);
 }
 
 void launch_canny(const int16_t* dx, const int16_t* dy, int width, int height, const int* thresholds, uint8_t* map,
                   const uint8_t* region, uint8_t* edges, cudaStream_t stream) {
   const long count = static_cast<long>(width) * height;
-  peaks_kernel<<<grid_for(count), kBlock, 0, stream>>>(dx, dy, width, height, thresholds, map, count);
-  hysteresis_kernel<<<1, 1024, 0, stream>>>(map, width, height);
-  edges_kernel<<<grid_for(count), kBlock, 0, stream>>>(map, region, edges, count);
+  VG_LAUNCH(peaks_kernel, grid_for(count), kBlock, 0, stream)(dx, dy, width, height, thresholds, map, count);
+  VG_LAUNCH(hysteresis_kernel, 1, 1024, 0, stream)(map, width, height);
+  VG_LAUNCH(edges_kernel, grid_for(count), kBlock, 0, stream)(map, region, edges, count);
 }
 
 }  // namespace vg::cuda_kernels

@@ -44,16 +44,16 @@ __global__ void extent_kernel(const int* labels, int cw, int ch, int width, int 
 void launch_extent_cells(const uint8_t* mask, int stride, int width, int height, uint8_t* cells,
                          cudaStream_t stream) {
   const long n = static_cast<long>(cuda_ops::extent_cells(width)) * cuda_ops::extent_cells(height);
-  cells_kernel<<<grid_for(n), kBlock, 0, stream>>>(mask, stride, width, height, cells);
+  VG_LAUNCH(cells_kernel, grid_for(n), kBlock, 0, stream)(mask, stride, width, height, cells);
 }
 
 void launch_extent(const int* labels, int width, int height, cuda_ops::ExtentBox* boxes, int* extent,
                    cudaStream_t stream) {
   const int cw = cuda_ops::extent_cells(width), ch = cuda_ops::extent_cells(height);
   const long n = static_cast<long>(cw) * ch;
-  reset_kernel<<<grid_for(n), kBlock, 0, stream>>>(boxes, n);
-  box_kernel<<<grid_for(n), kBlock, 0, stream>>>(labels, cw, ch, boxes);
-  extent_kernel<<<grid_for(n), kBlock, 0, stream>>>(labels, cw, ch, width, height, boxes, extent);
+  VG_LAUNCH(reset_kernel, grid_for(n), kBlock, 0, stream)(boxes, n);
+  VG_LAUNCH(box_kernel, grid_for(n), kBlock, 0, stream)(labels, cw, ch, boxes);
+  VG_LAUNCH(extent_kernel, grid_for(n), kBlock, 0, stream)(labels, cw, ch, width, height, boxes, extent);
 }
 
 }  // namespace vg::cuda_kernels

@@ -53,30 +53,30 @@ __global__ void correlations_kernel(const float* patches, const int* valid, int 
 
 void launch_figure_samples(const uint8_t* gray, int stride, int width, int height, const cuda_ops::FigureRing* rings,
                            int count, const float* xy, int points, float* patches, cudaStream_t stream) {
-  samples_kernel<<<grid_for(static_cast<long>(count) * points), kBlock, 0, stream>>>(gray, stride, width, height,
+  VG_LAUNCH(samples_kernel, grid_for(static_cast<long>(count) * points), kBlock, 0, stream)(gray, stride, width, height,
                                                                                     rings, count, xy, points, patches);
 }
 
 void launch_figure_normalise(float* patches, int count, int points, float min_contrast, int* valid,
                              cudaStream_t stream, float* rms) {
-  normalise_kernel<<<grid_for(count), kBlock, 0, stream>>>(patches, count, points, min_contrast, valid, rms);
+  VG_LAUNCH(normalise_kernel, grid_for(count), kBlock, 0, stream)(patches, count, points, min_contrast, valid, rms);
 }
 
 void launch_figure_unsymmetric(float* patches, int count, int points, const float* xy, FigureBands bands,
                                const float* rms, float min_contrast, int* valid, cudaStream_t stream) {
-  unsymmetric_kernel<<<grid_for(count), kBlock, 0, stream>>>(patches, count, points, xy, bands, rms, min_contrast,
+  VG_LAUNCH(unsymmetric_kernel, grid_for(count), kBlock, 0, stream)(patches, count, points, xy, bands, rms, min_contrast,
                                                               valid);
 }
 
 void launch_figure_correlations4(const float* patches, const int* valid, int count, int points, const float* bank,
                                  int templates, float* correlations, cudaStream_t stream) {
-  correlations4_kernel<<<grid_for(static_cast<long>(count) * templates), kBlock, 0, stream>>>(
+  VG_LAUNCH(correlations4_kernel, grid_for(static_cast<long>(count) * templates), kBlock, 0, stream)(
       patches, valid, count, points, bank, templates, correlations);
 }
 
 void launch_figure_correlations(const float* patches, const int* valid, int count, int points, const float* bank,
                                 int templates, float* correlations, cudaStream_t stream) {
-  correlations_kernel<<<grid_for(static_cast<long>(count) * templates), kBlock, 0, stream>>>(
+  VG_LAUNCH(correlations_kernel, grid_for(static_cast<long>(count) * templates), kBlock, 0, stream)(
       patches, valid, count, points, bank, templates, correlations);
 }
 

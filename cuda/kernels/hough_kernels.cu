@@ -66,11 +66,11 @@ void launch_hough(const uint8_t* edges, const float* table, const cuda_ops::Houg
   cudaMemsetAsync(count, 0, sizeof(int), stream);
   const long votes = static_cast<long>(g.width) * g.height * cuda_ops::kHoughAngles;
   const long cells = static_cast<long>(cuda_ops::kHoughAngles) * g.numrho;
-  vote_kernel<<<grid_for(votes), kBlock, 0, stream>>>(edges, table, g, acc);
-  peaks_kernel<<<grid_for(cells), kBlock, 0, stream>>>(g, acc, peaks, peak_capacity, peak_count);
-  claim_kernel<<<grid_for(peak_capacity), kBlock, 0, stream>>>(edges, table, g, acc, peaks, peak_count, peak_capacity,
+  VG_LAUNCH(vote_kernel, grid_for(votes), kBlock, 0, stream)(edges, table, g, acc);
+  VG_LAUNCH(peaks_kernel, grid_for(cells), kBlock, 0, stream)(g, acc, peaks, peak_capacity, peak_count);
+  VG_LAUNCH(claim_kernel, grid_for(peak_capacity), kBlock, 0, stream)(edges, table, g, acc, peaks, peak_count, peak_capacity,
                                                                 owner);
-  walk_kernel<<<grid_for(peak_capacity), kBlock, 0, stream>>>(edges, table, g, acc, peaks, peak_count, peak_capacity,
+  VG_LAUNCH(walk_kernel, grid_for(peak_capacity), kBlock, 0, stream)(edges, table, g, acc, peaks, peak_count, peak_capacity,
                                                                owner, out, capacity, count);
 }
 

@@ -1,5 +1,7 @@
 #include "houghp_kernels.cuh"
 
+#include "launch.cuh"
+
 namespace vg::cuda_kernels {
 namespace {
 
@@ -129,7 +131,7 @@ __device__ int list_edge_pixels(const uint8_t* e, long n, uint8_t* mask, int* po
 template <bool kShared>
 __global__ void houghp_batched_kernel(const uint8_t* edges, cuda_ops::HoughPGrid g, int capacity, HoughPBuffers b,
                                       HoughPBatchBuffers s) {
-  extern __shared__ int16_t shared_votes[];
+  VG_DYNAMIC_SHARED(int16_t, shared_votes);
   __shared__ int red[2 * (kBlockThreads / 32)];
   __shared__ int box[5];
   __shared__ int listed;
@@ -168,7 +170,7 @@ __global__ void houghp_batched_kernel(const uint8_t* edges, cuda_ops::HoughPGrid
 // else in global memory, an int a cell.
 template <bool kShared>
 __global__ void houghp_kernel(const uint8_t* edges, cuda_ops::HoughPGrid g, int capacity, HoughPBuffers b) {
-  extern __shared__ int16_t shared_votes[];
+  VG_DYNAMIC_SHARED(int16_t, shared_votes);
   const int k = blockIdx.x, lane = threadIdx.x;
   const long n = static_cast<long>(g.width) * g.height, cells = cuda_ops::houghp_cells(g);
   const uint8_t* e = edges + k * n;
@@ -212,9 +214,9 @@ void launch_houghp(const uint8_t* edges, int images, const cuda_ops::HoughPGrid&
     fits = false;
   if (!fits) (void)cudaGetLastError();
   if (fits)
-    houghp_kernel<true><<<images, 32, shared_bytes, stream>>>(edges, g, capacity, b);
+    VG_LAUNCH(houghp_kernel<true>, images, 32, shared_bytes, stream)(edges, g, capacity, b);
   else
-    houghp_kernel<false><<<images, 32, 0, stream>>>(edges, g, capacity, b);
+    VG_LAUNCH(houghp_kernel<false>, images, 32, 0, stream)(edges, g, capacity, b);
 }
 
 void launch_houghp_batched(const uint8_t* edges, const cuda_ops::HoughPGrid& g, int capacity, const HoughPBuffers& b,
@@ -233,9 +235,9 @@ void launch_houghp_batched(const uint8_t* edges, const cuda_ops::HoughPGrid& g, 
     fits = false;
   if (!fits) (void)cudaGetLastError();
   if (fits)
-    houghp_batched_kernel<true><<<1, kBlockThreads, shared_bytes, stream>>>(edges, g, capacity, b, s);
+    VG_LAUNCH(houghp_batched_kernel<true>, 1, kBlockThreads, shared_bytes, stream)(edges, g, capacity, b, s);
   else
-    houghp_batched_kernel<false><<<1, kBlockThreads, 0, stream>>>(edges, g, capacity, b, s);
+    VG_LAUNCH(houghp_batched_kernel<false>, 1, kBlockThreads, 0, stream)(edges, g, capacity, b, s);
 }
 
 }  // namespace vg::cuda_kernels

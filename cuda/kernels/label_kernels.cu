@@ -41,14 +41,14 @@ __global__ void moments_kernel(const int* labels, int width, int height, double*
 void launch_label(const uint8_t* mask, int* labels, int width, int height, bool ink, cudaStream_t stream) {
   const int count = width * height;
   const int grid = grid_for(count);
-  label_init_kernel<<<grid, kBlock, 0, stream>>>(mask, labels, count, ink);
-  label_merge_kernel<<<grid, kBlock, 0, stream>>>(mask, labels, width, height, ink);
-  label_flatten_kernel<<<grid, kBlock, 0, stream>>>(labels, count);
+  VG_LAUNCH(label_init_kernel, grid, kBlock, 0, stream)(mask, labels, count, ink);
+  VG_LAUNCH(label_merge_kernel, grid, kBlock, 0, stream)(mask, labels, width, height, ink);
+  VG_LAUNCH(label_flatten_kernel, grid, kBlock, 0, stream)(labels, count);
 }
 
 void launch_moments(const int* labels, int width, int height, double* moments, int* touches_edge,
                     cudaStream_t stream) {
-  moments_kernel<<<grid_for(static_cast<long>(width) * height), kBlock, 0, stream>>>(labels, width, height, moments,
+  VG_LAUNCH(moments_kernel, grid_for(static_cast<long>(width) * height), kBlock, 0, stream)(labels, width, height, moments,
                                                                                     touches_edge);
 }
 

@@ -58,13 +58,13 @@ void launch_lane_remap(const uint8_t* frame, int frame_stride, int channels, int
                        const int16_t* map1, const uint16_t* map2, const int32_t* table, uint8_t* view,
                        int view_width, int view_height, cudaStream_t stream) {
   const long count = static_cast<long>(view_width) * view_height;
-  remap_kernel<<<grid_for(count), kBlock, 0, stream>>>(frame, frame_stride, channels, width, height, map1, map2,
+  VG_LAUNCH(remap_kernel, grid_for(count), kBlock, 0, stream)(frame, frame_stride, channels, width, height, map1, map2,
                                                       table, view, view_width, count);
 }
 
 void launch_lane_near(const uint8_t* frame, int frame_stride, int channels, int box_x, int box_y, int box_w,
                       int box_h, uint8_t* near, int near_width, int near_height, cudaStream_t stream) {
-  near_kernel<<<grid_for(static_cast<long>(near_width) * near_height), kBlock, 0, stream>>>(
+  VG_LAUNCH(near_kernel, grid_for(static_cast<long>(near_width) * near_height), kBlock, 0, stream)(
       frame, frame_stride, channels, box_x, box_y, box_w, box_h, near, near_width, near_height);
 }
 
@@ -72,12 +72,12 @@ void launch_lane_colour(const uint8_t* image, cuda_ops::PackedLayout layout, int
                         const int* sdiv, const int* hdiv, cuda_ops::LaneMaskParams params, uint8_t* value,
                         uint8_t* mask, cudaStream_t stream) {
   const long count = static_cast<long>(width) * height;
-  colour_kernel<<<grid_for(count), kBlock, 0, stream>>>(image, layout, count, sdiv, hdiv, params, value, mask);
+  VG_LAUNCH(colour_kernel, grid_for(count), kBlock, 0, stream)(image, layout, count, sdiv, hdiv, params, value, mask);
 }
 
 void launch_lane_ridge_gradient(const uint8_t* value, int width, int height, cuda_ops::LaneMaskParams params,
                                 const uint8_t* region, bool binary, uint8_t* mask, cudaStream_t stream) {
-  ridge_gradient_kernel<<<grid_for(static_cast<long>(width) * height), kBlock, 0, stream>>>(
+  VG_LAUNCH(ridge_gradient_kernel, grid_for(static_cast<long>(width) * height), kBlock, 0, stream)(
       value, width, height, params, region, binary, mask);
 }
 

@@ -58,20 +58,20 @@ void launch_join(const JoinWork& w, cudaStream_t stream) {
   const long n = w.s.segments;
   if (n == 0) return;
   const long samples = n * cuda_ops::kMaxLineSamples;
-  length_kernel<<<grid_for(n), kBlock, 0, stream>>>(w);
-  rank_kernel<<<grid_for(n), kBlock, 0, stream>>>(w);
+  VG_LAUNCH(length_kernel, grid_for(n), kBlock, 0, stream)(w);
+  VG_LAUNCH(rank_kernel, grid_for(n), kBlock, 0, stream)(w);
   // One thread a region: a few, each walking its own segments in order.
-  group_kernel<<<1, 32, 0, stream>>>(w);
+  VG_LAUNCH(group_kernel, 1, 32, 0, stream)(w);
   if (w.s.refine && w.gray) {
     for (int pass = 0; pass < 2; ++pass) {
-      if (pass == 1) merge_refined_kernel<<<1, 32, 0, stream>>>(w);
-      edge_setup_kernel<<<grid_for(n), kBlock, 0, stream>>>(w, pass);
-      edge_peak_kernel<<<grid_for(samples), kBlock, 0, stream>>>(w);
-      refit_kernel<<<grid_for(n), kBlock, 0, stream>>>(w);
+      if (pass == 1) VG_LAUNCH(merge_refined_kernel, 1, 32, 0, stream)(w);
+      VG_LAUNCH(edge_setup_kernel, grid_for(n), kBlock, 0, stream)(w, pass);
+      VG_LAUNCH(edge_peak_kernel, grid_for(samples), kBlock, 0, stream)(w);
+      VG_LAUNCH(refit_kernel, grid_for(n), kBlock, 0, stream)(w);
     }
   }
-  index_kernel<<<grid_for(n), kBlock, 0, stream>>>(w);
-  crossing_kernel<<<grid_for(n * n), kBlock, 0, stream>>>(w);
+  VG_LAUNCH(index_kernel, grid_for(n), kBlock, 0, stream)(w);
+  VG_LAUNCH(crossing_kernel, grid_for(n * n), kBlock, 0, stream)(w);
 }
 
 }  // namespace vg::cuda_kernels

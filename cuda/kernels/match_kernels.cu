@@ -25,13 +25,13 @@ void launch_handoff(const cuda_ops::HandoffWork& w, cudaStream_t stream) {
   // A thread an intersection the joiner may keep (and a line): most exit
   // at once, the counts being the device's.
   const int n = w.max_lines > cuda_ops::kMaxJoinCrossings ? w.max_lines : cuda_ops::kMaxJoinCrossings;
-  handoff_kernel<<<(n + 255) / 256, 256, 0, stream>>>(w);
+  VG_LAUNCH(handoff_kernel, (n + 255) / 256, 256, 0, stream)(w);
 }
 
 void launch_line_rules(const cuda_ops::MatchWork& w, cudaStream_t stream) {
   if (w.s.regions <= 0) return;
   // One thread a region: a few dozen at most, each a ring's whole search.
-  line_rules_kernel<<<(w.s.regions + 31) / 32, 32, 0, stream>>>(w);
+  VG_LAUNCH(line_rules_kernel, (w.s.regions + 31) / 32, 32, 0, stream)(w);
 }
 
 }  // namespace vg::cuda_kernels

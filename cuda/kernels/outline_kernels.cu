@@ -1,5 +1,7 @@
 #include "outline_kernels.cuh"
 
+#include "launch.cuh"
+
 namespace vg::cuda_kernels {
 namespace {
 
@@ -19,7 +21,7 @@ __global__ void outline_kernel(const uint8_t* blurred, const uint8_t* discs, int
 void launch_outlines(const uint8_t* blurred, const uint8_t* discs, int patches, int side, double min_length,
                      int max_points, int capacity, const OutlineBuffers& b, cudaStream_t stream) {
   if (patches <= 0) return;
-  outline_kernel<<<(patches + 31) / 32, 32, 0, stream>>>(blurred, discs, patches, side, min_length, max_points,
+  VG_LAUNCH(outline_kernel, (patches + 31) / 32, 32, 0, stream)(blurred, discs, patches, side, min_length, max_points,
                                                          capacity, b);
 }
 

@@ -131,22 +131,22 @@ void launch_ring_patches(const uint8_t* gray, int stride, int width, int height,
                          cudaStream_t stream) {
   if (patches <= 0) return;
   const long count = static_cast<long>(patches) * side * side;
-  warp_kernel<<<grid_for(count), kBlock, 0, stream>>>(gray, stride, width, height, side, count, b);
-  gauss_row_kernel<<<grid_for(count), kBlock, 0, stream>>>(side, count, b);
-  gauss_column_kernel<<<grid_for(count), kBlock, 0, stream>>>(side, count, b);
-  sobel_kernel<<<grid_for(count), kBlock, 0, stream>>>(side, count, hough, b);
+  VG_LAUNCH(warp_kernel, grid_for(count), kBlock, 0, stream)(gray, stride, width, height, side, count, b);
+  VG_LAUNCH(gauss_row_kernel, grid_for(count), kBlock, 0, stream)(side, count, b);
+  VG_LAUNCH(gauss_column_kernel, grid_for(count), kBlock, 0, stream)(side, count, b);
+  VG_LAUNCH(sobel_kernel, grid_for(count), kBlock, 0, stream)(side, count, hough, b);
   if (!hough) return;
-  thresholds_kernel<<<grid_for(patches), kBlock, 0, stream>>>(patches, canny_low, canny_high, b);
-  peaks_kernel<<<grid_for(count), kBlock, 0, stream>>>(side, count, b);
-  hysteresis_kernel<<<patches, kBlock, 0, stream>>>(side, b);
-  edges_kernel<<<grid_for(count), kBlock, 0, stream>>>(side, count, b);
-  if (thicken) dilate_kernel<<<grid_for(count), kBlock, 0, stream>>>(side, count, b);
+  VG_LAUNCH(thresholds_kernel, grid_for(patches), kBlock, 0, stream)(patches, canny_low, canny_high, b);
+  VG_LAUNCH(peaks_kernel, grid_for(count), kBlock, 0, stream)(side, count, b);
+  VG_LAUNCH(hysteresis_kernel, patches, kBlock, 0, stream)(side, b);
+  VG_LAUNCH(edges_kernel, grid_for(count), kBlock, 0, stream)(side, count, b);
+  if (thicken) VG_LAUNCH(dilate_kernel, grid_for(count), kBlock, 0, stream)(side, count, b);
 }
 
 void launch_tracked_plan(const cuda_ops::RefitFitOut* fit, const cuda_ops::TrackedPatchParams& params, int side,
                          const uint8_t* disc_table, const int* disc_counts, cuda_ops::PatchPlan* plan,
                          uint8_t* disc, cudaStream_t stream) {
-  tracked_plan_kernel<<<1, kBlock, 0, stream>>>(fit, params, side, disc_table, disc_counts, plan, disc);
+  VG_LAUNCH(tracked_plan_kernel, 1, kBlock, 0, stream)(fit, params, side, disc_table, disc_counts, plan, disc);
 }
 
 }  // namespace vg::cuda_kernels

@@ -151,23 +151,23 @@ __global__ void paper_compact_kernel(const int* labels, long n, const cuda_ops::
 void launch_spot_candidates(const uint8_t* grid, int gw, int gh, int16_t* depth, int min_depth9,
                             cuda_ops::SpotOut* spots, int capacity, int* count, cudaStream_t stream) {
   const long n = static_cast<long>(gw) * gh;
-  spot_depth_kernel<<<grid_for(n), kBlock, 0, stream>>>(grid, gw, gh, depth, count);
-  spot_kernel<<<grid_for(n), kBlock, 0, stream>>>(depth, gw, gh, min_depth9, spots, capacity, count);
+  VG_LAUNCH(spot_depth_kernel, grid_for(n), kBlock, 0, stream)(grid, gw, gh, depth, count);
+  VG_LAUNCH(spot_kernel, grid_for(n), kBlock, 0, stream)(depth, gw, gh, min_depth9, spots, capacity, count);
 }
 
 void launch_paper_ground(const uint8_t* grid, int gw, int gh, uint8_t* ground, uint8_t* bright,
                          cudaStream_t stream) {
   const long n = static_cast<long>(gw) * gh;
-  paper_ground_kernel<<<grid_for(n), kBlock, 0, stream>>>(grid, gw, gh, ground, bright);
+  VG_LAUNCH(paper_ground_kernel, grid_for(n), kBlock, 0, stream)(grid, gw, gh, ground, bright);
 }
 
 void launch_paper_blobs(const int* labels, const uint8_t* grid, const uint8_t* ground, int gw, int gh,
                         cuda_ops::PaperStats* stats, int cells_max, double min_box_area,
                         cuda_ops::PaperBlobOut* blobs, int capacity, int* count, cudaStream_t stream) {
   const long n = static_cast<long>(gw) * gh;
-  paper_reset_kernel<<<grid_for(n), kBlock, 0, stream>>>(stats, n, count);
-  paper_stats_kernel<<<grid_for(n), kBlock, 0, stream>>>(labels, grid, ground, gw, gh, stats);
-  paper_compact_kernel<<<grid_for(n), kBlock, 0, stream>>>(labels, n, stats, cells_max, min_box_area, blobs,
+  VG_LAUNCH(paper_reset_kernel, grid_for(n), kBlock, 0, stream)(stats, n, count);
+  VG_LAUNCH(paper_stats_kernel, grid_for(n), kBlock, 0, stream)(labels, grid, ground, gw, gh, stats);
+  VG_LAUNCH(paper_compact_kernel, grid_for(n), kBlock, 0, stream)(labels, n, stats, cells_max, min_box_area, blobs,
                                                            capacity, count);
 }
 
@@ -175,31 +175,31 @@ void launch_pocket_histogram(const uint8_t* gray, const uint8_t* mean, int width
                              cudaStream_t stream) {
   const long count = cuda_ops::pocket_sample_count(width, height);
   const int grid = grid_for(count) < 64 ? grid_for(count) : 64;
-  histogram_kernel<<<grid, kBlock, 0, stream>>>(gray, mean, width, height, hist);
+  VG_LAUNCH(histogram_kernel, grid, kBlock, 0, stream)(gray, mean, width, height, hist);
 }
 
 void launch_pocket_offset(const unsigned int* hist, int samples, double min_offset, double factor, int* offset,
                           cudaStream_t stream) {
-  offset_kernel<<<1, 1, 0, stream>>>(hist, samples, min_offset, factor, offset);
+  VG_LAUNCH(offset_kernel, 1, 1, 0, stream)(hist, samples, min_offset, factor, offset);
 }
 
 void launch_fine_dark(const uint8_t* gray, const uint8_t* mean, int width, int height, const int* offset,
                       uint8_t* dark, cudaStream_t stream) {
   const long count = static_cast<long>(width) * height;
-  dark_kernel<<<grid_for(count), kBlock, 0, stream>>>(gray, mean, width, height, offset, dark);
+  VG_LAUNCH(dark_kernel, grid_for(count), kBlock, 0, stream)(gray, mean, width, height, offset, dark);
 }
 
 void launch_spot_grid(const uint8_t* mean, int width, int height, uint8_t* grid, cudaStream_t stream) {
   const long count = static_cast<long>(cuda_ops::spot_grid_width(width)) * cuda_ops::spot_grid_height(height);
-  if (count > 0) spot_grid_kernel<<<grid_for(count), kBlock, 0, stream>>>(mean, width, height, grid);
+  if (count > 0) VG_LAUNCH(spot_grid_kernel, grid_for(count), kBlock, 0, stream)(mean, width, height, grid);
 }
 
 void launch_pockets(const int* labels, int width, int height, cuda_ops::PocketBox* boxes, int min_side,
                     int max_side, int* pockets, int capacity, int* count, cudaStream_t stream) {
   const long n = static_cast<long>(width) * height;
-  reset_kernel<<<grid_for(n), kBlock, 0, stream>>>(boxes, n, count);
-  box_kernel<<<grid_for(n), kBlock, 0, stream>>>(labels, width, height, boxes);
-  compact_kernel<<<grid_for(n), kBlock, 0, stream>>>(labels, n, boxes, min_side, max_side, pockets, capacity, count);
+  VG_LAUNCH(reset_kernel, grid_for(n), kBlock, 0, stream)(boxes, n, count);
+  VG_LAUNCH(box_kernel, grid_for(n), kBlock, 0, stream)(labels, width, height, boxes);
+  VG_LAUNCH(compact_kernel, grid_for(n), kBlock, 0, stream)(labels, n, boxes, min_side, max_side, pockets, capacity, count);
 }
 
 }  // namespace vg::cuda_kernels

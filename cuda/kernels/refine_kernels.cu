@@ -37,14 +37,14 @@ void launch_refine(const int16_t* dx, const int16_t* dy, int width, int height, 
                    cuda_ops::RefinedSegment* out, cudaStream_t stream) {
   const long slots = static_cast<long>(images) * capacity;
   if (slots <= 0) return;
-  refine_kernel<<<grid_for(slots), kBlock, 0, stream>>>(dx, dy, width, height, images, segments, counts, capacity,
+  VG_LAUNCH(refine_kernel, grid_for(slots), kBlock, 0, stream)(dx, dy, width, height, images, segments, counts, capacity,
                                                         out);
 }
 
 void launch_refine_keyed(const int16_t* dx, const int16_t* dy, int width, int height, const KeyedSegment* segments,
                          const int* count, int capacity, cuda_ops::RefinedSegment* out, cudaStream_t stream) {
   if (capacity <= 0) return;
-  refine_keyed_kernel<<<grid_for(capacity), kBlock, 0, stream>>>(dx, dy, width, height, segments, count, capacity,
+  VG_LAUNCH(refine_keyed_kernel, grid_for(capacity), kBlock, 0, stream)(dx, dy, width, height, segments, count, capacity,
                                                                  out);
 }
 

@@ -21,14 +21,14 @@ __global__ void refit_fit_kernel(const cuda_ops::RefitHitOut* hits, int count, f
 
 void launch_refit_fit(const cuda_ops::RefitHitOut* hits, int count, float cx, float cy, float width, float height,
                       float boundary_tolerance, cuda_ops::RefitFitOut* fit, cudaStream_t stream) {
-  refit_fit_kernel<<<1, 1, 0, stream>>>(hits, count, cx, cy, width, height, boundary_tolerance, fit);
+  VG_LAUNCH(refit_fit_kernel, 1, 1, 0, stream)(hits, count, cx, cy, width, height, boundary_tolerance, fit);
 }
 
 void launch_refit_walks(const uint8_t* mask, int stride, int width, int height, float cx, float cy,
                         const cuda_ops::RefitRayIn* rays, int count, cuda_ops::RefitHitOut* hits,
                         cudaStream_t stream) {
   if (count <= 0) return;
-  refit_kernel<<<grid_for(count), kBlock, 0, stream>>>(mask, stride, width, height, cx, cy, rays, count, hits);
+  VG_LAUNCH(refit_kernel, grid_for(count), kBlock, 0, stream)(mask, stride, width, height, cx, cy, rays, count, hits);
 }
 
 }  // namespace vg::cuda_kernels

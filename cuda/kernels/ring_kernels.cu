@@ -66,13 +66,13 @@ __global__ void outline_kernel(const uint8_t* mask, const int* ink, const int* p
 
 void launch_ring_areas(const uint8_t* mask, const int* ink, const int* paper, int width, int height, int* own,
                        int* touches, cudaStream_t stream) {
-  areas_kernel<<<grid_for(static_cast<long>(width) * height), kBlock, 0, stream>>>(mask, ink, paper, width, height,
+  VG_LAUNCH(areas_kernel, grid_for(static_cast<long>(width) * height), kBlock, 0, stream)(mask, ink, paper, width, height,
                                                                                   own, touches);
 }
 
 void launch_ring_fill(const uint8_t* mask, const int* ink, const int* paper, const int* touches, int width,
                       int height, double* filled, cudaStream_t stream) {
-  fill_kernel<<<grid_for(static_cast<long>(width) * height), kBlock, 0, stream>>>(mask, ink, paper, touches, width,
+  VG_LAUNCH(fill_kernel, grid_for(static_cast<long>(width) * height), kBlock, 0, stream)(mask, ink, paper, touches, width,
                                                                                  height, filled);
 }
 
@@ -81,9 +81,9 @@ void launch_ring_candidates(const uint8_t* mask, const int* ink, const int* pape
                             cuda_ops::RingCandidateParams params, cuda_ops::RingCandidate* candidates,
                             int* candidate_of, int capacity, int* count, int* deviation, cudaStream_t stream) {
   const long n = static_cast<long>(width) * height;
-  candidate_kernel<<<grid_for(n), kBlock, 0, stream>>>(mask, ink, paper, own, touches, filled, width, height, params,
+  VG_LAUNCH(candidate_kernel, grid_for(n), kBlock, 0, stream)(mask, ink, paper, own, touches, filled, width, height, params,
                                                        candidates, candidate_of, capacity, count);
-  outline_kernel<<<grid_for(n), kBlock, 0, stream>>>(mask, ink, paper, touches, width, height, candidates,
+  VG_LAUNCH(outline_kernel, grid_for(n), kBlock, 0, stream)(mask, ink, paper, touches, width, height, candidates,
                                                      candidate_of, deviation);
 }
 

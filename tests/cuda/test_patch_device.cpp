@@ -257,7 +257,8 @@ TEST(CudaRingPatches, ATrackedRingsPatchesMadeBehindItsRefitAreTheHostsPlans) {
     p.seed = seed;
     const ringtest::Binarized f = ringtest::binarized(p);
     const cv::Mat mask = f.mask.isContinuous() ? f.mask : f.mask.clone();
-    const vg::Ellipse* ring = ringtest::nearest(rings_finder.run(mask), p.center);
+    const std::vector<vg::Ellipse> found_rings = rings_finder.run(mask);  // kept: `ring` points into it
+    const vg::Ellipse* ring = ringtest::nearest(found_rings, p.center);
     ASSERT_NE(ring, nullptr) << "seed " << seed;
     vg::Ellipse predicted = *ring;
     // The last seed's prediction is far off: the refit fails.

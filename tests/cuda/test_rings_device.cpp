@@ -33,16 +33,24 @@ std::vector<vg::Ellipse> gpu_rings(vg::cuda::CudaRings& gpu, const cv::Mat& mask
 // `compare` picks are the GPU's (centre within `centre_px`, radius within
 // 1 px), and the chain finds the same pads on either (`same`: to 0.25 px and
 // 0.5 degrees). Returns how many rings it compared; `found`: whether the
-// CPU found a pad.
+// CPU found a pad. A frame with more components or arcs than the device
+// keeps is the CPU's, as vgcudaellipsefinder makes it (`overflowed` counts
+// them).
 template <class Pick>
 int expect_the_cpus_rings(vg::cuda::CudaRings& gpu, const vg::media::SceneParams& p, uint32_t seed, Pick compare,
-                          double centre_px, bool& found, bool& same) {
+                          double centre_px, bool& found, bool& same, int& overflowed) {
   const vg::EllipseFinder finder;
   const ringtest::Binarized f = ringtest::binarized(p);
   std::string error;
   bool ok = false;
-  const auto rings = gpu_rings(gpu, f.mask, finder.params(), error, ok);
-  EXPECT_TRUE(ok) << error;
+  auto rings = gpu_rings(gpu, f.mask, finder.params(), error, ok);
+  if (!ok && gpu.overflowed()) {
+    std::printf("seed %u: %s: the CPU's rings, as the element takes them\n", seed, error.c_str());
+    rings = finder.mask_rings(f.mask);
+    ok = true;
+    ++overflowed;
+  }
+  EXPECT_TRUE(ok) << error << " (seed " << seed << ")";
   const auto cpu_rings = finder.run(f.mask);
   int compared = 0;
   for (const vg::Ellipse& c : cpu_rings) {
@@ -62,7 +70,7 @@ TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
   vg::cuda::CudaRings gpu;
-  int found = 0, same_frames = 0;
+  int found = 0, same_frames = 0, overflowed = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     vg::media::SceneParams p;
     p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
@@ -78,22 +86,27 @@ TEST(CudaRings, APadsRingAndDetectionsAreTheCpus) {
     bool pad = false, same = false;
     expect_the_cpus_rings(
         gpu, p, seed,
+        // The pad's ring: not a small hole in its figure the contours
+        // take for a ring (seed 8's, 12 px across at the centre), which
+        // the filled moments do not (the grid's rings are the device's).
         [](const ringtest::Binarized& f, const vg::Ellipse& c) {
-          return cv::norm(c.center - f.scene.truth.center) <= 0.2 * f.scene.truth.radius_px;
+          return cv::norm(c.center - f.scene.truth.center) <= 0.2 * f.scene.truth.radius_px &&
+                 c.mean_radius() > 0.5f * f.scene.truth.radius_px;
         },
-        0.5, pad, same);
+        0.5, pad, same, overflowed);
     found += pad;
     same_frames += same;
   }
   EXPECT_GE(found, 7);
   EXPECT_GE(same_frames, 7);
+  EXPECT_EQ(overflowed, 0);
 }
 
 TEST(CudaRings, RingsCutByTheFrameAndTheirDetectionsAreTheCpus) {
   if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
   vg::cuda::CudaRings gpu;
-  int compared = 0, found = 0, same_frames = 0;
+  int compared = 0, found = 0, same_frames = 0, overflowed = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     vg::media::SceneParams p;
     p.frame = seed % 2 ? cv::Size(640, 480) : cv::Size(1920, 1080);
@@ -115,13 +128,16 @@ TEST(CudaRings, RingsCutByTheFrameAndTheirDetectionsAreTheCpus) {
     compared += expect_the_cpus_rings(
         gpu, p, seed,
         [](const ringtest::Binarized& f, const vg::Ellipse& c) { return ringtest::off_the_frame(c, f.mask.size()); },
-        1.0, pad, same);
+        1.0, pad, same, overflowed);
     found += pad;
     same_frames += same;
   }
   EXPECT_GE(compared, 10);  // the CPU: 12 cut rings, a pad in all 8 frames
   EXPECT_GE(found, 7);
   EXPECT_GE(same_frames, 7);
+  // Seed 2's 1080p textured ground: a cut ring's ink borders more than the
+  // 8 paper components a component's arcs keep (run under the emulator).
+  EXPECT_LE(overflowed, 1);
 }
 
 // A tracked frame's refit on the GPU: each ray walked on the mask in device
@@ -143,7 +159,8 @@ TEST(CudaRings, ARefitsRayWalksAreTheCpus) {
     p.seed = seed;
     const ringtest::Binarized f = ringtest::binarized(p);
     const cv::Mat mask = f.mask.isContinuous() ? f.mask : f.mask.clone();
-    const vg::Ellipse* ring = ringtest::nearest(finder.run(mask), p.center);
+    const std::vector<vg::Ellipse> found_rings = finder.run(mask);  // kept: `ring` points into it
+    const vg::Ellipse* ring = ringtest::nearest(found_rings, p.center);
     ASSERT_NE(ring, nullptr) << "seed " << seed;
     vg::Ellipse predicted = *ring;
     predicted.center += cv::Point2f(2.5f, -1.5f);
