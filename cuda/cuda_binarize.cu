@@ -35,6 +35,9 @@ std::string device_problem() {
 struct CudaBinarizer::DeviceState {
   StreamHandle stream;  // its own, or its element's (use_stream)
   DeviceBuffer frame, gray, rows, blurred, mean, mask, hist, threshold;
+  DeviceBuffer region_gray, region_mask;  // a search region's blurred gray, packed, and its mask
+  DeviceBuffer frame_offset;              // the last whole frame's adaptive offset (0: none yet)
+  bool frame_offset_set = false;          // frame_offset zeroed
   HostBuffer level;                   // the level's copy back, page-locked: queued, not waited for
   HostBuffer fixed;                   // the fixed level's copy up, page-locked (one value a binarizer)
   bool level_pending = false;         // the last frame's level is still on its way
@@ -55,11 +58,16 @@ CudaBinarizer::~CudaBinarizer() = default;
 
 const uint8_t* CudaBinarizer::device_mask() const { return state_ ? state_->mask.as<uint8_t>() : nullptr; }
 
-bool CudaBinarizer::run(const HostFrame& frame, std::string& error) { return run_frame(frame, false, error); }
+bool CudaBinarizer::run(const HostFrame& frame, std::string& error, const BinarizeRegion* region) {
+  return run_frame(frame, false, region, error);
+}
 
-bool CudaBinarizer::run_device(const HostFrame& frame, std::string& error) { return run_frame(frame, true, error); }
+bool CudaBinarizer::run_device(const HostFrame& frame, std::string& error, const BinarizeRegion* region) {
+  return run_frame(frame, true, region, error);
+}
 
-bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, std::string& error) {
+bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, const BinarizeRegion* region,
+                              std::string& error) {
   cuda_ops::GaussianTaps taps;
   const int side = params_.blur_size > 1 ? (params_.blur_size | 1) : 1;
   if (!cuda_ops::gaussian_taps(side, params_.blur_sigma, taps)) {
@@ -74,6 +82,14 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, std::strin
     error = "empty frame";
     return false;
   }
+  // A region that is the whole frame is the whole frame.
+  if (region && region->x == 0 && region->y == 0 && region->width == frame.width && region->height == frame.height)
+    region = nullptr;
+  if (region && (region->x < 0 || region->y < 0 || region->width <= 0 || region->height <= 0 ||
+                 region->x + region->width > frame.width || region->y + region->height > frame.height)) {
+    error = "the search region is not inside the frame";
+    return false;
+  }
   if (!start_state(state_, shared_stream_, "vgbinarize or device=cpu", error)) return false;
   DeviceState& s = *state_;
   const cuda_ops::PackedLayout layout = packed_layout(frame.layout);
@@ -85,7 +101,12 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, std::strin
   if (!reserve_all({std::pair{&s.frame, row_bytes * frame.height}, std::pair{&s.gray, pixels},
                                std::pair{&s.rows, pixels * sizeof(float)}, std::pair{&s.blurred, pixels}, std::pair{&s.mean, pixels},
                                std::pair{&s.mask, pixels}, std::pair{&s.hist, 256 * sizeof(unsigned int)},
-                               std::pair{&s.threshold, sizeof(int)}}, error)) return false;
+                               std::pair{&s.threshold, sizeof(int)}, std::pair{&s.frame_offset, sizeof(double)}}, error))
+    return false;
+  const size_t region_pixels = region ? static_cast<size_t>(region->width) * region->height : 0;
+  if (region && !reserve_all({std::pair{&s.region_gray, region_pixels}, std::pair{&s.region_mask, region_pixels}},
+                             error))
+    return false;
   cudaError_t host_err = s.level.reserve(sizeof(int));
   if (host_err == cudaSuccess) host_err = s.fixed.reserve(sizeof(int));
   if (cudaError_t err = host_err; err != cudaSuccess) {
@@ -110,7 +131,6 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, std::strin
   s.width = frame.width;
   s.height = frame.height;
 
-  const int count = static_cast<int>(pixels);
   cudaMemcpy2DAsync(s.frame.ptr, row_bytes, frame.data, frame.stride, row_bytes, frame.height,
                     on_device ? cudaMemcpyDeviceToDevice : cudaMemcpyHostToDevice, s.stream);
   // (From pageable host memory the copy has taken the frame's bytes when it
@@ -124,6 +144,10 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, std::strin
     gray = s.gray.as<uint8_t>();
   }
   s.gray_ptr = gray;
+  if (!s.frame_offset_set) {
+    cudaMemsetAsync(s.frame_offset.ptr, 0, sizeof(double), s.stream);  // 0.0: none yet
+    s.frame_offset_set = true;
+  }
   const uint8_t* blurred = gray;
   if (taps.count > 1) {
     cuda_kernels::launch_blur(gray, s.rows.as<float>(), s.blurred.as<uint8_t>(), frame.width, frame.height, taps,
@@ -132,6 +156,18 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, std::strin
   } else {
     cudaMemcpyAsync(s.blurred.ptr, gray, pixels, cudaMemcpyDeviceToDevice, s.stream);
   }
+  // A region: the steps after the blur on its part of the blurred frame,
+  // packed, as an image of its own (vgbinarize blurs gray(region), a view,
+  // which OpenCV's filter reads past the view's edges as the whole frame's
+  // blur does; its mean and histogram are then the region's alone).
+  const int width = region ? region->width : frame.width, height = region ? region->height : frame.height;
+  const int count = static_cast<int>(static_cast<size_t>(width) * height);
+  uint8_t* mask_out = region ? s.region_mask.as<uint8_t>() : s.mask.as<uint8_t>();
+  if (region) {
+    cudaMemcpy2DAsync(s.region_gray.ptr, width, blurred + static_cast<size_t>(region->y) * frame.width + region->x,
+                      frame.width, width, height, cudaMemcpyDeviceToDevice, s.stream);
+    blurred = s.region_gray.as<uint8_t>();
+  }
   // (float and int are the same size: the blur's rows buffer serves the box mean too.)
   static_assert(sizeof(float) == sizeof(int), "rows buffer shared by the blur and the box mean");
   switch (params_.method) {
@@ -139,14 +175,14 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, std::strin
       cudaMemsetAsync(s.hist.ptr, 0, 256 * sizeof(unsigned int), s.stream);
       cuda_kernels::launch_histogram(blurred, count, s.hist.as<unsigned int>(), s.stream);
       cuda_kernels::launch_otsu(s.hist.as<unsigned int>(), count, s.threshold.as<int>(), s.stream);
-      cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, s.mask.as<uint8_t>(),
+      cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, mask_out,
                                      s.stream);
       break;
     case CudaThreshold::Otsu3:
       cudaMemsetAsync(s.hist.ptr, 0, 256 * sizeof(unsigned int), s.stream);
       cuda_kernels::launch_histogram(blurred, count, s.hist.as<unsigned int>(), s.stream);
       cuda_kernels::launch_otsu3(s.hist.as<unsigned int>(), params_.invert, s.threshold.as<int>(), s.stream);
-      cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, s.mask.as<uint8_t>(),
+      cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, mask_out,
                                      s.stream);
       break;
     case CudaThreshold::Fixed: {
@@ -154,25 +190,35 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, std::strin
       // From page-locked memory, which holds the one level of this binarizer's parameters.
       *s.fixed.as<int>() = params_.fixed_threshold;
       cudaMemcpyAsync(s.threshold.ptr, s.fixed.ptr, sizeof(int), cudaMemcpyHostToDevice, s.stream);
-      cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, s.mask.as<uint8_t>(),
+      cuda_kernels::launch_threshold(blurred, count, s.threshold.as<int>(), params_.invert, mask_out,
                                      s.stream);
       break;
     }
     case CudaThreshold::Adaptive: {
       const int block = params_.adaptive_block | 1;
-      cuda_kernels::launch_box_mean(blurred, static_cast<int*>(s.rows.ptr), s.mean.as<uint8_t>(), frame.width,
-                                    frame.height, block, s.stream);
+      cuda_kernels::launch_box_mean(blurred, static_cast<int*>(s.rows.ptr), s.mean.as<uint8_t>(), width, height,
+                                    block, s.stream);
       cudaMemsetAsync(s.hist.ptr, 0, 256 * sizeof(unsigned int), s.stream);
-      cuda_kernels::launch_noise_histogram(blurred, s.mean.as<uint8_t>(), frame.width, frame.height,
-                                           s.hist.as<unsigned int>(), s.stream);
-      cuda_kernels::launch_adaptive_offset(s.hist.as<unsigned int>(),
-                                           cuda_ops::noise_sample_count(frame.width, frame.height),
+      cuda_kernels::launch_noise_histogram(blurred, s.mean.as<uint8_t>(), width, height, s.hist.as<unsigned int>(),
+                                           s.stream);
+      // A region's offset is at least the last whole frame's (vgbinarize's
+      // rule), read where it lies; a whole frame's is kept for the regions.
+      cuda_kernels::launch_adaptive_offset(s.hist.as<unsigned int>(), cuda_ops::noise_sample_count(width, height),
                                            params_.adaptive_c, params_.adaptive_noise_factor,
-                                           params_.adaptive_max_offset, s.threshold.as<int>(), s.stream);
+                                           params_.adaptive_max_offset,
+                                           region ? s.frame_offset.as<double>() : nullptr,
+                                           region ? nullptr : s.frame_offset.as<double>(), s.threshold.as<int>(),
+                                           s.stream);
       cuda_kernels::launch_adaptive_threshold(blurred, s.mean.as<uint8_t>(), count, s.threshold.as<int>(),
-                                              params_.invert, s.mask.as<uint8_t>(), s.stream);
+                                              params_.invert, mask_out, s.stream);
       break;
     }
+  }
+  // A region's mask into its place in the frame's, empty elsewhere.
+  if (region) {
+    cudaMemsetAsync(s.mask.ptr, 0, pixels, s.stream);
+    cudaMemcpy2DAsync(s.mask.as<uint8_t>() + static_cast<size_t>(region->y) * frame.width + region->x, frame.width,
+                      s.region_mask.ptr, width, width, height, cudaMemcpyDeviceToDevice, s.stream);
   }
   // The only copy back per frame: four bytes, the level (the mask stays on
   // the device), queued and not waited for: threshold() waits when asked.

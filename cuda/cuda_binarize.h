@@ -55,6 +55,16 @@ struct CudaBinarizeParams {
   bool invert = false;      // light ink on a dark pad
 };
 
+// A tracker's search region, as vgbinarize binarizes it: the mask only
+// there (empty elsewhere), the region binarized as an image of its own (its
+// borders replicated, its own histogram); with the adaptive method, the
+// offset at least the last whole frame's and the noise factor 0 (a region
+// around the pad is mostly the pad, whose deviations are no grain), when a
+// whole frame gave one.
+struct BinarizeRegion {
+  int x = 0, y = 0, width = 0, height = 0;
+};
+
 class CudaBinarizer {
  public:
   // The CUDA stream this stage's work is queued on (a cudaStream_t), made
@@ -77,11 +87,13 @@ class CudaBinarizer {
   // The work is queued on stream() and not waited for (a host frame's bytes
   // are taken before it returns): the results below wait for it, and a CUDA
   // stage after this one orders its own work after it on the device.
-  bool run(const HostFrame& frame, std::string& error);
+  // With `region` (inside the frame), the mask only there (BinarizeRegion);
+  // the gray is still the whole frame's.
+  bool run(const HostFrame& frame, std::string& error, const BinarizeRegion* region = nullptr);
   // The same for a frame already in device memory (`frame.data` a device
   // pointer in the current context, e.g. a GstCudaMemory mapped with
   // GST_MAP_CUDA): copied on the device, nothing goes up.
-  bool run_device(const HostFrame& frame, std::string& error);
+  bool run_device(const HostFrame& frame, std::string& error, const BinarizeRegion* region = nullptr);
 
   // The last frame's results. The mask is width*height bytes, 255 = ink.
   bool download_mask(uint8_t* mask, int stride, std::string& error) const;
@@ -92,6 +104,7 @@ class CudaBinarizer {
   // read, vgst::device_gray_attach). Queued on stream(), not waited for: mark
   // the memories written there (vgst::device_memory_written).
   bool copy_out(void* mask, void* gray, std::string& error) const;
+  // The last frame's blurred gray (the whole frame's, with a region too).
   bool download_blurred(uint8_t* blurred, int stride, std::string& error) const;
   // Otsu's, Otsu3's lower or the fixed level; for Adaptive, the offset below
   // the mean used. Waits for the frame's work the first time it is asked
@@ -102,7 +115,7 @@ class CudaBinarizer {
   const uint8_t* device_mask() const;
 
  private:
-  bool run_frame(const HostFrame& frame, bool on_device, std::string& error);
+  bool run_frame(const HostFrame& frame, bool on_device, const BinarizeRegion* region, std::string& error);
   struct DeviceState;
   CudaBinarizeParams params_;
   std::unique_ptr<DeviceState> state_;

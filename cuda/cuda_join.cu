@@ -86,7 +86,7 @@ CudaJoinedFrame::~CudaJoinedFrame() {
   }
   if (!pool_) return;
   const std::lock_guard<std::mutex> hold(pool_->lock);
-  if (pool_->free.size() < 16) pool_->free.push_back(std::move(slot_));
+  if (pool_->free.size() < kKeptSlots) pool_->free.push_back(std::move(slot_));
 }
 
 JoinedOnDevice CudaJoinedFrame::on_device() const {

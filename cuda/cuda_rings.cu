@@ -82,7 +82,7 @@ CudaRefitFrame::~CudaRefitFrame() {
   if (!collected_ && settle(*slot_) != cudaSuccess) (void)cudaGetLastError();
   if (!pool_) return;
   const std::lock_guard<std::mutex> hold(pool_->lock);
-  if (pool_->free.size() < 16) pool_->free.push_back(std::move(slot_));
+  if (pool_->free.size() < kKeptSlots) pool_->free.push_back(std::move(slot_));
 }
 
 RefitOnDevice CudaRefitFrame::on_device() const { return {slot_->fit.as<cuda_ops::RefitFitOut>(), slot_->done}; }
@@ -125,7 +125,7 @@ std::shared_ptr<CudaRefitFrame> CudaRings::launch_refit(const uint8_t* device_ma
   // A failure gives it back to the pool (nothing of this frame's left running on it).
   auto failed = [&]() -> std::shared_ptr<CudaRefitFrame> {
     const std::lock_guard<std::mutex> hold(refit_pool_->lock);
-    if (refit_pool_->free.size() < 16) refit_pool_->free.push_back(std::move(slot));
+    if (refit_pool_->free.size() < kKeptSlots) refit_pool_->free.push_back(std::move(slot));
     return nullptr;
   };
   // Its last frame's copies may still be in flight (its buffer dropped

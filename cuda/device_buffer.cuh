@@ -16,6 +16,11 @@
 
 namespace vg::cuda {
 
+// The per-frame slots a pool keeps for reuse (the join's, the refit's): more
+// than a pipelined detector with a tracker has frames alive at once (about
+// twenty), so that no frame frees one and the next allocates it again.
+constexpr size_t kKeptSlots = 32;
+
 inline std::string cuda_error(const char* what, cudaError_t err) {
   return std::string(what) + ": " + cudaGetErrorString(err);
 }

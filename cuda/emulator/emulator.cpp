@@ -172,6 +172,17 @@ bool known_stream(CUstream_st* s) {
   return std::find(streams().begin(), streams().end(), s) != streams().end() && !s->destroyed;
 }
 
+// VG_CUDA_EMULATOR_EAGER=1: every stream's work runs as it is queued (a
+// device infinitely faster than the host): a test that passes so and fails
+// without it reads a result before its wait.
+bool eager() {
+  static const bool on = [] {
+    const char* given = std::getenv("VG_CUDA_EMULATOR_EAGER");
+    return given && std::strcmp(given, "0") != 0;
+  }();
+  return on;
+}
+
 void enqueue(CUstream_st* s, std::function<void()> work) {
   std::lock_guard<std::recursive_mutex> hold(lock());
   if (!s) {
@@ -183,6 +194,7 @@ void enqueue(CUstream_st* s, std::function<void()> work) {
   }
   s->work.push_back(std::move(work));
   ++s->queued;
+  if (eager()) run_until(s, s->queued);
 }
 
 uint64_t queued(CUstream_st* s) { return s ? s->queued : 0; }

@@ -94,9 +94,13 @@ __global__ void noise_histogram_kernel(const uint8_t* image, const uint8_t* mean
 }
 
 __global__ void adaptive_offset_kernel(const unsigned int* hist, int samples, double least, double noise_factor,
-                                       double most, int* offset) {
-  if (blockIdx.x == 0 && threadIdx.x == 0)
-    *offset = cuda_ops::adaptive_offset(hist, samples, least, noise_factor, most);
+                                       double most, const double* floor, double* keep, int* offset) {
+  if (blockIdx.x == 0 && threadIdx.x == 0) {
+    if (floor) cuda_ops::region_offset_params(*floor, least, noise_factor);
+    const double value = cuda_ops::adaptive_offset_value(hist, samples, least, noise_factor, most);
+    if (keep) *keep = value;
+    *offset = cuda_ops::adaptive_offset_level(value);
+  }
 }
 
 __global__ void adaptive_threshold_kernel(const uint8_t* image, const uint8_t* mean, int count, const int* offset,
@@ -123,8 +127,8 @@ void launch_noise_histogram(const uint8_t* image, const uint8_t* mean, int width
 }
 
 void launch_adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor, double most,
-                            int* offset, cudaStream_t stream) {
-  VG_LAUNCH(adaptive_offset_kernel, 1, 1, 0, stream)(hist, samples, least, noise_factor, most, offset);
+                            const double* floor, double* keep, int* offset, cudaStream_t stream) {
+  VG_LAUNCH(adaptive_offset_kernel, 1, 1, 0, stream)(hist, samples, least, noise_factor, most, floor, keep, offset);
 }
 
 void launch_adaptive_threshold(const uint8_t* image, const uint8_t* mean, int count, const int* offset, bool invert,

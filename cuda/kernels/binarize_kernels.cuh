@@ -37,8 +37,11 @@ void launch_box_mean(const uint8_t* image, int* rows, uint8_t* mean, int width, 
                      cudaStream_t stream);
 void launch_noise_histogram(const uint8_t* image, const uint8_t* mean, int width, int height, unsigned int* hist,
                             cudaStream_t stream);
+// `floor` (device memory, or null): a search region's, the last whole
+// frame's offset (region_offset_params); `keep` (or null): this one's, before
+// it is rounded up into `offset`.
 void launch_adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor, double most,
-                            int* offset, cudaStream_t stream);
+                            const double* floor, double* keep, int* offset, cudaStream_t stream);
 void launch_adaptive_threshold(const uint8_t* image, const uint8_t* mean, int count, const int* offset, bool invert,
                                uint8_t* mask, cudaStream_t stream);
 

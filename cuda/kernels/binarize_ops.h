@@ -173,8 +173,8 @@ VG_HD inline int abs_difference(uint8_t a, uint8_t b) { return a > b ? a - b : b
 // noise samples: the larger of `least` and `noise_factor` x (median + 0.5)
 // (that at most `most`), as an integer level rounded up, at least 1 (a pixel
 // is ink when mean - pixel >= it). noise_factor <= 0: `least` alone.
-VG_HD inline int adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor,
-                                 double most) {
+VG_HD inline double adaptive_offset_value(const unsigned int* hist, int samples, double least, double noise_factor,
+                                          double most) {
   double offset = least;
   if (noise_factor > 0) {
     const int half = samples / 2;
@@ -184,8 +184,27 @@ VG_HD inline int adaptive_offset(const unsigned int* hist, int samples, double l
     if (scaled > most) scaled = most;
     if (scaled > offset) offset = scaled;
   }
+  return offset;
+}
+
+// The offset as the mask uses it: rounded up, at least 1.
+VG_HD inline int adaptive_offset_level(double offset) {
   const int d = static_cast<int>(ceil(offset));
   return d < 1 ? 1 : d;
+}
+
+VG_HD inline int adaptive_offset(const unsigned int* hist, int samples, double least, double noise_factor,
+                                 double most) {
+  return adaptive_offset_level(adaptive_offset_value(hist, samples, least, noise_factor, most));
+}
+
+// A search region's offset parameters, as vgbinarize sets them: when the
+// last whole frame gave an offset, at least it, with no noise term (a
+// region around the pad is mostly the pad, whose deviations are no grain).
+VG_HD inline void region_offset_params(double frame_offset, double& least, double& noise_factor) {
+  if (frame_offset <= 0) return;
+  if (frame_offset > least) least = frame_offset;
+  noise_factor = 0;
 }
 
 // The mask: 255 where the pixel lies `offset` or more below its mean (above

@@ -10,7 +10,7 @@ namespace {
 
 __global__ void remap_kernel(const uint8_t* frame, int stride, int channels, int width, int height,
                              const int16_t* map1, const uint16_t* map2, const int32_t* table, uint8_t* view,
-                             int view_width, long count) {
+                             int /*view_width*/, long count) {
   VG_GRID_LOOP(i, count) {
     cuda_ops::remap_linear_at(frame, stride, channels, width, height, map1[2 * i], map1[2 * i + 1], map2[i], table,
                               view + i * channels);

@@ -164,9 +164,13 @@ gst_vg_cuda_binarize_start (GstBaseTransform * trans)
   self->gpu_waits = 0;
   self->gpu_allocations = 0;
   GST_OBJECT_UNLOCK (self);
-  /* Each frame in flight holds two (its mask and its gray): enough for a
-   * pipelined detector's (a queue of two between each two stages). */
-  self->masks = vgst::device_allocator_new (vgst::cuda_device_backend (self->context), 32);
+  /* Each frame in flight holds two (its mask and its gray). A pipelined
+   * detector with a tracker after it has some twenty frames alive at once
+   * (a queue of two between each two stages, a frame in each stage, the
+   * tracker's and the sink's): the pool keeps what the most frames alive
+   * used (it holds no more than that), so that frames alive beyond the last
+   * peak do not free and allocate again. */
+  self->masks = vgst::device_allocator_new (vgst::cuda_device_backend (self->context), 64);
   return TRUE;
 }
 
@@ -290,7 +294,14 @@ gst_vg_cuda_binarize_analyze_frame (GstVgAnalyzer * analyzer, GstVideoFrame * fr
       for (guint i = 0; i < gst_buffer_n_memory (frame->buffer); ++i)
         gst_cuda_memory_sync (GST_CUDA_MEMORY_CAST (gst_buffer_peek_memory (frame->buffer, i)));
 #endif
-    ok = on_device ? (*self->binarizer)->run_device (host, error) : (*self->binarizer)->run (host, error);
+    /* A tracker's search region: the mask only there, as vgbinarize makes
+     * it (the gray stays the whole frame's, for the CUDA stages after). */
+    const cv::Rect region = gst_vg_analyzer_search_region (meta, cv::Size (view.width, view.height));
+    vg::cuda::BinarizeRegion in_region{region.x, region.y, region.width, region.height};
+    const vg::cuda::BinarizeRegion *search =
+        region.area () < view.width * view.height ? &in_region : nullptr;
+    ok = on_device ? (*self->binarizer)->run_device (host, error, search)
+        : (*self->binarizer)->run (host, error, search);
     if (ok) {
       /* The mask stays on the GPU, in a device memory of the mask's buffer: a
        * CPU stage that reads it gets it copied down then, once; a CUDA stage

@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
       k::launch_noise_histogram(blurred.as<uint8_t>(), mean.as<uint8_t>(), w, h, hist.as<unsigned int>(), stream);
     });
     const double offset_us = t([&] {
-      k::launch_adaptive_offset(hist.as<unsigned int>(), vg::cuda_ops::noise_sample_count(w, h), 10, 3, 40,
+      k::launch_adaptive_offset(hist.as<unsigned int>(), vg::cuda_ops::noise_sample_count(w, h), 10, 3, 40, nullptr, nullptr,
                                 offset.as<int>(), stream);
     });
     const double thr_us = t([&] {

@@ -77,41 +77,41 @@ test('cuda-houghp-grid', executable('test_cuda_houghp_grid', 'test_houghp_grid.c
 if have_vgcuda
   test('cuda-binarize-device', executable('test_cuda_binarize_device', 'test_binarize_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-lanes-device', executable('test_cuda_lanes_device', 'test_lanes_device.cpp',
       dependencies : [vgcuda_dep, vglanes_dep, vgroad_dep, gtest_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-edges-device', executable('test_cuda_edges_device', 'test_edges_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-rings-device', executable('test_cuda_rings_device', 'test_rings_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-pockets-device', executable('test_cuda_pockets_device', 'test_pockets_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-figure-device', executable('test_cuda_figure_device', 'test_figure_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-extent-device', executable('test_cuda_extent_device', 'test_extent_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-match-device', executable('test_cuda_match_device', 'test_match_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-patch-device', executable('test_cuda_patch_device', 'test_patch_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-handoff-device', executable('test_cuda_handoff_device', 'test_handoff_device.cpp',
       '../../plugins/elements/vganalysis.cpp',
       include_directories : include_directories('../../plugins/elements', '../../plugins'),
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep, gst_dep, gstvideo_dep, vgmeta_dep,
                       opencv_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-join-device', executable('test_cuda_join_device', 'test_join_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-label-device', executable('test_cuda_label_device', 'test_label_device.cpp',
       dependencies : [vgcuda_dep, gtest_dep, opencv_dep]),
-    suite : 'cuda', env : test_env, timeout : 120)
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
 endif

@@ -125,3 +125,62 @@ TEST(CudaBinarize, AdaptiveMaskMatchesBinarizersOnTexturedGround) {
     EXPECT_EQ(off, 0) << differ << " mask pixels differ, " << off << " away from the offset (invert " << invert << ")";
   }
 }
+
+// A tracker's search region, as vgbinarize binarizes it: the whole frame
+// first (its offset kept), then the region alone, at least that offset and
+// no noise term: the mask empty outside the region, inside it the CPU's but
+// where a pixel's depth below its mean is at the offset.
+TEST(CudaBinarize, ASearchRegionsMaskIsVgbinarizesRegionMask) {
+  if (const std::string problem = cuda::device_problem(); !problem.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+  media::SceneParams p;
+  p.frame = {1280, 720};
+  p.center = {600, 380};
+  p.diameter_px = 200.f;
+  p.tilt_deg = 25.f;
+  p.noise_sigma = 5.f;
+  p.background = media::Background::Asphalt;
+  const cv::Mat bgr = media::render_scene(p).image;
+  cv::Mat gray;
+  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  const cv::Rect region(470, 250, 261, 259);
+
+  BinarizeParams params;
+  BinarizeResult whole, in_region;
+  Binarizer(params).run(gray, whole);
+  BinarizeParams region_params = params;  // vgbinarize's rule for a region
+  region_params.adaptive_c = std::max(params.adaptive_c, whole.offset);
+  region_params.adaptive_noise_factor = 0;
+  Binarizer(region_params).run(gray(region), in_region);
+  cv::Mat cpu_mask = cv::Mat::zeros(gray.size(), CV_8UC1);
+  in_region.mask.copyTo(cpu_mask(region));
+  const int d_cpu = std::max(1, int(std::ceil(in_region.offset)));
+
+  cuda::CudaBinarizer binarizer;
+  std::string error;
+  ASSERT_TRUE(binarizer.run({cuda::FrameLayout::BGR, bgr.cols, bgr.rows, bgr.data, int(bgr.step)}, error)) << error;
+  const cuda::BinarizeRegion r{region.x, region.y, region.width, region.height};
+  ASSERT_TRUE(binarizer.run({cuda::FrameLayout::BGR, bgr.cols, bgr.rows, bgr.data, int(bgr.step)}, error, &r))
+      << error;
+  cv::Mat mask(gray.size(), CV_8UC1);
+  ASSERT_TRUE(binarizer.download_mask(mask.data, int(mask.step), error)) << error;
+  EXPECT_EQ(binarizer.threshold(), d_cpu) << "the region's offset is the whole frame's";
+  EXPECT_GT(d_cpu, int(params.adaptive_c)) << "the scene's grain should raise the whole frame's offset";
+  cv::Mat outside = mask.clone();
+  outside(region).setTo(0);
+  EXPECT_EQ(cv::countNonZero(outside), 0) << "ink outside the search region";
+  int off = 0, differ = 0;
+  for (int y = region.y; y < region.br().y; ++y)
+    for (int x = region.x; x < region.br().x; ++x) {
+      if (mask.at<uint8_t>(y, x) == cpu_mask.at<uint8_t>(y, x)) continue;
+      ++differ;
+      const cv::Point q(x - region.x, y - region.y);
+      const int depth = in_region.mean.at<uint8_t>(q) - in_region.blurred.at<uint8_t>(q);
+      if (std::abs(depth - d_cpu) > 2) ++off;
+    }
+  EXPECT_GT(cv::countNonZero(cpu_mask), 1000);
+  EXPECT_EQ(off, 0) << differ << " mask pixels differ in the region, " << off << " away from the offset";
+  // The next whole frame is the whole frame's again.
+  ASSERT_TRUE(binarizer.run({cuda::FrameLayout::BGR, bgr.cols, bgr.rows, bgr.data, int(bgr.step)}, error)) << error;
+  EXPECT_EQ(binarizer.threshold(), std::max(1, int(std::ceil(whole.offset))));
+}

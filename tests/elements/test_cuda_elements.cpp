@@ -16,6 +16,7 @@
 #include <functional>
 #include <glib/gstdio.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <unistd.h>
 #include <string>
 #include <vector>
@@ -215,24 +216,39 @@ TEST(LandingDetectorDevice, CudaWithoutADeviceIsAnErrorAndAutoRunsOnTheCpu) {
 }
 
 // The bundled clip through the CPU's chain and the GPU's: the masks differ
-// only where a pixel sits at the threshold, so nearly every frame with a pad
-// gives the same detection to a quarter pixel.
-static void expect_nearly_every_pad_the_same(const std::string& cpu_chain, const std::string& gpu_chain) {
+// only where a pixel sits at the threshold, and the GPU's rings are the
+// filled regions' moments, the CPU's to a tenth of a pixel, so nearly every
+// frame with a pad (`fraction` of them) gives the same detection to a
+// quarter pixel, and every frame where both found it the same to a pixel.
+// With the tracker after the detector, each frame's search starts from the
+// last frame's detection: the chains' tenths of a pixel carry over from
+// frame to frame (under the CUDA emulator, 136 of 147 frames within a
+// quarter pixel, all within 0.6 px), so a tracked chain is held to 0.9.
+static void expect_nearly_every_pad_the_same(const std::string& cpu_chain, const std::string& gpu_chain,
+                                             double fraction = 0.98) {
   std::string error;
   const auto cpu = run_pipeline(clip_into(cpu_chain), error);
   ASSERT_EQ(error, "");
   const auto gpu = run_pipeline(clip_into(gpu_chain), error);
   ASSERT_EQ(error, "");
   ASSERT_EQ(gpu.size(), cpu.size());
-  int same = 0, with_pad = 0;
+  int same = 0, with_pad = 0, both = 0;
+  double worst = 0;
   for (size_t i = 0; i < cpu.size(); ++i) {
     if (cpu[i].empty()) continue;
     ++with_pad;
-    if (gpu[i].size() == cpu[i].size() && std::hypot(gpu[i][0].x - cpu[i][0].x, gpu[i][0].y - cpu[i][0].y) <= 0.25)
-      ++same;
+    if (gpu[i].size() != cpu[i].size()) continue;
+    ++both;
+    const double d = std::hypot(gpu[i][0].x - cpu[i][0].x, gpu[i][0].y - cpu[i][0].y);
+    worst = std::max(worst, d);
+    same += d <= 0.25;
   }
+  std::printf("%s: %d of %d frames with a pad within 0.25 px of the CPU's, %d with as many, the farthest %.3f px\n",
+              gpu_chain.c_str(), same, with_pad, both, worst);
   EXPECT_GT(with_pad, int(cpu.size() / 2));
-  EXPECT_GE(same, int(0.98 * with_pad)) << same << " of " << with_pad;
+  EXPECT_GE(same, int(fraction * with_pad)) << same << " of " << with_pad;
+  EXPECT_GE(both, int(0.98 * with_pad)) << both << " of " << with_pad;
+  EXPECT_LE(worst, 1.0);
 }
 
 TEST(LandingDetectorDevice, GpuAndCpuFindTheSamePads) {
@@ -282,7 +298,7 @@ TEST(LandingDetectorDevice, TrackedGpuAndCpuFindTheSamePads) {
   if (const std::string problem = vg::cuda::device_problem(); !problem.empty())
     GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
   expect_nearly_every_pad_the_same("vglandingdetector device=cpu ! vgposeestimator",
-                                   "vglandingdetector device=cuda ! vgposeestimator");
+                                   "vglandingdetector device=cuda ! vgposeestimator", 0.9);
 }
 
 // A tracked frame's ring is left on the GPU by vgcudaellipsefinder, pending
@@ -295,7 +311,8 @@ TEST(LandingDetectorDevice, ATrackedRingLeftOnTheGpuIsTheCpusRingForACpuStageAft
   expect_nearly_every_pad_the_same(
       "vgbinarize ! vgellipsefinder ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher ! vgposeestimator",
       "vgcudabinarize ! vgcudaellipsefinder ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher ! "
-      "vgposeestimator");
+      "vgposeestimator",
+      0.9);
   // ... and those rings were the GPU's fits (GpuWaits.ATrackedFrame... counts them).
 }
 
@@ -392,7 +409,10 @@ TEST(CudaEllipseFinder, GpuAndCpuChainsFindTheSamePads) {
   auto chain = [](const char* rings) {
     return std::string("vgbinarize ! ") + rings + " ! vgsegmentfinder ! vglinejoiner ! vgpatternmatcher";
   };
-  expect_same_pads(chain("vgellipsefinder"), chain("vgcudaellipsefinder"));
+  // Its rings are the filled regions' moments, the contours' fits to a
+  // tenth of a pixel: nearly every frame the same (under the emulator, one
+  // frame of the clip 0.28 px off).
+  expect_nearly_every_pad_the_same(chain("vgellipsefinder"), chain("vgcudaellipsefinder"));
 }
 
 // ---- vgcudapatternmatcher --------------------------------------------------
@@ -497,12 +517,16 @@ TEST(CudaMemoryIn, EveryCudaTwinTakesCudaMemoryAndSystemMemoryTheCpuElementsSyst
 }
 
 TEST(CudaMemoryIn, ACudaTwinRefusingAFormatSaysItTakesSystemOrCudaMemory) {
-  // Caps it cannot take, forced on it: the error names both memories. The
-  // caps come after start, which needs a device.
+  // Caps it cannot take, forced on it (a harness's caps event: in a
+  // pipeline the caps query would refuse them before): the error names both
+  // memories. The caps come after start, which needs a device.
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
-  std::string error;
-  run_pipeline("videotestsrc num-buffers=1 ! video/x-raw,format=YUY2 ! vgcudaellipsefinder ! appsink name=out",
-               error);
+  auto h = vgtest::harness("vgcudaellipsefinder");
+  gst_harness_set_src_caps_str(h.get(), vgtest::caps_for(GST_VIDEO_FORMAT_YUY2, 64, 48).c_str());
+  const cv::Mat gray(48, 64, CV_8UC1, cv::Scalar(255));
+  EXPECT_EQ(gst_harness_push(h.get(), vgtest::make_buffer(gray, GST_VIDEO_FORMAT_YUY2)), GST_FLOW_NOT_NEGOTIATED);
+  const std::string error = vgtest::first_error(vgtest::bus_of(h.get()));
+  EXPECT_NE(error.find("cannot take"), std::string::npos) << error;
   EXPECT_NE(error.find("system or CUDA memory"), std::string::npos) << error;
 }
 
@@ -698,7 +722,11 @@ TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
       {"join", "match"});
   ASSERT_EQ(waits.size(), 2u);
   EXPECT_EQ(waits[0], 0u) << "the joiner's lines left pending on the meta, on the GPU";
-  EXPECT_EQ(waits[1], guint64(kFrames)) << "one wait a frame for the matcher's rules and the joiner's lines";
+  // One a frame, and at most two more: a copy-back block that grows (the
+  // far rings' blurred figures, the first time they come) lands the copies
+  // queued into it first (Downloads::stage).
+  EXPECT_GE(waits[1], guint64(kFrames)) << "one wait a frame for the matcher's rules and the joiner's lines";
+  EXPECT_LE(waits[1], guint64(kFrames) + 2) << "one wait a frame for the matcher's rules and the joiner's lines";
 }
 
 // A rendered scene as a source of `frames` I420 copies of it, for a
@@ -757,7 +785,9 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   // and tracked (the refits' per-frame slots), nothing is allocated after
   // the first frames.
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
-  constexpr int kFrames = 60, kWarm = 20;
+  // A pipelined chain's frames in flight grow until its queues are full:
+  // under the CUDA emulator (its waits slow, the rest quick) by frame 35.
+  constexpr int kFrames = 90, kWarm = 40;
   vg::media::SceneParams p;
   p.frame = {1280, 720};
   p.pattern = vg::Pattern::Cross;
