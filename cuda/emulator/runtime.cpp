@@ -2,6 +2,7 @@
 // emulator's memory, streams and launches (emulator.cpp).
 #include <cuda_runtime.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -314,3 +315,15 @@ cudaError_t cudaFuncSetAttribute(const void* func, cudaFuncAttribute attr, int v
 }
 
 }  // extern "C"
+
+namespace {
+// Every process that loads the emulator says so once: its CUDA work ran on
+// the CPU, and whatever it timed is no GPU's.
+struct Banner {
+  Banner() {
+    if (!std::getenv("VG_CUDA_EMULATOR_QUIET"))
+      std::fprintf(stderr, "vguide CUDA emulator: the CUDA stages run on the CPU (cuda/emulator/README.md); "
+                           "their times are not a GPU's\n");
+  }
+} banner;
+}  // namespace

@@ -815,7 +815,16 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
                 static_cast<unsigned long long>(counts[kWarm - 1]), kWarm,
                 static_cast<unsigned long long>(counts.back()), kFrames);
     EXPECT_GT(counts.back(), 0u) << detector << ": the first frame allocates";
-    EXPECT_EQ(counts.back(), counts[kWarm - 1]) << detector << ": allocated after frame " << kWarm;
+    if (detector.find("pipelined=true") == std::string::npos) {
+      EXPECT_EQ(counts.back(), counts[kWarm - 1]) << detector << ": allocated after frame " << kWarm;
+    } else {
+      // Pipelined, the most frames alive at once (a queue of two between
+      // each two stages bounds them) may come late on a loaded machine,
+      // and each frame more holds a mask, a gray and a join slot more (under
+      // the emulator with two CPU hogs: 2 to 6 allocations after frame 40
+      // in some runs, none in others). A frame's own allocation would be 50.
+      EXPECT_LE(counts.back() - counts[kWarm - 1], 12u) << detector << ": allocated frame after frame";
+    }
   }
 }
 
