@@ -741,8 +741,11 @@ std::string scene_source(const vg::media::SceneParams& p, int frames, const char
 }
 
 // The CUDA elements' GPU allocations (gpu-allocations), summed, at each
-// frame's exit from `description` (its sink named out).
-std::vector<guint64> gpu_allocations_by_frame(const std::string& description) {
+// frame's exit from `description` (its sink named out). With `fill`, the
+// sink holds its fifth frame until the count has not moved for 3 s (at
+// most 30 s): every queue upstream fills, so the most frames the pipeline
+// can have alive at once are alive then, and the pools hold what they used.
+std::vector<guint64> gpu_allocations_by_frame(const std::string& description, bool fill = false) {
   std::vector<guint64> counts;
   GError* parse_error = nullptr;
   GstElement* pipeline = gst_parse_launch(description.c_str(), &parse_error);
@@ -752,7 +755,8 @@ std::vector<guint64> gpu_allocations_by_frame(const std::string& description) {
   struct Probe {
     GstBin* bin;
     std::vector<guint64>* counts;
-  } probe{GST_BIN(pipeline), &counts};
+    bool fill;
+  } probe{GST_BIN(pipeline), &counts, fill};
   GstElement* out = gst_bin_get_by_name(GST_BIN(pipeline), "out");
   EXPECT_NE(out, nullptr);
   GstPad* pad = out ? gst_element_get_static_pad(out, "sink") : nullptr;
@@ -761,6 +765,15 @@ std::vector<guint64> gpu_allocations_by_frame(const std::string& description) {
                       [](GstPad*, GstPadProbeInfo*, gpointer data) {
                         auto* p = static_cast<Probe*>(data);
                         p->counts->push_back(count_in(p->bin, "gpu-allocations"));
+                        if (p->fill && p->counts->size() == 5) {
+                          guint64 last = count_in(p->bin, "gpu-allocations");
+                          for (int still = 0, waited = 0; still < 30 && waited < 300; ++waited) {
+                            g_usleep(100 * 1000);
+                            const guint64 now = count_in(p->bin, "gpu-allocations");
+                            still = now == last ? still + 1 : 0;
+                            last = now;
+                          }
+                        }
                         return GST_PAD_PROBE_OK;
                       },
                       &probe, nullptr);
@@ -785,8 +798,11 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   // and tracked (the refits' per-frame slots), nothing is allocated after
   // the first frames.
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
-  // A pipelined chain's frames in flight grow until its queues are full:
-  // under the CUDA emulator (its waits slow, the rest quick) by frame 35.
+  // A pipelined chain's frames alive at once grow until its queues are
+  // full, which on a loaded machine may be late (under the CUDA emulator
+  // with two CPU hogs, 4 to 18 allocations after frame 40, each frame alive
+  // more holding a mask, a gray and their events): its sink holds a frame
+  // until they are full (gpu_allocations_by_frame's `fill`).
   constexpr int kFrames = 90, kWarm = 40;
   vg::media::SceneParams p;
   p.frame = {1280, 720};
@@ -807,7 +823,8 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
                                // tracked: each frame's refit in a slot of its own, left on the GPU
                                "vglandingdetector device=cuda ! vgposeestimator",
                                "vglandingdetector device=cuda pipelined=true ! vgposeestimator"})
-    runs.emplace_back(detector, gpu_allocations_by_frame(source + detector + " ! fakesink name=out sync=false"));
+    runs.emplace_back(detector, gpu_allocations_by_frame(source + detector + " ! fakesink name=out sync=false",
+                                                         std::strstr(detector, "pipelined=true") != nullptr));
   g_remove(png.c_str());
   for (const auto& [detector, counts] : runs) {
     ASSERT_EQ(counts.size(), size_t(kFrames)) << detector;
@@ -815,16 +832,7 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
                 static_cast<unsigned long long>(counts[kWarm - 1]), kWarm,
                 static_cast<unsigned long long>(counts.back()), kFrames);
     EXPECT_GT(counts.back(), 0u) << detector << ": the first frame allocates";
-    if (detector.find("pipelined=true") == std::string::npos) {
-      EXPECT_EQ(counts.back(), counts[kWarm - 1]) << detector << ": allocated after frame " << kWarm;
-    } else {
-      // Pipelined, the most frames alive at once (a queue of two between
-      // each two stages bounds them) may come late on a loaded machine,
-      // and each frame more holds a mask, a gray and a join slot more (under
-      // the emulator with two CPU hogs: 2 to 6 allocations after frame 40
-      // in some runs, none in others). A frame's own allocation would be 50.
-      EXPECT_LE(counts.back() - counts[kWarm - 1], 12u) << detector << ": allocated frame after frame";
-    }
+    EXPECT_EQ(counts.back(), counts[kWarm - 1]) << detector << ": allocated after frame " << kWarm;
   }
 }
 
