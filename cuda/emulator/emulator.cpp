@@ -349,7 +349,6 @@ void resume(Block& b, int k) {
 #endif
 }
 
-int warp_of(const Fiber& f) { return f.linear / 32; }
 
 // One block's threads as fibers, until all have returned.
 void run_fibers(std::function<void()>& body, const dim3& block_dim) {

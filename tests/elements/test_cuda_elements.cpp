@@ -222,8 +222,8 @@ TEST(LandingDetectorDevice, CudaWithoutADeviceIsAnErrorAndAutoRunsOnTheCpu) {
 // quarter pixel, and every frame where both found it the same to a pixel.
 // With the tracker after the detector, each frame's search starts from the
 // last frame's detection: the chains' tenths of a pixel carry over from
-// frame to frame (under the CUDA emulator, 136 of 147 frames within a
-// quarter pixel, all within 0.6 px), so a tracked chain is held to 0.9.
+// frame to frame (under the CUDA emulator, 135 of 150 frames within a
+// quarter pixel, all within 0.65 px), so a tracked chain is held to 0.9.
 static void expect_nearly_every_pad_the_same(const std::string& cpu_chain, const std::string& gpu_chain,
                                              double fraction = 0.98) {
   std::string error;
