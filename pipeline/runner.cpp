@@ -33,6 +33,17 @@ std::vector<GstElement*> all_elements(GstElement* pipeline) {
   return elements;
 }
 
+// A guint64 property's value; false when the element has no such property.
+bool uint64_property(GstElement* element, const char* name, uint64_t& value) {
+  GParamSpec* property = g_object_class_find_property(G_OBJECT_GET_CLASS(element), name);
+  if (!property || G_PARAM_SPEC_VALUE_TYPE(property) != G_TYPE_UINT64 || !(property->flags & G_PARAM_READABLE))
+    return false;
+  guint64 read = 0;
+  g_object_get(element, name, &read, nullptr);
+  value = read;
+  return true;
+}
+
 std::string string_property(GstElement* element, const char* name) {
   GParamSpec* property = g_object_class_find_property(G_OBJECT_GET_CLASS(element), name);
   if (!property || G_PARAM_SPEC_VALUE_TYPE(property) != G_TYPE_STRING) return {};
@@ -397,6 +408,15 @@ RunReport run_pipeline(GstElement* pipeline, const RunOptions& options) {
     }
   }
 
+  // The CUDA elements' counts since they started, read before they stop
+  // (a start resets them).
+  for (GstElement* element : all_elements(pipeline)) {
+    uint64_t waits = 0, allocations = 0;
+    if (!uint64_property(element, "gpu-waits", waits)) continue;
+    ++report.cuda_elements;
+    report.gpu_waits += waits;
+    if (uint64_property(element, "gpu-allocations", allocations)) report.gpu_allocations += allocations;
+  }
   gst_element_set_state(pipeline, GST_STATE_NULL);
   report.wall_s = std::chrono::duration<double>(Clock::now() - started).count();
   report.frames = timer.frames();
@@ -418,6 +438,15 @@ std::string format_summary(const RunReport& report) {
     std::snprintf(line, sizeof line, "vguide: frames with a detection: n/a (no vgdetectionsink)\n");
   }
   summary += line;
+  if (report.cuda_elements > 0) {
+    // Issue 4's measure: how often the host waited for the GPU, a frame.
+    std::snprintf(line, sizeof line,
+                  "vguide: GPU waits: %llu (%.2f a frame), GPU allocations: %llu, in %u CUDA elements\n",
+                  static_cast<unsigned long long>(report.gpu_waits),
+                  report.frames > 0 ? double(report.gpu_waits) / double(report.frames) : 0.0,
+                  static_cast<unsigned long long>(report.gpu_allocations), report.cuda_elements);
+    summary += line;
+  }
   if (report.processing_ms.empty()) {
     summary += "vguide: processing time per frame: not measured (no timestamped frames reached the sink)\n";
     return summary;

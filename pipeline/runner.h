@@ -30,6 +30,11 @@ struct RunReport {
   std::vector<double> processing_ms;  // one per frame timed
   std::string timed_between;          // "vglandingdetector0.sink -> vgdetectionsink0.sink"
   double wall_s = 0;
+  // The CUDA elements' gpu-waits and gpu-allocations, summed at the end
+  // (the elements inside bins included); cuda_elements is 0 without any.
+  unsigned cuda_elements = 0;
+  uint64_t gpu_waits = 0;
+  uint64_t gpu_allocations = 0;
 };
 
 // Sets the pipeline to PLAYING and waits for end of stream or an error.

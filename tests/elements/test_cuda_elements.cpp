@@ -764,9 +764,17 @@ bool queues_full(GstBin* bin) {
 
 // The CUDA elements' GPU allocations (gpu-allocations), summed, at each
 // frame's exit from `description` (its sink named out). With `fill`, the
-// sink holds its fifth frame until every queue upstream has been full for a
-// second (at most 60 s): the most frames the pipeline can have alive at
-// once are alive then, and the pools keep what they used.
+// sink holds frame `kFillFrame` until every queue upstream has been full for
+// a second (at most 60 s): the most frames the pipeline can have alive at
+// once are alive then, and the pools keep what they used. Frame 25, not an
+// earlier one: a tracked pipelined chain's ellipse stage runs up to 13
+// frames ahead of the tracker (4 queues of 2 frames, 5 stage threads), and
+// only the frames it searched after the tracker's first search region hold
+// a refit slot; held at frame 5, some of the frames alive were searched
+// before it, and the chain's peak (one refit slot more: its event, three
+// device buffers and two page-locked ones, 6 allocations) came after the
+// warm-up.
+constexpr size_t kFillFrame = 25;
 std::vector<guint64> gpu_allocations_by_frame(const std::string& description, bool fill = false) {
   std::vector<guint64> counts;
   GError* parse_error = nullptr;
@@ -787,7 +795,7 @@ std::vector<guint64> gpu_allocations_by_frame(const std::string& description, bo
                       [](GstPad*, GstPadProbeInfo*, gpointer data) {
                         auto* p = static_cast<Probe*>(data);
                         p->counts->push_back(count_in(p->bin, "gpu-allocations"));
-                        if (p->fill && p->counts->size() == 5) {
+                        if (p->fill && p->counts->size() == kFillFrame) {
                           for (int full = 0, waited = 0; full < 10 && waited < 600; ++waited) {
                             g_usleep(100 * 1000);
                             full = queues_full(p->bin) ? full + 1 : 0;
@@ -821,11 +829,10 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   // full, which on a loaded machine may be late (under the CUDA emulator
   // with two CPU hogs, 4 to 18 allocations after frame 40, each frame alive
   // more holding a mask, a gray and their events): its sink holds a frame
-  // until they are full (gpu_allocations_by_frame's `fill`). A few more
-  // after that are let pass for a pipelined chain (a tracked one's search
-  // region's buffers grow with the region; 6 in one CI run): a frame's own
-  // allocation would be 50.
-  constexpr int kFrames = 90, kWarm = 40, kLatePipelined = 12;
+  // until they are full (gpu_allocations_by_frame's `fill`), and after that
+  // no chain allocates.
+  constexpr int kFrames = 90, kWarm = 40;
+  static_assert(kFillFrame < size_t(kWarm), "the pipelined chains fill within the warm-up");
   vg::media::SceneParams p;
   p.frame = {1280, 720};
   p.pattern = vg::Pattern::Cross;
@@ -854,10 +861,7 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
                 static_cast<unsigned long long>(counts[kWarm - 1]), kWarm,
                 static_cast<unsigned long long>(counts.back()), kFrames);
     EXPECT_GT(counts.back(), 0u) << detector << ": the first frame allocates";
-    if (detector.find("pipelined=true") == std::string::npos)
-      EXPECT_EQ(counts.back(), counts[kWarm - 1]) << detector << ": allocated after frame " << kWarm;
-    else
-      EXPECT_LE(counts.back() - counts[kWarm - 1], guint64(kLatePipelined)) << detector << ": allocated frame after frame";
+    EXPECT_EQ(counts.back(), counts[kWarm - 1]) << detector << ": allocated after frame " << kWarm;
   }
 }
 

@@ -22,3 +22,14 @@ foreach group : ['YamlLoader', 'Variables', 'Validation', 'PropertyConversion', 
     timeout : 300,
   )
 endforeach
+
+# configs/landing-cuda.yaml on the bundled clip: a GPU test (suite gpu: it
+# runs under the CUDA emulator in .ci/test), skipped with a message without
+# a CUDA device.
+test('pipeline-CudaConfigs', pipeline_tests,
+  args : ['--gtest_filter=CudaConfigs.*'],
+  env : test_env,
+  suite : ['pipeline', 'gpu'],
+  depends : vguide_exe,
+  timeout : 300,
+)

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <fstream>
 #include <iterator>
+#include <regex>
 
 namespace {
 
@@ -121,4 +122,39 @@ TEST(Configs, TruncatedClipKeepsEveryFrameBeforeTheCut) {
   const long frames = vguide_test::frames_in_summary(result.output);
   EXPECT_GT(frames, 10) << result.output;
   EXPECT_EQ(count_lines(jsonl), frames);
+}
+
+TEST(CudaConfigs, LandingCudaTracksThePadAndWaitsForTheGpuAboutOnceAFrame) {
+  // configs/landing-cuda.yaml on the bundled clip: every frame's pad, the
+  // pad tracked (vgposeestimator's search region), and so about one wait
+  // for the GPU a frame (issue 4: the ring refitted on the GPU stays there
+  // for the segment stage, whose one wait lands it; an untracked frame
+  // waits twice, the first one and any after a loss).
+  if (!have_vguide_elements()) GTEST_SKIP() << "the vguide elements are not built yet";
+  vguide_test::TempDir directory;
+  const std::string jsonl = directory.file("landing.jsonl");
+  const auto result = vguide_test::run_vguide(
+      {"run", VGUIDE_CONFIGS_DIR "/landing-cuda.yaml", "--var", "input=" + kClip, "--var", "output=" + jsonl});
+  std::smatch match;
+  static const std::regex no_device("no CUDA (driver|device)[^\n]*");
+  if (result.exit_code != 0 && std::regex_search(result.output, match, no_device))
+    GTEST_SKIP() << "no CUDA device: skipped (" << match.str(0) << ")";
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const long frames = vguide_test::frames_in_summary(result.output);
+  ASSERT_EQ(frames, 150) << result.output;
+  EXPECT_EQ(vguide_test::count_lines_with(result.output, "frames with a detection: 150"), 1) << result.output;
+  static const std::regex waits("GPU waits: ([0-9]+) \\(([0-9.]+) a frame\\), GPU allocations: ([0-9]+), in ([0-9]+) CUDA");
+  ASSERT_TRUE(std::regex_search(result.output, match, waits)) << "no GPU figures in the summary:\n" << result.output;
+  EXPECT_EQ(std::stoi(match[4]), 5) << "the detector's five CUDA stages";
+  // Under the CUDA emulator: 173 waits in 150 frames (1.15 a frame); the
+  // same chain untracked waits 315 times (2.10 a frame).
+  EXPECT_LE(std::stol(match[1]), frames * 5 / 4) << result.output;
+  EXPECT_GE(std::stol(match[1]), frames) << "the detections' copy back is a wait a frame at least";
+  // Tracked: the frames after the first searched in a region.
+  std::ifstream in(jsonl);
+  long lines = 0, in_region = 0;
+  for (std::string line; std::getline(in, line); ++lines)
+    if (line.find("\"search_region\": [") != std::string::npos) ++in_region;
+  EXPECT_EQ(lines, frames);
+  EXPECT_GE(in_region, frames * 9 / 10) << "the pad was not tracked";
 }
