@@ -2,6 +2,7 @@
 // emulator's memory, streams and launches (emulator.cpp).
 #include <cuda_runtime.h>
 
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -48,6 +49,10 @@ void copy_rows(void* dst, size_t dpitch, const void* src, size_t spitch, size_t 
     std::memcpy(static_cast<char*>(dst) + r * dpitch, static_cast<const char*>(src) + r * spitch, width);
 }
 
+// The bytes the copies moved between the host and the device, and the
+// copies, by direction, since the process began (vgCudaEmulatorCopies).
+std::atomic<unsigned long long> g_up_bytes{0}, g_down_bytes{0}, g_ups{0}, g_downs{0};
+
 // A 2D copy queued on a stream as CUDA queues it: from pageable memory the
 // rows are taken now (staged), into pageable memory it is waited for.
 cudaError_t queue_copy(void* dst, size_t dpitch, const void* src, size_t spitch, size_t width, size_t height,
@@ -59,6 +64,10 @@ cudaError_t queue_copy(void* dst, size_t dpitch, const void* src, size_t spitch,
   if (!vg_emu::known_stream(stream)) return fail(cudaErrorInvalidResourceHandle);
   std::lock_guard<std::recursive_mutex> hold(vg_emu::lock());
   const Space from = vg_emu::space_of(src, src_bytes), to = vg_emu::space_of(dst, dst_bytes);
+  if ((from == Space::device) != (to == Space::device)) {
+    (from == Space::device ? g_down_bytes : g_up_bytes) += width * height;
+    ++(from == Space::device ? g_downs : g_ups);
+  }
   if (from == Space::pageable) {
     auto staged = std::make_shared<std::vector<char>>(width * height);
     copy_rows(staged->data(), width, src, spitch, width, height);
@@ -312,6 +321,17 @@ cudaError_t cudaFuncSetAttribute(const void* func, cudaFuncAttribute attr, int v
     return err == cudaSuccess ? err : fail(err);
   }
   return cudaSuccess;
+}
+
+// vguide's own, not CUDA's: what the copies moved since the process began
+// (any pointer may be null). A test finds it with dlsym on libcuda.so.1:
+// a real driver has none.
+void vgCudaEmulatorCopies(unsigned long long* to_device_bytes, unsigned long long* to_host_bytes,
+                          unsigned long long* to_device_copies, unsigned long long* to_host_copies) {
+  if (to_device_bytes) *to_device_bytes = g_up_bytes.load();
+  if (to_host_bytes) *to_host_bytes = g_down_bytes.load();
+  if (to_device_copies) *to_device_copies = g_ups.load();
+  if (to_host_copies) *to_host_copies = g_downs.load();
 }
 
 }  // extern "C"

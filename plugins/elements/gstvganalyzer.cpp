@@ -148,7 +148,13 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
   const GstMapFlags device = klass->device_map_flags ? klass->device_map_flags (self, buffer) : GstMapFlags (0);
   const GstMapFlags flags =
       GstMapFlags ((klass->writes_pixels ? GST_MAP_READWRITE : GST_MAP_READ) | device);
-  if (!gst_video_frame_map (&frame, &filter->in_info, buffer,
+  const bool mapped = !klass->reads_no_pixels;
+  if (!mapped) {
+    /* The size and the buffer alone: nothing mapped, nothing copied. */
+    frame = GstVideoFrame ();
+    frame.info = filter->in_info;
+    frame.buffer = buffer;
+  } else if (!gst_video_frame_map (&frame, &filter->in_info, buffer,
           GstMapFlags (flags | GST_VIDEO_FRAME_MAP_FLAG_NO_REF))) {
     GST_ELEMENT_ERROR (self, STREAM, FAILED, ("could not map the frame"), (nullptr));
     return GST_FLOW_ERROR;
@@ -213,7 +219,8 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
   GstFlowReturn ret = klass->analyze (self, &frame, meta);
   priv->current = nullptr;
   priv->on_device = false;
-  gst_video_frame_unmap (&frame);
+  if (mapped)
+    gst_video_frame_unmap (&frame);
   return ret;
 }
 

@@ -1,7 +1,8 @@
 // GstVgAnalyzer: the base of the in-place landing stages. It takes the
 // formats in VG_VIDEO_FORMATS, refuses others with a message naming them,
 // refuses frames under 16x16, maps each frame (read-only unless the subclass
-// draws) and hands it with the buffer's analysis meta to `analyze`.
+// draws; not at all when it reads no pixels) and hands it with the buffer's
+// analysis meta to `analyze`.
 #pragma once
 
 #include <gst/video/gstvideofilter.h>
@@ -17,6 +18,11 @@ struct _GstVgAnalyzerClass {
 
   /* TRUE for elements that draw on the frame (the overlay). */
   gboolean writes_pixels;
+  /* TRUE for elements that read the meta and the frame's size alone
+   * (vgposeestimator): the frame is not mapped (its planes' pointers are
+   * null in `analyze`), so it may lie in any memory, and a frame in CUDA
+   * memory passes with nothing copied down. */
+  gboolean reads_no_pixels;
 
   /* Extra flags to map this buffer with (a CUDA twin's GST_MAP_CUDA, for a
    * frame in CUDA memory it reads where it is), or 0: the frame is mapped

@@ -481,6 +481,11 @@ gst_vg_pose_estimator_class_init (GstVgPoseEstimatorClass * klass)
   trans_class->sink_event = GST_DEBUG_FUNCPTR (gst_vg_pose_estimator_sink_event);
   trans_class->stop = GST_DEBUG_FUNCPTR (gst_vg_pose_estimator_stop);
   analyzer_class->analyze = GST_DEBUG_FUNCPTR (gst_vg_pose_estimator_analyze);
+  /* It reads the detections and the frame's size, never its pixels: a
+   * frame in CUDA memory (a CUDA chain fed by cudaupload) passes as it is,
+   * nothing copied down. */
+  analyzer_class->reads_no_pixels = TRUE;
+  gst_vg_analyzer_class_add_device_templates (element_class);
 }
 
 static void

@@ -32,8 +32,9 @@ if vguide_cuda_sources.length() > 0
   test('elements-cuda',
     executable('test_elements_cuda', 'test_cuda_elements.cpp', elements_test_common,
       include_directories : vision_headers,
+      cpp_args : ['-DGST_USE_UNSTABLE_API'],
       dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
-                      vgvision_dep, vgroad_dep, opencv_dep, gtest_dep, vgcuda_dep]),
+                      vgvision_dep, vgroad_dep, opencv_dep, gtest_dep, vgcuda_dep, gstcuda_dep]),
     env : test_env, suite : ['elements', 'cuda', 'gpu'], timeout : 300, depends : vguide_plugin)
 endif
 

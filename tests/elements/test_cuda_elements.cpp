@@ -10,6 +10,14 @@
 #include "scene/scene.h"
 
 #include <gst/app/gstappsink.h>
+#include <gst/app/gstappsrc.h>
+#include <gst/cuda/gstcudabufferpool.h>
+#include <gst/cuda/gstcudacontext.h>
+#include <gst/cuda/gstcudaloader.h>
+#include <gst/cuda/gstcudamemory.h>
+#include <gst/cuda/gstcudautils.h>
+
+#include <dlfcn.h>
 
 #include <cmath>
 #include <cstring>
@@ -514,6 +522,12 @@ TEST(CudaMemoryIn, EveryCudaTwinTakesCudaMemoryAndSystemMemoryTheCpuElementsSyst
     EXPECT_FALSE(sink_accepts(cpu, cuda_nv12)) << cpu << ": a CPU element takes system memory (add cudadownload)";
     EXPECT_TRUE(sink_accepts(cpu, system_nv12)) << cpu;
   }
+  // What reads no pixels takes the frame where it lies: a CUDA chain fed by
+  // cudaupload keeps its tracker and its sink, nothing copied down for them.
+  for (const char* meta_only : {"vgposeestimator", "vgdetectionsink"}) {
+    EXPECT_TRUE(sink_accepts(meta_only, cuda_nv12)) << meta_only;
+    EXPECT_TRUE(sink_accepts(meta_only, system_nv12)) << meta_only;
+  }
 }
 
 TEST(CudaMemoryIn, ACudaTwinRefusingAFormatSaysItTakesSystemOrCudaMemory) {
@@ -945,4 +959,239 @@ TEST(GpuWaits, ACudaChainsBinarizeWaitsForNothing) {
   ASSERT_EQ(waits.size(), 2u);
   EXPECT_EQ(waits[0], 0u) << "a frame in system memory: its work queued, the next stage's stream waits for it";
   EXPECT_GE(waits[1], 20u) << "the ring stage waits for its rings, every frame";
+}
+
+namespace {
+
+// The CUDA emulator's copy counters (vgCudaEmulatorCopies, in its
+// libcuda.so.1): the bytes copied up and down since the process began.
+// Null on a real driver, which has no such counters.
+using CopiesFn = void (*)(unsigned long long*, unsigned long long*, unsigned long long*, unsigned long long*);
+CopiesFn emulator_copies() {
+  void* lib = dlopen("libcuda.so.1", RTLD_NOW | RTLD_NOLOAD);
+  auto* f = lib ? reinterpret_cast<CopiesFn>(dlsym(lib, "vgCudaEmulatorCopies")) : nullptr;
+  if (lib) dlclose(lib);  // NOLOAD's reference only: the library stays loaded
+  return f;
+}
+
+// A rendered scene as one NV12 frame (Y plane, then interleaved UV).
+std::vector<uint8_t> nv12_scene(const vg::media::SceneParams& p) {
+  const cv::Mat bgr = vg::media::render_scene(p).image;
+  cv::Mat i420;
+  cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
+  const size_t luma = size_t(bgr.cols) * bgr.rows, chroma = luma / 4;
+  std::vector<uint8_t> nv12(luma + 2 * chroma);
+  std::memcpy(nv12.data(), i420.data, luma);
+  for (size_t k = 0; k < chroma; ++k) {
+    nv12[luma + 2 * k] = i420.data[luma + k];
+    nv12[luma + 2 * k + 1] = i420.data[luma + chroma + k];
+  }
+  return nv12;
+}
+
+struct CopiedFrame {
+  std::vector<Found> pads;
+  unsigned long long up = 0, down = 0;  // the copies' bytes since the stream began, as it reached the sink
+};
+
+// `frames` copies of the NV12 frame `nv12` through `chain` (its sink named
+// out), from appsrc in system memory or (`context` given) in
+// CUDA memory of that context, shared with the chain through the
+// "gst.cuda.context" context. Each frame's pads and the emulator's copy
+// counts as it reached the sink. Empty, with `error`, when it failed.
+std::vector<CopiedFrame> run_nv12(const std::vector<uint8_t>& nv12, cv::Size size, int frames, const std::string& chain,
+                                  GstCudaContext* context, CopiesFn copies, std::string& error) {
+  std::vector<CopiedFrame> out;
+  const std::string format = "format=NV12,width=" + std::to_string(size.width) + ",height=" +
+                             std::to_string(size.height) + ",framerate=30/1";
+  const std::string caps = context ? "video/x-raw(memory:CUDAMemory)," + format : "video/x-raw," + format;
+  GError* parse_error = nullptr;
+  GstElement* pipeline =
+      gst_parse_launch(("appsrc name=src format=time caps=\"" + caps + "\" ! " + chain).c_str(), &parse_error);
+  if (!pipeline) {
+    error = parse_error ? parse_error->message : "parse failed";
+    g_clear_error(&parse_error);
+    return out;
+  }
+  if (context) {
+    GstContext* shared = gst_context_new_cuda_context(context);
+    gst_element_set_context(pipeline, shared);
+    gst_context_unref(shared);
+  }
+  struct Probe {
+    std::vector<CopiedFrame>* out;
+    CopiesFn copies;
+  } probe{&out, copies};
+  GstElement* sink = gst_bin_get_by_name(GST_BIN(pipeline), "out");
+  GstPad* pad = gst_element_get_static_pad(sink, "sink");
+  gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER,
+                    [](GstPad*, GstPadProbeInfo* info, gpointer data) {
+                      auto* p = static_cast<Probe*>(data);
+                      CopiedFrame f;
+                      if (p->copies) p->copies(&f.up, &f.down, nullptr, nullptr);
+                      if (const VgAnalysisMeta* meta = gst_buffer_get_vg_analysis_meta(GST_PAD_PROBE_INFO_BUFFER(info)))
+                        for (guint i = 0; i < vg_analysis_meta_n_detections(meta); ++i) {
+                          const VgDetection* d = vg_analysis_meta_get_detection(meta, i);
+                          f.pads.push_back({d->x, d->y});
+                        }
+                      p->out->push_back(f);
+                      return GST_PAD_PROBE_OK;
+                    },
+                    &probe, nullptr);
+  gst_object_unref(pad);
+  GstElement* src = gst_bin_get_by_name(GST_BIN(pipeline), "src");
+  GstBufferPool* pool = nullptr;
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_NV12, size.width, size.height);
+  if (context) {
+    GstCaps* pool_caps = gst_caps_from_string(caps.c_str());
+    pool = gst_cuda_buffer_pool_new(context);
+    GstStructure* config = gst_buffer_pool_get_config(pool);
+    gst_buffer_pool_config_set_params(config, pool_caps, guint(info.size), 0, 0);
+    gst_buffer_pool_config_add_option(config, GST_BUFFER_POOL_OPTION_VIDEO_META);
+    gst_caps_unref(pool_caps);
+    if (!gst_buffer_pool_set_config(pool, config) || !gst_buffer_pool_set_active(pool, TRUE)) error = "no CUDA buffer pool";
+  }
+  gst_element_set_state(pipeline, GST_STATE_PLAYING);
+  for (int i = 0; i < frames && error.empty(); ++i) {
+    GstBuffer* buffer = nullptr;
+    if (pool) {
+      // Written on the device, as cudaupload writes it: the memory's host
+      // copy is then stale, and a stage that maps it for the CPU has it
+      // copied down.
+      if (gst_buffer_pool_acquire_buffer(pool, &buffer, nullptr) != GST_FLOW_OK) {
+        error = "no buffer from the CUDA pool";
+        break;
+      }
+      GstVideoFrame frame;
+      if (!gst_video_frame_map(&frame, &info, buffer, GstMapFlags(GST_MAP_WRITE | GST_MAP_CUDA))) {
+        error = "could not map a CUDA memory on the device for writing";
+        gst_buffer_unref(buffer);
+        break;
+      }
+      if (!gst_cuda_context_push(context)) error = "could not make the CUDA context current";
+      const uint8_t* from = nv12.data();
+      for (guint plane = 0; plane < 2 && error.empty(); ++plane) {
+        CUDA_MEMCPY2D copy{};
+        copy.srcMemoryType = CU_MEMORYTYPE_HOST;
+        copy.srcHost = from;
+        copy.srcPitch = size_t(size.width);
+        copy.dstMemoryType = CU_MEMORYTYPE_DEVICE;
+        copy.dstDevice = CUdeviceptr(GST_VIDEO_FRAME_PLANE_DATA(&frame, plane));
+        copy.dstPitch = size_t(GST_VIDEO_FRAME_PLANE_STRIDE(&frame, plane));
+        copy.WidthInBytes = size_t(size.width);
+        copy.Height = size_t(plane == 0 ? size.height : size.height / 2);
+        if (CuMemcpy2D(&copy) != CUDA_SUCCESS) error = "could not copy a frame into CUDA memory";
+        from += copy.Height * copy.srcPitch;
+      }
+      if (error.empty() || error != "could not make the CUDA context current") gst_cuda_context_pop(nullptr);
+      gst_video_frame_unmap(&frame);
+      if (!error.empty()) {
+        gst_buffer_unref(buffer);
+        break;
+      }
+    } else {
+      buffer = gst_buffer_new_memdup(nv12.data(), nv12.size());
+    }
+    GST_BUFFER_PTS(buffer) = gst_util_uint64_scale(GST_SECOND, guint64(i), 30);
+    GST_BUFFER_DURATION(buffer) = GST_SECOND / 30;
+    gst_app_src_push_buffer(GST_APP_SRC(src), buffer);
+  }
+  gst_app_src_end_of_stream(GST_APP_SRC(src));
+  GstBus* bus = gst_element_get_bus(pipeline);
+  GstMessage* m = gst_bus_timed_pop_filtered(bus, 300 * GST_SECOND, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  if (!m) {
+    error = "no end of stream within 300 s";
+  } else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {
+    GError* e = nullptr;
+    gst_message_parse_error(m, &e, nullptr);
+    error = e ? e->message : "error";
+    g_clear_error(&e);
+  }
+  if (m) gst_message_unref(m);
+  gst_object_unref(bus);
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  if (pool) {
+    gst_buffer_pool_set_active(pool, FALSE);
+    gst_object_unref(pool);
+  }
+  gst_object_unref(src);
+  gst_object_unref(sink);
+  gst_object_unref(pipeline);
+  if (!error.empty()) out.clear();
+  return out;
+}
+
+}  // namespace
+
+TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
+  // Issue 4: the frame goes up once (or not at all: CUDA memory in), the
+  // mask, the edges, the segments and the lines stay on the GPU, and only
+  // the few bytes of the results come back. Counted by the CUDA emulator's
+  // copies (a GPU's driver counts none for us); a frame in CUDA memory
+  // gives the same pads as in system memory.
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  const CopiesFn copies = emulator_copies();
+  vg::media::SceneParams p;
+  p.frame = {1280, 720};
+  p.pattern = vg::Pattern::Cross;
+  p.diameter_px = 200.f;
+  p.noise_sigma = 3.f;
+  p.distractors = 3;
+  const std::vector<uint8_t> nv12 = nv12_scene(p);
+  constexpr int kFrames = 12, kWarm = 4;
+  ASSERT_TRUE(gst_cuda_load_library()) << "a device answers, but libgstcuda could not load the driver";
+  gst_cuda_memory_init_once();  // the CUDA allocator, for the pool
+  GstCudaContext* context = gst_cuda_context_new(0);
+  ASSERT_NE(context, nullptr) << "a device answers, but libgstcuda made no context on it";
+  for (const char* chain : {"vglandingdetector device=cuda", "vglandingdetector device=cuda ! vgposeestimator"}) {
+    std::string error;
+    const std::string tail = std::string(chain) + " ! fakesink name=out sync=false";
+    const auto system = run_nv12(nv12, p.frame, kFrames, tail, nullptr, copies, error);
+    ASSERT_EQ(error, "") << chain << ", system memory";
+    const auto device = run_nv12(nv12, p.frame, kFrames, tail, context, copies, error);
+    ASSERT_EQ(error, "") << chain << ", CUDA memory";
+    ASSERT_EQ(system.size(), size_t(kFrames)) << chain;
+    ASSERT_EQ(device.size(), size_t(kFrames)) << chain;
+    for (int i = 0; i < kFrames; ++i) {
+      ASSERT_EQ(system[i].pads.size(), 1u) << chain << ": frame " << i << ", system memory";
+      ASSERT_EQ(device[i].pads.size(), 1u) << chain << ": frame " << i << ", CUDA memory";
+      EXPECT_EQ(system[i].pads[0].x, device[i].pads[0].x) << chain << ": frame " << i;
+      EXPECT_EQ(system[i].pads[0].y, device[i].pads[0].y) << chain << ": frame " << i;
+    }
+    if (!copies) continue;
+    const bool tracked = std::strstr(chain, "vgposeestimator") != nullptr;
+    const size_t luma = size_t(p.frame.area());
+    for (const auto* run : {&system, &device}) {
+      const bool in_cuda_memory = run == &device;
+      unsigned long long most_down = 0, most_up = 0;
+      for (int i = kWarm; i < kFrames; ++i) {
+        most_down = std::max(most_down, (*run)[i].down - (*run)[i - 1].down);
+        most_up = std::max(most_up, (*run)[i].up - (*run)[i - 1].up);
+      }
+      std::printf("%s, %s: at most %llu bytes copied down and %llu up a frame after frame %d (the frame: %zu)\n", chain,
+                  in_cuda_memory ? "CUDA memory" : "system memory", most_down, most_up, kWarm, nv12.size());
+      if (!in_cuda_memory) {
+        // The frame's luma goes up once (the binarizer's upload), with a few
+        // KB of plans and parameters.
+        EXPECT_GE(most_up, luma) << chain << ": the frame went up";
+        EXPECT_LE(most_up, luma + 16 * 1024) << chain << ": more than the frame went up";
+        // Down: the results alone, no mask, no gray. Tracked, 7 KB (the
+        // refit, the patches' segments, the detections); untracked, 195 KB:
+        // the small-ring search's grids as well (the local mean's and the
+        // papers' at a quarter of the frame's side, 57,600 bytes each, for
+        // the CPU's choice of its spots and papers).
+        EXPECT_LE(most_down, tracked ? 16u * 1024 : 256u * 1024) << chain << ": the mask or the frame came down";
+      } else {
+        // From CUDA memory nothing goes up but plans and parameters. The
+        // stages after the binarizer map the frame for their CPU parts (the
+        // segment stage's decision reads the gray), so GstCudaMemory copies
+        // it down: once a frame (1.84 MB here), never once a stage.
+        EXPECT_LE(most_up, 16u * 1024) << chain << ": a frame in CUDA memory went up";
+        EXPECT_LE(most_down, 3 * nv12.size() / 2 + 256 * 1024) << chain << ": the frame came down more than once";
+      }
+    }
+  }
+  gst_object_unref(context);
+  if (!copies) GTEST_SKIP() << "the pads compared; the copies are counted under the CUDA emulator only (a GPU's driver counts none)";
 }
