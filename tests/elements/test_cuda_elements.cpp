@@ -1186,7 +1186,8 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
         // From CUDA memory nothing goes up but plans and parameters. The
         // stages after the binarizer map the frame for their CPU parts (the
         // segment stage's decision reads the gray), so GstCudaMemory copies
-        // it down: once a frame (1.84 MB here), never once a stage.
+        // it down: once a frame (1.84 MB here: libgstcuda copies its whole
+        // allocation, 1440 rows of 1280 bytes), never once a stage.
         EXPECT_LE(most_up, 16u * 1024) << chain << ": a frame in CUDA memory went up";
         EXPECT_LE(most_down, 3 * nv12.size() / 2 + 256 * 1024) << chain << ": the frame came down more than once";
       }
