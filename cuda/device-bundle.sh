@@ -24,14 +24,16 @@ stage=$(mktemp -d)
 trap 'rm -rf "$stage"' EXIT
 mkdir -p "$stage/bin" "$stage/lib" "$stage/gst"
 
-# The programs: each device test and benchmark, and the element tests that
-# run CUDA elements.
+# The programs: each device test and benchmark, the element tests that
+# run CUDA elements, and vguide (configs/landing-cuda.yaml on the bundled
+# clip: its summary gives the frame rate and the GPU waits).
 # (ldd reads the originals: a build's programs find our own libraries
 # through their run paths, relative to where they were built.)
 sources="$stage/sources"
 : > "$sources"
 for f in "$build"/tests/cuda/test_cuda_*_device "$build"/tests/bench/bench-cuda-* \
-         "$build"/tests/elements/test_elements_cuda "$build"/tests/elements/test_device_memory; do
+         "$build"/tests/elements/test_elements_cuda "$build"/tests/elements/test_device_memory \
+         "$build"/pipeline/vguide; do
   if [ -f "$f" ] && [ -x "$f" ]; then
     cp "$f" "$stage/bin/"
     echo "$f" >> "$sources"
@@ -47,9 +49,10 @@ echo "$build/plugins/elements/libgstvguide.so" >> "$sources"
 # The bundled clip's demuxer, parser and an H.264 decoder (OpenH264's: a
 # few MB, where FFmpeg's brings 50 MB of libraries; both give the clip's
 # frames to the byte); and for the element tests' rendered frames, written
-# as PNG, multifilesrc, pngdec and imagefreeze.
+# as PNG, multifilesrc, pngdec and imagefreeze; for vguide's file source,
+# decodebin and the type finders.
 for p in coreelements app videoconvertscale videotestsrc nvcodec isomp4 videoparsersbad openh264 multifile png \
-    imagefreeze; do
+    imagefreeze playback typefindfunctions; do
   cp "$gst_dir/libgst$p.so" "$stage/gst/"
   echo "$gst_dir/libgst$p.so" >> "$sources"
 done

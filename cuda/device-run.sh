@@ -58,6 +58,10 @@ for t in "$dir"/bin/test_cuda_*_device; do
 done
 step test_elements_cuda 240 "$dir/bin/test_elements_cuda"
 step test_device_memory 60 "$dir/bin/test_device_memory"
+# The bundled CUDA config on the bundled clip, tracked: its summary's frame
+# rate, frames with a detection, and GPU waits and allocations.
+step vguide-landing-cuda 60 "$dir/bin/vguide" run "$root/configs/landing-cuda.yaml" \
+  --var input="$root/media/clips/landing-triangles.mp4" --var output="$dir/landing-cuda.jsonl"
 # The benchmarks: per kernel and end to end, CPU beside GPU in one run.
 step bench-cuda-binarize 90 "$dir/bin/bench-cuda-binarize" --reps 30
 step bench-cuda-ellipses 90 "$dir/bin/bench-cuda-ellipses" --reps 30
