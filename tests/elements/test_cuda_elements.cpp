@@ -831,6 +831,22 @@ std::vector<guint64> gpu_allocations_by_frame(const std::string& description, bo
   return counts;
 }
 
+namespace {
+
+// A 720p frame with a cross pad (200 px across) among three distractors, in
+// noise: the allocations' and the copies' scene.
+vg::media::SceneParams cross_pad_720p() {
+  vg::media::SceneParams p;
+  p.frame = {1280, 720};
+  p.pattern = vg::Pattern::Cross;
+  p.diameter_px = 200.f;
+  p.noise_sigma = 3.f;
+  p.distractors = 3;
+  return p;
+}
+
+}  // namespace
+
 TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   // Issue 4: no allocation a frame. The stages' buffers grow to the frame's
   // size and the frames in flight, then are reused: on a repeated frame,
@@ -847,12 +863,7 @@ TEST(GpuAllocations, AfterTheFirstFramesACudaChainAllocatesNothing) {
   // no chain allocates.
   constexpr int kFrames = 90, kWarm = 40;
   static_assert(kFillFrame < size_t(kWarm), "the pipelined chains fill within the warm-up");
-  vg::media::SceneParams p;
-  p.frame = {1280, 720};
-  p.pattern = vg::Pattern::Cross;
-  p.diameter_px = 200.f;
-  p.noise_sigma = 3.f;
-  p.distractors = 3;
+  const vg::media::SceneParams p = cross_pad_720p();
   // Decoded once: the detector, not the source, is the slowest part, so a
   // pipelined detector's queues fill (its most frames in flight) within
   // the warm-up.
@@ -1132,12 +1143,7 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
   // gives the same pads as in system memory.
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
   const CopiesFn copies = emulator_copies();
-  vg::media::SceneParams p;
-  p.frame = {1280, 720};
-  p.pattern = vg::Pattern::Cross;
-  p.diameter_px = 200.f;
-  p.noise_sigma = 3.f;
-  p.distractors = 3;
+  const vg::media::SceneParams p = cross_pad_720p();
   const std::vector<uint8_t> nv12 = nv12_scene(p);
   constexpr int kFrames = 12, kWarm = 4;
   ASSERT_TRUE(gst_cuda_load_library()) << "a device answers, but libgstcuda could not load the driver";
