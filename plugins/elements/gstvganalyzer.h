@@ -48,9 +48,10 @@ GstBuffer *gst_vg_analyzer_current_buffer (GstVgAnalyzer * self);
 /* During analyze: whether the frame was mapped on the device
  * (device_map_flags): its planes are then device pointers. */
 bool gst_vg_analyzer_frame_on_device (GstVgAnalyzer * self);
-/* For the CUDA twins' class_init: sink and src templates that take the
- * formats in system memory and in CUDA memory (memory:CUDAMemory, from
- * cudaupload or a decoder), system memory first. */
+/* For the CUDA twins' class_init (and vgposeestimator's, which maps no
+ * pixels): sink and src templates that take the formats in system memory
+ * and in CUDA memory (memory:CUDAMemory, from cudaupload or a decoder),
+ * system memory first. */
 void gst_vg_analyzer_class_add_device_templates (GstElementClass * klass);
 /* The part of the frame to search: the meta's search region (a tracker's
  * request, see vg_analysis_meta_get_search_region) clipped to the frame, or
