@@ -26,6 +26,13 @@ struct GstVgAnalyzerPrivate {
   gfloat region_vx_sigma, region_vy_sigma;  /* the velocity's standard deviation (px/s) */
   GstBuffer *current;  /* the frame being analysed, during analyze */
   bool on_device;      /* ...and whether it was mapped on the device */
+  /* A device frame's gray for the host, made when first asked for during
+   * analyze (gst_vg_analyzer_gray) and released after it: the class's
+   * host_gray memory mapped, or the frame mapped for the CPU. */
+  GstMemory *host_gray;
+  GstMapInfo host_gray_map;
+  bool host_frame_mapped;
+  GstVideoFrame host_frame;
 };
 
 G_DEFINE_ABSTRACT_TYPE_WITH_CODE (GstVgAnalyzer, gst_vg_analyzer, GST_TYPE_VIDEO_FILTER,
@@ -64,7 +71,33 @@ cv::Mat
 gst_vg_analyzer_gray (GstVgAnalyzer * self, const GstVideoFrame * frame)
 {
   auto *priv = static_cast<GstVgAnalyzerPrivate *> (gst_vg_analyzer_get_instance_private (self));
-  return vg::gray_view (vgst::frame_view (frame), *priv->gray_storage);
+  if (!priv->on_device || frame->buffer != priv->current)
+    return vg::gray_view (vgst::frame_view (frame), *priv->gray_storage);
+  /* The frame's planes are device pointers: the host's copy of its gray. */
+  const int width = GST_VIDEO_FRAME_WIDTH (frame), height = GST_VIDEO_FRAME_HEIGHT (frame);
+  if (!priv->host_gray && !priv->host_frame_mapped) {
+    auto *klass = GST_VG_ANALYZER_GET_CLASS (self);
+    GstMemory *gray = klass->host_gray ? klass->host_gray (self, frame->buffer) : nullptr;
+    const bool mapped = gray && gst_memory_map (gray, &priv->host_gray_map, GST_MAP_READ);
+    if (mapped && priv->host_gray_map.size >= gsize (width) * gsize (height)) {
+      priv->host_gray = gray;
+    } else {
+      if (mapped)
+        gst_memory_unmap (gray, &priv->host_gray_map);
+      if (gray)
+        gst_memory_unref (gray);
+      priv->host_gray_map = GstMapInfo ();
+      priv->host_frame_mapped = gst_video_frame_map (&priv->host_frame, &frame->info, frame->buffer,
+          GstMapFlags (GST_MAP_READ | GST_VIDEO_FRAME_MAP_FLAG_NO_REF));
+      if (!priv->host_frame_mapped) {
+        GST_ERROR_OBJECT (self, "the frame on the device could not be mapped for the CPU: no gray image");
+        return cv::Mat ();
+      }
+    }
+  }
+  if (priv->host_gray)
+    return cv::Mat (height, width, CV_8UC1, priv->host_gray_map.data);
+  return vg::gray_view (vgst::frame_view (&priv->host_frame), *priv->gray_storage);
 }
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE ("sink",
@@ -217,6 +250,16 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
   priv->current = frame.buffer;
   priv->on_device = device != 0;
   GstFlowReturn ret = klass->analyze (self, &frame, meta);
+  if (priv->host_gray) {
+    gst_memory_unmap (priv->host_gray, &priv->host_gray_map);
+    gst_memory_unref (priv->host_gray);
+    priv->host_gray = nullptr;
+    priv->host_gray_map = GstMapInfo ();
+  }
+  if (priv->host_frame_mapped) {
+    gst_video_frame_unmap (&priv->host_frame);
+    priv->host_frame_mapped = false;
+  }
   priv->current = nullptr;
   priv->on_device = false;
   if (mapped)

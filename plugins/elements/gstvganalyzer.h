@@ -28,6 +28,13 @@ struct _GstVgAnalyzerClass {
    * frame in CUDA memory it reads where it is), or 0: the frame is mapped
    * for the CPU. NULL: always 0. */
   GstMapFlags (*device_map_flags) (GstVgAnalyzer * self, GstBuffer * buffer);
+  /* For a frame mapped on the device: a memory holding its gray image
+   * (width*height bytes, rows packed) whose mapping for reading gives the
+   * host its pixels (transfer full), asked for only when the element reads
+   * the gray on the host (gst_vg_analyzer_gray), or NULL: the frame is then
+   * mapped for the CPU at that point (all its planes copied down). NULL
+   * hook: the same. */
+  GstMemory *(*host_gray) (GstVgAnalyzer * self, GstBuffer * buffer);
 
   /* One frame; `meta` is the buffer's analysis (added if it had none). */
   GstFlowReturn (*analyze) (GstVgAnalyzer * self, GstVideoFrame * frame,
@@ -40,7 +47,11 @@ G_END_DECLS
 #include <opencv2/core.hpp>
 
 /* The frame's gray image: the luma plane itself for GRAY8, I420 and NV12, a
- * conversion (into storage the analyzer keeps between frames) otherwise. */
+ * conversion (into storage the analyzer keeps between frames) otherwise.
+ * For a frame mapped on the device, the host's copy of its gray (the
+ * class's host_gray, or the frame mapped for the CPU), made on the first
+ * call during `analyze` and kept until it ends: nothing is copied down for
+ * an element that never asks. Empty (logged) when it cannot be had. */
 cv::Mat gst_vg_analyzer_gray (GstVgAnalyzer * self, const GstVideoFrame * frame);
 /* The buffer of the frame being analysed (transfer none), for the hooks the
  * CUDA twins give their CPU elements; nullptr outside analyze. */

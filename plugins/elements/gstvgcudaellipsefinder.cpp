@@ -92,6 +92,7 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudaellipsefinder, "vgcudaellipsefinder
 
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_ellipse_finder, GST_VG_CUDA_ELLIPSE_FINDER, CudaEllipseState,
     "vgellipsefinder");
+VG_CUDA_TWIN_FRAME_ON_DEVICE (gst_vg_cuda_ellipse_finder, GST_VG_CUDA_ELLIPSE_FINDER);
 
 /* The pocket search's parameters, and the CUDA context made current for it
  * (`on`; nothing pushed when the search is off). FALSE with `error` when
@@ -460,6 +461,7 @@ gst_vg_cuda_ellipse_finder_class_init (GstVgCudaEllipseFinderClass * klass)
   auto *element_class = GST_ELEMENT_CLASS (klass);
 
   gst_vg_cuda_ellipse_finder_install_plumbing (gobject_class);
+  gst_vg_cuda_ellipse_finder_install_frame_on_device (GST_VG_ANALYZER_CLASS (klass));
   gobject_class->get_property = gst_vg_cuda_ellipse_finder_get_own_property;
   gobject_class->finalize = gst_vg_cuda_ellipse_finder_finalize;
   element_class->change_state = gst_vg_cuda_ellipse_finder_change_state;

@@ -70,6 +70,7 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudalinejoiner, "vgcudalinejoiner", GST
         "vguide line joining stage on the GPU"));
 
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_line_joiner, GST_VG_CUDA_LINE_JOINER, CudaJoinState, "vglinejoiner");
+VG_CUDA_TWIN_FRAME_ON_DEVICE (gst_vg_cuda_line_joiner, GST_VG_CUDA_LINE_JOINER);
 
 namespace vgst {
 
@@ -235,6 +236,7 @@ gst_vg_cuda_line_joiner_class_init (GstVgCudaLineJoinerClass * klass)
   auto *element_class = GST_ELEMENT_CLASS (klass);
 
   gst_vg_cuda_line_joiner_install_plumbing (gobject_class);
+  gst_vg_cuda_line_joiner_install_frame_on_device (GST_VG_ANALYZER_CLASS (klass));
   gst_element_class_set_static_metadata (element_class, "vguide line joiner (CUDA)",
       "Filter/Analyzer/Video",
       "vglinejoiner on the GPU (grouping, merges, the sub-pixel refinement on the frame's "

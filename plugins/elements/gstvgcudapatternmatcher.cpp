@@ -92,6 +92,7 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudapatternmatcher, "vgcudapatternmatch
 
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_pattern_matcher, GST_VG_CUDA_PATTERN_MATCHER, CudaFigureState,
     "vgpatternmatcher");
+VG_CUDA_TWIN_FRAME_ON_DEVICE (gst_vg_cuda_pattern_matcher, GST_VG_CUDA_PATTERN_MATCHER);
 
 /* vgpatternmatcher's first hook, before the meta's lines are read: every
  * far ring's correlations queued on the GPU, and, when the joiner's lines
@@ -266,6 +267,7 @@ gst_vg_cuda_pattern_matcher_class_init (GstVgCudaPatternMatcherClass * klass)
   auto *element_class = GST_ELEMENT_CLASS (klass);
 
   gst_vg_cuda_pattern_matcher_install_plumbing (gobject_class);
+  gst_vg_cuda_pattern_matcher_install_frame_on_device (GST_VG_ANALYZER_CLASS (klass));
   gst_element_class_set_static_metadata (element_class, "vguide pattern matcher (CUDA)",
       "Filter/Analyzer/Video",
       "vgpatternmatcher with the line rules (every region's cross and triangles) and the far rings' "

@@ -102,6 +102,7 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudasegmentfinder, "vgcudasegmentfinder
         "vguide segment stage on the GPU"));
 
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_segment_finder, GST_VG_CUDA_SEGMENT_FINDER, CudaSegmentState, "vgsegmentfinder");
+VG_CUDA_TWIN_FRAME_ON_DEVICE (gst_vg_cuda_segment_finder, GST_VG_CUDA_SEGMENT_FINDER);
 
 /* The gate's work on the meta's mask queued (with the context current);
  * `readable` false when there is no mask to read (nothing queued). */
@@ -489,6 +490,7 @@ gst_vg_cuda_segment_finder_class_init (GstVgCudaSegmentFinderClass * klass)
   auto *element_class = GST_ELEMENT_CLASS (klass);
 
   gst_vg_cuda_segment_finder_install_plumbing (gobject_class);
+  gst_vg_cuda_segment_finder_install_frame_on_device (GST_VG_ANALYZER_CLASS (klass));
   gst_element_class_set_static_metadata (element_class, "vguide segment finder (CUDA)",
       "Filter/Analyzer/Video",
       "vgsegmentfinder with the rings' patches (resampling, blur, gradients, Canny inside each "

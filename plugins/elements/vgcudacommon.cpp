@@ -3,6 +3,7 @@
 #include "vgcommon.h"
 
 #include <gst/cuda/gstcudaloader.h>
+#include <gst/cuda/gstcudamemory.h>
 #include <gst/cuda/gstcudautils.h>
 
 #include <cuda_runtime.h>
@@ -219,6 +220,29 @@ device_gray_of (GstVgAnalyzer * analyzer, const cv::Mat & gray, GstCudaContext *
   std::string error;
   const void *p = device_gray_find_on (buffer, gray.cols, gray.rows, context, stream, error);
   return p || error.empty () ? static_cast<const uint8_t *> (p) : not_waited ("frame's gray", error);
+}
+
+GstMapFlags
+frame_on_device_flags (GstVgAnalyzer * analyzer, GstBuffer * buffer, GstCudaContext * context)
+{
+  const guint n = gst_buffer_n_memory (buffer);
+  if (!context || n == 0)
+    return GstMapFlags (0);
+  for (guint i = 0; i < n; ++i) {
+    GstMemory *memory = gst_buffer_peek_memory (buffer, i);
+    if (!gst_is_cuda_memory (memory) || GST_CUDA_MEMORY_CAST (memory)->context != context)
+      return GstMapFlags (0);
+  }
+  const GstVideoInfo & info = GST_VIDEO_FILTER (analyzer)->in_info;
+  return device_gray_present (buffer, GST_VIDEO_INFO_WIDTH (&info), GST_VIDEO_INFO_HEIGHT (&info), context)
+      ? GstMapFlags (GST_MAP_CUDA) : GstMapFlags (0);
+}
+
+GstMemory *
+frame_gray_for_host (GstVgAnalyzer * analyzer, GstBuffer * buffer, GstCudaContext * context)
+{
+  const GstVideoInfo & info = GST_VIDEO_FILTER (analyzer)->in_info;
+  return device_gray_memory (buffer, GST_VIDEO_INFO_WIDTH (&info), GST_VIDEO_INFO_HEIGHT (&info), context);
 }
 
 const uint8_t *

@@ -58,6 +58,16 @@ std::shared_ptr<DeviceBackend> cuda_device_backend (GstCudaContext * context);
 const uint8_t *device_gray_of (GstVgAnalyzer * analyzer, const cv::Mat & gray, GstCudaContext * context,
     void *stream);
 
+/* For the CUDA twins after the binarizer (GstVgAnalyzer's device_map_flags
+ * and host_gray): a frame in CUDA memory of `context` that carries the gray
+ * a CUDA stage before it left on the device (vgcudabinarize) is mapped on
+ * the device, so nothing of it is copied down unless the element reads the
+ * gray on the host, and then the gray alone (its device memory, copied down
+ * once for every stage that reads it); any other frame is mapped for the
+ * CPU as before. */
+GstMapFlags frame_on_device_flags (GstVgAnalyzer * analyzer, GstBuffer * buffer, GstCudaContext * context);
+GstMemory *frame_gray_for_host (GstVgAnalyzer * analyzer, GstBuffer * buffer, GstCudaContext * context);
+
 /* The meta's mask on the device, when a CUDA stage left it there in
  * `context`, the frame's size (`frame`) and packed; else nullptr (the stage
  * uploads the host's copy: a CPU binarize's mask, or one to rescale). */
@@ -78,6 +88,23 @@ const uint8_t *device_mask_of (const VgAnalysisMeta * meta, cv::Size frame, GstC
  * a fresh State, then the parent's start) and stop (the State freed in its
  * context, then the parent's stop). `prefix` names the type's functions
  * (gst_vg_cuda_lane_finder), CAST its cast macro. */
+/* The two analyzer hooks above for a twin `prefix` (an instance with
+ * `GstCudaContext *context`): prefix##_install_frame_on_device (class). */
+#define VG_CUDA_TWIN_FRAME_ON_DEVICE(prefix, CAST)                                               \
+  static GstMapFlags prefix##_device_map_flags (GstVgAnalyzer * analyzer, GstBuffer * buffer)  \
+  {                                                                                            \
+    return vgst::frame_on_device_flags (analyzer, buffer, CAST (analyzer)->context);           \
+  }                                                                                            \
+  static GstMemory *prefix##_host_gray (GstVgAnalyzer * analyzer, GstBuffer * buffer)          \
+  {                                                                                            \
+    return vgst::frame_gray_for_host (analyzer, buffer, CAST (analyzer)->context);             \
+  }                                                                                            \
+  static void prefix##_install_frame_on_device (GstVgAnalyzerClass * klass)                     \
+  {                                                                                            \
+    klass->device_map_flags = GST_DEBUG_FUNCPTR (prefix##_device_map_flags);                    \
+    klass->host_gray = GST_DEBUG_FUNCPTR (prefix##_host_gray);                                  \
+  }
+
 /* The gpu-allocations property's blurb (every CUDA element's). */
 #define VG_GPU_ALLOCATIONS_BLURB                                                                 \
   "How often this element has asked CUDA for device or page-locked memory, an event or a "      \

@@ -1190,12 +1190,16 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
         EXPECT_LE(most_down, tracked ? 16u * 1024 : 256u * 1024) << chain << ": the mask or the frame came down";
       } else {
         // From CUDA memory nothing goes up but plans and parameters. The
-        // stages after the binarizer map the frame for their CPU parts (the
-        // segment stage's decision reads the gray), so GstCudaMemory copies
-        // it down: once a frame (1.84 MB here: libgstcuda copies its whole
-        // allocation, 1440 rows of 1280 bytes), never once a stage.
+        // stages after the binarizer read the frame on the device; what
+        // reads the gray on the host (the segment stage's decision: the
+        // CPU's join refines the lines on it, its match samples it; the
+        // small rings' fits) gets the gray the binarizer left there, copied
+        // down once for all of them: the luma and the results, never the
+        // frame (before session 24 libgstcuda copied its whole NV12
+        // allocation down, 1.84 MB a frame here).
         EXPECT_LE(most_up, 16u * 1024) << chain << ": a frame in CUDA memory went up";
-        EXPECT_LE(most_down, 3 * nv12.size() / 2 + 256 * 1024) << chain << ": the frame came down more than once";
+        EXPECT_LE(most_down, luma + (tracked ? 16u * 1024 : 256u * 1024))
+            << chain << ": more than the gray and the results came down";
       }
     }
   }
