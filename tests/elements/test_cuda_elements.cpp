@@ -1009,9 +1009,10 @@ struct CopiedFrame {
 // out), from appsrc in system memory or (`context` given) in
 // CUDA memory of that context, shared with the chain through the
 // "gst.cuda.context" context. Each frame's pads and the emulator's copy
-// counts as it reached the sink. Empty, with `error`, when it failed.
+// counts as it reached the sink, and the CUDA elements' waits in all
+// (`waits`). Empty, with `error`, when it failed.
 std::vector<CopiedFrame> run_nv12(const std::vector<uint8_t>& nv12, cv::Size size, int frames, const std::string& chain,
-                                  GstCudaContext* context, CopiesFn copies, std::string& error) {
+                                  GstCudaContext* context, CopiesFn copies, std::string& error, guint64& waits) {
   std::vector<CopiedFrame> out;
   const std::string format = "format=NV12,width=" + std::to_string(size.width) + ",height=" +
                              std::to_string(size.height) + ",framerate=30/1";
@@ -1121,6 +1122,7 @@ std::vector<CopiedFrame> run_nv12(const std::vector<uint8_t>& nv12, cv::Size siz
   }
   if (m) gst_message_unref(m);
   gst_object_unref(bus);
+  waits = count_in(GST_BIN(pipeline), "gpu-waits");
   gst_element_set_state(pipeline, GST_STATE_NULL);
   if (pool) {
     gst_buffer_pool_set_active(pool, FALSE);
@@ -1153,9 +1155,10 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
   for (const char* chain : {"vglandingdetector device=cuda", "vglandingdetector device=cuda ! vgposeestimator"}) {
     std::string error;
     const std::string tail = std::string(chain) + " ! fakesink name=out sync=false";
-    const auto system = run_nv12(nv12, p.frame, kFrames, tail, nullptr, copies, error);
+    guint64 system_waits = 0, device_waits = 0;
+    const auto system = run_nv12(nv12, p.frame, kFrames, tail, nullptr, copies, error, system_waits);
     ASSERT_EQ(error, "") << chain << ", system memory";
-    const auto device = run_nv12(nv12, p.frame, kFrames, tail, context, copies, error);
+    const auto device = run_nv12(nv12, p.frame, kFrames, tail, context, copies, error, device_waits);
     ASSERT_EQ(error, "") << chain << ", CUDA memory";
     ASSERT_EQ(system.size(), size_t(kFrames)) << chain;
     ASSERT_EQ(device.size(), size_t(kFrames)) << chain;
@@ -1175,8 +1178,10 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
         most_down = std::max(most_down, (*run)[i].down - (*run)[i - 1].down);
         most_up = std::max(most_up, (*run)[i].up - (*run)[i - 1].up);
       }
-      std::printf("%s, %s: at most %llu bytes copied down and %llu up a frame after frame %d (the frame: %zu)\n", chain,
-                  in_cuda_memory ? "CUDA memory" : "system memory", most_down, most_up, kWarm, nv12.size());
+      std::printf("%s, %s: at most %llu bytes copied down and %llu up a frame after frame %d (the frame: %zu); "
+                  "%llu GPU waits in %d frames\n",
+                  chain, in_cuda_memory ? "CUDA memory" : "system memory", most_down, most_up, kWarm, nv12.size(),
+                  static_cast<unsigned long long>(in_cuda_memory ? device_waits : system_waits), kFrames);
       if (!in_cuda_memory) {
         // The frame's luma goes up once (the binarizer's upload), with a few
         // KB of plans and parameters.
