@@ -41,7 +41,7 @@ struct CudaBinarizer::DeviceState {
   HostBuffer level;                   // the level's copy back, page-locked: queued, not waited for
   HostBuffer fixed;                   // the fixed level's copy up, page-locked (one value a binarizer)
   bool level_pending = false;         // the last frame's level is still on its way
-  cudaEvent_t input_copied = nullptr;  // a device frame's copy done (its memory is then free to reuse)
+  std::shared_ptr<FrameCopy> input_copied;  // a device frame's copy done (its memory is then free to reuse)
   int width = 0, height = 0;
   const uint8_t* gray_ptr = nullptr;  // the last frame's gray: `frame` itself for a gray frame, else `gray`
   ~DeviceState() {
@@ -49,9 +49,37 @@ struct CudaBinarizer::DeviceState {
     // the buffers freed below (cudaFree's device-wide wait is not promised
     // for a non-blocking stream).
     if (stream) cudaStreamSynchronize(stream);
-    if (input_copied) cudaEventDestroy(input_copied);
   }
 };
+
+namespace {
+
+// The copy's event (re-recorded frame after frame: a wait on a later
+// record covers the earlier copies, queued before it on the same stream).
+class EventCopy : public FrameCopy {
+ public:
+  explicit EventCopy(cudaEvent_t event) : event_(event) {}
+  ~EventCopy() override { cudaEventDestroy(event_); }
+  bool wait(std::string& error) override {
+    cudaError_t err = cudaEventQuery(event_);
+    if (err == cudaErrorNotReady) {
+      (void)cudaGetLastError();
+      count_host_wait();
+      err = cudaEventSynchronize(event_);
+    }
+    if (err != cudaSuccess) {
+      error = cuda_error("frame copy", err);
+      return false;
+    }
+    return true;
+  }
+  cudaEvent_t event() const { return event_; }
+
+ private:
+  cudaEvent_t event_;
+};
+
+}  // namespace
 
 CudaBinarizer::CudaBinarizer(CudaBinarizeParams params) : params_(params) {}
 CudaBinarizer::~CudaBinarizer() = default;
@@ -62,12 +90,13 @@ bool CudaBinarizer::run(const HostFrame& frame, std::string& error, const Binari
   return run_frame(frame, false, region, error);
 }
 
-bool CudaBinarizer::run_device(const HostFrame& frame, std::string& error, const BinarizeRegion* region) {
-  return run_frame(frame, true, region, error);
+bool CudaBinarizer::run_device(const HostFrame& frame, std::string& error, const BinarizeRegion* region,
+                               std::shared_ptr<FrameCopy>* copy) {
+  return run_frame(frame, true, region, error, copy);
 }
 
 bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, const BinarizeRegion* region,
-                              std::string& error) {
+                              std::string& error, std::shared_ptr<FrameCopy>* copy) {
   cuda_ops::GaussianTaps taps;
   const int side = params_.blur_size > 1 ? (params_.blur_size | 1) : 1;
   if (!cuda_ops::gaussian_taps(side, params_.blur_sigma, taps)) {
@@ -123,10 +152,12 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, const Bina
   const bool wait_copy = on_device || pinned;
   if (wait_copy && !s.input_copied) {
     count_device_allocation();
-    if (cudaError_t err = cudaEventCreateWithFlags(&s.input_copied, cudaEventDisableTiming); err != cudaSuccess) {
+    cudaEvent_t event = nullptr;
+    if (cudaError_t err = cudaEventCreateWithFlags(&event, cudaEventDisableTiming); err != cudaSuccess) {
       error = cuda_error("cudaEventCreate", err);
       return false;
     }
+    s.input_copied = std::make_shared<EventCopy>(event);
   }
   s.width = frame.width;
   s.height = frame.height;
@@ -135,7 +166,7 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, const Bina
                     on_device ? cudaMemcpyDeviceToDevice : cudaMemcpyHostToDevice, s.stream);
   // (From pageable host memory the copy has taken the frame's bytes when it
   // returns; a device frame's copy is waited for below.)
-  if (wait_copy) cudaEventRecord(s.input_copied, s.stream);
+  if (wait_copy) cudaEventRecord(static_cast<EventCopy&>(*s.input_copied).event(), s.stream);
   // A gray frame needs no conversion: blur it where it landed.
   const uint8_t* gray = s.frame.as<uint8_t>();
   if (layout.channels != 1) {
@@ -237,9 +268,11 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, const Bina
   // may be before the next stage waits, and a page-locked frame's bytes may
   // be rewritten once this returns: its copy (the stream's first step) is
   // waited for, the kernels are not.
-  if (wait_copy) {
+  if (wait_copy && on_device && copy) {
+    *copy = s.input_copied;  // the caller waits for it before the memory is reused
+  } else if (wait_copy) {
     count_host_wait();
-    if (cudaError_t err = cudaEventSynchronize(s.input_copied); err != cudaSuccess) {
+    if (cudaError_t err = cudaEventSynchronize(static_cast<EventCopy&>(*s.input_copied).event()); err != cudaSuccess) {
       error = cuda_error("frame copy", err);
       return false;
     }

@@ -65,6 +65,17 @@ struct BinarizeRegion {
   int x = 0, y = 0, width = 0, height = 0;
 };
 
+// A device frame's copy queued on a binarizer's stream (run_device): once
+// it has run, the frame's memory may be reused. Holding one keeps its event
+// alive after the binarizer; wait, and let the last one go, with the
+// binarizer's CUDA context current.
+class FrameCopy {
+ public:
+  virtual ~FrameCopy() = default;
+  // The host waits for the copy (counted as a wait when it had not run).
+  virtual bool wait(std::string& error) = 0;
+};
+
 class CudaBinarizer {
  public:
   // The CUDA stream this stage's work is queued on (a cudaStream_t), made
@@ -92,8 +103,13 @@ class CudaBinarizer {
   bool run(const HostFrame& frame, std::string& error, const BinarizeRegion* region = nullptr);
   // The same for a frame already in device memory (`frame.data` a device
   // pointer in the current context, e.g. a GstCudaMemory mapped with
-  // GST_MAP_CUDA): copied on the device, nothing goes up.
-  bool run_device(const HostFrame& frame, std::string& error, const BinarizeRegion* region = nullptr);
+  // GST_MAP_CUDA): copied on the device, nothing goes up. The frame's memory
+  // is free to reuse once its copy (the stream's first step) has run: the
+  // host waits for it before returning, or, with `copy`, not at all, and
+  // `*copy` is that copy, for the caller to wait for before the memory can
+  // be reused (when the frame's buffer goes back to its pool).
+  bool run_device(const HostFrame& frame, std::string& error, const BinarizeRegion* region = nullptr,
+                  std::shared_ptr<FrameCopy>* copy = nullptr);
 
   // The last frame's results. The mask is width*height bytes, 255 = ink.
   bool download_mask(uint8_t* mask, int stride, std::string& error) const;
@@ -115,7 +131,8 @@ class CudaBinarizer {
   const uint8_t* device_mask() const;
 
  private:
-  bool run_frame(const HostFrame& frame, bool on_device, const BinarizeRegion* region, std::string& error);
+  bool run_frame(const HostFrame& frame, bool on_device, const BinarizeRegion* region, std::string& error,
+                 std::shared_ptr<FrameCopy>* copy = nullptr);
   struct DeviceState;
   CudaBinarizeParams params_;
   std::unique_ptr<DeviceState> state_;

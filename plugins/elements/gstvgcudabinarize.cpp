@@ -223,6 +223,68 @@ cuda_params_of (const vg::BinarizeParams & p)
   return c;
 }
 
+/* A frame in CUDA memory keeps the binarizer's copy of it until its buffer
+ * goes (back to its pool, where cudaupload writes a later frame into the
+ * same memory): the release waits for that copy, not the binarizer. By
+ * then the stages after it have waited for the binarizer's work, so there
+ * is nothing left to wait for; without a stage after it that waits, the
+ * release is where the host waits. */
+struct VgFrameCopyMeta {
+  GstMeta meta;
+  std::shared_ptr<vg::cuda::FrameCopy> *copy;
+  GstCudaContext *context;
+};
+
+static GType
+vg_frame_copy_meta_api_get_type ()
+{
+  static GType type = 0;
+  static const gchar *tags[] = {nullptr};
+  if (g_once_init_enter (&type)) {
+    const GType registered = gst_meta_api_type_register ("VgFrameCopyMetaAPI", tags);
+    g_once_init_leave (&type, registered);
+  }
+  return type;
+}
+
+static gboolean
+vg_frame_copy_meta_init (GstMeta * meta, gpointer, GstBuffer *)
+{
+  auto *m = reinterpret_cast<VgFrameCopyMeta *> (meta);
+  m->copy = nullptr;
+  m->context = nullptr;
+  return TRUE;
+}
+
+static void
+vg_frame_copy_meta_free (GstMeta * meta, GstBuffer *)
+{
+  auto *m = reinterpret_cast<VgFrameCopyMeta *> (meta);
+  if (m->copy && m->context && gst_cuda_context_push (m->context)) {
+    std::string error;
+    if (!(*m->copy)->wait (error))
+      GST_WARNING ("vgcudabinarize: %s (a frame's memory goes back to its pool)", error.c_str ());
+    delete m->copy;  /* the last holder destroys the event: in its context */
+    gst_cuda_context_pop (nullptr);
+  } else if (m->copy) {
+    GST_WARNING ("vgcudabinarize: could not make the CUDA context current: a frame's copy is not waited for");
+    /* Left, not destroyed outside its context. */
+  }
+  gst_clear_object (&m->context);
+}
+
+static const GstMetaInfo *
+vg_frame_copy_meta_get_info ()
+{
+  static const GstMetaInfo *info = nullptr;
+  if (g_once_init_enter (&info)) {
+    const GstMetaInfo *registered = gst_meta_register (vg_frame_copy_meta_api_get_type (), "VgFrameCopyMeta",
+        sizeof (VgFrameCopyMeta), vg_frame_copy_meta_init, vg_frame_copy_meta_free, nullptr);
+    g_once_init_leave (&info, registered);
+  }
+  return info;
+}
+
 static GstFlowReturn gst_vg_cuda_binarize_analyze_frame (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     VgAnalysisMeta * meta);
 
@@ -300,8 +362,23 @@ gst_vg_cuda_binarize_analyze_frame (GstVgAnalyzer * analyzer, GstVideoFrame * fr
     vg::cuda::BinarizeRegion in_region{region.x, region.y, region.width, region.height};
     const vg::cuda::BinarizeRegion *search =
         region.area () < view.width * view.height ? &in_region : nullptr;
-    ok = on_device ? (*self->binarizer)->run_device (host, error, search)
+    std::shared_ptr<vg::cuda::FrameCopy> copy;
+    ok = on_device ? (*self->binarizer)->run_device (host, error, search, &copy)
         : (*self->binarizer)->run (host, error, search);
+    if (ok && copy) {
+      /* The frame's copy waited for when its buffer goes, not here (a
+       * buffer that cannot take the meta: here). */
+      auto *m = gst_buffer_is_writable (frame->buffer)
+          ? reinterpret_cast<VgFrameCopyMeta *> (gst_buffer_add_meta (frame->buffer, vg_frame_copy_meta_get_info (),
+                  nullptr))
+          : nullptr;
+      if (m) {
+        m->copy = new std::shared_ptr<vg::cuda::FrameCopy> (std::move (copy));
+        m->context = static_cast<GstCudaContext *> (gst_object_ref (self->context));
+      } else {
+        ok = copy->wait (error);
+      }
+    }
     if (ok) {
       /* The mask stays on the GPU, in a device memory of the mask's buffer: a
        * CPU stage that reads it gets it copied down then, once; a CUDA stage

@@ -7,6 +7,7 @@
 #include "scene/scene.h"
 #include "vision/binarize.h"
 
+#include <cuda_runtime.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -183,4 +184,42 @@ TEST(CudaBinarize, ASearchRegionsMaskIsVgbinarizesRegionMask) {
   // The next whole frame is the whole frame's again.
   ASSERT_TRUE(binarizer.run({cuda::FrameLayout::BGR, bgr.cols, bgr.rows, bgr.data, int(bgr.step)}, error)) << error;
   EXPECT_EQ(binarizer.threshold(), std::max(1, int(std::ceil(whole.offset))));
+}
+
+TEST(CudaBinarize, ADeviceFramesCopyLeftToTheCallerLandsBeforeItsMemoryIsReused) {
+  // A frame in device memory (a GstCudaMemory, cudaupload's): run_device
+  // with `copy` does not wait for its copy of the frame; the caller waits
+  // for it before the memory is reused (vgcudabinarize: when the frame's
+  // buffer goes back to its pool). Once waited for, rewriting the frame's
+  // memory leaves the frame's mask as it was.
+  if (const std::string problem = cuda::device_problem(); !problem.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << problem << ")";
+  const cv::Mat bgr = scene_bgr(30.f);
+  cv::Mat gray;
+  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  cuda::CudaBinarizeParams params;
+  params.blur_size = 5;
+  cuda::CudaBinarizer host_run(params), device_run(params);
+  const cuda_test::BinarizeOutput expected = cuda_binarize(host_run, gray, cuda::FrameLayout::Gray8);
+  void* frame = nullptr;
+  ASSERT_EQ(cudaMalloc(&frame, gray.total()), cudaSuccess);
+  ASSERT_EQ(cudaMemcpy(frame, gray.data, gray.total(), cudaMemcpyHostToDevice), cudaSuccess);
+  std::string error;
+  std::shared_ptr<cuda::FrameCopy> copy;
+  ASSERT_TRUE(device_run.run_device({cuda::FrameLayout::Gray8, gray.cols, gray.rows, static_cast<uint8_t*>(frame),
+                                     gray.cols},
+                                    error, nullptr, &copy))
+      << error;
+  ASSERT_NE(copy, nullptr) << "the frame's copy is the caller's to wait for";
+  EXPECT_TRUE(copy->wait(error)) << error;
+  ASSERT_EQ(cudaMemset(frame, 0, gray.total()), cudaSuccess);  // the memory reused: another frame in it
+  ASSERT_EQ(cudaDeviceSynchronize(), cudaSuccess);
+  cuda_test::BinarizeOutput got;
+  got.mask.create(gray.size(), CV_8UC1);
+  got.blurred.create(gray.size(), CV_8UC1);
+  EXPECT_TRUE(device_run.download_mask(got.mask.data, static_cast<int>(got.mask.step), error)) << error;
+  EXPECT_TRUE(device_run.download_blurred(got.blurred.data, static_cast<int>(got.blurred.step), error)) << error;
+  got.threshold = device_run.threshold();
+  EXPECT_TRUE(cuda_test::same_binarization(expected, got));
+  cudaFree(frame);
 }

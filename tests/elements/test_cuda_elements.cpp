@@ -1168,6 +1168,13 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
       EXPECT_EQ(system[i].pads[0].x, device[i].pads[0].x) << chain << ": frame " << i;
       EXPECT_EQ(system[i].pads[0].y, device[i].pads[0].y) << chain << ": frame " << i;
     }
+    // From CUDA memory the binarizer does not wait for its copy of the
+    // frame (the buffer's release does, after the stages that waited for
+    // its work); what waits once a frame more is the gray's copy down, for
+    // the CPU's decision (under the emulator: 25 waits in 12 tracked frames
+    // against 13 from system memory; 37 before the binarizer stopped
+    // waiting).
+    EXPECT_LE(device_waits, system_waits + guint64(kFrames) + 2) << chain << ": a frame in CUDA memory waited more";
     if (!copies) continue;
     const bool tracked = std::strstr(chain, "vgposeestimator") != nullptr;
     const size_t luma = size_t(p.frame.area());
