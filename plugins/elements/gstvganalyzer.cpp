@@ -33,6 +33,7 @@ struct GstVgAnalyzerPrivate {
   GstMapInfo host_gray_map;
   bool host_frame_mapped;
   GstVideoFrame host_frame;
+  bool host_gray_failed;  /* neither could be had: the frame fails */
 };
 
 G_DEFINE_ABSTRACT_TYPE_WITH_CODE (GstVgAnalyzer, gst_vg_analyzer, GST_TYPE_VIDEO_FILTER,
@@ -75,6 +76,8 @@ gst_vg_analyzer_gray (GstVgAnalyzer * self, const GstVideoFrame * frame)
     return vg::gray_view (vgst::frame_view (frame), *priv->gray_storage);
   /* The frame's planes are device pointers: the host's copy of its gray. */
   const int width = GST_VIDEO_FRAME_WIDTH (frame), height = GST_VIDEO_FRAME_HEIGHT (frame);
+  if (priv->host_gray_failed)
+    return *priv->gray_storage;
   if (!priv->host_gray && !priv->host_frame_mapped) {
     auto *klass = GST_VG_ANALYZER_GET_CLASS (self);
     GstMemory *gray = klass->host_gray ? klass->host_gray (self, frame->buffer) : nullptr;
@@ -90,8 +93,12 @@ gst_vg_analyzer_gray (GstVgAnalyzer * self, const GstVideoFrame * frame)
       priv->host_frame_mapped = gst_video_frame_map (&priv->host_frame, &frame->info, frame->buffer,
           GstMapFlags (GST_MAP_READ | GST_VIDEO_FRAME_MAP_FLAG_NO_REF));
       if (!priv->host_frame_mapped) {
-        GST_ERROR_OBJECT (self, "the frame on the device could not be mapped for the CPU: no gray image");
-        return cv::Mat ();
+        /* The frame fails (after analyze, with an element error); until
+         * then its parts read a blank image rather than throw on none. */
+        priv->host_gray_failed = true;
+        priv->gray_storage->create (height, width, CV_8UC1);
+        priv->gray_storage->setTo (0);
+        return *priv->gray_storage;
       }
     }
   }
@@ -259,6 +266,13 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
   if (priv->host_frame_mapped) {
     gst_video_frame_unmap (&priv->host_frame);
     priv->host_frame_mapped = false;
+  }
+  if (priv->host_gray_failed) {
+    priv->host_gray_failed = false;
+    GST_ELEMENT_ERROR (self, STREAM, FAILED,
+        ("%s: the frame in CUDA memory could not be copied down for the CPU (neither its gray nor the frame)",
+            GST_ELEMENT_NAME (self)), (nullptr));
+    ret = GST_FLOW_ERROR;
   }
   priv->current = nullptr;
   priv->on_device = false;

@@ -51,7 +51,8 @@ G_END_DECLS
  * For a frame mapped on the device, the host's copy of its gray (the
  * class's host_gray, or the frame mapped for the CPU), made on the first
  * call during `analyze` and kept until it ends: nothing is copied down for
- * an element that never asks. Empty (logged) when it cannot be had. */
+ * an element that never asks. When it cannot be had, a blank image, and
+ * the frame then fails with an element error. */
 cv::Mat gst_vg_analyzer_gray (GstVgAnalyzer * self, const GstVideoFrame * frame);
 /* The buffer of the frame being analysed (transfer none), for the hooks the
  * CUDA twins give their CPU elements; nullptr outside analyze. */
