@@ -32,34 +32,12 @@ std::string device_problem() {
   return missing.empty() ? missing : "no CUDA device (" + missing + "): use vgbinarize or device=cpu";
 }
 
-struct CudaBinarizer::DeviceState {
-  StreamHandle stream;  // its own, or its element's (use_stream)
-  DeviceBuffer frame, gray, rows, blurred, mean, mask, hist, threshold;
-  DeviceBuffer region_gray, region_mask;  // a search region's blurred gray, packed, and its mask
-  DeviceBuffer frame_offset;              // the last whole frame's adaptive offset (0: none yet)
-  bool frame_offset_set = false;          // frame_offset zeroed
-  HostBuffer level;                   // the level's copy back, page-locked: queued, not waited for
-  HostBuffer fixed;                   // the fixed level's copy up, page-locked (one value a binarizer)
-  bool level_pending = false;         // the last frame's level is still on its way
-  std::shared_ptr<FrameCopy> input_copied;  // a device frame's copy done (its memory is then free to reuse)
-  int width = 0, height = 0;
-  const uint8_t* gray_ptr = nullptr;  // the last frame's gray: `frame` itself for a gray frame, else `gray`
-  ~DeviceState() {
-    // Nothing was waited for: the last frame's work may still be queued on
-    // the buffers freed below (cudaFree's device-wide wait is not promised
-    // for a non-blocking stream).
-    if (stream) cudaStreamSynchronize(stream);
-  }
-};
-
-namespace {
-
 // The copy's event (re-recorded frame after frame: a wait on a later
 // record covers the earlier copies, queued before it on the same stream).
-class EventCopy : public FrameCopy {
+class BinarizerFrameCopy : public FrameCopy {
  public:
-  explicit EventCopy(cudaEvent_t event) : event_(event) {}
-  ~EventCopy() override { cudaEventDestroy(event_); }
+  explicit BinarizerFrameCopy(cudaEvent_t event) : event_(event) {}
+  ~BinarizerFrameCopy() override { cudaEventDestroy(event_); }
   bool wait(std::string& error) override {
     cudaError_t err = cudaEventQuery(event_);
     if (err == cudaErrorNotReady) {
@@ -79,7 +57,26 @@ class EventCopy : public FrameCopy {
   cudaEvent_t event_;
 };
 
-}  // namespace
+struct CudaBinarizer::DeviceState {
+  StreamHandle stream;  // its own, or its element's (use_stream)
+  DeviceBuffer frame, gray, rows, blurred, mean, mask, hist, threshold;
+  DeviceBuffer region_gray, region_mask;  // a search region's blurred gray, packed, and its mask
+  DeviceBuffer frame_offset;              // the last whole frame's adaptive offset (0: none yet)
+  bool frame_offset_set = false;          // frame_offset zeroed
+  HostBuffer level;                   // the level's copy back, page-locked: queued, not waited for
+  HostBuffer fixed;                   // the fixed level's copy up, page-locked (one value a binarizer)
+  bool level_pending = false;         // the last frame's level is still on its way
+  std::shared_ptr<BinarizerFrameCopy> input_copied;  // a device frame's copy done (its memory is then free to reuse)
+  int width = 0, height = 0;
+  const uint8_t* gray_ptr = nullptr;  // the last frame's gray: `frame` itself for a gray frame, else `gray`
+  ~DeviceState() {
+    // Nothing was waited for: the last frame's work may still be queued on
+    // the buffers freed below (cudaFree's device-wide wait is not promised
+    // for a non-blocking stream).
+    if (stream) cudaStreamSynchronize(stream);
+  }
+};
+
 
 CudaBinarizer::CudaBinarizer(CudaBinarizeParams params) : params_(params) {}
 CudaBinarizer::~CudaBinarizer() = default;
@@ -157,7 +154,7 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, const Bina
       error = cuda_error("cudaEventCreate", err);
       return false;
     }
-    s.input_copied = std::make_shared<EventCopy>(event);
+    s.input_copied = std::make_shared<BinarizerFrameCopy>(event);
   }
   s.width = frame.width;
   s.height = frame.height;
@@ -166,7 +163,7 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, const Bina
                     on_device ? cudaMemcpyDeviceToDevice : cudaMemcpyHostToDevice, s.stream);
   // (From pageable host memory the copy has taken the frame's bytes when it
   // returns; a device frame's copy is waited for below.)
-  if (wait_copy) cudaEventRecord(static_cast<EventCopy&>(*s.input_copied).event(), s.stream);
+  if (wait_copy) cudaEventRecord(s.input_copied->event(), s.stream);
   // A gray frame needs no conversion: blur it where it landed.
   const uint8_t* gray = s.frame.as<uint8_t>();
   if (layout.channels != 1) {
@@ -270,12 +267,8 @@ bool CudaBinarizer::run_frame(const HostFrame& frame, bool on_device, const Bina
   // waited for, the kernels are not.
   if (wait_copy && on_device && copy) {
     *copy = s.input_copied;  // the caller waits for it before the memory is reused
-  } else if (wait_copy) {
-    count_host_wait();
-    if (cudaError_t err = cudaEventSynchronize(static_cast<EventCopy&>(*s.input_copied).event()); err != cudaSuccess) {
-      error = cuda_error("frame copy", err);
-      return false;
-    }
+  } else if (wait_copy && !s.input_copied->wait(error)) {
+    return false;
   }
   return true;
 }
