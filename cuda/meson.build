@@ -11,6 +11,7 @@ vgcuda_sources = [
   'cuda_pockets.cu',
   'cuda_rings.cu',
   'cuda_extent.cu',
+  'cuda_window.cu',
   'kernels/extent_kernels.cu',
   'cuda_figures.cu',
   'cuda_join.cu',

@@ -29,6 +29,7 @@
 
 #include "cuda_edges.h"
 #include "cuda_extent.h"
+#include "cuda_window.h"
 #include "patch_run.h"
 
 #include <gst/cuda/gstcudautils.h>
@@ -77,11 +78,17 @@ struct CudaSegmentState : vgst::CudaElementState {
   vg::cuda::PatchRun tracked_run;
   vg::cuda_ops::PatchPlan tracked_plan{};
   guint64 tracked_taken = 0, tracked_refused = 0;  /* for the log */
+  /* A tracked frame's gray window (cuda_gray_window), queued and not landed
+   * yet: cuda_launch lands it. */
+  vg::cuda::CudaGrayWindow window;
+  bool window_pending = false;
+  guint64 windows = 0, windows_made_whole = 0;  /* for the log */
 
   void share_stream () override {
     patches.use_stream (stream);
     edges.use_stream (stream);
     extent.use_stream (stream);
+    window.use_stream (stream);
   }
 };
 
@@ -197,6 +204,88 @@ queue_frame_search (GstVgCudaSegmentFinder * self, const vg::SegmentFinder & fin
     GST_DEBUG_OBJECT (self, "the frame search not queued ahead: %s", why.c_str ());
 }
 
+/* A tracked frame's gray window: the tracker's search region and the
+ * predicted ring's read box with its axes this much longer (the refit ring
+ * may have moved or grown). vgsegmentfinder checks that the refit ring's
+ * read box lies inside, and has the rest copied down when not. */
+static constexpr float kWindowGrowth = 1.25f;
+
+/* vgsegmentfinder's hook: on a tracked frame mapped on the device, only a
+ * window of its gray is copied down for the CPU's parts, queued on the
+ * element's stream ahead of the rings' work (cuda_launch lands it: the
+ * tracked patches' one wait). */
+static gboolean
+cuda_gray_window (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv::Size frame, cv::Mat & gray,
+    cv::Rect & window, std::string & error)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  CudaSegmentState & cuda = *self->cuda;
+  cuda.window_pending = false;
+  VgEllipse predicted;
+  GstBuffer *buffer = gst_vg_analyzer_current_buffer (GST_VG_ANALYZER (self));
+  if (!buffer || !gst_vg_analyzer_frame_on_device (GST_VG_ANALYZER (self))
+      || !vg_analysis_meta_get_predicted_ring (meta, &predicted))
+    return FALSE;
+  vg::Ellipse ring;
+  ring.center = cv::Point2f (predicted.cx, predicted.cy);
+  ring.axes = cv::Size2f (predicted.width * kWindowGrowth, predicted.height * kWindowGrowth);
+  cv::Rect box = vg::ring_read_box (ring, frame);
+  gint x = 0, y = 0, w = 0, h = 0;
+  if (vg_analysis_meta_get_search_region (meta, &x, &y, &w, &h))
+    box |= cv::Rect (x, y, w, h);
+  box &= cv::Rect (0, 0, frame.width, frame.height);
+  if (box.empty () || box.area () == frame.area ())
+    return FALSE;  /* the whole gray, as any frame's */
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  /* The copy waits on the device for the binarizer's gray. */
+  const auto *device = static_cast<const uint8_t *> (vgst::device_gray_find_on (buffer, frame.width, frame.height,
+          self->context, cuda.stream, error));
+  const bool ok = device && cuda.window.launch (device, frame.width, frame.height, box.x, box.y, box.width,
+      box.height, error);
+  gst_cuda_context_pop (nullptr);
+  if (!ok)
+    return FALSE;  /* with `error`, the frame fails; without, the whole gray is read */
+  gray = cv::Mat (frame.height, frame.width, CV_8UC1, const_cast<uint8_t *> (cuda.window.host ()));
+  window = box;
+  cuda.window_pending = true;
+  ++cuda.windows;
+  return TRUE;
+}
+
+/* vgsegmentfinder's hook: the rest of the windowed gray copied down. */
+static gboolean
+cuda_whole_gray (GstVgSegmentFinder * finder_element, std::string & error)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  CudaSegmentState & cuda = *self->cuda;
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  cuda.window_pending = false;
+  const bool ok = cuda.window.complete (error);
+  gst_cuda_context_pop (nullptr);
+  ++cuda.windows_made_whole;
+  GST_DEBUG_OBJECT (self, "the gray's window made whole (%" G_GUINT64_FORMAT " of %" G_GUINT64_FORMAT
+      " windowed frames so far)", cuda.windows_made_whole, cuda.windows);
+  return ok ? TRUE : FALSE;
+}
+
+/* The gray window queued for this frame landed (with the context current):
+ * the CPU's parts read it after cuda_launch. Mostly landed by then (the
+ * tracked patches' wait came after it): no wait. */
+static bool
+land_window (CudaSegmentState & cuda, std::string & error)
+{
+  if (!cuda.window_pending)
+    return true;
+  cuda.window_pending = false;
+  return cuda.window.land (error);
+}
+
 /* A tracked ring's patch is planned on the device with its disc from a table
  * of every radius's (patch_plan.h): made and uploaded once, 290 KB at the
  * defaults, growing as the cube of normalized-radius; past this the ring is
@@ -228,11 +317,16 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
   const bool tracked = refit && vg_analysis_meta_is_pending (meta) && refit->context == self->context
       && finder.params ().ring_hough && vg_analysis_meta_get_predicted_ring (meta, nullptr)
       && vg::cuda::tracked_disc_table_bytes (finder) <= kMaxDiscTable;
-  if (!frame_wanted && !gate_wanted && !tracked)
+  if (!frame_wanted && !gate_wanted && !tracked && !cuda.window_pending)
     return TRUE;
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
     return FALSE;
+  }
+  if (!frame_wanted && !gate_wanted && !tracked) {
+    const bool landed = land_window (cuda, error);
+    gst_cuda_context_pop (nullptr);
+    return landed ? TRUE : FALSE;
   }
   /* Work no one has asked for yet: one that cannot be queued is left to
    * the hooks, asked (they fail the frame then, if it fails again). */
@@ -260,9 +354,9 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
     if (!cuda.tracked_ready)
       GST_WARNING_OBJECT (self, "the tracked ring's patches not made where it lies: %s", why.c_str ());
   }
+  const bool landed = land_window (cuda, error);
   gst_cuda_context_pop (nullptr);
-  (void) error;
-  return TRUE;
+  return landed ? TRUE : FALSE;
 }
 
 /* vgsegmentfinder's last hook: the work queued ahead (by cuda_launch or the
@@ -511,4 +605,5 @@ gst_vg_cuda_segment_finder_init (GstVgCudaSegmentFinder * self)
   gst_vg_segment_finder_set_launch_func (GST_VG_SEGMENT_FINDER (self), cuda_launch, cuda_done);
   gst_vg_segment_finder_set_ring_patches_func (GST_VG_SEGMENT_FINDER (self), cuda_ring_patches);
   gst_vg_segment_finder_set_ring_patch_pair_func (GST_VG_SEGMENT_FINDER (self), cuda_ring_patch_pair);
+  gst_vg_segment_finder_set_gray_window_func (GST_VG_SEGMENT_FINDER (self), cuda_gray_window, cuda_whole_gray);
 }

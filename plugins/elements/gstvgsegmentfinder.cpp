@@ -76,6 +76,14 @@ gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLa
 }
 
 void
+gst_vg_segment_finder_set_gray_window_func (GstVgSegmentFinder * self, GstVgGrayWindowFunc func,
+    GstVgWholeGrayFunc whole)
+{
+  self->gray_window_func = func;
+  self->whole_gray_func = whole;
+}
+
+void
 gst_vg_segment_finder_set_ring_patch_pair_func (GstVgSegmentFinder * self, GstVgRingPatchPairFunc func)
 {
   self->ring_patch_pair_func = func;
@@ -334,25 +342,59 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
     return GST_FLOW_ERROR;
   }
 
-  const cv::Mat gray = gst_vg_analyzer_gray (analyzer, frame);
   /* The frame search: here, or its per-pixel part on another device. */
   std::string frame_error;
+  /* A tracked frame on another device: only a window of its gray comes
+   * down (GstVgGrayWindowFunc), made whole when something reads past it. */
+  cv::Mat gray;
+  cv::Rect window (0, 0, size.width, size.height);
+  const bool windowed = scope == vg::SegmentScope::EllipsesThenFrame && self->gray_window_func
+      && self->gray_window_func (self, meta, size, gray, window, frame_error);
+  if (!frame_error.empty ()) {
+    GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("%s: %s", GST_ELEMENT_NAME (self),
+            frame_error.c_str ()), (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  if (!windowed)
+    gray = gst_vg_analyzer_gray (analyzer, frame);
+  auto make_whole = [&] () {
+    if (window.size () == size || !frame_error.empty ())
+      return;
+    if (self->whole_gray_func (self, frame_error))
+      window = cv::Rect (0, 0, size.width, size.height);
+  };
   /* The work another device queues ahead comes first, before the meta is
    * read: a tracked ring still on that device (vgcudarefit.h) is read
    * where it lies there. */
   const bool launched = scope != vg::SegmentScope::EllipsesThenFrame || !self->launch_func
       || self->launch_func (self, finder, gray, meta, size, frame_error);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
+  if (windowed) {
+    /* What the rings' search and decision read (vg::ring_read_box) inside the window, or the rest comes down. */
+    for (const vg::Ellipse & e : upstream.ellipses)
+      if ((vg::ring_read_box (e, size) & window) != vg::ring_read_box (e, size)) {
+        GST_DEBUG_OBJECT (self, "ring %zu's read box reaches past the gray's window %dx%d+%d+%d: the whole gray",
+            size_t (&e - upstream.ellipses.data ()), window.width, window.height, window.x, window.y);
+        make_whole ();
+        break;
+      }
+  }
   std::vector<vg::Segment> segments;
   /* The fallback decision's join and match, handed on (vgdecision.h). */
   std::shared_ptr<const vgst::StageDecision> decision;
   vg::FrameSearch frame_search;
   if (self->frame_edges_func)
     frame_search = [&] (const cv::Mat & g) {
+      make_whole ();  /* the CPU's search (a frame size the device does not scale) reads any of it */
       vg::SegmentFinder::FrameEdges edges;
       if (!frame_error.empty () || !self->frame_edges_func (self, finder, g, edges, frame_error))
         return std::vector < vg::Segment > ();
       return finder.segments_from_edges (edges);
+    };
+  else if (windowed)
+    frame_search = [&] (const cv::Mat & g) {
+      make_whole ();
+      return frame_error.empty () ? finder.in_frame (g) : std::vector < vg::Segment > ();
     };
   /* The rings' patches on another device, when there is a hook. */
   auto patches_for = [&] (const vg::SegmentFinder & f) -> vg::SegmentFinder::PatchFunc {
@@ -610,6 +652,8 @@ gst_vg_segment_finder_init (GstVgSegmentFinder * self)
   self->ring_patch_pair_func = nullptr;
   self->launch_func = nullptr;
   self->done_func = nullptr;
+  self->gray_window_func = nullptr;
+  self->whole_gray_func = nullptr;
   self->share_decision = true;
 }
 

@@ -59,6 +59,20 @@ typedef gboolean (*GstVgSegmentLaunchFunc) (GstVgSegmentFinder * self, const vg:
  * on). */
 typedef void (*GstVgSegmentDoneFunc) (GstVgSegmentFinder * self);
 
+/* For a frame mapped on the device (its gray on the device too), when only
+ * a window of its gray need come down for the CPU's parts: a tracked frame
+ * (a predicted ring on the meta) with scope=ellipses-then-frame, whose
+ * rings' search and decision read the frame only inside each ring's
+ * vg::ring_read_box. `gray` (the frame's size) then holds the frame's
+ * pixels inside `window` once the launch hook has returned (elsewhere
+ * another frame's); the whole-gray hook copies the rest, when a ring's box
+ * reaches past the window or the frame is searched. FALSE with `error`
+ * empty: no window (the analyzer's whole gray is read); with `error`: the
+ * frame fails with it. */
+typedef gboolean (*GstVgGrayWindowFunc) (GstVgSegmentFinder * self, VgAnalysisMeta * meta, cv::Size frame,
+    cv::Mat & gray, cv::Rect & window, std::string & error);
+typedef gboolean (*GstVgWholeGrayFunc) (GstVgSegmentFinder * self, std::string & error);
+
 /* The region of interest: a polygon (roi), else a trapezoid towards a
  * vanishing point when vanishing-point-x is set, else the whole frame. */
 struct RegionSettings {
@@ -84,6 +98,8 @@ struct _GstVgSegmentFinder {
   GstVgRingPatchPairFunc ring_patch_pair_func;  /* NULL: each try's patches apart */
   GstVgSegmentLaunchFunc launch_func;  /* NULL: none */
   GstVgSegmentDoneFunc done_func;      /* NULL: none */
+  GstVgGrayWindowFunc gray_window_func;  /* NULL: the whole gray */
+  GstVgWholeGrayFunc whole_gray_func;
   bool share_decision;                 /* under the object lock: vgdecision.h */
 };
 
@@ -92,6 +108,8 @@ void gst_vg_segment_finder_set_frame_edges_func (GstVgSegmentFinder * self, GstV
 void gst_vg_segment_finder_set_ink_extent_func (GstVgSegmentFinder * self, GstVgInkExtentFunc func);
 void gst_vg_segment_finder_set_ring_patches_func (GstVgSegmentFinder * self, GstVgRingPatchesFunc func);
 void gst_vg_segment_finder_set_ring_patch_pair_func (GstVgSegmentFinder * self, GstVgRingPatchPairFunc func);
+void gst_vg_segment_finder_set_gray_window_func (GstVgSegmentFinder * self, GstVgGrayWindowFunc func,
+    GstVgWholeGrayFunc whole);
 void gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLaunchFunc func,
     GstVgSegmentDoneFunc done);
 

@@ -267,6 +267,13 @@ std::vector<cv::Vec4i> hough_peak_segments(const cv::Mat& edges, int threshold, 
   return out;
 }
 
+cv::Rect ring_read_box(const Ellipse& ring, cv::Size frame) {
+  const float half = kRingReadReach * 0.5f * std::max(ring.axes.width, ring.axes.height) + float(kRingReadPad);
+  const int x0 = int(std::floor(ring.center.x - half)), y0 = int(std::floor(ring.center.y - half));
+  const int x1 = int(std::ceil(ring.center.x + half)), y1 = int(std::ceil(ring.center.y + half));
+  return cv::Rect(cv::Point(x0, y0), cv::Point(x1 + 1, y1 + 1)) & cv::Rect({0, 0}, frame);
+}
+
 int SegmentFinder::patch_half() const {
   return int(std::ceil(params_.normalized_radius * params_.region_radius)) + 2;
 }

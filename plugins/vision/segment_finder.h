@@ -102,6 +102,20 @@ bool refine_on_gradients(const cv::Mat& dx, const cv::Mat& dy, const cv::Vec4i& 
 // same on the device).
 void outline_edges(const cv::Mat& patch, const cv::Mat& disc, double min_length, std::vector<cv::Vec4i>& out);
 
+// What the rings' search and the decision on its segments read of the frame
+// for one ring: ring_patches (the interior's roughness), make_patch (the
+// patch's corners reach 1.21 of the larger semi-axis at the defaults),
+// segments_from_patches, and LineJoiner::run and PatternMatcher::run on the
+// lines found in the ring (the sides refined on the gray, the figure's
+// samples): a square about the ring's centre, kRingReadReach of its larger
+// semi-axis plus kRingReadPad px either way, clipped to the frame.
+// (tests/unit/test_ring_reads.cpp holds every stage to it: the same answers
+// with the frame outside blanked.) vgcudasegmentfinder copies only such a
+// window of a tracked frame's gray down from the GPU.
+constexpr float kRingReadReach = 1.5f;
+constexpr int kRingReadPad = 8;
+cv::Rect ring_read_box(const Ellipse& ring, cv::Size frame);
+
 class SegmentFinder {
  public:
   explicit SegmentFinder(SegmentParams params = {}, RegionPolygon region = {})

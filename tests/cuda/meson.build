@@ -96,6 +96,9 @@ if have_vgcuda
   test('cuda-extent-device', executable('test_cuda_extent_device', 'test_extent_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
+  test('cuda-window-device', executable('test_cuda_window_device', 'test_window_device.cpp',
+      dependencies : [vgcuda_dep, gtest_dep, opencv_dep]),
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 60)
   test('cuda-match-device', executable('test_cuda_match_device', 'test_match_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : ['cuda', 'gpu'], env : test_env, timeout : 120)

@@ -1005,13 +1005,14 @@ struct CopiedFrame {
   unsigned long long up = 0, down = 0;  // the copies' bytes since the stream began, as it reached the sink
 };
 
-// `frames` copies of the NV12 frame `nv12` through `chain` (its sink named
+// `frames` frames of the NV12 frames `clip` (in turn) through `chain` (its sink named
 // out), from appsrc in system memory or (`context` given) in
 // CUDA memory of that context, shared with the chain through the
 // "gst.cuda.context" context. Each frame's pads and the emulator's copy
 // counts as it reached the sink, and the CUDA elements' waits in all
 // (`waits`). Empty, with `error`, when it failed.
-std::vector<CopiedFrame> run_nv12(const std::vector<uint8_t>& nv12, cv::Size size, int frames, const std::string& chain,
+std::vector<CopiedFrame> run_nv12(const std::vector<std::vector<uint8_t>>& clip, cv::Size size, int frames,
+                                  const std::string& chain,
                                   GstCudaContext* context, CopiesFn copies, std::string& error, guint64& waits) {
   std::vector<CopiedFrame> out;
   const std::string format = "format=NV12,width=" + std::to_string(size.width) + ",height=" +
@@ -1066,6 +1067,7 @@ std::vector<CopiedFrame> run_nv12(const std::vector<uint8_t>& nv12, cv::Size siz
   }
   gst_element_set_state(pipeline, GST_STATE_PLAYING);
   for (int i = 0; i < frames && error.empty(); ++i) {
+    const std::vector<uint8_t>& nv12 = clip[size_t(i) % clip.size()];
     GstBuffer* buffer = nullptr;
     if (pool) {
       // Written on the device, as cudaupload writes it: the memory's host
@@ -1156,9 +1158,9 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
     std::string error;
     const std::string tail = std::string(chain) + " ! fakesink name=out sync=false";
     guint64 system_waits = 0, device_waits = 0;
-    const auto system = run_nv12(nv12, p.frame, kFrames, tail, nullptr, copies, error, system_waits);
+    const auto system = run_nv12({nv12}, p.frame, kFrames, tail, nullptr, copies, error, system_waits);
     ASSERT_EQ(error, "") << chain << ", system memory";
-    const auto device = run_nv12(nv12, p.frame, kFrames, tail, context, copies, error, device_waits);
+    const auto device = run_nv12({nv12}, p.frame, kFrames, tail, context, copies, error, device_waits);
     ASSERT_EQ(error, "") << chain << ", CUDA memory";
     ASSERT_EQ(system.size(), size_t(kFrames)) << chain;
     ASSERT_EQ(device.size(), size_t(kFrames)) << chain;
@@ -1170,13 +1172,15 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
     }
     // From CUDA memory the binarizer does not wait for its copy of the
     // frame (the buffer's release does, after the stages that waited for
-    // its work); what waits once a frame more is the gray's copy down, for
-    // the CPU's decision (under the emulator: 25 waits in 12 tracked frames
-    // against 13 from system memory; 37 before the binarizer stopped
-    // waiting).
-    EXPECT_LE(device_waits, system_waits + guint64(kFrames) + 2) << chain << ": a frame in CUDA memory waited more";
-    if (!copies) continue;
+    // its work). An untracked frame waits once more, for the gray's copy
+    // down for the CPU's decision; a tracked one's window of the gray lands
+    // with the rings' work, so it waits no more than from system memory
+    // (under the emulator, 12 tracked frames: 13 waits from either; 25
+    // before the window, 37 before the binarizer stopped waiting).
     const bool tracked = std::strstr(chain, "vgposeestimator") != nullptr;
+    EXPECT_LE(device_waits, system_waits + (tracked ? 0 : guint64(kFrames)) + 2)
+        << chain << ": a frame in CUDA memory waited more";
+    if (!copies) continue;
     const size_t luma = size_t(p.frame.area());
     for (const auto* run : {&system, &device}) {
       const bool in_cuda_memory = run == &device;
@@ -1206,15 +1210,92 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
         // reads the gray on the host (the segment stage's decision: the
         // CPU's join refines the lines on it, its match samples it; the
         // small rings' fits) gets the gray the binarizer left there, copied
-        // down once for all of them: the luma and the results, never the
-        // frame (before session 24 libgstcuda copied its whole NV12
-        // allocation down, 1.84 MB a frame here).
+        // down once for all of them: untracked, the luma and the results,
+        // never the frame (before session 24 libgstcuda copied its whole
+        // NV12 allocation down, 1.84 MB a frame here). Tracked, only the
+        // window about the ring that the rings' search and decision read
+        // (vg::ring_read_box; before session 25 the luma, 921,600 bytes):
+        // here a pad 200 px across, a window under 400 px square.
         EXPECT_LE(most_up, 16u * 1024) << chain << ": a frame in CUDA memory went up";
-        EXPECT_LE(most_down, luma + (tracked ? 16u * 1024 : 256u * 1024))
-            << chain << ": more than the gray and the results came down";
+        EXPECT_LE(most_down, (tracked ? 400u * 400 + 16 * 1024 : luma + 256u * 1024))
+            << chain << ": more than the gray's window (tracked) or the gray (untracked) and the results came down";
       }
     }
   }
   gst_object_unref(context);
   if (!copies) GTEST_SKIP() << "the pads compared; the copies are counted under the CUDA emulator only (a GPU's driver counts none)";
+}
+
+TEST(GpuCopies, AMovingPadInCudaMemoryGivesTheSamePadsWithOnlyTheGraysWindowCopiedDown) {
+  // A tracked frame in CUDA memory has only a window of its gray copied
+  // down, about where the tracker expects the ring (vgcudasegmentfinder);
+  // the rest comes down when the refit ring's read box reaches past it.
+  // A pad that grows 10% a frame (from 40 px to over 900 px across, the
+  // last rings' read boxes past the window) and drifts: the same pads as
+  // from system memory (the whole gray), every frame; on the frames whose
+  // ring was refitted on the GPU, far less than the gray copied down.
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  const CopiesFn copies = emulator_copies();
+  const cv::Size size(1280, 720);
+  const std::vector<vg::media::SceneParams> approach = vg::media::make_approach_sequence(vg::Pattern::Triangles, 48, size);
+  constexpr int kFrames = 44;
+  std::vector<std::vector<uint8_t>> clip;
+  for (int i = 0; i < kFrames; ++i) clip.push_back(nv12_scene(approach[size_t(i)]));
+  ASSERT_TRUE(gst_cuda_load_library()) << "a device answers, but libgstcuda could not load the driver";
+  gst_cuda_memory_init_once();
+  GstCudaContext* context = gst_cuda_context_new(0);
+  ASSERT_NE(context, nullptr) << "a device answers, but libgstcuda made no context on it";
+  const std::string chain = "vglandingdetector device=cuda ! vgposeestimator ! fakesink name=out sync=false";
+  std::string error;
+  guint64 system_waits = 0, device_waits = 0;
+  const auto system = run_nv12(clip, size, kFrames, chain, nullptr, copies, error, system_waits);
+  ASSERT_EQ(error, "") << "system memory";
+  const auto device = run_nv12(clip, size, kFrames, chain, context, copies, error, device_waits);
+  ASSERT_EQ(error, "") << "CUDA memory";
+  gst_object_unref(context);
+  ASSERT_EQ(system.size(), size_t(kFrames));
+  ASSERT_EQ(device.size(), size_t(kFrames));
+  int found = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    ASSERT_EQ(system[i].pads.size(), device[i].pads.size()) << "frame " << i;
+    for (size_t k = 0; k < system[i].pads.size(); ++k) {
+      EXPECT_EQ(system[i].pads[k].x, device[i].pads[k].x) << "frame " << i;
+      EXPECT_EQ(system[i].pads[k].y, device[i].pads[k].y) << "frame " << i;
+    }
+    found += system[i].pads.empty() ? 0 : 1;
+  }
+  EXPECT_GE(found, kFrames - 2) << "the approach's pad is found on (nearly) every frame";
+  std::printf("moving pad: %d of %d frames with a pad; GPU waits: %llu from system memory, %llu from CUDA memory\n",
+              found, kFrames, static_cast<unsigned long long>(system_waits),
+              static_cast<unsigned long long>(device_waits));
+  if (!copies)
+    GTEST_SKIP() << "the pads compared; the copies are counted under the CUDA emulator only (a GPU's driver counts none)";
+  // The frames whose ring was refitted on the GPU copy down a few KB from
+  // system memory (the refit, the segments, the detections: 7 KB); the
+  // rest (the first, and those whose refit failed: their rings searched on
+  // the CPU, vgcudaellipsefinder) more, and from CUDA memory the whole gray.
+  int refitted = 0, others = 0;
+  unsigned long long window_bytes = 0, most = 0;
+  for (int i = 1; i < kFrames; ++i) {
+    const unsigned long long from_system = system[i].down - system[i - 1].down;
+    const unsigned long long from_device = device[i].down - device[i - 1].down;
+    if (from_system > 16 * 1024) {
+      ++others;
+      continue;
+    }
+    ++refitted;
+    window_bytes += from_device - from_system;
+    most = std::max(most, from_device);
+  }
+  std::printf("moving pad, CUDA memory: %d frames refitted on the GPU, their gray's windows %.0f bytes on average "
+              "(at most %llu a frame with the results; the gray: %d); %d other frames\n",
+              refitted, refitted ? double(window_bytes) / refitted : 0.0, most, size.area(), others);
+  EXPECT_GE(refitted, 15);
+  EXPECT_LE(most, size_t(size.area()) / 2) << "a refitted frame had more than a window of its gray copied down";
+  // Each other frame waits once more for its whole gray, and so does each
+  // frame whose ring's read box reached past the window (the last frames,
+  // the pad over 900 px across: a few; under the emulator 113 waits against
+  // 86 and 24 other frames).
+  EXPECT_LE(device_waits, system_waits + guint64(others) + 8)
+      << "a refitted frame in CUDA memory waits as from system memory";
 }

@@ -49,3 +49,8 @@ test('lanes', executable('test_lanes', 'test_lanes.cpp', dependencies : [vgroad_
 # far rings: pads a few tens of pixels across, the figure compared with the drawing
 test('far-rings', executable('test_far_rings', 'test_far_rings.cpp', dependencies : [vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'unit', env : test_env)
+
+# ring reads: the rings' search and decision read the frame only inside each ring's read box
+# (what vgcudasegmentfinder copies down of a tracked frame's gray)
+test('ring-reads', executable('test_ring_reads', 'test_ring_reads.cpp', dependencies : [vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'unit', env : test_env, timeout : 180)
