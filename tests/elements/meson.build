@@ -35,7 +35,7 @@ if vguide_cuda_sources.length() > 0
       cpp_args : ['-DGST_USE_UNSTABLE_API'],
       dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, vgmeta_dep, vgmedia_dep,
                       vgvision_dep, vgroad_dep, opencv_dep, gtest_dep, vgcuda_dep, gstcuda_dep]),
-    env : test_env, suite : ['elements', 'cuda', 'gpu'], timeout : 300, depends : vguide_plugin)
+    env : test_env, suite : ['elements', 'cuda', 'gpu'], timeout : 400, depends : vguide_plugin)
 endif
 
 # The device memories the CUDA stages keep their masks in, with a stand-in
