@@ -24,6 +24,7 @@ struct GstVgAnalyzerPrivate {
   GstClockTime region_pts;
   gfloat region_vx, region_vy;
   gfloat region_vx_sigma, region_vy_sigma;  /* the velocity's standard deviation (px/s) */
+  gfloat ring_scale_rate;  /* how fast the ring grows: d ln(radius) / dt, 1/s */
   GstBuffer *current;  /* the frame being analysed, during analyze */
   bool on_device;      /* ...and whether it was mapped on the device */
   /* A device frame's gray for the host, made when first asked for during
@@ -159,6 +160,11 @@ gst_vg_analyzer_set_info (GstVideoFilter * filter, GstCaps *, GstVideoInfo * in_
   return TRUE;
 }
 
+/* The tracker's search region's half side in ring radii
+ * (vg::TrackParams::roi_scale's default), for the region grown with a ring
+ * that grows while it is moved on. */
+static constexpr double kRegionRadii = 1.6;
+
 /* Instead of GstVideoFilter's, which maps every frame for writing: an
  * analyzer only reads, so a frame shared with a tee branch is not copied. */
 static GstFlowReturn
@@ -212,6 +218,7 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
     const GstClockTime for_pts = priv->region_pts;
     const float vx = priv->region_vx, vy = priv->region_vy;
     const float vx_sigma = priv->region_vx_sigma, vy_sigma = priv->region_vy_sigma;
+    const float scale_rate = priv->ring_scale_rate;
     GST_OBJECT_UNLOCK (self);
     const int width = GST_VIDEO_FRAME_WIDTH (&frame), height = GST_VIDEO_FRAME_HEIGHT (&frame);
     const GstClockTime pts = GST_BUFFER_PTS (frame.buffer);
@@ -237,6 +244,21 @@ gst_vg_analyzer_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
       region.height += 2 * gy;
       ring.cx += float (mx);
       ring.cy += float (my);
+      /* And the ring grown (or shrunk) by its own rate over that time (a
+       * pad nearing as the camera descends: the refit looks for it within
+       * a quarter of the predicted size), the region by as much. */
+      const double grow = std::exp (std::clamp (double (scale_rate) * dt, -0.7, 0.7));
+      if (has_ring && grow != 1.0) {
+        const double before = 0.25 * (double (ring.width) + double (ring.height));
+        ring.width = float (ring.width * grow);
+        ring.height = float (ring.height * grow);
+        ring.inner_radius = float (ring.inner_radius * grow);
+        const int g = int (std::ceil (kRegionRadii * before * std::max (0.0, grow - 1.0)));
+        region.x -= g;
+        region.y -= g;
+        region.width += 2 * g;
+        region.height += 2 * g;
+      }
     }
     if (fw > 0 && fh > 0 && (fw != width || fh != height)) {
       /* The tracker sees the frames scaled (a videoscale between): its
@@ -301,6 +323,9 @@ gst_vg_analyzer_src_event (GstBaseTransform * trans, GstEvent * event)
       gint fw = 0, fh = 0;
       gst_structure_get_int (s, "frame-width", &fw);
       gst_structure_get_int (s, "frame-height", &fh);
+      gfloat scale_rate = 0.f;
+      if (!has_ring || !gst_structure_get (s, "ring-scale-rate", G_TYPE_FLOAT, &scale_rate, nullptr) || !std::isfinite (scale_rate))
+        scale_rate = 0.f;
       guint64 for_pts = GST_CLOCK_TIME_NONE;
       gfloat vx = 0.f, vy = 0.f, vx_sigma = 0.f, vy_sigma = 0.f;
       if (!gst_structure_get (s, "for-pts", G_TYPE_UINT64, &for_pts, "vx", G_TYPE_FLOAT, &vx, "vy", G_TYPE_FLOAT,
@@ -317,6 +342,7 @@ gst_vg_analyzer_src_event (GstBaseTransform * trans, GstEvent * event)
       priv->region_x = x, priv->region_y = y, priv->region_width = w, priv->region_height = h;
       priv->has_ring = has_ring && w > 0;
       priv->ring = ring;
+      priv->ring_scale_rate = scale_rate;
       priv->region_frame_width = fw, priv->region_frame_height = fh;
       GST_OBJECT_UNLOCK (trans);
       GST_LOG_OBJECT (trans, "search region %dx%d at (%d, %d)", w, h, x, y);

@@ -67,7 +67,17 @@ struct PoseStream {
   bool sent_any = false;
   std::optional<vg::TargetPose> last_pose;  /* the tracked target's, for the next frame's check */
   std::optional<vg::Ellipse> last_ring;     /* its ring */
+  /* How fast the tracked ring grows (d ln(radius) / dt, 1/s: a pad nearing
+   * as the camera descends), from its sizes on consecutive tracked frames,
+   * smoothed: the ring sent upstream is grown by it to the frame it is
+   * predicted for (the refit looks within a quarter of the predicted
+   * size). 0 until two rings were seen. */
+  double ring_rate = 0;
+  std::optional<double> ring_time;  /* when last_ring was seen (s) */
 };
+
+/* The ring's growth rate is held to this (1/s: 18% a frame at 30 frames/s). */
+static constexpr double kMaxRingRate = 5.0;
 
 struct _GstVgPoseEstimator {
   GstVgAnalyzer parent;
@@ -305,6 +315,7 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       pick = 0;  /* none near: the tracker decides whether it is a jump */
     const vg::TrackState & ts = st.tracker.update (t, pick >= 0 ? &candidates[size_t (pick)] : nullptr);
     /* The tracked target's pose and ring, for the next frame. */
+    const std::optional<vg::Ellipse> previous_ring = st.last_ring;
     st.last_pose.reset ();
     st.last_ring.reset ();
     if (ts.active && !ts.predicted && pick >= 0) {
@@ -313,6 +324,16 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       const int region = upstream.region_index (d->parent);
       if (region >= 0) st.last_ring = upstream.ellipses[size_t (region)];
     }
+    /* The ring's growth: from two rings in a row, with time between them. */
+    if (st.last_ring && previous_ring && st.ring_time && GST_CLOCK_TIME_IS_VALID (pts) && t > *st.ring_time
+        && previous_ring->mean_radius () > 0.f && st.last_ring->mean_radius () > 0.f) {
+      const double rate = std::log (double (st.last_ring->mean_radius ()) / double (previous_ring->mean_radius ()))
+          / (t - *st.ring_time);
+      st.ring_rate = 0.5 * (st.ring_rate + std::clamp (rate, -kMaxRingRate, kMaxRingRate));
+    } else if (!st.last_ring) {
+      st.ring_rate = 0;
+    }
+    st.ring_time = st.last_ring && GST_CLOCK_TIME_IS_VALID (pts) ? std::optional<double> (t) : std::nullopt;
     if (ts.active) {
       VgTarget v{};
       v.track_id = ts.id;
@@ -360,14 +381,18 @@ gst_vg_pose_estimator_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
               float (ts.image_velocity_sigma.y), nullptr);
         }
         if (st.last_ring && r.area () > 0) {
-          /* Last frame's ring at the centre predicted for the next frame. */
+          /* Last frame's ring at the centre and the size predicted for the
+           * next frame, and its growth rate, for a later frame's stage to
+           * grow it further (frames in flight). */
           const double dt = st.tracker.params ().default_dt;
           const cv::Point2f centre (float (ts.image.x + ts.image_velocity.x * dt),
               float (ts.image.y + ts.image_velocity.y * dt));
+          const float grow = float (std::exp (st.ring_rate * dt));
           gst_structure_set (request, "ring-cx", G_TYPE_FLOAT, centre.x, "ring-cy", G_TYPE_FLOAT, centre.y,
-              "ring-width", G_TYPE_FLOAT, st.last_ring->axes.width, "ring-height", G_TYPE_FLOAT,
-              st.last_ring->axes.height, "ring-angle", G_TYPE_FLOAT, st.last_ring->angle_deg, "ring-inner",
-              G_TYPE_FLOAT, st.last_ring->inner_radius, nullptr);
+              "ring-width", G_TYPE_FLOAT, st.last_ring->axes.width * grow, "ring-height", G_TYPE_FLOAT,
+              st.last_ring->axes.height * grow, "ring-angle", G_TYPE_FLOAT, st.last_ring->angle_deg, "ring-inner",
+              G_TYPE_FLOAT, st.last_ring->inner_radius * grow, "ring-scale-rate", G_TYPE_FLOAT, float (st.ring_rate),
+              nullptr);
         }
         gst_pad_push_event (GST_BASE_TRANSFORM_SINK_PAD (self),
             gst_event_new_custom (GST_EVENT_CUSTOM_UPSTREAM, request));
@@ -389,6 +414,8 @@ gst_vg_pose_estimator_sink_event (GstBaseTransform * trans, GstEvent * event)
       self->stream->tracker.reset ();
       self->stream->last_pose.reset ();
       self->stream->last_ring.reset ();
+      self->stream->ring_rate = 0;
+      self->stream->ring_time.reset ();
       self->stream->sent_any = false;
     }
   }

@@ -17,6 +17,17 @@ using namespace vgtest;
 
 namespace {
 
+vg::media::SceneParams pad_scene(cv::Point2f centre, uint32_t frame, float diameter) {
+  vg::media::SceneParams p;
+  p.frame = {640, 480};
+  p.pattern = vg::Pattern::Cross;
+  p.diameter_px = diameter;
+  p.center = centre;
+  p.noise_sigma = 3;
+  p.frame_index = frame;
+  return p;
+}
+
 cv::Mat pad_at(cv::Point2f centre, uint32_t frame) {
   vg::media::SceneParams p;
   p.frame = {640, 480};
@@ -232,5 +243,58 @@ TEST(SearchRegion, PipelinedTheRegionIsMovedOnToTheFrameItLandsOn) {
     EXPECT_EQ(late_near, late_rings) << props;
     EXPECT_GE(near, rings / 2) << props;
     EXPECT_GE(in_region, rings) << props;
+  }
+}
+
+TEST(SearchRegion, PipelinedAGrowingRingIsGrownOnToTheFrameItLandsOn) {
+  // A camera descending onto the pad: the ring grows 4% a frame. The ring
+  // the tracker expects is grown by the ring's own rate to the frame it
+  // lands on (frames in flight: pipelined, 8 of them here), so the stages
+  // refit it where it is: before, last frame's size arrived 8 frames late,
+  // 27% small, past the refit's quarter.
+  for (const char* props : {"", "pipelined=true"}) {
+    auto h = harness((std::string("vglandingdetector ") + props + " ! vgposeestimator").c_str());
+    gst_harness_set_src_caps_str(h.get(), caps_for(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
+    constexpr int kFrames = 48, kAhead = 8;
+    std::vector<vg::media::SceneParams> scenes;
+    std::vector<cv::Mat> frames;
+    for (int i = 0; i < kFrames; ++i) {
+      scenes.push_back(pad_scene({300.f + 1.5f * float(i), 230.f + 0.5f * float(i)}, uint32_t(i),
+                                 50.f * std::pow(1.04f, float(i))));
+      cv::Mat gray;
+      cv::cvtColor(vg::media::render_scene(scenes.back()).image, gray, cv::COLOR_BGR2GRAY);
+      frames.push_back(gray);
+    }
+    int found = 0, late_rings = 0, late_sized = 0;
+    double worst = 0;
+    auto pull = [&](int i) {
+      BufferPtr out(gst_harness_pull(h.get()));
+      const VgAnalysisMeta* meta = out ? gst_buffer_get_vg_analysis_meta(out.get()) : nullptr;
+      ASSERT_NE(meta, nullptr) << props << " frame " << i;
+      found += vg_analysis_meta_n_detections(meta) > 0 ? 1 : 0;
+      VgEllipse ring;
+      if (i >= kFrames / 2 && vg_analysis_meta_get_predicted_ring(meta, &ring)) {
+        const double truth = vg::media::scene_truth(scenes[size_t(i)]).radius_px;
+        const double off = std::abs(0.25 * (ring.width + ring.height) / truth - 1.0);
+        worst = std::max(worst, off);
+        ++late_rings;
+        late_sized += off < 0.12 ? 1 : 0;
+      }
+    };
+    for (int i = 0; i < kFrames; ++i) {
+      ASSERT_EQ(gst_harness_push(h.get(), make_buffer(frames[size_t(i)], GST_VIDEO_FORMAT_GRAY8,
+                                                       GstClockTime(i) * GST_SECOND / 30)),
+                GST_FLOW_OK);
+      if (i >= kAhead) {
+        ASSERT_NO_FATAL_FAILURE(pull(i - kAhead));
+      }
+    }
+    for (int i = kFrames - kAhead; i < kFrames; ++i) ASSERT_NO_FATAL_FAILURE(pull(i));
+    std::printf("%s: %d of %d frames with the pad; the expected ring's size within %.1f%% on the last %d\n",
+                *props ? props : "unpipelined", found, kFrames, 100.0 * worst, late_rings);
+    EXPECT_EQ(found, kFrames) << props;
+    EXPECT_GE(late_rings, kFrames / 2 - 2) << props;
+    EXPECT_EQ(late_sized, late_rings) << props << ": the expected ring's size within 12% of the pad's (worst "
+                                      << 100.0 * worst << "%)";
   }
 }

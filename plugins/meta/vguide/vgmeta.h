@@ -214,7 +214,9 @@ gboolean vg_analysis_meta_get_predicted_ring (const VgAnalysisMeta * meta, VgEll
  * (the size of the frames they are in: a stage that sees other sizes scales
  * the region), and optionally the predicted
  * ring, gfloat ring-cx, ring-cy, ring-width, ring-height, ring-angle,
- * ring-inner (as VgEllipse). */
+ * ring-inner (as VgEllipse), and gfloat ring-scale-rate (how fast it grows,
+ * d ln(radius) / dt in 1/s: a stage that moves the ring on to a later frame
+ * grows it, and the region, by as much; 0 when absent). */
 #define VG_SEARCH_REGION_EVENT "vguide/search-region"
 
 /* ---- lanes (vglanefinder) ----
