@@ -70,6 +70,21 @@ FrameResult push(GstHarness* h, const cv::Mat& gray, int i) {
   return r;
 }
 
+// Pushes `frames` (GRAY8, 30 a second) as fast as they are taken, pulling
+// each one `ahead` frames behind with `pull` (its index), then the rest.
+template <class Pull>
+void push_pulling_behind(GstHarness* h, const std::vector<cv::Mat>& frames, int ahead, Pull& pull) {
+  const int n = int(frames.size());
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(gst_harness_push(h, make_buffer(frames[size_t(i)], GST_VIDEO_FORMAT_GRAY8, GstClockTime(i) * GST_SECOND / 30)),
+              GST_FLOW_OK);
+    if (i >= ahead) {
+      ASSERT_NO_FATAL_FAILURE(pull(i - ahead));
+    }
+  }
+  for (int i = std::max(0, n - ahead); i < n; ++i) ASSERT_NO_FATAL_FAILURE(pull(i));
+}
+
 }  // namespace
 
 TEST(SearchRegion, TheTrackersRegionNarrowsTheSearchAndTheTargetStaysFound) {
@@ -223,15 +238,7 @@ TEST(SearchRegion, PipelinedTheRegionIsMovedOnToTheFrameItLandsOn) {
                   " detections, " + (vg_analysis_meta_get_search_region(meta, &x, &y, &w, &hh) ? "a region" : "no region") +
                   ")";
     };
-    for (int i = 0; i < kFrames; ++i) {
-      ASSERT_EQ(gst_harness_push(h.get(), make_buffer(frames[size_t(i)], GST_VIDEO_FORMAT_GRAY8,
-                                                       GstClockTime(i) * GST_SECOND / 30)),
-                GST_FLOW_OK);
-      if (i >= kAhead) {
-        ASSERT_NO_FATAL_FAILURE(pull(i - kAhead));
-      }
-    }
-    for (int i = kFrames - kAhead; i < kFrames; ++i) ASSERT_NO_FATAL_FAILURE(pull(i));
+    ASSERT_NO_FATAL_FAILURE(push_pulling_behind(h.get(), frames, kAhead, pull));
     EXPECT_EQ(found, kFrames) << props << ": missed frames" << missed;
     // From the first request on (pipelined, the frames already past the
     // first stage by then have none).
@@ -281,15 +288,7 @@ TEST(SearchRegion, PipelinedAGrowingRingIsGrownOnToTheFrameItLandsOn) {
         late_sized += off < 0.12 ? 1 : 0;
       }
     };
-    for (int i = 0; i < kFrames; ++i) {
-      ASSERT_EQ(gst_harness_push(h.get(), make_buffer(frames[size_t(i)], GST_VIDEO_FORMAT_GRAY8,
-                                                       GstClockTime(i) * GST_SECOND / 30)),
-                GST_FLOW_OK);
-      if (i >= kAhead) {
-        ASSERT_NO_FATAL_FAILURE(pull(i - kAhead));
-      }
-    }
-    for (int i = kFrames - kAhead; i < kFrames; ++i) ASSERT_NO_FATAL_FAILURE(pull(i));
+    ASSERT_NO_FATAL_FAILURE(push_pulling_behind(h.get(), frames, kAhead, pull));
     std::printf("%s: %d of %d frames with the pad; the expected ring's size within %.1f%% on the last %d\n",
                 *props ? props : "unpipelined", found, kFrames, 100.0 * worst, late_rings);
     EXPECT_EQ(found, kFrames) << props;
