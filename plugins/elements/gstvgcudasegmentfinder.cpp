@@ -82,6 +82,11 @@ struct CudaSegmentState : vgst::CudaElementState {
    * yet: cuda_launch lands it. */
   vg::cuda::CudaGrayWindow window;
   bool window_pending = false;
+  /* This frame's gray on the device when it is windowed (the pointer the
+   * window's copy found, the stream made to wait for its writes then), and
+   * whether the host's image has been made whole since (cuda_done clears both). */
+  const uint8_t *window_gray = nullptr;
+  bool window_whole = false;
   guint64 windows = 0, windows_made_whole = 0;  /* for the log */
 
   void share_stream () override {
@@ -110,6 +115,19 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (vgcudasegmentfinder, "vgcudasegmentfinder
 
 VG_CUDA_TWIN_PLUMBING (gst_vg_cuda_segment_finder, GST_VG_CUDA_SEGMENT_FINDER, CudaSegmentState, "vgsegmentfinder");
 VG_CUDA_TWIN_FRAME_ON_DEVICE (gst_vg_cuda_segment_finder, GST_VG_CUDA_SEGMENT_FINDER);
+
+/* The frame's gray on the device for work on the element's stream (with the
+ * context current): on a windowed frame the one the window's copy found
+ * (the stream waits for its writes already), never an upload of the host's
+ * image, which holds the window alone; else where a stage before left it
+ * (vgst::device_gray_of), or nullptr (the classes upload `gray`). */
+static const uint8_t *
+device_gray_here (GstVgCudaSegmentFinder * self, const cv::Mat & gray, void *stream)
+{
+  if (self->cuda->window_gray)
+    return self->cuda->window_gray;
+  return vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream);
+}
 
 /* The gate's work on the meta's mask queued (with the context current);
  * `readable` false when there is no mask to read (nothing queued). */
@@ -199,7 +217,7 @@ queue_frame_search (GstVgCudaSegmentFinder * self, const vg::SegmentFinder & fin
   std::string why;
   cuda.frame_queued = use_region (cuda, plan, why) && cuda.edges.launch_probabilistic (gray.data, int (gray.step),
       gray.cols, gray.rows, plan.params, plan.pgrid, plan.theta, cuda.plines, cuda.refined, why,
-      vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, cuda.stream));
+      device_gray_here (self, gray, cuda.stream));
   if (!cuda.frame_queued)
     GST_DEBUG_OBJECT (self, "the frame search not queued ahead: %s", why.c_str ());
 }
@@ -221,6 +239,8 @@ cuda_gray_window (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
   CudaSegmentState & cuda = *self->cuda;
   cuda.window_pending = false;
+  cuda.window_gray = nullptr;
+  cuda.window_whole = false;
   VgEllipse predicted;
   GstBuffer *buffer = gst_vg_analyzer_current_buffer (GST_VG_ANALYZER (self));
   if (!buffer || !gst_vg_analyzer_frame_on_device (GST_VG_ANALYZER (self))
@@ -251,6 +271,7 @@ cuda_gray_window (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv
   gray = cv::Mat (frame.height, frame.width, CV_8UC1, const_cast<uint8_t *> (cuda.window.host ()));
   window = box;
   cuda.window_pending = true;
+  cuda.window_gray = device;
   ++cuda.windows;
   return TRUE;
 }
@@ -268,6 +289,7 @@ cuda_whole_gray (GstVgSegmentFinder * finder_element, std::string & error)
   cuda.window_pending = false;
   const bool ok = cuda.window.complete (error);
   gst_cuda_context_pop (nullptr);
+  cuda.window_whole = ok;
   ++cuda.windows_made_whole;
   GST_DEBUG_OBJECT (self, "the gray's window made whole (%" G_GUINT64_FORMAT " of %" G_GUINT64_FORMAT
       " windowed frames so far)", cuda.windows_made_whole, cuda.windows);
@@ -347,7 +369,7 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
     const vg::cuda::RefitOnDevice ring = refit->frame->on_device ();
     why.clear ();
     cuda.tracked_ready = vg::cuda::run_tracked_patches_on_device (cuda.patches, finder, gray,
-        vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, cuda.stream), ring.fit, ring.ready,
+        device_gray_here (self, gray, cuda.stream), ring.fit, ring.ready,
         cuda.patch_scratch, cuda.tracked_run, cuda.tracked_plan, why);
     /* Not made here (nothing is left running): the pair hook makes them
      * from the meta's ring, and says why if that fails too. */
@@ -373,6 +395,8 @@ cuda_done (GstVgSegmentFinder * finder_element)
   cuda.tracked_ready = false;
   cuda.frame_finder = nullptr;
   cuda.frame_gray.release ();
+  cuda.window_gray = nullptr;
+  cuda.window_whole = false;
   if (!frame && !gate)
     return;
   if (!gst_cuda_context_push (self->context)) {
@@ -431,6 +455,9 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
   const FramePlan plan = frame_plan (finder, gray);
   out.factor = plan.factor;
   if (!plan.whole) {
+    /* The CPU's search reads any of the gray: a windowed one made whole first. */
+    if (cuda.window_gray && !cuda.window_whole && !cuda_whole_gray (finder_element, error))
+      return FALSE;
     out = finder.frame_edges (gray);
     return TRUE;
   }
@@ -457,12 +484,12 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
     hough_ran = ok;
     if (ok && peaks)
       ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, plan.params, nullptr, nullptr, nullptr,
-          error, vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream), &plan.grid, &cuda.lines,
+          error, device_gray_here (self, gray, stream), &plan.grid, &cuda.lines,
           &cuda.refined);
     else if (ok)
       ok = cuda.edges.run_probabilistic (gray.data, int (gray.step), gray.cols, gray.rows, plan.params, plan.pgrid,
           plan.theta, cuda.plines, cuda.refined, error,
-          vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream));
+          device_gray_here (self, gray, stream));
   }
   bool hough_here = true;
   if (!ok && hough_ran && cuda.edges.hough_overflowed ()) {
@@ -476,7 +503,7 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
     out.edges.create (h, w, CV_8U);
     ok = cuda.edges.run (gray.data, int (gray.step), gray.cols, gray.rows, plan.params, out.dx.ptr < int16_t > (),
         out.dy.ptr < int16_t > (), out.edges.data, error,
-        vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream));
+        device_gray_here (self, gray, stream));
   }
   gst_cuda_context_pop (nullptr);
   if (ok && hough_here) {
@@ -514,7 +541,7 @@ on_patch_stream (GstVgCudaSegmentFinder * self, const cv::Mat & gray, std::strin
   bool ok = stream != nullptr;
   if (!ok)
     error = "no CUDA stream";
-  ok = ok && make (vgst::device_gray_of (GST_VG_ANALYZER (self), gray, self->context, stream));
+  ok = ok && make (device_gray_here (self, gray, stream));
   gst_cuda_context_pop (nullptr);
   return ok ? TRUE : FALSE;
 }

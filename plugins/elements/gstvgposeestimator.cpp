@@ -215,6 +215,12 @@ prepare (GstVgPoseEstimator * self, const PoseSettings & s, cv::Size frame)
   t.gate = s.gate;
   t.pixel_noise = s.pixel_noise;
   st.tracker = vg::TargetTracker (t, frame);
+  /* The track starts again: nothing of the last one's target is kept (its
+   * ring, in another frame size's pixels, would give a growth rate). */
+  st.last_pose.reset ();
+  st.last_ring.reset ();
+  st.ring_rate = 0;
+  st.ring_time.reset ();
   st.frame = frame;
 }
 

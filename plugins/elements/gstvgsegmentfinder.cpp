@@ -349,7 +349,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   cv::Mat gray;
   cv::Rect window (0, 0, size.width, size.height);
   const bool windowed = scope == vg::SegmentScope::EllipsesThenFrame && self->gray_window_func
-      && self->gray_window_func (self, meta, size, gray, window, frame_error);
+      && finder.reads_within_ring_read_boxes () && self->gray_window_func (self, meta, size, gray, window, frame_error);
   if (!frame_error.empty ()) {
     GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("%s: %s", GST_ELEMENT_NAME (self),
             frame_error.c_str ()), (nullptr));
@@ -384,8 +384,9 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   std::shared_ptr<const vgst::StageDecision> decision;
   vg::FrameSearch frame_search;
   if (self->frame_edges_func)
+    /* The hook's device reads the gray where it lies; where it searches on
+     * the CPU instead it makes a windowed gray whole itself. */
     frame_search = [&] (const cv::Mat & g) {
-      make_whole ();  /* the CPU's search (a frame size the device does not scale) reads any of it */
       vg::SegmentFinder::FrameEdges edges;
       if (!frame_error.empty () || !self->frame_edges_func (self, finder, g, edges, frame_error))
         return std::vector < vg::Segment > ();

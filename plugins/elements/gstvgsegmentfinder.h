@@ -66,7 +66,9 @@ typedef void (*GstVgSegmentDoneFunc) (GstVgSegmentFinder * self);
  * vg::ring_read_box. `gray` (the frame's size) then holds the frame's
  * pixels inside `window` once the launch hook has returned (elsewhere
  * another frame's); the whole-gray hook copies the rest, when a ring's box
- * reaches past the window or the frame is searched. FALSE with `error`
+ * reaches past the window (the frame edges' hook makes it whole itself
+ * before it searches the frame on the CPU). Asked only when the finder's
+ * settings keep its reads in the boxes (reads_within_ring_read_boxes). FALSE with `error`
  * empty: no window (the analyzer's whole gray is read); with `error`: the
  * frame fails with it. */
 typedef gboolean (*GstVgGrayWindowFunc) (GstVgSegmentFinder * self, VgAnalysisMeta * meta, cv::Size frame,

@@ -278,6 +278,12 @@ int SegmentFinder::patch_half() const {
   return int(std::ceil(params_.normalized_radius * params_.region_radius)) + 2;
 }
 
+bool SegmentFinder::reads_within_ring_read_boxes() const {
+  const SegmentFinder defaults;
+  return params_.region_radius <= defaults.params().region_radius &&
+         patch_half() * defaults.params().normalized_radius <= defaults.patch_half() * params_.normalized_radius;
+}
+
 std::vector<SegmentFinder::RingPatch> SegmentFinder::ring_patches(const cv::Mat& gray,
                                                                   const std::vector<Ellipse>& ellipses) const {
   CV_Assert(gray.type() == CV_8UC1);

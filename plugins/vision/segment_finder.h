@@ -154,6 +154,11 @@ class SegmentFinder {
   };
   int patch_half() const;
   int patch_side() const { return 2 * patch_half() + 1; }
+  // Whether ring_read_box bounds this finder's reads: its patches reach no
+  // further into the frame than the defaults' (region_radius and
+  // patch_half() / normalized_radius no larger), which the box was measured
+  // for (tests/unit/test_ring_reads.cpp).
+  bool reads_within_ring_read_boxes() const;
   std::vector<RingPatch> ring_patches(const cv::Mat& gray, const std::vector<Ellipse>& ellipses) const;
   void make_patch(const cv::Mat& gray, RingPatch& patch) const;
   std::vector<Segment> segments_from_patches(const cv::Mat& gray, std::vector<RingPatch>& patches) const;

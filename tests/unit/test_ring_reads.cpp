@@ -118,3 +118,18 @@ TEST(RingReads, TheBoxIsTheRingGrownAndClippedToTheFrame) {
 }
 
 }  // namespace
+
+TEST(RingReads, TheBoxBoundsOnlySettingsWhosePatchesReachNoFurtherThanTheDefaults) {
+  EXPECT_TRUE(SegmentFinder().reads_within_ring_read_boxes());
+  SegmentParams p;
+  p.ring_hough = false;
+  p.region_radius = 0.6f;
+  p.normalized_radius = 96;
+  EXPECT_TRUE(SegmentFinder(p).reads_within_ring_read_boxes()) << "a smaller region";
+  p = SegmentParams();
+  p.region_radius = 1.f;
+  EXPECT_FALSE(SegmentFinder(p).reads_within_ring_read_boxes()) << "the whole ring searched";
+  p = SegmentParams();
+  p.normalized_radius = 16;  // the patch's 2 px margin a larger part of it
+  EXPECT_FALSE(SegmentFinder(p).reads_within_ring_read_boxes());
+}
