@@ -493,7 +493,9 @@ gst_vg_pose_estimator_class_init (GstVgPoseEstimatorClass * klass)
       vgst::param_boolean ("search-region", "Search region",
           "While a target is tracked, ask the detector upstream (with the event "
           "\"" VG_SEARCH_REGION_EVENT "\") to search only the region around the next "
-          "frame's prediction (the target's extent plus three sigmas), and the whole "
+          "frame's prediction (the target's extent plus three sigmas) and to refit the ring "
+          "where it is expected (last frame's ring at the predicted centre, grown or shrunk "
+          "by its own rate of growth, as a descending camera's pad grows), and the whole "
           "frame again once the track is lost: a tracked frame costs a fraction of a full "
           "search", DEFAULT_SEARCH_REGION));
   g_object_class_install_property (gobject_class, PROP_MAX_PREDICTED,
