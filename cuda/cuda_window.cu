@@ -4,6 +4,19 @@
 
 namespace vg::cuda {
 
+namespace {
+
+// The rectangle (x, y, w, h) of `device` (rows `pitch` bytes apart) queued
+// for copying into the same place of `host` on `stream`.
+cudaError_t copy_rect(uint8_t* host, const uint8_t* device, size_t pitch, int x, int y, int w, int h,
+                      cudaStream_t stream) {
+  if (w <= 0 || h <= 0) return cudaSuccess;
+  const size_t offset = static_cast<size_t>(y) * pitch + x;
+  return cudaMemcpy2DAsync(host + offset, pitch, device + offset, pitch, w, h, cudaMemcpyDeviceToHost, stream);
+}
+
+}  // namespace
+
 struct CudaGrayWindow::DeviceState {
   StreamHandle stream;  // its own, or its element's (use_stream)
   HostBuffer image;     // the frame's size, rows packed
@@ -34,10 +47,7 @@ bool CudaGrayWindow::launch(const uint8_t* device_gray, int width, int height, i
     count_device_allocation();
     err = cudaEventCreateWithFlags(&s.landed, cudaEventDisableTiming);
   }
-  const size_t offset = static_cast<size_t>(y) * width + x;
-  if (err == cudaSuccess)
-    err = cudaMemcpy2DAsync(s.image.as<uint8_t>() + offset, width, device_gray + offset, width, w, h,
-                            cudaMemcpyDeviceToHost, s.stream);
+  if (err == cudaSuccess) err = copy_rect(s.image.as<uint8_t>(), device_gray, size_t(width), x, y, w, h, s.stream);
   if (err == cudaSuccess) err = cudaEventRecord(s.landed, s.stream);
   if (err != cudaSuccess) {
     (void)cudaGetLastError();
@@ -77,14 +87,9 @@ bool CudaGrayWindow::complete(std::string& error) {
   DeviceState& s = *state_;
   // The rows above and below the window, then the window's rows left and
   // right of it: queued, then one wait.
-  uint8_t* host = s.image.as<uint8_t>();
-  const size_t pitch = static_cast<size_t>(s.width);
   auto rows = [&](int x, int y, int w, int h) {
-    if (w <= 0 || h <= 0) return cudaSuccess;
-    const size_t offset = static_cast<size_t>(y) * pitch + x;
-    bytes_down_ += static_cast<unsigned long long>(w) * h;
-    return cudaMemcpy2DAsync(host + offset, pitch, s.device_gray + offset, pitch, w, h, cudaMemcpyDeviceToHost,
-                             s.stream);
+    if (w > 0 && h > 0) bytes_down_ += static_cast<unsigned long long>(w) * h;
+    return copy_rect(s.image.as<uint8_t>(), s.device_gray, size_t(s.width), x, y, w, h, s.stream);
   };
   cudaError_t err = rows(0, 0, s.width, s.y);
   if (err == cudaSuccess) err = rows(0, s.y + s.h, s.width, s.height - s.y - s.h);

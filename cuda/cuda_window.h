@@ -38,6 +38,8 @@ class CudaGrayWindow {
   // The rest of the frame copied down too (after a launch; the host waits):
   // the host image is then the whole gray.
   bool complete(std::string& error);
+  // A launch not landed yet.
+  bool pending() const { return pending_; }
   // The host image (nullptr before the first launch).
   const uint8_t* host() const;
   // Bytes the launches and completions copied down since the start (for the log).

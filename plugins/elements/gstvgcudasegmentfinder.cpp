@@ -78,10 +78,8 @@ struct CudaSegmentState : vgst::CudaElementState {
   vg::cuda::PatchRun tracked_run;
   vg::cuda_ops::PatchPlan tracked_plan{};
   guint64 tracked_taken = 0, tracked_refused = 0;  /* for the log */
-  /* A tracked frame's gray window (cuda_gray_window), queued and not landed
-   * yet: cuda_launch lands it. */
+  /* A tracked frame's gray window (cuda_gray_window): cuda_launch lands it. */
   vg::cuda::CudaGrayWindow window;
-  bool window_pending = false;
   /* This frame's gray on the device when it is windowed (the pointer the
    * window's copy found, the stream made to wait for its writes then), and
    * whether the host's image has been made whole since (cuda_done clears both). */
@@ -238,7 +236,6 @@ cuda_gray_window (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv
 {
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
   CudaSegmentState & cuda = *self->cuda;
-  cuda.window_pending = false;
   cuda.window_gray = nullptr;
   cuda.window_whole = false;
   VgEllipse predicted;
@@ -270,7 +267,6 @@ cuda_gray_window (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv
     return FALSE;  /* with `error`, the frame fails; without, the whole gray is read */
   gray = cv::Mat (frame.height, frame.width, CV_8UC1, const_cast<uint8_t *> (cuda.window.host ()));
   window = box;
-  cuda.window_pending = true;
   cuda.window_gray = device;
   ++cuda.windows;
   return TRUE;
@@ -286,7 +282,6 @@ cuda_whole_gray (GstVgSegmentFinder * finder_element, std::string & error)
     error = "could not make the CUDA context current";
     return FALSE;
   }
-  cuda.window_pending = false;
   const bool ok = cuda.window.complete (error);
   gst_cuda_context_pop (nullptr);
   cuda.window_whole = ok;
@@ -296,16 +291,20 @@ cuda_whole_gray (GstVgSegmentFinder * finder_element, std::string & error)
   return ok ? TRUE : FALSE;
 }
 
+/* This frame's gray window queued and not landed yet. */
+static bool
+window_launched (const CudaSegmentState & cuda)
+{
+  return cuda.window_gray && cuda.window.pending ();
+}
+
 /* The gray window queued for this frame landed (with the context current):
  * the CPU's parts read it after cuda_launch. Mostly landed by then (the
  * tracked patches' wait came after it): no wait. */
 static bool
 land_window (CudaSegmentState & cuda, std::string & error)
 {
-  if (!cuda.window_pending)
-    return true;
-  cuda.window_pending = false;
-  return cuda.window.land (error);
+  return !window_launched (cuda) || cuda.window.land (error);
 }
 
 /* A tracked ring's patch is planned on the device with its disc from a table
@@ -339,7 +338,7 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
   const bool tracked = refit && vg_analysis_meta_is_pending (meta) && refit->context == self->context
       && finder.params ().ring_hough && vg_analysis_meta_get_predicted_ring (meta, nullptr)
       && vg::cuda::tracked_disc_table_bytes (finder) <= kMaxDiscTable;
-  if (!frame_wanted && !gate_wanted && !tracked && !cuda.window_pending)
+  if (!frame_wanted && !gate_wanted && !tracked && !window_launched (cuda))
     return TRUE;
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";

@@ -372,7 +372,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   if (windowed) {
     /* What the rings' search and decision read (vg::ring_read_box) inside the window, or the rest comes down. */
     for (const vg::Ellipse & e : upstream.ellipses)
-      if ((vg::ring_read_box (e, size) & window) != vg::ring_read_box (e, size)) {
+      if (const cv::Rect box = vg::ring_read_box (e, size); (box & window) != box) {
         GST_DEBUG_OBJECT (self, "ring %zu's read box reaches past the gray's window %dx%d+%d+%d: the whole gray",
             size_t (&e - upstream.ellipses.data ()), window.width, window.height, window.x, window.y);
         make_whole ();
