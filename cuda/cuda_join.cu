@@ -20,11 +20,11 @@ size_t padded4(size_t n) { return (n + 3) / 4 * 4; }
 // The copy back, one block: header, seg_next[n], lines[n], crossings.
 struct OutputLayout {
   size_t seg_next, lines, crossings, first, all;
-  explicit OutputLayout(size_t n) {
+  OutputLayout(size_t n, int first_crossings) {
     seg_next = sizeof(ops::JoinHeader);
     lines = seg_next + sizeof(int) * padded4(n);
     crossings = lines + sizeof(ops::JoinLine) * n;
-    first = crossings + sizeof(ops::JoinCrossing) * kFirstCrossings;
+    first = crossings + sizeof(ops::JoinCrossing) * static_cast<size_t>(first_crossings);
     all = crossings + sizeof(ops::JoinCrossing) * ops::kMaxJoinCrossings;
   }
 };
@@ -72,8 +72,12 @@ CudaLineJoiner::CudaLineJoiner() = default;
 CudaLineJoiner::~CudaLineJoiner() = default;
 
 CudaJoinedFrame::CudaJoinedFrame(std::shared_ptr<JoinSlots> pool, std::unique_ptr<JoinSlot> slot, int segments,
-                                 int frame_slot)
-    : pool_(std::move(pool)), slot_(std::move(slot)), segments_(segments), frame_slot_(frame_slot) {}
+                                 int frame_slot, int first_crossings)
+    : pool_(std::move(pool)),
+      slot_(std::move(slot)),
+      segments_(segments),
+      frame_slot_(frame_slot),
+      first_crossings_(first_crossings) {}
 
 CudaJoinedFrame::~CudaJoinedFrame() {
   if (!slot_) return;
@@ -90,7 +94,7 @@ CudaJoinedFrame::~CudaJoinedFrame() {
 }
 
 JoinedOnDevice CudaJoinedFrame::on_device() const {
-  const OutputLayout layout(static_cast<size_t>(segments_));
+  const OutputLayout layout(static_cast<size_t>(segments_), first_crossings_);
   const char* output = slot_->output.as<char>();
   JoinedOnDevice d;
   d.header = reinterpret_cast<const ops::JoinHeader*>(output);
@@ -112,7 +116,7 @@ bool CudaJoinedFrame::collect(JoinBack& back, std::string& error) {
     collected_ = true;
     return true;
   }
-  const OutputLayout layout(static_cast<size_t>(segments_));
+  const OutputLayout layout(static_cast<size_t>(segments_), first_crossings_);
   // No wait when a later wait landed it (an event query). A launch that
   // failed was said by launch(); a fault while the work ran shows in the
   // event's answer (this thread's last error may be another class's: the
@@ -129,8 +133,8 @@ bool CudaJoinedFrame::collect(JoinBack& back, std::string& error) {
   }
   ops::JoinHeader header;
   std::memcpy(&header, slot_->back.ptr, sizeof(header));
-  if (header.crossings > kFirstCrossings && header.crossings <= ops::kMaxJoinCrossings) {
-    const size_t more = sizeof(ops::JoinCrossing) * static_cast<size_t>(header.crossings - kFirstCrossings);
+  if (header.crossings > first_crossings_ && header.crossings <= ops::kMaxJoinCrossings) {
+    const size_t more = sizeof(ops::JoinCrossing) * static_cast<size_t>(header.crossings - first_crossings_);
     count_host_wait();
     // The page-locked block holds the first copy: grown for the rest, the
     // first kept (the slot keeps the larger block for later frames).
@@ -173,9 +177,36 @@ bool CudaLineJoiner::run(const JoinPack& pack, const uint8_t* gray, int stride, 
 
 std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch(const JoinPack& pack, const uint8_t* gray, int stride,
                                                         const uint8_t* device_gray, std::string& error) {
-  const size_t n = pack.segments.size(), regions = pack.regions.size();
-  const bool refine = pack.settings.refine != 0;
-  const int width = pack.settings.width, height = pack.settings.height;
+  if (pack.settings.segments != static_cast<int>(pack.segments.size()) ||
+      pack.settings.regions != static_cast<int>(pack.regions.size())) {
+    error = "the join's counts are not its segments' and regions'";
+    return nullptr;
+  }
+  return launch_work(&pack, nullptr, pack.settings, pack.frame_slot, kFirstCrossings, gray, stride, device_gray,
+                     error);
+}
+
+std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch_on_device(const JoinInputOnDevice& input,
+                                                                  const cuda_ops::JoinSettings& settings,
+                                                                  int frame_slot, int first_crossings,
+                                                                  const uint8_t* device_gray, std::string& error) {
+  if (!input.segments || !input.regions || !input.count || settings.segments < 0 || settings.regions <= 0 ||
+      settings.segments > ops::kMaxJoinSegments || (settings.refine && !device_gray) || first_crossings < 1 ||
+      first_crossings > ops::kMaxJoinCrossings) {
+    error = "no segments on the device to join";
+    return nullptr;
+  }
+  return launch_work(nullptr, &input, settings, frame_slot, first_crossings, nullptr, 0, device_gray, error);
+}
+
+std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch_work(const JoinPack* pack, const JoinInputOnDevice* on_device,
+                                                             const cuda_ops::JoinSettings& settings, int frame_slot,
+                                                             int first_crossings, const uint8_t* gray, int stride,
+                                                             const uint8_t* device_gray, std::string& error) {
+  // On the device's input, n is the room: the kernels read the count there.
+  const size_t n = static_cast<size_t>(settings.segments), regions = static_cast<size_t>(settings.regions);
+  const bool refine = settings.refine != 0;
+  const int width = settings.width, height = settings.height;
   if (refine && !device_gray && (!gray || width <= 0 || height <= 0)) {
     error = "no frame to refine the lines on";
     return nullptr;
@@ -216,17 +247,21 @@ std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch(const JoinPack& pack, co
   }
   DeviceState& s = *state_;
   JoinSlot& slot_ref = *slot;
-  auto made = [&] { return std::make_shared<CudaJoinedFrame>(pool_, std::move(slot), int(n), pack.frame_slot); };
+  auto made = [&] {
+    return std::make_shared<CudaJoinedFrame>(pool_, std::move(slot), int(n), frame_slot, first_crossings);
+  };
   // Nothing to join: an empty answer (collect gives it without the device).
   if (n == 0) return made();
-  const size_t segments_bytes = sizeof(ops::JoinSegment) * n, regions_bytes = sizeof(ops::JoinRegion) * regions;
+  // The host's input goes up from the slot's staging; the device's is read where it lies.
+  const size_t segments_bytes = on_device ? 0 : sizeof(ops::JoinSegment) * n;
+  const size_t regions_bytes = on_device ? 0 : sizeof(ops::JoinRegion) * regions;
   // Work: length, rank, order, index, sample_count (ints and floats), region_head,
   // lines, edge, ts and peaks.
   const size_t samples = n * ops::kMaxLineSamples;
   const size_t work_ints = 5 * padded4(n) + padded4(regions);
   const size_t work_bytes = sizeof(int) * work_ints + sizeof(ops::JoinLine) * n + sizeof(ops::EdgeLine) * n +
                             sizeof(float) * samples + sizeof(ops::EdgePeak) * samples;
-  const OutputLayout layout(n);
+  const OutputLayout layout(n, first_crossings);
   const size_t frame_bytes = refine && !device_gray ? static_cast<size_t>(width) * height : 0;
   // The joiner's own buffers serve every frame in turn on its stream; an
   // earlier frame's work may still use them: done before they grow.
@@ -243,10 +278,12 @@ std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch(const JoinPack& pack, co
     error = cuda_error("cudaMallocHost", err);
     return nullptr;
   }
-  std::memcpy(slot_ref.staging.ptr, pack.segments.data(), segments_bytes);
-  std::memcpy(slot_ref.staging.as<char>() + segments_bytes, pack.regions.data(), regions_bytes);
-  cudaMemcpyAsync(s.input.ptr, slot_ref.staging.ptr, segments_bytes + regions_bytes, cudaMemcpyHostToDevice,
-                  s.stream);
+  if (pack) {
+    std::memcpy(slot_ref.staging.ptr, pack->segments.data(), segments_bytes);
+    std::memcpy(slot_ref.staging.as<char>() + segments_bytes, pack->regions.data(), regions_bytes);
+    cudaMemcpyAsync(s.input.ptr, slot_ref.staging.ptr, segments_bytes + regions_bytes, cudaMemcpyHostToDevice,
+                    s.stream);
+  }
   const uint8_t* gray_on_device =
       refine ? device_frame(device_gray, gray, stride, width, height, s.frame, s.stream) : nullptr;
 
@@ -258,9 +295,11 @@ std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch(const JoinPack& pack, co
   };
   char* output = slot_ref.output.as<char>();
   ops::JoinWork w{};
-  w.segments = s.input.as<ops::JoinSegment>();
-  w.regions = reinterpret_cast<const ops::JoinRegion*>(s.input.as<char>() + segments_bytes);
-  w.s = pack.settings;
+  w.segments = on_device ? on_device->segments : s.input.as<ops::JoinSegment>();
+  w.regions = on_device ? on_device->regions
+                        : reinterpret_cast<const ops::JoinRegion*>(s.input.as<char>() + segments_bytes);
+  w.segment_count = on_device ? on_device->count : nullptr;
+  w.s = settings;
   w.length = reinterpret_cast<float*>(take(sizeof(float) * padded4(n)));
   w.rank = reinterpret_cast<int*>(take(sizeof(int) * padded4(n)));
   w.order = reinterpret_cast<int*>(take(sizeof(int) * padded4(n)));

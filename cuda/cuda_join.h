@@ -34,7 +34,8 @@ struct JoinSlots;
 // the joiner's CUDA context current.
 class CudaJoinedFrame {
  public:
-  CudaJoinedFrame(std::shared_ptr<JoinSlots> pool, std::unique_ptr<JoinSlot> slot, int segments, int frame_slot);
+  CudaJoinedFrame(std::shared_ptr<JoinSlots> pool, std::unique_ptr<JoinSlot> slot, int segments, int frame_slot,
+                  int first_crossings);
   ~CudaJoinedFrame();
   CudaJoinedFrame(const CudaJoinedFrame&) = delete;
   CudaJoinedFrame& operator=(const CudaJoinedFrame&) = delete;
@@ -51,6 +52,7 @@ class CudaJoinedFrame {
   std::shared_ptr<JoinSlots> pool_;
   std::unique_ptr<JoinSlot> slot_;
   int segments_, frame_slot_;
+  int first_crossings_;  // the intersections in the first copy back (more: a second copy)
   bool collected_ = false;
   JoinBack back_{};
 };
@@ -86,8 +88,23 @@ class CudaLineJoiner {
   // before this returns. nullptr with `error` when CUDA fails.
   std::shared_ptr<CudaJoinedFrame> launch(const JoinPack& pack, const uint8_t* gray, int stride,
                                           const uint8_t* device_gray, std::string& error);
+  // The same join of segments and regions a kernel before made on the
+  // device (cuda_decision.h), their count read there too: `settings` as
+  // pack_join makes them, with segments the room for them (the count is
+  // clamped to it), regions theirs. Queued behind that kernel on this
+  // stage's stream (the element's: use_stream), waiting for nothing; the
+  // frame's answer as launch's, with `first_crossings` intersections in
+  // its first copy back (launch's 512; more come in a second, a wait).
+  std::shared_ptr<CudaJoinedFrame> launch_on_device(const JoinInputOnDevice& input,
+                                                    const cuda_ops::JoinSettings& settings, int frame_slot,
+                                                    int first_crossings, const uint8_t* device_gray,
+                                                    std::string& error);
 
  private:
+  std::shared_ptr<CudaJoinedFrame> launch_work(const JoinPack* pack, const JoinInputOnDevice* on_device,
+                                               const cuda_ops::JoinSettings& settings, int frame_slot,
+                                               int first_crossings, const uint8_t* gray, int stride,
+                                               const uint8_t* device_gray, std::string& error);
   struct DeviceState;
   std::unique_ptr<DeviceState> state_;
   std::shared_ptr<JoinSlots> pool_;  // the frames' answers' memory, shared with the frames in flight

@@ -52,10 +52,24 @@ class CudaLineRules {
   bool run_joined(const MatchPack& pack, const JoinedOnDevice& joined, const uint8_t* gray, int stride,
                   const uint8_t* device_gray, std::vector<cuda_ops::MatchAnswer>& answers, std::string& error);
 
+  // The same on the joiner's answer where it lies, with the regions made
+  // on the device too (cuda_decision.h: `device_regions`, settings.regions
+  // of them), queued behind `joined`'s event on this stage's stream and
+  // waiting for nothing: the answers are copied into `answers_back`
+  // (settings.regions of them, page-locked memory of the caller's) when
+  // the stream gets there. `settings` as pack_match makes them. The frame
+  // is read on the device (`device_gray`).
+  bool queue_joined(const cuda_ops::MatchSettings& settings, const JoinedOnDevice& joined,
+                    const cuda_ops::MatchRegion* device_regions, const uint8_t* device_gray,
+                    cuda_ops::MatchAnswer* answers_back, std::string& error);
+
  private:
   struct DeviceState;
-  bool launch(const MatchPack& pack, const JoinedOnDevice* joined, const uint8_t* gray, int stride,
-              const uint8_t* device_gray, std::vector<cuda_ops::MatchAnswer>& answers, std::string& error);
+  // `pack` gives what is not on the device; `queued`: copy the answers
+  // into `answers` without waiting (else wait for them).
+  bool launch(const cuda_ops::MatchSettings& settings, const MatchPack* pack, const JoinedOnDevice* joined,
+              const cuda_ops::MatchRegion* device_regions, const uint8_t* gray, int stride,
+              const uint8_t* device_gray, cuda_ops::MatchAnswer* answers, bool queued, std::string& error);
   std::unique_ptr<DeviceState> state_;
   void* shared_stream_ = nullptr;  // use_stream's
 };

@@ -239,6 +239,19 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     s.down.add(dy.data(), s.dy.ptr, all * sizeof(int16_t));
   }
   if (params.hough && !device_hough) s.down.add(edges.data(), edge_ptr, all);
+  if (tracked && tracked->before_wait && device_outlines && device_refine) {
+    TrackedPatchOnDevice at;
+    at.stream = s.stream;
+    at.fit = tracked->fit;
+    at.plan = s.plans.as<ops::PatchPlan>();
+    at.outlines = s.refined_outlines.as<ops::RefinedSegment>();
+    at.outline_count = s.outline_counts.as<int>();
+    at.outline_capacity = outlines->capacity;
+    at.gray = frame;
+    at.width = width;
+    at.height = height;
+    tracked->before_wait(at);
+  }
   if (!s.down.wait(s.stream, "ring patch kernels", error)) return false;
   // Rare: a patch with more lines, or outline points, than room. Its edges,
   // or its blurred patch, come back for the CPU.

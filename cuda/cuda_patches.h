@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -83,6 +84,19 @@ inline bool refines_on_device(const RingPatchParams& p, const RingPatchLines* li
 // the plan (kernels/refit_ops.h: tracked_patch_plan_at) and copies its disc
 // from the table (uploaded once a patch size). The plan the device made
 // comes back with the answers, for the host to check against its own.
+// Where a tracked frame's patch's answers lie on the device, for work
+// queued behind them (TrackedPlan::before_wait).
+struct TrackedPatchOnDevice {
+  void* stream = nullptr;                                // the patches' (a cudaStream_t)
+  const cuda_ops::RefitFitOut* fit = nullptr;            // the ring
+  const cuda_ops::PatchPlan* plan = nullptr;             // its patch's plan
+  const cuda_ops::RefinedSegment* outlines = nullptr;    // the outlines' sides refined, [capacity]
+  const int* outline_count = nullptr;                    // their count
+  int outline_capacity = 0;
+  const uint8_t* gray = nullptr;                         // the frame (rows packed)
+  int width = 0, height = 0;
+};
+
 struct TrackedPlan {
   const cuda_ops::RefitFitOut* fit = nullptr;  // on the device
   void* ready = nullptr;                       // cudaEvent_t recorded after it
@@ -90,6 +104,10 @@ struct TrackedPlan {
   const std::vector<uint8_t>* disc_table = nullptr;  // (half + 1) discs, side * side bytes each
   const std::vector<int>* disc_counts = nullptr;     // each one's pixels
   cuda_ops::PatchPlan* plan_back = nullptr;          // the device's plan
+  // Work queued on the patches' stream behind them, before the answers'
+  // one wait (which lands it too): given where the answers lie. Called
+  // only when the device found and refined the outlines' sides.
+  std::function<void(const TrackedPatchOnDevice&)> before_wait;
 };
 
 class CudaRingPatches {

@@ -35,7 +35,7 @@ CudaGrayWindow::~CudaGrayWindow() = default;
 bool CudaGrayWindow::launch(const uint8_t* device_gray, int width, int height, int x, int y, int w, int h,
                             std::string& error) {
   pending_ = false;
-  if (!device_gray || width <= 0 || height <= 0 || w <= 0 || h <= 0 || x < 0 || y < 0 || x + w > width ||
+  if (!device_gray || width <= 0 || height <= 0 || w < 0 || h < 0 || x < 0 || y < 0 || x + w > width ||
       y + h > height) {
     error = "gray window off the frame";
     return false;
@@ -102,6 +102,34 @@ bool CudaGrayWindow::complete(std::string& error) {
   }
   s.x = s.y = 0, s.w = s.width, s.h = s.height;
   return finish(s.stream, "gray copy", error);
+}
+
+bool CudaGrayWindow::cover(int x, int y, int w, int h, std::string& error) {
+  if (!land(error)) return false;
+  DeviceState& s = *state_;
+  if (s.w > 0 && s.h > 0) return complete(error);
+  if (w < 0 || h < 0 || x < 0 || y < 0 || x + w > s.width || y + h > s.height) {
+    error = "gray window off the frame";
+    return false;
+  }
+  if (cudaError_t err = copy_rect(s.image.as<uint8_t>(), s.device_gray, size_t(s.width), x, y, w, h, s.stream);
+      err != cudaSuccess) {
+    (void)cudaGetLastError();
+    error = cuda_error("gray copy", err);
+    return false;
+  }
+  bytes_down_ += static_cast<unsigned long long>(w) * h;
+  s.x = x, s.y = y, s.w = w, s.h = h;
+  return finish(s.stream, "gray copy", error);
+}
+
+void CudaGrayWindow::window(int& x, int& y, int& w, int& h) const {
+  x = y = w = h = 0;
+  if (state_) x = state_->x, y = state_->y, w = state_->w, h = state_->h;
+}
+
+bool CudaGrayWindow::whole() const {
+  return state_ && state_->w == state_->width && state_->h == state_->height && state_->width > 0;
 }
 
 const uint8_t* CudaGrayWindow::host() const { return state_ ? state_->image.as<uint8_t>() : nullptr; }

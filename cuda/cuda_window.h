@@ -30,7 +30,8 @@ class CudaGrayWindow {
   // (width*height bytes, rows packed, page-locked) is kept from frame to
   // frame and grows only: outside the window it holds what an earlier
   // frame's copies left there. `device_gray` must stay as it is until the
-  // copy lands. False with `error` on a CUDA error or a window off the frame.
+  // copy lands. An empty window copies nothing (complete() then copies the
+  // whole). False with `error` on a CUDA error or a window off the frame.
   bool launch(const uint8_t* device_gray, int width, int height, int x, int y, int w, int h, std::string& error);
   // The launched copy landed: waits only when it has not yet (a later wait
   // on the stream landed it: no wait, an event query).
@@ -38,6 +39,14 @@ class CudaGrayWindow {
   // The rest of the frame copied down too (after a launch; the host waits):
   // the host image is then the whole gray.
   bool complete(std::string& error);
+  // The rectangle (x, y, w, h: inside the frame) copied down too (after a
+  // launch; the host waits): when the launched window was empty it becomes
+  // that rectangle, else the rest of the frame comes down (complete).
+  bool cover(int x, int y, int w, int h, std::string& error);
+  // What the host image holds of the launched frame (after a launch).
+  void window(int& x, int& y, int& w, int& h) const;
+  // The host image holds the whole launched frame.
+  bool whole() const;
   // A launch not landed yet.
   bool pending() const { return pending_; }
   // The host image (nullptr before the first launch).

@@ -24,6 +24,14 @@ struct JoinBack {
   const cuda_ops::JoinCrossing* crossings = nullptr;  // [header.crossings], in any order
 };
 
+// A join's input made on the device by a kernel before
+// (CudaLineJoiner::launch_on_device), in the joiner's context.
+struct JoinInputOnDevice {
+  const cuda_ops::JoinSegment* segments = nullptr;  // [room]
+  const cuda_ops::JoinRegion* regions = nullptr;    // [settings.regions]
+  const int* count = nullptr;                       // the segments there
+};
+
 // A frame's join answer where the device left it (CudaJoinedFrame::on_device),
 // for a CUDA stage after that reads it there (CudaLineRules::run_joined): no
 // CUDA types here, pointers in the joiner's context.

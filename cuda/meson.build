@@ -12,6 +12,8 @@ vgcuda_sources = [
   'cuda_rings.cu',
   'cuda_extent.cu',
   'cuda_window.cu',
+  'cuda_decision.cu',
+  'kernels/decision_kernels.cu',
   'kernels/extent_kernels.cu',
   'cuda_figures.cu',
   'cuda_join.cu',

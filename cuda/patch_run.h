@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstring>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -169,11 +170,12 @@ inline bool make_patch_pair_on_device(CudaRingPatches& gpu, const SegmentFinder&
 // the device made is `plan`, for tracked_plan_matches when the host has its
 // ring. `outline_finder` and `finder` as make_patch_pair_on_device takes
 // them (same_patches_but_hough's settings); false with `error` when CUDA
-// fails.
+// fails. `before_wait`: TrackedPlan's.
 inline bool run_tracked_patches_on_device(CudaRingPatches& gpu, const SegmentFinder& finder, const cv::Mat& gray,
                                           const uint8_t* device_gray, const cuda_ops::RefitFitOut* fit, void* ready,
                                           PatchScratch& s, PatchRun& run, cuda_ops::PatchPlan& plan,
-                                          std::string& error) {
+                                          std::string& error,
+                                          std::function<void(const TrackedPatchOnDevice&)> before_wait = {}) {
   if (s.disc_side != finder.patch_side()) {
     tracked_disc_table(finder, s.disc_table, s.disc_counts);
     s.disc_side = finder.patch_side();
@@ -186,6 +188,7 @@ inline bool run_tracked_patches_on_device(CudaRingPatches& gpu, const SegmentFin
   tracked.disc_table = &s.disc_table;
   tracked.disc_counts = &s.disc_counts;
   tracked.plan_back = &plan;
+  tracked.before_wait = std::move(before_wait);
   const RingPatchParams& params = set_patch_run(p, true, run);
   // The plans and discs are the device's (not read from `s`).
   return gpu.run(gray.data, static_cast<int>(gray.step), gray.cols, gray.rows, device_gray, s.plans, s.discs,

@@ -15,38 +15,47 @@ struct DeviceAdd {
        i += static_cast<long>(gridDim.x) * blockDim.x)
 
 __global__ void length_kernel(JoinWork w) {
+  cuda_ops::join_counted(w);
   VG_GRID_LOOP(i, w.s.segments) cuda_ops::join_length_at(w, static_cast<int>(i));
 }
 
 __global__ void rank_kernel(JoinWork w) {
+  cuda_ops::join_counted(w);
   VG_GRID_LOOP(i, w.s.segments) cuda_ops::join_rank_at(w, static_cast<int>(i));
 }
 
 __global__ void group_kernel(JoinWork w) {
+  cuda_ops::join_counted(w);
   VG_GRID_LOOP(r, w.s.regions) cuda_ops::join_group_region(w, static_cast<int>(r));
 }
 
 __global__ void merge_refined_kernel(JoinWork w) {
+  cuda_ops::join_counted(w);
   VG_GRID_LOOP(r, w.s.regions) cuda_ops::join_merge_region(w, static_cast<int>(r), true);
 }
 
 __global__ void edge_setup_kernel(JoinWork w, int pass) {
+  cuda_ops::join_counted(w);
   VG_GRID_LOOP(i, w.s.segments) cuda_ops::join_edge_setup_at(w, static_cast<int>(i), pass);
 }
 
 __global__ void edge_peak_kernel(JoinWork w) {
+  cuda_ops::join_counted(w);
   VG_GRID_LOOP(k, static_cast<long>(w.s.segments) * cuda_ops::kMaxLineSamples) cuda_ops::join_edge_peak_at(w, k);
 }
 
 __global__ void refit_kernel(JoinWork w) {
+  cuda_ops::join_counted(w);
   VG_GRID_LOOP(i, w.s.segments) cuda_ops::join_refit_at(w, static_cast<int>(i));
 }
 
 __global__ void index_kernel(JoinWork w) {
+  cuda_ops::join_counted(w);
   VG_GRID_LOOP(i, w.s.segments) cuda_ops::join_index_at(w, static_cast<int>(i), DeviceAdd{});
 }
 
 __global__ void crossing_kernel(JoinWork w) {
+  cuda_ops::join_counted(w);
   VG_GRID_LOOP(k, static_cast<long>(w.s.segments) * w.s.segments) cuda_ops::join_crossing_at(w, k, DeviceAdd{});
 }
 

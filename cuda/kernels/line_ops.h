@@ -98,7 +98,19 @@ struct JoinWork {
   JoinHeader* header;
   const uint8_t* gray;
   int stride;
+  // The segments' count on the device when a kernel before made them there
+  // (cuda_decision.h): each kernel reads it into s.segments first, the
+  // buffers being sized for at most s.segments; nullptr: s.segments.
+  const int* segment_count;
 };
+
+// The count the kernels work on (JoinWork::segment_count).
+VG_HD inline void join_counted(JoinWork& w) {
+  if (w.segment_count) {
+    const int n = *w.segment_count;
+    w.s.segments = n < 0 ? 0 : n < w.s.segments ? n : w.s.segments;
+  }
+}
 
 // cv::norm of a Point2f (in doubles), as a float.
 VG_HD inline float join_norm(float x, float y) {

@@ -27,9 +27,12 @@
 #include "vgcudacommon.h"
 #include "vgcudarefit.h"
 
+#include "cuda_decision.h"
 #include "cuda_edges.h"
 #include "cuda_extent.h"
 #include "cuda_window.h"
+#include "line_plan.h"
+#include "match_plan.h"
 #include "patch_run.h"
 
 #include <gst/cuda/gstcudautils.h>
@@ -86,12 +89,23 @@ struct CudaSegmentState : vgst::CudaElementState {
   const uint8_t *window_gray = nullptr;
   bool window_whole = false;
   guint64 windows = 0, windows_made_whole = 0;  /* for the log */
+  /* A tracked frame's first try decided on the GPU (cuda/cuda_decision.h):
+   * chosen by cuda_gray_window (then nothing of the gray comes down),
+   * queued by cuda_launch behind the ring's patch, collected by the
+   * roughness hook (the patch's wait landed it) and taken by the decision
+   * hook. */
+  vg::cuda::CudaTrackedDecision decision;
+  bool decide_on_device = false;  /* this frame's window chose it */
+  bool decided_ok = false;        /* collected, and the meta's ring is the one it decided on */
+  vg::cuda::TrackedDecisionBack decided;
+  guint64 decisions_taken = 0, decisions_refused = 0;  /* for the log */
 
   void share_stream () override {
     patches.use_stream (stream);
     edges.use_stream (stream);
     extent.use_stream (stream);
     window.use_stream (stream);
+    decision.use_stream (stream);
   }
 };
 
@@ -226,18 +240,52 @@ queue_frame_search (GstVgCudaSegmentFinder * self, const vg::SegmentFinder & fin
  * read box lies inside, and has the rest copied down when not. */
 static constexpr float kWindowGrowth = 1.25f;
 
+/* A tracked ring's patch is planned on the device with its disc from a table
+ * of every radius's (patch_plan.h): made and uploaded once, 290 KB at the
+ * defaults, growing as the cube of normalized-radius; past this the ring is
+ * read on the host first (a wait more a tracked frame). */
+static constexpr size_t kMaxDiscTable = 16u << 20;
+
+/* Whether this frame's ring is one the ellipse stage left refitting on the
+ * device, in this element's context, not read yet: its two tries' patches
+ * are then made on it there (cuda_launch). */
+static bool
+tracked_on_device (GstVgCudaSegmentFinder * self, const vg::SegmentFinder & finder, VgAnalysisMeta * meta)
+{
+  vgst::PendingRefit *refit = vgst::pending_refit_of (meta);
+  return refit && vg_analysis_meta_is_pending (meta) && refit->context == self->context
+      && finder.params ().ring_hough && vg_analysis_meta_get_predicted_ring (meta, nullptr)
+      && vg::cuda::tracked_disc_table_bytes (finder) <= kMaxDiscTable;
+}
+
+/* Whether a tracked frame's first try is decided on the GPU
+ * (cuda/cuda_decision.h): its ring refitted there, its outlines' sides
+ * searched, and a predicted ring large enough that the matcher compares no
+ * figure (a ring under vg::MatchParams::far_ring_radius has its inside
+ * compared with the drawing on the CPU: the window then). */
+static bool
+decides_on_device (GstVgCudaSegmentFinder * self, const vg::SegmentFinder & finder, VgAnalysisMeta * meta,
+    const VgEllipse & predicted)
+{
+  const float mean_radius = 0.25f * (predicted.width + predicted.height);
+  return finder.params ().outline_segments && tracked_on_device (self, finder, meta)
+      && mean_radius >= kWindowGrowth * vg::MatchParams ().far_ring_radius;
+}
+
 /* vgsegmentfinder's hook: on a tracked frame mapped on the device, only a
  * window of its gray is copied down for the CPU's parts, queued on the
  * element's stream ahead of the rings' work (cuda_launch lands it: the
- * tracked patches' one wait). */
+ * tracked patches' one wait); none at all when the first try is decided on
+ * the GPU (an empty window). */
 static gboolean
-cuda_gray_window (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv::Size frame, cv::Mat & gray,
-    cv::Rect & window, std::string & error)
+cuda_gray_window (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & finder, VgAnalysisMeta * meta,
+    cv::Size frame, cv::Mat & gray, cv::Rect & window, std::string & error)
 {
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
   CudaSegmentState & cuda = *self->cuda;
   cuda.window_gray = nullptr;
   cuda.window_whole = false;
+  cuda.decide_on_device = false;
   VgEllipse predicted;
   GstBuffer *buffer = gst_vg_analyzer_current_buffer (GST_VG_ANALYZER (self));
   if (!buffer || !gst_vg_analyzer_frame_on_device (GST_VG_ANALYZER (self))
@@ -251,7 +299,10 @@ cuda_gray_window (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv
   if (vg_analysis_meta_get_search_region (meta, &x, &y, &w, &h))
     box |= cv::Rect (x, y, w, h);
   box &= cv::Rect (0, 0, frame.width, frame.height);
-  if (box.empty () || box.area () == frame.area ())
+  const bool on_device = decides_on_device (self, finder, meta, predicted);
+  if (on_device)
+    box = cv::Rect ();
+  else if (box.empty () || box.area () == frame.area ())
     return FALSE;  /* the whole gray, as any frame's */
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
@@ -268,13 +319,16 @@ cuda_gray_window (GstVgSegmentFinder * finder_element, VgAnalysisMeta * meta, cv
   gray = cv::Mat (frame.height, frame.width, CV_8UC1, const_cast<uint8_t *> (cuda.window.host ()));
   window = box;
   cuda.window_gray = device;
+  cuda.decide_on_device = on_device;
   ++cuda.windows;
   return TRUE;
 }
 
-/* vgsegmentfinder's hook: the rest of the windowed gray copied down. */
+/* vgsegmentfinder's hook: what `wanted` holds of the windowed gray copied
+ * down (the rest of the frame when the window was not empty). */
 static gboolean
-cuda_whole_gray (GstVgSegmentFinder * finder_element, std::string & error)
+cuda_whole_gray (GstVgSegmentFinder * finder_element, const cv::Rect & wanted, cv::Rect & window,
+    std::string & error)
 {
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
   CudaSegmentState & cuda = *self->cuda;
@@ -282,12 +336,15 @@ cuda_whole_gray (GstVgSegmentFinder * finder_element, std::string & error)
     error = "could not make the CUDA context current";
     return FALSE;
   }
-  const bool ok = cuda.window.complete (error);
+  const bool ok = cuda.window.cover (wanted.x, wanted.y, wanted.width, wanted.height, error);
+  int x = 0, y = 0, w = 0, h = 0;
+  cuda.window.window (x, y, w, h);
   gst_cuda_context_pop (nullptr);
-  cuda.window_whole = ok;
+  window = cv::Rect (x, y, w, h);
+  cuda.window_whole = ok && cuda.window.whole ();
   ++cuda.windows_made_whole;
-  GST_DEBUG_OBJECT (self, "the gray's window made whole (%" G_GUINT64_FORMAT " of %" G_GUINT64_FORMAT
-      " windowed frames so far)", cuda.windows_made_whole, cuda.windows);
+  GST_DEBUG_OBJECT (self, "the gray's window now %dx%d+%d+%d (%" G_GUINT64_FORMAT " of %" G_GUINT64_FORMAT
+      " windowed frames so far)", w, h, x, y, cuda.windows_made_whole, cuda.windows);
   return ok ? TRUE : FALSE;
 }
 
@@ -306,12 +363,6 @@ land_window (CudaSegmentState & cuda, std::string & error)
 {
   return !window_launched (cuda) || cuda.window.land (error);
 }
-
-/* A tracked ring's patch is planned on the device with its disc from a table
- * of every radius's (patch_plan.h): made and uploaded once, 290 KB at the
- * defaults, growing as the cube of normalized-radius; past this the ring is
- * read on the host first (a wait more a tracked frame). */
-static constexpr size_t kMaxDiscTable = 16u << 20;
 
 /* vgsegmentfinder's first hook: when the last frame fell back to the frame
  * search (or its gate), this frame's is queued now, ahead of the rings'
@@ -335,9 +386,7 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
    * not read yet: its two tries' patches (the pair hook's) are made on it
    * there, behind the refit, before the meta is read. */
   vgst::PendingRefit *refit = vgst::pending_refit_of (meta);
-  const bool tracked = refit && vg_analysis_meta_is_pending (meta) && refit->context == self->context
-      && finder.params ().ring_hough && vg_analysis_meta_get_predicted_ring (meta, nullptr)
-      && vg::cuda::tracked_disc_table_bytes (finder) <= kMaxDiscTable;
+  const bool tracked = tracked_on_device (self, finder, meta);
   if (!frame_wanted && !gate_wanted && !tracked && !window_launched (cuda))
     return TRUE;
   if (!gst_cuda_context_push (self->context)) {
@@ -367,9 +416,27 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
      * so reading the meta's ring then waits for nothing. */
     const vg::cuda::RefitOnDevice ring = refit->frame->on_device ();
     why.clear ();
+    /* The first try decided behind the patch, when the window chose it:
+     * vgst::decide's settings (the default joiner's and matcher's). */
+    std::function<void (const vg::cuda::TrackedPatchOnDevice &)> decide;
+    if (cuda.decide_on_device)
+      decide = [&] (const vg::cuda::TrackedPatchOnDevice & at) {
+        vg::Ellipse one;
+        one.axes = cv::Size2f (1.f, 1.f);
+        const vg::JoinParams join;
+        vg::cuda::JoinPack join_pack;
+        vg::cuda::MatchPack match_pack;
+        std::string refused;
+        if (!vg::cuda::pack_join ({}, {one}, frame, join, join.refine, join_pack, refused))
+          return;
+        vg::cuda::pack_match ({}, {}, {one}, frame, vg::MatchParams (), match_pack);
+        if (!cuda.decision.launch (at, join_pack.settings, match_pack.settings,
+                finder.params ().max_interior_roughness, refused))
+          GST_WARNING_OBJECT (self, "the tracked ring's decision not queued on the device: %s", refused.c_str ());
+      };
     cuda.tracked_ready = vg::cuda::run_tracked_patches_on_device (cuda.patches, finder, gray,
         device_gray_here (self, gray, cuda.stream), ring.fit, ring.ready,
-        cuda.patch_scratch, cuda.tracked_run, cuda.tracked_plan, why);
+        cuda.patch_scratch, cuda.tracked_run, cuda.tracked_plan, why, decide);
     /* Not made here (nothing is left running): the pair hook makes them
      * from the meta's ring, and says why if that fails too. */
     if (!cuda.tracked_ready)
@@ -396,6 +463,12 @@ cuda_done (GstVgSegmentFinder * finder_element)
   cuda.frame_gray.release ();
   cuda.window_gray = nullptr;
   cuda.window_whole = false;
+  cuda.decide_on_device = false;
+  cuda.decided_ok = false;
+  if (cuda.decision.pending () && gst_cuda_context_push (self->context)) {
+    cuda.decision.drop ();  /* not collected: it read the frame's gray */
+    gst_cuda_context_pop (nullptr);
+  }
   if (!frame && !gate)
     return;
   if (!gst_cuda_context_push (self->context)) {
@@ -455,7 +528,9 @@ cuda_frame_edges (GstVgSegmentFinder * finder_element, const vg::SegmentFinder &
   out.factor = plan.factor;
   if (!plan.whole) {
     /* The CPU's search reads any of the gray: a windowed one made whole first. */
-    if (cuda.window_gray && !cuda.window_whole && !cuda_whole_gray (finder_element, error))
+    cv::Rect window;
+    if (cuda.window_gray && !cuda.window_whole
+        && !cuda_whole_gray (finder_element, cv::Rect (0, 0, gray.cols, gray.rows), window, error))
       return FALSE;
     out = finder.frame_edges (gray);
     return TRUE;
@@ -603,6 +678,103 @@ cuda_ring_patch_pair (GstVgSegmentFinder * finder_element, const vg::SegmentFind
   });
 }
 
+/* vgsegmentfinder's roughness hook: the tracked ring's decision queued by
+ * cuda_launch collected (the patch's wait landed it: no wait), its ring's
+ * roughness given when the meta's one ring is the one it decided on. */
+static gboolean
+cuda_tracked_roughness (GstVgSegmentFinder * finder_element, const vgst::Analysis & upstream,
+    std::vector<float> & roughness, std::string & error)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  CudaSegmentState & cuda = *self->cuda;
+  cuda.decided_ok = false;
+  if (!cuda.decide_on_device || !cuda.decision.pending ())
+    return FALSE;
+  if (!gst_cuda_context_push (self->context)) {
+    error = "could not make the CUDA context current";
+    return FALSE;
+  }
+  const bool ok = cuda.decision.collect (cuda.decided, error);
+  gst_cuda_context_pop (nullptr);
+  if (!ok)
+    return FALSE;  /* the frame fails with `error` */
+  /* The ring it decided on is the refit's (ok), which the meta then holds
+   * alone; a failed refit's search gives other rings: the CPU's. */
+  if (cuda.decided.out.ok != 1 || upstream.ellipses.size () != 1
+      || upstream.ellipses[0].mean_radius () < vg::MatchParams ().far_ring_radius) {
+    ++cuda.decisions_refused;
+    const int ok = cuda.decided.out.ok;
+    GST_DEBUG_OBJECT (self, "the tracked decision on the device not taken (%s): the CPU's", ok == 0
+        ? "the refit failed" : ok != 1 ? "the outlines had no room" : upstream.ellipses.size () != 1
+        ? "not one ring" : "a far ring, whose figure the CPU compares");
+    return FALSE;
+  }
+  roughness.assign (1, cuda.decided.out.roughness);
+  cuda.decided_ok = true;
+  return TRUE;
+}
+
+/* vgsegmentfinder's decision hook: the device's decision on the first try's
+ * segments, made into vgst::decide's answer (the joiner's lines unpacked on
+ * the host's segments, the matcher's choice on the rules' answers), when
+ * the host's segments are the device's (the same refined sides mapped by
+ * the host's plan, within 1e-9 of the device's: 1e-3 px). */
+static gboolean
+cuda_tracked_decision (GstVgSegmentFinder * finder_element, const vgst::Analysis & upstream, const cv::Mat & gray,
+    const std::vector<vg::Segment> & segments, std::shared_ptr<const vgst::StageDecision> & decision,
+    std::string & error)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
+  CudaSegmentState & cuda = *self->cuda;
+  if (!cuda.decided_ok)
+    return FALSE;
+  cuda.decided_ok = false;
+  const vg::cuda::TrackedDecisionBack & back = cuda.decided;
+  std::string why;
+  auto refuse = [&] (const std::string & reason) {
+    ++cuda.decisions_refused;
+    GST_DEBUG_OBJECT (self, "the tracked decision on the device not taken (%s): the CPU's", reason.c_str ());
+    return FALSE;
+  };
+  if (segments.size () != size_t (back.out.segments))
+    return refuse (std::to_string (segments.size ()) + " segments here, " + std::to_string (back.out.segments)
+        + " there");
+  constexpr float kSame = 1e-3f;
+  for (size_t k = 0; k < segments.size (); ++k) {
+    const vg::Segment & h = segments[k];
+    const vg::cuda_ops::JoinSegment & d = back.segments[k];
+    if (h.region != 0 || d.region != 0 || !(std::abs (h.a.x - d.ax) <= kSame) || !(std::abs (h.a.y - d.ay) <= kSame)
+        || !(std::abs (h.b.x - d.bx) <= kSame) || !(std::abs (h.b.y - d.by) <= kSame))
+      return refuse ("segment " + std::to_string (k) + " is not the device's");
+  }
+  auto d = std::make_shared<vgst::StageDecision> ();
+  d->ellipses = upstream.ellipses;
+  d->segments = segments;
+  const cv::Size frame = gray.size ();
+  vg::cuda::JoinPack join_pack;
+  if (!vg::cuda::pack_join (segments, d->ellipses, frame, d->join, d->join.refine, join_pack, why)
+      || !vg::cuda::unpack_join (join_pack, back.joined, d->joined, &why))
+    return refuse (why);
+  d->lines.reserve (d->joined.lines.size ());
+  for (const vg::JoinedLine & l : d->joined.lines)
+    d->lines.push_back (vg::JoinedLine::from_ends (l.end0 (), l.end1 (), l.region));
+  vg::cuda::MatchPack match_pack;
+  vg::cuda::pack_match (d->lines, d->joined.intersections, d->ellipses, frame, d->match, match_pack);
+  std::vector<std::vector<vg::Detection>> ruled;
+  if (!vg::cuda::unpack_match (match_pack, back.answers, ruled, &why))
+    return refuse (why);
+  /* A ring past far_ring_radius (cuda_tracked_roughness): the matcher reads
+   * no pixel, only the rules' answers. */
+  d->detections = vg::PatternMatcher (d->match).run (d->lines, d->joined.intersections, d->ellipses, gray, {}, {},
+      [&ruled] { return std::move (ruled); });
+  decision = std::move (d);
+  ++cuda.decisions_taken;
+  GST_LOG_OBJECT (self, "the tracked decision taken from the device (%" G_GUINT64_FORMAT " taken, %"
+      G_GUINT64_FORMAT " refused so far)", cuda.decisions_taken, cuda.decisions_refused);
+  (void) error;
+  return TRUE;
+}
+
 static void
 gst_vg_cuda_segment_finder_class_init (GstVgCudaSegmentFinderClass * klass)
 {
@@ -632,4 +804,6 @@ gst_vg_cuda_segment_finder_init (GstVgCudaSegmentFinder * self)
   gst_vg_segment_finder_set_ring_patches_func (GST_VG_SEGMENT_FINDER (self), cuda_ring_patches);
   gst_vg_segment_finder_set_ring_patch_pair_func (GST_VG_SEGMENT_FINDER (self), cuda_ring_patch_pair);
   gst_vg_segment_finder_set_gray_window_func (GST_VG_SEGMENT_FINDER (self), cuda_gray_window, cuda_whole_gray);
+  gst_vg_segment_finder_set_tracked_decision_func (GST_VG_SEGMENT_FINDER (self), cuda_tracked_roughness,
+      cuda_tracked_decision);
 }

@@ -84,6 +84,14 @@ gst_vg_segment_finder_set_gray_window_func (GstVgSegmentFinder * self, GstVgGray
 }
 
 void
+gst_vg_segment_finder_set_tracked_decision_func (GstVgSegmentFinder * self, GstVgTrackedRoughnessFunc roughness,
+    GstVgTrackedDecisionFunc decision)
+{
+  self->tracked_roughness_func = roughness;
+  self->tracked_decision_func = decision;
+}
+
+void
 gst_vg_segment_finder_set_ring_patch_pair_func (GstVgSegmentFinder * self, GstVgRingPatchPairFunc func)
 {
   self->ring_patch_pair_func = func;
@@ -349,7 +357,12 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   cv::Mat gray;
   cv::Rect window (0, 0, size.width, size.height);
   const bool windowed = scope == vg::SegmentScope::EllipsesThenFrame && self->gray_window_func
-      && finder.reads_within_ring_read_boxes () && self->gray_window_func (self, meta, size, gray, window, frame_error);
+      && finder.reads_within_ring_read_boxes () && self->gray_window_func (self, finder, meta, size, gray, window,
+          frame_error);
+  /* An empty window: the tracked ring's first try is decided elsewhere
+   * (GstVgTrackedDecisionFunc), nothing of the gray copied down yet. */
+  const bool decided_elsewhere = windowed && window.empty () && self->tracked_roughness_func
+      && self->tracked_decision_func;
   if (!frame_error.empty ()) {
     GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("%s: %s", GST_ELEMENT_NAME (self),
             frame_error.c_str ()), (nullptr));
@@ -357,19 +370,20 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
   }
   if (!windowed)
     gray = gst_vg_analyzer_gray (analyzer, frame);
-  auto make_whole = [&] () {
-    if (window.size () == size || !frame_error.empty ())
+  /* The gray inside `wanted` copied down, when the window does not hold it. */
+  auto cover = [&] (const cv::Rect & wanted) {
+    if ((wanted & window) == wanted || !frame_error.empty ())
       return;
-    if (self->whole_gray_func (self, frame_error))
-      window = cv::Rect (0, 0, size.width, size.height);
+    self->whole_gray_func (self, wanted, window, frame_error);
   };
+  auto make_whole = [&] () { cover (cv::Rect (0, 0, size.width, size.height)); };
   /* The work another device queues ahead comes first, before the meta is
    * read: a tracked ring still on that device (vgcudarefit.h) is read
    * where it lies there. */
   const bool launched = scope != vg::SegmentScope::EllipsesThenFrame || !self->launch_func
       || self->launch_func (self, finder, gray, meta, size, frame_error);
   const vgst::Analysis upstream = vgst::read_analysis (meta);
-  if (windowed) {
+  if (windowed && !decided_elsewhere) {
     /* What the rings' search and decision read (vg::ring_read_box) inside the window, or the rest comes down. */
     for (const vg::Ellipse & e : upstream.ellipses)
       if (const cv::Rect box = vg::ring_read_box (e, size); (box & window) != box) {
@@ -379,6 +393,15 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         break;
       }
   }
+  /* Decided elsewhere and not taken: the gray the rings' search and
+   * decision read, about each of the meta's rings (vg::ring_read_box). */
+  auto cover_rings = [&] () {
+    cv::Rect boxes;
+    for (const vg::Ellipse & e : upstream.ellipses)
+      boxes |= vg::ring_read_box (e, size);
+    if (!boxes.empty ())
+      cover (boxes);
+  };
   std::vector<vg::Segment> segments;
   /* The fallback decision's join and match, handed on (vgdecision.h). */
   std::shared_ptr<const vgst::StageDecision> decision;
@@ -446,12 +469,37 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
             /* The hook may make the first try's alone (then no second's). */
             have_full = ok && full_patches.size () == patches.size ();
           };
-        segments = outline_finder.in_ellipses (gray, upstream.ellipses, first_try);
+        /* Decided elsewhere: the ring's roughness from there, then that
+         * decision on the same segments; else the CPU's, on the whole gray. */
+        std::vector<float> roughness;
+        const bool rough_elsewhere = decided_elsewhere
+            && self->tracked_roughness_func (self, upstream, roughness, frame_error);
         if (!frame_error.empty ())
           break;
-        if (decided_match (segments))
+        if (decided_elsewhere && !rough_elsewhere)
+          cover_rings ();
+        segments = outline_finder.in_ellipses (gray, upstream.ellipses, first_try,
+            rough_elsewhere ? &roughness : nullptr);
+        if (!frame_error.empty ())
           break;
+        if (rough_elsewhere && self->tracked_decision_func (self, upstream, gray, segments, decision, frame_error)) {
+          if (!decision->detections.empty ())
+            break;
+        } else {
+          if (decided_elsewhere)
+            cover_rings ();
+          if (!frame_error.empty ())
+            break;
+          if (decided_match (segments))
+            break;
+        }
       }
+      /* What is searched or decided from here reads the gray on the CPU:
+       * about the rings (the frame search makes it whole itself). */
+      if (decided_elsewhere)
+        cover_rings ();
+      if (!frame_error.empty ())
+        break;
       vg::SegmentFinder::PatchFunc second_try = patches_for (finder);
       if (have_full)
         second_try = [&, made_apart = second_try] (std::vector<vg::SegmentFinder::RingPatch> & patches) {
@@ -655,6 +703,8 @@ gst_vg_segment_finder_init (GstVgSegmentFinder * self)
   self->done_func = nullptr;
   self->gray_window_func = nullptr;
   self->whole_gray_func = nullptr;
+  self->tracked_roughness_func = nullptr;
+  self->tracked_decision_func = nullptr;
   self->share_decision = true;
 }
 

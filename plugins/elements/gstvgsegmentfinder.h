@@ -6,9 +6,12 @@
 
 #include "gstvganalyzer.h"
 
+#include "vgdecision.h"
 #include "vision/segment_finder.h"
 
+#include <memory>
 #include <string>
+#include <vector>
 
 G_BEGIN_DECLS
 
@@ -70,10 +73,32 @@ typedef void (*GstVgSegmentDoneFunc) (GstVgSegmentFinder * self);
  * before it searches the frame on the CPU). Asked only when the finder's
  * settings keep its reads in the boxes (reads_within_ring_read_boxes). FALSE with `error`
  * empty: no window (the analyzer's whole gray is read); with `error`: the
- * frame fails with it. */
-typedef gboolean (*GstVgGrayWindowFunc) (GstVgSegmentFinder * self, VgAnalysisMeta * meta, cv::Size frame,
-    cv::Mat & gray, cv::Rect & window, std::string & error);
-typedef gboolean (*GstVgWholeGrayFunc) (GstVgSegmentFinder * self, std::string & error);
+ * frame fails with it. An empty window: nothing copied down yet (a tracked
+ * decision elsewhere, GstVgTrackedDecisionFunc). */
+typedef gboolean (*GstVgGrayWindowFunc) (GstVgSegmentFinder * self, const vg::SegmentFinder & finder,
+    VgAnalysisMeta * meta, cv::Size frame, cv::Mat & gray, cv::Rect & window, std::string & error);
+/* The gray hook copies down what `wanted` holds beyond `window` (all of
+ * `wanted` when the window is empty, else the rest of the frame) and says
+ * in `window` what the image then holds. */
+typedef gboolean (*GstVgWholeGrayFunc) (GstVgSegmentFinder * self, const cv::Rect & wanted, cv::Rect & window,
+    std::string & error);
+
+/* A tracked frame whose first try (its ring's ink outlines' sides, decided
+ * with vgst::decide's settings) another device decides, queued there with
+ * the ring's patch by the launch hook: the gray window hook then copied
+ * nothing down (an empty window). The roughness hook gives each of the
+ * meta's ellipses' ring_interior_roughness as that device measured it (for
+ * the first try's ring_patches); the decision hook, given the first try's
+ * segments, gives that device's decision on them (vgst::decide's, with no
+ * gray read) when they are the segments it decided on. FALSE with `error`
+ * empty: no such roughness or decision (the gray about the meta's rings,
+ * their vg::ring_read_box, comes down and the CPU decides); with `error`:
+ * the frame fails with it. */
+typedef gboolean (*GstVgTrackedRoughnessFunc) (GstVgSegmentFinder * self, const vgst::Analysis & upstream,
+    std::vector<float> & roughness, std::string & error);
+typedef gboolean (*GstVgTrackedDecisionFunc) (GstVgSegmentFinder * self, const vgst::Analysis & upstream,
+    const cv::Mat & gray, const std::vector<vg::Segment> & segments,
+    std::shared_ptr<const vgst::StageDecision> & decision, std::string & error);
 
 /* The region of interest: a polygon (roi), else a trapezoid towards a
  * vanishing point when vanishing-point-x is set, else the whole frame. */
@@ -102,6 +127,8 @@ struct _GstVgSegmentFinder {
   GstVgSegmentDoneFunc done_func;      /* NULL: none */
   GstVgGrayWindowFunc gray_window_func;  /* NULL: the whole gray */
   GstVgWholeGrayFunc whole_gray_func;
+  GstVgTrackedRoughnessFunc tracked_roughness_func;  /* NULL: no tracked decision elsewhere */
+  GstVgTrackedDecisionFunc tracked_decision_func;
   bool share_decision;                 /* under the object lock: vgdecision.h */
 };
 
@@ -112,6 +139,8 @@ void gst_vg_segment_finder_set_ring_patches_func (GstVgSegmentFinder * self, Gst
 void gst_vg_segment_finder_set_ring_patch_pair_func (GstVgSegmentFinder * self, GstVgRingPatchPairFunc func);
 void gst_vg_segment_finder_set_gray_window_func (GstVgSegmentFinder * self, GstVgGrayWindowFunc func,
     GstVgWholeGrayFunc whole);
+void gst_vg_segment_finder_set_tracked_decision_func (GstVgSegmentFinder * self, GstVgTrackedRoughnessFunc roughness,
+    GstVgTrackedDecisionFunc decision);
 void gst_vg_segment_finder_set_launch_func (GstVgSegmentFinder * self, GstVgSegmentLaunchFunc func,
     GstVgSegmentDoneFunc done);
 

@@ -285,7 +285,8 @@ bool SegmentFinder::reads_within_ring_read_boxes() const {
 }
 
 std::vector<SegmentFinder::RingPatch> SegmentFinder::ring_patches(const cv::Mat& gray,
-                                                                  const std::vector<Ellipse>& ellipses) const {
+                                                                  const std::vector<Ellipse>& ellipses,
+                                                                  const std::vector<float>* roughness) const {
   CV_Assert(gray.type() == CV_8UC1);
   std::vector<RingPatch> out;
   const int rn = params_.normalized_radius;
@@ -294,7 +295,8 @@ std::vector<SegmentFinder::RingPatch> SegmentFinder::ring_patches(const cv::Mat&
   for (size_t i = 0; i < ellipses.size(); ++i) {
     const Ellipse& e = ellipses[i];
     if (!region_.empty() && cv::pointPolygonTest(region_pixels(region_, gray.size()), e.center, false) < 0) continue;
-    if (params_.max_interior_roughness > 0.f && ring_interior_roughness(gray, e) > params_.max_interior_roughness)
+    if (params_.max_interior_roughness > 0.f &&
+        (roughness ? (*roughness)[i] : ring_interior_roughness(gray, e)) > params_.max_interior_roughness)
       continue;
     RingPatch p;
     p.ellipse = int(i);
@@ -375,8 +377,10 @@ std::vector<Segment> SegmentFinder::segments_from_patches(const cv::Mat& gray, s
 }
 
 std::vector<Segment> SegmentFinder::in_ellipses(const cv::Mat& gray, const std::vector<Ellipse>& ellipses,
-                                                const PatchFunc& patches_elsewhere) const {
-  std::vector<RingPatch> patches = ring_patches(gray, ellipses);
+                                                const PatchFunc& patches_elsewhere,
+                                                const std::vector<float>* roughness) const {
+  CV_Assert(!roughness || roughness->size() == ellipses.size());
+  std::vector<RingPatch> patches = ring_patches(gray, ellipses, roughness);
   if (patches_elsewhere)
     patches_elsewhere(patches);
   else

@@ -159,14 +159,18 @@ class SegmentFinder {
   // patch_half() / normalized_radius no larger), which the box was measured
   // for (tests/unit/test_ring_reads.cpp).
   bool reads_within_ring_read_boxes() const;
-  std::vector<RingPatch> ring_patches(const cv::Mat& gray, const std::vector<Ellipse>& ellipses) const;
+  // `roughness`, when given, holds each ellipse's ring_interior_roughness
+  // as another device measured it (the gray is then not read here).
+  std::vector<RingPatch> ring_patches(const cv::Mat& gray, const std::vector<Ellipse>& ellipses,
+                                      const std::vector<float>* roughness = nullptr) const;
   void make_patch(const cv::Mat& gray, RingPatch& patch) const;
   std::vector<Segment> segments_from_patches(const cv::Mat& gray, std::vector<RingPatch>& patches) const;
   // Stands in for make_patch on every patch (another device's).
   using PatchFunc = std::function<void(std::vector<RingPatch>& patches)>;
   // Segments inside each ellipse, tagged with the ellipse's index.
   std::vector<Segment> in_ellipses(const cv::Mat& gray, const std::vector<Ellipse>& ellipses,
-                                   const PatchFunc& patches_elsewhere = {}) const;
+                                   const PatchFunc& patches_elsewhere = {},
+                                   const std::vector<float>* roughness = nullptr) const;
   // Segments over the whole frame, tagged kFrameRegion: frame_edges, then
   // segments_from_edges.
   std::vector<Segment> in_frame(const cv::Mat& gray) const;

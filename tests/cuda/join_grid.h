@@ -66,7 +66,7 @@ inline void join_raw_on_grid(const JoinPack& pack, const cv::Mat& gray, std::mt1
   ops::JoinWork w{pack.segments.data(), pack.regions.data(), pack.settings, length.data(), rank.data(),
                   order.data(), lines.data(), seg_next.data(), region_head.data(), edge.data(),
                   sample_count.data(), ts.data(), peaks.data(), index.data(), out_lines.data(),
-                  crossings.data(), &header, gray.data, int(gray.step)};
+                  crossings.data(), &header, gray.data, int(gray.step), nullptr};
   auto shuffled = [&](long count) {
     std::vector<long> ids(static_cast<size_t>(count));
     std::iota(ids.begin(), ids.end(), 0L);

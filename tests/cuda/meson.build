@@ -70,6 +70,10 @@ test('cuda-refit-grid', executable('test_cuda_refit_grid', 'test_refit_grid.cpp'
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
   suite : 'cuda', env : test_env, timeout : 120)
 
+test('cuda-decision-grid', executable('test_cuda_decision_grid', 'test_decision_grid.cpp',
+    dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+  suite : 'cuda', env : test_env, timeout : 120)
+
 test('cuda-houghp-grid', executable('test_cuda_houghp_grid', 'test_houghp_grid.cpp',
     dependencies : [vgcuda_ops_dep, vgvision_dep, vgmedia_dep, gtest_dep, dependency('threads')]),
   suite : 'cuda', env : test_env, timeout : 300)
@@ -99,6 +103,9 @@ if have_vgcuda
   test('cuda-window-device', executable('test_cuda_window_device', 'test_window_device.cpp',
       dependencies : [vgcuda_dep, gtest_dep, opencv_dep]),
     suite : ['cuda', 'gpu'], env : test_env, timeout : 60)
+  test('cuda-decision-device', executable('test_cuda_decision_device', 'test_decision_device.cpp',
+      dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
+    suite : ['cuda', 'gpu'], env : test_env, timeout : 120)
   test('cuda-match-device', executable('test_cuda_match_device', 'test_match_device.cpp',
       dependencies : [vgcuda_dep, vgvision_dep, vgmedia_dep, gtest_dep]),
     suite : ['cuda', 'gpu'], env : test_env, timeout : 120)

@@ -1212,13 +1212,15 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
         // small rings' fits) gets the gray the binarizer left there, copied
         // down once for all of them: untracked, the luma and the results,
         // never the frame (before session 24 libgstcuda copied its whole
-        // NV12 allocation down, 1.84 MB a frame here). Tracked, only the
-        // window about the ring that the rings' search and decision read
-        // (vg::ring_read_box; before session 25 the luma, 921,600 bytes):
-        // here a pad 200 px across, a window under 400 px square.
+        // NV12 allocation down, 1.84 MB a frame here). Tracked, none of the
+        // gray: the first try's decision is made on the GPU behind the
+        // ring's patch (cuda/cuda_decision.h), and only its answer comes
+        // back with the results, 13,628 bytes here (before session 26 the
+        // window about the ring the CPU's decision read, 160,676 bytes;
+        // before session 25 the luma, 921,600).
         EXPECT_LE(most_up, 16u * 1024) << chain << ": a frame in CUDA memory went up";
-        EXPECT_LE(most_down, (tracked ? 400u * 400 + 16 * 1024 : luma + 256u * 1024))
-            << chain << ": more than the gray's window (tracked) or the gray (untracked) and the results came down";
+        EXPECT_LE(most_down, (tracked ? 24u * 1024 : luma + 256u * 1024))
+            << chain << ": more than the results (tracked) or the gray and the results (untracked) came down";
       }
     }
   }
@@ -1226,14 +1228,17 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
   if (!copies) GTEST_SKIP() << "the pads compared; the copies are counted under the CUDA emulator only (a GPU's driver counts none)";
 }
 
-TEST(GpuCopies, AMovingPadInCudaMemoryGivesTheSamePadsWithOnlyTheGraysWindowCopiedDown) {
-  // A tracked frame in CUDA memory has only a window of its gray copied
-  // down, about where the tracker expects the ring (vgcudasegmentfinder);
-  // the rest comes down when the refit ring's read box reaches past it.
-  // A pad that grows 10% a frame (from 40 px to over 900 px across, the
-  // last rings' read boxes past the window) and drifts: the same pads as
-  // from system memory (the whole gray), every frame; on the frames whose
-  // ring was refitted on the GPU, far less than the gray copied down.
+TEST(GpuCopies, AMovingPadInCudaMemoryGivesTheSamePadsWithNoneOrAWindowOfTheGrayCopiedDown) {
+  // A tracked frame in CUDA memory has none of its gray copied down when
+  // its first try is decided on the GPU (a ring past 1.25 times
+  // far-ring-radius predicted, cuda/cuda_decision.h: the window about the
+  // refit ring only when that decision is not taken), else only a window
+  // about where the tracker expects the ring (vgcudasegmentfinder); the
+  // rest comes down when the refit ring's read box reaches past it. A pad
+  // that grows 10% a frame (from 40 px to over 900 px across, the last
+  // rings' read boxes past the window) and drifts: the same pads as from
+  // system memory (the whole gray), every frame; on the frames whose ring
+  // was refitted on the GPU, far less than the gray copied down.
   if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
   const CopiesFn copies = emulator_copies();
   const cv::Size size(1280, 720);
@@ -1274,7 +1279,7 @@ TEST(GpuCopies, AMovingPadInCudaMemoryGivesTheSamePadsWithOnlyTheGraysWindowCopi
   // system memory (the refit, the segments, the detections: 7 KB); the
   // rest (the first, and those whose refit failed: their rings searched on
   // the CPU, vgcudaellipsefinder) more, and from CUDA memory the whole gray.
-  int refitted = 0, others = 0;
+  int refitted = 0, others = 0, no_gray = 0;
   unsigned long long window_bytes = 0, most = 0;
   for (int i = 1; i < kFrames; ++i) {
     const unsigned long long from_system = system[i].down - system[i - 1].down;
@@ -1285,14 +1290,19 @@ TEST(GpuCopies, AMovingPadInCudaMemoryGivesTheSamePadsWithOnlyTheGraysWindowCopi
     }
     ++refitted;
     window_bytes += from_device - from_system;
+    // Decided on the GPU: the results and the decision's answer alone.
+    no_gray += from_device <= 24 * 1024;
     // Up to a pad 280 px across the window is well inside the frame.
     if (approach[size_t(i)].diameter_px <= 280.f) most = std::max(most, from_device);
   }
-  std::printf("moving pad, CUDA memory: %d frames refitted on the GPU, their gray's windows %.0f bytes on average "
-              "(at most %llu a frame with the results while the pad is under 280 px across; the gray: %d); "
-              "%d other frames\n",
-              refitted, refitted ? double(window_bytes) / refitted : 0.0, most, size.area(), others);
+  std::printf("moving pad, CUDA memory: %d frames refitted on the GPU, %d of them with nothing of the gray copied "
+              "down; %.0f bytes more than from system memory on average (at most %llu a frame with the results "
+              "while the pad is under 280 px across; the gray: %d); %d other frames\n",
+              refitted, no_gray, refitted ? double(window_bytes) / refitted : 0.0, most, size.area(), others);
   EXPECT_GE(refitted, 15);
+  // Under the emulator 24 of 32 (the rest: rings too small, a failed
+  // refit, and the last frames' pad past the frame).
+  EXPECT_GE(no_gray, 20) << "the tracked decision on the GPU was not taken";
   EXPECT_LE(most, size_t(size.area()) / 2) << "a refitted frame had more than a window of its gray copied down";
   // Each other frame waits once more for its whole gray, and so does each
   // frame whose ring's read box reached past the window (the last frames,
