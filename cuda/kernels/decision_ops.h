@@ -20,7 +20,7 @@
 #include <cstdint>
 
 #include "line_ops.h"    // JoinSegment, JoinRegion
-#include "match_ops.h"   // MatchRegion
+#include "match_ops.h"   // MatchRegion; figure_bilinear (vg::bilinear)
 #include "patch_ops.h"   // PatchPlan
 #include "refine_ops.h"  // RefinedSegment
 #include "refit_ops.h"   // RefitFitOut
@@ -56,16 +56,6 @@ struct TrackedDecisionWork {
   TrackedDecisionOut* out;
 };
 
-// vg::bilinear: -1 off the frame (and its last row and column).
-VG_HD inline float decision_bilinear(const uint8_t* gray, int width, int height, float x, float y) {
-  const int x0 = static_cast<int>(floorf(x)), y0 = static_cast<int>(floorf(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= width || y0 + 1 >= height) return -1.f;
-  const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
-  const uint8_t* r0 = gray + static_cast<long>(y0) * width + x0;
-  const uint8_t* r1 = r0 + width;
-  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
-}
-
 // The value std::nth_element puts at n / 2 (insertion sort: n <= 48).
 VG_HD inline float decision_middle(float* v, int n) {
   for (int i = 1; i < n; ++i) {
@@ -92,7 +82,8 @@ VG_HD inline DecisionBand decision_band(const uint8_t* gray, int width, int heig
   for (int k = 0; k < samples; ++k) {
     const float t = 2.f * kDecisionPi * static_cast<float>(k) / static_cast<float>(samples);
     const float u = a * cosf(t), v = b * sinf(t);
-    const float level = decision_bilinear(gray, width, height, ring.cx + (u * c - v * s), ring.cy + (u * s + v * c));
+    const float level =
+        figure_bilinear(gray, width, width, height, ring.cx + (u * c - v * s), ring.cy + (u * s + v * c));
     if (level >= 0.f) g[n++] = level;
   }
   DecisionBand out{-1.f, -1.f};

@@ -16,7 +16,14 @@
 // on them one warp a patch, the ink outlines' sides one thread a patch; one
 // launch a step for all rings, one wait), and the refinement on the
 // gradients runs on the CPU (tests/cuda/test_patch_grid.cpp,
-// test_houghp_grid.cpp, test_outline_grid.cpp).
+// test_houghp_grid.cpp, test_outline_grid.cpp). On a tracked frame (the
+// ring refitted on the GPU by vgcudaellipsefinder, past 1.25 times
+// far-ring-radius predicted) the first try is decided on the GPU too,
+// queued behind the ring's patch (cuda/cuda_decision.h: the ring's
+// roughness, its outline sides, the whole line joiner and the line rules on
+// them where they lie), and the patch's one wait lands the answer: the CPU
+// only makes it into the stage's decision, and from CUDA memory none of
+// the gray comes down (else the window about the ring, cuda/cuda_window.h).
 //
 // Registered whenever the plugin was built with CUDA. Without a driver or a
 // device, starting it fails with a message that says so and points to
@@ -410,6 +417,12 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
     if (!why.empty ())
       GST_DEBUG_OBJECT (self, "the gate not queued ahead: %s", why.c_str ());
   }
+  /* A frame in system memory (or whose window is the whole gray) has its
+   * first try decided on the GPU too: the CPU is spared the join and the
+   * rules, and nothing more waits. A windowed frame's window chose. */
+  VgEllipse predicted;
+  if (tracked && !cuda.window_gray && vg_analysis_meta_get_predicted_ring (meta, &predicted))
+    cuda.decide_on_device = decides_on_device (self, finder, meta, predicted);
   if (tracked) {
     /* This frame's one wait: the work queued ahead above lands with it, and
      * the refit's copy back too (the patches' stream waited for its event),
@@ -787,9 +800,10 @@ gst_vg_cuda_segment_finder_class_init (GstVgCudaSegmentFinderClass * klass)
       "Filter/Analyzer/Video",
       "vgsegmentfinder with the rings' patches (resampling, blur, gradients, Canny inside each "
       "disc, cv::HoughLinesP and the ink outlines' sides, each ported), the frame search's downscale, blur, gradients, Canny, region of interest, Hough (cv::HoughLinesP "
-      "itself, or frame-hough=peaks) and refinement, and its "
-      "gate (the mask's largest ink region) on the GPU: the same properties, the same segments on "
-      "the analysis meta", "vguide");
+      "itself, or frame-hough=peaks) and refinement, its "
+      "gate (the mask's largest ink region), and a tracked ring's first try decided (its roughness, "
+      "the line joiner and the line rules on its outline sides) on the GPU: the same properties, the same "
+      "segments on the analysis meta", "vguide");
 }
 
 static void

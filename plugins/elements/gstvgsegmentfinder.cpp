@@ -363,6 +363,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
    * (GstVgTrackedDecisionFunc), nothing of the gray copied down yet. */
   const bool decided_elsewhere = windowed && window.empty () && self->tracked_roughness_func
       && self->tracked_decision_func;
+  const bool may_decide_elsewhere = self->tracked_roughness_func && self->tracked_decision_func;
   if (!frame_error.empty ()) {
     GST_ELEMENT_ERROR (self, RESOURCE, FAILED, ("%s: %s", GST_ELEMENT_NAME (self),
             frame_error.c_str ()), (nullptr));
@@ -472,7 +473,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         /* Decided elsewhere: the ring's roughness from there, then that
          * decision on the same segments; else the CPU's, on the whole gray. */
         std::vector<float> roughness;
-        const bool rough_elsewhere = decided_elsewhere
+        const bool rough_elsewhere = may_decide_elsewhere
             && self->tracked_roughness_func (self, upstream, roughness, frame_error);
         if (!frame_error.empty ())
           break;

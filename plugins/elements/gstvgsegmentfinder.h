@@ -85,8 +85,9 @@ typedef gboolean (*GstVgWholeGrayFunc) (GstVgSegmentFinder * self, const cv::Rec
 
 /* A tracked frame whose first try (its ring's ink outlines' sides, decided
  * with vgst::decide's settings) another device decides, queued there with
- * the ring's patch by the launch hook: the gray window hook then copied
- * nothing down (an empty window). The roughness hook gives each of the
+ * the ring's patch by the launch hook (on a frame mapped on that device the
+ * gray window hook then copied nothing down: an empty window). Asked on
+ * every tracked frame's first try, FALSE when nothing was queued. The roughness hook gives each of the
  * meta's ellipses' ring_interior_roughness as that device measured it (for
  * the first try's ring_patches); the decision hook, given the first try's
  * segments, gives that device's decision on them (vgst::decide's, with no

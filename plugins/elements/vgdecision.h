@@ -23,7 +23,9 @@
 // set share-decision=false.
 //
 // On a CUDA chain a taken frame carries the CPU's join and detections (the
-// decision is the CPU's): the CUDA joiner's lines are the CPU's within
+// decision is the CPU's), or on a tracked frame whose first try
+// vgcudasegmentfinder decided on the GPU the CUDA joiner's and rules'
+// (cuda/cuda_decision.h): the CUDA joiner's lines are the CPU's within
 // 0.02 px, its detections within the tolerance, so either answer
 // stands.
 #pragma once

@@ -1198,8 +1198,9 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
         // KB of plans and parameters.
         EXPECT_GE(most_up, luma) << chain << ": the frame went up";
         EXPECT_LE(most_up, luma + 16 * 1024) << chain << ": more than the frame went up";
-        // Down: the results alone, no mask, no gray. Tracked, 7 KB (the
-        // refit, the patches' segments, the detections); untracked, 195 KB:
+        // Down: the results alone, no mask, no gray. Tracked, 13.6 KB (the
+        // refit, the patches' segments, the first try's decision on the
+        // GPU, the detections); untracked, 195 KB:
         // the small-ring search's grids as well (the local mean's and the
         // papers' at a quarter of the frame's side, 57,600 bytes each, for
         // the CPU's choice of its spots and papers).
@@ -1276,7 +1277,8 @@ TEST(GpuCopies, AMovingPadInCudaMemoryGivesTheSamePadsWithNoneOrAWindowOfTheGray
   if (!copies)
     GTEST_SKIP() << "the pads compared; the copies are counted under the CUDA emulator only (a GPU's driver counts none)";
   // The frames whose ring was refitted on the GPU copy down a few KB from
-  // system memory (the refit, the segments, the detections: 7 KB); the
+  // system memory (the refit, the segments, the decision, the detections:
+  // 13.6 KB); the
   // rest (the first, and those whose refit failed: their rings searched on
   // the CPU, vgcudaellipsefinder) more, and from CUDA memory the whole gray.
   int refitted = 0, others = 0, no_gray = 0;
