@@ -3,6 +3,8 @@
 #include "device_buffer.cuh"
 #include "kernels/decision_kernels.cuh"
 
+#include <algorithm>
+
 namespace vg::cuda {
 
 namespace ops = cuda_ops;
@@ -35,9 +37,13 @@ struct Layout {
 };
 // In `back`: the head first, then the answers, then the segments.
 constexpr size_t kAnswersAt = 64;
-// A tracked ring's outlines give a few lines: their intersections in the
-// first copy back (more, rare, a second copy and a wait).
-constexpr int kFirstCrossings = 64;
+// A tracked ring's outlines give a few lines (a cross's bars 8 to 12, the
+// triangles' sides 9 to 20): the first copy back takes this many lines and
+// intersections (more, rare, another copy and a wait); with the Hough's
+// lines, more of each.
+constexpr JoinFirstCopy kFirstTry{32, 64}, kSecondTry{48, 128};
+// The second try's Hough lines taken at most (more: the CPU's decision).
+constexpr int kSecondTryLines = 64;
 constexpr size_t kSegmentsAt = kAnswersAt + (2 * sizeof(ops::MatchAnswer) + 63) / 64 * 64;
 
 }  // namespace
@@ -46,10 +52,12 @@ CudaTrackedDecision::CudaTrackedDecision() = default;
 CudaTrackedDecision::~CudaTrackedDecision() { drop(); }
 
 bool CudaTrackedDecision::launch(const TrackedPatchOnDevice& at, const ops::JoinSettings& join,
-                                 const ops::MatchSettings& match, float max_roughness, std::string& error) {
+                                 const ops::MatchSettings& match, float max_roughness, bool hough,
+                                 std::string& error) {
   drop();
   if (!at.fit || !at.plan || !at.outlines || !at.outline_count || !at.gray || at.outline_capacity <= 0 ||
-      at.width <= 0 || at.height <= 0 || join.regions != 2 || match.regions != 2) {
+      at.width <= 0 || at.height <= 0 || join.regions != 2 || match.regions != 2 ||
+      (hough && (!at.lines || !at.line_count || at.line_capacity <= 0))) {
     error = "the tracked patch's answers are not on the device";
     return false;
   }
@@ -59,7 +67,8 @@ bool CudaTrackedDecision::launch(const TrackedPatchOnDevice& at, const ops::Join
     error = "the tracked patch is on another stream";
     return false;
   }
-  const size_t room = static_cast<size_t>(at.outline_capacity);
+  const int line_room = hough ? std::min(at.line_capacity, kSecondTryLines) : 0;
+  const size_t room = static_cast<size_t>(at.outline_capacity) + static_cast<size_t>(line_room);
   const Layout layout(room);
   if (s.work.bytes < layout.all) cudaStreamSynchronize(s.stream);  // an earlier frame's may still read it
   if (!reserve_all({std::pair{&s.work, layout.all}}, error)) return false;
@@ -79,9 +88,13 @@ bool CudaTrackedDecision::launch(const TrackedPatchOnDevice& at, const ops::Join
   ops::TrackedDecisionWork w{};
   w.fit = at.fit;
   w.plan = at.plan;
-  w.refined = at.outlines;
-  w.count = at.outline_count;
-  w.capacity = at.outline_capacity;
+  // The CPU's order: the Hough's lines, then the outlines' sides.
+  w.refined[0] = hough ? at.lines : nullptr;
+  w.count[0] = hough ? at.line_count : nullptr;
+  w.capacity[0] = line_room;
+  w.refined[1] = at.outlines;
+  w.count[1] = at.outline_count;
+  w.capacity[1] = at.outline_capacity;
   w.gray = at.gray;
   w.width = at.width;
   w.height = at.height;
@@ -97,8 +110,8 @@ bool CudaTrackedDecision::launch(const TrackedPatchOnDevice& at, const ops::Join
   input.regions = w.join_regions;
   input.count = &w.out->segments;
   ops::JoinSettings settings = join;
-  settings.segments = at.outline_capacity;
-  joined_ = joiner_.launch_on_device(input, settings, 1, kFirstCrossings, at.gray, error);
+  settings.segments = static_cast<int>(room);
+  joined_ = joiner_.launch_on_device(input, settings, 1, hough ? kSecondTry : kFirstTry, at.gray, error);
   if (!joined_) {
     cudaStreamSynchronize(s.stream);
     return false;

@@ -13,21 +13,29 @@ namespace {
 
 namespace ops = cuda_ops;
 
-constexpr int kFirstCrossings = 512;  // the intersections in the first copy back
 
 size_t padded4(size_t n) { return (n + 3) / 4 * 4; }
 
-// The copy back, one block: header, seg_next[n], lines[n], crossings.
+// The copy back, one block: header, seg_next[n], lines[n], crossings. The
+// first copy takes the header, seg_next and the first `first.lines` lines
+// (to `head`), and the first `first.crossings` intersections (to `first`).
 struct OutputLayout {
-  size_t seg_next, lines, crossings, first, all;
-  OutputLayout(size_t n, int first_crossings) {
+  size_t seg_next, lines, head, crossings, first, all;
+  OutputLayout(size_t n, const JoinFirstCopy& first_copy) {
     seg_next = sizeof(ops::JoinHeader);
     lines = seg_next + sizeof(int) * padded4(n);
+    head = lines + sizeof(ops::JoinLine) * static_cast<size_t>(first_copy.lines);
     crossings = lines + sizeof(ops::JoinLine) * n;
-    first = crossings + sizeof(ops::JoinCrossing) * static_cast<size_t>(first_crossings);
+    first = crossings + sizeof(ops::JoinCrossing) * static_cast<size_t>(first_copy.crossings);
     all = crossings + sizeof(ops::JoinCrossing) * ops::kMaxJoinCrossings;
   }
 };
+
+// `first` with its lines within the room (-1 or more: all of them).
+JoinFirstCopy within(JoinFirstCopy first, size_t n) {
+  if (first.lines < 0 || static_cast<size_t>(first.lines) > n) first.lines = static_cast<int>(n);
+  return first;
+}
 
 }  // namespace
 
@@ -72,12 +80,12 @@ CudaLineJoiner::CudaLineJoiner() = default;
 CudaLineJoiner::~CudaLineJoiner() = default;
 
 CudaJoinedFrame::CudaJoinedFrame(std::shared_ptr<JoinSlots> pool, std::unique_ptr<JoinSlot> slot, int segments,
-                                 int frame_slot, int first_crossings)
+                                 int frame_slot, JoinFirstCopy first)
     : pool_(std::move(pool)),
       slot_(std::move(slot)),
       segments_(segments),
       frame_slot_(frame_slot),
-      first_crossings_(first_crossings) {}
+      first_(within(first, static_cast<size_t>(segments))) {}
 
 CudaJoinedFrame::~CudaJoinedFrame() {
   if (!slot_) return;
@@ -94,7 +102,7 @@ CudaJoinedFrame::~CudaJoinedFrame() {
 }
 
 JoinedOnDevice CudaJoinedFrame::on_device() const {
-  const OutputLayout layout(static_cast<size_t>(segments_), first_crossings_);
+  const OutputLayout layout(static_cast<size_t>(segments_), first_);
   const char* output = slot_->output.as<char>();
   JoinedOnDevice d;
   d.header = reinterpret_cast<const ops::JoinHeader*>(output);
@@ -116,7 +124,7 @@ bool CudaJoinedFrame::collect(JoinBack& back, std::string& error) {
     collected_ = true;
     return true;
   }
-  const OutputLayout layout(static_cast<size_t>(segments_), first_crossings_);
+  const OutputLayout layout(static_cast<size_t>(segments_), first_);
   // No wait when a later wait landed it (an event query). A launch that
   // failed was said by launch(); a fault while the work ran shows in the
   // event's answer (this thread's last error may be another class's: the
@@ -133,8 +141,20 @@ bool CudaJoinedFrame::collect(JoinBack& back, std::string& error) {
   }
   ops::JoinHeader header;
   std::memcpy(&header, slot_->back.ptr, sizeof(header));
-  if (header.crossings > first_crossings_ && header.crossings <= ops::kMaxJoinCrossings) {
-    const size_t more = sizeof(ops::JoinCrossing) * static_cast<size_t>(header.crossings - first_crossings_);
+  if (header.lines > first_.lines && header.lines <= segments_) {
+    // More lines than the first copy took: the rest (a wait).
+    count_host_wait();
+    if (cudaError_t e = cudaMemcpy(slot_->back.as<char>() + layout.head, slot_->output.as<char>() + layout.head,
+                                   sizeof(ops::JoinLine) * static_cast<size_t>(header.lines - first_.lines),
+                                   cudaMemcpyDeviceToHost);
+        e != cudaSuccess) {
+      (void)cudaGetLastError();
+      error = cuda_error("line joiner copy", e);
+      return false;
+    }
+  }
+  if (header.crossings > first_.crossings && header.crossings <= ops::kMaxJoinCrossings) {
+    const size_t more = sizeof(ops::JoinCrossing) * static_cast<size_t>(header.crossings - first_.crossings);
     count_host_wait();
     // The page-locked block holds the first copy: grown for the rest, the
     // first kept (the slot keeps the larger block for later frames).
@@ -182,26 +202,26 @@ std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch(const JoinPack& pack, co
     error = "the join's counts are not its segments' and regions'";
     return nullptr;
   }
-  return launch_work(&pack, nullptr, pack.settings, pack.frame_slot, kFirstCrossings, gray, stride, device_gray,
+  return launch_work(&pack, nullptr, pack.settings, pack.frame_slot, JoinFirstCopy{}, gray, stride, device_gray,
                      error);
 }
 
 std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch_on_device(const JoinInputOnDevice& input,
                                                                   const cuda_ops::JoinSettings& settings,
-                                                                  int frame_slot, int first_crossings,
+                                                                  int frame_slot, JoinFirstCopy first,
                                                                   const uint8_t* device_gray, std::string& error) {
   if (!input.segments || !input.regions || !input.count || settings.segments < 0 || settings.regions <= 0 ||
-      settings.segments > ops::kMaxJoinSegments || (settings.refine && !device_gray) || first_crossings < 1 ||
-      first_crossings > ops::kMaxJoinCrossings) {
+      settings.segments > ops::kMaxJoinSegments || (settings.refine && !device_gray) || first.crossings < 1 ||
+      first.crossings > ops::kMaxJoinCrossings) {
     error = "no segments on the device to join";
     return nullptr;
   }
-  return launch_work(nullptr, &input, settings, frame_slot, first_crossings, nullptr, 0, device_gray, error);
+  return launch_work(nullptr, &input, settings, frame_slot, first, nullptr, 0, device_gray, error);
 }
 
 std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch_work(const JoinPack* pack, const JoinInputOnDevice* on_device,
                                                              const cuda_ops::JoinSettings& settings, int frame_slot,
-                                                             int first_crossings, const uint8_t* gray, int stride,
+                                                             JoinFirstCopy first_copy, const uint8_t* gray, int stride,
                                                              const uint8_t* device_gray, std::string& error) {
   // On the device's input, n is the room: the kernels read the count there.
   const size_t n = static_cast<size_t>(settings.segments), regions = static_cast<size_t>(settings.regions);
@@ -248,7 +268,7 @@ std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch_work(const JoinPack* pac
   DeviceState& s = *state_;
   JoinSlot& slot_ref = *slot;
   auto made = [&] {
-    return std::make_shared<CudaJoinedFrame>(pool_, std::move(slot), int(n), frame_slot, first_crossings);
+    return std::make_shared<CudaJoinedFrame>(pool_, std::move(slot), int(n), frame_slot, first_copy);
   };
   // Nothing to join: an empty answer (collect gives it without the device).
   if (n == 0) return made();
@@ -261,7 +281,8 @@ std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch_work(const JoinPack* pac
   const size_t work_ints = 5 * padded4(n) + padded4(regions);
   const size_t work_bytes = sizeof(int) * work_ints + sizeof(ops::JoinLine) * n + sizeof(ops::EdgeLine) * n +
                             sizeof(float) * samples + sizeof(ops::EdgePeak) * samples;
-  const OutputLayout layout(n, first_crossings);
+  const JoinFirstCopy first = within(first_copy, n);
+  const OutputLayout layout(n, first);
   const size_t frame_bytes = refine && !device_gray ? static_cast<size_t>(width) * height : 0;
   // The joiner's own buffers serve every frame in turn on its stream; an
   // earlier frame's work may still use them: done before they grow.
@@ -319,7 +340,13 @@ std::shared_ptr<CudaJoinedFrame> CudaLineJoiner::launch_work(const JoinPack* pac
 
   cudaMemsetAsync(w.header, 0, sizeof(ops::JoinHeader), s.stream);
   cuda_kernels::launch_join(w, s.stream);
-  cudaMemcpyAsync(slot_ref.back.ptr, slot_ref.output.ptr, layout.first, cudaMemcpyDeviceToHost, s.stream);
+  if (layout.head == layout.crossings) {  // every line: one copy
+    cudaMemcpyAsync(slot_ref.back.ptr, slot_ref.output.ptr, layout.first, cudaMemcpyDeviceToHost, s.stream);
+  } else {
+    cudaMemcpyAsync(slot_ref.back.ptr, slot_ref.output.ptr, layout.head, cudaMemcpyDeviceToHost, s.stream);
+    cudaMemcpyAsync(slot_ref.back.as<char>() + layout.crossings, slot_ref.output.as<char>() + layout.crossings,
+                    layout.first - layout.crossings, cudaMemcpyDeviceToHost, s.stream);
+  }
   cudaError_t err = cudaEventRecord(slot_ref.done, s.stream);
   if (err == cudaSuccess) err = cudaGetLastError();  // a launch that failed
   if (err != cudaSuccess) {

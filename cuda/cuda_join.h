@@ -22,6 +22,15 @@ namespace vg::cuda {
 struct JoinSlot;
 struct JoinSlots;
 
+// What a frame's first copy back holds: its header, every segment's next,
+// its first `lines` lines (-1: all the room) and `crossings`
+// intersections; a frame with more has the rest copied when collected
+// (a wait).
+struct JoinFirstCopy {
+  int lines = -1;
+  int crossings = 512;
+};
+
 // A frame's join queued on the device (CudaLineJoiner::launch), in memory
 // of its own until it goes: its answer stays on the device for a CUDA stage
 // after (on_device: the pattern matcher reads its lines there), and its copy
@@ -35,7 +44,7 @@ struct JoinSlots;
 class CudaJoinedFrame {
  public:
   CudaJoinedFrame(std::shared_ptr<JoinSlots> pool, std::unique_ptr<JoinSlot> slot, int segments, int frame_slot,
-                  int first_crossings);
+                  JoinFirstCopy first);
   ~CudaJoinedFrame();
   CudaJoinedFrame(const CudaJoinedFrame&) = delete;
   CudaJoinedFrame& operator=(const CudaJoinedFrame&) = delete;
@@ -52,7 +61,7 @@ class CudaJoinedFrame {
   std::shared_ptr<JoinSlots> pool_;
   std::unique_ptr<JoinSlot> slot_;
   int segments_, frame_slot_;
-  int first_crossings_;  // the intersections in the first copy back (more: a second copy)
+  JoinFirstCopy first_;  // what the first copy back holds (more: another copy)
   bool collected_ = false;
   JoinBack back_{};
 };
@@ -93,17 +102,18 @@ class CudaLineJoiner {
   // pack_join makes them, with segments the room for them (the count is
   // clamped to it), regions theirs. Queued behind that kernel on this
   // stage's stream (the element's: use_stream), waiting for nothing; the
-  // frame's answer as launch's, with `first_crossings` intersections in
-  // its first copy back (launch's 512; more come in a second, a wait).
+  // frame's answer as launch's, `first` of it in the first copy back
+  // (launch's: every line and 512 intersections; more come in another
+  // copy, a wait).
   std::shared_ptr<CudaJoinedFrame> launch_on_device(const JoinInputOnDevice& input,
                                                     const cuda_ops::JoinSettings& settings, int frame_slot,
-                                                    int first_crossings, const uint8_t* device_gray,
+                                                    JoinFirstCopy first, const uint8_t* device_gray,
                                                     std::string& error);
 
  private:
   std::shared_ptr<CudaJoinedFrame> launch_work(const JoinPack* pack, const JoinInputOnDevice* on_device,
                                                const cuda_ops::JoinSettings& settings, int frame_slot,
-                                               int first_crossings, const uint8_t* gray, int stride,
+                                               JoinFirstCopy first, const uint8_t* gray, int stride,
                                                const uint8_t* device_gray, std::string& error);
   struct DeviceState;
   std::unique_ptr<DeviceState> state_;

@@ -247,6 +247,11 @@ bool CudaRingPatches::run(const uint8_t* gray, int stride, int width, int height
     at.outlines = s.refined_outlines.as<ops::RefinedSegment>();
     at.outline_count = s.outline_counts.as<int>();
     at.outline_capacity = outlines->capacity;
+    if (device_hough) {
+      at.lines = s.refined_lines.as<ops::RefinedSegment>();
+      at.line_count = s.hough_counts.as<int>();
+      at.line_capacity = lines->capacity;
+    }
     at.gray = frame;
     at.width = width;
     at.height = height;

@@ -93,6 +93,11 @@ struct TrackedPatchOnDevice {
   const cuda_ops::RefinedSegment* outlines = nullptr;    // the outlines' sides refined, [capacity]
   const int* outline_count = nullptr;                    // their count
   int outline_capacity = 0;
+  // The Hough's lines refined, when the device found and refined them
+  // (nullptr otherwise), [capacity], and their count.
+  const cuda_ops::RefinedSegment* lines = nullptr;
+  const int* line_count = nullptr;
+  int line_capacity = 0;
   const uint8_t* gray = nullptr;                         // the frame (rows packed)
   int width = 0, height = 0;
 };

@@ -5,8 +5,9 @@
 // ellipse stage refitted on the device) is queued behind the ring's patch:
 // this thread reads the ring where the refit left it, says how rough its
 // inside is (vg::ring_interior_roughness, geometry.cpp, operation for
-// operation), maps the patch's refined outline sides into the frame and
-// keeps those whose middle is on it (vg::SegmentFinder::segments_from_patches),
+// operation), maps the patch's refined outline sides (and, for the second
+// try, its Hough lines' before them) into the frame and keeps those whose
+// middle is on it (vg::SegmentFinder::segments_from_patches),
 // and writes the join's and the line rules' regions for the ring and the
 // frame (line_plan.h's pack_join, match_plan.h's pack_match); the line
 // joiner's and the rules' kernels then run on those where they lie
@@ -41,16 +42,23 @@ struct TrackedDecisionOut {
   int searched;  // 1: the ring's roughness lets it be searched (max_roughness)
 };
 
+// The try's segments come in parts, in the CPU's order (fill_patch_refined:
+// the Hough's lines' refinements, then the outlines' sides'): the first try
+// has the outlines alone, the second the Hough's lines too.
+constexpr int kDecisionParts = 2;
+
 struct TrackedDecisionWork {
   const RefitFitOut* fit;         // the ring, where the refit left it
   const PatchPlan* plan;          // its patch's plan (m: patch -> frame), the device's
-  const RefinedSegment* refined;  // the outlines' sides refined, [capacity]
-  const int* count;               // the outlines' sides (< 0 or > capacity: they had no room)
-  int capacity;
+  // Each part's refined segments [capacity[k]] and their count (< 0 or >
+  // capacity[k]: they had no room); a part with no refined: none.
+  const RefinedSegment* refined[kDecisionParts];
+  const int* count[kDecisionParts];
+  int capacity[kDecisionParts];
   const uint8_t* gray;            // the frame's, rows packed
   int width, height;
   float max_roughness;            // SegmentParams::max_interior_roughness (0: every ring searched)
-  JoinSegment* segments;          // [capacity], region slot 0 (the ring)
+  JoinSegment* segments;          // [the capacities' sum], region slot 0 (the ring)
   JoinRegion* join_regions;       // [2]: the ring, the frame
   MatchRegion* match_regions;     // [2]
   TrackedDecisionOut* out;
@@ -135,12 +143,12 @@ VG_HD inline void tracked_decision_at(const TrackedDecisionWork& w) {
       MatchRegion{ring.cx, ring.cy, cosf(th_match), sinf(th_match), 0.5f * ring.width, 0.5f * ring.height, 0};
   w.match_regions[1] = MatchRegion{0.5f * static_cast<float>(w.width - 1), 0.5f * static_cast<float>(w.height - 1),
                                    1.f, 0.f, half, half, -1};
-  const int count = *w.count;
   if (ring.ok != 1) return;  // the host's search of the tracker's region instead
-  if (count < 0 || count > w.capacity) {
-    out.ok = -1;  // the host's outlines instead
-    return;
-  }
+  for (int k = 0; k < kDecisionParts; ++k)
+    if (w.refined[k] && (*w.count[k] < 0 || *w.count[k] > w.capacity[k])) {
+      out.ok = -1;  // the host's Hough or outlines instead
+      return;
+    }
   out.ok = 1;
   if (w.max_roughness > 0.f) {
     out.roughness = decision_roughness(w.gray, w.width, w.height, ring);
@@ -152,16 +160,18 @@ VG_HD inline void tracked_decision_at(const TrackedDecisionWork& w) {
   // its middle lies on the frame (cv::Rect2f(-0.5, -0.5, w, h).contains).
   const float x0 = -0.5f, y0 = -0.5f, x1 = x0 + static_cast<float>(w.width), y1 = y0 + static_cast<float>(w.height);
   int n = 0;
-  for (int i = 0; i < count; ++i) {
-    const RefinedSegment& r = w.refined[i];
-    if (!r.ok) continue;
-    const float ax = static_cast<float>(m[0] * r.x0 + m[1] * r.y0 + m[2]);
-    const float ay = static_cast<float>(m[3] * r.x0 + m[4] * r.y0 + m[5]);
-    const float bx = static_cast<float>(m[0] * r.x1 + m[1] * r.y1 + m[2]);
-    const float by = static_cast<float>(m[3] * r.x1 + m[4] * r.y1 + m[5]);
-    const float mx = 0.5f * (ax + bx), my = 0.5f * (ay + by);
-    if (!(x0 <= mx && mx < x1 && y0 <= my && my < y1)) continue;
-    w.segments[n++] = JoinSegment{ax, ay, bx, by, 0};
+  for (int k = 0; k < kDecisionParts; ++k) {
+    for (int i = 0; w.refined[k] && i < *w.count[k]; ++i) {
+      const RefinedSegment& r = w.refined[k][i];
+      if (!r.ok) continue;
+      const float ax = static_cast<float>(m[0] * r.x0 + m[1] * r.y0 + m[2]);
+      const float ay = static_cast<float>(m[3] * r.x0 + m[4] * r.y0 + m[5]);
+      const float bx = static_cast<float>(m[0] * r.x1 + m[1] * r.y1 + m[2]);
+      const float by = static_cast<float>(m[3] * r.x1 + m[4] * r.y1 + m[5]);
+      const float mx = 0.5f * (ax + bx), my = 0.5f * (ay + by);
+      if (!(x0 <= mx && mx < x1 && y0 <= my && my < y1)) continue;
+      w.segments[n++] = JoinSegment{ax, ay, bx, by, 0};
+    }
   }
   out.segments = n;
 }

@@ -17,12 +17,12 @@
 // launch a step for all rings, one wait), and the refinement on the
 // gradients runs on the CPU (tests/cuda/test_patch_grid.cpp,
 // test_houghp_grid.cpp, test_outline_grid.cpp). On a tracked frame (the
-// ring refitted on the GPU by vgcudaellipsefinder, past 1.25 times
-// far-ring-radius predicted) the first try is decided on the GPU too,
+// ring refitted on the GPU by vgcudaellipsefinder, past 1.1 times
+// far-ring-radius predicted) both tries are decided on the GPU too,
 // queued behind the ring's patch (cuda/cuda_decision.h: the ring's
-// roughness, its outline sides, the whole line joiner and the line rules on
-// them where they lie), and the patch's one wait lands the answer: the CPU
-// only makes it into the stage's decision, and from CUDA memory none of
+// roughness, each try's segments, the whole line joiner and the line rules
+// on them where they lie), and the patch's one wait lands the answers: the
+// CPU only makes them into the stage's decision, and from CUDA memory none of
 // the gray comes down (else the window about the ring, cuda/cuda_window.h).
 //
 // Registered whenever the plugin was built with CUDA. Without a driver or a
@@ -58,6 +58,8 @@ G_DECLARE_FINAL_TYPE (GstVgCudaSegmentFinder, gst_vg_cuda_segment_finder, GST, V
 enum {
   PROP_0,
   PROP_DEVICE_ID = 1000,  /* after vgsegmentfinder's */
+  /* PROP_DEVICE_ID + 1 and + 2: gpu-waits and gpu-allocations (vgcudacommon.h) */
+  PROP_DECISIONS_ON_GPU = PROP_DEVICE_ID + 10,
 };
 
 struct CudaSegmentState : vgst::CudaElementState {
@@ -101,10 +103,11 @@ struct CudaSegmentState : vgst::CudaElementState {
    * queued by cuda_launch behind the ring's patch, collected by the
    * roughness hook (the patch's wait landed it) and taken by the decision
    * hook. */
-  vg::cuda::CudaTrackedDecision decision;
+  vg::cuda::CudaTrackedDecision decision[2];  /* the first try's (the outlines' sides), the second's (the Hough's too) */
   bool decide_on_device = false;  /* this frame's window chose it */
-  bool decided_ok = false;        /* collected, and the meta's ring is the one it decided on */
-  vg::cuda::TrackedDecisionBack decided;
+  /* Collected, and the meta's ring is the one each decided on. */
+  bool decided_ok[2] = {false, false};
+  vg::cuda::TrackedDecisionBack decided[2];
   guint64 decisions_taken = 0, decisions_refused = 0;  /* for the log */
 
   void share_stream () override {
@@ -112,7 +115,8 @@ struct CudaSegmentState : vgst::CudaElementState {
     edges.use_stream (stream);
     extent.use_stream (stream);
     window.use_stream (stream);
-    decision.use_stream (stream);
+    decision[0].use_stream (stream);
+    decision[1].use_stream (stream);
   }
 };
 
@@ -123,6 +127,7 @@ struct _GstVgCudaSegmentFinder {
   GstCudaContext *context;
   guint64 gpu_waits;  /* since start: the gpu-waits property */
   guint64 gpu_allocations;  /* since start: the gpu-allocations property */
+  guint64 gpu_decisions;    /* since start, under the object lock: the decisions-on-gpu property */
   CudaSegmentState *cuda;  /* from start to stop */
 };
 
@@ -265,7 +270,12 @@ tracked_on_device (GstVgCudaSegmentFinder * self, const vg::SegmentFinder & find
       && vg::cuda::tracked_disc_table_bytes (finder) <= kMaxDiscTable;
 }
 
-/* Whether a tracked frame's first try is decided on the GPU
+/* A predicted ring this much larger than far-ring-radius is decided on the
+ * GPU: the ring it is refitted to is the prediction within a few per cent
+ * (vgposeestimator predicts its growth; SearchRegion's tests: 1%). */
+static constexpr float kFarMargin = 1.1f;
+
+/* Whether a tracked frame's tries are decided on the GPU
  * (cuda/cuda_decision.h): its ring refitted there, its outlines' sides
  * searched, and a predicted ring large enough that the matcher compares no
  * figure (a ring under vg::MatchParams::far_ring_radius has its inside
@@ -276,7 +286,7 @@ decides_on_device (GstVgCudaSegmentFinder * self, const vg::SegmentFinder & find
 {
   const float mean_radius = 0.25f * (predicted.width + predicted.height);
   return finder.params ().outline_segments && tracked_on_device (self, finder, meta)
-      && mean_radius >= kWindowGrowth * vg::MatchParams ().far_ring_radius;
+      && mean_radius >= kFarMargin * vg::MatchParams ().far_ring_radius;
 }
 
 /* vgsegmentfinder's hook: on a tracked frame mapped on the device, only a
@@ -443,9 +453,16 @@ cuda_launch (GstVgSegmentFinder * finder_element, const vg::SegmentFinder & find
         if (!vg::cuda::pack_join ({}, {one}, frame, join, join.refine, join_pack, refused))
           return;
         vg::cuda::pack_match ({}, {}, {one}, frame, vg::MatchParams (), match_pack);
-        if (!cuda.decision.launch (at, join_pack.settings, match_pack.settings,
-                finder.params ().max_interior_roughness, refused))
-          GST_WARNING_OBJECT (self, "the tracked ring's decision not queued on the device: %s", refused.c_str ());
+        /* Both tries: the second's (with the Hough's lines) when the device
+         * found them. Queued on every tracked frame: asked on a few (26 of
+         * the cross clip's 139 tracked frames), its 8 KB back cost less
+         * than a fallback's wait and gray (tried: queued only after a frame
+         * that needed it, 12 of the clip's 29 second tries fell back). */
+        for (int k = 0; k < (at.lines ? 2 : 1); ++k)
+          if (!cuda.decision[k].launch (at, join_pack.settings, match_pack.settings,
+                  finder.params ().max_interior_roughness, k == 1, refused))
+            GST_WARNING_OBJECT (self, "the tracked ring's %s try's decision not queued on the device: %s",
+                k ? "second" : "first", refused.c_str ());
       };
     cuda.tracked_ready = vg::cuda::run_tracked_patches_on_device (cuda.patches, finder, gray,
         device_gray_here (self, gray, cuda.stream), ring.fit, ring.ready,
@@ -477,9 +494,10 @@ cuda_done (GstVgSegmentFinder * finder_element)
   cuda.window_gray = nullptr;
   cuda.window_whole = false;
   cuda.decide_on_device = false;
-  cuda.decided_ok = false;
-  if (cuda.decision.pending () && gst_cuda_context_push (self->context)) {
-    cuda.decision.drop ();  /* not collected: it read the frame's gray */
+  cuda.decided_ok[0] = cuda.decided_ok[1] = false;
+  if ((cuda.decision[0].pending () || cuda.decision[1].pending ()) && gst_cuda_context_push (self->context)) {
+    cuda.decision[0].drop ();  /* not collected: it read the frame's gray */
+    cuda.decision[1].drop ();
     gst_cuda_context_pop (nullptr);
   }
   if (!frame && !gate)
@@ -691,74 +709,82 @@ cuda_ring_patch_pair (GstVgSegmentFinder * finder_element, const vg::SegmentFind
   });
 }
 
-/* vgsegmentfinder's roughness hook: the tracked ring's decision queued by
- * cuda_launch collected (the patch's wait landed it: no wait), its ring's
- * roughness given when the meta's one ring is the one it decided on. */
+/* vgsegmentfinder's roughness hook: the tracked ring's decisions queued by
+ * cuda_launch collected (the patch's wait landed them: no wait), its ring's
+ * roughness given when the meta's one ring is the one they decided on. */
 static gboolean
 cuda_tracked_roughness (GstVgSegmentFinder * finder_element, const vgst::Analysis & upstream,
     std::vector<float> & roughness, std::string & error)
 {
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
   CudaSegmentState & cuda = *self->cuda;
-  cuda.decided_ok = false;
-  if (!cuda.decide_on_device || !cuda.decision.pending ())
+  cuda.decided_ok[0] = cuda.decided_ok[1] = false;
+  if (!cuda.decide_on_device || !cuda.decision[0].pending ())
     return FALSE;
   if (!gst_cuda_context_push (self->context)) {
     error = "could not make the CUDA context current";
     return FALSE;
   }
-  const bool ok = cuda.decision.collect (cuda.decided, error);
+  bool ok = true;
+  bool collected[2] = {false, false};
+  for (int k = 0; k < 2 && ok; ++k)
+    if (cuda.decision[k].pending ())
+      ok = collected[k] = cuda.decision[k].collect (cuda.decided[k], error);
   gst_cuda_context_pop (nullptr);
   if (!ok)
     return FALSE;  /* the frame fails with `error` */
-  /* The ring it decided on is the refit's (ok), which the meta then holds
+  /* The ring they decided on is the refit's (ok), which the meta then holds
    * alone; a failed refit's search gives other rings: the CPU's. */
-  if (cuda.decided.out.ok != 1 || upstream.ellipses.size () != 1
+  const int answer = cuda.decided[0].out.ok;
+  if (answer != 1 || upstream.ellipses.size () != 1
       || upstream.ellipses[0].mean_radius () < vg::MatchParams ().far_ring_radius) {
     ++cuda.decisions_refused;
-    const int ok = cuda.decided.out.ok;
-    GST_DEBUG_OBJECT (self, "the tracked decision on the device not taken (%s): the CPU's", ok == 0
-        ? "the refit failed" : ok != 1 ? "the outlines had no room" : upstream.ellipses.size () != 1
+    GST_DEBUG_OBJECT (self, "the tracked decision on the device not taken (%s): the CPU's", answer == 0
+        ? "the refit failed" : answer != 1 ? "the outlines had no room" : upstream.ellipses.size () != 1
         ? "not one ring" : "a far ring, whose figure the CPU compares");
     return FALSE;
   }
-  roughness.assign (1, cuda.decided.out.roughness);
-  cuda.decided_ok = true;
+  roughness.assign (1, cuda.decided[0].out.roughness);
+  cuda.decided_ok[0] = true;
+  cuda.decided_ok[1] = collected[1] && cuda.decided[1].out.ok == 1;
   return TRUE;
 }
 
-/* vgsegmentfinder's decision hook: the device's decision on the first try's
- * segments, made into vgst::decide's answer (the joiner's lines unpacked on
- * the host's segments, the matcher's choice on the rules' answers), when
- * the host's segments are the device's (the same refined sides mapped by
- * the host's plan, within 1e-9 of the device's: 1e-3 px). */
+/* vgsegmentfinder's decision hook: the device's decision on a try's
+ * segments (the first's, or with `hough` the second's), made into
+ * vgst::decide's answer (the joiner's lines unpacked on the host's
+ * segments, the matcher's choice on the rules' answers), when the host's
+ * segments are the device's (the same refined sides mapped by the host's
+ * plan, within 1e-9 of the device's: 1e-3 px). */
 static gboolean
 cuda_tracked_decision (GstVgSegmentFinder * finder_element, const vgst::Analysis & upstream, const cv::Mat & gray,
-    const std::vector<vg::Segment> & segments, std::shared_ptr<const vgst::StageDecision> & decision,
+    const std::vector<vg::Segment> & segments, bool hough, std::shared_ptr<const vgst::StageDecision> & decision,
     std::string & error)
 {
   auto *self = GST_VG_CUDA_SEGMENT_FINDER (finder_element);
   CudaSegmentState & cuda = *self->cuda;
-  if (!cuda.decided_ok)
+  const int k = hough ? 1 : 0;
+  if (!cuda.decided_ok[k])
     return FALSE;
-  cuda.decided_ok = false;
-  const vg::cuda::TrackedDecisionBack & back = cuda.decided;
+  cuda.decided_ok[k] = false;
+  const vg::cuda::TrackedDecisionBack & back = cuda.decided[k];
   std::string why;
   auto refuse = [&] (const std::string & reason) {
     ++cuda.decisions_refused;
-    GST_DEBUG_OBJECT (self, "the tracked decision on the device not taken (%s): the CPU's", reason.c_str ());
+    GST_DEBUG_OBJECT (self, "the tracked %s try's decision on the device not taken (%s): the CPU's",
+        hough ? "second" : "first", reason.c_str ());
     return FALSE;
   };
   if (segments.size () != size_t (back.out.segments))
     return refuse (std::to_string (segments.size ()) + " segments here, " + std::to_string (back.out.segments)
         + " there");
   constexpr float kSame = 1e-3f;
-  for (size_t k = 0; k < segments.size (); ++k) {
-    const vg::Segment & h = segments[k];
-    const vg::cuda_ops::JoinSegment & d = back.segments[k];
+  for (size_t i = 0; i < segments.size (); ++i) {
+    const vg::Segment & h = segments[i];
+    const vg::cuda_ops::JoinSegment & d = back.segments[i];
     if (h.region != 0 || d.region != 0 || !(std::abs (h.a.x - d.ax) <= kSame) || !(std::abs (h.a.y - d.ay) <= kSame)
         || !(std::abs (h.b.x - d.bx) <= kSame) || !(std::abs (h.b.y - d.by) <= kSame))
-      return refuse ("segment " + std::to_string (k) + " is not the device's");
+      return refuse ("segment " + std::to_string (i) + " is not the device's");
   }
   auto d = std::make_shared<vgst::StageDecision> ();
   d->ellipses = upstream.ellipses;
@@ -782,9 +808,41 @@ cuda_tracked_decision (GstVgSegmentFinder * finder_element, const vgst::Analysis
       [&ruled] { return std::move (ruled); });
   decision = std::move (d);
   ++cuda.decisions_taken;
-  GST_LOG_OBJECT (self, "the tracked decision taken from the device (%" G_GUINT64_FORMAT " taken, %"
-      G_GUINT64_FORMAT " refused so far)", cuda.decisions_taken, cuda.decisions_refused);
+  GST_OBJECT_LOCK (self);
+  ++self->gpu_decisions;
+  GST_OBJECT_UNLOCK (self);
+  GST_LOG_OBJECT (self, "the tracked %s try's decision taken from the device (%" G_GUINT64_FORMAT " taken, %"
+      G_GUINT64_FORMAT " refused so far)", hough ? "second" : "first", cuda.decisions_taken, cuda.decisions_refused);
   (void) error;
+  return TRUE;
+}
+
+/* The plumbing's properties, and decisions-on-gpu. */
+static void
+gst_vg_cuda_segment_finder_get_own_property (GObject * object, guint prop_id, GValue * value, GParamSpec * pspec)
+{
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (object);
+  if (prop_id == PROP_DECISIONS_ON_GPU) {
+    GST_OBJECT_LOCK (self);
+    g_value_set_uint64 (value, self->gpu_decisions);
+    GST_OBJECT_UNLOCK (self);
+  } else {
+    gst_vg_cuda_segment_finder_get_property (object, prop_id, value, pspec);
+  }
+}
+
+/* The plumbing's start, then decisions-on-gpu from 0. */
+static gboolean (*plumbing_start) (GstBaseTransform * trans) = nullptr;
+
+static gboolean
+gst_vg_cuda_segment_finder_start_counting (GstBaseTransform * trans)
+{
+  if (!plumbing_start (trans))
+    return FALSE;
+  auto *self = GST_VG_CUDA_SEGMENT_FINDER (trans);
+  GST_OBJECT_LOCK (self);
+  self->gpu_decisions = 0;
+  GST_OBJECT_UNLOCK (self);
   return TRUE;
 }
 
@@ -795,14 +853,24 @@ gst_vg_cuda_segment_finder_class_init (GstVgCudaSegmentFinderClass * klass)
   auto *element_class = GST_ELEMENT_CLASS (klass);
 
   gst_vg_cuda_segment_finder_install_plumbing (gobject_class);
+  gobject_class->get_property = gst_vg_cuda_segment_finder_get_own_property;
+  auto *transform_class = GST_BASE_TRANSFORM_CLASS (klass);
+  plumbing_start = transform_class->start;
+  transform_class->start = gst_vg_cuda_segment_finder_start_counting;
+  g_object_class_install_property (gobject_class, PROP_DECISIONS_ON_GPU,
+      g_param_spec_uint64 ("decisions-on-gpu", "Decisions on the GPU",
+          "Tracked frames whose try (the ring's ink outlines' sides, or the second try with the Hough's lines "
+          "too) was joined and matched on the GPU behind the ring's patch and taken, with nothing of the gray "
+          "read for it, since it started (read-only)", 0, G_MAXUINT64, 0,
+          (GParamFlags) (G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
   gst_vg_cuda_segment_finder_install_frame_on_device (GST_VG_ANALYZER_CLASS (klass));
   gst_element_class_set_static_metadata (element_class, "vguide segment finder (CUDA)",
       "Filter/Analyzer/Video",
       "vgsegmentfinder with the rings' patches (resampling, blur, gradients, Canny inside each "
       "disc, cv::HoughLinesP and the ink outlines' sides, each ported), the frame search's downscale, blur, gradients, Canny, region of interest, Hough (cv::HoughLinesP "
       "itself, or frame-hough=peaks) and refinement, its "
-      "gate (the mask's largest ink region), and a tracked ring's first try decided (its roughness, "
-      "the line joiner and the line rules on its outline sides) on the GPU: the same properties, the same "
+      "gate (the mask's largest ink region), and a tracked ring's tries decided (its roughness, "
+      "the line joiner and the line rules on their segments) on the GPU: the same properties, the same "
       "segments on the analysis meta", "vguide");
 }
 
@@ -812,6 +880,7 @@ gst_vg_cuda_segment_finder_init (GstVgCudaSegmentFinder * self)
   self->device_id = -1;
   self->context = nullptr;
   self->cuda = nullptr;
+  self->gpu_decisions = 0;
   gst_vg_segment_finder_set_frame_edges_func (GST_VG_SEGMENT_FINDER (self), cuda_frame_edges);
   gst_vg_segment_finder_set_ink_extent_func (GST_VG_SEGMENT_FINDER (self), cuda_ink_extent);
   gst_vg_segment_finder_set_launch_func (GST_VG_SEGMENT_FINDER (self), cuda_launch, cuda_done);

@@ -451,6 +451,10 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
       };
       if (!launched)
         break;  /* the frame fails with frame_error */
+      /* A tracked ring's tries decided elsewhere: its roughness from there
+       * (both tries' ring_patches then read no pixel). */
+      std::vector<float> roughness;
+      bool rough_elsewhere = false;
       /* The second try's patches, when made with the first's. */
       std::vector<vg::SegmentFinder::RingPatch> full_patches;
       bool have_full = false;
@@ -471,10 +475,9 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
             have_full = ok && full_patches.size () == patches.size ();
           };
         /* Decided elsewhere: the ring's roughness from there, then that
-         * decision on the same segments; else the CPU's, on the whole gray. */
-        std::vector<float> roughness;
-        const bool rough_elsewhere = may_decide_elsewhere
-            && self->tracked_roughness_func (self, upstream, roughness, frame_error);
+         * decision on the same segments; else the CPU's, on the gray. */
+        rough_elsewhere = may_decide_elsewhere && self->tracked_roughness_func (self, upstream, roughness,
+            frame_error);
         if (!frame_error.empty ())
           break;
         if (decided_elsewhere && !rough_elsewhere)
@@ -483,7 +486,8 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
             rough_elsewhere ? &roughness : nullptr);
         if (!frame_error.empty ())
           break;
-        if (rough_elsewhere && self->tracked_decision_func (self, upstream, gray, segments, decision, frame_error)) {
+        if (rough_elsewhere
+            && self->tracked_decision_func (self, upstream, gray, segments, false, decision, frame_error)) {
           if (!decision->detections.empty ())
             break;
         } else {
@@ -495,12 +499,22 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
             break;
         }
       }
-      /* What is searched or decided from here reads the gray on the CPU:
-       * about the rings (the frame search makes it whole itself). */
-      if (decided_elsewhere)
+      /* What is searched or decided on the CPU from here reads the gray
+       * about the rings (the frame search makes it whole itself): covered
+       * first, unless the second try is decided elsewhere too. */
+      if (decided_elsewhere && !rough_elsewhere)
         cover_rings ();
       if (!frame_error.empty ())
         break;
+      auto second_match = [&] (const std::vector<vg::Segment> & s) {
+        if (rough_elsewhere && self->tracked_decision_func (self, upstream, gray, s, true, decision, frame_error))
+          return !decision->detections.empty ();
+        if (!frame_error.empty ())
+          return false;
+        if (decided_elsewhere)
+          cover_rings ();
+        return frame_error.empty () && decided_match (s);
+      };
       vg::SegmentFinder::PatchFunc second_try = patches_for (finder);
       if (have_full)
         second_try = [&, made_apart = second_try] (std::vector<vg::SegmentFinder::RingPatch> & patches) {
@@ -512,9 +526,12 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
             patches.swap (full_patches);  /* the same rings', made with the first try's */
           else if (made_apart)
             made_apart (patches);
-          else
+          else {
+            if (decided_elsewhere)
+              cover_rings ();
             for (vg::SegmentFinder::RingPatch & p : patches)
               finder.make_patch (gray, p);
+          }
         };
       /* The mask says whether the frame fallback is worth its time
        * (frame-min-extent): asked only when the rings matched nothing, here
@@ -534,7 +551,7 @@ gst_vg_segment_finder_analyze (GstVgAnalyzer * analyzer, GstVideoFrame * frame,
         return !mask.load (meta, size) || finder.frame_search_wanted (mask.mat ());
       };
       segments = vg::find_segments (finder, joiner, matcher, gray, cv::Mat (), upstream.ellipses, frame_search,
-          frame_gate, second_try, decided_match);
+          frame_gate, second_try, second_match, rough_elsewhere ? &roughness : nullptr);
       break;
     }
   }

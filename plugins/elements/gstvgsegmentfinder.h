@@ -89,16 +89,17 @@ typedef gboolean (*GstVgWholeGrayFunc) (GstVgSegmentFinder * self, const cv::Rec
  * gray window hook then copied nothing down: an empty window). Asked on
  * every tracked frame's first try, FALSE when nothing was queued. The roughness hook gives each of the
  * meta's ellipses' ring_interior_roughness as that device measured it (for
- * the first try's ring_patches); the decision hook, given the first try's
- * segments, gives that device's decision on them (vgst::decide's, with no
- * gray read) when they are the segments it decided on. FALSE with `error`
+ * both tries' ring_patches); the decision hook, given the first try's
+ * segments (or with `hough` the second's, the Hough's too), gives that
+ * device's decision on them (vgst::decide's, with no gray read) when they
+ * are the segments it decided on. FALSE with `error`
  * empty: no such roughness or decision (the gray about the meta's rings,
  * their vg::ring_read_box, comes down and the CPU decides); with `error`:
  * the frame fails with it. */
 typedef gboolean (*GstVgTrackedRoughnessFunc) (GstVgSegmentFinder * self, const vgst::Analysis & upstream,
     std::vector<float> & roughness, std::string & error);
 typedef gboolean (*GstVgTrackedDecisionFunc) (GstVgSegmentFinder * self, const vgst::Analysis & upstream,
-    const cv::Mat & gray, const std::vector<vg::Segment> & segments,
+    const cv::Mat & gray, const std::vector<vg::Segment> & segments, bool hough,
     std::shared_ptr<const vgst::StageDecision> & decision, std::string & error);
 
 /* The region of interest: a polygon (roi), else a trapezoid towards a

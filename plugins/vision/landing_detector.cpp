@@ -6,11 +6,11 @@ std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner
                                    const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
                                    const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search,
                                    const FrameGate& frame_gate, const SegmentFinder::PatchFunc& patches,
-                                   const MatchDecision& decide) {
+                                   const MatchDecision& decide, const std::vector<float>* roughness) {
   const SegmentScope scope = finder.params().scope;
   auto in_frame = [&] { return frame_search ? frame_search(gray) : finder.in_frame(gray); };
   if (scope == SegmentScope::Frame) return in_frame();
-  std::vector<Segment> segments = finder.in_ellipses(gray, ellipses, patches);
+  std::vector<Segment> segments = finder.in_ellipses(gray, ellipses, patches, roughness);
   if (scope == SegmentScope::Ellipses) return segments;
   if (!ellipses.empty()) {
     if (decide) {

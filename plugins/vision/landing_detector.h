@@ -23,7 +23,9 @@ namespace vg {
 // when the rings matched nothing: another device's ink extent, or a mask
 // read only then); `decide`, when given, for the joiner's and the matcher's
 // answer to whether the rings' segments match a pattern (the elements ask it
-// on the lines as the analysis meta gives them back, and keep the answer).
+// on the lines as the analysis meta gives them back, and keep the answer);
+// `roughness`, when given, the rings' interior roughness as another device
+// measured it (SegmentFinder::ring_patches).
 using FrameSearch = std::function<std::vector<Segment>(const cv::Mat& gray)>;
 using FrameGate = std::function<bool()>;
 using MatchDecision = std::function<bool(const std::vector<Segment>& segments)>;
@@ -31,7 +33,7 @@ std::vector<Segment> find_segments(const SegmentFinder& finder, const LineJoiner
                                    const PatternMatcher& matcher, const cv::Mat& gray, const cv::Mat& mask,
                                    const std::vector<Ellipse>& ellipses, const FrameSearch& frame_search = {},
                                    const FrameGate& frame_gate = {}, const SegmentFinder::PatchFunc& patches = {},
-                                   const MatchDecision& decide = {});
+                                   const MatchDecision& decide = {}, const std::vector<float>* roughness = nullptr);
 
 struct LandingParams {
   BinarizeParams binarize;

@@ -16,7 +16,8 @@
 // frame (probes on the stages inside the detector); then at 1920x1080
 // the final descent's close range (a pad larger than the view: the frame
 // search every frame) and a tracked approach (vgposeestimator after the
-// detector), in turn; and those two with the segment stage's decision not
+// detector), in turn (and the tracked one from CUDA memory, and
+// pipelined); and those two with the segment stage's decision not
 // handed on (share-decision=false: the joiner and the matcher join and
 // match again).
 //
@@ -367,7 +368,14 @@ int main(int argc, char** argv) {
   if (!decision_only) std::printf("  tracked (vgposeestimator after the detector), 1920x1080:\n");
   if (!decision_only && !rows(hd, scene_i420(hd, 0.25f * float(hd.height)),
             {{"cpu", "system", "in turn", "vglandingdetector name=det device=cpu ! vgposeestimator"},
-             {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda ! vgposeestimator"}}))
+             {"cuda", "system", "in turn", "vglandingdetector name=det device=cuda ! vgposeestimator"},
+             // From CUDA memory a tracked frame copies none of its gray down: its first try is decided on
+             // the GPU behind the ring's patch (cuda/cuda_decision.h), one wait a frame.
+             {"cuda", "CUDA", "in turn", "cudaupload ! vglandingdetector name=det device=cuda ! vgposeestimator"},
+             {"cuda", "system", "pipelined",
+              "vglandingdetector name=det device=cuda pipelined=true ! vgposeestimator"},
+             {"cuda", "CUDA", "pipelined",
+              "cudaupload ! vglandingdetector name=det device=cuda pipelined=true ! vgposeestimator"}}))
     return 1;
   // The rows above hand the segment stage's fallback decision on to the
   // joiner and the matcher (vgsegmentfinder share-decision, the default):

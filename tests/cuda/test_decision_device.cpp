@@ -145,7 +145,8 @@ TEST(CudaTrackedDecision, TheFirstTryDecidedOnTheDeviceIsTheCpus) {
     ASSERT_TRUE(vg::cuda::pack_join({}, {one}, size, join, join.refine, jp, why)) << why;
     vg::cuda::MatchPack mp;
     vg::cuda::pack_match({}, {}, {one}, size, match, mp);
-    ASSERT_TRUE(decision.launch(at, jp.settings, mp.settings, outline.max_interior_roughness, error)) << where << error;
+    ASSERT_TRUE(decision.launch(at, jp.settings, mp.settings, outline.max_interior_roughness, false, error))
+        << where << error;
     ASSERT_TRUE(decision.pending());
     ASSERT_EQ(cudaStreamSynchronize(static_cast<cudaStream_t>(stream)), cudaSuccess);
     const unsigned long long waits = vg::cuda::host_waits();

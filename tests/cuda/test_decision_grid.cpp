@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -69,16 +70,22 @@ struct Decided {
   ops::MatchRegion match_regions[2]{};
 };
 
-Decided decide(const ops::RefitFitOut& fit, const ops::PatchPlan& plan, const std::vector<ops::RefinedSegment>& refined,
-        int count, int capacity, const cv::Mat& gray, float max_roughness) {
+// `lines` (the second try's Hough lines, before the outlines), when given.
+Decided decide(const ops::RefitFitOut& fit, const ops::PatchPlan& plan,
+               const std::vector<ops::RefinedSegment>& refined, int count, int capacity, const cv::Mat& gray,
+               float max_roughness, const std::vector<ops::RefinedSegment>* lines = nullptr, int line_count = 0) {
   Decided r;
-  r.segments.resize(size_t(capacity));
+  const int line_capacity = lines ? int(lines->size()) : 0;
+  r.segments.resize(size_t(capacity + line_capacity));
   ops::TrackedDecisionWork w{};
   w.fit = &fit;
   w.plan = &plan;
-  w.refined = refined.data();
-  w.count = &count;
-  w.capacity = capacity;
+  w.refined[0] = lines ? lines->data() : nullptr;
+  w.count[0] = lines ? &line_count : nullptr;
+  w.capacity[0] = line_capacity;
+  w.refined[1] = refined.data();
+  w.count[1] = &count;
+  w.capacity[1] = capacity;
   w.gray = gray.data;
   w.width = gray.cols;
   w.height = gray.rows;
@@ -169,6 +176,29 @@ TEST(CudaDecisionGrid, RoughnessSegmentsAndRegionsAreTheCpus) {
       for (int k = 0; k < 2; ++k) {
         EXPECT_EQ(std::memcmp(&r.join_regions[k], &jp.regions[size_t(k)], sizeof(ops::JoinRegion)), 0) << k;
         EXPECT_EQ(std::memcmp(&r.match_regions[k], &mp.regions[size_t(k)], sizeof(ops::MatchRegion)), 0) << k;
+      }
+      // The second try: the Hough's lines before the outlines (here the
+      // outlines' sides reversed stand in for them), in fill_patch_refined's order.
+      if (cpu_searches) {
+        std::vector<ops::RefinedSegment> lines(refined.begin(), refined.begin() + count);
+        std::reverse(lines.begin(), lines.end());
+        const int line_count = count;
+        lines.resize(128);
+        const Decided both = decide(fit, vg::cuda::patch_plan(p), refined, count, kCapacity, gray,
+                                    outline.max_interior_roughness, &lines, line_count);
+        vg::SegmentFinder::RingPatch two = p;
+        two.refined.clear();
+        for (int k = 0; k < line_count; ++k)
+          if (lines[size_t(k)].ok) two.refined.emplace_back(lines[size_t(k)].x0, lines[size_t(k)].y0, lines[size_t(k)].x1, lines[size_t(k)].y1);
+        two.refined.insert(two.refined.end(), p.refined.begin(), p.refined.end());
+        std::vector<vg::SegmentFinder::RingPatch> twos{two};
+        const std::vector<vg::Segment> want_both = unfiltered.segments_from_patches(gray, twos);
+        ASSERT_EQ(both.out.segments, int(want_both.size())) << "seed " << seed;
+        for (size_t k = 0; k < want_both.size(); ++k)
+          EXPECT_TRUE(same_bits(both.segments[k].ax, want_both[k].a.x) && same_bits(both.segments[k].by, want_both[k].b.y))
+              << "seed " << seed << " second try's segment " << k;
+        EXPECT_EQ(decide(fit, vg::cuda::patch_plan(p), refined, count, kCapacity, gray, 0.07f, &lines, 129).out.ok, -1)
+            << "the Hough's lines past their room";
       }
       // No answer from a failed refit, or from outlines that had no room.
       ops::RefitFitOut failed = fit;

@@ -721,6 +721,36 @@ TEST(GpuWaits, ATrackedFrameCostsTheWholeChainAboutOneWait) {
   EXPECT_GE(mixed_refits, guint64(frames) * 4 / 5) << "a CPU stage after: the rings were not the GPU's fits";
 }
 
+TEST(GpuDecisions, ATrackedFramesTriesAreDecidedOnTheGpu) {
+  // A tracked frame's first try (the ring's ink outlines' sides) and its
+  // second (the Hough's lines too: 26 of the cross clip's 139 tracked
+  // frames, bench-tracked-tries) are joined and matched on the GPU behind
+  // the ring's patch (cuda/cuda_decision.h), and vgcudasegmentfinder takes
+  // that decision (decisions-on-gpu): on most frames of the bundled clip.
+  // The pads are the CPU chain's (TrackedGpuAndCpuFindTheSamePads).
+  if (!have_device()) GTEST_SKIP() << "no CUDA device: skipped (" << vg::cuda::device_problem() << ")";
+  int frames = 0;
+  const guint64 decisions = factory_gpu_waits_after(
+      "filesrc location=\"" + kClip + "\" ! qtdemux ! h264parse ! " + h264_decoder() +
+          " ! videoconvert ! vglandingdetector device=cuda ! vgposeestimator ! fakesink name=out sync=false",
+      "vgcudasegmentfinder", frames, "decisions-on-gpu");
+  ASSERT_GT(frames, 100);
+  std::printf("vgcudasegmentfinder: %llu tries decided on the GPU in %d frames\n",
+              static_cast<unsigned long long>(decisions), frames);
+  // Under the emulator 122 tries, 93 first tries and 29 second ones (46
+  // tracked frames have a ring under 1.1 times far-ring-radius: their
+  // figures are compared on the CPU).
+  EXPECT_GE(decisions, guint64(frames) * 2 / 3) << "the tracked frames' tries were decided on the CPU";
+  // Untracked, nothing is decided there.
+  int untracked_frames = 0;
+  const guint64 untracked = factory_gpu_waits_after(
+      "filesrc location=\"" + kClip + "\" ! qtdemux ! h264parse ! " + h264_decoder() +
+          " ! videoconvert ! vglandingdetector device=cuda ! fakesink name=out sync=false",
+      "vgcudasegmentfinder", untracked_frames, "decisions-on-gpu");
+  EXPECT_EQ(untracked_frames, frames);
+  EXPECT_EQ(untracked, 0u);
+}
+
 TEST(GpuWaits, TheJoinerWaitsForNothingAndTheMatcherOnceForBoth) {
   // The lines stay on the GPU from vgcudalinejoiner to vgcudapatternmatcher:
   // the joiner leaves them pending on the meta, the matcher reads them on the
@@ -1198,13 +1228,13 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
         // KB of plans and parameters.
         EXPECT_GE(most_up, luma) << chain << ": the frame went up";
         EXPECT_LE(most_up, luma + 16 * 1024) << chain << ": more than the frame went up";
-        // Down: the results alone, no mask, no gray. Tracked, 13.6 KB (the
-        // refit, the patches' segments, the first try's decision on the
-        // GPU, the detections); untracked, 195 KB:
+        // Down: the results alone, no mask, no gray. Tracked, 20.8 KB (the
+        // refit, the patches' segments, both tries' decisions on the GPU,
+        // the detections); untracked, 195 KB:
         // the small-ring search's grids as well (the local mean's and the
         // papers' at a quarter of the frame's side, 57,600 bytes each, for
         // the CPU's choice of its spots and papers).
-        EXPECT_LE(most_down, tracked ? 16u * 1024 : 256u * 1024) << chain << ": the mask or the frame came down";
+        EXPECT_LE(most_down, tracked ? 24u * 1024 : 256u * 1024) << chain << ": the mask or the frame came down";
       } else {
         // From CUDA memory nothing goes up but plans and parameters. The
         // stages after the binarizer read the frame on the device; what
@@ -1214,11 +1244,11 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
         // down once for all of them: untracked, the luma and the results,
         // never the frame (before session 24 libgstcuda copied its whole
         // NV12 allocation down, 1.84 MB a frame here). Tracked, none of the
-        // gray: the first try's decision is made on the GPU behind the
-        // ring's patch (cuda/cuda_decision.h), and only its answer comes
-        // back with the results, 13,628 bytes here (before session 26 the
-        // window about the ring the CPU's decision read, 160,676 bytes;
-        // before session 25 the luma, 921,600).
+        // gray: both tries' decisions are made on the GPU behind the
+        // ring's patch (cuda/cuda_decision.h), and only their answers come
+        // back with the results, 20,820 bytes here, as from system memory
+        // (before session 26 the window about the ring the CPU's decision
+        // read, 160,676 bytes; before session 25 the luma, 921,600).
         EXPECT_LE(most_up, 16u * 1024) << chain << ": a frame in CUDA memory went up";
         EXPECT_LE(most_down, (tracked ? 24u * 1024 : luma + 256u * 1024))
             << chain << ": more than the results (tracked) or the gray and the results (untracked) came down";
@@ -1231,7 +1261,7 @@ TEST(GpuCopies, ACudaChainCopiesDownItsFewResultsNotTheFrameNorTheMask) {
 
 TEST(GpuCopies, AMovingPadInCudaMemoryGivesTheSamePadsWithNoneOrAWindowOfTheGrayCopiedDown) {
   // A tracked frame in CUDA memory has none of its gray copied down when
-  // its first try is decided on the GPU (a ring past 1.25 times
+  // its tries are decided on the GPU (a ring past 1.1 times
   // far-ring-radius predicted, cuda/cuda_decision.h: the window about the
   // refit ring only when that decision is not taken), else only a window
   // about where the tracker expects the ring (vgcudasegmentfinder); the
@@ -1277,8 +1307,8 @@ TEST(GpuCopies, AMovingPadInCudaMemoryGivesTheSamePadsWithNoneOrAWindowOfTheGray
   if (!copies)
     GTEST_SKIP() << "the pads compared; the copies are counted under the CUDA emulator only (a GPU's driver counts none)";
   // The frames whose ring was refitted on the GPU copy down a few KB from
-  // system memory (the refit, the segments, the decision, the detections:
-  // 13.6 KB); the
+  // system memory (the refit, the segments, the decisions, the detections:
+  // 20.8 KB); the
   // rest (the first, and those whose refit failed: their rings searched on
   // the CPU, vgcudaellipsefinder) more, and from CUDA memory the whole gray.
   int refitted = 0, others = 0, no_gray = 0;
@@ -1286,14 +1316,15 @@ TEST(GpuCopies, AMovingPadInCudaMemoryGivesTheSamePadsWithNoneOrAWindowOfTheGray
   for (int i = 1; i < kFrames; ++i) {
     const unsigned long long from_system = system[i].down - system[i - 1].down;
     const unsigned long long from_device = device[i].down - device[i - 1].down;
-    if (from_system > 16 * 1024) {
+    if (from_system > 32 * 1024) {
       ++others;
       continue;
     }
     ++refitted;
     window_bytes += from_device - from_system;
-    // Decided on the GPU: the results and the decision's answer alone.
-    no_gray += from_device <= 24 * 1024;
+    // Decided on the GPU: the results and the decisions' answers alone, as
+    // from system memory.
+    no_gray += from_device <= from_system + 1024;
     // Up to a pad 280 px across the window is well inside the frame.
     if (approach[size_t(i)].diameter_px <= 280.f) most = std::max(most, from_device);
   }
