@@ -19,9 +19,21 @@ struct CudaLineRules::DeviceState {
 CudaLineRules::CudaLineRules() = default;
 CudaLineRules::~CudaLineRules() = default;
 
+namespace {
+
+// The pack's regions are the ones its settings count (launch sizes by the settings).
+bool counts_hold(const MatchPack& pack, std::string& error) {
+  if (pack.settings.regions == static_cast<int>(pack.regions.size())) return true;
+  error = "the rules' region count is not their regions'";
+  return false;
+}
+
+}  // namespace
+
 bool CudaLineRules::run(const MatchPack& pack, const uint8_t* gray, int stride, const uint8_t* device_gray,
                         std::vector<ops::MatchAnswer>& answers, std::string& error) {
   answers.assign(pack.regions.size(), ops::MatchAnswer{});
+  if (!counts_hold(pack, error)) return false;
   return launch(pack.settings, &pack, nullptr, nullptr, gray, stride, device_gray, answers.data(), false, error);
 }
 
@@ -29,6 +41,7 @@ bool CudaLineRules::run_joined(const MatchPack& pack, const JoinedOnDevice& join
                                const uint8_t* device_gray, std::vector<ops::MatchAnswer>& answers,
                                std::string& error) {
   answers.assign(pack.regions.size(), ops::MatchAnswer{});
+  if (!counts_hold(pack, error)) return false;
   if (!joined.header || !joined.lines || !joined.crossings || !joined.ready || joined.max_lines < 0) {
     error = "no joined lines on the device";
     return false;

@@ -207,3 +207,70 @@ TEST(CudaTrackedDecision, TheFirstTryDecidedOnTheDeviceIsTheCpus) {
   EXPECT_GE(found, 6);
   EXPECT_GE(rough, 2);
 }
+
+// The joiner on segments already on the device (their count there too, the
+// room larger), with a first copy back smaller than the frame's answer: the
+// same lines and intersections as the joiner's own launch, the rest copied
+// when collected (a wait each for the lines and the intersections).
+TEST(CudaTrackedDecision, TheJoinerOnTheDevicesSegmentsWithASmallFirstCopyIsTheJoiners) {
+  if (const std::string missing = vg::cuda::device_missing(); !missing.empty())
+    GTEST_SKIP() << "no CUDA device: skipped (" << missing << ")";
+  const vg::JoinParams join;
+  vg::cuda::CudaLineJoiner joiner;
+  std::string why, error;
+  int checked = 0;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    const Scene s = scene(seed, false);
+    if (!s.has_ring) continue;
+    const std::vector<vg::Ellipse> rings{s.ring};
+    const std::vector<vg::Segment> segments = vg::SegmentFinder().in_ellipses(s.gray, rings);
+    if (segments.size() < 4) continue;
+    vg::cuda::JoinPack pack;
+    ASSERT_TRUE(vg::cuda::pack_join(segments, rings, s.gray.size(), join, true, pack, why)) << why;
+    vg::cuda::JoinBack alone;
+    ASSERT_TRUE(joiner.run(pack, s.gray.data, int(s.gray.step), nullptr, alone, error)) << error;
+    vg::JoinResult expected;
+    ASSERT_TRUE(vg::cuda::unpack_join(pack, alone, expected, &why)) << why;
+    ASSERT_GE(expected.lines.size(), 2u);
+    // The same input on the device, in more room than it fills.
+    const int count = int(pack.segments.size()), room = count + 7;
+    OnDevice d_segments(sizeof(ops::JoinSegment) * size_t(room)), d_regions(sizeof(ops::JoinRegion) * 2),
+        d_count(sizeof(int)), d_gray(size_t(s.gray.total()));
+    ASSERT_EQ(cudaMemcpy(d_segments.p, pack.segments.data(), sizeof(ops::JoinSegment) * size_t(count),
+                         cudaMemcpyHostToDevice), cudaSuccess);
+    ASSERT_EQ(cudaMemcpy(d_regions.p, pack.regions.data(), sizeof(ops::JoinRegion) * 2, cudaMemcpyHostToDevice),
+              cudaSuccess);
+    ASSERT_EQ(cudaMemcpy(d_count.p, &count, sizeof(int), cudaMemcpyHostToDevice), cudaSuccess);
+    ASSERT_EQ(cudaMemcpy(d_gray.p, s.gray.data, s.gray.total(), cudaMemcpyHostToDevice), cudaSuccess);
+    vg::cuda::JoinInputOnDevice input;
+    input.segments = d_segments.as<ops::JoinSegment>();
+    input.regions = d_regions.as<ops::JoinRegion>();
+    input.count = d_count.as<int>();
+    ops::JoinSettings settings = pack.settings;
+    settings.segments = room;
+    const std::shared_ptr<vg::cuda::CudaJoinedFrame> joined =
+        joiner.launch_on_device(input, settings, pack.frame_slot, vg::cuda::JoinFirstCopy{1, 1}, d_gray.as<uint8_t>(),
+                                error);
+    ASSERT_TRUE(joined) << error;
+    std::string stream_error;
+    ASSERT_EQ(cudaStreamSynchronize(static_cast<cudaStream_t>(joiner.stream(stream_error))), cudaSuccess);
+    const unsigned long long before = vg::cuda::host_waits();
+    vg::cuda::JoinBack back;
+    ASSERT_TRUE(joined->collect(back, error)) << error;
+    const unsigned long long more = (back.header.lines > 1 ? 1 : 0) + (back.header.crossings > 1 ? 1 : 0);
+    EXPECT_EQ(vg::cuda::host_waits(), before + more) << "seed " << seed << ": the rest's copies";
+    vg::JoinResult got;
+    ASSERT_TRUE(vg::cuda::unpack_join(pack, back, got, &why)) << why;
+    ASSERT_EQ(got.lines.size(), expected.lines.size()) << "seed " << seed;
+    for (size_t k = 0; k < got.lines.size(); ++k) {
+      EXPECT_EQ(got.lines[k].point, expected.lines[k].point) << "seed " << seed;
+      EXPECT_EQ(got.lines[k].dir, expected.lines[k].dir) << "seed " << seed;
+      EXPECT_EQ(got.lines[k].segments, expected.lines[k].segments) << "seed " << seed;
+    }
+    ASSERT_EQ(got.intersections.size(), expected.intersections.size()) << "seed " << seed;
+    for (size_t k = 0; k < got.intersections.size(); ++k)
+      EXPECT_EQ(got.intersections[k].point, expected.intersections[k].point) << "seed " << seed;
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
+}
